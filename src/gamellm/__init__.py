@@ -1,0 +1,12 @@
+"""gamellm: a language model designs game-theoretic objectives; solvers play the games.
+
+The public API is re-exported here as each layer lands; see the README for a tour.
+"""
+
+from __future__ import annotations
+
+from gamellm.errors import GameLLMError, InputError, RunError
+
+__version__ = "0.1.0"
+
+__all__ = ["GameLLMError", "InputError", "RunError", "__version__"]
