@@ -1,1 +1,38 @@
-"""gamellm.llm."""
+"""gamellm.llm: talking to language models, nothing game-specific.
+
+`make_client(spec)` gives an `LLMClient` whose `complete(messages, schema=...)` returns validated
+JSON from the embedded model, any OpenAI-compatible server, or a scripted double; with bounded
+re-prompts, an SQLite cache, a JSONL transcript and call accounting.
+"""
+
+from __future__ import annotations
+
+from gamellm.llm.client import LLMClient
+from gamellm.llm.errors import (
+    CallBudgetExceeded,
+    LLMConfigError,
+    LLMOutputError,
+    LLMUnavailableError,
+)
+from gamellm.llm.spec import DEFAULT_SPEC, SPEC_HELP, ModelSpec, make_client, parse_spec
+from gamellm.llm.structured import extract_json
+from gamellm.llm.types import STATS_KEYS, LLMResponse, LLMStats, Message, SamplingParams
+
+__all__ = [
+    "DEFAULT_SPEC",
+    "SPEC_HELP",
+    "STATS_KEYS",
+    "CallBudgetExceeded",
+    "LLMClient",
+    "LLMConfigError",
+    "LLMOutputError",
+    "LLMResponse",
+    "LLMStats",
+    "LLMUnavailableError",
+    "Message",
+    "ModelSpec",
+    "SamplingParams",
+    "extract_json",
+    "make_client",
+    "parse_spec",
+]

@@ -1,0 +1,260 @@
+"""LLMClient: one model behind a backend, with structured output, re-prompts, cache, transcript,
+call budget and accounting. Sync `complete` and async `acomplete` (concurrency-limited)."""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+import time
+import weakref
+from collections.abc import Callable
+from typing import Any
+
+from gamellm.llm.cache import ResponseCache, cache_key
+from gamellm.llm.errors import CallBudgetExceeded, LLMOutputError
+from gamellm.llm.structured import (
+    OutputRejected,
+    SchemaLike,
+    parse_answer,
+    repair_prompt,
+    schema_dict,
+)
+from gamellm.llm.transcript import Transcript
+from gamellm.llm.types import Backend, BackendReply, LLMResponse, LLMStats, Message, SamplingParams
+
+
+def _check_messages(messages: list[Message]) -> list[Message]:
+    if not isinstance(messages, list) or not messages:
+        raise TypeError("messages must be a non-empty list of {'role': ..., 'content': ...}")
+    checked = []
+    for i, message in enumerate(messages):
+        role, content = message.get("role"), message.get("content")
+        if role not in ("system", "user", "assistant") or not isinstance(content, str):
+            raise TypeError(f"messages[{i}] needs role system/user/assistant and string content")
+        checked.append({"role": role, "content": content})
+    return checked
+
+
+class LLMClient:
+    """Talks to one backend. Thread-safe; share one client across a run for shared accounting.
+
+    cache: True/False, or None for "on at temperature 0" (never for the scripted double unless
+    asked). max_calls bounds first attempts (cache hits included, so a rerun stops at the same
+    point); the call that would exceed it raises CallBudgetExceeded before anything is sent.
+    """
+
+    def __init__(
+        self,
+        backend: Backend,
+        cache: bool | None = None,
+        cache_dir: str | None = None,
+        transcript_path: str | None = None,
+        max_calls: int | None = None,
+        max_concurrency: int = 4,
+    ) -> None:
+        if max_calls is not None and max_calls < 0:
+            raise ValueError("max_calls must be >= 0")
+        self.backend = backend
+        self.stats = LLMStats()
+        self.max_calls = max_calls
+        self.max_concurrency = max(1, int(max_concurrency))
+        self._cache_mode = cache
+        self._cache_dir = cache_dir
+        self._cache: ResponseCache | None = None
+        self._cache_lock = threading.Lock()
+        self.transcript = Transcript(transcript_path) if transcript_path else None
+        self._budget_lock = threading.Lock()
+        self._semaphores: weakref.WeakKeyDictionary[Any, asyncio.Semaphore] = (
+            weakref.WeakKeyDictionary()
+        )
+
+    @property
+    def model(self) -> str:
+        """The model name as the backend reports it."""
+        return self.backend.model
+
+    def _use_cache(self, params: SamplingParams) -> bool:
+        if self._cache_mode is None:
+            return params.temperature == 0.0 and self.backend.name != "scripted"
+        return bool(self._cache_mode)
+
+    def _get_cache(self) -> ResponseCache:
+        with self._cache_lock:
+            if self._cache is None:
+                self._cache = ResponseCache(self._cache_dir)
+            return self._cache
+
+    def _reserve_call(self) -> None:
+        with self._budget_lock:
+            if self.max_calls is not None and self.stats.calls >= self.max_calls:
+                raise CallBudgetExceeded(
+                    f"--max-calls {self.max_calls} reached: stopping before call "
+                    f"{self.stats.calls + 1} (raise --max-calls to continue)"
+                )
+            self.stats.add(calls=1)
+
+    def _log(self, **record: Any) -> None:
+        if self.transcript is not None:
+            self.transcript.write({"backend": self.backend.name, "model": self.model, **record})
+
+    def complete(
+        self,
+        messages: list[Message],
+        schema: SchemaLike | None = None,
+        validate: Callable[[Any], Any] | None = None,
+        temperature: float = 0.0,
+        top_p: float = 1.0,
+        max_tokens: int = 1024,
+        seed: int | None = None,
+        retries: int = 2,
+    ) -> LLMResponse:
+        """One structured (or free-text, without a schema) answer; see the module docstring.
+
+        On a rejected answer the conversation is extended with the answer and a message quoting
+        the error, up to `retries` times; then LLMOutputError with the raw text and errors.
+        """
+        conversation = _check_messages(messages)
+        schema_json = schema_dict(schema)
+        if validate is not None and schema is None:
+            raise TypeError("validate needs a schema: it receives the parsed JSON")
+        params = SamplingParams(float(temperature), float(top_p), int(max_tokens), seed)
+        self._reserve_call()
+        started = time.perf_counter()
+
+        use_cache = self._use_cache(params)
+        first_key = None
+        if use_cache:
+            first_key = cache_key(self.backend.cache_identity(), conversation, schema_json, params)
+            hit = self._get_cache().get(first_key)
+            if hit is not None:
+                response = self._from_cache(hit, conversation, schema, validate, started)
+                if response is not None:
+                    return response
+
+        errors: list[str] = []
+        prompt_tokens = completion_tokens = 0
+        reply = BackendReply(text="")
+        for attempt in range(retries + 1):
+            if attempt:
+                self.stats.add(retries=1)
+            attempt_started = time.perf_counter()
+            try:
+                reply = self.backend.generate(conversation, schema_json, params)
+            except Exception as exc:
+                self.stats.add(failures=1, latency_s=time.perf_counter() - attempt_started)
+                self._log(messages=conversation, response=None, error=str(exc), attempt=attempt,
+                          cached=False, latency_s=time.perf_counter() - attempt_started)
+                raise
+            attempt_latency = time.perf_counter() - attempt_started
+            prompt_tokens += reply.prompt_tokens
+            completion_tokens += reply.completion_tokens
+            self.stats.add(
+                prompt_tokens=reply.prompt_tokens,
+                completion_tokens=reply.completion_tokens,
+                latency_s=attempt_latency,
+            )
+            try:
+                data = parse_answer(reply.text, schema, validate) if schema is not None else None
+            except OutputRejected as exc:
+                errors.append(str(exc))
+                self._log(messages=conversation, response=reply.text, error=str(exc),
+                          attempt=attempt, cached=False, latency_s=attempt_latency,
+                          usage=_usage(reply))
+                conversation = [
+                    *conversation,
+                    {"role": "assistant", "content": reply.text},
+                    {"role": "user", "content": repair_prompt(str(exc))},
+                ]
+                continue
+            self._log(messages=conversation, response=reply.text, error=None, attempt=attempt,
+                      cached=False, latency_s=attempt_latency, usage=_usage(reply))
+            if use_cache and first_key is not None:
+                self._get_cache().put(first_key, reply)
+            return LLMResponse(
+                text=reply.text,
+                data=data,
+                model=self.model,
+                cached=False,
+                latency_s=time.perf_counter() - started,
+                prompt_tokens=prompt_tokens,
+                completion_tokens=completion_tokens,
+                retries=attempt,
+            )
+        self.stats.add(failures=1)
+        raise LLMOutputError(
+            f"{self.model} gave no valid answer after {retries + 1} attempt(s): {errors[-1]}",
+            raw_text=reply.text,
+            errors=errors,
+        )
+
+    def _from_cache(
+        self,
+        hit: BackendReply,
+        conversation: list[Message],
+        schema: SchemaLike | None,
+        validate: Callable[[Any], Any] | None,
+        started: float,
+    ) -> LLMResponse | None:
+        """A response from a cached reply, or None if it no longer validates (e.g. new hook)."""
+        try:
+            data = parse_answer(hit.text, schema, validate) if schema is not None else None
+        except OutputRejected:
+            return None
+        latency = time.perf_counter() - started
+        self.stats.add(cache_hits=1, latency_s=latency)
+        self._log(messages=conversation, response=hit.text, error=None, attempt=0, cached=True,
+                  latency_s=latency, usage=_usage(hit))
+        return LLMResponse(
+            text=hit.text,
+            data=data,
+            model=self.model,
+            cached=True,
+            latency_s=latency,
+            prompt_tokens=hit.prompt_tokens,
+            completion_tokens=hit.completion_tokens,
+            retries=0,
+        )
+
+    def _semaphore(self) -> asyncio.Semaphore:
+        loop = asyncio.get_running_loop()
+        semaphore = self._semaphores.get(loop)
+        if semaphore is None:
+            semaphore = asyncio.Semaphore(self.max_concurrency)
+            self._semaphores[loop] = semaphore
+        return semaphore
+
+    async def acomplete(
+        self,
+        messages: list[Message],
+        schema: SchemaLike | None = None,
+        validate: Callable[[Any], Any] | None = None,
+        temperature: float = 0.0,
+        top_p: float = 1.0,
+        max_tokens: int = 1024,
+        seed: int | None = None,
+        retries: int = 2,
+    ) -> LLMResponse:
+        """`complete` in a worker thread; at most `max_concurrency` in flight per event loop."""
+        async with self._semaphore():
+            return await asyncio.to_thread(
+                self.complete,
+                messages,
+                schema=schema,
+                validate=validate,
+                temperature=temperature,
+                top_p=top_p,
+                max_tokens=max_tokens,
+                seed=seed,
+                retries=retries,
+            )
+
+    def close(self) -> None:
+        """Release the cache connection (the client stays usable; it reopens on demand)."""
+        with self._cache_lock:
+            if self._cache is not None:
+                self._cache.close()
+                self._cache = None
+
+
+def _usage(reply: BackendReply) -> dict[str, int]:
+    return {"prompt_tokens": reply.prompt_tokens, "completion_tokens": reply.completion_tokens}

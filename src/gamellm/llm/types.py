@@ -1,0 +1,102 @@
+"""Plain data passed between the client, its backends and callers."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+Message = dict[str, str]
+
+STATS_KEYS: tuple[str, ...] = (
+    "calls",
+    "retries",
+    "failures",
+    "prompt_tokens",
+    "completion_tokens",
+    "latency_s",
+)
+
+
+@dataclass(frozen=True)
+class SamplingParams:
+    """Sampling settings of one call; part of the cache key."""
+
+    temperature: float = 0.0
+    top_p: float = 1.0
+    max_tokens: int = 1024
+    seed: int | None = None
+
+
+@dataclass(frozen=True)
+class BackendReply:
+    """One raw answer of a backend: the text and what it cost."""
+
+    text: str
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+
+
+@dataclass
+class LLMResponse:
+    """What `LLMClient.complete` returns.
+
+    `data` is the parsed, schema-valid JSON (the return value of `validate` if one was given,
+    an instance of the class when the schema was a pydantic model); None when no schema.
+    Token counts of a cached response are those of the original call.
+    """
+
+    text: str
+    data: Any
+    model: str
+    cached: bool
+    latency_s: float
+    prompt_tokens: int
+    completion_tokens: int
+    retries: int
+
+
+@dataclass
+class LLMStats:
+    """Per-client totals: calls (first attempts, cache hits included), re-prompts, answers that
+    never validated, tokens spent (cache hits spend none) and wall-clock latency."""
+
+    calls: int = 0
+    retries: int = 0
+    failures: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    latency_s: float = 0.0
+    cache_hits: int = 0
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
+
+    def add(self, **amounts: float) -> None:
+        """Add amounts to the named counters, atomically."""
+        with self._lock:
+            for name, amount in amounts.items():
+                setattr(self, name, getattr(self, name) + amount)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The accounting keys every `--json` output carries under "llm"."""
+        with self._lock:
+            out: dict[str, Any] = {key: getattr(self, key) for key in STATS_KEYS}
+        out["latency_s"] = round(float(out["latency_s"]), 6)
+        return out
+
+
+class Backend(Protocol):
+    """What a model backend provides. `generate` raises LLMConfigError, LLMUnavailableError or
+    returns one reply; it enforces `schema` at decoding where it can."""
+
+    name: str
+    model: str
+
+    def cache_identity(self) -> str:
+        """A string that distinguishes this backend/model/server in the cache key."""
+        ...
+
+    def generate(
+        self, messages: list[Message], schema: dict[str, Any] | None, params: SamplingParams
+    ) -> BackendReply:
+        """One answer to `messages`."""
+        ...
