@@ -1,0 +1,42 @@
+"""Equilibrium solvers for normal-form games, behind `solve` and as direct functions."""
+
+from __future__ import annotations
+
+from gamellm.games.equilibria.bimatrix import (
+    lemke_howson,
+    support_enumeration,
+    vertex_enumeration,
+)
+from gamellm.games.equilibria.lp import correlated_equilibrium, zero_sum
+from gamellm.games.equilibria.pure import pure_nash, team_optimum
+from gamellm.games.equilibria.result import (
+    FOUND,
+    INACCURATE,
+    NONE_EXISTS,
+    NOT_FOUND,
+    Equilibrium,
+    SolveResult,
+)
+from gamellm.games.equilibria.selection import SELECTION_RULES, order_equilibria
+from gamellm.games.equilibria.solve import CONCEPTS, methods, solve
+
+__all__ = [
+    "CONCEPTS",
+    "FOUND",
+    "INACCURATE",
+    "NONE_EXISTS",
+    "NOT_FOUND",
+    "SELECTION_RULES",
+    "Equilibrium",
+    "SolveResult",
+    "correlated_equilibrium",
+    "lemke_howson",
+    "methods",
+    "order_equilibria",
+    "pure_nash",
+    "solve",
+    "support_enumeration",
+    "team_optimum",
+    "vertex_enumeration",
+    "zero_sum",
+]

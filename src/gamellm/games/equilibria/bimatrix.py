@@ -1,0 +1,317 @@
+"""Two-player mixed Nash equilibria: vertex enumeration, support enumeration, Lemke–Howson.
+
+All three work on the best-response polytopes of the bimatrix game (A, B), shifted so every
+payoff is ≥ 1 (equilibria do not change under a constant shift):
+
+    P = {x ∈ R^m : x ≥ 0, Bᵀx ≤ 1}    labels: i where x_i = 0, m+j where (Bᵀx)_j = 1
+    Q = {y ∈ R^n : Ay ≤ 1, y ≥ 0}      labels: i where (Ay)_i = 1, m+j where y_j = 0
+
+A pair (x, y) ≠ (0, 0) whose labels cover all of 0..m+n-1 is a Nash equilibrium after
+normalisation, and the pairs of *vertices* so labelled are exactly the extreme equilibria — also
+in degenerate games, where a vertex can carry more labels than its dimension. That is why vertex
+enumeration is the exhaustive method here: coarse integer payoffs from a language model tie
+everywhere, and support enumeration with equal-size supports misses equilibria of such games.
+Lemke–Howson uses lexicographic minimum-ratio pivoting, which cannot cycle on degenerate games.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from gamellm.errors import InputError
+from gamellm.games.equilibria.result import Equilibrium, make_equilibrium
+from gamellm.games.normal_form import NormalFormGame
+
+# Vertex enumeration solves one small linear system per subset of constraints; above this many
+# subsets ("auto" switches to Lemke–Howson) it is slow, above MAX it is refused.
+AUTO_VERTEX_SUBSETS = 20_000
+MAX_VERTEX_SUBSETS = 2_000_000
+_CHUNK = 20_000
+_FEAS_TOL = 1e-9
+
+
+def _require_bimatrix(game: NormalFormGame, what: str) -> tuple[np.ndarray, np.ndarray]:
+    if game.n_players != 2:
+        raise InputError(f"method {what}: needs a 2-player game, this one has {game.n_players}")
+    a, b = np.asarray(game.payoffs[0]), np.asarray(game.payoffs[1])
+    return a - a.min() + 1.0, b - b.min() + 1.0
+
+
+def vertex_subsets(game: NormalFormGame) -> int:
+    """Number of constraint subsets vertex enumeration examines per polytope."""
+    m, n = game.shape[:2]
+    return math.comb(m + n, m)
+
+
+def vertex_enumeration_feasible(game: NormalFormGame, limit: int = AUTO_VERTEX_SUBSETS) -> bool:
+    """True if the game is 2-player and small enough for "auto" to enumerate all equilibria."""
+    return game.n_players == 2 and vertex_subsets(game) <= limit
+
+
+# --------------------------------------------------------------------------- vertex enumeration
+def _polytope_vertices(g: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of {z : g z ≤ h} (bounded, full-dimensional) and their tight-constraint bitmasks."""
+    n_cons, dim = g.shape
+    found: list[np.ndarray] = []
+    combos = itertools.combinations(range(n_cons), dim)
+    while True:
+        chunk = np.fromiter(
+            itertools.chain.from_iterable(itertools.islice(combos, _CHUNK)), dtype=np.int64
+        )
+        if chunk.size == 0:
+            break
+        subsets = chunk.reshape(-1, dim)
+        mats = g[subsets]  # (K, dim, dim)
+        rhs = h[subsets]
+        sv = np.linalg.svd(mats, compute_uv=False)
+        ok = sv[:, -1] > 1e-10 * sv[:, 0]
+        if not np.any(ok):
+            continue
+        z = np.linalg.solve(mats[ok], rhs[ok][..., None])[..., 0]
+        feasible = np.all(z @ g.T <= h + _FEAS_TOL, axis=1)
+        found.append(z[feasible])
+    if not found:
+        return np.empty((0, dim)), np.empty(0, dtype=np.int64)
+    verts = np.concatenate(found)
+    _, first = np.unique(np.round(verts, 9), axis=0, return_index=True)
+    verts = verts[np.sort(first)]
+    tight = np.abs(verts @ g.T - h) <= _FEAS_TOL
+    masks = (tight.astype(np.int64) << np.arange(n_cons, dtype=np.int64)).sum(axis=1)
+    return verts, masks
+
+
+def vertex_enumeration(
+    game: NormalFormGame, max_subsets: int = MAX_VERTEX_SUBSETS
+) -> list[Equilibrium]:
+    """All extreme Nash equilibria of a 2-player game (correct on degenerate games)."""
+    a, b = _require_bimatrix(game, "vertex-enumeration")
+    m, n = a.shape
+    if m + n > 62 or vertex_subsets(game) > max_subsets:
+        raise InputError(
+            f"method vertex-enumeration: a {m}x{n} game is too large to enumerate "
+            f"({vertex_subsets(game)} subsets); use --method lemke-howson"
+        )
+    g_p = np.vstack([-np.eye(m), b.T])
+    h_p = np.concatenate([np.zeros(m), np.ones(n)])
+    g_q = np.vstack([a, -np.eye(n)])
+    h_q = np.concatenate([np.ones(m), np.zeros(n)])
+    xs, lx = _polytope_vertices(g_p, h_p)
+    ys, ly = _polytope_vertices(g_q, h_q)
+    keep_x = xs.sum(axis=1) > _FEAS_TOL
+    keep_y = ys.sum(axis=1) > _FEAS_TOL
+    xs, lx, ys, ly = xs[keep_x], lx[keep_x], ys[keep_y], ly[keep_y]
+    full = (1 << (m + n)) - 1
+    pairs = np.argwhere((lx[:, None] | ly[None, :]) == full)
+    out = []
+    for i, j in pairs:
+        x = np.clip(xs[i], 0.0, None)
+        y = np.clip(ys[j], 0.0, None)
+        out.append(make_equilibrium(game, (x / x.sum(), y / y.sum())))
+    return out
+
+
+# --------------------------------------------------------------------------- support enumeration
+def _indifferent(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batch-solve `mat[k] z = v 1, sum z = 1` for z (and v); mat has shape (K, s, s)."""
+    k, s, _ = mat.shape
+    system = np.zeros((k, s + 1, s + 1))
+    system[:, :s, :s] = mat
+    system[:, :s, s] = -1.0
+    system[:, s, :s] = 1.0
+    rhs = np.zeros((k, s + 1))
+    rhs[:, s] = 1.0
+    sv = np.linalg.svd(system, compute_uv=False)
+    ok = sv[:, -1] > 1e-10 * sv[:, 0]
+    z = np.full((k, s + 1), np.nan)
+    if np.any(ok):
+        z[ok] = np.linalg.solve(system[ok], rhs[ok][..., None])[..., 0]
+    return z[:, :s], ok
+
+
+def support_enumeration(
+    game: NormalFormGame, max_pairs: int = MAX_VERTEX_SUBSETS
+) -> list[Equilibrium]:
+    """Equilibria whose two supports have equal size (all of them in a nondegenerate game).
+
+    Degenerate games can have equilibria with supports of different sizes, which this misses;
+    `vertex_enumeration` finds those too.
+    """
+    a, b = _require_bimatrix(game, "support-enumeration")
+    m, n = a.shape
+    if vertex_subsets(game) > max_pairs:
+        raise InputError(
+            f"method support-enumeration: a {m}x{n} game has too many supports; "
+            "use --method lemke-howson"
+        )
+    found: list[tuple[np.ndarray, np.ndarray]] = []
+    for s in range(1, min(m, n) + 1):
+        rows = np.array(list(itertools.combinations(range(m), s)))
+        cols = np.array(list(itertools.combinations(range(n), s)))
+        ri = np.repeat(rows, len(cols), axis=0)  # (K, s)
+        cj = np.tile(cols, (len(rows), 1))
+        sub_a = a[ri[:, :, None], cj[:, None, :]]  # (K, s, s)
+        sub_b = b[ri[:, :, None], cj[:, None, :]]
+        y_s, ok_y = _indifferent(sub_a)  # column mix making rows in I indifferent
+        x_s, ok_x = _indifferent(np.transpose(sub_b, (0, 2, 1)))
+        ok = ok_x & ok_y
+        ok &= np.all(x_s > -_FEAS_TOL, axis=1) & np.all(y_s > -_FEAS_TOL, axis=1)
+        for k in np.flatnonzero(ok):
+            x = np.zeros(m)
+            y = np.zeros(n)
+            x[ri[k]] = np.clip(x_s[k], 0, None)
+            y[cj[k]] = np.clip(y_s[k], 0, None)
+            row_vals = a @ y
+            col_vals = x @ b
+            if (
+                row_vals.max() <= row_vals[ri[k]].min() + 1e-9
+                and col_vals.max() <= col_vals[cj[k]].min() + 1e-9
+            ):
+                found.append((x / x.sum(), y / y.sum()))
+    unique: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+    for x, y in found:
+        unique.setdefault(tuple(np.round(np.concatenate([x, y]), 9)), (x, y))
+    return [make_equilibrium(game, xy) for xy in unique.values()]
+
+
+# --------------------------------------------------------------------------- Lemke–Howson
+class _Tableau:
+    """One half of the LH system, `C z + I w = 1`, kept as `T = B⁻¹ [C | I | 1]`."""
+
+    def __init__(self, c: np.ndarray, labels_z: np.ndarray, labels_w: np.ndarray) -> None:
+        rows, cols = c.shape
+        self.t = np.hstack([c, np.eye(rows), np.ones((rows, 1))])
+        self.n_struct = cols
+        self.labels = np.concatenate([labels_z, labels_w])  # label of each column/variable
+        self.basis = list(range(cols, cols + rows))  # slack variables start basic
+
+    def column_of_label(self, label: int) -> int | None:
+        hits = np.flatnonzero(self.labels == label)
+        return int(hits[0]) if len(hits) else None
+
+    def pivot(self, col: int) -> int:
+        """Enter variable `col` by the lexicographic ratio test; return the leaving label."""
+        t = self.t
+        column = t[:, col]
+        cand = np.flatnonzero(column > 1e-12)
+        if len(cand) == 0:
+            raise ArithmeticError("unbounded ray: no leaving variable")
+        # Lexicographic minimum over (rhs, B^-1 columns) / pivot.
+        order = [t.shape[1] - 1, *range(self.n_struct, self.n_struct + t.shape[0])]
+        for k in order:
+            ratios = t[cand, k] / column[cand]
+            best = ratios.min()
+            cand = cand[ratios <= best + 1e-12 * max(1.0, abs(best))]
+            if len(cand) == 1:
+                break
+        row = int(cand[0])
+        t[row] /= t[row, col]
+        factor = t[:, col].copy()
+        factor[row] = 0.0
+        t -= np.outer(factor, t[row])
+        leaving = self.basis[row]
+        self.basis[row] = col
+        return int(self.labels[leaving])
+
+    def structural_values(self) -> np.ndarray:
+        z = np.zeros(self.n_struct)
+        rhs = self.t[:, -1]
+        for row, var in enumerate(self.basis):
+            if var < self.n_struct:
+                z[var] = max(0.0, rhs[row])
+        return z
+
+
+def _lemke_howson_path(
+    a: np.ndarray, b: np.ndarray, k: int, max_pivots: int
+) -> tuple[np.ndarray, np.ndarray]:
+    m, n = a.shape
+    # tab_y: A y + r = 1 (y labels m..m+n-1, r labels 0..m-1); tab_x: Bᵀ x + s = 1.
+    tab_y = _Tableau(a, np.arange(m, m + n), np.arange(m))
+    tab_x = _Tableau(b.T.copy(), np.arange(m), np.arange(m, m + n))
+    entering = k
+    tab = tab_x if k < m else tab_y
+    for _ in range(max_pivots):
+        col = tab.column_of_label(entering)  # each tableau has one variable per label
+        if col is None:
+            raise ArithmeticError(f"label {entering} has no variable")
+        leaving = tab.pivot(col)
+        if leaving == k:
+            x, y = tab_x.structural_values(), tab_y.structural_values()
+            return x, y
+        entering = leaving
+        tab = tab_y if tab is tab_x else tab_x
+    raise ArithmeticError(f"no equilibrium after {max_pivots} pivots")
+
+
+def _polish(game: NormalFormGame, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Re-solve the indifference equations on the found supports to remove round-off."""
+    a, b = np.asarray(game.payoffs[0]), np.asarray(game.payoffs[1])
+    si, sj = np.flatnonzero(x > 1e-12), np.flatnonzero(y > 1e-12)
+
+    def solve_mix(mat: np.ndarray) -> np.ndarray | None:
+        r, c = mat.shape
+        system = np.zeros((r + 1, c + 1))
+        system[:r, :c] = mat
+        system[:r, c] = -1.0
+        system[r, :c] = 1.0
+        rhs = np.zeros(r + 1)
+        rhs[r] = 1.0
+        z, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+        z = z[:c]
+        return z if np.all(z > -1e-12) else None
+
+    y_new, x_new = solve_mix(a[np.ix_(si, sj)]), solve_mix(b[np.ix_(si, sj)].T)
+    if y_new is None or x_new is None:
+        return x, y
+    xp, yp = np.zeros_like(x), np.zeros_like(y)
+    xp[si], yp[sj] = np.clip(x_new, 0, None), np.clip(y_new, 0, None)
+    return xp / xp.sum(), yp / yp.sum()
+
+
+def lemke_howson(
+    game: NormalFormGame, initial_label: int = 0, max_pivots: int | None = None
+) -> Equilibrium:
+    """One Nash equilibrium by Lemke–Howson from `initial_label` (0..m+n-1), polished."""
+    a, b = _require_bimatrix(game, "lemke-howson")
+    m, n = a.shape
+    if not 0 <= initial_label < m + n:
+        raise InputError(f"initial_label: expected 0..{m + n - 1}, got {initial_label}")
+    max_pivots = max_pivots or 50 * (m + n) + 1000
+    x, y = _lemke_howson_path(a, b, initial_label, max_pivots)
+    x, y = x / x.sum(), y / y.sum()
+    raw = make_equilibrium(game, (x, y))
+    xp, yp = _polish(game, x, y)
+    polished = make_equilibrium(game, (xp, yp))
+    return polished if polished.max_regret <= raw.max_regret else raw
+
+
+def lemke_howson_robust(
+    game: NormalFormGame, tol: float = 1e-6
+) -> tuple[list[Equilibrium], bool, str]:
+    """One verified equilibrium: LH from each initial label in turn, then vertex enumeration.
+
+    Returns (equilibria, exhaustive, message) for `solve`.
+    """
+    _require_bimatrix(game, "lemke-howson")
+    m, n = game.shape
+    scale = max(1.0, float(np.abs(game.payoffs).max()))
+    best: Equilibrium | None = None
+    failures = 0
+    for k in range(m + n):
+        try:
+            eq = lemke_howson(game, initial_label=k)
+        except (ArithmeticError, np.linalg.LinAlgError):
+            failures += 1
+            continue
+        if eq.max_regret <= tol * scale:
+            note = f"initial label {k}" if k else ""
+            return [eq], False, note
+        if best is None or eq.max_regret < best.max_regret:
+            best = eq
+    if vertex_enumeration_feasible(game, MAX_VERTEX_SUBSETS // 10):
+        eqs = vertex_enumeration(game)
+        return eqs[:1], False, "fell back to vertex enumeration"
+    return ([best] if best is not None else []), False, f"{failures} LH paths failed"

@@ -1,0 +1,112 @@
+"""pygambit's equilibrium methods behind gamellm's result objects (optional `gamellm[gambit]`).
+
+pygambit is GPL-2.0 and therefore only an optional extra; it is imported lazily. It is the one
+source of mixed equilibria for games of three or more players, where methods can come back
+empty-handed: `N_PLAYER_CHAIN` is the order "auto" tries them in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from gamellm.errors import InputError
+from gamellm.games.equilibria.result import Equilibrium, make_equilibrium
+from gamellm.games.normal_form import NormalFormGame, _import_pygambit
+
+# Methods that can fail to find an equilibrium are tried in this order by "auto" (N ≥ 3).
+N_PLAYER_CHAIN: list[str] = [
+    "gambit-logit",
+    "gambit-gnm",
+    "gambit-simpdiv",
+    "gambit-ipa",
+    "gambit-liap",
+]
+
+_DESCRIPTIONS = {
+    "gambit-enumpure": "pygambit enumpure: all pure equilibria",
+    "gambit-enummixed": "pygambit enummixed: all extreme equilibria (2 players)",
+    "gambit-lcp": "pygambit lcp: Lemke–Howson-type LCP (2 players)",
+    "gambit-lp": "pygambit lp: linear program (2-player constant-sum)",
+    "gambit-logit": "pygambit logit: quantal-response path following",
+    "gambit-gnm": "pygambit gnm: global Newton method",
+    "gambit-ipa": "pygambit ipa: iterated polymatrix approximation",
+    "gambit-simpdiv": "pygambit simpdiv: simplicial subdivision",
+    "gambit-liap": "pygambit liap: Lyapunov function minimisation",
+    "gambit-enumpoly": "pygambit enumpoly: polynomial systems over supports",
+}
+
+# True where the method enumerates every solution of its kind (an empty answer then proves none).
+_EXHAUSTIVE = {"gambit-enumpure", "gambit-enummixed", "gambit-lp"}
+
+
+def gambit_methods(concept: str, n_players: int) -> dict[str, str]:
+    """pygambit methods offered for a concept and number of players."""
+    if concept == "pure":
+        names = ["gambit-enumpure"]
+    elif concept == "zero-sum":
+        names = ["gambit-lp"] if n_players == 2 else []
+    elif concept == "nash":
+        names = ["gambit-lcp", "gambit-enummixed"] if n_players == 2 else []
+        names += [
+            "gambit-logit",
+            "gambit-gnm",
+            "gambit-ipa",
+            "gambit-simpdiv",
+            "gambit-liap",
+            "gambit-enumpoly",
+        ]
+    else:
+        names = []
+    return {name: _DESCRIPTIONS[name] for name in names}
+
+
+def _profiles(result: Any) -> list[Any]:
+    """The equilibrium profiles of any pygambit result object."""
+    eqs = getattr(result, "equilibria", None)
+    if eqs is None:
+        eq = getattr(result, "equilibrium", None)
+        eqs = [] if eq is None else [eq]
+    return list(eqs)
+
+
+def _to_equilibrium(game: NormalFormGame, profile: Any) -> Equilibrium:
+    strategies = []
+    for i, player in enumerate(game.players):
+        probs = np.array([float(profile[player][a]) for a in game.actions[i]])
+        probs = np.clip(probs, 0.0, None)
+        strategies.append(probs / probs.sum())
+    return make_equilibrium(game, strategies)
+
+
+def _solvers(gbt: Any) -> dict[str, Callable[[Any], Any]]:
+    nash = gbt.nash
+    return {
+        "gambit-enumpure": nash.enumpure_solve,
+        "gambit-enummixed": lambda g: nash.enummixed_solve(g, rational=False),
+        "gambit-lcp": lambda g: nash.lcp_solve(g, rational=False, stop_after=1),
+        "gambit-lp": lambda g: nash.lp_solve(g, rational=False),
+        "gambit-logit": nash.logit_solve,
+        "gambit-gnm": nash.gnm_solve,
+        "gambit-ipa": nash.ipa_solve,
+        "gambit-simpdiv": lambda g: nash.simpdiv_solve(g.mixed_strategy_profile(rational=True)),
+        "gambit-liap": lambda g: nash.liap_solve(g.mixed_strategy_profile(), maxregret=1e-9),
+        "gambit-enumpoly": lambda g: nash.enumpoly_solve(g, use_strategic=True),
+    }
+
+
+def run(game: NormalFormGame, method: str) -> tuple[list[Equilibrium], bool, str]:
+    """Run one pygambit method; returns (equilibria, exhaustive, message) for `solve`."""
+    if method not in _DESCRIPTIONS:
+        raise InputError(f"method: unknown method {method!r}")
+    gbt = _import_pygambit(f"method {method}")
+    gbt_game = game.to_pygambit()
+    try:
+        result = _solvers(gbt)[method](gbt_game)
+    except (RuntimeError, ValueError, ArithmeticError) as exc:
+        return [], False, f"pygambit raised {type(exc).__name__}: {exc}"
+    eqs = [_to_equilibrium(game, p) for p in _profiles(result)]
+    message = "" if getattr(result, "success", True) else "pygambit reported no success"
+    return eqs, method in _EXHAUSTIVE, message

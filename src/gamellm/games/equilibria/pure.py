@@ -1,0 +1,104 @@
+"""Pure-strategy solutions for any number of players, vectorised over the payoff array.
+
+A joint action is a pure Nash equilibrium when every player's payoff there equals the maximum
+along that player's own axis (its best-response value against the others' actions). One pass of
+`max(axis=i)` per player finds all of them at once, which is what makes 10^6 joint actions cheap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from gamellm.errors import InputError
+from gamellm.games.equilibria.result import Equilibrium
+from gamellm.games.normal_form import NormalFormGame
+
+
+def default_tolerance(game: NormalFormGame) -> float:
+    """Ties are payoffs within 1e-12 of each other, relative to the payoff scale."""
+    return 1e-12 * max(1.0, float(np.abs(game.payoffs).max()))
+
+
+def _pure_equilibrium(
+    game: NormalFormGame, idx: tuple[int, ...], best: list[np.ndarray]
+) -> Equilibrium:
+    payoffs = np.array([game.payoffs[(i, *idx)] for i in range(game.n_players)])
+    regrets = np.array(
+        [
+            max(0.0, float(best[i][(*idx[:i], 0, *idx[i + 1 :])] - payoffs[i]))
+            for i in range(game.n_players)
+        ]
+    )
+    return Equilibrium(strategies=game.pure_profile(idx), payoffs=payoffs, regrets=regrets)
+
+
+def best_response_values(game: NormalFormGame) -> list[np.ndarray]:
+    """For each player i, the max of its payoff along axis i (kept as a length-1 axis)."""
+    return [game.payoffs[i].max(axis=i, keepdims=True) for i in range(game.n_players)]
+
+
+def pure_nash_indices(game: NormalFormGame, tol: float | None = None) -> np.ndarray:
+    """All pure Nash equilibria as an `(k, N)` array of action indices, in lexicographic order."""
+    tol = default_tolerance(game) if tol is None else float(tol)
+    mask = np.ones(game.shape, dtype=bool)
+    scratch = np.empty(game.shape, dtype=bool)
+    for i in range(game.n_players):
+        u = game.payoffs[i]
+        best = u.max(axis=i, keepdims=True)
+        if tol > 0:
+            best = best - tol
+        np.greater_equal(u, best, out=scratch)
+        mask &= scratch
+    return np.argwhere(mask)
+
+
+def pure_nash(game: NormalFormGame, tol: float | None = None) -> list[Equilibrium]:
+    """Every pure Nash equilibrium (regrets are exact: at most `tol`, normally 0)."""
+    indices = pure_nash_indices(game, tol)
+    if len(indices) == 0:
+        return []
+    best = best_response_values(game)
+    return [_pure_equilibrium(game, tuple(int(a) for a in idx), best) for idx in indices]
+
+
+def team_weights(game: NormalFormGame, weights: Sequence[float] | None) -> np.ndarray:
+    """Validate per-player weights of the team objective (default: all ones, the total payoff)."""
+    if weights is None:
+        return np.ones(game.n_players)
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (game.n_players,):
+        raise InputError(
+            f"weights: expected {game.n_players} numbers (one per player), got {w.shape}"
+        )
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
+        raise InputError("weights: expected finite, non-negative numbers, not all zero")
+    return w
+
+
+def team_values(game: NormalFormGame, weights: Sequence[float] | None = None) -> np.ndarray:
+    """The team objective at every joint action: the weighted sum of the players' payoffs."""
+    w = team_weights(game, weights)
+    return np.tensordot(w, game.payoffs, axes=1)
+
+
+def team_optimum_indices(
+    game: NormalFormGame, weights: Sequence[float] | None = None, tol: float | None = None
+) -> np.ndarray:
+    """All joint actions maximising the team objective, `(k, N)`, lexicographic order."""
+    values = team_values(game, weights)
+    tol = default_tolerance(game) * game.n_players if tol is None else float(tol)
+    return np.argwhere(values >= values.max() - tol)
+
+
+def team_optimum(
+    game: NormalFormGame, weights: Sequence[float] | None = None, tol: float | None = None
+) -> list[Equilibrium]:
+    """Every joint action maximising the (weighted) total payoff — the paper's cooperative case.
+
+    Each comes with its Nash regrets, which tell whether a player would gain by deviating.
+    """
+    indices = team_optimum_indices(game, weights, tol)
+    best = best_response_values(game)
+    return [_pure_equilibrium(game, tuple(int(a) for a in idx), best) for idx in indices]

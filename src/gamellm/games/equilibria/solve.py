@@ -1,0 +1,232 @@
+"""One entry point, `solve(game, concept, method)`, over every solution concept and method.
+
+Concepts: "nash" (mixed Nash), "pure" (all pure Nash), "team" (cooperative optimum),
+"zero-sum" (value and maximin strategies by LP), "correlated" (welfare-maximising correlated
+equilibrium by LP). Each concept has an "auto" method that picks a sound default and, where a
+method can come back empty-handed, falls back to the next one.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from gamellm.errors import InputError, RunError
+from gamellm.games.equilibria import bimatrix, gambit, lp, pure
+from gamellm.games.equilibria.result import (
+    FOUND,
+    INACCURATE,
+    NONE_EXISTS,
+    NOT_FOUND,
+    Equilibrium,
+    SolveResult,
+)
+from gamellm.games.equilibria.selection import order_equilibria
+from gamellm.games.normal_form import NormalFormGame, pygambit_available
+
+CONCEPTS: tuple[str, ...] = ("nash", "pure", "team", "zero-sum", "correlated")
+
+# Accuracy a returned equilibrium must reach, relative to the payoff scale.
+PURE_REGRET_TOL = 1e-9
+MIXED_REGRET_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class _Attempt:
+    """The outcome of one method: equilibria found, and whether it enumerates exhaustively."""
+
+    equilibria: list[Equilibrium]
+    exhaustive: bool
+    message: str = ""
+
+
+Method = Callable[[NormalFormGame], _Attempt]
+
+
+def _own_methods(concept: str, n_players: int) -> dict[str, str]:
+    """Methods implemented in gamellm, name -> one-line description."""
+    if concept == "team":
+        return {"argmax": "argmax of the (weighted) total payoff over all joint actions"}
+    if concept == "pure":
+        return {"enumeration": "vectorised best-response test over the payoff array (any N)"}
+    if concept == "zero-sum":
+        return {"linprog": "maximin linear programs solved by scipy HiGHS (2 players)"}
+    if concept == "correlated":
+        return {"linprog": "welfare-maximising correlated equilibrium LP (scipy HiGHS)"}
+    if n_players == 2:
+        return {
+            "lemke-howson": "one equilibrium, lexicographic Lemke–Howson (degenerate-safe)",
+            "vertex-enumeration": "all extreme equilibria by best-response polytope vertices",
+            "support-enumeration": "equilibria with equal-size supports (nondegenerate games)",
+        }
+    return {}
+
+
+def methods(concept: str, n_players: int = 2) -> dict[str, str]:
+    """Every method available for a concept (including pygambit's when it is installed)."""
+    if concept not in CONCEPTS:
+        raise InputError(
+            f"concept: unknown concept {concept!r} (choose from {', '.join(CONCEPTS)})"
+        )
+    out = {"auto": "a sound default with fallbacks"}
+    out.update(_own_methods(concept, n_players))
+    if pygambit_available():
+        out.update(gambit.gambit_methods(concept, n_players))
+    return out
+
+
+def all_method_names() -> dict[str, list[str]]:
+    """For `--help`: concept -> method names (2-player and N-player together)."""
+    out: dict[str, list[str]] = {}
+    for concept in CONCEPTS:
+        names = list(methods(concept, 2))
+        names += [m for m in methods(concept, 3) if m not in names]
+        out[concept] = names
+    return out
+
+
+def _regret_tolerance(game: NormalFormGame, eq: Equilibrium) -> float:
+    scale = max(1.0, float(abs(game.payoffs).max()))
+    return (PURE_REGRET_TOL if eq.is_pure else MIXED_REGRET_TOL) * scale
+
+
+def _run(
+    game: NormalFormGame, concept: str, method: str, weights: Sequence[float] | None
+) -> _Attempt:
+    """Run one named method (never "auto")."""
+    if method.startswith("gambit-"):
+        return _Attempt(*gambit.run(game, method))
+    try:
+        if concept == "team":
+            return _Attempt(pure.team_optimum(game, weights), exhaustive=True)
+        if concept == "pure":
+            return _Attempt(pure.pure_nash(game), exhaustive=True)
+        if concept == "zero-sum":
+            return _Attempt([lp.zero_sum(game)], exhaustive=True)
+        if concept == "correlated":
+            return _Attempt([lp.correlated_equilibrium(game, weights)], exhaustive=True)
+        if method == "lemke-howson":
+            return _Attempt(*bimatrix.lemke_howson_robust(game))
+        if method == "vertex-enumeration":
+            return _Attempt(bimatrix.vertex_enumeration(game), exhaustive=True)
+        if method == "support-enumeration":
+            return _Attempt(bimatrix.support_enumeration(game), exhaustive=False)
+    except RunError as exc:
+        return _Attempt([], exhaustive=False, message=str(exc))
+    raise InputError(f"method: unknown method {method!r} for concept {concept!r}")
+
+
+def _auto_chain(game: NormalFormGame, concept: str, want_all: bool) -> list[str]:
+    """The methods "auto" tries, in order, until one finds something."""
+    if concept == "team":
+        return ["argmax"]
+    if concept == "pure":
+        return ["enumeration"]
+    if concept in ("zero-sum", "correlated"):
+        return ["linprog"]
+    if game.n_players == 2:
+        if bimatrix.vertex_enumeration_feasible(game):
+            return ["vertex-enumeration", "lemke-howson"]
+        return ["lemke-howson"]
+    if not pygambit_available():
+        raise InputError(
+            f"concept nash: mixed Nash equilibria of a {game.n_players}-player game need pygambit: "
+            "install 'gamellm[gambit]' or use --concept pure|team|correlated"
+        )
+    return gambit.N_PLAYER_CHAIN
+
+
+def solve(
+    game: NormalFormGame,
+    concept: str = "nash",
+    method: str = "auto",
+    *,
+    select: str = "welfare",
+    weights: Sequence[float] | None = None,
+    want_all: bool = True,
+) -> SolveResult:
+    """Solve `game` for a solution concept; the selected equilibrium comes first in the result.
+
+    `weights` weigh the players in the team objective and in welfare selection. `want_all=False`
+    lets "auto" prefer a method that finds one equilibrium quickly (e.g. Lemke–Howson for a
+    large bimatrix game). Invalid input (unknown concept or method, a 3-player "nash" without
+    pygambit, a non-constant-sum game for "zero-sum") raises `InputError`; a method that finds
+    nothing returns `success=False` (or, for an exhaustive method, `status=NONE_EXISTS`).
+    """
+    if not isinstance(game, NormalFormGame):
+        raise InputError(f"game: expected a NormalFormGame, got {type(game).__name__}")
+    available = methods(concept, game.n_players)
+    if method not in available:
+        raise InputError(
+            f"method: unknown method {method!r} for concept {concept!r} with {game.n_players} "
+            f"players (choose from {', '.join(available)})"
+        )
+    if weights is not None:
+        weights = list(pure.team_weights(game, weights))
+    if concept == "zero-sum" and (game.n_players != 2 or not game.is_constant_sum()):
+        raise InputError(
+            "concept zero-sum: needs a 2-player constant-sum game (the payoffs must add up to "
+            "the same number at every joint action); use --concept nash or correlated"
+        )
+    chain = _auto_chain(game, concept, want_all) if method == "auto" else [method]
+    start = time.perf_counter()
+    attempts: list[str] = []
+    found: list[Equilibrium] = []
+    used = chain[0]
+    exhaustive = False
+    rejected = 0
+    for name in chain:
+        used = name
+        attempt = _run(game, concept, name, weights)
+        good = attempt.equilibria
+        if concept not in ("team",):
+            good = [e for e in attempt.equilibria if e.max_regret <= _regret_tolerance(game, e)]
+        rejected += len(attempt.equilibria) - len(good)
+        attempts.append(
+            f"{name}: {len(good)} found"
+            + (f", {len(attempt.equilibria) - len(good)} rejected (regret)" if rejected else "")
+            + (f" ({attempt.message})" if attempt.message else "")
+        )
+        if good:
+            found = good
+            exhaustive = attempt.exhaustive
+            break
+        if attempt.exhaustive and not attempt.equilibria:
+            exhaustive = True
+            break
+    ordered = order_equilibria(game, found, rule=select, weights=weights)
+    elapsed = time.perf_counter() - start
+    if ordered:
+        status, success = FOUND, True
+        message = f"{len(ordered)} {'solution' if len(ordered) == 1 else 'solutions'} found"
+    elif rejected:
+        status, success = INACCURATE, False
+        message = f"{rejected} candidate(s) failed the regret check"
+    elif exhaustive:
+        status, success = NONE_EXISTS, True
+        message = f"the game has no {_describe(concept)}"
+    else:
+        status, success = NOT_FOUND, False
+        message = f"no {_describe(concept)} found by {', '.join(chain)}"
+    return SolveResult(
+        game=game,
+        concept=concept,
+        method=used,
+        equilibria=ordered,
+        success=success,
+        status=status,
+        message=message,
+        elapsed=elapsed,
+        attempts=attempts,
+    )
+
+
+def _describe(concept: str) -> str:
+    return {
+        "nash": "Nash equilibrium",
+        "pure": "pure Nash equilibrium",
+        "team": "team optimum",
+        "zero-sum": "zero-sum solution",
+        "correlated": "correlated equilibrium",
+    }[concept]

@@ -1,0 +1,553 @@
+"""Normal-form games: labelled players and actions, payoffs as an `(n_players, A1, ..., AN)` array.
+
+A `NormalFormGame` is immutable and validated on construction, so every solver can trust it.
+It is built from arrays, from the JSON/YAML game file format, or from a table of joint-action rows
+(what a language model returns when it scores each joint action). Conversions to and from nashpy
+and pygambit are one call each; both libraries are optional imports.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gamellm.errors import InputError
+
+Profile = Sequence[np.ndarray]
+
+
+def _label_list(field: str, labels: Any) -> tuple[str, ...]:
+    """Validate a list of labels: non-empty strings (numbers are accepted), unique."""
+    if isinstance(labels, str | bytes) or not isinstance(labels, Sequence):
+        raise InputError(f"{field}: expected a list of labels, got {type(labels).__name__}")
+    out: list[str] = []
+    for k, label in enumerate(labels):
+        if isinstance(label, bool) or not isinstance(label, str | int | float):
+            raise InputError(f"{field}[{k}]: expected a string label, got {type(label).__name__}")
+        text = str(label).strip()
+        if not text:
+            raise InputError(f"{field}[{k}]: empty label")
+        if text in out:
+            raise InputError(f"{field}: duplicate label {text!r}")
+        out.append(text)
+    return tuple(out)
+
+
+def _first_bad_index(arr: np.ndarray) -> tuple[int, ...]:
+    """Index of the first non-finite entry of `arr` (which must have one)."""
+    return tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+
+
+def _as_float_array(field: str, value: Any) -> np.ndarray:
+    """Convert nested lists to a float array with errors that name the field."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{field}: not a rectangular array of numbers ({exc})") from None
+    if arr.dtype == object:
+        raise InputError(f"{field}: not a rectangular array of numbers")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class NormalFormGame:
+    """A finite game in normal form.
+
+    `payoffs[i][a1, ..., aN]` is player i's payoff (higher is better) when player j plays action
+    index `aj`. Construct with `NormalFormGame(players, actions, payoffs)` or one of the
+    `from_*` class methods; all of them validate and raise `InputError` naming the bad field.
+    """
+
+    players: tuple[str, ...]
+    actions: tuple[tuple[str, ...], ...]
+    payoffs: np.ndarray
+    name: str = ""
+
+    def __init__(
+        self,
+        players: Sequence[str],
+        actions: Sequence[Sequence[str]],
+        payoffs: Any,
+        name: str = "",
+    ) -> None:
+        players_t = _label_list("players", players)
+        if len(players_t) < 2:
+            raise InputError(f"players: a game needs at least 2 players, got {len(players_t)}")
+        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
+            raise InputError("actions: expected one list of action labels per player")
+        if len(actions) != len(players_t):
+            raise InputError(
+                f"actions: expected {len(players_t)} action lists (one per player), "
+                f"got {len(actions)}"
+            )
+        actions_t = []
+        for i, acts in enumerate(actions):
+            labels = _label_list(f"actions[{i}] ({players_t[i]})", acts)
+            if not labels:
+                raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
+            actions_t.append(labels)
+        arr = _as_float_array("payoffs", payoffs)
+        shape = (len(players_t), *(len(a) for a in actions_t))
+        if arr.shape != shape:
+            raise InputError(
+                f"payoffs: expected shape {shape} from players/actions, got {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            idx = _first_bad_index(arr)
+            raise InputError(
+                f"payoffs[{players_t[idx[0]]}][{']['.join(map(str, idx[1:]))}]: "
+                f"not a finite number ({arr[idx]})"
+            )
+        arr = np.ascontiguousarray(arr)
+        arr.setflags(write=False)
+        object.__setattr__(self, "players", players_t)
+        object.__setattr__(self, "actions", tuple(actions_t))
+        object.__setattr__(self, "payoffs", arr)
+        object.__setattr__(self, "name", str(name))
+
+    # ----------------------------------------------------------------- basic properties
+    @property
+    def n_players(self) -> int:
+        """Number of players N."""
+        return len(self.players)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Number of actions of each player, `(A1, ..., AN)`."""
+        return tuple(len(a) for a in self.actions)
+
+    @property
+    def n_joint_actions(self) -> int:
+        """Number of joint actions, `A1 * ... * AN`."""
+        return math.prod(self.shape)
+
+    def __repr__(self) -> str:
+        dims = "x".join(map(str, self.shape))
+        label = f" {self.name!r}" if self.name else ""
+        return f"NormalFormGame{label}({dims}, players={list(self.players)})"
+
+    def player_index(self, player: str | int) -> int:
+        """Index of a player given by label or index; InputError if unknown."""
+        if isinstance(player, int) and not isinstance(player, bool):
+            if 0 <= player < self.n_players:
+                return player
+            raise InputError(f"player: index {player} out of range 0..{self.n_players - 1}")
+        try:
+            return self.players.index(str(player))
+        except ValueError:
+            raise InputError(
+                f"player: unknown player {player!r} (players: {', '.join(self.players)})"
+            ) from None
+
+    def action_index(self, player: str | int, action: str | int) -> int:
+        """Index of one player's action given by label or index; InputError if unknown."""
+        i = self.player_index(player)
+        acts = self.actions[i]
+        if isinstance(action, int) and not isinstance(action, bool):
+            if 0 <= action < len(acts):
+                return action
+            raise InputError(f"action of {self.players[i]}: index {action} out of range")
+        try:
+            return acts.index(str(action))
+        except ValueError:
+            raise InputError(
+                f"action of {self.players[i]}: unknown action {action!r} "
+                f"(actions: {', '.join(acts)})"
+            ) from None
+
+    def joint_index(self, joint: Mapping[str, str | int] | Sequence[str | int]) -> tuple[int, ...]:
+        """Action indices of a joint action given as {player: action} or in player order."""
+        if isinstance(joint, Mapping):
+            unknown = [p for p in joint if str(p) not in self.players]
+            if unknown:
+                raise InputError(f"joint action: unknown player {unknown[0]!r}")
+            missing = [p for p in self.players if p not in joint]
+            if missing:
+                raise InputError(f"joint action: no action for player {missing[0]!r}")
+            return tuple(self.action_index(i, joint[p]) for i, p in enumerate(self.players))
+        if isinstance(joint, str | bytes) or len(joint) != self.n_players:
+            raise InputError(f"joint action: expected {self.n_players} actions in player order")
+        return tuple(self.action_index(i, a) for i, a in enumerate(joint))
+
+    def joint_labels(self, indices: Sequence[int]) -> dict[str, str]:
+        """The joint action with these action indices as {player: action label}."""
+        return {
+            p: self.actions[i][int(a)]
+            for i, (p, a) in enumerate(zip(self.players, indices, strict=True))
+        }
+
+    def payoff(self, joint: Mapping[str, str | int] | Sequence[str | int]) -> dict[str, float]:
+        """Every player's payoff at one joint action."""
+        idx = self.joint_index(joint)
+        return {p: float(self.payoffs[(i, *idx)]) for i, p in enumerate(self.players)}
+
+    # ----------------------------------------------------------------- mixed profiles
+    def check_profile(self, profile: Sequence[Any]) -> tuple[np.ndarray, ...]:
+        """Validate a mixed profile (one probability vector per player) and return float arrays."""
+        if len(profile) != self.n_players:
+            raise InputError(f"profile: expected {self.n_players} strategies, got {len(profile)}")
+        out = []
+        for i, s in enumerate(profile):
+            arr = _as_float_array(f"profile[{self.players[i]}]", s)
+            if arr.shape != (self.shape[i],):
+                raise InputError(
+                    f"profile[{self.players[i]}]: expected {self.shape[i]} probabilities, "
+                    f"got shape {arr.shape}"
+                )
+            if not np.all(np.isfinite(arr)) or np.any(arr < -1e-12) or abs(arr.sum() - 1) > 1e-6:
+                raise InputError(f"profile[{self.players[i]}]: not a probability vector")
+            out.append(arr)
+        return tuple(out)
+
+    def action_values(self, profile: Profile, player: int) -> np.ndarray:
+        """Expected payoff of each pure action of `player` against the others' mixed strategies."""
+        values = self.payoffs[player]
+        # Contract the other players' axes from the last one down, so axis numbers stay valid.
+        for j in reversed(range(self.n_players)):
+            if j != player:
+                values = np.tensordot(values, profile[j], axes=([j], [0]))
+        return np.asarray(values, dtype=float)
+
+    def expected_payoffs(self, profile: Profile) -> np.ndarray:
+        """Each player's expected payoff under independent mixed strategies."""
+        return np.array(
+            [float(self.action_values(profile, i) @ profile[i]) for i in range(self.n_players)]
+        )
+
+    def regrets(self, profile: Profile) -> np.ndarray:
+        """Each player's gain from the best unilateral pure deviation (0 at a Nash equilibrium)."""
+        out = np.empty(self.n_players)
+        for i in range(self.n_players):
+            values = self.action_values(profile, i)
+            out[i] = max(0.0, float(values.max() - values @ profile[i]))
+        return out
+
+    def pure_profile(self, indices: Sequence[int]) -> tuple[np.ndarray, ...]:
+        """The mixed profile that plays the given action indices with probability one."""
+        out = []
+        for n, a in zip(self.shape, indices, strict=True):
+            s = np.zeros(n)
+            s[int(a)] = 1.0
+            out.append(s)
+        return tuple(out)
+
+    def is_constant_sum(self, tol: float = 1e-9) -> bool:
+        """True if the players' payoffs add up to the same constant at every joint action."""
+        total = self.payoffs.sum(axis=0)
+        scale = max(1.0, float(np.abs(self.payoffs).max()))
+        return bool(np.ptp(total) <= tol * scale)
+
+    # ----------------------------------------------------------------- constructors
+    @classmethod
+    def from_arrays(
+        cls,
+        *matrices: Any,
+        players: Sequence[str] | None = None,
+        actions: Sequence[Sequence[str]] | None = None,
+        name: str = "",
+    ) -> NormalFormGame:
+        """Build from one payoff array per player (e.g. `from_arrays(A, B)` for a bimatrix game).
+
+        Labels default to `P1, P2, ...` and `a1, a2, ...` per player.
+        """
+        if len(matrices) == 1:
+            stacked = _as_float_array("payoffs", matrices[0])
+        else:
+            arrays = [_as_float_array(f"payoffs[{k}]", m) for k, m in enumerate(matrices)]
+            shapes = {a.shape for a in arrays}
+            if len(shapes) != 1:
+                raise InputError(f"payoffs: the players' arrays differ in shape: {sorted(shapes)}")
+            stacked = np.stack(arrays)
+        if stacked.ndim < 3:
+            raise InputError(
+                "payoffs: expected one array per player with one axis per player "
+                f"(shape (N, A1, ..., AN)), got shape {stacked.shape}"
+            )
+        n = stacked.shape[0]
+        if players is None:
+            players = [f"P{i + 1}" for i in range(n)]
+        if actions is None:
+            actions = [[f"a{k + 1}" for k in range(m)] for m in stacked.shape[1:]]
+        return cls(players, actions, stacked, name=name)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> NormalFormGame:
+        """Build from the game-file structure: players, actions, payoffs (by player or in order)."""
+        if not isinstance(data, Mapping):
+            raise InputError(
+                f"game: expected an object with players/actions/payoffs, got {type(data).__name__}"
+            )
+        for key in ("players", "actions", "payoffs"):
+            if key not in data:
+                raise InputError(f"{key}: missing field")
+        players = _label_list("players", data["players"])
+        actions = data["actions"]
+        if isinstance(actions, Mapping):  # {player: [actions]} is accepted as well
+            unknown = [p for p in actions if str(p) not in players]
+            if unknown:
+                raise InputError(f"actions: unknown player {unknown[0]!r}")
+            missing = [p for p in players if p not in actions]
+            if missing:
+                raise InputError(f"actions: no action list for player {missing[0]!r}")
+            actions = [actions[p] for p in players]
+        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
+            raise InputError("actions: expected one list of action labels per player")
+        if len(actions) != len(players):
+            raise InputError(
+                f"actions: expected {len(players)} action lists (one per player), "
+                f"got {len(actions)}"
+            )
+        for i, acts in enumerate(actions):
+            if not _label_list(f"actions[{i}] ({players[i]})", acts):
+                raise InputError(f"actions[{i}] ({players[i]}): empty action list")
+        raw = data["payoffs"]
+        if isinstance(raw, Mapping):
+            unknown = [p for p in raw if str(p) not in players]
+            if unknown:
+                raise InputError(
+                    f"payoffs: unknown player {unknown[0]!r} (players: {', '.join(players)})"
+                )
+            missing = [p for p in players if p not in raw]
+            if missing:
+                raise InputError(f"payoffs: no payoffs for player {missing[0]!r}")
+            per_player = [raw[p] for p in players]
+        elif isinstance(raw, Sequence) and not isinstance(raw, str | bytes):
+            if len(raw) != len(players):
+                raise InputError(
+                    f"payoffs: expected one array per player ({len(players)}), got {len(raw)}"
+                )
+            per_player = list(raw)
+        else:
+            raise InputError("payoffs: expected {player: nested list} or a list in player order")
+        shape = tuple(len(a) for a in actions)
+        arrays = []
+        for p, value in zip(players, per_player, strict=True):
+            arr = _as_float_array(f"payoffs.{p}", value)
+            if arr.shape != shape:
+                raise InputError(
+                    f"payoffs.{p}: expected shape {shape} from actions, got {arr.shape}"
+                )
+            if not np.all(np.isfinite(arr)):
+                idx = _first_bad_index(arr)
+                raise InputError(
+                    f"payoffs.{p}[{']['.join(map(str, idx))}]: not a finite number ({arr[idx]})"
+                )
+            arrays.append(arr)
+        name = data.get("name", "")
+        return cls(players, actions, np.stack(arrays), name=str(name) if name is not None else "")
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> NormalFormGame:
+        """Read a game file (JSON, or YAML by extension `.yaml`/`.yml`)."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise InputError(
+                f"game file {str(path)!r}: cannot read ({exc.strerror or exc})"
+            ) from None
+        except UnicodeDecodeError:
+            raise InputError(f"game file {str(path)!r}: not UTF-8 text") from None
+        if path.suffix.lower() in (".yaml", ".yml"):
+            import yaml
+
+            try:
+                data = yaml.safe_load(text)
+            except yaml.YAMLError as exc:
+                line = getattr(getattr(exc, "problem_mark", None), "line", None)
+                where = f" at line {line + 1}" if line is not None else ""
+                raise InputError(f"game file {str(path)!r}: invalid YAML{where}") from None
+        else:
+            try:
+                data = json.loads(text)
+            except json.JSONDecodeError as exc:
+                raise InputError(
+                    f"game file {str(path)!r}: invalid JSON at line {exc.lineno} "
+                    f"column {exc.colno}: "
+                    f"{exc.msg}"
+                ) from None
+        game = cls.from_dict(data)
+        if not game.name:
+            object.__setattr__(game, "name", path.stem)
+        return game
+
+    @classmethod
+    def from_table(
+        cls,
+        players: Sequence[str],
+        actions: Sequence[Sequence[str]] | Mapping[str, Sequence[str]],
+        rows: Iterable[Mapping[str, Any]],
+        name: str = "",
+    ) -> NormalFormGame:
+        """Build from joint-action rows, e.g. what a language model returns when scoring.
+
+        Each row is `{"actions": {player: action} | [a1, ..., aN], "payoffs": {player: value} |
+        [v1, ..., vN]}`. Every joint action must appear exactly once: a missing or repeated joint
+        action is an `InputError` (payoffs are never invented).
+        """
+        players_t = _label_list("players", players)
+        if isinstance(actions, Mapping):
+            missing = [p for p in players_t if p not in actions]
+            if missing:
+                raise InputError(f"actions: no action list for player {missing[0]!r}")
+            actions = [actions[p] for p in players_t]
+        # Validate labels by building an all-zero game first.
+        shell = cls(players_t, actions, np.zeros((len(players_t), *(len(a) for a in actions))))
+        values = np.full((shell.n_players, *shell.shape), np.nan)
+        seen = np.zeros(shell.shape, dtype=bool)
+        for r, row in enumerate(rows):
+            if not isinstance(row, Mapping):
+                raise InputError(f"rows[{r}]: expected an object with actions and payoffs")
+            if "actions" not in row or "payoffs" not in row:
+                key = "actions" if "actions" not in row else "payoffs"
+                raise InputError(f"rows[{r}].{key}: missing field")
+            try:
+                idx = shell.joint_index(row["actions"])
+            except InputError as exc:
+                raise InputError(f"rows[{r}].actions: {exc}") from None
+            if seen[idx]:
+                raise InputError(
+                    f"rows[{r}].actions: joint action {shell.joint_labels(idx)} appears twice"
+                )
+            pays = row["payoffs"]
+            if isinstance(pays, Mapping):
+                unknown = [p for p in pays if str(p) not in players_t]
+                if unknown:
+                    raise InputError(f"rows[{r}].payoffs: unknown player {unknown[0]!r}")
+                missing = [p for p in players_t if p not in pays]
+                if missing:
+                    raise InputError(f"rows[{r}].payoffs: no payoff for player {missing[0]!r}")
+                pays = [pays[p] for p in players_t]
+            if isinstance(pays, str | bytes) or not isinstance(pays, Sequence):
+                raise InputError(f"rows[{r}].payoffs: expected {{player: number}} or a list")
+            if len(pays) != shell.n_players:
+                raise InputError(
+                    f"rows[{r}].payoffs: expected {shell.n_players} numbers, got {len(pays)}"
+                )
+            for i, v in enumerate(pays):
+                if isinstance(v, bool) or not isinstance(v, int | float):
+                    raise InputError(
+                        f"rows[{r}].payoffs.{players_t[i]}: expected a number, got {v!r}"
+                    )
+                if not math.isfinite(v):
+                    raise InputError(f"rows[{r}].payoffs.{players_t[i]}: not a finite number ({v})")
+                values[(i, *idx)] = float(v)
+            seen[idx] = True
+        if not seen.all():
+            missing_idx = tuple(int(k) for k in np.argwhere(~seen)[0])
+            raise InputError(
+                f"rows: no row for joint action {shell.joint_labels(missing_idx)} "
+                f"({int((~seen).sum())} of {seen.size} missing)"
+            )
+        return cls(players_t, shell.actions, values, name=name)
+
+    # ----------------------------------------------------------------- export
+    def to_dict(self) -> dict[str, Any]:
+        """The game-file structure (payoffs keyed by player), ready for `json.dump`."""
+        out: dict[str, Any] = {}
+        if self.name:
+            out["name"] = self.name
+        out["players"] = list(self.players)
+        out["actions"] = [list(a) for a in self.actions]
+        out["payoffs"] = {p: self.payoffs[i].tolist() for i, p in enumerate(self.players)}
+        return out
+
+    def to_table(self) -> list[dict[str, Any]]:
+        """One row per joint action: {"actions": {player: action}, "payoffs": {player: value}}."""
+        rows = []
+        for idx in itertools.product(*(range(n) for n in self.shape)):
+            rows.append(
+                {
+                    "actions": self.joint_labels(idx),
+                    "payoffs": {
+                        p: float(self.payoffs[(i, *idx)]) for i, p in enumerate(self.players)
+                    },
+                }
+            )
+        return rows
+
+    def with_payoffs(self, payoffs: Any) -> NormalFormGame:
+        """Same players and actions, new payoff array (validated)."""
+        return NormalFormGame(self.players, self.actions, payoffs, name=self.name)
+
+    # ----------------------------------------------------------------- nashpy / pygambit
+    def to_nashpy(self) -> Any:
+        """A `nashpy.Game` (two players only; nashpy is an optional dependency)."""
+        if self.n_players != 2:
+            raise InputError(f"to_nashpy: nashpy handles 2 players, this game has {self.n_players}")
+        try:
+            import nashpy
+        except ImportError:
+            raise InputError("to_nashpy: nashpy is not installed (pip install nashpy)") from None
+        return nashpy.Game(np.array(self.payoffs[0]), np.array(self.payoffs[1]))
+
+    @classmethod
+    def from_nashpy(
+        cls,
+        game: Any,
+        players: Sequence[str] | None = None,
+        actions: Sequence[Sequence[str]] | None = None,
+        name: str = "",
+    ) -> NormalFormGame:
+        """Build from a `nashpy.Game` (its two payoff matrices)."""
+        a, b = game.payoff_matrices
+        return cls.from_arrays(a, b, players=players, actions=actions, name=name)
+
+    def to_pygambit(self, exact: bool = False) -> Any:
+        """A `pygambit.StrategicGame` with the same labels (the optional `gambit` extra).
+
+        Payoffs are passed as Python floats (pygambit stores them as decimals); with `exact=True`
+        they become fractions, exact for integer and short-decimal payoffs.
+        """
+        gbt = _import_pygambit("to_pygambit")
+        arrays: list[Any] = [np.array(self.payoffs[i], dtype=float) for i in range(self.n_players)]
+        if exact:
+            to_fraction = np.vectorize(
+                lambda v: Fraction(v).limit_denominator(10**9), otypes=[object]
+            )
+            arrays = [to_fraction(a) for a in arrays]
+        game = gbt.StrategicGame.from_arrays(*arrays, title=self.name or "gamellm game")
+        default_players = list(game.players)
+        game.relabel_players(dict(zip(default_players, self.players, strict=True)))
+        for i, player in enumerate(self.players):
+            default_actions = game.get_strategies(player)
+            game.relabel_strategies(
+                player, dict(zip(default_actions, self.actions[i], strict=True))
+            )
+        return game
+
+    @classmethod
+    def from_pygambit(cls, game: Any) -> NormalFormGame:
+        """Build from a strategic-form pygambit game (labels kept)."""
+        players = [str(p) for p in game.players]
+        actions = [[str(s) for s in game.get_strategies(p)] for p in players]
+        arrays = [np.asarray(a, dtype=float) for a in game.to_arrays(dtype=float)]
+        return cls(players, actions, np.stack(arrays), name=str(game.title or ""))
+
+
+def _import_pygambit(what: str) -> Any:
+    """Import pygambit or raise an InputError saying how to install it."""
+    try:
+        import pygambit
+    except ImportError:
+        raise InputError(
+            f"{what}: pygambit is not installed (pip install 'gamellm[gambit]')"
+        ) from None
+    return pygambit
+
+
+def pygambit_available() -> bool:
+    """True when the optional pygambit package can be imported."""
+    try:
+        import pygambit  # noqa: F401
+    except ImportError:
+        return False
+    return True
