@@ -8,6 +8,7 @@ and pygambit are one call each; both libraries are optional imports.
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import json
 import math
@@ -545,9 +546,5 @@ def _import_pygambit(what: str) -> Any:
 
 
 def pygambit_available() -> bool:
-    """True when the optional pygambit package can be imported."""
-    try:
-        import pygambit  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    """True when the optional pygambit package is installed (found without importing it)."""
+    return importlib.util.find_spec("pygambit") is not None

@@ -170,9 +170,14 @@ def solve(
             "the same number at every joint action); use --concept nash or correlated"
         )
     chain = _auto_chain(game, concept, want_all) if method == "auto" else [method]
+    # With 3+ players "auto" adds the (exhaustive, cheap) pure equilibria to pygambit's mixed one.
+    with_pure = method == "auto" and concept == "nash" and game.n_players > 2
+    _warm_imports(chain)  # one-off library imports are not part of the solve time
     start = time.perf_counter()
     attempts: list[str] = []
-    found: list[Equilibrium] = []
+    found: list[Equilibrium] = pure.pure_nash(game) if with_pure else []
+    if with_pure:
+        attempts.append(f"enumeration: {len(found)} pure found")
     used = chain[0]
     exhaustive = False
     rejected = 0
@@ -180,21 +185,24 @@ def solve(
         used = name
         attempt = _run(game, concept, name, weights)
         good = attempt.equilibria
-        if concept not in ("team",):
+        if concept != "team":
             good = [e for e in attempt.equilibria if e.max_regret <= _regret_tolerance(game, e)]
-        rejected += len(attempt.equilibria) - len(good)
+        bad = len(attempt.equilibria) - len(good)
+        rejected += bad
         attempts.append(
             f"{name}: {len(good)} found"
-            + (f", {len(attempt.equilibria) - len(good)} rejected (regret)" if rejected else "")
+            + (f", {bad} rejected (regret)" if bad else "")
             + (f" ({attempt.message})" if attempt.message else "")
         )
         if good:
-            found = good
+            found = _deduplicate([*found, *good])
             exhaustive = attempt.exhaustive
             break
         if attempt.exhaustive and not attempt.equilibria:
             exhaustive = True
             break
+    if with_pure:
+        used = f"enumeration+{used}"
     ordered = order_equilibria(game, found, rule=select, weights=weights)
     elapsed = time.perf_counter() - start
     if ordered:
@@ -220,6 +228,26 @@ def solve(
         elapsed=elapsed,
         attempts=attempts,
     )
+
+
+def _warm_imports(chain: Sequence[str]) -> None:
+    """Import the libraries a chain needs (pygambit alone takes about a second) before timing."""
+    if any(name.startswith("gambit-") for name in chain):
+        import pygambit  # noqa: F401
+    if "linprog" in chain:
+        import scipy.optimize  # noqa: F401
+
+
+def _deduplicate(equilibria: list[Equilibrium]) -> list[Equilibrium]:
+    """Drop equilibria equal (to 1e-6) to an earlier one, e.g. a mixed method's pure answer."""
+    seen: set[tuple[float, ...]] = set()
+    out = []
+    for eq in equilibria:
+        key = tuple(round(float(p), 6) for s in eq.strategies for p in s)
+        if key not in seen:
+            seen.add(key)
+            out.append(eq)
+    return out
 
 
 def _describe(concept: str) -> str:

@@ -1,0 +1,142 @@
+"""`gamellm solve GAME.json`: solve a normal-form game file and print its equilibria.
+
+A thin layer over `gamellm.games.solve`: a readable table by default, one JSON object with
+`--json`. Exit 0 when the method ran to completion (also when the game has no equilibrium of the
+asked kind: `"equilibria": []`), 1 when a method found nothing although one may exist, 2 for
+bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from gamellm.cli._output import emit_json, note
+from gamellm.errors import InputError
+from gamellm.games import NormalFormGame, solve
+from gamellm.games.equilibria.result import INACCURATE, NOT_FOUND, Equilibrium, SolveResult
+from gamellm.games.equilibria.selection import SELECTION_RULES
+from gamellm.games.equilibria.solve import CONCEPTS, all_method_names
+
+
+def _methods_epilog() -> str:
+    lines = ["methods per concept (pygambit's 'gambit-*' methods appear when it is installed):"]
+    for concept, names in all_method_names().items():
+        lines.append(f"  {concept:<11} {', '.join(names)}")
+    lines.append("nash with 3+ players needs pygambit: pip install 'gamellm[gambit]'")
+    return "\n".join(lines)
+
+
+def register(subparsers: Any) -> None:
+    """Add the `solve` sub-command."""
+    parser = subparsers.add_parser(
+        "solve",
+        help="solve a normal-form game file (JSON or YAML)",
+        description="Compute equilibria of a normal-form game file.",
+        epilog=_methods_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("game", metavar="GAME", help="game file (.json, .yaml or .yml)")
+    parser.add_argument(
+        "--concept",
+        default="nash",
+        metavar="C",
+        help=f"solution concept: {'|'.join(CONCEPTS)} (default: nash)",
+    )
+    parser.add_argument("--method", default="auto", metavar="M", help="method (see below)")
+    parser.add_argument(
+        "--all", action="store_true", help="print every equilibrium found, not one selected"
+    )
+    parser.add_argument(
+        "--select",
+        default="welfare",
+        metavar="RULE",
+        help=f"selection rule: {'|'.join(SELECTION_RULES)} (default: welfare)",
+    )
+    parser.add_argument(
+        "--weights",
+        default=None,
+        metavar="W1,W2,...",
+        help="player weights for the team objective and welfare selection",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.set_defaults(func=run)
+
+
+def _parse_weights(text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        return [float(w) for w in text.split(",")]
+    except ValueError:
+        raise InputError(f"--weights: expected comma-separated numbers, got {text!r}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of `gamellm solve`."""
+    if args.concept not in CONCEPTS:
+        raise InputError(
+            f"--concept: unknown concept {args.concept!r} (choose from {', '.join(CONCEPTS)})"
+        )
+    game = NormalFormGame.from_file(args.game)
+    result = solve(
+        game,
+        concept=args.concept,
+        method=args.method,
+        select=args.select,
+        weights=_parse_weights(args.weights),
+        want_all=args.all,
+    )
+    if args.json:
+        emit_json(result.to_dict(all_equilibria=args.all))
+    else:
+        print(render_table(result, all_equilibria=args.all))
+    if result.status in (NOT_FOUND, INACCURATE):
+        note(f"gamellm solve: failed: {result.message}")
+        return 1
+    if not result.equilibria:
+        note(f"gamellm solve: {result.message}")
+    return 0
+
+
+def _strategy_text(game: NormalFormGame, i: int, probs: Any) -> str:
+    parts = [f"{a} {p:.4g}" for a, p in zip(game.actions[i], probs, strict=True) if p > 1e-12]
+    if len(parts) == 1:
+        return parts[0].rsplit(" ", 1)[0]
+    return ", ".join(parts)
+
+
+def _render_equilibrium(game: NormalFormGame, k: int, eq: Equilibrium) -> list[str]:
+    lines = [f"#{k}  max regret {eq.max_regret:.3g}"]
+    width = max(len(p) for p in game.players)
+    for i, player in enumerate(game.players):
+        lines.append(
+            f"    {player:<{width}}  {_strategy_text(game, i, eq.strategies[i]):<30}"
+            f"  payoff {eq.payoffs[i]:.6g}  regret {eq.regrets[i]:.3g}"
+        )
+    if eq.value is not None:
+        lines.append(f"    value ({game.players[0]}) {eq.value:.6g}")
+    if eq.distribution is not None:
+        lines.append("    joint distribution:")
+        for row in eq.to_dict(game)["distribution"]:
+            joint = ", ".join(f"{p}={a}" for p, a in row["actions"].items())
+            lines.append(f"      {row['probability']:.4g}  {joint}")
+    return lines
+
+
+def render_table(result: SolveResult, all_equilibria: bool = False) -> str:
+    """A readable summary of a result (the default output of `gamellm solve`)."""
+    game = result.game
+    dims = "x".join(map(str, game.shape))
+    title = game.name or "game"
+    shown = result.equilibria if all_equilibria else result.equilibria[:1]
+    lines = [
+        f"{title}: {game.n_players} players, {dims} actions",
+        f"concept {result.concept}, method {result.method}, {result.elapsed * 1000:.3g} ms: "
+        f"{result.message}",
+    ]
+    if len(result.equilibria) > len(shown):
+        lines.append(f"showing the selected one of {len(result.equilibria)} (use --all for all)")
+    for k, eq in enumerate(shown, start=1):
+        lines.extend(_render_equilibrium(game, k, eq))
+    return "\n".join(lines)
