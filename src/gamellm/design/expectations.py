@@ -236,7 +236,17 @@ def check_expectation(
         return CheckResult([failed])
     results = [_check_no_collision(motion)]
     results += [_CHECKS[c.name](motion, c.args) for c in conditions]
-    return CheckResult(results)
+    return CheckResult([_signed(r) for r in results])
+
+
+def _signed(result: ConditionResult) -> ConditionResult:
+    """Make the margin's sign agree with the verdict (positive iff the condition holds)."""
+    margin = result.margin
+    if result.ok and not margin > 0:
+        margin = 1e-9
+    elif not result.ok and not margin < 0:
+        margin = -1e-9
+    return ConditionResult(result.name, result.ok, margin, result.text)
 
 
 def _gap(m: Motion, a: str, b: str) -> np.ndarray:
@@ -312,7 +322,7 @@ def _check_overtake(m: Motion, args: Mapping[str, Any]) -> ConditionResult:
     else:
         sign = 1.0 if want == "right" else -1.0
         dy = m.py(b) - m.py(a)
-        side_margin = sign * dy_pass if side is not None else float(np.max(sign * dy))
+        side_margin = -sign * dy_pass if side is not None else float(np.max(sign * dy))
     margin = min(end_margin, side_margin)
     if overtook and (want is None or side == want):
         return ConditionResult(

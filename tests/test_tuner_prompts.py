@@ -1,0 +1,80 @@
+"""The motion template: slots from the data file, schema, validation, rendering, no values."""
+
+from __future__ import annotations
+
+import re
+
+import jsonschema
+import pytest
+
+from gamellm.design.tuner_prompts import load_template, motion_template
+
+CARS = ["Red", "Green"]
+LANES = ["left", "right"]
+
+
+def _answer(**overrides):
+    template = motion_template(CARS, LANES)
+    data = {}
+    for car in CARS:
+        data[car] = {}
+        for slot in template.slots[car]:
+            data[car][slot.key] = 0.6 if slot.kind == "num" else slot.options[0]
+    for key, value in overrides.items():
+        car, slot = key.split("__")
+        data[car][slot] = value
+    return template, data
+
+
+def test_template_has_number_and_choice_slots_per_car_with_lane_names():
+    template = motion_template(CARS, LANES)
+    kinds = {s.kind for s in template.slots["Green"]}
+    assert kinds == {"num", "choice"}
+    lane_slot = next(s for s in template.slots["Green"] if s.key == "lane")
+    assert lane_slot.options == ("left", "right")
+    assert "Green aims to drive in the {CHOICE: [left, right]} lane." in template.text()
+
+
+def test_a_valid_answer_renders_a_description_without_slots():
+    template, data = _answer(Green__lane="right", Green__speed=0.9)
+    jsonschema.validate(data, template.schema())
+    values = template.validate(data)
+    text = template.render(values)
+    assert "Green aims to drive in the right lane." in text
+    assert "Green aims to drive at 0.9 m/s." in text
+    assert "[NUM" not in text and "{CHOICE" not in text
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"Green__lane": "{CHOICE: [left, right]}"}, "unfilled slot"),
+        ({"Green__speed": None}, "unfilled slot"),
+        ({"Green__speed": float("nan")}, "finite"),
+        ({"Green__lane": "middle"}, "not one of"),
+        ({"Green__colour": "blue"}, "unknown slot"),
+    ],
+)
+def test_bad_answers_are_rejected_with_a_reason(override, message):
+    template, data = _answer(**override)
+    with pytest.raises(ValueError, match=message):
+        template.validate(data)
+
+
+def test_missing_or_unknown_cars_are_rejected():
+    template, data = _answer()
+    del data["Red"]
+    with pytest.raises(ValueError, match="Red: missing"):
+        template.validate(data)
+    _, data = _answer()
+    data["Blue"] = {}
+    with pytest.raises(ValueError, match="unknown car"):
+        template.validate(data)
+
+
+def test_prompts_suggest_no_cost_values():
+    """Paper §3.1.1: no values or orders of magnitude for the cost parameters in any prompt."""
+    for name in ("motion_system.txt", "motion_user.txt", "cost_system.txt", "cost_user.txt",
+                 "cost_params.txt", "cost_history.txt", "motion_feedback.txt"):
+        text = load_template(name)
+        assert not re.search(r"\d", text), f"{name} contains a number"
