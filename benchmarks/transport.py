@@ -1,0 +1,63 @@
+"""Transport benchmark: wall time and figures of the no-LLM planners on the 24 test episodes.
+
+Prints JSON lines: one per planner (seconds for all 24 episodes, seconds per decision, TR, EI
+against `single`), and one ratio line comparing game-rollout's per-decision time with the
+heuristic's (its peer in the same process). Run: `.venv/bin/python benchmarks/transport.py`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+from gamellm.envs.transport_episodes import load_layouts
+from gamellm.experiments.transport_episode import agents_for, run_transport_episode
+from gamellm.experiments.transport_metrics import transport_summary
+from gamellm.planners.transport_heuristic import TransportHeuristicPlanner
+from gamellm.planners.transport_rollout import TransportRolloutPlanner
+
+
+def run(name: str, planner) -> tuple[list[dict], float]:
+    layouts = load_layouts()
+    t0 = time.perf_counter()
+    records = [
+        run_transport_episode(lay, planner, episode=i, seed=i, n_agents=agents_for(name))
+        for i, lay in enumerate(layouts)
+    ]
+    return records, time.perf_counter() - t0
+
+
+def main() -> None:
+    results = {}
+    single, _ = run("single", TransportHeuristicPlanner("single"))
+    for name, planner in (
+        ("single", TransportHeuristicPlanner("single")),
+        ("heuristic", TransportHeuristicPlanner("heuristic")),
+        ("game-rollout", TransportRolloutPlanner()),
+    ):
+        records, seconds = run(name, planner)
+        summary = transport_summary(records, None if name == "single" else single)
+        decisions = sum(r["decisions"] for r in records)
+        results[name] = seconds / decisions
+        print(json.dumps({
+            "bench": "transport_24_episodes",
+            "planner": name,
+            "seconds": round(seconds, 4),
+            "decisions": decisions,
+            "seconds_per_decision": round(seconds / decisions, 6),
+            "transport_rate": round(summary["transport_rate"], 4),
+            "ci95": [round(v, 4) for v in summary["ci95"]],
+            "ei": None if summary["ei"] is None else round(summary["ei"], 4),
+            "ei_ci95": summary["ei_ci95"] and [round(v, 4) for v in summary["ei_ci95"]],
+            "frames_mean": round(summary["frames_mean"], 1),
+        }))
+    print(json.dumps({
+        "bench": "transport_decision_time_ratio",
+        "numerator": "game-rollout",
+        "denominator": "heuristic",
+        "ratio": round(results["game-rollout"] / results["heuristic"], 1),
+    }))
+
+
+if __name__ == "__main__":
+    main()
