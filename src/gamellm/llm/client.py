@@ -142,8 +142,14 @@ class LLMClient:
                 reply = self.backend.generate(conversation, schema_json, params)
             except Exception as exc:
                 self.stats.add(failures=1, latency_s=time.perf_counter() - attempt_started)
-                self._log(messages=conversation, response=None, error=str(exc), attempt=attempt,
-                          cached=False, latency_s=time.perf_counter() - attempt_started)
+                self._log(
+                    messages=conversation,
+                    response=None,
+                    error=str(exc),
+                    attempt=attempt,
+                    cached=False,
+                    latency_s=time.perf_counter() - attempt_started,
+                )
                 raise
             attempt_latency = time.perf_counter() - attempt_started
             prompt_tokens += reply.prompt_tokens
@@ -157,17 +163,30 @@ class LLMClient:
                 data = parse_answer(reply.text, schema, validate) if schema is not None else None
             except OutputRejected as exc:
                 errors.append(str(exc))
-                self._log(messages=conversation, response=reply.text, error=str(exc),
-                          attempt=attempt, cached=False, latency_s=attempt_latency,
-                          usage=_usage(reply))
+                self._log(
+                    messages=conversation,
+                    response=reply.text,
+                    error=str(exc),
+                    attempt=attempt,
+                    cached=False,
+                    latency_s=attempt_latency,
+                    usage=_usage(reply),
+                )
                 conversation = [
                     *conversation,
                     {"role": "assistant", "content": reply.text},
                     {"role": "user", "content": repair_prompt(str(exc))},
                 ]
                 continue
-            self._log(messages=conversation, response=reply.text, error=None, attempt=attempt,
-                      cached=False, latency_s=attempt_latency, usage=_usage(reply))
+            self._log(
+                messages=conversation,
+                response=reply.text,
+                error=None,
+                attempt=attempt,
+                cached=False,
+                latency_s=attempt_latency,
+                usage=_usage(reply),
+            )
             if use_cache and first_key is not None:
                 self._get_cache().put(first_key, reply)
             return LLMResponse(
@@ -202,8 +221,15 @@ class LLMClient:
             return None
         latency = time.perf_counter() - started
         self.stats.add(cache_hits=1, latency_s=latency)
-        self._log(messages=conversation, response=hit.text, error=None, attempt=0, cached=True,
-                  latency_s=latency, usage=_usage(hit))
+        self._log(
+            messages=conversation,
+            response=hit.text,
+            error=None,
+            attempt=0,
+            cached=True,
+            latency_s=latency,
+            usage=_usage(hit),
+        )
         return LLMResponse(
             text=hit.text,
             data=data,
