@@ -1,0 +1,223 @@
+"""What happened in a solved game, as data and as text (the tuning loop feeds it to the LLM).
+
+Computed on a fine re-integration between knots: who is ahead at the end, lane changes (who,
+when, from/to, side), overtakes (who passed whom, on which side, when), minimum distance,
+speeds reached versus targets, collisions and road-edge violations. Cars drive towards +x, so
+"left" is +y.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import permutations
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from gamellm.games.trajectory.validate import check_between_knots
+
+if TYPE_CHECKING:
+    from gamellm.games.trajectory.scenario import Scenario
+    from gamellm.games.trajectory.solver import TrajectoryResult
+
+SUBSTEPS = 10
+
+
+@dataclass
+class BehaviourSummary:
+    """Machine-readable behaviour of a solution; `text()` gives the same in sentences."""
+
+    ahead_at_end: str
+    order_at_end: list[str]
+    lane_changes: list[dict[str, Any]] = field(default_factory=list)
+    overtakes: list[dict[str, Any]] = field(default_factory=list)
+    min_distance: float | None = None
+    min_distance_pair: list[str] = field(default_factory=list)
+    min_distance_t: float | None = None
+    speeds: dict[str, dict[str, float]] = field(default_factory=dict)
+    lanes_at_end: dict[str, str] = field(default_factory=dict)
+    collisions: list[dict[str, Any]] = field(default_factory=list)
+    wall_violations: list[dict[str, Any]] = field(default_factory=list)
+    solved: bool = True
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready dict."""
+        return {
+            "ahead_at_end": self.ahead_at_end,
+            "order_at_end": list(self.order_at_end),
+            "lane_changes": list(self.lane_changes),
+            "overtakes": list(self.overtakes),
+            "min_distance": self.min_distance,
+            "min_distance_pair": list(self.min_distance_pair),
+            "min_distance_t": self.min_distance_t,
+            "speeds": dict(self.speeds),
+            "lanes_at_end": dict(self.lanes_at_end),
+            "collisions": list(self.collisions),
+            "wall_violations": list(self.wall_violations),
+            "solved": self.solved,
+        }
+
+    def text(self) -> str:
+        """A short English description of the motion."""
+        lines: list[str] = []
+        if not self.solved:
+            lines.append("Warning: the solver did not converge; this describes its last iterate.")
+        if len(self.order_at_end) > 1:
+            lines.append(
+                f"At the end, {self.ahead_at_end} is ahead (order front to back: "
+                f"{', '.join(self.order_at_end)})."
+            )
+        for ch in self.lane_changes:
+            lines.append(
+                f"{ch['who']} changes from the {ch['from']} lane to the {ch['to']} lane "
+                f"(to its {ch['side']}) at t = {ch['t']:.1f} s."
+            )
+        for ov in self.overtakes:
+            lines.append(
+                f"{ov['who']} overtakes {ov['whom']} on the {ov['side']} at t = {ov['t']:.1f} s."
+            )
+        if not self.overtakes and len(self.order_at_end) > 1:
+            lines.append("Nobody overtakes anybody.")
+        for name, lane in self.lanes_at_end.items():
+            sp = self.speeds[name]
+            lines.append(
+                f"{name} ends in the {lane} lane at {sp['final']:.2f} m/s (target "
+                f"{sp['target']:.2f}; range {sp['min']:.2f}-{sp['max']:.2f} m/s)."
+            )
+        if self.min_distance is not None:
+            lines.append(
+                f"Closest approach: {self.min_distance:.3f} m between "
+                f"{' and '.join(self.min_distance_pair)} at t = {self.min_distance_t:.1f} s."
+            )
+        for col in self.collisions:
+            lines.append(
+                f"COLLISION: {col['players'][0]} and {col['players'][1]} overlap by "
+                f"{col['overlap']:.3f} m at t = {col['t']:.1f} s."
+            )
+        for wv in self.wall_violations:
+            lines.append(
+                f"OFF ROAD: {wv['who']} crosses the {wv['edge']} road edge by "
+                f"{wv['overlap']:.3f} m at t = {wv['t']:.1f} s."
+            )
+        return "\n".join(lines)
+
+
+def _lane_changes(
+    name: str, t: np.ndarray, y: np.ndarray, lanes: dict[str, float]
+) -> list[dict[str, Any]]:
+    names = list(lanes)
+    centres = np.array([lanes[n] for n in names])
+    nearest = np.abs(y[:, None] - centres[None, :]).argmin(axis=1)
+    out = []
+    current = nearest[0]
+    for k in range(1, len(y)):
+        if nearest[k] != current:
+            side = "left" if centres[nearest[k]] > centres[current] else "right"
+            out.append(
+                {
+                    "who": name,
+                    "t": float(t[k]),
+                    "from": names[current],
+                    "to": names[nearest[k]],
+                    "side": side,
+                }
+            )
+            current = nearest[k]
+    return out
+
+
+def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> BehaviourSummary:
+    """Describe a solution: order, lane changes, overtakes, distances, speeds, violations."""
+    players = result.players
+    X = np.stack([result.states[p] for p in players])
+    U = np.stack([result.controls[p] for p in players])
+    game = _LightGame(scenario, result.dt, X.shape[1])
+    from gamellm.games.trajectory.validate import fine_positions
+
+    fine = fine_positions(game, X, U, SUBSTEPS)  # type: ignore[arg-type]
+    t = np.arange(fine.shape[1]) * (result.dt / SUBSTEPS)
+    order = sorted(range(len(players)), key=lambda i: -fine[i, -1, 0])
+    lanes = scenario.road.lanes
+    lane_changes: list[dict[str, Any]] = []
+    for i, name in enumerate(players):
+        lane_changes.extend(_lane_changes(name, t, fine[i, :, 1], lanes))
+    lane_changes.sort(key=lambda c: c["t"])
+    overtakes: list[dict[str, Any]] = []
+    for i, j in permutations(range(len(players)), 2):
+        rel = fine[i, :, 0] - fine[j, :, 0]
+        # i passes j: i goes from behind (rel < 0) to ahead (rel > 0)
+        crossings = np.nonzero((rel[:-1] < 0) & (rel[1:] >= 0))[0]
+        for k in crossings:
+            side = "left" if fine[i, k + 1, 1] > fine[j, k + 1, 1] else "right"
+            overtakes.append(
+                {"who": players[i], "whom": players[j], "side": side, "t": float(t[k + 1])}
+            )
+    overtakes.sort(key=lambda o: o["t"])
+    min_d: float | None = None
+    pair: list[str] = []
+    min_t: float | None = None
+    for i in range(len(players)):
+        for j in range(i + 1, len(players)):
+            d = np.hypot(fine[i, :, 0] - fine[j, :, 0], fine[i, :, 1] - fine[j, :, 1])
+            k = int(d.argmin())
+            if min_d is None or d[k] < min_d:
+                min_d, pair, min_t = float(d[k]), [players[i], players[j]], float(t[k])
+    speeds: dict[str, dict[str, float]] = {}
+    for i, name in enumerate(players):
+        v = X[i, :, 3]
+        target = (
+            float(result.params.get(name, {}).get("target_speed", np.nan))
+            if result.params
+            else float("nan")
+        )
+        speeds[name] = {
+            "initial": float(v[0]),
+            "final": float(v[-1]),
+            "min": float(v.min()),
+            "max": float(v.max()),
+            "mean": float(v.mean()),
+            "target": target,
+        }
+    checks = check_between_knots(game, X, U, SUBSTEPS)  # type: ignore[arg-type]
+    return BehaviourSummary(
+        ahead_at_end=players[order[0]],
+        order_at_end=[players[i] for i in order],
+        lane_changes=lane_changes,
+        overtakes=overtakes,
+        min_distance=min_d,
+        min_distance_pair=pair,
+        min_distance_t=min_t,
+        speeds=speeds,
+        lanes_at_end={
+            name: scenario.road.lane_of(float(X[i, -1, 1])) for i, name in enumerate(players)
+        },
+        collisions=checks["collisions"],
+        wall_violations=checks["wall_violations"],
+        solved=bool(result.success),
+    )
+
+
+class _LightGame:
+    """The attributes of TrajectoryGame the fine checks need, without the KKT pattern."""
+
+    def __init__(self, scenario: Scenario, dt: float, n_knots: int):
+        from gamellm.games.trajectory.dynamics import DYNAMICS
+
+        self.scenario = scenario
+        self.dt = dt
+        self.N = n_knots
+        self.T = n_knots - 1
+        self.M = len(scenario.players)
+        self.dynamics = DYNAMICS[scenario.dynamics]()
+        self.nx = self.dynamics.n_x
+        self.players = scenario.players
+        self.radii = np.array([p.radius for p in scenario.player_specs])
+
+    def edge_profile(self, which: str) -> tuple[np.ndarray, np.ndarray]:
+        road = self.scenario.road
+        points = road.lower_edge if which == "lower" else road.upper_edge
+        if points:
+            arr = np.array(points, dtype=float)
+            return arr[:, 0].copy(), arr[:, 1].copy()
+        wall = road.walls[0] if which == "lower" else road.walls[1]
+        return np.zeros(1), np.array([wall], dtype=float)

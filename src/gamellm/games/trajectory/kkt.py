@@ -1,0 +1,191 @@
+"""The stacked KKT residual of all players and its sparse Jacobian.
+
+Player i's Lagrangian is L_i = J_i(x^i, u^i) + P(X; λ, ρ) + ν_iᵀ D_i, where D_i stacks its
+dynamics x_{t+1} − f(x_t, u_t) and P is the augmented-Lagrangian term of the shared inequality
+constraints, P = Σ_j [max(0, λ_j + ρ c_j)² − λ_j²] / (2ρ), with one multiplier per constraint
+shared by the players it involves (ALGAMES's choice). The residual stacks, for every player,
+∇_{x^i, u^i} L_i and D_i. Its Jacobian has a fixed sparsity pattern, computed once in
+`KKTPattern`; each Newton step fills the nonzeros with one vectorised pass and `np.bincount`
+(no Python loop over knots) and hands a CSC matrix to SuperLU.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class Evaluation:
+    """Everything one residual evaluation computed, reused to build the Jacobian."""
+
+    residual: FloatArray
+    X: FloatArray
+    U: FloatArray
+    NU: FloatArray
+    A: FloatArray
+    B: FloatArray
+    dyn: FloatArray  # (M, T, 4) dynamics defects
+    cons: list[tuple[FloatArray, FloatArray, FloatArray | None]]
+    c_all: FloatArray
+    lam_hat: FloatArray
+    active: FloatArray
+
+    @property
+    def merit(self) -> float:
+        """Mean absolute residual (ALGAMES's line-search merit)."""
+        return float(np.abs(self.residual).mean())
+
+
+class KKTPattern:
+    """Fixed sparsity pattern of the KKT Jacobian and the map from entry groups to CSC slots."""
+
+    def __init__(self, game: TrajectoryGame):
+        self.game = game
+        g = game
+        M, T, nx = g.M, g.T, g.nx
+        rows: list[np.ndarray] = []
+        cols: list[np.ndarray] = []
+
+        def add(r: np.ndarray, c: np.ndarray, symmetric: bool = False) -> None:
+            r, c = np.broadcast_arrays(r, c)
+            rows.append(r.ravel())
+            cols.append(c.ravel())
+            if symmetric:
+                rows.append(c.ravel())
+                cols.append(r.ravel())
+
+        self.primal_idx = np.concatenate([g.idx_x[:, 1:].ravel(), g.idx_u.ravel()])
+        add(self.primal_idx, self.primal_idx)  # cost Hessian diagonal + regularisation
+        add(g.idx_nu.ravel(), g.idx_nu.ravel())  # dual regularisation
+        add(g.idx_nu, g.idx_x[:, 1:], symmetric=True)  # ∂D/∂x_{t+1} = I
+        add(g.idx_nu[:, 1:, :, None], g.idx_x[:, 1:-1, None, :], symmetric=True)  # −A_t, t ≥ 1
+        add(g.idx_nu[:, :, :, None], g.idx_u[:, :, None, :], symmetric=True)  # −B_t
+        y_idx = np.concatenate([g.idx_x[:, :-1], g.idx_u], axis=-1)  # (M, T, 6): (x_t, u_t)
+        hr = np.broadcast_to(y_idx[:, :, :, None], (M, T, nx + g.nu, nx + g.nu))
+        hc = np.broadcast_to(y_idx[:, :, None, :], (M, T, nx + g.nu, nx + g.nu))
+        self.hess_keep = ((hr >= 0) & (hc >= 0)).ravel()
+        add(hr.ravel()[self.hess_keep], hc.ravel()[self.hess_keep])  # −Σ ν ∇²f
+        for fam in g.families:
+            d = fam.deps
+            add(d[:, :, None], d[:, None, :])  # constraint curvature ρ g gᵀ + λ̂ ∇²c
+        all_r = np.concatenate(rows)
+        all_c = np.concatenate(cols)
+        n = g.n
+        lin = all_c.astype(np.int64) * n + all_r
+        uniq, inverse = np.unique(lin, return_inverse=True)
+        self.inverse = inverse
+        self.nnz = uniq.size
+        self.indices = (uniq % n).astype(np.int32)
+        col_of = uniq // n
+        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(col_of, minlength=n))]).astype(
+            np.int32
+        )
+        self.n_dyn_I = g.idx_nu.size
+        self.n_entries = all_r.size
+
+    # ------------------------------------------------------------------------------ residual
+    def evaluate(
+        self,
+        w: FloatArray,
+        x0: FloatArray,
+        costs: CostArrays,
+        lam: FloatArray,
+        rho: float,
+    ) -> Evaluation:
+        """Residual of every player's stationarity plus the dynamics at unknowns w."""
+        g = self.game
+        X, U, NU = g.unpack(w, x0)
+        F, A, B = g.dynamics.jacobians(X[:, :-1], U, g.dt)
+        dyn = X[:, 1:] - F
+        e = X[:, 1:] - costs.x_goal[:, None, :]
+        gx = costs.q[:, None, :] * e
+        gx[:, -1] = costs.qf * e[:, -1]
+        gx += NU
+        gx[:, :-1] -= (A[:, 1:] * NU[:, 1:, :, None]).sum(axis=-2)
+        gu = costs.r[:, None, :] * U - (B * NU[:, :, :, None]).sum(axis=-2)
+        res = np.zeros(g.n)
+        res[g.idx_x[:, 1:]] = gx
+        res[g.idx_u] = gu
+        cons = []
+        c_parts = []
+        for fam in g.families:
+            c, grad, hess = fam.evaluate(X, U)
+            k = fam.kappa
+            cons.append((k * c, k * grad, None if hess is None else k * hess))
+            c_parts.append(cons[-1][0])
+        c_all = np.concatenate(c_parts)  # scaled: κ·c
+        shifted = lam + rho * c_all
+        lam_hat = np.maximum(shifted, 0.0)
+        active = (shifted > 0.0).astype(float)
+        deps = []
+        weights = []
+        for fam, (_, grad, _), sl in zip(g.families, cons, g.con_slices, strict=True):
+            deps.append(fam.deps.ravel())
+            weights.append((lam_hat[sl, None] * grad).ravel())
+        res += np.bincount(np.concatenate(deps), weights=np.concatenate(weights), minlength=g.n)
+        res[g.idx_nu] = dyn
+        return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active)
+
+    # ------------------------------------------------------------------------------ Jacobian
+    def shifted_constraints(
+        self, w: FloatArray, x0: FloatArray, lam: FloatArray, rho: float
+    ) -> FloatArray:
+        """λ + ρκc at unknowns w (positive = the penalty acts), without the rest of the residual."""
+        g = self.game
+        X, U, _ = g.unpack(w, x0)
+        c = np.concatenate([fam.evaluate(X, U)[0] for fam in g.families])
+        return lam + rho * g.kappa * c
+
+    def jacobian(
+        self,
+        ev: Evaluation,
+        costs: CostArrays,
+        rho: float,
+        reg: float,
+        dual_reg: float = 1e-10,
+        active: FloatArray | None = None,
+    ) -> sp.csc_matrix:
+        """Sparse Jacobian of the residual at an evaluation, with primal regularisation ``reg``.
+
+        ``active`` overrides which constraints contribute penalty curvature ρκ²∇c∇cᵀ (the solver
+        adds those that a full step would activate, so that Newton "sees" them coming).
+        """
+        active_all = ev.active if active is None else active
+        g = self.game
+        hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
+        hx[:, -1] = costs.qf
+        hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
+        diag = np.concatenate([hx.ravel(), hu.ravel()]) + reg
+        W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
+        vA = -ev.A[:, 1:].ravel()
+        vB = -ev.B.ravel()
+        parts = [
+            diag,
+            np.full(g.idx_nu.size, -dual_reg),
+            np.ones(self.n_dyn_I),
+            np.ones(self.n_dyn_I),
+            vA,
+            vA,
+            vB,
+            vB,
+            -W.ravel()[self.hess_keep],
+        ]
+        for (_, grad, hess), sl in zip(ev.cons, g.con_slices, strict=True):
+            act = active_all[sl]
+            block = (rho * act)[:, None, None] * grad[:, :, None] * grad[:, None, :]
+            if hess is not None:
+                block = block + ev.lam_hat[sl, None, None] * hess
+            parts.append(block.ravel())
+        vals = np.concatenate(parts)
+        data = np.bincount(self.inverse, weights=vals, minlength=self.nnz)
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=(g.n, g.n))

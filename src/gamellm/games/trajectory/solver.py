@@ -1,0 +1,489 @@
+"""ALGAMES-style solver: augmented-Lagrangian outer loop, Newton on the stacked KKT residual.
+
+Outer loop (at most ``max_outer``): solve the KKT system of every player's augmented Lagrangian
+for fixed (λ, ρ), then λ ← clamp(λ + ρc, 0, 1e7), ρ ← min(10ρ, 1e7) from ρ = 1. Inner loop (at
+most ``max_inner``): Newton steps on the residual with the Jacobian assembled sparsely
+(`kkt.py`) and factorised by SuperLU, primal regularisation growing with the inner iteration,
+backtracking line search on the mean absolute residual. Converged when the dynamics, constraint
+and optimality violations are all below ``tol`` (1e-3). Failure is a result with success=False
+and a message, never an exception; only invalid inputs raise `InputError`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
+from gamellm.games.trajectory.validate import check_between_knots, check_initial_state
+
+FloatArray = NDArray[np.float64]
+
+_DEBUG = bool(os.environ.get("GAMELLM_TRAJ_DEBUG"))
+LAMBDA_MAX = 1e7
+RHO_MAX = 1e7
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Tolerances and iteration limits (ALGAMES's defaults)."""
+
+    tol: float = 1e-3
+    max_outer: int = 7
+    max_inner: int = 20
+    rho0: float = 1.0
+    rho_growth: float = 10.0
+    reg0: float = 1e-7
+    reg_growth: float = 1.6
+    max_backtracks: int = 12
+    active_predictions: int = 0
+    armijo: float = 1e-4
+    between_knot_substeps: int = 10
+    between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
+
+    @classmethod
+    def from_mapping(cls, data: dict[str, Any] | None) -> SolverOptions:
+        """Options from a scenario's ``solver`` section (unknown keys are an InputError)."""
+        from gamellm.errors import InputError
+
+        if not data:
+            return cls()
+        known = set(cls.__dataclass_fields__)
+        for key, value in data.items():
+            if key not in known:
+                raise InputError(
+                    f"solver.{key}: unknown solver option (known: {', '.join(sorted(known))})"
+                )
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not np.isfinite(value)
+                or value <= 0
+            ):
+                raise InputError(f"solver.{key}: expected a positive number, got {value!r}")
+        typed = {
+            k: (int(v) if isinstance(getattr(cls(), k), int) else float(v)) for k, v in data.items()
+        }
+        return cls(**typed)
+
+
+@dataclass
+class WarmStart:
+    """Primal-dual point to start from: unknown vector, constraint multipliers, penalty."""
+
+    w: FloatArray
+    lam: FloatArray
+    rho: float
+
+
+@dataclass
+class TrajectoryResult:
+    """Outcome of one solve, in the spirit of scipy's OptimizeResult."""
+
+    success: bool
+    status: str
+    message: str
+    outer_iterations: int
+    inner_iterations: int
+    dynamics_violation: float
+    constraint_violation: float
+    optimality_violation: float
+    solve_ms: float
+    players: list[str]
+    dt: float
+    states: dict[str, FloatArray]
+    controls: dict[str, FloatArray]
+    costs: dict[str, float]
+    between_knots: dict[str, Any] = field(default_factory=dict)
+    warm: WarmStart | None = None
+    params: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def max_violation(self) -> float:
+        """Largest of the dynamics, constraint and optimality violations."""
+        return float(
+            max(self.dynamics_violation, self.constraint_violation, self.optimality_violation)
+        )
+
+    @property
+    def iterations(self) -> int:
+        """Total Newton (inner) iterations."""
+        return self.inner_iterations
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready summary including the trajectories."""
+        return {
+            "success": self.success,
+            "status": self.status,
+            "message": self.message,
+            "outer_iterations": self.outer_iterations,
+            "inner_iterations": self.inner_iterations,
+            "iterations": self.inner_iterations,
+            "dynamics_violation": self.dynamics_violation,
+            "constraint_violation": self.constraint_violation,
+            "optimality_violation": self.optimality_violation,
+            "max_violation": self.max_violation,
+            "solve_ms": self.solve_ms,
+            "costs": dict(self.costs),
+            "between_knots": self.between_knots,
+            "trajectories": {
+                name: {
+                    "t": [round(k * self.dt, 10) for k in range(self.states[name].shape[0])],
+                    "states": self.states[name].tolist(),
+                    "controls": self.controls[name].tolist(),
+                }
+                for name in self.players
+            },
+        }
+
+
+def cold_start(game: TrajectoryGame, x0: FloatArray) -> FloatArray:
+    """Straight driving with car-following braking; zero multipliers.
+
+    A constant-speed guess lets a faster car run *through* a slower one in the same lane (the
+    collision is only imposed at knots), and Newton then converges to that crossed order. So
+    the guess brakes a follower just enough to reach its leader's speed before the gap closes.
+    """
+    M, T = game.M, game.T
+    lo, hi = game.scenario.control_bounds[game.dynamics.control_names[1]]
+    U = np.zeros((M, T, game.nu))
+    X = np.empty((M, game.N, game.nx))
+    X[:, 0] = x0
+    reach = game.radii[:, None] + game.radii[None, :]
+    for t in range(T):
+        x = X[:, t]
+        dx = x[None, :, 0] - x[:, None, 0]  # [i, j]: how far j is ahead of i
+        dy = np.abs(x[None, :, 1] - x[:, None, 1])
+        closing = x[:, None, 3] - x[None, :, 3]
+        gap = np.maximum(dx - 1.25 * reach, 1e-3)
+        conflict = (dx > 0) & (dy < reach) & (closing > 0)
+        need = np.where(conflict, -(closing**2) / (2.0 * gap), 0.0)
+        U[:, t, 1] = np.clip(need.min(axis=1, initial=0.0), lo, hi)
+        U[:, t, 1] = np.maximum(U[:, t, 1], -x[:, 3] / game.dt)  # never reverse
+        X[:, t + 1] = game.dynamics.step(x, U[:, t], game.dt)
+    return game.pack(X, U)
+
+
+def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> WarmStart:
+    """Receding-horizon warm start: drop the first ``steps`` blocks, repeat the last one.
+
+    The repeated tail keeps the last control and extrapolates the state through the dynamics;
+    constraint multipliers are shifted along their knot axis the same way.
+    """
+    if steps <= 0:
+        return warm
+    steps = min(steps, game.T - 1)
+    M, T, b = game.M, game.T, game.block
+    blocks = warm.w.reshape(T, M, b)
+    shifted = np.concatenate([blocks[steps:], np.repeat(blocks[-1:], steps, axis=0)], axis=0).copy()
+    nu, nx = game.nu, game.nx
+    for s in range(T - steps, T):
+        x_prev = shifted[s - 1, :, nu : nu + nx]
+        u_last = shifted[s, :, :nu]
+        shifted[s, :, nu : nu + nx] = game.dynamics.step(x_prev, u_last, game.dt)
+    lam_parts = []
+    for fam, sl in zip(game.families, game.con_slices, strict=True):
+        lam_f = warm.lam[sl].reshape(fam.groups, T)
+        lam_parts.append(
+            np.concatenate(
+                [lam_f[:, steps:], np.repeat(lam_f[:, -1:], steps, axis=1)], axis=1
+            ).ravel()
+        )
+    return WarmStart(shifted.ravel(), np.concatenate(lam_parts), warm.rho)
+
+
+def _as_warm(game: TrajectoryGame, warm_start: Any, x0: FloatArray) -> WarmStart | None:
+    if warm_start is None:
+        return None
+    if isinstance(warm_start, TrajectoryResult):
+        warm_start = warm_start.warm
+        if warm_start is None:
+            return None
+    if isinstance(warm_start, WarmStart):
+        if warm_start.w.shape != (game.n,) or warm_start.lam.shape != (game.n_con,):
+            raise ValueError("warm start does not match this game's size")
+        return warm_start
+    raise TypeError("warm_start must be a TrajectoryResult, a WarmStart or None")
+
+
+def solve_game(
+    game: TrajectoryGame,
+    params: Any = None,
+    warm_start: Any = None,
+    *,
+    x0: FloatArray | None = None,
+    options: SolverOptions | None = None,
+) -> TrajectoryResult:
+    """Solve the open-loop generalized Nash equilibrium for parameters θ (validated here).
+
+    ``params``: None (scenario values), partial overrides or complete parameters
+    {player: {field: value}}; ``warm_start``: a previous result or `WarmStart`; ``x0``: initial
+    states (M, 4) overriding the scenario's (receding horizon).
+    """
+    start = time.perf_counter()
+    full_params = game.resolve_params(params)
+    costs = game.cost_arrays(full_params)
+    opts = options or SolverOptions.from_mapping(game.scenario.solver)
+    x0_arr = game.x0 if x0 is None else np.asarray(x0, dtype=float).reshape(game.M, game.nx)
+    problem = check_initial_state(game, x0_arr)
+    if problem:
+        U = np.zeros((game.M, game.T, game.nu))
+        X = game.rollout(x0_arr, U)
+        return _result(
+            game,
+            costs,
+            full_params,
+            X,
+            U,
+            False,
+            "infeasible_start",
+            f"initial state violates a constraint: {problem}",
+            0,
+            0,
+            np.inf,
+            np.inf,
+            np.inf,
+            start,
+            None,
+            opts,
+            check=False,
+        )
+    warm = _as_warm(game, warm_start, x0_arr)
+    if warm is None:
+        w = cold_start(game, x0_arr)
+        lam = np.zeros(game.n_con)
+        rho = opts.rho0
+    else:
+        w, lam, rho = warm.w.copy(), warm.lam.copy(), opts.rho0
+    pattern = game.pattern
+    outer = inner_total = 0
+    status, message = "max_iterations", ""
+    ev = pattern.evaluate(w, x0_arr, costs, lam, rho)
+    dyn_v = con_v = opt_v = np.inf
+    for outer in range(1, opts.max_outer + 1):
+        for inner in range(opts.max_inner):
+            if _stationary_enough(ev, game, opts.tol):
+                break
+            reg = opts.reg0 * opts.reg_growth**inner
+            step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
+            inner_total += 1
+            if step is None or not np.all(np.isfinite(step)):
+                status, message = (
+                    "numerical_failure",
+                    "the Newton system was singular or produced NaN",
+                )
+                break
+            ev, w = _line_search(pattern, ev, w, step, x0_arr, costs, lam, rho, opts)
+            if _DEBUG:
+                print(f"   inner {inner} merit {ev.merit:.3e} active {int(ev.active.sum())}")
+        if status == "numerical_failure":
+            break
+        dyn_v, con_v, opt_v = _violations(ev, game)
+        if _DEBUG:
+            print(
+                f"outer {outer} rho {rho:.0e} {inner_total} {dyn_v:.1e} {con_v:.1e} {opt_v:.1e}"
+            )
+        if dyn_v < opts.tol and con_v < opts.tol and opt_v < opts.tol:
+            status = "converged"
+            break
+        lam = np.minimum(np.maximum(lam + rho * ev.c_all, 0.0), LAMBDA_MAX)
+        rho = min(rho * opts.rho_growth, RHO_MAX)
+        ev = pattern.evaluate(w, x0_arr, costs, lam, rho)
+    dyn_v, con_v, opt_v = _violations(ev, game)
+    success = status == "converged"
+    if status == "max_iterations":
+        message = (
+            f"not converged after {outer} outer / {inner_total} Newton iterations: dynamics "
+            f"{dyn_v:.2e}, constraints {con_v:.2e}, optimality {opt_v:.2e} (tolerance {opts.tol:g})"
+        )
+        if con_v >= opts.tol:
+            message += "; the constraints may be infeasible for this set-up"
+    elif success:
+        message = f"converged in {outer} outer / {inner_total} Newton iterations"
+    X, U = ev.X, ev.U
+    return _result(
+        game,
+        costs,
+        full_params,
+        X,
+        U,
+        success,
+        status,
+        message,
+        outer,
+        inner_total,
+        dyn_v,
+        con_v,
+        opt_v,
+        start,
+        WarmStart(w, lam, rho),
+        opts,
+        check=True,
+    )
+
+
+def _newton_step(
+    pattern: Any,
+    ev: Any,
+    w: FloatArray,
+    x0: FloatArray,
+    costs: CostArrays,
+    lam: FloatArray,
+    rho: float,
+    reg: float,
+    opts: SolverOptions,
+) -> FloatArray | None:
+    """Newton direction; re-solved with the constraints a full step would newly activate.
+
+    The augmented Lagrangian is blind to inactive constraints, so a plain Newton step can jump
+    far past a bound or into another car, and backtracking then crawls. Adding the predicted
+    active set to the model (at most ``active_predictions`` times) fixes that at the cost of one
+    more factorisation on the iterations where the active set grows.
+    """
+    active = ev.active
+    step = None
+    for _ in range(opts.active_predictions + 1):
+        jac = pattern.jacobian(ev, costs, rho, reg, active=active)
+        try:
+            step = spla.splu(jac).solve(-ev.residual)
+        except RuntimeError:  # exactly singular factor
+            return None
+        if not np.all(np.isfinite(step)):
+            return None
+        predicted = pattern.shifted_constraints(w + step, x0, lam, rho) > 0.0
+        grown = predicted & (active == 0.0)
+        if not grown.any():
+            break
+        active = np.maximum(active, predicted.astype(float))
+    return step
+
+
+def _line_search(
+    pattern: Any,
+    ev: Any,
+    w: FloatArray,
+    step: FloatArray,
+    x0: FloatArray,
+    costs: CostArrays,
+    lam: FloatArray,
+    rho: float,
+    opts: SolverOptions,
+) -> tuple[Any, FloatArray]:
+    """Backtracking on the mean absolute residual; takes the last finite trial if none decreases."""
+    merit0 = ev.merit
+    alpha = 1.0
+    best = (ev, w)
+    for _ in range(opts.max_backtracks):
+        w_trial = w + alpha * step
+        trial = pattern.evaluate(w_trial, x0, costs, lam, rho)
+        if _passes_through(pattern.game, ev.X, trial.X):
+            alpha *= 0.5
+            continue
+        merit = trial.merit
+        if np.isfinite(merit):
+            best = (trial, w_trial)
+            if merit <= (1.0 - opts.armijo * alpha) * merit0:
+                if _DEBUG:
+                    print(f"      alpha {alpha:.3g}")
+                return trial, w_trial
+        alpha *= 0.5
+    return best
+
+
+def _passes_through(game: TrajectoryGame, X_old: FloatArray, X_new: FloatArray) -> bool:
+    """True if a step moves one car *through* another: at some knot the two overlap laterally
+    before and after, yet their longitudinal order flips. Overtaking needs a lateral move first;
+    the augmented Lagrangian alone would happily tunnel (cheap at small ρ, then locked in)."""
+    pairs = getattr(game.families[0], "pi", None)
+    if pairs is None:
+        return False
+    fam = game.families[0]
+    reach = fam.R  # (P, 1)
+    dx_old = X_old[fam.pi, 1:, 0] - X_old[fam.pj, 1:, 0]
+    dx_new = X_new[fam.pi, 1:, 0] - X_new[fam.pj, 1:, 0]
+    dy_old = np.abs(X_old[fam.pi, 1:, 1] - X_old[fam.pj, 1:, 1])
+    dy_new = np.abs(X_new[fam.pi, 1:, 1] - X_new[fam.pj, 1:, 1])
+    flip = (dx_old * dx_new < 0) & (dy_old < reach) & (dy_new < reach)
+    return bool(flip.any())
+
+
+def _stationary_enough(ev: Any, game: TrajectoryGame, tol: float) -> bool:
+    return float(np.abs(ev.residual).max()) < tol
+
+
+def _violations(ev: Any, game: TrajectoryGame) -> tuple[float, float, float]:
+    dyn = float(np.abs(ev.dyn).max())
+    con = float(max((ev.c_all / game.kappa).max(initial=0.0), 0.0))
+    opt = float(np.abs(ev.residual[game.primal_mask]).max())
+    return dyn, con, opt
+
+
+def _result(
+    game: TrajectoryGame,
+    costs: CostArrays,
+    params: dict[str, Any],
+    X: FloatArray,
+    U: FloatArray,
+    success: bool,
+    status: str,
+    message: str,
+    outer: int,
+    inner: int,
+    dyn_v: float,
+    con_v: float,
+    opt_v: float,
+    start: float,
+    warm: WarmStart | None,
+    opts: SolverOptions,
+    *,
+    check: bool,
+) -> TrajectoryResult:
+    between: dict[str, Any] = {}
+    if check:
+        between = check_between_knots(game, X, U, opts.between_knot_substeps, opts.between_knot_tol)
+        if success and between["collisions"]:
+            first = between["collisions"][0]
+            success = False
+            status = "collision_between_knots"
+            message = (
+                f"constraints hold at the knots but {first['players'][0]} and "
+                f"{first['players'][1]} "
+                f"overlap by {first['overlap']:.3f} m between knots at t = {first['t']:.2f} s"
+            )
+    J = game.player_costs(costs, X, U)
+    result = TrajectoryResult(
+        success=success,
+        status=status,
+        message=message,
+        outer_iterations=outer,
+        inner_iterations=inner,
+        dynamics_violation=float(dyn_v),
+        constraint_violation=float(con_v),
+        optimality_violation=float(opt_v),
+        solve_ms=(time.perf_counter() - start) * 1000.0,
+        players=list(game.players),
+        dt=game.dt,
+        states={name: X[i].copy() for i, name in enumerate(game.players)},
+        controls={name: U[i].copy() for i, name in enumerate(game.players)},
+        costs={name: float(J[i]) for i, name in enumerate(game.players)},
+        between_knots=between,
+        warm=warm,
+        params=params,
+    )
+    return result
+
+
+__all__ = [
+    "SolverOptions",
+    "TrajectoryResult",
+    "WarmStart",
+    "replace",
+    "shift_warm_start",
+    "solve_game",
+]
