@@ -356,6 +356,8 @@ def _newton_step(
             return None
         if not np.all(np.isfinite(step)):
             return None
+        if opts.active_predictions == 0:
+            break
         predicted = pattern.shifted_constraints(w + step, x0, lam, rho) > 0.0
         grown = predicted & (active == 0.0)
         if not grown.any():
