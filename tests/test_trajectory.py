@@ -1,0 +1,278 @@
+"""Trajectory games: dynamics, KKT derivatives, equilibrium correctness, feasibility, MPC."""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+from gamellm.games.trajectory import (
+    TrajectoryGame,
+    load_scenario,
+    shift_warm_start,
+    simulate_mpc,
+    solve_game,
+    summarize_behaviour,
+)
+from gamellm.games.trajectory.dynamics import Dynamics, Unicycle
+from gamellm.games.trajectory.scenario import scenario_from_dict
+from gamellm.games.trajectory.solver import cold_start
+from gamellm.games.trajectory.validate import check_between_knots
+
+TOL = 1e-3
+OVERTAKE_RIGHT = {"Green": {"target_lane": "right", "w_lane": 0.5}, "Red": {"w_lane": 5.0}}
+
+
+@pytest.fixture(scope="module")
+def highway():
+    sc = load_scenario("highway")
+    return sc, TrajectoryGame(sc)
+
+
+# ----------------------------------------------------------------------------------- dynamics
+def test_unicycle_closed_form_equals_classical_rk4():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(7, 4))
+    u = rng.normal(size=(7, 2))
+    closed = Unicycle().step(x, u, 0.1)
+    generic = Dynamics.step(Unicycle(), x, u, 0.1)  # the base class's four-stage RK4
+    assert np.allclose(closed, generic, atol=1e-13)
+
+
+def test_unicycle_derivatives_match_finite_differences():
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=(5, 4))
+    u = rng.normal(size=(5, 2))
+    nu = rng.normal(size=(5, 4))
+    dyn = Unicycle()
+    _, a, b = dyn.jacobians(x, u, 0.1)
+    _, a_fd, b_fd = Dynamics.jacobians(dyn, x, u, 0.1)
+    assert np.allclose(a, a_fd, atol=1e-7) and np.allclose(b, b_fd, atol=1e-7)
+    h = dyn.weighted_hessian(x, u, nu, 0.1)
+    h_fd = Dynamics.weighted_hessian(dyn, x, u, nu, 0.1)
+    assert np.allclose(h, h_fd, atol=1e-5)
+
+
+def test_kkt_jacobian_matches_finite_differences():
+    sc = load_scenario("b1")
+    game = TrajectoryGame(sc)
+    rng = np.random.default_rng(0)
+    w = cold_start(game, game.x0) + 0.01 * rng.standard_normal(game.n)
+    costs = game.cost_arrays(None)
+    lam = np.abs(rng.standard_normal(game.n_con))
+    pat = game.pattern
+    ev = pat.evaluate(w, game.x0, costs, lam, 3.0)
+    jac = pat.jacobian(ev, costs, 3.0, 0.0, 0.0).toarray()
+    cols = rng.choice(game.n, size=60, replace=False)
+    eps = 1e-6
+    for k in cols:
+        wp, wm = w.copy(), w.copy()
+        wp[k] += eps
+        wm[k] -= eps
+        fd = (
+            pat.evaluate(wp, game.x0, costs, lam, 3.0).residual
+            - pat.evaluate(wm, game.x0, costs, lam, 3.0).residual
+        ) / (2 * eps)
+        assert np.allclose(jac[:, k], fd, atol=1e-4 * max(1.0, np.abs(fd).max()))
+
+
+# ------------------------------------------------------------------------- solutions are right
+def _check_feasible(game: TrajectoryGame, res) -> None:
+    X = np.stack([res.states[p] for p in game.players])
+    U = np.stack([res.controls[p] for p in game.players])
+    assert np.allclose(X[:, 0], game.x0)
+    for t in range(game.T):  # dynamics, re-integrated independently of the solver
+        assert np.abs(X[:, t + 1] - game.dynamics.step(X[:, t], U[:, t], game.dt)).max() < TOL
+    assert (game.constraint_values(X, U) < TOL).all()
+    for i, j in combinations(range(game.M), 2):
+        d = np.hypot(*(X[i, 1:, :2] - X[j, 1:, :2]).T)
+        assert (d >= game.radii[i] + game.radii[j] - TOL).all()
+
+
+def _single_player_cost(game, res, params, i: int, start_u: np.ndarray) -> float:
+    """Player i's own problem with the others' trajectories fixed, solved by SLSQP (shooting)."""
+    full = game.resolve_params(params)
+    costs = game.cost_arrays(full)
+    sc = game.scenario
+    X_eq = np.stack([res.states[p] for p in game.players])
+    U_eq = np.stack([res.controls[p] for p in game.players])
+    others = [j for j in range(game.M) if j != i]
+    vlo, vhi = sc.road.speed_limits
+    (slo, shi), (alo, ahi) = sc.control_bounds["steer"], sc.control_bounds["accel"]
+    lo_x, lo_y = game.edge_profile("lower")
+    hi_x, hi_y = game.edge_profile("upper")
+
+    def rollout(z):
+        u = z.reshape(game.T, 2)
+        x = np.empty((game.N, 4))
+        x[0] = game.x0[i]
+        for t in range(game.T):
+            x[t + 1] = game.dynamics.step(x[t], u[t], game.dt)
+        return x, u
+
+    def cost(z):
+        x, u = rollout(z)
+        X, U = X_eq.copy(), U_eq.copy()
+        X[i], U[i] = x, u
+        return float(game.player_costs(costs, X, U)[i])
+
+    def cons(z):  # all ≥ 0
+        x, _ = rollout(z)
+        p = x[1:, :2]
+        out = []
+        for j in others:
+            d2 = ((p - X_eq[j, 1:, :2]) ** 2).sum(1)
+            out.append(d2 - (game.radii[i] + game.radii[j]) ** 2)
+        r = game.radii[i]
+        ylo = np.interp(p[:, 0], lo_x, lo_y) if lo_x.size > 1 else lo_y[0]
+        yhi = np.interp(p[:, 0], hi_x, hi_y) if hi_x.size > 1 else hi_y[0]
+        out += [p[:, 1] - ylo - r, yhi - r - p[:, 1], x[1:, 3] - vlo, vhi - x[1:, 3]]
+        for o in sc.obstacles:
+            out.append(((p - [o.x, o.y]) ** 2).sum(1) - (r + o.radius) ** 2)
+        return np.concatenate(out)
+
+    bounds = [(slo, shi), (alo, ahi)] * game.T
+    sol = minimize(
+        cost,
+        start_u.ravel(),
+        method="SLSQP",
+        bounds=bounds,
+        constraints=[{"type": "ineq", "fun": cons}],
+        options={"maxiter": 300, "ftol": 1e-10},
+    )
+    feasible = cons(sol.x).min() > -1e-6
+    return sol.fun if feasible else np.inf
+
+
+@pytest.mark.parametrize(
+    "name,params", [("highway", None), ("highway", OVERTAKE_RIGHT), ("b1", None)]
+)
+def test_each_player_is_optimal_with_the_others_fixed(name, params):
+    sc = load_scenario(name)
+    game = TrajectoryGame(sc)
+    res = solve_game(game, params)
+    assert res.success, res.message
+    _check_feasible(game, res)
+    for i, player in enumerate(game.players):
+        best = min(
+            _single_player_cost(game, res, params, i, res.controls[player]),
+            _single_player_cost(game, res, params, i, np.zeros((game.T, 2))),
+        )
+        eq = res.costs[player]
+        # no unilateral deviation does noticeably better (constraints hold to 1e-3 at the GNE)
+        assert best >= eq - 2e-3 - 0.02 * eq, (player, best, eq)
+
+
+def test_highway_no_overtake_green_stays_behind_without_collision(highway):
+    sc, game = highway
+    res = solve_game(game)
+    assert res.success and res.status == "converged"
+    assert res.max_violation < TOL
+    assert res.between_knots["collisions"] == []
+    summary = summarize_behaviour(res, sc)
+    assert summary.ahead_at_end == "Red" and summary.overtakes == []
+    assert summary.collisions == [] and summary.wall_violations == []
+    assert summary.min_distance >= 0.16 - 5e-3
+    # Green slows down rather than tunnelling through Red
+    assert res.states["Green"][:, 3].min() < 0.9 - 0.02
+    assert (res.states["Green"][:, 0] < res.states["Red"][:, 0]).all()
+
+
+def test_highway_overtake_on_the_right(highway):
+    sc, game = highway
+    res = solve_game(game, OVERTAKE_RIGHT)
+    assert res.success, res.message
+    _check_feasible(game, res)
+    summary = summarize_behaviour(res, sc)
+    assert res.between_knots["collisions"] == []
+    assert [(o["who"], o["whom"], o["side"]) for o in summary.overtakes] == [
+        ("Green", "Red", "right")
+    ]
+    assert summary.lanes_at_end == {"Red": "left", "Green": "right"}
+    assert any(c["who"] == "Green" and c["side"] == "right" for c in summary.lane_changes)
+    assert "Green overtakes Red on the right" in summary.text()
+
+
+def test_b3_merge_solves():
+    sc = load_scenario("b3")
+    game = TrajectoryGame(sc)
+    res = solve_game(game)
+    assert res.success, res.message
+    _check_feasible(game, res)
+    assert summarize_behaviour(res, sc).lanes_at_end["Merge"] == "right"
+
+
+def test_params_enter_without_rebuilding(highway):
+    _, game = highway
+    pattern = game.pattern
+    a = solve_game(game)
+    b = solve_game(game, {"Green": {"target_speed": 0.5}})
+    assert game.pattern is pattern
+    assert a.success and b.success
+    assert b.states["Green"][-1, 3] < a.states["Green"][-1, 3] - 0.2
+
+
+def test_warm_start_from_previous_solution_is_cheaper(highway):
+    _, game = highway
+    cold = solve_game(game)
+    warm = solve_game(game, warm_start=cold)
+    assert warm.success
+    assert warm.inner_iterations < cold.inner_iterations
+    shifted = shift_warm_start(game, cold.warm, 1)
+    assert shifted.w.shape == cold.warm.w.shape and shifted.lam.shape == cold.warm.lam.shape
+
+
+def test_mpc_closed_loop(highway):
+    sc, game = highway
+    mpc = simulate_mpc(game, None, 6)
+    assert mpc.success and mpc.steps == 6
+    X = np.stack([mpc.states[p] for p in game.players])
+    U = np.stack([mpc.controls[p] for p in game.players])
+    for t in range(6):
+        assert np.allclose(X[:, t + 1], game.dynamics.step(X[:, t], U[:, t], game.dt))
+    assert summarize_behaviour(mpc.as_trajectory_result(), sc).collisions == []
+
+
+# ------------------------------------------------------------------------------- infeasibility
+def _highway_dict(**changes):
+    sc = load_scenario("highway")
+    data = {k: v for k, v in sc.raw.items()}
+    data["players"] = [dict(p) for p in sc.raw["players"]]
+    data["road"] = dict(sc.raw["road"])
+    data.update(changes)
+    return data
+
+
+def test_car_wider_than_the_road_is_reported_not_raised():
+    data = _highway_dict()
+    data["players"][0]["radius"] = 0.25
+    game = TrajectoryGame(scenario_from_dict(data))
+    res = solve_game(game)
+    assert not res.success and res.status == "infeasible_start"
+    assert "Red" in res.message and "road edges" in res.message
+
+
+def test_road_blocked_by_obstacle_returns_failure_with_reason():
+    data = _highway_dict(obstacles=[{"x": 1.3, "y": 0.0, "radius": 0.35}])
+    data["road"]["speed_limits"] = [0.5, 1.5]  # nobody may stop in front of it
+    game = TrajectoryGame(scenario_from_dict(data))
+    res = solve_game(game)
+    assert not res.success
+    assert res.status in {"max_iterations", "numerical_failure"}
+    assert res.message
+
+
+def test_between_knot_check_catches_tunnelling(highway):
+    _, game = highway
+    X = np.zeros((2, game.N, 4))
+    U = np.zeros((2, game.T, 2))
+    X[0, :, 0] = 1.0  # Red parked at x = 1
+    X[0, :, 1] = X[1, :, 1] = 0.1
+    X[1, :, 0] = np.where(np.arange(game.N) < 10, 0.8, 1.2)  # Green jumps through
+    X[1, :, 3] = 0.0
+    U[1, 9, 1] = 0.0
+    X[1, 9, 3] = 4.0  # the speed that would carry it 0.4 m in one step
+    res = check_between_knots(game, X, U, substeps=10)
+    assert res["collisions"] and res["collisions"][0]["players"] == ["Red", "Green"]
