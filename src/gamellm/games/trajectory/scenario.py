@@ -266,6 +266,9 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     )
     # the players' own parameters must pass the same checks as a --params file
     validate_params({}, scenario)
+    from gamellm.games.trajectory.solver import SolverOptions
+
+    SolverOptions.from_mapping(scenario.solver)  # unknown or nonsense options fail on load
     return scenario
 
 
