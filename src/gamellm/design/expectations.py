@@ -34,6 +34,7 @@ from gamellm.errors import InputError
 
 COLLISION_TOLERANCE = 1e-3
 SIDES = ("left", "right")
+IMPLICIT_CONDITIONS = ("solved", "no_collision")
 
 
 @dataclass(frozen=True)
@@ -92,8 +93,17 @@ class CheckResult:
 
     @property
     def margin(self) -> float:
-        """The smallest condition margin: positive iff every condition holds."""
-        return min((c.margin for c in self.conditions), default=math.inf)
+        """The smallest condition margin: positive iff every condition holds.
+
+        The implicit conditions (solved, no collision) count only when they fail: a collision
+        constraint that is active (clearance 0) says nothing about the wanted behaviour.
+        """
+        margins = [
+            c.margin for c in self.conditions if c.name not in IMPLICIT_CONDITIONS or not c.ok
+        ]
+        if not margins:
+            return min((c.margin for c in self.conditions), default=math.inf)
+        return min(margins)
 
     def feedback(self) -> str:
         """The automatic feedback text: what was wanted and what happened."""

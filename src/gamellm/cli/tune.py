@@ -1,0 +1,181 @@
+"""`gamellm tune SCENARIO`: an LLM designs every car's cost parameters, round after round.
+
+Feedback comes from a person at the terminal (`--feedback human`, the default: an empty line or
+`ok` accepts, `quit` stops, anything else goes to the model) or from the scenario's `expect:`
+block (`--feedback auto`). Every round is written to the run folder (`--out`) as it finishes;
+`--resume` continues an interrupted run. `--json` prints one object on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any, TextIO
+
+from gamellm.cli._llm_args import add_llm_arguments, client_from_args, llm_totals, report_llm
+from gamellm.cli._output import emit_json, note
+from gamellm.design.tuner import ACCEPT, RETRY, STOP, Feedback, auto_feedback, scenario_goal, tune
+from gamellm.design.tuner_baseline import BaselineTuner
+from gamellm.design.tuner_llm import LLMTuner
+from gamellm.design.tuner_rundir import RoundRecord
+from gamellm.errors import InputError
+from gamellm.games.trajectory import load_scenario
+
+
+def _rounds(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= value <= 100:
+        raise argparse.ArgumentTypeError(f"must be between 1 and 100, got {value}")
+    return value
+
+
+def _temperature(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 <= value <= 2.0:
+        raise argparse.ArgumentTypeError(f"must be within [0, 2], got {value}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the `tune` sub-command."""
+    parser = subparsers.add_parser(
+        "tune",
+        help="let an LLM tune the cost parameters of a driving game, with feedback rounds",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name or YAML path")
+    parser.add_argument(
+        "--goal", default=None, help="the wanted behaviour (default: the scenario's goal)"
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="run folder (default: gamellm-runs/tune-SCENARIO-TIME)",
+    )
+    parser.add_argument(
+        "--rounds", type=_rounds, default=8, metavar="N", help="round cap (default 8)"
+    )
+    parser.add_argument("--seed", type=int, default=None, metavar="S", help="sampling seed")
+    parser.add_argument(
+        "--temperature",
+        type=_temperature,
+        default=0.0,
+        metavar="T",
+        help="sampling temperature (default 0: deterministic)",
+    )
+    parser.add_argument("--resume", action="store_true", help="continue the run in --out")
+    parser.add_argument(
+        "--feedback",
+        choices=("human", "auto"),
+        default="human",
+        help="who judges each round: a person (default) or the scenario's expect block",
+    )
+    parser.add_argument(
+        "--tuner",
+        choices=("llm", "baseline"),
+        default="llm",
+        help="the LLM two-stage tuner (default) or the non-LLM coordinate search",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_llm_arguments(parser)
+    parser.set_defaults(func=handle)
+
+
+def human_feedback(stdin: TextIO = sys.stdin, stderr: TextIO = sys.stderr) -> Any:
+    """Feedback from a person: the round is shown on stderr, one line is read from stdin."""
+
+    def ask(record: RoundRecord) -> Feedback:
+        print(f"\n--- round {record.round} ---", file=stderr)
+        print(record.summary_text, file=stderr)
+        if record.check is not None:
+            print("check: " + str(record.check.get("feedback", "")), file=stderr)
+        print(
+            "Feedback (empty line or 'ok' accepts, 'quit' stops, anything else is sent to the "
+            "model): ",
+            end="",
+            file=stderr,
+            flush=True,
+        )
+        line = stdin.readline()
+        if line == "":  # end of input: nobody is there to judge further rounds
+            return Feedback(STOP, "end of input")
+        text = line.strip()
+        if text.lower() in ("", "ok"):
+            return Feedback(ACCEPT, text)
+        if text.lower() in ("quit", "q", "exit", "stop"):
+            return Feedback(STOP, text)
+        return Feedback(RETRY, text)
+
+    return ask
+
+
+def _default_out(scenario_name: str) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    return Path("gamellm-runs") / f"tune-{scenario_name}-{stamp}"
+
+
+def handle(args: argparse.Namespace) -> int:
+    """Run the tuning loop as the flags say; exit 0 when it ends normally, 1 when it failed."""
+    if args.resume and args.out is None:
+        raise InputError("--resume: needs --out DIR naming the run to continue")
+    scenario = load_scenario(args.scenario)
+    goal = scenario_goal(scenario, args.goal)
+    out = Path(args.out) if args.out is not None else _default_out(scenario.name)
+    client = None
+    if args.tuner == "llm":
+        out.mkdir(parents=True, exist_ok=True)
+        client = client_from_args(args, run_dir=out)
+        tuner: Any = LLMTuner(client, scenario, goal, temperature=args.temperature, seed=args.seed)
+    else:
+        tuner = BaselineTuner(scenario, seed=0 if args.seed is None else args.seed)
+    feedback = auto_feedback if args.feedback == "auto" else human_feedback()
+
+    def progress(record: RoundRecord) -> None:
+        state = (
+            "met"
+            if record.expectation_met
+            else ("solved" if record.solve.get("success") else "unsolved")
+        )
+        note(f"round {record.round}: {state}; files in {out / f'round_{record.round:02d}'}")
+
+    settings = {
+        "model": getattr(client, "model", None),
+        "seed": args.seed,
+        "temperature": args.temperature,
+    }
+    result = tune(
+        scenario,
+        tuner,
+        out,
+        goal=goal,
+        rounds=args.rounds,
+        feedback=feedback,
+        feedback_mode=args.feedback,
+        resume=args.resume,
+        settings=settings,
+        on_round=progress,
+    )
+    if client is not None:
+        report_llm(client)
+    note(
+        f"tune {scenario.name}: {result.status} after {result.rounds} round(s); "
+        f"success={result.success}; {result.message}"
+    )
+    if args.json:
+        payload = result.as_dict()
+        payload["llm"] = llm_totals(client) if client is not None else None
+        emit_json(payload)
+    return 1 if result.status == "failed" else 0
+
+
+__all__ = ["ACCEPT", "RETRY", "STOP", "handle", "human_feedback", "register"]

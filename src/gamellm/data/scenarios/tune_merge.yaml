@@ -1,0 +1,31 @@
+# Cost-tuning scenario (ours): a merge. Blue drives in the right lane just behind Red, which
+# drives in the left lane at the same speed; Blue must get into the left lane ahead of Red.
+name: tune_merge
+description: >
+  Merge: Blue, slightly behind Red in the right lane, moves into the left lane in front of Red.
+goal: >
+  Two cars drive side by side on a two-lane highway at 0.7 m/s: Red in the left lane, Blue in the
+  right lane, 0.15 m behind Red. Blue merges into the left lane in front of Red. Red stays in the
+  left lane.
+expect:
+  lane_at_end: {who: Blue, lane: left}
+  ahead_at_end: {who: Blue, of: Red}
+  stays_in_lane: {who: Red, lane: left}
+dt: 0.1
+horizon: 50
+road:
+  lanes: {left: 0.1, right: -0.1}
+  walls: [-0.2, 0.2]
+  speed_limits: [0.0, 1.5]
+control_bounds:
+  steer: [-2.0, 2.0]
+  accel: [-2.5, 2.5]
+players:
+  - name: Red
+    color: red
+    x0: [0.15, 0.1, 0.0, 0.7]
+    radius: 0.08
+  - name: Blue
+    color: blue
+    x0: [0.0, -0.1, 0.0, 0.7]
+    radius: 0.08

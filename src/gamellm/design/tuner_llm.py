@@ -1,0 +1,196 @@
+"""The two-stage LLM tuner: motion descriptor (stage 1), then cost tuner (stage 2).
+
+Stage 1 keeps the conversation: the goal, then for each earlier round its description, the
+parameters it led to, what happened and the feedback. Stage 2 is asked afresh each round with the
+current description plus a compact history of earlier rounds' parameters, outcomes and feedback,
+so it can step from what it tried. Both answers are JSON checked against schemas built from the
+scenario and re-asked (quoting the error) when invalid; nothing the model writes is executed.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from gamellm.design.tuner_prompts import compact_json, fill, motion_template, param_meanings
+from gamellm.design.tuner_rundir import RoundRecord
+from gamellm.design.tuner_scene import scene_text
+from gamellm.design.tuner_schema import (
+    field_bounds,
+    lane_names,
+    optional_fields,
+    params_schema,
+    params_validator,
+    player_names,
+    required_fields,
+)
+from gamellm.games.trajectory import PARAM_FIELDS
+
+
+@dataclass
+class Proposal:
+    """One round's candidate: checked parameters, and for the LLM tuner its description."""
+
+    params: dict[str, dict[str, Any]]
+    description: str | None = None
+    description_slots: dict[str, Any] | None = None
+    llm: dict[str, Any] = field(default_factory=dict)
+
+
+def param_table(scenario: Any) -> str:
+    """One line per parameter: meaning and allowed range (no suggested values)."""
+    meanings = param_meanings()
+    bounds = field_bounds(scenario)
+    lines = []
+    for name in PARAM_FIELDS:
+        meaning = meanings.get(name, name.replace("_", " "))
+        if name == "target_lane":
+            allowed = "one of " + ", ".join(lane_names(scenario))
+        else:
+            lo, hi = bounds[name]
+            allowed = f"a number from {lo:g} to {hi:g}"
+        lines.append(f"- {name}: {meaning}; {allowed}.")
+    return "\n".join(lines)
+
+
+class LLMTuner:
+    """Proposes parameters with a language model, round after round."""
+
+    name = "llm"
+
+    def __init__(
+        self,
+        client: Any,
+        scenario: Any,
+        goal: str,
+        temperature: float = 0.0,
+        seed: int | None = None,
+        retries: int = 2,
+    ) -> None:
+        self.client = client
+        self.scenario = scenario
+        self.goal = goal
+        self.temperature = temperature
+        self.seed = seed
+        self.retries = retries
+        self.template = motion_template(player_names(scenario), lane_names(scenario))
+        self.motion_schema = self.template.schema()
+        self.params_schema = params_schema(scenario)
+        self._check_params = params_validator(scenario)
+        self._scene = scene_text(scenario)
+
+    def observe(self, record: RoundRecord) -> None:
+        """Nothing to update: the history is rebuilt from the records each round."""
+
+    # --- prompts -------------------------------------------------------------------------
+
+    def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
+        """Stage-1 conversation: goal and template, then every earlier round and its feedback."""
+        messages = [
+            {"role": "system", "content": fill("motion_system.txt")},
+            {
+                "role": "user",
+                "content": fill(
+                    "motion_user.txt",
+                    scene=self._scene,
+                    goal=self.goal,
+                    template=self.template.text(),
+                ),
+            },
+        ]
+        for record in history:
+            if record.description_slots is not None:
+                slots = json.dumps(record.description_slots, separators=(", ", ": "))
+                messages.append({"role": "assistant", "content": slots})
+            messages.append(
+                {
+                    "role": "user",
+                    "content": fill(
+                        "motion_feedback.txt",
+                        round=record.round,
+                        params=compact_json(record.params),
+                        outcome=_outcome(record),
+                        feedback=record.feedback or "(none)",
+                    ),
+                }
+            )
+        return messages
+
+    def cost_messages(
+        self, description: str, history: Sequence[RoundRecord]
+    ) -> list[dict[str, str]]:
+        """Stage-2 prompt: the description plus the earlier rounds in brief."""
+        past = "\n".join(
+            fill(
+                "cost_history.txt",
+                round=r.round,
+                params=compact_json(r.params),
+                outcome=_outcome(r),
+                feedback=r.feedback or "(none)",
+            )
+            for r in history
+        )
+        history_text = f"\nEarlier rounds, oldest first:\n{past}" if past else ""
+        return [
+            {
+                "role": "system",
+                "content": fill("cost_system.txt", param_table=param_table(self.scenario)),
+            },
+            {
+                "role": "user",
+                "content": fill(
+                    "cost_user.txt",
+                    scene=self._scene,
+                    goal=self.goal,
+                    description=description,
+                    history=history_text,
+                    required=", ".join(required_fields()),
+                    optional=", ".join(optional_fields()) or "none",
+                ),
+            },
+        ]
+
+    # --- the two calls -------------------------------------------------------------------
+
+    def _validate_motion(self, data: Any) -> dict[str, Any]:
+        values = self.template.validate(data)
+        self.template.render(values)  # raises ValueError if any slot is still unfilled
+        return values
+
+    def propose(self, history: Sequence[RoundRecord]) -> Proposal:
+        """Ask stage 1 for a description, then stage 2 for parameters; both validated."""
+        seed = None if self.seed is None else self.seed + 1000 * len(history)
+        common = {"temperature": self.temperature, "seed": seed, "retries": self.retries}
+        first = self.client.complete(
+            self.motion_messages(history),
+            schema=self.motion_schema,
+            validate=self._validate_motion,
+            max_tokens=60 * len(self.template.cars) + 120,
+            **common,
+        )
+        slots = first.data
+        description = self.template.render(slots)
+        second = self.client.complete(
+            self.cost_messages(description, history),
+            schema=self.params_schema,
+            validate=self._check_params,
+            max_tokens=110 * len(self.template.cars) + 120,
+            **common,
+        )
+        usage = {
+            "prompt_tokens": first.prompt_tokens + second.prompt_tokens,
+            "completion_tokens": first.completion_tokens + second.completion_tokens,
+            "retries": first.retries + second.retries,
+            "latency_s": round(first.latency_s + second.latency_s, 4),
+        }
+        return Proposal(second.data, description, slots, usage)
+
+
+def _outcome(record: RoundRecord) -> str:
+    if not record.solve.get("success", False):
+        return (
+            f"the solver failed ({record.solve.get('message', '')}). {record.summary_text}".strip()
+        )
+    return record.summary_text

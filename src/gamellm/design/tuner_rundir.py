@@ -1,0 +1,170 @@
+"""The run directory of a tuning run: one folder per round, written as each round finishes.
+
+Layout (every JSON file is written atomically, so an interrupted run leaves whole files only):
+
+    OUT/run.json                 settings (scenario, goal, feedback mode, tuner, seed) and status
+    OUT/history.json             every round's record, oldest first (what --resume reads)
+    OUT/params_evolution.png     the weights over rounds, log scale (paper Figure 3, right)
+    OUT/transcript.jsonl         every model call (written by the LLM layer)
+    OUT/round_NN/description.txt stage-1 motion description (LLM tuner)
+    OUT/round_NN/params.json     the parameters solved with (a valid --params file for `drive`)
+    OUT/round_NN/result.json     the solver result, trajectories included
+    OUT/round_NN/summary.json    behaviour summary (+ summary.txt), check.json, feedback.txt
+    OUT/round_NN/trajectories.png
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gamellm.errors import InputError
+
+
+def _json_safe(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else (1e308 if value > 0 else -1e308)
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def write_json(path: Path, payload: Any) -> None:
+    """Write JSON atomically (temporary file, then rename)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(_json_safe(payload), indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+@dataclass
+class RoundRecord:
+    """Everything one round produced; `feedback`/`decision` are filled once feedback is given."""
+
+    round: int
+    params: dict[str, dict[str, Any]]
+    solve: dict[str, Any]  # success, status, message, iterations, solve_ms, max_violation
+    summary: dict[str, Any]
+    summary_text: str
+    check: dict[str, Any] | None = None
+    description: str | None = None
+    description_slots: dict[str, Any] | None = None
+    feedback: str | None = None
+    decision: str | None = None  # "accept", "retry" or "stop"
+    llm: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def expectation_met(self) -> bool:
+        return bool(self.check and self.check.get("ok"))
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RoundRecord:
+        names = set(cls.__dataclass_fields__)
+        return cls(**{k: v for k, v in data.items() if k in names})
+
+
+class RunDir:
+    """Reads and writes one tuning run's folder."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+
+    @property
+    def run_file(self) -> Path:
+        return self.root / "run.json"
+
+    @property
+    def history_file(self) -> Path:
+        return self.root / "history.json"
+
+    @property
+    def evolution_plot(self) -> Path:
+        return self.root / "params_evolution.png"
+
+    @property
+    def transcript(self) -> Path:
+        return self.root / "transcript.jsonl"
+
+    def round_dir(self, number: int) -> Path:
+        path = self.root / f"round_{number:02d}"
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+
+    def create(self, settings: dict[str, Any], resume: bool) -> dict[str, Any]:
+        """Start a fresh run (refusing to overwrite one) or reopen one for --resume."""
+        if resume:
+            if not self.run_file.exists():
+                raise InputError(f"--resume: no tuning run in {self.root} (run.json missing)")
+            stored = self.read_run()
+            for key in ("scenario", "goal", "tuner"):
+                if settings.get(key) is not None and stored.get(key) != settings.get(key):
+                    raise InputError(
+                        f"--resume: {key} differs from the run in {self.root} "
+                        f"({stored.get(key)!r} there)"
+                    )
+            return stored
+        if self.run_file.exists() or self.history_file.exists():
+            raise InputError(
+                f"--out: {self.root} already holds a tuning run; use --resume or another folder"
+            )
+        self.root.mkdir(parents=True, exist_ok=True)
+        write_json(self.run_file, {**settings, "status": "running", "message": ""})
+        write_json(self.history_file, [])
+        return self.read_run()
+
+    def read_run(self) -> dict[str, Any]:
+        try:
+            data = json.loads(self.run_file.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InputError(f"--resume: cannot read {self.run_file}: {exc}") from None
+        if not isinstance(data, dict):
+            raise InputError(f"--resume: {self.run_file} is not a JSON object")
+        return data
+
+    def update_run(self, **changes: Any) -> None:
+        write_json(self.run_file, {**self.read_run(), **changes})
+
+    def read_history(self) -> list[RoundRecord]:
+        if not self.history_file.exists():
+            return []
+        try:
+            data = json.loads(self.history_file.read_text(encoding="utf-8"))
+            return [RoundRecord.from_dict(item) for item in data]
+        except (OSError, ValueError, TypeError) as exc:
+            raise InputError(f"--resume: cannot read {self.history_file}: {exc}") from None
+
+    def write_round(self, record: RoundRecord, result: dict[str, Any]) -> Path:
+        """Write a finished round's files (feedback may come later: see `write_feedback`)."""
+        folder = self.round_dir(record.round)
+        write_json(folder / "params.json", record.params)
+        write_json(folder / "result.json", result)
+        write_json(folder / "summary.json", record.summary)
+        write_text(folder / "summary.txt", record.summary_text)
+        if record.description is not None:
+            write_text(folder / "description.txt", record.description)
+        if record.check is not None:
+            write_json(folder / "check.json", record.check)
+        return folder
+
+    def write_feedback(self, record: RoundRecord) -> None:
+        folder = self.round_dir(record.round)
+        write_text(folder / "feedback.txt", f"[{record.decision}] {record.feedback or ''}")
+
+    def write_history(self, records: list[RoundRecord]) -> None:
+        write_json(self.history_file, [r.as_dict() for r in records])
