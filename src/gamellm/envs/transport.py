@@ -26,6 +26,7 @@ end after that has no effect. Simultaneous finishes resolve in agent order (Alic
 
 from __future__ import annotations
 
+import functools
 import string
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -316,11 +317,6 @@ class TransportEnv:
 
     def describe(self, include_options: bool = True, history: int = 8) -> str:
         """The perception text: state, recent history and (optionally) each agent's options."""
-        template = string.Template(
-            resources.files("gamellm.envs")
-            .joinpath("templates/transport_perception.txt")
-            .read_text()
-        )
         lay = self.layout
         rooms = "\n".join(
             f"- {r.name}: {'explored' if self.explored[i] else 'not explored yet'}"
@@ -359,18 +355,12 @@ class TransportEnv:
             for f, who, lab, out in self.history
             if out != "started"
         ][-history:]
-        options = ""
-        if include_options:
-            options = "\n".join(
-                f"{name}:\n" + format_options(labels)
-                for name, labels in self.legal_actions().items()
-            )
         team = (
             "Alice and Bob share one plan"
             if self.n_agents == 2
             else "Alice works alone"
         )
-        return template.substitute(
+        text = _template("transport_perception.txt").substitute(
             team=team,
             goal=lay.goal_text(),
             frames=self.frame,
@@ -381,8 +371,14 @@ class TransportEnv:
             objects="\n".join(objects) or "- none found yet",
             agents="\n".join(agents),
             history="\n".join(past) or "- nothing yet",
-            options=options,
-        ).rstrip() + "\n"
+        ).rstrip()
+        if include_options:
+            options = "\n".join(
+                f"{name}:\n" + format_options(labels)
+                for name, labels in self.legal_actions().items()
+            )
+            text += "\n\n" + _template("transport_options.txt").substitute(options=options).rstrip()
+        return text + "\n"
 
     def snapshot(self) -> dict[str, Any]:
         """A JSON-friendly summary of the current state (for episode records)."""
@@ -392,6 +388,14 @@ class TransportEnv:
             "targets": self.n_targets,
             "transport_rate": self.transport_rate,
         }
+
+
+@functools.cache
+def _template(name: str) -> string.Template:
+    """A perception template shipped in gamellm/envs/templates/."""
+    return string.Template(
+        resources.files("gamellm.envs").joinpath(f"templates/{name}").read_text()
+    )
 
 
 def option_letter(i: int) -> str:
