@@ -43,7 +43,7 @@ def build():  # type: ignore[no-untyped-def]
         y_goal, v_goal = GOALS[i]
 
         def state_cost(x, scale):  # type: ignore[no-untyped-def]
-            px, py, th, v = x[4 * i : 4 * i + 4]
+            _px, py, th, v = x[4 * i : 4 * i + 4]
             return 0.5 * scale * (10 * (py - y_goal) ** 2 + th**2 + (v - v_goal) ** 2)
 
         def penalties(x):  # type: ignore[no-untyped-def]
