@@ -52,13 +52,17 @@ def test_overtake_on_the_right_is_recognised_and_the_left_is_not():
 
 def test_staying_behind_fails_overtake_and_passes_no_overtake():
     n = 11
-    behind = _motion(np.full(n, 0.1), green_x=np.linspace(0.0, 0.9, n),
-                     green_v=np.linspace(0.9, 0.6, n))
+    behind = _motion(
+        np.full(n, 0.1), green_x=np.linspace(0.0, 0.9, n), green_v=np.linspace(0.9, 0.6, n)
+    )
     overtake = _check({"overtake": {"who": "Green", "whom": "Red"}}, behind)
     assert not overtake.ok and "stays behind Red" in overtake.feedback()
     ok = _check(
-        [{"no_overtake": {"who": "Green", "whom": "Red"}}, {"slows_down": {"who": "Green"}},
-         {"stays_in_lane": {"who": "Red", "lane": "left"}}],
+        [
+            {"no_overtake": {"who": "Green", "whom": "Red"}},
+            {"slows_down": {"who": "Green"}},
+            {"stays_in_lane": {"who": "Red", "lane": "left"}},
+        ],
         behind,
     )
     assert ok.ok, ok.feedback()

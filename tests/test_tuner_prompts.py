@@ -74,7 +74,14 @@ def test_missing_or_unknown_cars_are_rejected():
 
 def test_prompts_suggest_no_cost_values():
     """Paper §3.1.1: no values or orders of magnitude for the cost parameters in any prompt."""
-    for name in ("motion_system.txt", "motion_user.txt", "cost_system.txt", "cost_user.txt",
-                 "cost_params.txt", "cost_history.txt", "motion_feedback.txt"):
+    for name in (
+        "motion_system.txt",
+        "motion_user.txt",
+        "cost_system.txt",
+        "cost_user.txt",
+        "cost_params.txt",
+        "cost_history.txt",
+        "motion_feedback.txt",
+    ):
         text = load_template(name)
         assert not re.search(r"\d", text), f"{name} contains a number"

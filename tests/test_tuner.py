@@ -1,0 +1,393 @@
+"""The cost-tuning loop: scripted model double, real solver, files, feedback, rejection, resume."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import jsonschema
+import pytest
+
+from gamellm.cli import main
+from gamellm.design.tuner import RETRY, STOP, Feedback, auto_feedback, tune
+from gamellm.design.tuner_baseline import BaselineTuner
+from gamellm.design.tuner_llm import LLMTuner
+from gamellm.design.tuner_schema import check_params, params_schema
+from gamellm.errors import InputError
+from gamellm.games.trajectory import load_scenario
+from gamellm.llm import make_client
+
+SCENARIO = "tune_force_overtake"
+GOAL_WORDS = "Green overtakes Red via the right lane"
+
+
+def motion_reply(green_lane: str = "left") -> str:
+    car = {
+        "speed": 0.6,
+        "lane": "left",
+        "lane_keeping": "very reluctant",
+        "speed_keeping": "must hold",
+        "heading": "prefers to stay parallel to",
+        "smoothness": "drives normally",
+    }
+    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
+    return json.dumps({"Red": car, "Green": green})
+
+
+def params_reply(green_lane: str = "left", **green_extra: object) -> str:
+    red = {
+        "target_speed": 0.6,
+        "target_lane": "left",
+        "w_speed": 1.0,
+        "w_lane": 1.0,
+        "w_heading": 0.5,
+    }
+    green = {
+        "target_speed": 0.9,
+        "target_lane": green_lane,
+        "w_speed": 1.0,
+        "w_lane": 1.0,
+        "w_heading": 0.5,
+        **green_extra,
+    }
+    return json.dumps({"Red": red, "Green": green})
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario(SCENARIO)
+
+
+def _tuner(scenario, replies, retries=2):
+    client = make_client("scripted", replies=replies)
+    return client, LLMTuner(client, scenario, GOAL_WORDS, retries=retries)
+
+
+def test_loop_with_feedback_reaching_the_prompt_and_files_written(scenario, tmp_path):
+    replies = [
+        motion_reply("left"),
+        params_reply("left"),
+        motion_reply("right"),
+        params_reply("right"),
+    ]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=4)
+    assert result.success and result.status == "met" and result.rounds == 2
+    first, _second = result.records
+    assert not first.expectation_met and first.decision == RETRY
+    assert "should overtake Red on the right" in first.feedback
+    # Round 2's prompts carry round 1's parameters, outcome and feedback (both stages).
+    received = client.backend.received
+    assert len(received) == 4
+    for messages in received[2:]:
+        text = "\n".join(m["content"] for m in messages)
+        assert first.feedback in text
+        assert first.summary_text.split(".")[0] in text
+    assert any(m["role"] == "assistant" for m in received[2])  # stage 1 keeps the conversation
+    # Stage 2's schema is built from the scenario and was sent to the backend.
+    schema = client.backend.schemas[1]
+    assert schema["required"] == ["Red", "Green"] and schema["additionalProperties"] is False
+    assert schema["properties"]["Green"]["properties"]["target_lane"]["enum"] == ["left", "right"]
+    # Files, written per round.
+    run = tmp_path / "run"
+    for name in ("run.json", "history.json", "params_evolution.png"):
+        assert (run / name).is_file()
+    for n in (1, 2):
+        folder = run / f"round_{n:02d}"
+        for name in (
+            "params.json",
+            "description.txt",
+            "result.json",
+            "summary.json",
+            "summary.txt",
+            "check.json",
+            "feedback.txt",
+            "trajectories.png",
+        ):
+            assert (folder / name).is_file(), f"{folder}/{name}"
+    params = json.loads((run / "round_02" / "params.json").read_text())
+    assert params["Green"]["target_lane"] == "right"
+    assert (
+        "Green aims to drive in the right lane."
+        in (run / "round_02" / "description.txt").read_text()
+    )
+    stored = json.loads((run / "run.json").read_text())
+    assert stored["status"] == "met" and stored["success"] is True
+
+
+BAD_PARAMS = {
+    "negative weight": (params_reply("right", w_lane=-1.0), "Green.w_lane"),
+    "NaN weight": (params_reply("right", w_speed=float("nan")), "Green.w_speed"),
+    "unknown lane": (params_reply("middle"), "middle"),
+    "unknown player": (json.dumps({**json.loads(params_reply()), "Blue": {}}), "Blue"),
+    "extra field": (params_reply("right", w_fun=1.0), "w_fun"),
+    "code instead of JSON": ("import os\nos.system('rm -rf /')\n", "no JSON object"),
+    "missing player": (json.dumps({"Green": json.loads(params_reply())["Green"]}), "Red"),
+}
+
+
+@pytest.mark.parametrize("kind", list(BAD_PARAMS))
+def test_bad_parameters_are_rejected_and_re_asked_never_used(scenario, tmp_path, kind):
+    bad, quoted = BAD_PARAMS[kind]
+    replies = [motion_reply("right"), bad, params_reply("right")]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=1)
+    received = client.backend.received
+    assert len(received) == 3  # the bad answer was re-asked
+    assert quoted in received[2][-1]["content"]  # ... quoting the error
+    (record,) = result.records
+    assert record.params == check_params(json.loads(params_reply("right")), scenario)
+    assert result.success
+    assert client.stats.as_dict()["retries"] == 1
+
+
+def test_unfilled_motion_slots_are_re_asked(scenario, tmp_path):
+    unfilled = json.loads(motion_reply())
+    unfilled["Green"]["lane"] = "{CHOICE: [left, right]}"
+    replies = [json.dumps(unfilled), motion_reply("right"), params_reply("right")]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=1)
+    assert result.success
+    assert "Green.lane" in client.backend.received[1][-1]["content"]
+
+
+def test_after_the_retries_the_run_stops_with_a_message_and_files_intact(scenario, tmp_path):
+    bad = params_reply("right", w_lane=float("nan"))
+    replies = [motion_reply("left"), params_reply("left"), motion_reply("right"), bad, bad, bad]
+    _client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=4)
+    assert result.status == "failed" and not result.success
+    assert "round 2" in result.message and "no usable answer" in result.message
+    assert result.rounds == 1
+    run = tmp_path / "run"
+    stored = json.loads((run / "run.json").read_text())
+    assert stored["status"] == "failed" and "round 2" in stored["message"]
+    assert len(json.loads((run / "history.json").read_text())) == 1
+    assert (run / "round_01" / "params.json").is_file()
+    assert not (run / "round_02" / "params.json").exists()
+
+
+def test_cli_json_reports_a_failed_run_with_exit_1(scenario, tmp_path, monkeypatch, capsys):
+    replies = [motion_reply(), "no json here", "still none", "never"]
+    client = make_client("scripted", replies=replies)
+    monkeypatch.setattr("gamellm.cli.tune.client_from_args", lambda args, run_dir=None: client)
+    out = tmp_path / "run"
+    code = main(["tune", SCENARIO, "--feedback", "auto", "--out", str(out), "--json"])
+    assert code == 1
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["success"] is False and payload["status"] == "failed"
+    assert payload["rounds"] == 0 and payload["params"] == []
+    assert payload["llm"]["calls"] == 2 and payload["llm"]["failures"] == 1
+    assert (out / "run.json").is_file()
+
+
+def test_cli_json_with_the_scripted_model(tmp_path, monkeypatch, capsys):
+    client = make_client("scripted", replies=[motion_reply("right"), params_reply("right")])
+    monkeypatch.setattr("gamellm.cli.tune.client_from_args", lambda args, run_dir=None: client)
+    code = main(
+        [
+            "tune",
+            SCENARIO,
+            "--feedback",
+            "auto",
+            "--out",
+            str(tmp_path / "r"),
+            "--json",
+            "--rounds",
+            "3",
+        ]
+    )
+    assert code == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert set(payload) >= {"rounds", "success", "params", "llm"}
+    assert payload["rounds"] == 1 and payload["success"] is True
+    assert payload["params"][0]["Green"]["target_lane"] == "right"
+    assert payload["llm"]["calls"] == 2
+
+
+def test_human_feedback_text_reaches_the_model_and_ok_accepts(scenario, tmp_path, monkeypatch):
+    from gamellm.cli.tune import human_feedback
+
+    stdin = io.StringIO("Green should pass Red in the right lane\nok\n")
+    stderr = io.StringIO()
+    replies = [
+        motion_reply("left"),
+        params_reply("left"),
+        motion_reply("right"),
+        params_reply("right"),
+    ]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(
+        scenario,
+        tuner,
+        tmp_path / "run",
+        goal=GOAL_WORDS,
+        rounds=5,
+        feedback=human_feedback(stdin, stderr),
+        feedback_mode="human",
+    )
+    assert result.rounds == 2 and result.accepted and result.success
+    assert "Green should pass Red in the right lane" in client.backend.received[2][-1]["content"]
+    assert "round 1" in stderr.getvalue()
+
+
+def test_quit_stops_and_resume_continues(scenario, tmp_path):
+    from gamellm.cli.tune import human_feedback
+
+    run = tmp_path / "run"
+    tuner = BaselineTuner(scenario, seed=0)
+    first = tune(
+        scenario,
+        tuner,
+        run,
+        goal=GOAL_WORDS,
+        rounds=8,
+        feedback=human_feedback(io.StringIO("not yet\nquit\n"), io.StringIO()),
+        feedback_mode="human",
+    )
+    assert first.status == "stopped" and first.rounds == 2
+    # A stopped run does not resume further; an interrupted one does.
+    again = tune(
+        scenario,
+        BaselineTuner(scenario, seed=0),
+        run,
+        goal=GOAL_WORDS,
+        rounds=8,
+        resume=True,
+        feedback=auto_feedback,
+    )
+    assert again.status == "stopped" and again.rounds == 2
+
+
+def test_interrupted_run_resumes_where_it_stopped(scenario, tmp_path):
+    run = tmp_path / "run"
+    calls = {"n": 0}
+
+    def flaky(record):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return auto_feedback(record)
+
+    with pytest.raises(KeyboardInterrupt):
+        tune(
+            scenario,
+            BaselineTuner(scenario, seed=0),
+            run,
+            goal=GOAL_WORDS,
+            rounds=8,
+            feedback=flaky,
+        )
+    history = json.loads((run / "history.json").read_text())
+    assert len(history) == 2 and history[1]["decision"] is None
+    resumed = tune(
+        scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=8, resume=True
+    )
+    fresh = tune(
+        scenario, BaselineTuner(scenario, seed=0), tmp_path / "fresh", goal=GOAL_WORDS, rounds=8
+    )
+    assert resumed.success and resumed.params == fresh.params
+    with pytest.raises(InputError, match="already holds a tuning run"):
+        tune(scenario, BaselineTuner(scenario), run, goal=GOAL_WORDS, rounds=8)
+    with pytest.raises(InputError, match="goal differs"):
+        tune(scenario, BaselineTuner(scenario), run, goal="something else", rounds=8, resume=True)
+
+
+def test_schema_is_built_from_the_scenario(scenario):
+    schema = params_schema(scenario)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    green = schema["properties"]["Green"]
+    assert green["additionalProperties"] is False
+    assert green["properties"]["target_speed"]["minimum"] == 0.0
+    assert green["properties"]["target_speed"]["maximum"] == 1.5
+    assert green["properties"]["w_lane"]["minimum"] > 0
+    assert math.isfinite(green["properties"]["w_lane"]["maximum"])
+    assert set(green["required"]) >= {
+        "target_speed",
+        "target_lane",
+        "w_speed",
+        "w_lane",
+        "w_heading",
+    }
+    jsonschema.validate(json.loads(params_reply("right")), schema)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(json.loads(params_reply("right", w_fun=1.0)), schema)
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"Red": {}, "Green": {}}, "missing parameter"),
+        ("[1, 2]", "JSON object"),
+        ({"Red": {"target_speed": 9.0}}, "outside the allowed range"),
+        ({"Red": {"w_lane": True}}, "must be a number"),
+        ({"Red": {"w_lane": math.inf}}, "finite"),
+    ],
+)
+def test_check_params_names_the_problem(scenario, data, message):
+    with pytest.raises(ValueError, match=message):
+        check_params(data, scenario)
+
+
+def test_auto_feedback_needs_an_expectation(tmp_path):
+    sc = load_scenario("highway")
+    with pytest.raises(InputError, match="expect"):
+        tune(sc, BaselineTuner(sc), tmp_path / "r", goal="anything", rounds=1)
+
+
+def test_cli_bad_input_exits_2(tmp_path, capsys):
+    assert (
+        main(
+            [
+                "tune",
+                "highway",
+                "--feedback",
+                "auto",
+                "--tuner",
+                "baseline",
+                "--out",
+                str(tmp_path / "a"),
+            ]
+        )
+        == 2
+    )
+    assert "goal" in capsys.readouterr().err
+    assert main(["tune", SCENARIO, "--resume", "--tuner", "baseline"]) == 2
+    assert (
+        main(["tune", SCENARIO, "--resume", "--out", str(tmp_path / "none"), "--tuner", "baseline"])
+        == 2
+    )
+
+
+def test_baseline_cli_json(tmp_path, capsys):
+    code = main(
+        [
+            "tune",
+            SCENARIO,
+            "--tuner",
+            "baseline",
+            "--feedback",
+            "auto",
+            "--out",
+            str(tmp_path / "b"),
+            "--json",
+        ]
+    )
+    assert code == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["success"] is True and 1 <= payload["rounds"] <= 8
+    assert payload["llm"] is None
+    assert len(payload["params"]) == payload["rounds"]
+
+
+def test_stop_feedback_ends_the_run(scenario, tmp_path):
+    result = tune(
+        scenario,
+        BaselineTuner(scenario),
+        tmp_path / "r",
+        goal=GOAL_WORDS,
+        rounds=5,
+        feedback=lambda record: Feedback(STOP, "enough"),
+    )
+    assert result.status == "stopped" and result.rounds == 1 and not result.success
