@@ -90,5 +90,17 @@ def run_transport_episode(
         "frames": env.frame,
         "decisions": decisions,
         "decision_s": think_s / decisions if decisions else 0.0,
+        "deliveries": delivery_curve(env),
         "trace": trace,
     }
+
+
+def delivery_curve(env: TransportEnv) -> list[list[int]]:
+    """[frame, delivered so far] at the start and after every delivery (for plots)."""
+    curve = [[0, 0]]
+    total = 0
+    for frame, _, _, outcome in env.history:
+        if outcome.startswith("delivered ") and outcome != "delivered 0":
+            total += int(outcome.split()[1])
+            curve.append([frame, total])
+    return curve
