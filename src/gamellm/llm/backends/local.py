@@ -19,7 +19,9 @@ from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 DEFAULT_GGUF = "SmolLM2-135M-Instruct.Q4_1.gguf"
 DEFAULT_N_CTX = 8192
-DEFAULT_N_THREADS = 2
+# On a 2-core machine shared with other work, 2 llama.cpp threads spin on barriers and stall
+# whenever one is descheduled (measured: 10x slower generation under load); 1 thread is steadier.
+DEFAULT_N_THREADS = 1 if (os.cpu_count() or 1) <= 2 else 2
 
 _models: dict[tuple[str, int, int], Any] = {}
 _locks: dict[tuple[str, int, int], threading.Lock] = {}
