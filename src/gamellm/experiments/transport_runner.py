@@ -61,16 +61,21 @@ class PlannerRun:
                     f"--resume: {self.dir} was run with different arguments "
                     f"(see {meta}); use the same arguments or another --out"
                 )
-            for n, line in enumerate(episodes.read_text().splitlines(), 1):
+            lines = episodes.read_text().splitlines()
+            good: list[str] = []
+            for n, line in enumerate(lines, 1):
                 if not line.strip():
                     continue
                 try:
                     rec = json.loads(line)
                 except json.JSONDecodeError:
-                    if n == len(episodes.read_text().splitlines()):
-                        continue  # a line cut short by an interruption: that episode reruns
+                    if n == len(lines):
+                        break  # the last line was cut short by an interruption: rerun it
                     raise InputError(f"{episodes}: line {n} is not JSON") from None
                 self.records[int(rec["episode"])] = rec
+                good.append(line)
+            if len(good) != len(lines):
+                episodes.write_text("".join(x + "\n" for x in good))
         self.dir.mkdir(parents=True, exist_ok=True)
         meta.write_text(json.dumps(fingerprint, indent=1) + "\n")
 
