@@ -1,0 +1,68 @@
+"""Where episodes run: in this thread, in a thread pool (shared LLM client, concurrent calls up to
+the pool size) or in worker processes (CPU-bound simulation). One small interface, so that a
+distributed engine (e.g. Ray: submit a remote task per item, yield results as they finish) can
+be added without touching the harness.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any, Protocol
+
+
+class Executor(Protocol):
+    """Runs `fn(item)` for every item; yields `(item, result)` as each finishes (any order)."""
+
+    def map_unordered(
+        self, fn: Callable[[Any], Any], items: Iterable[Any]
+    ) -> Iterator[tuple[Any, Any]]: ...
+
+
+class SerialExecutor:
+    """Everything in the calling thread, in order (the deterministic reference)."""
+
+    def map_unordered(
+        self, fn: Callable[[Any], Any], items: Iterable[Any]
+    ) -> Iterator[tuple[Any, Any]]:
+        for item in items:
+            yield item, fn(item)
+
+
+class _PoolExecutor:
+    pool_class: type[cf.Executor] = cf.ThreadPoolExecutor
+
+    def __init__(self, workers: int) -> None:
+        if workers < 1:
+            raise ValueError("workers must be at least 1")
+        self.workers = workers
+
+    def map_unordered(
+        self, fn: Callable[[Any], Any], items: Iterable[Any]
+    ) -> Iterator[tuple[Any, Any]]:
+        pool = self.pool_class(max_workers=self.workers)
+        try:
+            futures = {pool.submit(fn, item): item for item in items}
+            for future in cf.as_completed(futures):
+                yield futures[future], future.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+class ThreadExecutor(_PoolExecutor):
+    """A thread pool: for episodes that mostly wait on a (thread-safe) LLM client."""
+
+    pool_class = cf.ThreadPoolExecutor
+
+
+class ProcessExecutor(_PoolExecutor):
+    """Worker processes: `fn` and the items must be picklable (module-level functions)."""
+
+    pool_class = cf.ProcessPoolExecutor
+
+
+def make_executor(workers: int, uses_llm: bool) -> Executor:
+    """Serial for one worker; threads when episodes share an LLM client; processes otherwise."""
+    if workers <= 1:
+        return SerialExecutor()
+    return ThreadExecutor(workers) if uses_llm else ProcessExecutor(workers)

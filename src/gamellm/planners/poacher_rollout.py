@@ -1,0 +1,202 @@
+"""Game-rollout: payoffs from simulation instead of an LLM — the reference for good payoffs.
+
+At each decision, hidden Rhino/Poacher positions are sampled consistent with everything the team
+has perceived (an unseen animal was never within the perception radius of the team's recorded
+track; a seen Poacher walked a straight line to the Rhino from a start inside the park). Every
+joint action is then rolled out on every sample — the same batched dynamics as the environment —
+with the first action pair fixed until the next decision and the heuristic afterwards. A pair's
+payoff is its success frequency (minus a tiny time penalty that prefers faster successes); the
+resulting identical-interest `NormalFormGame` is solved with `gamellm.games.solve`.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from gamellm.envs.poacher import (
+    ACTION_LABELS,
+    AGENTS,
+    POACHED,
+    RUNNING,
+    BatchState,
+    Geometry,
+    PoacherConfig,
+    PoacherObservation,
+    legal_mask,
+    tick,
+)
+from gamellm.errors import RunError
+from gamellm.games import NormalFormGame, solve
+from gamellm.planners.base import JointAction
+from gamellm.planners.poacher_heuristic import HeuristicPlanner, heuristic_actions
+
+TIME_PENALTY = 1e-4  # per tick, only on successful rollouts: among sure wins, the quicker one
+
+
+@functools.lru_cache(maxsize=8)
+def _geometry(config: PoacherConfig) -> Geometry:
+    return Geometry.of(config)
+
+
+def _min_dist_to_track(points: np.ndarray, track: np.ndarray) -> np.ndarray:
+    """(M,) distance from each fixed point (M, 2) to the closest team position ever (T, 2, 2)."""
+    dx = points[:, None, None, 0] - track[None, :, :, 0]
+    dy = points[:, None, None, 1] - track[None, :, :, 1]
+    return np.sqrt((dx * dx + dy * dy).min(axis=(1, 2)))
+
+
+def sample_hidden(
+    obs: PoacherObservation, rng: np.random.Generator, want: int, batch: int = 2048, rounds: int = 8
+) -> tuple[np.ndarray, np.ndarray]:
+    """Current (rhino, poacher) positions consistent with the observation: arrays (k, 2), k <= want.
+
+    Rejection sampling from the spawn prior, replaying the Poacher's straight walk over the
+    recorded team track; both known -> a single exact sample.
+    """
+    cfg = obs.config
+    track = obs.team_track  # (T + 1, 2, 2)
+    now = obs.tick
+    r = cfg.perception_radius
+    if obs.rhino is not None and obs.poacher is not None:
+        return obs.rhino[None].copy(), obs.poacher[None].copy()
+    rhinos, poachers = [], []
+    taus = np.arange(now + 1)
+    for _ in range(rounds):
+        if obs.rhino is not None:
+            rhino = np.repeat(obs.rhino[None], batch, axis=0)
+        else:
+            rhino = rng.uniform(0, cfg.map_size, size=(batch, 2))
+            rhino = rhino[_min_dist_to_track(rhino, track) > r]
+        m = rhino.shape[0]
+        if obs.poacher is not None:  # seen: its start lies behind it on the line from the Rhino
+            heading = rhino - obs.poacher[None]
+            dist = np.linalg.norm(heading, axis=1)
+            ok = dist > cfg.capture_radius
+            u = heading[ok] / dist[ok, None]
+            rhino = rhino[ok]
+            p0 = obs.poacher[None] - u * cfg.poacher_speed * now
+            inside = ((p0 >= 0) & (p0 <= cfg.map_size)).all(axis=1)
+            rhino, p0, u = rhino[inside], p0[inside], u[inside]
+            seen_at = obs.poacher_seen_tick or 0
+            before = taus[:seen_at]
+            if before.size:
+                path = p0[:, None, :] + u[:, None, :] * (cfg.poacher_speed * before)[None, :, None]
+                unseen = _path_unseen(path, track[:seen_at], r)
+                rhino, p0, u = rhino[unseen], p0[unseen], u[unseen]
+            current = np.repeat(obs.poacher[None], rhino.shape[0], axis=0)
+        else:
+            p0 = rng.uniform(0, cfg.map_size, size=(m, 2))
+            heading = rhino - p0
+            d0 = np.linalg.norm(heading, axis=1)
+            keep = d0 > cfg.capture_radius
+            rhino, p0, heading, d0 = rhino[keep], p0[keep], heading[keep], d0[keep]
+            u = heading / d0[:, None]
+            walked = np.minimum(cfg.poacher_speed * taus[None, :], d0[:, None])  # (m, T+1)
+            path = p0[:, None, :] + u[:, None, :] * walked[:, :, None]
+            alive = d0 - cfg.poacher_speed * now > cfg.capture_radius
+            unseen = _path_unseen(path, track, r) & alive
+            rhino, current = rhino[unseen], path[unseen, -1, :]
+        rhinos.append(rhino)
+        poachers.append(current)
+        if sum(x.shape[0] for x in rhinos) >= want:
+            break
+    rh, po = np.concatenate(rhinos)[:want], np.concatenate(poachers)[:want]
+    return rh, po
+
+
+def _path_unseen(path: np.ndarray, track: np.ndarray, radius: float) -> np.ndarray:
+    """(M,) bool: path[:, t] stayed farther than `radius` from both agents at every tick t."""
+    dx = path[:, :, None, 0] - track[None, :, :, 0]
+    dy = path[:, :, None, 1] - track[None, :, :, 1]
+    return ((dx * dx + dy * dy) > radius * radius).all(axis=(1, 2))
+
+
+def rollout_values(
+    obs: PoacherObservation, codes: Sequence[int], rhino: np.ndarray, poacher: np.ndarray
+) -> np.ndarray:
+    """(len(codes), len(codes)) mean payoff of each (Responder, Drone) first action pair."""
+    cfg = obs.config
+    geo = _geometry(cfg)
+    n_codes, k = len(codes), rhino.shape[0]
+    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)  # (P, 2)
+    n = pairs.shape[0] * k
+    state = BatchState(
+        team=np.repeat(obs.team[None], n, axis=0),
+        rhino=np.tile(rhino, (pairs.shape[0], 1)),
+        poacher=np.tile(poacher, (pairs.shape[0], 1)),
+        covered=np.repeat(obs.covered[None], n, axis=0),
+        detected=np.repeat(np.array([[obs.rhino is not None, obs.poacher is not None]]), n, 0),
+        outcome=np.zeros(n, dtype=np.int8),
+        tick=np.full(n, obs.tick, dtype=np.int64),
+        actions=np.repeat(pairs, k, axis=0),
+    )
+    payoff = np.zeros(n)
+    index = np.arange(n)
+    steps = 0
+    while state.size:
+        due = tick(state, cfg, geo)
+        if due.any():
+            at = np.flatnonzero(due)
+            sub = state.take(at)
+            legal = legal_mask(sub, geo)
+            state.covered[at] = sub.covered
+            state.actions[at] = heuristic_actions(sub, legal, geo)
+        steps += 1
+        if steps % 8 == 0 or not (state.outcome == RUNNING).any():
+            ended = state.outcome != RUNNING
+            if ended.any():
+                win = state.outcome[ended] != POACHED
+                elapsed = state.tick[ended] - obs.tick
+                payoff[index[ended]] = win * (1.0 - TIME_PENALTY * elapsed)
+                keep = ~ended
+                state, index = state.take(keep), index[keep]
+    return payoff.reshape(n_codes, n_codes, k).mean(axis=2)
+
+
+class RolloutPlanner:
+    """`game-rollout`: simulated payoffs for every joint action, solved as a normal-form game."""
+
+    name = "game-rollout"
+
+    def __init__(self, samples: int = 8, concept: str = "team") -> None:
+        self.samples = samples
+        self.concept = concept
+        self._rng = np.random.default_rng(0)
+        self.decision_seconds: list[float] = []
+        self.fallbacks = 0
+
+    def reset(self, seed: int) -> None:
+        self._rng = np.random.default_rng([seed, 0xA11])
+        self.decision_seconds = []
+        self.fallbacks = 0
+
+    def act(
+        self, observation: PoacherObservation, legal_actions: Mapping[str, Sequence[str]]
+    ) -> JointAction:
+        started = time.perf_counter()
+        labels = list(legal_actions[AGENTS[0]])
+        if any(list(legal_actions[a]) != labels for a in AGENTS):
+            raise RunError("game-rollout assumes both agents share one action list")
+        rhino, poacher = sample_hidden(observation, self._rng, self.samples)
+        if rhino.shape[0] == 0:  # nothing consistent found (vanishingly rare): be the heuristic
+            self.fallbacks += 1
+            action = HeuristicPlanner().act(observation, legal_actions)
+        else:
+            codes = [ACTION_LABELS.index(lab) for lab in labels]
+            values = rollout_values(observation, codes, rhino, poacher)
+            game = NormalFormGame(
+                AGENTS, [labels, labels], np.stack([values, values]), name="rollout"
+            )
+            result = solve(game, concept=self.concept)
+            joint = result.joint_action()
+            if not result.success or joint is None:
+                raise RunError(
+                    f"game-rollout: solver found no {self.concept} solution: {result.message}"
+                )
+            action = dict(joint)
+        self.decision_seconds.append(time.perf_counter() - started)
+        return action
