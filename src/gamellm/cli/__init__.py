@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from gamellm import __version__
 from gamellm.errors import InputError, RunError
 
-COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "transport")
+COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "transport", "poacher")
 
 
 def build_parser() -> argparse.ArgumentParser:
