@@ -370,3 +370,26 @@ def test_cli_check_bad_spec_exits_2_with_json(capsys):
         "completion_tokens",
         "error",
     }
+
+
+def test_decoding_schema_enumerates_small_integer_ranges_only():
+    from gamellm.llm.decoding import grammar_friendly
+
+    schema = {
+        "type": "object",
+        "properties": {
+            "a": {"type": "integer", "minimum": -2, "maximum": 2, "description": "d"},
+            "b": {
+                "type": "array",
+                "items": {"type": "integer", "exclusiveMinimum": 0, "maximum": 3},
+            },
+            "c": {"type": "number", "minimum": 0, "maximum": 1},
+            "d": {"type": "integer", "minimum": 0, "maximum": 10**6},
+        },
+    }
+    out = grammar_friendly(schema)
+    assert out["properties"]["a"] == {"description": "d", "enum": [-2, -1, 0, 1, 2]}
+    assert out["properties"]["b"]["items"] == {"enum": [1, 2, 3]}
+    assert out["properties"]["c"] == schema["properties"]["c"]
+    assert out["properties"]["d"] == schema["properties"]["d"]
+    assert schema["properties"]["a"]["type"] == "integer"  # the original is untouched

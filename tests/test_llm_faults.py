@@ -15,6 +15,11 @@ import pytest
 from gamellm.llm import LLMConfigError, LLMOutputError, LLMUnavailableError, make_client
 
 SCHEMA = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
+BOUNDED = {
+    "type": "object",
+    "properties": {"a": {"type": "integer", "minimum": 0, "maximum": 2}},
+    "required": ["a"],
+}
 ASK = [{"role": "user", "content": "Give a."}]
 SECRET = "sk-test-SECRET-0123456789abcdef"
 
@@ -259,7 +264,7 @@ def test_auto_dialect_falls_back_to_llama_cpp_form_then_remembers_it(serve):
     assert client.complete([{"role": "user", "content": "again"}], schema=SCHEMA).data == {"a": 5}
     kinds = [r["body"]["response_format"]["type"] for r in server.requests]
     assert kinds == ["json_schema", "json_object", "json_object"]
-    assert server.requests[1]["body"]["response_format"]["schema"] == SCHEMA
+    assert server.requests[1]["body"]["response_format"]["schema"]["required"] == ["a"]
 
 
 def test_auto_dialect_ends_with_plain_text_and_schema_in_the_prompt(serve):

@@ -14,6 +14,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from gamellm.llm.decoding import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
@@ -131,7 +132,7 @@ class LocalBackend:
         if params.seed is not None:
             kwargs["seed"] = params.seed
         if schema is not None:
-            kwargs["response_format"] = {"type": "json_object", "schema": schema}
+            kwargs["response_format"] = {"type": "json_object", "schema": grammar_friendly(schema)}
         with lock:
             try:
                 out = model.create_chat_completion(**kwargs)

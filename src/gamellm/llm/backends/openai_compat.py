@@ -19,6 +19,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from gamellm.llm.decoding import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
 from gamellm.llm.structured import schema_instruction
 from gamellm.llm.types import BackendReply, Message, SamplingParams
@@ -175,7 +176,8 @@ class OpenAIBackend:
                 "json_schema": {"name": "answer", "schema": schema, "strict": False},
             }
         elif dialect == "json_object":
-            request["response_format"] = {"type": "json_object", "schema": schema}
+            # llama-cpp-python's server ignores integer bounds in its grammar: enumerate them.
+            request["response_format"] = {"type": "json_object", "schema": grammar_friendly(schema)}
         else:
             request["messages"] = _with_schema_instruction(messages, schema)
         return request
