@@ -64,7 +64,7 @@ def test_kkt_jacobian_matches_finite_differences():
     lam = np.abs(rng.standard_normal(game.n_con))
     pat = game.pattern
     ev = pat.evaluate(w, game.x0, costs, lam, 3.0)
-    jac = pat.jacobian(ev, costs, 3.0, 0.0, 0.0).toarray()
+    jac = pat.jacobian_matrix(ev, costs, 3.0, 0.0, 0.0).toarray()
     cols = rng.choice(game.n, size=60, replace=False)
     eps = 1e-6
     for k in cols:

@@ -12,11 +12,13 @@ shared by the players it involves (ALGAMES's choice). The residual stacks, for e
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgbsv
 
 if TYPE_CHECKING:
     from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
@@ -39,6 +41,7 @@ class Evaluation:
     c_all: FloatArray
     lam_hat: FloatArray
     active: FloatArray
+    shifted: FloatArray  # λ + ρκc: the penalty acts where positive
 
     @property
     def merit(self) -> float:
@@ -92,6 +95,13 @@ class KKTPattern:
         )
         self.n_dyn_I = g.idx_nu.size
         self.n_entries = all_r.size
+        # band storage for LAPACK's banded LU (dgbsv): row kl + ku + i − j of column j
+        rows_nz = self.indices.astype(np.int64)
+        cols_nz = col_of.astype(np.int64)
+        self.kl = int((rows_nz - cols_nz).max(initial=0))
+        self.ku = int((cols_nz - rows_nz).max(initial=0))
+        self.band_rows = 2 * self.kl + self.ku + 1
+        self.band_flat = (self.kl + self.ku + rows_nz - cols_nz) * n + cols_nz
 
     # ------------------------------------------------------------------------------ residual
     def evaluate(
@@ -134,9 +144,30 @@ class KKTPattern:
             weights.append((lam_hat[sl, None] * grad).ravel())
         res += np.bincount(np.concatenate(deps), weights=np.concatenate(weights), minlength=g.n)
         res[g.idx_nu] = dyn
-        return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active)
+        return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
 
     # ------------------------------------------------------------------------------ Jacobian
+    def linear_shift(self, ev: Evaluation, step: FloatArray, rho: float) -> FloatArray:
+        """λ + ρκ(c + ∇cᵀ·step): the shifted constraints predicted by linearisation."""
+        parts = []
+        for fam, (_, grad, _) in zip(self.game.families, ev.cons, strict=True):
+            parts.append((grad * step[fam.deps]).sum(axis=1))
+        return ev.shifted + rho * np.concatenate(parts)
+
+    def penalty_force(self, ev: Evaluation, weights: FloatArray) -> FloatArray:
+        """Σ_j weights_j κ∇c_j scattered into the unknown vector."""
+        g = self.game
+        deps, vals = [], []
+        for fam, (_, grad, _), sl in zip(g.families, ev.cons, g.con_slices, strict=True):
+            wj = weights[sl]
+            if not wj.any():
+                continue
+            deps.append(fam.deps.ravel())
+            vals.append((wj[:, None] * grad).ravel())
+        if not deps:
+            return np.zeros(g.n)
+        return np.bincount(np.concatenate(deps), weights=np.concatenate(vals), minlength=g.n)
+
     def shifted_constraints(
         self, w: FloatArray, x0: FloatArray, lam: FloatArray, rho: float
     ) -> FloatArray:
@@ -146,6 +177,25 @@ class KKTPattern:
         c = np.concatenate([fam.evaluate(X, U)[0] for fam in g.families])
         return lam + rho * g.kappa * c
 
+    def solve(self, data: FloatArray, rhs: FloatArray, method: str = "banded") -> FloatArray:
+        """Solve J·x = rhs for Jacobian nonzeros ``data``: banded LU (LAPACK dgbsv, O(n·b²)) or
+        SuperLU on the CSC matrix. Raises np.linalg.LinAlgError on a singular matrix."""
+        n = self.game.n
+        if method == "splu":
+            mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
+            try:
+                return spla.splu(mat).solve(rhs)
+            except RuntimeError as exc:
+                raise np.linalg.LinAlgError(str(exc)) from None
+        ab = np.zeros(self.band_rows * n)
+        ab[self.band_flat] = data
+        _, _, x, info = dgbsv(
+            self.kl, self.ku, ab.reshape(self.band_rows, n), rhs, overwrite_ab=1, overwrite_b=0
+        )
+        if info != 0:
+            raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
+        return x
+
     def jacobian(
         self,
         ev: Evaluation,
@@ -154,8 +204,8 @@ class KKTPattern:
         reg: float,
         dual_reg: float = 1e-10,
         active: FloatArray | None = None,
-    ) -> sp.csc_matrix:
-        """Sparse Jacobian of the residual at an evaluation, with primal regularisation ``reg``.
+    ) -> FloatArray:
+        """Nonzeros (CSC order) of the residual's Jacobian, with primal regularisation ``reg``.
 
         ``active`` overrides which constraints contribute penalty curvature ρκ²∇c∇cᵀ (the solver
         adds those that a full step would activate, so that Newton "sees" them coming).
@@ -187,5 +237,10 @@ class KKTPattern:
                 block = block + ev.lam_hat[sl, None, None] * hess
             parts.append(block.ravel())
         vals = np.concatenate(parts)
-        data = np.bincount(self.inverse, weights=vals, minlength=self.nnz)
-        return sp.csc_matrix((data, self.indices, self.indptr), shape=(g.n, g.n))
+        return np.bincount(self.inverse, weights=vals, minlength=self.nnz)
+
+    def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
+        """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
+        data = self.jacobian(*args, **kwargs)
+        n = self.game.n
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))

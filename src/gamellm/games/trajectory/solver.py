@@ -11,15 +11,16 @@ and a message, never an exception; only invalid inputs raise `InputError`.
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
 from gamellm.games.trajectory.validate import check_between_knots, check_initial_state
 
@@ -39,10 +40,11 @@ class SolverOptions:
     max_inner: int = 20
     rho0: float = 1.0
     rho_growth: float = 10.0
-    reg0: float = 1e-7
+    reg0: float = 1e-4
     reg_growth: float = 1.6
     max_backtracks: int = 12
     active_predictions: int = 0
+    linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
     armijo: float = 1e-4
     between_knot_substeps: int = 10
     between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
@@ -143,31 +145,60 @@ class TrajectoryResult:
         }
 
 
-def cold_start(game: TrajectoryGame, x0: FloatArray) -> FloatArray:
-    """Straight driving with car-following braking; zero multipliers.
+def cold_start(game: TrajectoryGame, x0: FloatArray, costs: CostArrays | None = None) -> FloatArray:
+    """Initial guess: each car steers smoothly to its target lane and speed, braking behind
+    a slower car in its way; zero multipliers.
 
     A constant-speed guess lets a faster car run *through* a slower one in the same lane (the
-    collision is only imposed at knots), and Newton then converges to that crossed order. So
-    the guess brakes a follower just enough to reach its leader's speed before the gap closes.
+    collision is only imposed at knots), and Newton then converges to that crossed order. The
+    follower therefore brakes just enough to reach its leader's speed before the gap closes, and
+    drifts towards its own target lane (so an overtake starts from a lane change, not a tunnel).
     """
-    M, T = game.M, game.T
+    M, T, dt = game.M, game.T, game.dt
+    slo, shi = game.scenario.control_bounds[game.dynamics.control_names[0]]
     lo, hi = game.scenario.control_bounds[game.dynamics.control_names[1]]
-    U = np.zeros((M, T, game.nu))
-    X = np.empty((M, game.N, game.nx))
-    X[:, 0] = x0
-    reach = game.radii[:, None] + game.radii[None, :]
+    y_goal = (x0[:, 1] if costs is None else costs.x_goal[:, 1]).tolist()
+    v_goal = (x0[:, 3] if costs is None else costs.x_goal[:, 3]).tolist()
+    radii = game.radii.tolist()
+    # plain floats: M cars over T steps is a few hundred scalar updates, far cheaper than
+    # numpy calls on tiny arrays (this guess is written for the unicycle's state layout)
+    state = [list(map(float, row)) for row in x0]
+    controls = np.zeros((M, T, game.nu))
+    states = np.empty((M, game.N, game.nx))
+    states[:, 0] = x0
     for t in range(T):
-        x = X[:, t]
-        dx = x[None, :, 0] - x[:, None, 0]  # [i, j]: how far j is ahead of i
-        dy = np.abs(x[None, :, 1] - x[:, None, 1])
-        closing = x[:, None, 3] - x[None, :, 3]
-        gap = np.maximum(dx - 1.25 * reach, 1e-3)
-        conflict = (dx > 0) & (dy < reach) & (closing > 0)
-        need = np.where(conflict, -(closing**2) / (2.0 * gap), 0.0)
-        U[:, t, 1] = np.clip(need.min(axis=1, initial=0.0), lo, hi)
-        U[:, t, 1] = np.maximum(U[:, t, 1], -x[:, 3] / game.dt)  # never reverse
-        X[:, t + 1] = game.dynamics.step(x, U[:, t], game.dt)
-    return game.pack(X, U)
+        steer = [0.0] * M
+        accel = [0.0] * M
+        for i in range(M):
+            px, py, th, v = state[i]
+            wanted = min(max(3.0 * (y_goal[i] - py), -0.25), 0.25)
+            steer[i] = min(max((wanted - th) / (4.0 * dt), slo), shi)
+            a = min(max(v_goal[i] - v, -1.0), 1.0)
+            for j in range(M):
+                qx, qy, _, w = state[j]
+                reach = radii[i] + radii[j]
+                if j != i and qx > px and abs(qy - py) < reach and v > w:
+                    gap = max(qx - px - 1.25 * reach, 1e-3)
+                    a = min(a, -((v - w) ** 2) / (2.0 * gap))
+            accel[i] = max(min(max(a, lo), hi), -v / dt)  # never reverse
+        for i in range(M):
+            px, py, th, v = state[i]
+            w_, a_ = steer[i], accel[i]
+            # the unicycle's RK4 step in closed form (see dynamics.Unicycle)
+            s1, s2 = v + 0.5 * dt * a_, v + dt * a_
+            p1, p2 = th + 0.5 * dt * w_, th + dt * w_
+            state[i] = [
+                px + dt / 6.0 * (v * math.cos(th) + 4.0 * s1 * math.cos(p1) + s2 * math.cos(p2)),
+                py + dt / 6.0 * (v * math.sin(th) + 4.0 * s1 * math.sin(p1) + s2 * math.sin(p2)),
+                p2,
+                s2,
+            ]
+            controls[i, t, 0] = w_
+            controls[i, t, 1] = a_
+            states[i, t + 1] = state[i]
+    if not isinstance(game.dynamics, Unicycle):
+        states = game.rollout(x0, controls)
+    return game.pack(states, controls)
 
 
 def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> WarmStart:
@@ -179,14 +210,13 @@ def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> W
     if steps <= 0:
         return warm
     steps = min(steps, game.T - 1)
-    M, T, b = game.M, game.T, game.block
-    blocks = warm.w.reshape(T, M, b)
-    shifted = np.concatenate([blocks[steps:], np.repeat(blocks[-1:], steps, axis=0)], axis=0).copy()
-    nu, nx = game.nu, game.nx
-    for s in range(T - steps, T):
-        x_prev = shifted[s - 1, :, nu : nu + nx]
-        u_last = shifted[s, :, :nu]
-        shifted[s, :, nu : nu + nx] = game.dynamics.step(x_prev, u_last, game.dt)
+    T = game.T
+    X, U, NU = game.unpack(warm.w, game.x0)
+    U = np.concatenate([U[:, steps:], np.repeat(U[:, -1:], steps, axis=1)], axis=1)
+    NU = np.concatenate([NU[:, steps:], np.repeat(NU[:, -1:], steps, axis=1)], axis=1)
+    Xs = np.concatenate([X[:, steps:], np.repeat(X[:, -1:], steps, axis=1)], axis=1)
+    for k in range(game.N - steps, game.N):  # extrapolate the tail with the last control
+        Xs[:, k] = game.dynamics.step(Xs[:, k - 1], U[:, k - 1], game.dt)
     lam_parts = []
     for fam, sl in zip(game.families, game.con_slices, strict=True):
         lam_f = warm.lam[sl].reshape(fam.groups, T)
@@ -195,7 +225,7 @@ def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> W
                 [lam_f[:, steps:], np.repeat(lam_f[:, -1:], steps, axis=1)], axis=1
             ).ravel()
         )
-    return WarmStart(shifted.ravel(), np.concatenate(lam_parts), warm.rho)
+    return WarmStart(game.pack(Xs, U, NU), np.concatenate(lam_parts), warm.rho)
 
 
 def _as_warm(game: TrajectoryGame, warm_start: Any, x0: FloatArray) -> WarmStart | None:
@@ -256,7 +286,7 @@ def solve_game(
         )
     warm = _as_warm(game, warm_start, x0_arr)
     if warm is None:
-        w = cold_start(game, x0_arr)
+        w = cold_start(game, x0_arr, costs)
         lam = np.zeros(game.n_con)
         rho = opts.rho0
     else:
@@ -286,9 +316,7 @@ def solve_game(
             break
         dyn_v, con_v, opt_v = _violations(ev, game)
         if _DEBUG:
-            print(
-                f"outer {outer} rho {rho:.0e} {inner_total} {dyn_v:.1e} {con_v:.1e} {opt_v:.1e}"
-            )
+            print(f"outer {outer} rho {rho:.0e} {inner_total} {dyn_v:.1e} {con_v:.1e} {opt_v:.1e}")
         if dyn_v < opts.tol and con_v < opts.tol and opt_v < opts.tol:
             status = "converged"
             break
@@ -347,22 +375,26 @@ def _newton_step(
     more factorisation on the iterations where the active set grows.
     """
     active = ev.active
+    rhs = -ev.residual
     step = None
     for _ in range(opts.active_predictions + 1):
-        jac = pattern.jacobian(ev, costs, rho, reg, active=active)
+        data = pattern.jacobian(ev, costs, rho, reg, active=active)
         try:
-            step = spla.splu(jac).solve(-ev.residual)
-        except RuntimeError:  # exactly singular factor
+            step = pattern.solve(data, rhs, opts.linear_solver)
+        except np.linalg.LinAlgError:  # exactly singular factor
             return None
         if not np.all(np.isfinite(step)):
             return None
         if opts.active_predictions == 0:
             break
-        predicted = pattern.shifted_constraints(w + step, x0, lam, rho) > 0.0
-        grown = predicted & (active == 0.0)
-        if not grown.any():
+        predicted = (pattern.linear_shift(ev, step, rho) > 0.0).astype(float)
+        if np.array_equal(predicted, active):
             break
-        active = np.maximum(active, predicted.astype(float))
+        active = predicted
+        # linearised penalty of the model-active set: (s + ρκ∇cᵀΔ)κ∇c where s = λ + ρκc;
+        # the residual already holds s·κ∇c for today's active set, so correct the difference
+        correction = np.where(active > 0.0, ev.shifted, 0.0) - ev.lam_hat
+        rhs = -ev.residual - pattern.penalty_force(ev, correction)
     return step
 
 
