@@ -1,0 +1,189 @@
+"""The LLM layer over real things: the embedded SmolLM2 model, `python -m llama_cpp.server`
+serving it over HTTP to the openai backend, and the `gamellm llm check` command."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from gamellm.llm import make_client
+from gamellm.llm.backends.local import default_model_path
+
+pytestmark = pytest.mark.slow
+
+ACTIONS = [
+    "(keep lane, keep lane)",
+    "(keep lane, overtake)",
+    "(brake, keep lane)",
+    "(brake, overtake)",
+]
+PAYOFF_TABLE = {
+    "type": "object",
+    "properties": {
+        "payoffs": {
+            "type": "array",
+            "minItems": 4,
+            "maxItems": 4,
+            "items": {
+                "type": "object",
+                "properties": {
+                    "joint_action": {"type": "integer", "minimum": 0, "maximum": 3},
+                    "red": {"type": "integer", "minimum": -10, "maximum": 10},
+                    "green": {"type": "integer", "minimum": -10, "maximum": 10},
+                },
+                "required": ["joint_action", "red", "green"],
+                "additionalProperties": False,
+            },
+        }
+    },
+    "required": ["payoffs"],
+    "additionalProperties": False,
+}
+PROMPT = [
+    {
+        "role": "system",
+        "content": "You design payoffs of two-player games for a highway. Answer in JSON only.",
+    },
+    {
+        "role": "user",
+        "content": "Red drives ahead of Green in the same lane. Joint actions, numbered 0-3: "
+        + "; ".join(f"{i}: {a}" for i, a in enumerate(ACTIONS))
+        + ". For each joint action give integer payoffs from -10 to 10 for red and for green.",
+    },
+]
+
+
+@pytest.fixture(autouse=True)
+def _isolated(tmp_path, monkeypatch):
+    monkeypatch.setenv("GAMELLM_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("GAMELLM_MODEL", raising=False)
+
+
+def test_embedded_model_returns_a_schema_valid_payoff_table(tmp_path):
+    client = make_client(cache=True, transcript_path=str(tmp_path / "t.jsonl"))
+    assert client.backend.name == "local"
+    resp = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
+    jsonschema.validate(resp.data, PAYOFF_TABLE)
+    assert resp.completion_tokens > 0 and resp.prompt_tokens > 0 and not resp.cached
+    started = time.perf_counter()
+    again = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
+    assert again.cached and again.data == resp.data
+    assert time.perf_counter() - started < 0.5
+    records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
+    assert [r["cached"] for r in records] == [False, True]
+
+
+def test_embedded_model_is_shared_safely_between_threads():
+    client = make_client(cache=False)
+    schema = {"type": "object", "properties": {"n": {"type": "integer"}}, "required": ["n"]}
+    results: list = []
+    errors: list = []
+
+    def ask(i: int) -> None:
+        try:
+            msgs = [{"role": "user", "content": f"Reply with a JSON object with n = {i}."}]
+            results.append(client.complete(msgs, schema=schema, max_tokens=20).data)
+        except Exception as exc:  # collected and asserted below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=ask, args=(i,)) for i in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert errors == [] and len(results) == 2
+    assert all(isinstance(r["n"], int) for r in results)
+    assert client.stats.as_dict()["calls"] == 2
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture
+def llama_server(tmp_path) -> Iterator[str]:
+    """`python -m llama_cpp.server` with the embedded model on a free loopback port."""
+    port = _free_port()
+    log = (tmp_path / "server.log").open("w")
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "llama_cpp.server",
+            "--model",
+            str(default_model_path()),
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--n_ctx",
+            "2048",
+            "--n_threads",
+            "1",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+    url = f"http://127.0.0.1:{port}/v1"
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"llama_cpp.server exited: {(tmp_path / 'server.log').read_text()}")
+            with contextlib.suppress(OSError):
+                urllib.request.urlopen(url + "/models", timeout=2).close()
+                break
+            if time.monotonic() > deadline:
+                pytest.fail("llama_cpp.server did not start within 90 s")
+            time.sleep(0.3)
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def test_openai_backend_makes_a_structured_call_to_llama_cpp_server(llama_server, monkeypatch):
+    monkeypatch.setenv("OPENAI_API_KEY", "dummy")
+    client = make_client(f"openai:smollm2@{llama_server}", cache=False, timeout=120)
+    resp = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
+    jsonschema.validate(resp.data, PAYOFF_TABLE)
+    # llama.cpp's server rejects the json_schema form; auto-detection settles on its own form
+    assert client.backend.dialect == "json_object"
+    assert resp.completion_tokens > 0
+    assert client.stats.as_dict()["failures"] == 0
+
+
+def test_cli_llm_check_with_the_embedded_model(tmp_path):
+    env = {**os.environ, "GAMELLM_CACHE_DIR": str(tmp_path)}
+    env.pop("GAMELLM_MODEL", None)
+    done = subprocess.run(
+        [str(Path(sys.executable).with_name("gamellm")), "llm", "check", "--json"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out["ok"] and out["schema_valid"] and out["error"] is None
+    assert out["model"].startswith("local:SmolLM2")
+    assert "tokens/s" in done.stderr
