@@ -391,3 +391,42 @@ def test_stop_feedback_ends_the_run(scenario, tmp_path):
         feedback=lambda record: Feedback(STOP, "enough"),
     )
     assert result.status == "stopped" and result.rounds == 1 and not result.success
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name", ["tune_no_overtake", "tune_force_overtake", "tune_merge", "tune_yield"]
+)
+def test_baseline_reaches_every_shipped_expectation_within_8_rounds(name, tmp_path):
+    """Each shipped tuning scenario is solvable with parameters in range (issue goal)."""
+    sc = load_scenario(name)
+    result = tune(sc, BaselineTuner(sc, seed=0), tmp_path / name, goal=sc.raw["goal"], rounds=8)
+    assert result.success, result.records[-1].check["feedback"]
+
+
+@pytest.mark.slow
+def test_one_round_with_the_real_embedded_model(tmp_path):
+    """The whole loop with the embedded model: valid parameters, a solve, a summary, files."""
+    sc = load_scenario(SCENARIO)
+    client = make_client("local", cache=False, transcript_path=str(tmp_path / "t.jsonl"))
+    tuner = LLMTuner(client, sc, sc.raw["goal"], retries=3)
+    result = tune(sc, tuner, tmp_path / "run", goal=sc.raw["goal"], rounds=1)
+    assert result.status != "failed", result.message
+    (record,) = result.records
+    jsonschema.validate(record.params, params_schema(sc))
+    assert check_params(record.params, sc) == record.params
+    assert record.description and "[NUM" not in record.description
+    assert record.summary and record.summary_text
+    assert record.check is not None and record.decision in ("accept", "retry")
+    folder = tmp_path / "run" / "round_01"
+    for name in (
+        "params.json",
+        "description.txt",
+        "result.json",
+        "summary.json",
+        "trajectories.png",
+        "feedback.txt",
+    ):
+        assert (folder / name).is_file()
+    assert (tmp_path / "run" / "params_evolution.png").is_file()
+    assert client.stats.as_dict()["calls"] == 2

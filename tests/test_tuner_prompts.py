@@ -32,7 +32,8 @@ def test_template_has_number_and_choice_slots_per_car_with_lane_names():
     assert kinds == {"num", "choice"}
     lane_slot = next(s for s in template.slots["Green"] if s.key == "lane")
     assert lane_slot.options == ("left", "right")
-    assert "Green aims to drive in the {CHOICE: [left, right]} lane." in template.text()
+    assert "lane | <car> aims to drive in the {CHOICE: [left, right]} lane." in template.text()
+    assert lane_slot.sentence == "Green aims to drive in the {CHOICE: [left, right]} lane."
 
 
 def test_a_valid_answer_renders_a_description_without_slots():
@@ -75,9 +76,9 @@ def test_missing_or_unknown_cars_are_rejected():
 def test_prompts_suggest_no_cost_values():
     """Paper §3.1.1: no values or orders of magnitude for the cost parameters in any prompt."""
     for name in (
-        "motion_system.txt",
+        "tune_system.txt", "motion_task.txt",
         "motion_user.txt",
-        "cost_system.txt",
+        "cost_task.txt",
         "cost_user.txt",
         "cost_params.txt",
         "cost_history.txt",

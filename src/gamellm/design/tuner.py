@@ -179,6 +179,7 @@ def tune(
     warm: Any = None  # the last solved result, for warm-started retries
     while len(records) < rounds:
         number = len(records) + 1
+        round_started = time.perf_counter()
         try:
             proposal = tuner.propose(records)
         except (LLMOutputError, RunError) as exc:
@@ -193,6 +194,8 @@ def tune(
             return _finish(run, records, "failed", message, conditions)
         record, solved = _play_round(run, scenario, game, conditions, number, proposal, warm)
         warm = solved if solved is not None else warm
+        # Seconds for the whole round: proposal (model calls), solve, summary, files, plot.
+        record.timing["round_s"] = round(time.perf_counter() - round_started, 4)
         records.append(record)
         run.write_history(records)
         if on_round is not None:
@@ -245,7 +248,7 @@ def _play_round(
             "expectation met" if record.expectation_met else summary_text.split(".")[0]
         )
         plot_round(scenario, motion.states, folder / "trajectories.png", title[:120])
-    record.llm["round_s"] = round(time.perf_counter() - started, 4)
+    record.timing["solve_and_write_s"] = round(time.perf_counter() - started, 4)
     return record, (result if solved else None)
 
 

@@ -1,6 +1,7 @@
 """The two-stage LLM tuner: motion descriptor (stage 1), then cost tuner (stage 2).
 
-Stage 1 keeps the conversation: the goal, then for each earlier round its description, the
+Both stages share one system message (the world's rules, the scene and the goal). Stage 1 keeps
+the conversation: the goal, then for each earlier round its description, the
 parameters it led to, what happened and the feedback. Stage 2 is asked afresh each round with the
 current description plus a compact history of earlier rounds' parameters, outcomes and feedback,
 so it can step from what it tried. Both answers are JSON checked against schemas built from the
@@ -79,7 +80,9 @@ class LLMTuner:
         self.motion_schema = self.template.schema()
         self.params_schema = params_schema(scenario)
         self._check_params = params_validator(scenario)
-        self._scene = scene_text(scenario)
+        # Both stages start with the same system message (scene and goal), so a local model
+        # reuses its evaluated prefix from one call to the next.
+        self._system = fill("tune_system.txt", scene=scene_text(scenario), goal=goal)
 
     def observe(self, record: RoundRecord) -> None:
         """Nothing to update: the history is rebuilt from the records each round."""
@@ -89,13 +92,12 @@ class LLMTuner:
     def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
         """Stage-1 conversation: goal and template, then every earlier round and its feedback."""
         messages = [
-            {"role": "system", "content": fill("motion_system.txt")},
+            {"role": "system", "content": self._system},
             {
                 "role": "user",
                 "content": fill(
                     "motion_user.txt",
-                    scene=self._scene,
-                    goal=self.goal,
+                    task=fill("motion_task.txt"),
                     template=self.template.text(),
                 ),
             },
@@ -134,16 +136,12 @@ class LLMTuner:
         )
         history_text = f"\nEarlier rounds, oldest first:\n{past}" if past else ""
         return [
-            {
-                "role": "system",
-                "content": fill("cost_system.txt", param_table=param_table(self.scenario)),
-            },
+            {"role": "system", "content": self._system},
             {
                 "role": "user",
                 "content": fill(
                     "cost_user.txt",
-                    scene=self._scene,
-                    goal=self.goal,
+                    task=fill("cost_task.txt", param_table=param_table(self.scenario)),
                     description=description,
                     history=history_text,
                     required=", ".join(required_fields()),

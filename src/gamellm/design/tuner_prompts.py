@@ -34,7 +34,10 @@ def load_template(name: str) -> str:
 
 def fill(name: str, **values: Any) -> str:
     """Substitute `$names` in a prompt file; a missing value is a bug, so it raises KeyError."""
-    return Template(load_template(name)).substitute({k: str(v) for k, v in values.items()})
+    text = Template(load_template(name).strip()).substitute(
+        {k: str(v).strip() for k, v in values.items()}
+    )
+    return text
 
 
 def _data_lines(text: str) -> list[str]:
@@ -62,13 +65,11 @@ class MotionTemplate:
 
     cars: tuple[str, ...]
     slots: dict[str, tuple[Slot, ...]]  # car -> its slots, in template order
+    lines: tuple[str, ...] = ()  # the template's "slot | sentence" lines, with <car> kept
 
     def text(self) -> str:
-        """The template as the model sees it: "slot | sentence" lines, one block per car."""
-        blocks = []
-        for car in self.cars:
-            blocks.append("\n".join(f"{s.key} | {s.sentence}" for s in self.slots[car]))
-        return "\n\n".join(blocks)
+        """The template as the model sees it, once for all cars (<car> stands for each name)."""
+        return "\n".join(self.lines)
 
     def schema(self) -> dict[str, Any]:
         """JSON Schema of a stage-1 answer: every car, every slot, nothing else."""
@@ -164,7 +165,8 @@ def motion_template(
             else:
                 raise InputError(f"prompt file {name}: line {line!r} has no slot")
         slots[car] = tuple(row)
-    return MotionTemplate(tuple(cars), slots)
+    lines = tuple(" | ".join(part.strip() for part in line.partition("|")[::2]) for line in raw)
+    return MotionTemplate(tuple(cars), slots, lines)
 
 
 def param_meanings(name: str = "cost_params.txt") -> dict[str, str]:

@@ -64,7 +64,8 @@ class RoundRecord:
     description_slots: dict[str, Any] | None = None
     feedback: str | None = None
     decision: str | None = None  # "accept", "retry" or "stop"
-    llm: dict[str, Any] = field(default_factory=dict)
+    llm: dict[str, Any] = field(default_factory=dict)  # tokens, retries, latency of the calls
+    timing: dict[str, Any] = field(default_factory=dict)  # seconds: whole round, solve + files
 
     @property
     def expectation_met(self) -> bool:

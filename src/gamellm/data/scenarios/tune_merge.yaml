@@ -1,12 +1,12 @@
-# Cost-tuning scenario (ours): a merge. Blue drives in the right lane just behind Red, which
-# drives in the left lane at the same speed; Blue must get into the left lane ahead of Red.
+# Cost-tuning scenario (ours): a merge. Blue drives in the right lane nearly alongside Red, which
+# drives in the left lane more slowly; Blue must get into the left lane ahead of Red.
 name: tune_merge
 description: >
-  Merge: Blue, slightly behind Red in the right lane, moves into the left lane in front of Red.
+  Merge: Blue, nearly alongside Red in the right lane, moves into the left lane in front of Red.
 goal: >
-  Two cars drive side by side on a two-lane highway at 0.7 m/s: Red in the left lane, Blue in the
-  right lane, 0.15 m behind Red. Blue merges into the left lane in front of Red. Red stays in the
-  left lane.
+  Two cars drive nearly side by side on a two-lane highway: Red (0.6 m/s) in the left lane, Blue
+  (0.8 m/s) in the right lane, 0.05 m behind Red. The right lane is closing, so Blue merges into
+  the left lane in front of Red and ends there. Red stays in the left lane.
 expect:
   lane_at_end: {who: Blue, lane: left}
   ahead_at_end: {who: Blue, of: Red}
@@ -23,9 +23,9 @@ control_bounds:
 players:
   - name: Red
     color: red
-    x0: [0.15, 0.1, 0.0, 0.7]
+    x0: [0.15, 0.1, 0.0, 0.6]
     radius: 0.08
   - name: Blue
     color: blue
-    x0: [0.0, -0.1, 0.0, 0.7]
+    x0: [0.1, -0.1, 0.0, 0.8]
     radius: 0.08
