@@ -6,7 +6,8 @@ per agent; the simulator runs to the next decision. A planner's answer that is n
 legal options is a bug in that planner and ends the episode as an error — it is never replaced
 by another action. A planner that cannot reach a decision (the model never gave a valid answer,
 the call budget ran out) raises a `GameLLMError`; the episode then ends with outcome `error`
-and keeps what was delivered before.
+and keeps what was delivered before (a spent `--max-calls` budget is re-raised: it stops the
+run).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from gamellm.envs.transport import TransportEnv
 from gamellm.envs.transport_episodes import Layout
 from gamellm.envs.transport_frames import DEFAULT_FRAMES, FramesModel
 from gamellm.errors import GameLLMError
+from gamellm.llm import CallBudgetExceeded
 from gamellm.planners.base import Planner
 
 SINGLE_AGENT_PLANNERS = ("single",)
@@ -58,6 +60,8 @@ def run_transport_episode(
         t0 = time.perf_counter()
         try:
             joint = planner.act(env, legal)
+        except CallBudgetExceeded:
+            raise  # --max-calls: the harness stops the whole run cleanly
         except GameLLMError as exc:
             outcome, message = "error", f"decision {decisions}: {exc}"
             think_s += time.perf_counter() - t0

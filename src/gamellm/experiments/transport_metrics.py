@@ -6,6 +6,8 @@
 - EI = mean over episodes of (TR_multi − TR_single) / TR_multi, with TR_single from the `single`
   planner on the same episodes. Episodes with TR_multi = 0 have no defined ratio: they are left
   out and counted in `ei_excluded`.
+- A record without figures (the harness's record of an episode that crashed) counts as
+  TR 0 and 0 frames, and as an error.
 - 95 % intervals are Student-t intervals over episodes (the episode is the unit that varies;
   targets within an episode are not independent), clipped to [0, 1] for TR. With one episode the
   TR interval is the Wilson interval of its delivered/targets count, and EI has none.
@@ -76,6 +78,12 @@ def efficiency_improvement(
     return EfficiencyImprovement(value, mean_interval(kept), tuple(ratios), len(ratios) - len(kept))
 
 
+def _with_figures(record: Mapping[str, Any]) -> Mapping[str, Any]:
+    if "delivered" in record and "targets" in record:
+        return record
+    return {**record, "delivered": 0, "targets": 1, "frames": 0, "outcome": "error"}
+
+
 def transport_summary(
     records: Sequence[Mapping[str, Any]],
     single_records: Sequence[Mapping[str, Any]] | None = None,
@@ -84,7 +92,7 @@ def transport_summary(
     `outcome`, `episode`), with EI against `single_records` matched by `episode`."""
     if not records:
         raise ValueError("no episodes to summarise")
-    ordered = sorted(records, key=lambda r: r["episode"])
+    ordered = [_with_figures(r) for r in sorted(records, key=lambda r: r["episode"])]
     trs = [episode_transport_rate(r["delivered"], r["targets"]) for r in ordered]
     mean = sum(trs) / len(trs)
     if len(trs) == 1:
@@ -110,7 +118,8 @@ def transport_summary(
             raise ValueError(f"no single-agent run for episodes {missing}")
         singles = [
             episode_transport_rate(
-                by_episode[r["episode"]]["delivered"], by_episode[r["episode"]]["targets"]
+                _with_figures(by_episode[r["episode"]])["delivered"],
+                _with_figures(by_episode[r["episode"]])["targets"],
             )
             for r in ordered
         ]

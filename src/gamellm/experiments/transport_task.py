@@ -20,6 +20,7 @@ from gamellm.envs.transport_house import generate_layouts
 from gamellm.errors import InputError
 from gamellm.experiments.transport_episode import agents_for, run_transport_episode
 from gamellm.experiments.transport_metrics import transport_summary
+from gamellm.planners.llm_usage import usage_dict
 from gamellm.planners.transport_adapter import make_transport_planner
 
 TEST_EPISODES = 24
@@ -73,7 +74,7 @@ class TransportTask:
             generate_layouts(1, self.seed + index)[0]
         )
         agent = make_transport_planner(planner, client, prune=self.prune)
-        return run_transport_episode(
+        record = run_transport_episode(
             layout,
             agent,
             episode=index,
@@ -82,6 +83,13 @@ class TransportTask:
             frames=self.frames,
             max_decisions=self.max_decisions,
         )
+        calls = getattr(agent, "usage", None)  # LLM planners count their own calls
+        record["llm"] = (
+            usage_dict(calls, failures=int(record["outcome"] == "error"))
+            if calls is not None
+            else {}
+        )
+        return record
 
 
 def summarise(
