@@ -123,8 +123,8 @@ def handle(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     clients: list[Any] = []
 
-    def client_factory() -> Any:
-        client = client_from_args(args, run_dir=out)
+    def client_factory(planner: str) -> Any:
+        client = client_from_args(args, run_dir=out / planner if out is not None else None)
         clients.append(client)
         return client
 
@@ -134,6 +134,7 @@ def handle(args: argparse.Namespace) -> int:
         task,
         planners,
         client_factory=client_factory if any(p in LLM_PLANNERS for p in planners) else None,
+        llm_spec=args.model,
         out=out,
         resume=args.resume,
         workers=args.workers,
