@@ -18,9 +18,10 @@ hypothetical continuations with the very same code.
 
 from __future__ import annotations
 
+import functools
 import importlib.resources
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -215,9 +216,13 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
     dx = geo.centres[None, None, :, 0] - state.team[:, :, 0, None]
     dy = geo.centres[None, None, :, 1] - state.team[:, :, 1, None]
     state.covered |= (dx * dx + dy * dy <= r2).any(axis=1)
-    animals = np.stack([state.rhino, state.poacher], axis=1)  # (B, 2 animals, 2)
-    d = animals[:, :, None, :] - state.team[:, None, :, :]  # (B, animal, agent, 2)
-    seen = (np.einsum("bnax,bnax->bna", d, d) <= r2).any(axis=2)
+    seen = np.stack(
+        [
+            (_norm(state.team - state.rhino[:, None, :]) ** 2 <= r2).any(axis=1),
+            (_norm(state.team - state.poacher[:, None, :]) ** 2 <= r2).any(axis=1),
+        ],
+        axis=1,
+    )
     new = seen & ~state.detected
     state.detected |= seen
     return new.any(axis=1)
@@ -226,27 +231,29 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
 def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
     """(B, 2, 2) where each agent heads this tick."""
     acts = state.actions
-    explore = acts < len(REGIONS)
-    regions = np.where(explore, acts, 0)
+    regions = np.where(acts < len(REGIONS), acts, 0)
     cells = geo.region_cells[regions]  # (B, 2, K)
-    batch = np.arange(state.size)[:, None, None]
-    covered = state.covered[batch, cells]
+    covered = state.covered[np.arange(state.size)[:, None, None], cells]
     centres = geo.centres[cells]  # (B, 2, K, 2)
-    diff = centres - state.team[:, :, None, :]
-    d2 = np.einsum("bakx,bakx->bak", diff, diff)
-    d2[covered] = np.inf
+    dx = centres[..., 0] - state.team[:, :, None, 0]
+    dy = centres[..., 1] - state.team[:, :, None, 1]
+    d2 = np.where(covered, np.inf, dx * dx + dy * dy)
     nearest = d2.argmin(axis=2)
-    target = np.take_along_axis(centres, nearest[:, :, None, None], axis=2)[:, :, 0, :]
+    b, a = np.indices(nearest.shape)
+    target = centres[b, a, nearest]
     searched = covered.all(axis=2)  # exploring a searched region: go to its centre
     target = np.where(searched[..., None], geo.region_centres[regions], target)
     target = np.where((acts == GO_RHINO)[..., None], state.rhino[:, None, :], target)
     return np.where((acts == GO_POACHER)[..., None], state.poacher[:, None, :], target)
 
 
+def _norm(delta: np.ndarray) -> np.ndarray:
+    return np.sqrt((delta * delta).sum(axis=-1))
+
+
 def _move(pos: np.ndarray, target: np.ndarray, speed: float) -> np.ndarray:
     delta = target - pos
-    dist = np.sqrt(np.einsum("...x,...x->...", delta, delta))
-    scale = np.minimum(1.0, speed / np.maximum(dist, 1e-12))
+    scale = np.minimum(1.0, speed / np.maximum(_norm(delta), 1e-12))
     return pos + delta * scale[..., None]
 
 
@@ -257,8 +264,8 @@ def tick(
 
     Returns (B,) bool: a decision is due (a region an agent is exploring became completely
     searched, or the agent reached the centre of an already searched region it was sent to, or
-    a new animal was perceived). Episodes
-    that ended this tick have their outcome set and no decision due.
+    a new animal was perceived). Episodes that ended this tick have their outcome set and no
+    decision due.
     """
     running = state.outcome == RUNNING
     if active is not None:
@@ -267,31 +274,28 @@ def tick(
         return np.zeros(state.size, dtype=bool)
     before_done = region_done(state, geo)
     target = _targets(state, geo)
-    run3 = running[:, None, None]
-    state.team = np.where(run3, _move(state.team, target, config.team_speed), state.team)
+    state.team = np.where(
+        running[:, None, None], _move(state.team, target, config.team_speed), state.team
+    )
     state.poacher = np.where(
         running[:, None], _move(state.poacher, state.rhino, config.poacher_speed), state.poacher
     )
     state.tick = state.tick + running
     new_seen = perceive(state, config, geo) & running
     newly_done = region_done(state, geo) & ~before_done  # (B, 9)
-    completed = np.zeros(state.size, dtype=bool)
-    for agent in range(2):
-        acts = state.actions[:, agent]
-        exploring = acts < len(REGIONS)
-        region = np.where(exploring, acts, 0)
-        rows = np.arange(state.size)
-        at_centre = np.linalg.norm(state.team[:, agent] - geo.region_centres[region], axis=1) < 1e-6
-        completed |= exploring & (
-            newly_done[rows, region] | (before_done[rows, region] & at_centre)
-        )
-    completed &= running
+    acts = state.actions
+    exploring = acts < len(REGIONS)
+    region = np.where(exploring, acts, 0)  # (B, 2)
+    rows = np.arange(state.size)[:, None]
+    at_centre = _norm(state.team - geo.region_centres[region]) < 1e-6
+    completed = exploring & (newly_done[rows, region] | (before_done[rows, region] & at_centre))
+    completed = completed.any(axis=1) & running
 
     cap = config.capture_radius
     responder = state.team[:, 0, :]
-    intercepted = np.linalg.norm(responder - state.poacher, axis=1) <= cap
-    secured = np.linalg.norm(responder - state.rhino, axis=1) <= cap
-    poached = np.linalg.norm(state.poacher - state.rhino, axis=1) <= cap
+    intercepted = _norm(responder - state.poacher) <= cap
+    secured = _norm(responder - state.rhino) <= cap
+    poached = _norm(state.poacher - state.rhino) <= cap
     outcome = np.where(poached, POACHED, RUNNING)
     outcome = np.where(secured, SECURED, outcome)
     outcome = np.where(intercepted, INTERCEPTED, outcome)
@@ -342,7 +346,11 @@ class PoacherObservation:
     poacher_seen_tick: int | None
     team_track: np.ndarray  # (tick + 1, 2, 2) team positions since the start
     history: tuple[dict[str, Any], ...]  # past decisions: {"tick", "actions": {agent: label}}
-    text: str  # the perception module's description of all the above
+
+    @functools.cached_property
+    def text(self) -> str:
+        """The perception module's description of all the above (rendered on first use)."""
+        return describe(self)
 
 
 @dataclass
@@ -448,9 +456,8 @@ class PoacherEnv:
             poacher_seen_tick=self.seen_tick[POACHER],
             team_track=np.asarray(self.track),
             history=tuple(self.history),
-            text="",
         )
-        return replace(obs, text=describe(obs))
+        return obs
 
     def trajectories(self) -> dict[str, np.ndarray]:
         """Positions per tick of every moving agent, plus the Rhino (for plots)."""
@@ -520,6 +527,7 @@ def objective_text() -> str:
     return template_text("poacher_objective.txt").strip()
 
 
+@functools.lru_cache(maxsize=16)
 def template_text(name: str) -> str:
     """Read a perception template shipped in gamellm/envs/templates/."""
     return (importlib.resources.files("gamellm.envs") / "templates" / name).read_text("utf-8")
