@@ -1,0 +1,152 @@
+"""LLM layer benchmark (JSON lines): embedded model cold load, one structured answer of at most
+100 output tokens, prompt processing speed, and cache hits — each next to its peer in the same
+process (raw llama-cpp-python call; a real model call for the cache).
+
+    .venv/bin/python benchmarks/llm.py [--repeats N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from typing import Any
+
+ANSWER_SCHEMA: dict[str, Any] = {
+    "type": "object",
+    "properties": {
+        "payoffs": {
+            "type": "array",
+            "minItems": 4,
+            "maxItems": 4,
+            "items": {
+                "type": "array",
+                "minItems": 2,
+                "maxItems": 2,
+                "items": {"type": "integer", "minimum": -10, "maximum": 10},
+            },
+        }
+    },
+    "required": ["payoffs"],
+    "additionalProperties": False,
+}
+MESSAGES = [
+    {"role": "system", "content": "You design payoffs of two-player games. Answer in JSON only."},
+    {
+        "role": "user",
+        "content": "Joint actions (C,C), (C,D), (D,C), (D,D) of a prisoner's dilemma. Give the "
+        "[row, column] payoffs of each joint action as integers from -10 to 10.",
+    },
+]
+
+
+def emit(**fields: Any) -> None:
+    print(json.dumps(fields), flush=True)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=3, help="timed answers after the first")
+    args = parser.parse_args()
+
+    started = time.perf_counter()
+    from gamellm.llm import make_client
+    from gamellm.llm.backends.local import LocalBackend
+
+    import_s = time.perf_counter() - started
+    backend = LocalBackend()
+    started = time.perf_counter()
+    model = backend.load()
+    load_s = time.perf_counter() - started
+    emit(
+        bench="llm.cold_load",
+        model=backend.model,
+        n_threads=backend.n_threads,
+        n_ctx=backend.n_ctx,
+        import_s=round(import_s, 4),
+        load_s=round(load_s, 4),
+        goal_s=1.0,
+        met=load_s <= 1.0,
+    )
+
+    with tempfile.TemporaryDirectory() as cache_dir:
+        client = make_client("local", cache=False, cache_dir=cache_dir)
+        answers = []
+        for _ in range(args.repeats + 1):
+            resp = client.complete(MESSAGES, schema=ANSWER_SCHEMA, max_tokens=100)
+            answers.append(resp)
+        warm = answers[1:] or answers
+        latency = statistics.median(r.latency_s for r in warm)
+        tokens = statistics.median(r.completion_tokens for r in warm)
+
+        # Peer: the same request straight to llama-cpp-python, no client layer.
+        from gamellm.llm.decoding import grammar_friendly
+
+        raw_times = []
+        for _ in range(max(1, args.repeats)):
+            t0 = time.perf_counter()
+            model.create_chat_completion(
+                messages=MESSAGES,
+                temperature=0.0,
+                top_k=1,
+                max_tokens=100,
+                response_format={"type": "json_object", "schema": grammar_friendly(ANSWER_SCHEMA)},
+            )
+            raw_times.append(time.perf_counter() - t0)
+        raw = statistics.median(raw_times)
+        emit(
+            bench="llm.structured_answer",
+            model=backend.model,
+            first_s=round(answers[0].latency_s, 4),
+            median_s=round(latency, 4),
+            completion_tokens=tokens,
+            prompt_tokens=answers[0].prompt_tokens,
+            tokens_per_s=round(tokens / latency, 1) if latency else None,
+            raw_llama_cpp_s=round(raw, 4),
+            ratio_vs_raw=round(latency / raw, 3) if raw else None,
+            retries=sum(r.retries for r in answers),
+            goal_s=3.0,
+            met=latency <= 3.0 and tokens <= 100,
+        )
+
+        # Prompt processing: a long prompt (payoff tables for large games are long).
+        filler = " ".join(f"joint action {i}: (a{i % 11}, b{i // 11})." for i in range(121))
+        tokens_in = model.tokenize(filler.encode())
+        model.reset()
+        t0 = time.perf_counter()
+        model.eval(tokens_in)
+        eval_s = time.perf_counter() - t0
+        model.reset()
+        emit(
+            bench="llm.prompt_processing",
+            prompt_tokens=len(tokens_in),
+            seconds=round(eval_s, 4),
+            tokens_per_s=round(len(tokens_in) / eval_s, 1),
+        )
+
+        cached = make_client("local", cache=True, cache_dir=cache_dir)
+        first = cached.complete(MESSAGES, schema=ANSWER_SCHEMA, max_tokens=100)
+        hits = []
+        for _ in range(50):
+            resp = cached.complete(MESSAGES, schema=ANSWER_SCHEMA, max_tokens=100)
+            assert resp.cached
+            hits.append(resp.latency_s)
+        hit = statistics.median(hits)
+        emit(
+            bench="llm.cache_hit",
+            median_ms=round(hit * 1000, 3),
+            max_ms=round(max(hits) * 1000, 3),
+            model_call_s=round(first.latency_s, 4),
+            ratio_vs_model_call=round(hit / first.latency_s, 6) if first.latency_s else None,
+            goal_ms=5.0,
+            met=hit <= 0.005,
+        )
+        cached.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
