@@ -393,3 +393,11 @@ def test_decoding_schema_enumerates_small_integer_ranges_only():
     assert out["properties"]["c"] == schema["properties"]["c"]
     assert out["properties"]["d"] == schema["properties"]["d"]
     assert schema["properties"]["a"]["type"] == "integer"  # the original is untouched
+
+
+def test_unusable_cache_folder_is_a_config_error(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    client = make_client("scripted", replies=["{}"], cache=True, cache_dir=str(blocker / "sub"))
+    with pytest.raises(LLMConfigError, match="--cache-dir"):
+        client.complete(ASK, schema={"type": "object"})

@@ -187,3 +187,12 @@ def test_cli_llm_check_with_the_embedded_model(tmp_path):
     assert out["ok"] and out["schema_valid"] and out["error"] is None
     assert out["model"].startswith("local:SmolLM2")
     assert "tokens/s" in done.stderr
+
+
+def test_prompt_longer_than_the_context_is_a_clear_error():
+    from gamellm.llm import LLMUnavailableError
+
+    client = make_client(cache=False, n_ctx=256)
+    long = [{"role": "user", "content": "payoff table row. " * 200}]
+    with pytest.raises(LLMUnavailableError, match="GAMELLM_LOCAL_N_CTX"):
+        client.complete(long, schema={"type": "object"}, max_tokens=10)

@@ -10,6 +10,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from gamellm.llm.errors import LLMConfigError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 CACHE_FILE = "llm-cache.sqlite3"
@@ -50,17 +51,22 @@ class ResponseCache:
 
     def __init__(self, directory: Path | str | None = None) -> None:
         self.directory = Path(directory).expanduser() if directory else default_cache_dir()
-        self.directory.mkdir(parents=True, exist_ok=True)
         self.path = self.directory / CACHE_FILE
         self._lock = threading.Lock()
-        self._db = sqlite3.connect(self.path, check_same_thread=False, timeout=30.0)
-        with self._lock:
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            self._db = sqlite3.connect(self.path, check_same_thread=False, timeout=30.0)
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute(
                 "CREATE TABLE IF NOT EXISTS answers (key TEXT PRIMARY KEY, text TEXT NOT NULL,"
                 " prompt_tokens INTEGER NOT NULL, completion_tokens INTEGER NOT NULL)"
             )
             self._db.commit()
+        except (OSError, sqlite3.Error) as exc:
+            raise LLMConfigError(
+                f"cannot use the answer cache at {self.path}: {exc} (choose another with "
+                "--cache-dir / GAMELLM_CACHE_DIR, or pass --no-cache)"
+            ) from None
 
     def get(self, key: str) -> BackendReply | None:
         """The stored reply for `key`, or None."""
