@@ -73,8 +73,9 @@ def test_generated_houses_and_plots(tmp_path, capsys):
     assert out["episodes"] == 3
     assert (tmp_path / "plots" / "episode_000.png").stat().st_size > 0
     assert (tmp_path / "plots" / "transport_rate.png").exists()
-    again = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5")
-    assert again["transport_rate"] == out["transport_rate"]
+    again = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5",
+                     "--workers", "2")
+    assert again["transport_rate"] == out["transport_rate"]  # same houses, any worker count
 
 
 @pytest.mark.parametrize(

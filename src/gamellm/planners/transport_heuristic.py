@@ -84,7 +84,7 @@ def choose_action(
         if targets:
             return ("grasp", min(targets)[1], 0)
 
-    if not free_hand or (container is not None and inside >= CONTAINER_CAPACITY and not free_hand):
+    if not free_hand:
         return ("transport", 0, 0)
 
     unexplored = [r for r in range(len(rooms)) if not env.explored[r] and r not in taken_rooms]
