@@ -24,7 +24,7 @@ ASK = [{"role": "user", "content": "Give a."}]
 SECRET = "sk-test-SECRET-0123456789abcdef"
 
 
-def completion(content: str) -> dict:
+def completion(content: str, finish_reason: str = "stop") -> dict:
     return {
         "id": "chatcmpl-1",
         "object": "chat.completion",
@@ -34,7 +34,7 @@ def completion(content: str) -> dict:
             {
                 "index": 0,
                 "message": {"role": "assistant", "content": content},
-                "finish_reason": "stop",
+                "finish_reason": finish_reason,
             }
         ],
         "usage": {"prompt_tokens": 5, "completion_tokens": 3, "total_tokens": 8},
@@ -84,6 +84,9 @@ class FaultServer:
             self._send(
                 handler, 200, json.dumps(completion(behaviour[1])).encode(), "application/json"
             )
+        elif kind == "cut_off":  # the model hit max_tokens mid-answer
+            body = json.dumps(completion(behaviour[1], "length")).encode()
+            self._send(handler, 200, body, "application/json")
         elif kind == "status":
             status, headers = behaviour[1], behaviour[2] if len(behaviour) > 2 else {}
             payload = {
@@ -207,6 +210,14 @@ def test_truncated_json_content_is_reprompted_not_repaired(serve):
     assert len(server.requests) == 3
     last_messages = server.requests[-1]["body"]["messages"]
     assert "truncated" in last_messages[-1]["content"]
+
+
+def test_answer_cut_off_at_max_tokens_says_so(serve):
+    server = serve(("cut_off", '{"a": 12'))
+    with pytest.raises(LLMOutputError, match=r"cut off at max_tokens=5") as info:
+        client_for(server).complete(ASK, schema=SCHEMA, max_tokens=5, retries=1)
+    assert "max_tokens=5" in server.requests[1]["body"]["messages"][-1]["content"]
+    assert len(info.value.errors) == 2
 
 
 def test_slow_server_times_out_with_bounded_attempts(serve):

@@ -162,11 +162,14 @@ class LLMClient:
             try:
                 data = parse_answer(reply.text, schema, validate) if schema is not None else None
             except OutputRejected as exc:
-                errors.append(str(exc))
+                problem = str(exc)
+                if reply.finish_reason == "length":
+                    problem += f" (the answer was cut off at max_tokens={params.max_tokens})"
+                errors.append(problem)
                 self._log(
                     messages=conversation,
                     response=reply.text,
-                    error=str(exc),
+                    error=problem,
                     attempt=attempt,
                     cached=False,
                     latency_s=attempt_latency,
@@ -175,7 +178,7 @@ class LLMClient:
                 conversation = [
                     *conversation,
                     {"role": "assistant", "content": reply.text},
-                    {"role": "user", "content": repair_prompt(str(exc))},
+                    {"role": "user", "content": repair_prompt(problem)},
                 ]
                 continue
             self._log(
@@ -282,5 +285,9 @@ class LLMClient:
                 self._cache = None
 
 
-def _usage(reply: BackendReply) -> dict[str, int]:
-    return {"prompt_tokens": reply.prompt_tokens, "completion_tokens": reply.completion_tokens}
+def _usage(reply: BackendReply) -> dict[str, Any]:
+    return {
+        "prompt_tokens": reply.prompt_tokens,
+        "completion_tokens": reply.completion_tokens,
+        "finish_reason": reply.finish_reason,
+    }

@@ -30,11 +30,13 @@ class SamplingParams:
 
 @dataclass(frozen=True)
 class BackendReply:
-    """One raw answer of a backend: the text and what it cost."""
+    """One raw answer of a backend: the text, what it cost, and why it stopped ("length" =
+    cut off at max_tokens)."""
 
     text: str
     prompt_tokens: int = 0
     completion_tokens: int = 0
+    finish_reason: str | None = None
 
 
 @dataclass

@@ -144,10 +144,11 @@ class LocalBackend:
                 ) from exc
             except RuntimeError as exc:
                 raise LLMUnavailableError(f"local model {self.model} failed: {exc}") from exc
-        text = out["choices"][0]["message"].get("content") or ""
+        choice = out["choices"][0]
         usage = out.get("usage") or {}
         return BackendReply(
-            text=text,
+            text=choice["message"].get("content") or "",
             prompt_tokens=int(usage.get("prompt_tokens", 0)),
             completion_tokens=int(usage.get("completion_tokens", 0)),
+            finish_reason=choice.get("finish_reason"),
         )

@@ -285,6 +285,7 @@ class OpenAIBackend:
             text=text,
             prompt_tokens=int(getattr(usage, "prompt_tokens", 0) or 0),
             completion_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
+            finish_reason=getattr(choices[0], "finish_reason", None),
         )
 
     def _scrub(self, text: str) -> str:
