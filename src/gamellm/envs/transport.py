@@ -79,8 +79,8 @@ class TransportEnv:
         self.items = layout.targets + layout.containers
         self.n_targets = len(layout.targets)
         self._room_index = {room.name: i for i, room in enumerate(layout.rooms)}
-        self._item_room = [self._room_index[it.room] for it in self.items]
-        self._bed_room = self._room_index[layout.bed_room]
+        self.item_room = [self._room_index[it.room] for it in self.items]  # room index per item
+        self.bed_room = self._room_index[layout.bed_room]  # room index of the bed
         self.reset()
 
     # ------------------------------------------------------------------------------------------
@@ -125,8 +125,8 @@ class TransportEnv:
         twin.items = self.items
         twin.n_targets = self.n_targets
         twin._room_index = self._room_index
-        twin._item_room = self._item_room
-        twin._bed_room = self._bed_room
+        twin.item_room = self.item_room
+        twin.bed_room = self.bed_room
         twin.frame = self.frame
         twin.loc = list(self.loc)
         twin.known = list(self.known)
@@ -149,9 +149,11 @@ class TransportEnv:
         return self.delivered / self.n_targets
 
     def is_target(self, item: int) -> bool:
+        """Items 0..n_targets-1 are targets, the rest containers."""
         return item < self.n_targets
 
     def idle(self, agent: int) -> bool:
+        """True when the agent has no action under way (it decides now)."""
         return self.agents[agent].action is None
 
     # ------------------------------------------------------------------------------------------
@@ -237,12 +239,12 @@ class TransportEnv:
         elif kind == "explore":
             frames = fm.travel(a.pos, room.centre, False) + fm.explore_frames * room.regions
         elif kind == "grasp":
-            frames = fm.travel(a.pos, self.items[x].pos, self._item_room[x] != a.room)
+            frames = fm.travel(a.pos, self.items[x].pos, self.item_room[x] != a.room)
             frames += fm.grasp_frames
         elif kind == "put":
             frames = fm.put_frames
         elif kind == "transport":
-            frames = fm.travel(a.pos, self.layout.bed, a.room != self._bed_room)
+            frames = fm.travel(a.pos, self.layout.bed, a.room != self.bed_room)
             frames += fm.drop_frames * len(a.held)
         else:
             raise ValueError(f"unknown action kind {kind!r}")
@@ -275,13 +277,13 @@ class TransportEnv:
             a.pos = self.layout.rooms[a.room].centre
             self.explored[a.room] = True
             found = 0
-            for i, r in enumerate(self._item_room):
+            for i, r in enumerate(self.item_room):
                 if r == a.room and not self.known[i]:
                     self.known[i] = True
                     found += 1
             outcome = f"found {found} objects"
         elif kind == "grasp":
-            a.pos, a.room = self.items[x].pos, self._item_room[x]
+            a.pos, a.room = self.items[x].pos, self.item_room[x]
             has_container = any(not self.is_target(h) for h in a.held)
             if self.loc[x] != FLOOR:
                 outcome = "failed: the object was already taken"
@@ -299,7 +301,7 @@ class TransportEnv:
             else:
                 outcome = "failed"
         elif kind == "transport":
-            a.pos, a.room = self.layout.bed, self._bed_room
+            a.pos, a.room = self.layout.bed, self.bed_room
             before = self.delivered
             for h in a.held:
                 for i in [h, *self.contents.get(h, [])]:
@@ -320,7 +322,7 @@ class TransportEnv:
         lay = self.layout
         rooms = "\n".join(
             f"- {r.name}: {'explored' if self.explored[i] else 'not explored yet'}"
-            + (" (the bed is here)" if i == self._bed_room else "")
+            + (" (the bed is here)" if i == self.bed_room else "")
             for i, r in enumerate(lay.rooms)
         )
         objects = []

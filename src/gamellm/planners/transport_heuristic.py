@@ -56,7 +56,7 @@ def choose_action(
     if container is not None and held_targets and inside < CONTAINER_CAPACITY:
         return ("put", held_targets[0], container)
 
-    to_bed = fm.travel(a.pos, bed, a.room != env._bed_room) + fm.drop_frames * len(a.held)
+    to_bed = fm.travel(a.pos, bed, a.room != env.bed_room) + fm.drop_frames * len(a.held)
     if a.held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
         return ("transport", 0, 0)
 
@@ -67,9 +67,9 @@ def choose_action(
         for i, where in enumerate(env.loc):
             if where != FLOOR or not env.known[i] or i in taken_items:
                 continue
-            item_room = env._item_room[i]
+            item_room = env.item_room[i]
             cost = fm.travel(a.pos, env.items[i].pos, item_room != a.room) + fm.grasp_frames
-            back = fm.travel(env.items[i].pos, bed, item_room != env._bed_room)
+            back = fm.travel(env.items[i].pos, bed, item_room != env.bed_room)
             if cost + back + fm.drop_frames * (len(a.held) + 1) > remaining:
                 continue  # could not be delivered in time
             (targets if env.is_target(i) else boxes).append((cost, i))
@@ -108,9 +108,9 @@ def choose_action(
     waiting = [r for r in range(len(rooms)) if not env.explored[r] and r != a.room]
     if waiting:
         return ("goto", waiting[0], 0)
-    if a.room != env._bed_room:
-        return ("goto", env._bed_room, 0)
-    return ("goto", (env._bed_room + 1) % len(rooms), 0)
+    if a.room != env.bed_room:
+        return ("goto", env.bed_room, 0)
+    return ("goto", (env.bed_room + 1) % len(rooms), 0)
 
 
 def heuristic_actions(env: TransportEnv) -> list[Action]:
