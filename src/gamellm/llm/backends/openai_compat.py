@@ -11,14 +11,18 @@ Schema enforcement dialects (GAMELLM_OPENAI_DIALECT or the `dialect` option):
 
 from __future__ import annotations
 
-import email.utils
 import os
-import random
 import re
 import time
 from collections.abc import Callable
 from typing import Any
 
+from gamellm.llm.backends.retry import (
+    RetryPolicy,
+    default_attempts,
+    default_timeout,
+    retry_after_seconds,
+)
 from gamellm.llm.decoding import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
 from gamellm.llm.structured import schema_instruction
@@ -26,51 +30,12 @@ from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 DIALECTS = ("auto", "json_schema", "json_object", "text")
 OPENAI_DEFAULT_URL = "https://api.openai.com/v1"
-DEFAULT_TIMEOUT_S = 120.0
-DEFAULT_MAX_ATTEMPTS = 5
 RETRYABLE_STATUS = {408, 409, 425, 429}
 _KEYLIKE = re.compile(r"\b(sk-[A-Za-z0-9_\-*]{6,}|Bearer\s+\S+)")
 
 
 class _DialectRejected(Exception):
     """The server refused the response_format of this dialect (HTTP 400/422)."""
-
-
-def _env_float(name: str, default: float) -> float:
-    raw = os.environ.get(name)
-    if not raw:
-        return default
-    try:
-        value = float(raw)
-    except ValueError:
-        raise LLMConfigError(f"{name} must be a number, got {raw!r}") from None
-    if value <= 0:
-        raise LLMConfigError(f"{name} must be positive, got {raw!r}")
-    return value
-
-
-def retry_after_seconds(headers: Any) -> float | None:
-    """Seconds from Retry-After-Ms / Retry-After (number or HTTP date), or None."""
-    if headers is None:
-        return None
-    raw_ms = headers.get("retry-after-ms")
-    if raw_ms:
-        try:
-            return max(0.0, float(raw_ms) / 1000.0)
-        except ValueError:
-            pass
-    raw = headers.get("retry-after")
-    if not raw:
-        return None
-    try:
-        return max(0.0, float(raw))
-    except ValueError:
-        pass
-    try:
-        when = email.utils.parsedate_to_datetime(raw)
-    except (TypeError, ValueError):
-        return None
-    return max(0.0, when.timestamp() - time.time())
 
 
 class OpenAIBackend:
@@ -115,13 +80,13 @@ class OpenAIBackend:
             )
         self.dialect_option = chosen
         self.dialect: str | None = None if chosen == "auto" else chosen
-        self.timeout = timeout or _env_float("GAMELLM_LLM_TIMEOUT", DEFAULT_TIMEOUT_S)
-        self.max_attempts = max(
-            1, int(max_attempts or _env_float("GAMELLM_LLM_MAX_ATTEMPTS", DEFAULT_MAX_ATTEMPTS))
+        self.timeout = timeout or default_timeout()
+        self.retry = RetryPolicy(
+            max_attempts=max(1, int(max_attempts or default_attempts())),
+            base_delay=base_delay,
+            max_delay=max_delay,
+            sleep=sleep,
         )
-        self.base_delay = base_delay
-        self.max_delay = max_delay
-        self._sleep = sleep
         self._token_param = "max_tokens"
         self._client = openai.OpenAI(
             api_key=key, base_url=self.base_url, max_retries=0, timeout=self.timeout
@@ -189,27 +154,10 @@ class OpenAIBackend:
         params: SamplingParams,
         dialect: str,
     ) -> BackendReply:
-        last: TransientBackendError | None = None
-        for attempt in range(self.max_attempts):
-            if attempt:
-                assert last is not None
-                self._sleep(self._delay(attempt, last.retry_after_s))
-            try:
-                return self._once(self._request(messages, schema, params, dialect), dialect)
-            except TransientBackendError as exc:
-                last = exc
-        assert last is not None
-        raise LLMUnavailableError(
-            f"{self.where}, model {self.model!r}: {last} (gave up after {self.max_attempts} "
-            "attempts; GAMELLM_LLM_MAX_ATTEMPTS / GAMELLM_LLM_TIMEOUT adjust this)"
+        return self.retry.run(
+            lambda: self._once(self._request(messages, schema, params, dialect), dialect),
+            f"{self.where}, model {self.model!r}",
         )
-
-    def _delay(self, attempt: int, retry_after: float | None) -> float:
-        """Exponential backoff with jitter; a server's Retry-After wins (capped)."""
-        if retry_after is not None:
-            return min(retry_after, self.max_delay)
-        ceiling = min(self.max_delay, self.base_delay * 2 ** (attempt - 1))
-        return ceiling * (0.5 + 0.5 * random.random())
 
     def _once(self, request: dict[str, Any], dialect: str) -> BackendReply:
         oa = self._openai
