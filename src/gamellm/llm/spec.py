@@ -1,7 +1,8 @@
 """Model spec strings -> backends, and `make_client`.
 
 Specs: "local" (embedded SmolLM2), "local:/path/model.gguf", "openai:MODEL[@BASE_URL]" (split at
-the first ':' and the last '@'), "scripted" (test double).
+the first ':' and the last '@'), "anthropic:MODEL" (optional extra; ANTHROPIC_API_KEY,
+ANTHROPIC_BASE_URL), "scripted" (test double).
 With no spec, GAMELLM_MODEL is used, else "local".
 """
 
@@ -17,7 +18,7 @@ from gamellm.llm.errors import LLMConfigError
 
 DEFAULT_SPEC = "local"
 SPEC_HELP = (
-    "model spec: local | local:/path/model.gguf | openai:MODEL[@BASE_URL] "
+    "model spec: local | local:/path/model.gguf | openai:MODEL[@BASE_URL] | anthropic:MODEL "
     "(default: $GAMELLM_MODEL, else local)"
 )
 
@@ -42,9 +43,9 @@ def parse_spec(spec: str | None) -> ModelSpec:
     kind = kind.lower()
     if kind in ("local", "scripted"):
         return ModelSpec(kind, rest.strip() if sep else "")
-    if kind == "openai":
+    if kind in ("openai", "anthropic"):
         model, base_url = rest, None
-        if "@" in rest:
+        if kind == "openai" and "@" in rest:
             model, _, base_url = rest.rpartition("@")
             base_url = base_url.strip()
             if not base_url.startswith(("http://", "https://")):
@@ -72,6 +73,10 @@ def make_backend(parsed: ModelSpec, replies: Sequence[Any] | None = None, **opti
         from gamellm.llm.backends.openai_compat import OpenAIBackend
 
         return OpenAIBackend(parsed.model, parsed.base_url, **options)
+    if parsed.kind == "anthropic":
+        from gamellm.llm.backends.anthropic_backend import AnthropicBackend
+
+        return AnthropicBackend(parsed.model, **options)
     raise LLMConfigError(f"unknown backend {parsed.kind!r}")
 
 
