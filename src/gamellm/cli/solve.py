@@ -14,9 +14,9 @@ from typing import Any
 from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError
 from gamellm.games import NormalFormGame, solve
+from gamellm.games.equilibria.dispatch import CONCEPTS, all_method_names
 from gamellm.games.equilibria.result import INACCURATE, NOT_FOUND, Equilibrium, SolveResult
 from gamellm.games.equilibria.selection import SELECTION_RULES
-from gamellm.games.equilibria.solve import CONCEPTS, all_method_names
 
 
 def _methods_epilog() -> str:

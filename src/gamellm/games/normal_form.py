@@ -9,6 +9,7 @@ and pygambit are one call each; both libraries are optional imports.
 from __future__ import annotations
 
 import importlib.util
+import io
 import itertools
 import json
 import math
@@ -290,6 +291,8 @@ class NormalFormGame:
             if key not in data:
                 raise InputError(f"{key}: missing field")
         players = _label_list("players", data["players"])
+        if len(players) < 2:
+            raise InputError(f"players: a game needs at least 2 players, got {len(players)}")
         actions = data["actions"]
         if isinstance(actions, Mapping):  # {player: [actions]} is accepted as well
             unknown = [p for p in actions if str(p) not in players]
@@ -505,17 +508,18 @@ class NormalFormGame:
     def to_pygambit(self, exact: bool = False) -> Any:
         """A `pygambit.StrategicGame` with the same labels (the optional `gambit` extra).
 
-        Payoffs are passed as Python floats (pygambit stores them as decimals); with `exact=True`
-        they become fractions, exact for integer and short-decimal payoffs.
+        The payoffs travel as a Gambit `.nfg` text (far faster than `from_arrays` for large
+        games); with `exact=True` they become fractions, exact for short-decimal payoffs.
         """
         gbt = _import_pygambit("to_pygambit")
-        arrays: list[Any] = [np.array(self.payoffs[i], dtype=float) for i in range(self.n_players)]
         if exact:
             to_fraction = np.vectorize(
                 lambda v: Fraction(v).limit_denominator(10**9), otypes=[object]
             )
-            arrays = [to_fraction(a) for a in arrays]
-        game = gbt.StrategicGame.from_arrays(*arrays, title=self.name or "gamellm game")
+            arrays = [to_fraction(np.array(self.payoffs[i])) for i in range(self.n_players)]
+            game = gbt.StrategicGame.from_arrays(*arrays, title=self.name or "gamellm game")
+        else:
+            game = gbt.read_nfg(io.StringIO(self._nfg_text()))
         default_players = list(game.players)
         game.relabel_players(dict(zip(default_players, self.players, strict=True)))
         for i, player in enumerate(self.players):
@@ -524,6 +528,17 @@ class NormalFormGame:
                 player, dict(zip(default_actions, self.actions[i], strict=True))
             )
         return game
+
+    def _nfg_text(self) -> str:
+        """Gambit's payoff-list `.nfg` format: the first player's action varies fastest."""
+        n = self.n_players
+        by_profile = np.moveaxis(np.asarray(self.payoffs), 0, -1)  # (A1, ..., AN, n)
+        by_profile = by_profile.transpose(*reversed(range(n)), n)  # C order: A1 fastest
+        body = " ".join(map(repr, by_profile.ravel().tolist()))
+        players = " ".join(f'"{k + 1}"' for k in range(n))
+        shape = " ".join(map(str, self.shape))
+        title = (self.name or "gamellm game").replace('"', "'")
+        return f'NFG 1 R "{title}" {{ {players} }} {{ {shape} }}\n\n{body}\n'
 
     @classmethod
     def from_pygambit(cls, game: Any) -> NormalFormGame:

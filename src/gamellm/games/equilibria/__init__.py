@@ -7,6 +7,7 @@ from gamellm.games.equilibria.bimatrix import (
     support_enumeration,
     vertex_enumeration,
 )
+from gamellm.games.equilibria.dispatch import CONCEPTS, methods, solve
 from gamellm.games.equilibria.lp import correlated_equilibrium, zero_sum
 from gamellm.games.equilibria.pure import pure_nash, team_optimum
 from gamellm.games.equilibria.result import (
@@ -18,7 +19,6 @@ from gamellm.games.equilibria.result import (
     SolveResult,
 )
 from gamellm.games.equilibria.selection import SELECTION_RULES, order_equilibria
-from gamellm.games.equilibria.solve import CONCEPTS, methods, solve
 
 __all__ = [
     "CONCEPTS",

@@ -178,46 +178,66 @@ def support_enumeration(
 
 # --------------------------------------------------------------------------- Lemke–Howson
 class _Tableau:
-    """One half of the LH system, `C z + I w = 1`, kept as `T = B⁻¹ [C | I | 1]`."""
+    """One half of the LH system, `C z + I w = 1`, kept as `T = B⁻¹ [1 | I | C]`.
+
+    Columns: 0 is the right-hand side, 1..rows hold B⁻¹ (the slacks' columns, which the
+    lexicographic rule reads), then the structural variables. Variable k (structural first, then
+    slacks) carries label `labels[k]`.
+    """
 
     def __init__(self, c: np.ndarray, labels_z: np.ndarray, labels_w: np.ndarray) -> None:
         rows, cols = c.shape
-        self.t = np.hstack([c, np.eye(rows), np.ones((rows, 1))])
+        self.rows = rows
+        self.t = np.hstack([np.ones((rows, 1)), np.eye(rows), c])
         self.n_struct = cols
-        self.labels = np.concatenate([labels_z, labels_w])  # label of each column/variable
+        self.labels = np.concatenate([labels_z, labels_w])
+        self.var_of_label = np.empty(len(self.labels), dtype=np.int64)
+        self.var_of_label[self.labels] = np.arange(len(self.labels))
         self.basis = list(range(cols, cols + rows))  # slack variables start basic
 
-    def column_of_label(self, label: int) -> int | None:
-        hits = np.flatnonzero(self.labels == label)
-        return int(hits[0]) if len(hits) else None
+    def _column(self, var: int) -> int:
+        """Tableau column of variable `var`."""
+        return 1 + self.rows + var if var < self.n_struct else 1 + (var - self.n_struct)
 
-    def pivot(self, col: int) -> int:
-        """Enter variable `col` by the lexicographic ratio test; return the leaving label."""
+    def pivot_label(self, label: int) -> int:
+        """Enter the variable carrying `label` (lexicographic ratio test); return leaving label."""
+        var = int(self.var_of_label[label])
         t = self.t
-        column = t[:, col]
+        column = t[:, self._column(var)]
         cand = np.flatnonzero(column > 1e-12)
         if len(cand) == 0:
             raise ArithmeticError("unbounded ray: no leaving variable")
-        # Lexicographic minimum over (rhs, B^-1 columns) / pivot.
-        order = [t.shape[1] - 1, *range(self.n_struct, self.n_struct + t.shape[0])]
-        for k in order:
-            ratios = t[cand, k] / column[cand]
-            best = ratios.min()
-            cand = cand[ratios <= best + 1e-12 * max(1.0, abs(best))]
-            if len(cand) == 1:
-                break
         row = int(cand[0])
-        t[row] /= t[row, col]
-        factor = t[:, col].copy()
+        if len(cand) > 1:
+            ratios = t[cand, 0] / column[cand]
+            best = ratios.min()
+            tied = cand[ratios <= best + 1e-12 * max(1.0, abs(best))]
+            row = int(tied[0])
+            if len(tied) > 1:
+                # Lexicographic minimum of the rows (rhs, B⁻¹) / pivot entry: unique, no cycling.
+                lex = t[tied, : self.rows + 1] / column[tied, None]
+                best_row = lex[0]
+                for k in range(1, len(tied)):
+                    diff = lex[k] - best_row
+                    big = np.flatnonzero(np.abs(diff) > 1e-12)
+                    if len(big) and diff[big[0]] < 0:
+                        best_row, row = lex[k], int(tied[k])
+        pivot_row = t[row] / column[row]
+        t[row] = pivot_row
+        factor = column.copy()
         factor[row] = 0.0
-        t -= np.outer(factor, t[row])
+        touched = np.flatnonzero(factor)
+        if 3 * len(touched) > self.rows:  # dense update is cheaper than fancy indexing
+            np.subtract(t, np.outer(factor, pivot_row), out=t)
+        elif len(touched):
+            t[touched] -= np.outer(factor[touched], pivot_row)
         leaving = self.basis[row]
-        self.basis[row] = col
+        self.basis[row] = var
         return int(self.labels[leaving])
 
     def structural_values(self) -> np.ndarray:
         z = np.zeros(self.n_struct)
-        rhs = self.t[:, -1]
+        rhs = self.t[:, 0]
         for row, var in enumerate(self.basis):
             if var < self.n_struct:
                 z[var] = max(0.0, rhs[row])
@@ -234,13 +254,9 @@ def _lemke_howson_path(
     entering = k
     tab = tab_x if k < m else tab_y
     for _ in range(max_pivots):
-        col = tab.column_of_label(entering)  # each tableau has one variable per label
-        if col is None:
-            raise ArithmeticError(f"label {entering} has no variable")
-        leaving = tab.pivot(col)
+        leaving = tab.pivot_label(entering)  # each tableau has one variable per label
         if leaving == k:
-            x, y = tab_x.structural_values(), tab_y.structural_values()
-            return x, y
+            return tab_x.structural_values(), tab_y.structural_values()
         entering = leaving
         tab = tab_y if tab is tab_x else tab_x
     raise ArithmeticError(f"no equilibrium after {max_pivots} pivots")
@@ -283,6 +299,8 @@ def lemke_howson(
     x, y = _lemke_howson_path(a, b, initial_label, max_pivots)
     x, y = x / x.sum(), y / y.sum()
     raw = make_equilibrium(game, (x, y))
+    if raw.max_regret <= 1e-13 * max(1.0, float(np.abs(game.payoffs).max())):
+        return raw
     xp, yp = _polish(game, x, y)
     polished = make_equilibrium(game, (xp, yp))
     return polished if polished.max_regret <= raw.max_regret else raw

@@ -81,6 +81,11 @@ def _to_equilibrium(game: NormalFormGame, profile: Any) -> Equilibrium:
     return make_equilibrium(game, strategies)
 
 
+def _perturbation(gbt_game: Any) -> Any:
+    """A deterministic, generic starting profile for the path-following methods."""
+    return gbt_game.random_strategy_profile(gen=np.random.default_rng(0))
+
+
 def _solvers(gbt: Any) -> dict[str, Callable[[Any], Any]]:
     nash = gbt.nash
     return {
@@ -89,8 +94,10 @@ def _solvers(gbt: Any) -> dict[str, Callable[[Any], Any]]:
         "gambit-lcp": lambda g: nash.lcp_solve(g, rational=False, stop_after=1),
         "gambit-lp": lambda g: nash.lp_solve(g, rational=False),
         "gambit-logit": nash.logit_solve,
-        "gambit-gnm": nash.gnm_solve,
-        "gambit-ipa": nash.ipa_solve,
+        # A seeded random perturbation: the default (every player's first strategy) can send
+        # gnm along an endless path on symmetric games such as the volunteer's dilemma.
+        "gambit-gnm": lambda g: nash.gnm_solve(_perturbation(g)),
+        "gambit-ipa": lambda g: nash.ipa_solve(_perturbation(g)),
         "gambit-simpdiv": lambda g: nash.simpdiv_solve(g.mixed_strategy_profile(rational=True)),
         "gambit-liap": lambda g: nash.liap_solve(g.mixed_strategy_profile(), maxregret=1e-9),
         "gambit-enumpoly": lambda g: nash.enumpoly_solve(g, use_strategic=True),

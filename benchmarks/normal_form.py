@@ -1,0 +1,182 @@
+"""Normal-form solver benchmark: gamellm beside pygambit (or a plain numpy loop) in one run.
+
+Prints one JSON object per line:
+- "pure": all pure Nash equilibria of random 2-, 3- and 4-player games up to ~10^6 joint actions,
+  against pygambit's enumpure;
+- "team": the team optimum against a plain loop over joint actions (pygambit has no such method);
+- "one-nash": one Nash equilibrium of random 2-player games up to 50x50 by Lemke–Howson, against
+  pygambit's lcp (stop after one); integer payoffs (LLM-like, degenerate) and continuous ones.
+Each line carries median wall times in ms, the ratio peer/ours, and the worst max regret.
+
+Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--repeats N] [--seed S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from gamellm.games import NormalFormGame, pygambit_available, solve
+
+PURE_SHAPES = [
+    (64, 64),
+    (1000, 1000),
+    (16, 16, 16),
+    (100, 100, 100),
+    (8, 8, 8, 8),
+    (32, 32, 32, 32),
+]
+QUICK_PURE_SHAPES = [(64, 64), (16, 16, 16), (8, 8, 8, 8), (16, 16, 16, 16)]
+BIMATRIX_SIZES = [5, 10, 20, 30, 50]
+
+
+def emit(record: dict[str, Any]) -> None:
+    print(json.dumps(record), flush=True)
+
+
+def median_ms(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
+    """Median wall time of `fn()` over `repeats` calls (after one warm-up), and its last value."""
+    value = fn()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        value = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) * 1000.0, value
+
+
+def random_game(rng: np.random.Generator, shape: tuple[int, ...], integer: bool) -> NormalFormGame:
+    size = (len(shape), *shape)
+    values = rng.integers(0, 10, size=size).astype(float) if integer else rng.random(size)
+    return NormalFormGame.from_arrays(values)
+
+
+def team_loop(game: NormalFormGame) -> tuple[int, ...]:
+    """The peer for the team optimum: a plain loop over joint actions."""
+    best, best_value = None, -np.inf
+    payoffs = game.payoffs
+    for idx in itertools.product(*(range(n) for n in game.shape)):
+        value = float(payoffs[(slice(None), *idx)].sum())
+        if value > best_value:
+            best, best_value = idx, value
+    return best
+
+
+def bench_pure_and_team(rng: np.random.Generator, shapes, repeats: int, gambit: bool) -> None:
+    for shape in shapes:
+        game = random_game(rng, shape, integer=True)
+        joint = game.n_joint_actions
+        ours_ms, result = median_ms(lambda g=game: solve(g, "pure"), repeats)
+        record: dict[str, Any] = {
+            "bench": "pure",
+            "players": len(shape),
+            "shape": list(shape),
+            "joint_actions": joint,
+            "gamellm_ms": round(ours_ms, 3),
+            "equilibria": len(result.equilibria),
+            "max_regret": result.max_regret,
+        }
+        if gambit:
+            import pygambit as gbt
+
+            gbt_game = game.to_pygambit()
+            peer_repeats = 1 if joint > 10**5 else repeats
+            peer_ms, peer = median_ms(lambda g=gbt_game: gbt.nash.enumpure_solve(g), peer_repeats)
+            record.update(
+                peer="pygambit.enumpure",
+                peer_ms=round(peer_ms, 3),
+                peer_equilibria=len(peer.equilibria),
+                ratio=round(peer_ms / ours_ms, 2),
+                agree=len(peer.equilibria) == len(result.equilibria),
+            )
+        emit(record)
+
+        ours_ms, team = median_ms(lambda g=game: solve(g, "team"), repeats)
+        loop_repeats = 1 if joint > 10**5 else max(1, repeats // 3)
+        loop_ms, loop_best = median_ms(lambda g=game: team_loop(g), loop_repeats)
+        emit(
+            {
+                "bench": "team",
+                "players": len(shape),
+                "shape": list(shape),
+                "joint_actions": joint,
+                "gamellm_ms": round(ours_ms, 3),
+                "peer": "python loop",
+                "peer_ms": round(loop_ms, 3),
+                "ratio": round(loop_ms / ours_ms, 2),
+                "agree": tuple(team.selected.action_indices) == tuple(loop_best)
+                or float(game.payoffs[(slice(None), *loop_best)].sum()) == team.selected.welfare,
+            }
+        )
+
+
+def bench_one_nash(rng: np.random.Generator, sizes, games_per_size: int, gambit: bool) -> None:
+    for integer in (True, False):
+        for n in sizes:
+            ours, peer, regrets = [], [], []
+            for _ in range(games_per_size):
+                game = random_game(rng, (n, n), integer=integer)
+                start = time.perf_counter()
+                result = solve(game, "nash", "lemke-howson")
+                ours.append(time.perf_counter() - start)
+                regrets.append(result.max_regret if result.success else float("inf"))
+                if gambit:
+                    import pygambit as gbt
+
+                    gbt_game = game.to_pygambit()
+                    start = time.perf_counter()
+                    gbt.nash.lcp_solve(gbt_game, rational=False, stop_after=1)
+                    peer.append(time.perf_counter() - start)
+            record: dict[str, Any] = {
+                "bench": "one-nash",
+                "shape": [n, n],
+                "payoffs": "integer 0-9" if integer else "uniform [0,1)",
+                "games": games_per_size,
+                "gamellm_ms": round(statistics.median(ours) * 1000, 3),
+                "gamellm_ms_max": round(max(ours) * 1000, 3),
+                "max_regret": max(regrets),
+            }
+            if gambit:
+                peer_ms = statistics.median(peer) * 1000
+                record.update(
+                    peer="pygambit.lcp",
+                    peer_ms=round(peer_ms, 3),
+                    ratio=round(peer_ms / record["gamellm_ms"], 2),
+                )
+            emit(record)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small games only (seconds)")
+    parser.add_argument("--repeats", type=int, default=5, help="timed repeats per game")
+    parser.add_argument("--games", type=int, default=20, help="games per bimatrix size")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    gambit = pygambit_available()
+    if gambit:
+        import pygambit  # noqa: F401  (import time is not part of any measurement)
+    else:
+        print(
+            "pygambit not installed: peer columns omitted (pip install 'gamellm[bench]')",
+            file=sys.stderr,
+        )
+    emit({"bench": "setup", "pygambit": gambit, "seed": args.seed, "quick": args.quick})
+    shapes = QUICK_PURE_SHAPES if args.quick else PURE_SHAPES
+    bench_pure_and_team(rng, shapes, args.repeats, gambit)
+    sizes = BIMATRIX_SIZES[:3] if args.quick else BIMATRIX_SIZES
+    bench_one_nash(rng, sizes, 5 if args.quick else args.games, gambit)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
