@@ -27,7 +27,7 @@ from gamellm.games.normal_form import NormalFormGame
 
 # Vertex enumeration solves one small linear system per subset of constraints; above this many
 # subsets ("auto" switches to Lemke–Howson) it is slow, above MAX it is refused.
-AUTO_VERTEX_SUBSETS = 20_000
+AUTO_VERTEX_SUBSETS = 2_000
 MAX_VERTEX_SUBSETS = 2_000_000
 _CHUNK = 20_000
 _FEAS_TOL = 1e-9

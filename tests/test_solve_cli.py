@@ -1,0 +1,172 @@
+"""`gamellm solve`: JSON contract, table output, --all, exit codes and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gamellm.cli import main
+from gamellm.games import pygambit_available
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+GAMELLM = Path(sys.executable).with_name("gamellm")
+
+
+def run_cli(capsys, *args: str) -> tuple[int, str, str]:
+    code = main(["solve", *args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_json(capsys, *args: str) -> dict:
+    code, out, _ = run_cli(capsys, *args, "--json")
+    assert code == 0
+    assert out.count("\n") == 1  # exactly one JSON object on stdout
+    return json.loads(out)
+
+
+def test_json_output_matches_the_contract(capsys):
+    data = run_json(capsys, str(EXAMPLES / "prisoners_dilemma.json"))
+    assert set(data) == {"concept", "method", "elapsed_ms", "equilibria"}
+    assert data["concept"] == "nash" and isinstance(data["elapsed_ms"], float)
+    (eq,) = data["equilibria"]
+    assert eq["strategies"] == {
+        "Row": {"Cooperate": 0.0, "Defect": 1.0},
+        "Col": {"Cooperate": 0.0, "Defect": 1.0},
+    }
+    assert eq["payoffs"] == {"Row": 1.0, "Col": 1.0}
+    assert eq["regrets"] == {"Row": 0.0, "Col": 0.0}
+    assert eq["max_regret"] == 0.0
+
+
+def test_all_flag_and_pure_concept(capsys):
+    path = str(EXAMPLES / "battle_of_the_sexes.json")
+    assert len(run_json(capsys, path)["equilibria"]) == 1
+    assert len(run_json(capsys, path, "--all")["equilibria"]) == 3
+    assert len(run_json(capsys, path, "--concept", "pure", "--all")["equilibria"]) == 2
+    three = str(EXAMPLES / "volunteers_dilemma.json")
+    assert len(run_json(capsys, three, "--concept", "pure", "--all")["equilibria"]) == 3
+
+
+def test_no_pure_equilibrium_is_an_empty_list_and_exit_0(capsys):
+    code, out, err = run_cli(
+        capsys, str(EXAMPLES / "matching_pennies.json"), "--concept", "pure", "--json"
+    )
+    assert code == 0
+    assert json.loads(out)["equilibria"] == []
+    assert "no pure Nash equilibrium" in err
+
+
+def test_correlated_and_zero_sum_extra_fields(capsys):
+    data = run_json(capsys, str(EXAMPLES / "chicken.json"), "--concept", "correlated")
+    (eq,) = data["equilibria"]
+    assert eq["distribution"] and all(row["probability"] > 0 for row in eq["distribution"])
+    assert set(eq["distribution"][0]["actions"]) == {"Driver1", "Driver2"}
+    data = run_json(capsys, str(EXAMPLES / "rock_paper_scissors.yaml"), "--concept", "zero-sum")
+    assert data["equilibria"][0]["value"] == pytest.approx(0.0, abs=1e-12)
+    assert data["method"] == "linprog"
+
+
+def test_team_and_method_choice(capsys):
+    data = run_json(capsys, str(EXAMPLES / "prisoners_dilemma.json"), "--concept", "team")
+    assert data["equilibria"][0]["strategies"]["Row"] == {"Cooperate": 1.0, "Defect": 0.0}
+    data = run_json(capsys, str(EXAMPLES / "stag_hunt.json"), "--method", "lemke-howson", "--all")
+    assert data["method"] == "lemke-howson" and len(data["equilibria"]) == 1
+
+
+def test_table_output_by_default(capsys):
+    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--all")
+    assert code == 0
+    assert "stag_hunt: 2 players, 2x2 actions" in out
+    assert "#3" in out and "Stag 0.75, Hare 0.25" in out
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["missing.json"], "cannot read"),
+        (["--concept", "best"], "--concept: unknown concept 'best'"),
+        (["--method", "magic"], "method: unknown method 'magic'"),
+        (["--concept", "zero-sum"], "constant-sum"),
+        (["--weights", "1,x"], "--weights"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, args, fragment):
+    if args[0] != "missing.json":
+        args = [str(EXAMPLES / "prisoners_dilemma.json"), *args]
+    code, out, err = run_cli(capsys, *args)
+    assert code == 2 and out == ""
+    assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [
+        (
+            '{"players": ["A", "B"], "actions": [["x"], []], "payoffs": [[[1]], [[1]]]}',
+            "actions[1] (B): empty action list",
+        ),
+        (
+            '{"players": ["A", "B"], "actions": [["x"], ["y"]], "payoffs": {"A": [[1]], "C": [[1]]}}',
+            "payoffs: unknown player 'C'",
+        ),
+        (
+            '{"players": ["A", "B"], "actions": [["x", "z"], ["y"]], "payoffs": {"A": [[1]], "B": [[1]]}}',
+            "payoffs.A: expected shape (2, 1)",
+        ),
+        (
+            '{"players": ["A", "B"], "actions": [["x"], ["y"]], "payoffs": {"A": [[NaN]], "B": [[1]]}}',
+            "payoffs.A[0][0]: not a finite number",
+        ),
+        ('{"players": ["A", "B"], "actions": [["x"], ["y"]]', "invalid JSON"),
+    ],
+)
+def test_bad_game_files_exit_2(capsys, tmp_path, content, fragment):
+    path = tmp_path / "game.json"
+    path.write_text(content)
+    code, out, err = run_cli(capsys, str(path), "--json")
+    assert code == 2 and out == ""
+    assert fragment in err and err.count("\n") == 1
+
+
+def test_three_player_nash_without_gambit(capsys, monkeypatch):
+    import gamellm.games.equilibria.dispatch as dispatch
+
+    monkeypatch.setattr(dispatch, "pygambit_available", lambda: False)
+    code, out, err = run_cli(capsys, str(EXAMPLES / "volunteers_dilemma.json"))
+    assert code == 2 and out == ""
+    assert "install 'gamellm[gambit]' or use --concept pure|team|correlated" in err
+
+
+@pytest.mark.skipif(not pygambit_available(), reason="pygambit not installed")
+def test_three_player_nash_with_gambit(capsys):
+    data = run_json(capsys, str(EXAMPLES / "volunteers_dilemma.json"), "--all")
+    assert len(data["equilibria"]) == 4
+    assert all(eq["max_regret"] <= 1e-6 for eq in data["equilibria"])
+
+
+def test_help_lists_methods():
+    result = subprocess.run(
+        [str(GAMELLM), "solve", "--help"], capture_output=True, text=True, check=True
+    )
+    assert "lemke-howson" in result.stdout and "support-enumeration" in result.stdout
+
+
+def test_console_script_end_to_end():
+    """The installed `gamellm` command, as the README's first command runs it."""
+    result = subprocess.run(
+        [str(GAMELLM), "solve", str(EXAMPLES / "prisoners_dilemma.json"), "--json"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["equilibria"][0]["payoffs"] == {"Row": 1.0, "Col": 1.0}
+    bad = subprocess.run(
+        [str(GAMELLM), "solve", str(EXAMPLES / "nope.json")], capture_output=True, text=True
+    )
+    assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.count("\n") == 1
