@@ -14,6 +14,7 @@ from gamellm.games import pygambit_available
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 GAMELLM = Path(sys.executable).with_name("gamellm")
+HEAD = '{"players": ["A", "B"], '  # start of the bad game files below
 
 
 def run_cli(capsys, *args: str) -> tuple[int, str, str]:
@@ -111,15 +112,15 @@ def test_bad_input_exits_2_with_one_line(capsys, args, fragment):
             "actions[1] (B): empty action list",
         ),
         (
-            '{"players": ["A", "B"], "actions": [["x"], ["y"]], "payoffs": {"A": [[1]], "C": [[1]]}}',
+            HEAD + '"actions": [["x"], ["y"]], "payoffs": {"A": [[1]], "C": [[1]]}}',
             "payoffs: unknown player 'C'",
         ),
         (
-            '{"players": ["A", "B"], "actions": [["x", "z"], ["y"]], "payoffs": {"A": [[1]], "B": [[1]]}}',
+            HEAD + '"actions": [["x", "z"], ["y"]], "payoffs": {"A": [[1]], "B": [[1]]}}',
             "payoffs.A: expected shape (2, 1)",
         ),
         (
-            '{"players": ["A", "B"], "actions": [["x"], ["y"]], "payoffs": {"A": [[NaN]], "B": [[1]]}}',
+            HEAD + '"actions": [["x"], ["y"]], "payoffs": {"A": [[NaN]], "B": [[1]]}}',
             "payoffs.A[0][0]: not a finite number",
         ),
         ('{"players": ["A", "B"], "actions": [["x"], ["y"]]', "invalid JSON"),
