@@ -64,7 +64,7 @@ def report_llm(client: LLMClient) -> None:
     s = client.stats.as_dict()
     hits = client.stats.cache_hits
     print(
-        f"llm {client.backend.name}:{client.model}: {s['calls']} call(s) ({hits} cached), "
+        f"llm {client.spec}: {s['calls']} call(s) ({hits} cached), "
         f"{s['retries']} retr{'y' if s['retries'] == 1 else 'ies'}, {s['failures']} failure(s), "
         f"{s['prompt_tokens']}+{s['completion_tokens']} tokens, {s['latency_s']:.2f} s",
         file=sys.stderr,

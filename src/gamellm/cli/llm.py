@@ -68,7 +68,7 @@ def run_check(args: argparse.Namespace) -> int:
         parsed = parse_spec(args.model)
         result["model"] = f"{parsed.kind}:{parsed.model}" if parsed.model else parsed.kind
         client = make_client(args.model, cache=False)
-        result["model"] = f"{client.backend.name}:{client.model}"
+        result["model"] = client.spec
         response = client.complete(CHECK_MESSAGES, schema=CHECK_SCHEMA, max_tokens=100)
         result.update(
             ok=True,

@@ -73,6 +73,11 @@ class LLMClient:
         """The model name as the backend reports it."""
         return self.backend.model
 
+    @property
+    def spec(self) -> str:
+        """Backend and model as one string, e.g. local:SmolLM2-135M-Instruct.Q4_1 (run records)."""
+        return f"{self.backend.name}:{self.backend.model}"
+
     def _use_cache(self, params: SamplingParams) -> bool:
         if self._cache_mode is None:
             return params.temperature == 0.0 and self.backend.name != "scripted"
