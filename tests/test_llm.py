@@ -401,3 +401,13 @@ def test_unusable_cache_folder_is_a_config_error(tmp_path):
     client = make_client("scripted", replies=["{}"], cache=True, cache_dir=str(blocker / "sub"))
     with pytest.raises(LLMConfigError, match="--cache-dir"):
         client.complete(ASK, schema={"type": "object"})
+
+
+@pytest.mark.parametrize(
+    "bad", [{"retries": -1}, {"max_tokens": 0}, {"temperature": -0.1}, {"top_p": 0.0}]
+)
+def test_nonsense_call_parameters_are_rejected_before_any_call(bad):
+    client = make_client("scripted", replies=["{}"])
+    with pytest.raises(ValueError):
+        client.complete(ASK, **bad)
+    assert client.backend.received == [] and client.stats.as_dict()["calls"] == 0

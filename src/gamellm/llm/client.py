@@ -122,6 +122,12 @@ class LLMClient:
         schema_json = schema_dict(schema)
         if validate is not None and schema is None:
             raise TypeError("validate needs a schema: it receives the parsed JSON")
+        if retries < 0 or max_tokens < 1:
+            raise ValueError(f"need retries >= 0 and max_tokens >= 1, got {retries}, {max_tokens}")
+        if not 0.0 <= temperature <= 2.0 or not 0.0 < top_p <= 1.0:
+            raise ValueError(
+                f"need 0 <= temperature <= 2 and 0 < top_p <= 1, got {temperature}, {top_p}"
+            )
         params = SamplingParams(float(temperature), float(top_p), int(max_tokens), seed)
         self._reserve_call()
         started = time.perf_counter()
