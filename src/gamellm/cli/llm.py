@@ -62,6 +62,7 @@ def run_check(args: argparse.Namespace) -> int:
         "error": None,
     }
     code = 0
+    load_s = None
     started = time.perf_counter()
     client = None
     try:
@@ -69,6 +70,11 @@ def run_check(args: argparse.Namespace) -> int:
         result["model"] = f"{parsed.kind}:{parsed.model}" if parsed.model else parsed.kind
         client = make_client(args.model, cache=False)
         result["model"] = client.spec
+        load = getattr(client.backend, "load", None)
+        if callable(load):  # an embedded model: load first, so latency is the round trip
+            load()
+            load_s = time.perf_counter() - started
+        started = time.perf_counter()
         response = client.complete(CHECK_MESSAGES, schema=CHECK_SCHEMA, max_tokens=100)
         result.update(
             ok=True,
@@ -94,13 +100,13 @@ def run_check(args: argparse.Namespace) -> int:
             prompt_tokens=stats["prompt_tokens"],
             completion_tokens=stats["completion_tokens"],
         )
-    _report(result)
+    _report(result, load_s)
     if args.json:
         emit_json(result)
     return code
 
 
-def _report(result: dict[str, Any]) -> None:
+def _report(result: dict[str, Any], load_s: float | None) -> None:
     if result["error"]:
         note(f"gamellm llm check: {result['model']}: failed: {result['error']}")
         return
@@ -110,4 +116,5 @@ def _report(result: dict[str, Any]) -> None:
         f"model {result['model']}: schema-valid answer in {latency:.2f} s "
         f"({result['completion_tokens']} tokens, {rate:.1f} tokens/s, "
         f"{result['retries']} retries)"
+        + (f"; model loaded in {load_s:.2f} s" if load_s is not None else "")
     )
