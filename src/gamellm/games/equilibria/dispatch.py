@@ -12,6 +12,8 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from gamellm.errors import InputError, RunError
 from gamellm.games.equilibria import bimatrix, gambit, lp, pure
 from gamellm.games.equilibria.result import (
@@ -195,7 +197,7 @@ def solve(
             + (f" ({attempt.message})" if attempt.message else "")
         )
         if good:
-            found = _deduplicate([*found, *good])
+            found = _deduplicate([*found, *good]) if found else good
             exhaustive = attempt.exhaustive
             break
         if attempt.exhaustive and not attempt.equilibria:
@@ -243,7 +245,7 @@ def _deduplicate(equilibria: list[Equilibrium]) -> list[Equilibrium]:
     seen: set[tuple[float, ...]] = set()
     out = []
     for eq in equilibria:
-        key = tuple(round(float(p), 6) for s in eq.strategies for p in s)
+        key = tuple(np.round(np.concatenate(eq.strategies), 6).tolist())
         if key not in seen:
             seen.add(key)
             out.append(eq)

@@ -106,11 +106,22 @@ class Equilibrium:
         return out
 
 
+def _clean_strategy(strategy: Any) -> np.ndarray:
+    s = np.clip(np.asarray(strategy, dtype=float), 0.0, None)
+    s[s < 1e-12] = 0.0
+    total = s.sum()
+    return s / total if total > 0 else s
+
+
 def make_equilibrium(
     game: NormalFormGame, strategies: Any, value: float | None = None
 ) -> Equilibrium:
-    """An `Equilibrium` for independent mixed strategies, with payoffs and regrets computed."""
-    profile = tuple(np.asarray(s, dtype=float) for s in strategies)
+    """An `Equilibrium` for independent mixed strategies, with payoffs and regrets computed.
+
+    Probabilities below 1e-12 (round-off of the solvers) are set to zero before the payoffs and
+    regrets are computed, so a pure answer reads as exactly pure.
+    """
+    profile = tuple(_clean_strategy(s) for s in strategies)
     return Equilibrium(
         strategies=profile,
         payoffs=game.expected_payoffs(profile),

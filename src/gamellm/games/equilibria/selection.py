@@ -25,7 +25,7 @@ def _close(a: float, b: float, scale: float) -> bool:
 
 def tie_break_key(eq: Equilibrium) -> tuple:
     """Deterministic order: lower max regret (rounded), pure first, then action probabilities."""
-    probs = tuple(-round(float(p), 9) for s in eq.strategies for p in s)
+    probs = tuple((-np.round(np.concatenate(eq.strategies), 9)).tolist())
     return (round(eq.max_regret, 9), not eq.is_pure, probs)
 
 
