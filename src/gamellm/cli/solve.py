@@ -85,7 +85,6 @@ def run(args: argparse.Namespace) -> int:
         method=args.method,
         select=args.select,
         weights=_parse_weights(args.weights),
-        want_all=args.all,
     )
     if args.json:
         emit_json(result.to_dict(all_equilibria=args.all))

@@ -119,7 +119,7 @@ def _run(
     raise InputError(f"method: unknown method {method!r} for concept {concept!r}")
 
 
-def _auto_chain(game: NormalFormGame, concept: str, want_all: bool) -> list[str]:
+def _auto_chain(game: NormalFormGame, concept: str) -> list[str]:
     """The methods "auto" tries, in order, until one finds something."""
     if concept == "team":
         return ["argmax"]
@@ -146,15 +146,14 @@ def solve(
     *,
     select: str = "welfare",
     weights: Sequence[float] | None = None,
-    want_all: bool = True,
 ) -> SolveResult:
     """Solve `game` for a solution concept; the selected equilibrium comes first in the result.
 
-    `weights` weigh the players in the team objective and in welfare selection. `want_all=False`
-    lets "auto" prefer a method that finds one equilibrium quickly (e.g. Lemke–Howson for a
-    large bimatrix game). Invalid input (unknown concept or method, a 3-player "nash" without
-    pygambit, a non-constant-sum game for "zero-sum") raises `InputError`; a method that finds
-    nothing returns `success=False` (or, for an exhaustive method, `status=NONE_EXISTS`).
+    `select` is the selection rule (see `order_equilibria`); `weights` weigh the players in the
+    team objective and in welfare selection. Invalid input (unknown concept or method, a
+    3-player "nash" without pygambit, a non-constant-sum game for "zero-sum") raises
+    `InputError`; a method that finds nothing returns `success=False` (or, for an exhaustive
+    method, `status=NONE_EXISTS`).
     """
     if not isinstance(game, NormalFormGame):
         raise InputError(f"game: expected a NormalFormGame, got {type(game).__name__}")
@@ -171,7 +170,7 @@ def solve(
             "concept zero-sum: needs a 2-player constant-sum game (the payoffs must add up to "
             "the same number at every joint action); use --concept nash or correlated"
         )
-    chain = _auto_chain(game, concept, want_all) if method == "auto" else [method]
+    chain = _auto_chain(game, concept) if method == "auto" else [method]
     # With 3+ players "auto" adds the (exhaustive, cheap) pure equilibria to pygambit's mixed one.
     with_pure = method == "auto" and concept == "nash" and game.n_players > 2
     _warm_imports(chain)  # one-off library imports are not part of the solve time
