@@ -290,6 +290,31 @@ def test_auto_dialect_ends_with_plain_text_and_schema_in_the_prompt(serve):
     assert '"required":["a"]' in last["messages"][0]["content"]
 
 
+def test_reasoning_model_parameter_errors_adapt_once(serve):
+    server = serve(
+        (
+            "status",
+            400,
+            {},
+            "Unsupported value: 'temperature' does not support 0.0 with this model",
+        ),
+        ("status", 400, {}, "Unsupported parameter: 'max_tokens'; use 'max_completion_tokens'"),
+        ("ok", '{"a": 1}'),
+    )
+    assert client_for(server).complete(ASK, schema=SCHEMA).data == {"a": 1}
+    last = server.requests[-1]["body"]
+    assert "temperature" not in last and "top_p" not in last and "max_tokens" not in last
+    assert last["max_completion_tokens"] == 1024
+    assert last["response_format"]["type"] == "json_schema"
+
+
+def test_other_bad_requests_are_reported_not_retried(serve):
+    server = serve(("status", 400, {}, "messages: too many"))
+    with pytest.raises(LLMUnavailableError, match="rejected the request: messages: too many"):
+        client_for(server).complete(ASK)
+    assert len(server.requests) == 1
+
+
 def test_fixed_dialect_from_environment(serve, monkeypatch):
     monkeypatch.setenv("GAMELLM_OPENAI_DIALECT", "json_object")
     server = serve(("ok", '{"a": 8}'))

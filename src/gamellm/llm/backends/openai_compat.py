@@ -31,6 +31,7 @@ from gamellm.llm.types import BackendReply, Message, SamplingParams
 DIALECTS = ("auto", "json_schema", "json_object", "text")
 OPENAI_DEFAULT_URL = "https://api.openai.com/v1"
 RETRYABLE_STATUS = {408, 409, 425, 429}
+_FORMAT_WORDS = ("response_format", "json_schema", "json_object", "schema")
 _KEYLIKE = re.compile(r"\b(sk-[A-Za-z0-9_\-*]{6,}|Bearer\s+\S+)")
 
 
@@ -88,6 +89,7 @@ class OpenAIBackend:
             sleep=sleep,
         )
         self._token_param = "max_tokens"
+        self._send_sampling = True
         self._client = openai.OpenAI(
             api_key=key, base_url=self.base_url, max_retries=0, timeout=self.timeout
         )
@@ -127,10 +129,10 @@ class OpenAIBackend:
         request: dict[str, Any] = {
             "model": self.model,
             "messages": messages,
-            "temperature": params.temperature,
-            "top_p": params.top_p,
             self._token_param: params.max_tokens,
         }
+        if self._send_sampling:
+            request.update(temperature=params.temperature, top_p=params.top_p)
         if params.seed is not None:
             request["seed"] = params.seed
         if schema is None:
@@ -179,10 +181,19 @@ class OpenAIBackend:
             ) from None
         except (oa.BadRequestError, oa.UnprocessableEntityError) as exc:
             message = self._scrub(_status_message(exc))
+            lowered = message.lower()
             if "max_completion_tokens" in message and self._token_param == "max_tokens":
                 self._token_param = "max_completion_tokens"
                 raise TransientBackendError("retrying with max_completion_tokens") from None
-            if "response_format" in request:
+            if (
+                self._send_sampling
+                and ("temperature" in lowered or "top_p" in lowered)
+                and ("unsupported" in lowered or "not support" in lowered)
+            ):
+                # Reasoning models take no sampling parameters: send none from now on.
+                self._send_sampling = False
+                raise TransientBackendError("retrying without temperature/top_p") from None
+            if "response_format" in request and any(w in lowered for w in _FORMAT_WORDS):
                 raise _DialectRejected(message) from None
             if "model" in message.lower() and ("not found" in message or "exist" in message):
                 raise LLMConfigError(
