@@ -4,6 +4,7 @@ call budget and accounting. Sync `complete` and async `acomplete` (concurrency-l
 from __future__ import annotations
 
 import asyncio
+import os
 import threading
 import time
 import weakref
@@ -61,6 +62,7 @@ class LLMClient:
         self._cache_mode = cache
         self._cache_dir = cache_dir
         self._cache: ResponseCache | None = None
+        self._cache_pid = os.getpid()
         self._cache_lock = threading.Lock()
         self.transcript = Transcript(transcript_path) if transcript_path else None
         self._budget_lock = threading.Lock()
@@ -85,8 +87,10 @@ class LLMClient:
 
     def _get_cache(self) -> ResponseCache:
         with self._cache_lock:
-            if self._cache is None:
+            # A connection inherited through fork() must not be used: open a fresh one.
+            if self._cache is None or self._cache_pid != os.getpid():
                 self._cache = ResponseCache(self._cache_dir)
+                self._cache_pid = os.getpid()
             return self._cache
 
     def _reserve_call(self) -> None:
