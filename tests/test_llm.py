@@ -411,3 +411,11 @@ def test_nonsense_call_parameters_are_rejected_before_any_call(bad):
     with pytest.raises(ValueError):
         client.complete(ASK, **bad)
     assert client.backend.received == [] and client.stats.as_dict()["calls"] == 0
+
+
+def test_a_file_that_is_not_a_gguf_model_is_a_config_error(tmp_path):
+    junk = tmp_path / "junk.gguf"
+    junk.write_bytes(b"GGUF? no: " + bytes(range(256)) * 4)
+    client = make_client(f"local:{junk}")
+    with pytest.raises(LLMConfigError, match="cannot load GGUF model"):
+        client.complete(ASK)
