@@ -28,8 +28,7 @@ def motion_reply(green_lane: str = "left") -> str:
         "lane": "left",
         "lane_keeping": "very reluctant",
         "speed_keeping": "must hold",
-        "heading": "prefers to stay parallel to",
-        "smoothness": "drives normally",
+        "heading": "mostly",
     }
     green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
     return json.dumps({"Red": car, "Green": green})

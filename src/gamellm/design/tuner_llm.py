@@ -1,11 +1,12 @@
 """The two-stage LLM tuner: motion descriptor (stage 1), then cost tuner (stage 2).
 
-Both stages share one system message (the world's rules, the scene and the goal). Stage 1 keeps
-the conversation: the goal, then for each earlier round its description, the
-parameters it led to, what happened and the feedback. Stage 2 is asked afresh each round with the
-current description plus a compact history of earlier rounds' parameters, outcomes and feedback,
-so it can step from what it tried. Both answers are JSON checked against schemas built from the
-scenario and re-asked (quoting the error) when invalid; nothing the model writes is executed.
+Both stages share one system message (the world's rules, the scene, the goal, the template and
+the parameter table), so a local model evaluates it once per run. Stage 1 keeps the
+conversation: for each earlier round its description, the parameters it led to, what happened and
+the feedback. Stage 2 is asked afresh each round with the current description plus a compact
+history of earlier rounds' parameters, outcomes and feedback, so it can step from what it tried.
+Both answers are JSON checked against schemas built from the scenario and re-asked (quoting the
+error) when invalid; nothing the model writes is executed.
 """
 
 from __future__ import annotations
@@ -80,9 +81,16 @@ class LLMTuner:
         self.motion_schema = self.template.schema()
         self.params_schema = params_schema(scenario)
         self._check_params = params_validator(scenario)
-        # Both stages start with the same system message (scene and goal), so a local model
-        # reuses its evaluated prefix from one call to the next.
-        self._system = fill("tune_system.txt", scene=scene_text(scenario), goal=goal)
+        # Both stages start with the same system message, so a local model reuses its evaluated
+        # prefix from one call to the next; the scene, the goal, the template, the parameters
+        # and everything that does not change between calls lives in it (evaluated once per run).
+        self._system = fill(
+            "tune_system.txt",
+            scene=scene_text(scenario),
+            goal=goal,
+            motion_task=fill("motion_task.txt", template=self.template.text()),
+            cost_task=fill("cost_task.txt", param_table=param_table(scenario)),
+        )
 
     def observe(self, record: RoundRecord) -> None:
         """Nothing to update: the history is rebuilt from the records each round."""
@@ -95,11 +103,7 @@ class LLMTuner:
             {"role": "system", "content": self._system},
             {
                 "role": "user",
-                "content": fill(
-                    "motion_user.txt",
-                    task=fill("motion_task.txt"),
-                    template=self.template.text(),
-                ),
+                "content": fill("motion_user.txt"),
             },
         ]
         for record in history:
@@ -141,7 +145,6 @@ class LLMTuner:
                 "role": "user",
                 "content": fill(
                     "cost_user.txt",
-                    task=fill("cost_task.txt", param_table=param_table(self.scenario)),
                     description=description,
                     history=history_text,
                     required=", ".join(required_fields()),
