@@ -27,7 +27,7 @@ from gamellm.games.normal_form import NormalFormGame
 
 # Vertex enumeration solves one small linear system per subset of constraints; above this many
 # subsets ("auto" switches to Lemke–Howson) it is slow, above MAX it is refused.
-AUTO_VERTEX_SUBSETS = 2_000
+AUTO_VERTEX_SUBSETS = 3_500
 MAX_VERTEX_SUBSETS = 2_000_000
 _CHUNK = 20_000
 _FEAS_TOL = 1e-9
@@ -52,35 +52,51 @@ def vertex_enumeration_feasible(game: NormalFormGame, limit: int = AUTO_VERTEX_S
 
 
 # --------------------------------------------------------------------------- vertex enumeration
-def _polytope_vertices(g: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices of {z : g z ≤ h} (bounded, full-dimensional) and their tight-constraint bitmasks."""
-    n_cons, dim = g.shape
+def _combinations(n: int, k: int) -> np.ndarray:
+    """All k-subsets of range(n) as a (C(n, k), k) array, in lexicographic order."""
+    flat = np.fromiter(itertools.chain.from_iterable(itertools.combinations(range(n), k)), np.int64)
+    return flat.reshape(-1, k)
+
+
+def _best_response_vertices(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nonzero vertices of {z ≥ 0 : c z ≤ 1} (c > 0, shape (r, d)).
+
+    A vertex with support I (|I| = k) makes k constraints T tight with `c[T, I]` invertible, so
+    it is found by solving one k×k system per pair (I, T) — small systems, batched per k.
+    Returns the vertices (V, d), which coordinates are zero (V, d) and which constraints are
+    tight (V, r), both with tolerance.
+    """
+    r, d = c.shape
     found: list[np.ndarray] = []
-    combos = itertools.combinations(range(n_cons), dim)
-    while True:
-        chunk = np.fromiter(
-            itertools.chain.from_iterable(itertools.islice(combos, _CHUNK)), dtype=np.int64
-        )
-        if chunk.size == 0:
-            break
-        subsets = chunk.reshape(-1, dim)
-        mats = g[subsets]  # (K, dim, dim)
-        rhs = h[subsets]
-        sv = np.linalg.svd(mats, compute_uv=False)
-        ok = sv[:, -1] > 1e-10 * sv[:, 0]
-        if not np.any(ok):
-            continue
-        z = np.linalg.solve(mats[ok], rhs[ok][..., None])[..., 0]
-        feasible = np.all(z @ g.T <= h + _FEAS_TOL, axis=1)
-        found.append(z[feasible])
+    for k in range(1, min(r, d) + 1):
+        supports, tights = _combinations(d, k), _combinations(r, k)
+        for start in range(0, len(supports), max(1, _CHUNK // len(tights))):
+            sup = supports[start : start + max(1, _CHUNK // len(tights))]
+            si = np.repeat(sup, len(tights), axis=0)  # (K, k)
+            ti = np.tile(tights, (len(sup), 1))
+            mats = c[ti[:, :, None], si[:, None, :]]  # (K, k, k)
+            # Invertible if |det| is not tiny against Hadamard's bound (product of row norms).
+            sign, logdet = np.linalg.slogdet(mats)
+            bound = np.log(np.linalg.norm(mats, axis=2)).sum(axis=1)
+            ok = (sign != 0) & (logdet - bound > np.log(1e-10))
+            if not np.any(ok):
+                continue
+            vals = np.linalg.solve(mats[ok], np.ones((int(ok.sum()), k, 1)))[..., 0]
+            z = np.zeros((len(vals), d))
+            np.put_along_axis(z, si[ok], vals, axis=1)
+            feasible = np.all(z > -_FEAS_TOL, axis=1) & np.all(z @ c.T <= 1 + _FEAS_TOL, axis=1)
+            found.append(np.clip(z[feasible], 0.0, None))
     if not found:
-        return np.empty((0, dim)), np.empty(0, dtype=np.int64)
+        return np.empty((0, d)), np.empty((0, d), bool), np.empty((0, r), bool)
     verts = np.concatenate(found)
     _, first = np.unique(np.round(verts, 9), axis=0, return_index=True)
     verts = verts[np.sort(first)]
-    tight = np.abs(verts @ g.T - h) <= _FEAS_TOL
-    masks = (tight.astype(np.int64) << np.arange(n_cons, dtype=np.int64)).sum(axis=1)
-    return verts, masks
+    return verts, verts <= _FEAS_TOL, np.abs(verts @ c.T - 1.0) <= _FEAS_TOL
+
+
+def _bitmask(flags: np.ndarray) -> np.ndarray:
+    """Rows of booleans (labels 0..L-1) as int64 bitmasks."""
+    return (flags.astype(np.int64) << np.arange(flags.shape[1], dtype=np.int64)).sum(axis=1)
 
 
 def vertex_enumeration(
@@ -94,15 +110,12 @@ def vertex_enumeration(
             f"method vertex-enumeration: a {m}x{n} game is too large to enumerate "
             f"({vertex_subsets(game)} subsets); use --method lemke-howson"
         )
-    g_p = np.vstack([-np.eye(m), b.T])
-    h_p = np.concatenate([np.zeros(m), np.ones(n)])
-    g_q = np.vstack([a, -np.eye(n)])
-    h_q = np.concatenate([np.ones(m), np.zeros(n)])
-    xs, lx = _polytope_vertices(g_p, h_p)
-    ys, ly = _polytope_vertices(g_q, h_q)
-    keep_x = xs.sum(axis=1) > _FEAS_TOL
-    keep_y = ys.sum(axis=1) > _FEAS_TOL
-    xs, lx, ys, ly = xs[keep_x], lx[keep_x], ys[keep_y], ly[keep_y]
+    # P = {x ≥ 0 : Bᵀx ≤ 1}: labels i (x_i = 0) then m+j (column j tight).
+    xs, x_zero, x_tight = _best_response_vertices(b.T.copy())
+    lx = _bitmask(np.hstack([x_zero, x_tight]))
+    # Q = {y ≥ 0 : Ay ≤ 1}: labels i (row i tight) then m+j (y_j = 0).
+    ys, y_zero, y_tight = _best_response_vertices(a)
+    ly = _bitmask(np.hstack([y_tight, y_zero]))
     full = (1 << (m + n)) - 1
     pairs = np.argwhere((lx[:, None] | ly[None, :]) == full)
     out = []
