@@ -338,3 +338,16 @@ def test_pygambit_methods_run_through_solve():
     for method in ("gambit-logit", "gambit-gnm", "gambit-simpdiv"):
         result = solve(three, "nash", method)
         assert result.success and result.max_regret <= 1e-6, (method, result)
+
+
+def test_size_limits_are_input_errors(monkeypatch):
+    big = NormalFormGame.from_arrays(np.zeros((4, 32, 32, 32, 32)))
+    with pytest.raises(InputError, match="concept correlated: the LP of a 32x32x32x32 game"):
+        solve(big, "correlated")
+    with pytest.raises(InputError, match="too large to enumerate"):
+        vertex_enumeration(NormalFormGame.from_arrays(np.zeros((2, 40, 40))))
+    import gamellm.games.equilibria.dispatch as dispatch
+
+    monkeypatch.setattr(dispatch, "pygambit_available", lambda: False)
+    with pytest.raises(InputError, match=r"method gambit-lcp: needs pygambit"):
+        solve(example("prisoners_dilemma"), "nash", "gambit-lcp")

@@ -158,6 +158,11 @@ def solve(
     if not isinstance(game, NormalFormGame):
         raise InputError(f"game: expected a NormalFormGame, got {type(game).__name__}")
     available = methods(concept, game.n_players)
+    if method.startswith("gambit-") and method not in available and not pygambit_available():
+        raise InputError(
+            f"method {method}: needs pygambit, which is not installed "
+            "(pip install 'gamellm[gambit]')"
+        )
     if method not in available:
         raise InputError(
             f"method: unknown method {method!r} for concept {concept!r} with {game.n_players} "

@@ -16,6 +16,9 @@ from gamellm.errors import InputError, RunError
 from gamellm.games.equilibria.result import Equilibrium, make_equilibrium
 from gamellm.games.normal_form import NormalFormGame
 
+# Incentive constraints have |joint actions| * Σ(A_i - 1) entries; beyond this the LP is refused.
+MAX_CORRELATED_ENTRIES = 20_000_000
+
 
 def _maximin(mat: np.ndarray) -> tuple[np.ndarray, float] | None:
     """Row strategy maximising the guaranteed payoff `min_j (xᵀ mat)_j`, and that value."""
@@ -103,6 +106,13 @@ def correlated_equilibrium(
     """The correlated equilibrium maximising (weighted) total payoff; one LP."""
     from scipy.optimize import linprog
 
+    entries = game.n_joint_actions * sum(n - 1 for n in game.shape)
+    if entries > MAX_CORRELATED_ENTRIES:
+        raise InputError(
+            f"concept correlated: the LP of a {'x'.join(map(str, game.shape))} game would have "
+            f"{entries:.3g} constraint entries (limit {MAX_CORRELATED_ENTRIES:.0e}); "
+            "use --concept pure or team"
+        )
     w = np.ones(game.n_players) if weights is None else np.asarray(weights, dtype=float)
     payoffs = np.asarray(game.payoffs)
     welfare = np.tensordot(w, payoffs, axes=1).ravel()
