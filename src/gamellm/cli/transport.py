@@ -118,6 +118,11 @@ def handle(args: argparse.Namespace) -> int:
         max_decisions=args.max_decisions,
     )
     planners = list(PLANNERS) if args.planner == "all" else [args.planner]
+    if "game-llm" in planners and not args.prune:
+        note(
+            "note: --prune 0 scores every pair (up to ~20 x 20 = 400 numbers per decision); "
+            "answers that do not fit the 1024-token budget are re-asked and may end episodes"
+        )
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
