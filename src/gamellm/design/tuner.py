@@ -173,7 +173,7 @@ def tune(
     game = TrajectoryGame(scenario)
     # A round written but interrupted before its feedback: obtain the feedback now.
     if records and records[-1].decision is None:
-        verdict = _give_feedback(run, records, records[-1], feedback, tuner)
+        verdict = _give_feedback(run, scenario, records, records[-1], feedback, tuner)
         if verdict is not None:
             return _finish(run, records, *verdict, conditions)
     warm: Any = None  # the last solved result, for warm-started retries
@@ -200,7 +200,7 @@ def tune(
         run.write_history(records)
         if on_round is not None:
             on_round(record)
-        verdict = _give_feedback(run, records, record, feedback, tuner)
+        verdict = _give_feedback(run, scenario, records, record, feedback, tuner)
         if verdict is not None:
             return _finish(run, records, *verdict, conditions)
     met = bool(records and records[-1].expectation_met)
@@ -254,11 +254,13 @@ def _play_round(
 
 def _give_feedback(
     run: RunDir,
+    scenario: Any,
     records: list[RoundRecord],
     record: RoundRecord,
     feedback: FeedbackFn,
     tuner: Tuner,
 ) -> tuple[str, str] | None:
+    """Ask for the verdict on a round, record it, redraw the evolution plot; None = go on."""
     verdict = feedback(record)
     if verdict.decision not in (ACCEPT, RETRY, STOP):
         raise ValueError(
@@ -267,9 +269,7 @@ def _give_feedback(
     record.decision, record.feedback = verdict.decision, verdict.text
     run.write_feedback(record)
     run.write_history(records)
-    plot_param_evolution(
-        run_scenario_players(records), [r.params for r in records], run.evolution_plot
-    )
+    plot_param_evolution(scenario, [r.params for r in records], run.evolution_plot)
     tuner.observe(record)
     if verdict.decision == ACCEPT:
         return (
@@ -278,21 +278,6 @@ def _give_feedback(
     if verdict.decision == STOP:
         return "stopped", f"stopped by feedback at round {record.round}"
     return None
-
-
-@dataclass(frozen=True)
-class _Players:
-    players: list[str]
-
-
-def run_scenario_players(records: list[RoundRecord]) -> _Players:
-    """The player list the evolution plot needs, in first-seen order."""
-    names: list[str] = []
-    for r in records:
-        for name in r.params:
-            if name not in names:
-                names.append(name)
-    return _Players(names)
 
 
 def _finish(
