@@ -147,7 +147,13 @@ def _single_player_cost(game, res, params, i: int, start_u: np.ndarray) -> float
 
 
 @pytest.mark.parametrize(
-    "name,params", [("highway", None), ("highway", OVERTAKE_RIGHT), ("b1", None)]
+    "name,params",
+    [
+        ("highway", None),
+        pytest.param("highway", OVERTAKE_RIGHT, marks=pytest.mark.slow),
+        pytest.param("b1", None, marks=pytest.mark.slow),
+        pytest.param("b3", None, marks=pytest.mark.slow),
+    ],
 )
 def test_each_player_is_optimal_with_the_others_fixed(name, params):
     sc = load_scenario(name)

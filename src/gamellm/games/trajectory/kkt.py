@@ -93,6 +93,10 @@ class KKTPattern:
         self.indptr = np.concatenate([[0], np.cumsum(np.bincount(col_of, minlength=n))]).astype(
             np.int32
         )
+        self.smooth_slice = next(
+            (sl for f, sl in zip(g.families, g.con_slices, strict=True) if f.name == "collision"),
+            slice(0, 0),
+        )
         self.n_dyn_I = g.idx_nu.size
         self.n_entries = all_r.size
         # band storage for LAPACK's banded LU (dgbsv): row kl + ku + i − j of column j
@@ -111,8 +115,13 @@ class KKTPattern:
         costs: CostArrays,
         lam: FloatArray,
         rho: float,
+        smoothing: float = 0.0,
     ) -> Evaluation:
-        """Residual of every player's stationarity plus the dynamics at unknowns w."""
+        """Residual of every player's stationarity plus the dynamics at unknowns w.
+
+        ``smoothing`` ε > 0 replaces max(0, s) in the penalty gradient by ½(s + √(s² + ε²)), so
+        that Newton does not stall on the kink where a constraint switches on (ε → 0 over the
+        outer iterations recovers the exact augmented Lagrangian)."""
         g = self.game
         X, U, NU = g.unpack(w, x0)
         F, A, B = g.dynamics.jacobians(X[:, :-1], U, g.dt)
@@ -137,6 +146,12 @@ class KKTPattern:
         shifted = lam + rho * c_all
         lam_hat = np.maximum(shifted, 0.0)
         active = (shifted > 0.0).astype(float)
+        if smoothing > 0.0:  # smoothed switch on the car-car constraints only
+            sl = self.smooth_slice
+            s_c = shifted[sl]
+            root = np.sqrt(s_c * s_c + smoothing * smoothing)
+            lam_hat[sl] = 0.5 * (s_c + root)
+            active[sl] = 0.5 * (1.0 + s_c / root)  # d lam_hat / d shifted, in (0, 1)
         deps = []
         weights = []
         for fam, (_, grad, _), sl in zip(g.families, cons, g.con_slices, strict=True):

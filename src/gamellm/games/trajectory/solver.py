@@ -37,13 +37,20 @@ class SolverOptions:
 
     tol: float = 1e-3
     max_outer: int = 7
-    max_inner: int = 20
+    max_inner: int = 40
     rho0: float = 1.0
     rho_growth: float = 10.0
     reg0: float = 1e-4
     reg_growth: float = 1.6
     max_backtracks: int = 12
     active_predictions: int = 0
+    smoothing0: float = 0.0  # ε of the smoothed penalty switch at the first outer iteration
+    smoothing_decay: float = 0.1
+    #: option overrides tried in turn, each from a cold start, when an attempt fails
+    retries: tuple[tuple[tuple[str, float], ...], ...] = (
+        (("smoothing0", 0.1),),
+        (("smoothing0", 0.3),),
+    )
     linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
     armijo: float = 1e-4
     between_knot_substeps: int = 10
@@ -56,7 +63,13 @@ class SolverOptions:
 
         if not data:
             return cls()
-        known = set(cls.__dataclass_fields__)
+        defaults = cls()
+        known = {
+            k
+            for k in cls.__dataclass_fields__
+            if isinstance(getattr(defaults, k), int | float)
+            and not isinstance(getattr(defaults, k), bool)
+        }
         for key, value in data.items():
             if key not in known:
                 raise InputError(
@@ -70,7 +83,8 @@ class SolverOptions:
             ):
                 raise InputError(f"solver.{key}: expected a positive number, got {value!r}")
         typed = {
-            k: (int(v) if isinstance(getattr(cls(), k), int) else float(v)) for k, v in data.items()
+            k: (int(v) if isinstance(getattr(defaults, k), int) else float(v))
+            for k, v in data.items()
         }
         return cls(**typed)
 
@@ -285,6 +299,71 @@ def solve_game(
             check=False,
         )
     warm = _as_warm(game, warm_start, x0_arr)
+    attempts = [(opts, warm)]
+    for overrides in opts.retries:  # fallbacks start cold with different globalisation
+        attempts.append((replace(opts, retries=(), **dict(overrides)), None))
+    best: _Attempt | None = None
+    for k, (attempt_opts, attempt_warm) in enumerate(attempts):
+        got = _attempt(game, costs, x0_arr, attempt_opts, attempt_warm)
+        got.number = k
+        if best is None or got.success or got.score < best.score:
+            best = got
+        if got.success:
+            break
+    assert best is not None
+    message = best.message
+    if best.number > 0:
+        retry = dict(opts.retries[best.number - 1])
+        message += f" (attempt {best.number + 1} of {len(attempts)}: {retry})"
+    return _result(
+        game,
+        costs,
+        full_params,
+        best.ev.X,
+        best.ev.U,
+        best.success,
+        best.status,
+        message,
+        best.outer,
+        best.inner,
+        best.dyn,
+        best.con,
+        best.opt,
+        start,
+        best.warm,
+        opts,
+        check=True,
+    )
+
+
+@dataclass
+class _Attempt:
+    """One run of the augmented-Lagrangian loop from one starting point and option set."""
+
+    ev: Any
+    success: bool
+    status: str
+    message: str
+    outer: int
+    inner: int
+    dyn: float
+    con: float
+    opt: float
+    warm: WarmStart
+    number: int = 0
+
+    @property
+    def score(self) -> float:
+        return max(self.dyn, self.con, self.opt)
+
+
+def _attempt(
+    game: TrajectoryGame,
+    costs: CostArrays,
+    x0_arr: FloatArray,
+    opts: SolverOptions,
+    warm: WarmStart | None,
+) -> _Attempt:
     if warm is None:
         w = cold_start(game, x0_arr, costs)
         lam = np.zeros(game.n_con)
@@ -294,8 +373,8 @@ def solve_game(
     pattern = game.pattern
     outer = inner_total = 0
     status, message = "max_iterations", ""
-    ev = pattern.evaluate(w, x0_arr, costs, lam, rho)
-    dyn_v = con_v = opt_v = np.inf
+    eps = opts.smoothing0
+    ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     for outer in range(1, opts.max_outer + 1):
         for inner in range(opts.max_inner):
             if _stationary_enough(ev, game, opts.tol):
@@ -304,12 +383,10 @@ def solve_game(
             step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
             inner_total += 1
             if step is None or not np.all(np.isfinite(step)):
-                status, message = (
-                    "numerical_failure",
-                    "the Newton system was singular or produced NaN",
-                )
+                status = "numerical_failure"
+                message = "the Newton system was singular or produced NaN"
                 break
-            ev, w = _line_search(pattern, ev, w, step, x0_arr, costs, lam, rho, opts)
+            ev, w = _line_search(pattern, ev, w, step, x0_arr, costs, lam, rho, eps, opts)
             if _DEBUG:
                 print(f"   inner {inner} merit {ev.merit:.3e} active {int(ev.active.sum())}")
         if status == "numerical_failure":
@@ -322,7 +399,8 @@ def solve_game(
             break
         lam = np.minimum(np.maximum(lam + rho * ev.c_all, 0.0), LAMBDA_MAX)
         rho = min(rho * opts.rho_growth, RHO_MAX)
-        ev = pattern.evaluate(w, x0_arr, costs, lam, rho)
+        eps *= opts.smoothing_decay
+        ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     dyn_v, con_v, opt_v = _violations(ev, game)
     success = status == "converged"
     if status == "max_iterations":
@@ -334,13 +412,8 @@ def solve_game(
             message += "; the constraints may be infeasible for this set-up"
     elif success:
         message = f"converged in {outer} outer / {inner_total} Newton iterations"
-    X, U = ev.X, ev.U
-    return _result(
-        game,
-        costs,
-        full_params,
-        X,
-        U,
+    return _Attempt(
+        ev,
         success,
         status,
         message,
@@ -349,10 +422,7 @@ def solve_game(
         dyn_v,
         con_v,
         opt_v,
-        start,
         WarmStart(w, lam, rho),
-        opts,
-        check=True,
     )
 
 
@@ -407,6 +477,7 @@ def _line_search(
     costs: CostArrays,
     lam: FloatArray,
     rho: float,
+    eps: float,
     opts: SolverOptions,
 ) -> tuple[Any, FloatArray]:
     """Backtracking on the mean absolute residual; takes the last finite trial if none decreases."""
@@ -415,7 +486,7 @@ def _line_search(
     best = (ev, w)
     for _ in range(opts.max_backtracks):
         w_trial = w + alpha * step
-        trial = pattern.evaluate(w_trial, x0, costs, lam, rho)
+        trial = pattern.evaluate(w_trial, x0, costs, lam, rho, eps)
         if _passes_through(pattern.game, ev.X, trial.X):
             alpha *= 0.5
             continue
