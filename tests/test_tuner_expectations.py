@@ -46,7 +46,7 @@ def test_overtake_on_the_right_is_recognised_and_the_left_is_not():
     assert _check(want_right, right).ok
     result = _check(want_right, left)
     assert not result.ok
-    assert "on the left instead" in result.feedback()
+    assert "Instead Green overtakes Red on the left;" in result.feedback()
     assert result.margin < 0
 
 

@@ -339,7 +339,7 @@ def _check_overtake(m: Motion, args: Mapping[str, Any]) -> ConditionResult:
             "overtake", True, margin, f"{a} overtakes {b} on the {side}, as wanted."
         )
     if overtook:
-        happened = f"{a} overtakes {b} on the {side} instead"
+        happened = f"{a} overtakes {b} on the {side}"
     elif side is not None:
         happened = f"{a} draws level with {b} on the {side} but does not get clearly ahead"
     else:
