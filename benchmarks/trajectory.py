@@ -87,10 +87,17 @@ def mpc_rate(steps: int) -> dict:
     }
 
 
-def robustness(n: int, seed: int) -> dict:
+def robustness(n: int, seed: int, clip_to_road: bool) -> dict:
+    """Fraction of n perturbed B1 starts solved (px, py ± 0.05, speed ± 0.1, seeded).
+
+    With B1's geometry (edges ±0.185, radius 0.08, cars at y = ±0.10) most perturbed y put a
+    car across a road edge or into the other car; such starts are reported as infeasible (not
+    solved). ``clip_to_road`` clips y into the road, the closest feasible reading of the set-up.
+    """
     from gamellm.games.trajectory import TrajectoryGame, load_scenario, solve_game
 
     game = TrajectoryGame(load_scenario("b1"))
+    lo, hi = game.scenario.road.walls
     rng = np.random.default_rng(seed)
     solved = feasible = solved_feasible = 0
     times = []
@@ -99,9 +106,12 @@ def robustness(n: int, seed: int) -> dict:
         x0[:, 0] += rng.uniform(-0.05, 0.05, game.M)
         x0[:, 1] += rng.uniform(-0.05, 0.05, game.M)
         x0[:, 3] += rng.uniform(-0.1, 0.1, game.M)
+        if clip_to_road:
+            x0[:, 1] = np.clip(x0[:, 1], lo + game.radii, hi - game.radii)
         res = solve_game(game, x0=x0)
-        times.append(res.solve_ms)
         start_ok = res.status != "infeasible_start"
+        if start_ok:
+            times.append(res.solve_ms)
         feasible += start_ok
         solved += res.success
         solved_feasible += res.success and start_ok
@@ -109,12 +119,12 @@ def robustness(n: int, seed: int) -> dict:
         "problem": "B1",
         "perturbed_starts": n,
         "seed": seed,
+        "y_clipped_to_road": clip_to_road,
         "solved_fraction": solved / n,
         "feasible_starts": feasible,
         "solved_fraction_of_feasible_starts": solved_feasible / max(feasible, 1),
-        "median_ms": statistics.median(times),
-        "note": "starts whose perturbed y puts a car across a road edge are infeasible "
-        "(B1 edges at ±0.185, radius 0.08, cars at ±0.10): reported as not solved",
+        "median_ms_feasible": statistics.median(times) if times else None,
+        "max_ms_feasible": max(times) if times else None,
     }
 
 
@@ -151,7 +161,8 @@ def main() -> None:
         ours[label] = row
         emit(row)
     emit(mpc_rate(args.mpc_steps))
-    emit(robustness(args.perturbed, args.seed))
+    emit(robustness(args.perturbed, args.seed, clip_to_road=False))
+    emit(robustness(args.perturbed, args.seed, clip_to_road=True))
     python = args.peer_python
     if python is None and importlib.util.find_spec("pydgens") is not None:
         python = sys.executable
