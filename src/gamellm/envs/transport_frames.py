@@ -17,7 +17,7 @@ snaps, a drop waits up to 30 frames, a put-in is a chain of arm motions (see
 The defaults are calibrated, not measured: `frames_per_metre` was chosen so that one agent run by
 the `single` heuristic planner transports 0.5 ± 0.1 of the targets on the 24 test episodes
 (Table 2 of the paper implies a single agent near 0.52). `gamellm transport --planner single`
-prints that figure; `tests/test_transport_calibration.py` keeps it in the band.
+prints that figure; `tests/test_transport_metrics.py` keeps it in the band.
 """
 
 from __future__ import annotations
