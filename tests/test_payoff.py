@@ -181,7 +181,7 @@ def _rating_reply(messages):
 
 
 def test_game_llm_makes_exactly_one_call_per_decision():
-    client = scripted(*([_table_reply] * 60))
+    client = scripted(*([_table_reply] * 400))
     env = PoacherEnv()
     planner = GameLLMPlanner(client, poacher_prompt)
     planner.reset(3)
@@ -195,7 +195,7 @@ def test_game_llm_makes_exactly_one_call_per_decision():
 
 
 def test_game_llm_with_pruning_makes_two_calls_per_decision():
-    client = scripted(*([_rating_reply, _table_reply] * 40))
+    client = scripted(*([_rating_reply, _table_reply] * 400))
     env = PoacherEnv()
     planner = GameLLMPlanner(client, poacher_prompt, prune=3)
     planner.reset(3)

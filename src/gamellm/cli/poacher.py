@@ -86,8 +86,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--samples",
         type=_positive,
-        default=8,
-        help="game-rollout: hidden-position samples per decision (default 8)",
+        default=16,
+        help="game-rollout: hidden-position samples per decision (default 16)",
     )
     parser.add_argument(
         "--max-decisions",

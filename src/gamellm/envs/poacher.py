@@ -98,28 +98,33 @@ class PoacherConfig:
 class Geometry:
     """Precomputed cell centres and the cells of each region for one configuration."""
 
-    centres: np.ndarray  # (n_cells, 2)
+    centres: np.ndarray  # (n_cells, 2), cells in row-major grid order (south row first)
     region_of_cell: np.ndarray  # (n_cells,)
     region_cells: np.ndarray  # (9, cells_per_region**2) indices into centres
     region_centres: np.ndarray  # (9, 2)
     region_size: float
+    axis: np.ndarray  # (3k,) cell-centre coordinate along x (= along y)
 
     @staticmethod
     def of(config: PoacherConfig) -> Geometry:
         k = config.cells_per_region
-        cell = config.map_size / (3 * k)
-        centres, region_of_cell = [], []
+        side = 3 * k
+        cell = config.map_size / side
+        axis = (np.arange(side) + 0.5) * cell
+        gx, gy = np.meshgrid(axis, axis)  # gy[row, col]: row-major, south row first
+        centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        region_of_cell = np.zeros(side * side, dtype=np.int64)
         region_cells = np.zeros((len(REGIONS), k * k), dtype=np.int64)
         for r, name in enumerate(REGIONS):
             col, row = REGION_GRID[name]
             for j in range(k):
                 for i in range(k):
-                    region_cells[r, j * k + i] = len(centres)
-                    centres.append(((col * k + i + 0.5) * cell, (row * k + j + 0.5) * cell))
-                    region_of_cell.append(r)
+                    index = (row * k + j) * side + (col * k + i)
+                    region_cells[r, j * k + i] = index
+                    region_of_cell[index] = r
         return Geometry(
-            centres=np.asarray(centres, dtype=np.float64),
-            region_of_cell=np.asarray(region_of_cell, dtype=np.int64),
+            centres=centres,
+            region_of_cell=region_of_cell,
             region_cells=region_cells,
             region_centres=np.asarray(
                 [
@@ -128,6 +133,7 @@ class Geometry:
                 ]
             ),
             region_size=config.map_size / 3,
+            axis=axis,
         )
 
 
@@ -213,9 +219,10 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
     """Update coverage and detections; returns (B,) bool: a new animal was perceived."""
     r2 = config.perception_radius**2
-    dx = geo.centres[None, None, :, 0] - state.team[:, :, 0, None]
-    dy = geo.centres[None, None, :, 1] - state.team[:, :, 1, None]
-    state.covered |= (dx * dx + dy * dy <= r2).any(axis=1)
+    dx = geo.axis[None, None, :] - state.team[:, :, 0, None]  # (B, agent, column)
+    dy = geo.axis[None, None, :] - state.team[:, :, 1, None]  # (B, agent, row)
+    within = (dy[:, :, :, None] ** 2 + dx[:, :, None, :] ** 2 <= r2).any(axis=1)
+    state.covered |= within.reshape(state.size, -1)
     seen = np.stack(
         [
             (_norm(state.team - state.rhino[:, None, :]) ** 2 <= r2).any(axis=1),
@@ -411,9 +418,18 @@ class PoacherEnv:
 
     # -- decisions
     def legal_actions(self) -> dict[str, list[str]]:
-        """Each agent's legal action labels (both agents share one action space)."""
-        mask = legal_mask(self._require(), self.geo)[0]
-        labels = [ACTION_LABELS[i] for i in range(N_ACTIONS) if mask[i]]
+        """Each agent's legal action labels (both agents share one action space).
+
+        Order: approaching a perceived animal first, then regions not yet completely searched,
+        then searched ones (prompts letter the options in this order).
+        """
+        state = self._require()
+        mask = legal_mask(state, self.geo)[0]
+        searched = region_done(state, self.geo)[0]
+        order = [GO_RHINO, GO_POACHER]
+        order += [i for i in range(len(REGIONS)) if not searched[i]]
+        order += [i for i in range(len(REGIONS)) if searched[i]]
+        labels = [ACTION_LABELS[i] for i in order if mask[i]]
         return {agent: list(labels) for agent in AGENTS}
 
     def step(self, joint_action: Mapping[str, str]) -> PoacherObservation:

@@ -42,7 +42,7 @@ class PoacherOptions:
     concept: str = "team"
     scores: str = "team"
     prune: int | None = None
-    rollout_samples: int = 8
+    rollout_samples: int = 16
     max_decisions: int | None = None
     plot_dir: str | None = None
 

@@ -5,8 +5,10 @@ has perceived (an unseen animal was never within the perception radius of the te
 track; a seen Poacher walked a straight line to the Rhino from a start inside the park). Every
 joint action is then rolled out on every sample — the same batched dynamics as the environment —
 with the first action pair fixed until the next decision and the heuristic afterwards. A pair's
-payoff is its success frequency (minus a tiny time penalty that prefers faster successes); the
-resulting identical-interest `NormalFormGame` is solved with `gamellm.games.solve`.
+payoff is its success frequency (minus a tiny time penalty that prefers faster successes, plus a
+tinier bonus on the heuristic's own pair so that ties fall back to it); re-sweeping searched
+regions is not simulated. The identical-interest `NormalFormGame` is solved with
+`gamellm.games.solve`.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from gamellm.games import NormalFormGame, solve
 from gamellm.planners.base import JointAction
 from gamellm.planners.poacher_heuristic import HeuristicPlanner, heuristic_actions
 
+HEURISTIC_MARGIN = 4.0  # in samples: another pair must win this many more rollouts
 TIME_PENALTY = 1e-4  # per tick, only on successful rollouts: among sure wins, the quicker one
 
 
@@ -162,8 +165,11 @@ class RolloutPlanner:
 
     name = "game-rollout"
 
-    def __init__(self, samples: int = 8, concept: str = "team") -> None:
+    def __init__(
+        self, samples: int = 16, concept: str = "team", heuristic_margin: float = HEURISTIC_MARGIN
+    ) -> None:
         self.samples = samples
+        self.heuristic_margin = heuristic_margin
         self.concept = concept
         self._rng = np.random.default_rng(0)
         self.decision_seconds: list[float] = []
@@ -182,14 +188,24 @@ class RolloutPlanner:
         if any(list(legal_actions[a]) != labels for a in AGENTS):
             raise RunError("game-rollout assumes both agents share one action list")
         rhino, poacher = sample_hidden(observation, self._rng, self.samples)
+        base = HeuristicPlanner().act(observation, legal_actions)
         if rhino.shape[0] == 0:  # nothing consistent found (vanishingly rare): be the heuristic
             self.fallbacks += 1
-            action = HeuristicPlanner().act(observation, legal_actions)
+            action = base
         else:
-            codes = [ACTION_LABELS.index(lab) for lab in labels]
+            # Re-sweeping a searched region is never worth simulating; keep it only if needed.
+            useful = [lab for lab in labels if lab.split()[-1] not in observation.searched]
+            candidates = useful or labels
+            codes = [ACTION_LABELS.index(lab) for lab in candidates]
             values = rollout_values(observation, codes, rhino, poacher)
+            # Ties, and gains smaller than the margin (sampling noise: the best of many noisy
+            # estimates is biased upwards), go to the heuristic's pair.
+            # With both animals known the rollouts are exact: no margin then.
+            exact = observation.rhino is not None and observation.poacher is not None
+            bonus = 1e-6 + (0.0 if exact else self.heuristic_margin / rhino.shape[0])
+            values[candidates.index(base[AGENTS[0]]), candidates.index(base[AGENTS[1]])] += bonus
             game = NormalFormGame(
-                AGENTS, [labels, labels], np.stack([values, values]), name="rollout"
+                AGENTS, [candidates, candidates], np.stack([values, values]), name="rollout"
             )
             result = solve(game, concept=self.concept)
             joint = result.joint_action()

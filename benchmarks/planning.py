@@ -1,0 +1,193 @@
+"""Stop-the-Poacher planning benchmarks; prints one JSON object per line.
+
+  python benchmarks/planning.py speed        1000 random / heuristic episodes (serial and --workers)
+  python benchmarks/planning.py calibration  Random / Heuristic success on tuning seeds (< 100000)
+                                             and on check seeds (>= 100000), 1000 each
+  python benchmarks/planning.py rollout      game-rollout vs heuristic on the same seeds: success,
+                                             seconds per decision
+  python benchmarks/planning.py llm          tokens, calls and seconds per decision of game-llm
+                                             (with and without --prune) and direct-llm
+Common flags: --episodes N, --seed S, --workers K, --model SPEC (llm), --max-decisions N (llm).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Any
+
+from gamellm.experiments.poacher_task import PoacherOptions, run_poacher
+
+
+def emit(**fields: Any) -> None:
+    print(json.dumps(fields), flush=True)
+
+
+def _rate(result: Any) -> dict[str, Any]:
+    s = result.summaries[0]
+    return {
+        "success_rate": s["success_rate"],
+        "ci95": [round(x, 4) for x in s["ci95"]],
+        "poaches": s["poaches"],
+        "interceptions": s["interceptions"],
+        "secured": s["secured"],
+        "errors": s["errors"],
+    }
+
+
+def speed(args: argparse.Namespace) -> None:
+    n = args.episodes or 1000
+    for planner in ("random", "heuristic"):
+        timings = {}
+        for workers in sorted({1, args.workers}):
+            started = time.perf_counter()
+            run_poacher([planner], episodes=n, seed=args.seed, workers=workers, progress=False)
+            timings[workers] = time.perf_counter() - started
+            emit(
+                benchmark="poacher-episodes",
+                planner=planner,
+                episodes=n,
+                workers=workers,
+                seconds=round(timings[workers], 3),
+                episodes_per_s=round(n / timings[workers], 1),
+                goal_seconds=10.0,
+            )
+        if len(timings) > 1:
+            emit(
+                benchmark="poacher-episodes-parallel-speedup",
+                planner=planner,
+                workers=args.workers,
+                ratio=round(timings[1] / timings[args.workers], 2),
+            )
+
+
+def calibration(args: argparse.Namespace) -> None:
+    n = args.episodes or 1000
+    targets = {"random": 0.14, "heuristic": 0.81}
+    for split, seed in (("tuning", 0), ("check", 100000)):
+        for planner, target in targets.items():
+            result = run_poacher(
+                [planner], episodes=n, seed=seed, workers=args.workers, progress=False
+            )
+            rate = _rate(result)
+            emit(
+                benchmark="poacher-calibration",
+                split=split,
+                planner=planner,
+                episodes=n,
+                seeds=[seed, seed + n - 1],
+                target=target,
+                within_4_points=abs(rate["success_rate"] - target) <= 0.04,
+                **rate,
+            )
+
+
+def rollout(args: argparse.Namespace) -> None:
+    n = args.episodes or 100
+    options = PoacherOptions(rollout_samples=args.samples)
+    started = time.perf_counter()
+    roll = run_poacher(
+        ["game-rollout"],
+        episodes=n,
+        seed=args.seed,
+        options=options,
+        workers=args.workers,
+        progress=False,
+    )
+    seconds = time.perf_counter() - started
+    heur = run_poacher(["heuristic"], episodes=n, seed=args.seed, workers=1, progress=False)
+    records = roll.records["game-rollout"]
+    decisions = sum(r["decisions"] for r in records)
+    per_decision = sum(r["decision_s"] * r["decisions"] for r in records) / max(decisions, 1)
+    r_rate, h_rate = _rate(roll), _rate(heur)
+    emit(
+        benchmark="poacher-rollout",
+        episodes=n,
+        seeds=[args.seed, args.seed + n - 1],
+        samples=args.samples,
+        decisions=decisions,
+        seconds_per_decision=round(per_decision, 4),
+        goal_seconds_per_decision=0.5,
+        wall_seconds=round(seconds, 1),
+        rollout=r_rate,
+        heuristic=h_rate,
+        success_ratio_vs_heuristic=round(r_rate["success_rate"] / h_rate["success_rate"], 3),
+    )
+
+
+def llm(args: argparse.Namespace) -> None:
+    from gamellm.llm import make_client
+
+    n = args.episodes or 1
+    client = make_client(args.model, cache=False)
+    per: dict[str, dict[str, Any]] = {}
+    variants = [("game-llm", None), ("game-llm", 3), ("direct-llm", None)]
+    for planner, prune in variants:
+        options = PoacherOptions(prune=prune, max_decisions=args.max_decisions)
+        started = time.perf_counter()
+        result = run_poacher(
+            [planner], episodes=n, seed=args.seed, options=options, client=client, progress=False
+        )
+        seconds = time.perf_counter() - started
+        records = result.records[planner]
+        decisions = sum(r["decisions"] for r in records) + sum(
+            1
+            for r in records
+            if r["outcome"] == "error" and "max-decisions" not in r.get("error", "")
+        )
+        total = result.summaries[0]["llm"]
+        d = max(decisions, 1)
+        name = planner + (f" --prune {prune}" if prune else "")
+        per[name] = {
+            "calls_per_decision": round(total["calls"] / d, 3),
+            "retries": total["retries"],
+            "prompt_tokens_per_decision": round(total["prompt_tokens"] / d, 1),
+            "completion_tokens_per_decision": round(total["completion_tokens"] / d, 1),
+            "seconds_per_decision": round(seconds / d, 2),
+        }
+        emit(
+            benchmark="poacher-llm-tokens",
+            planner=name,
+            model=client.model,
+            episodes=n,
+            decisions=decisions,
+            errors=result.summaries[0]["errors"],
+            **per[name],
+        )
+    base = per["direct-llm"]
+    for name in ("game-llm", "game-llm --prune 3"):
+        emit(
+            benchmark="poacher-llm-tokens-ratio",
+            planner=name,
+            peer="direct-llm",
+            completion_tokens_ratio=round(
+                per[name]["completion_tokens_per_decision"]
+                / max(base["completion_tokens_per_decision"], 1),
+                2,
+            ),
+            seconds_ratio=round(
+                per[name]["seconds_per_decision"] / max(base["seconds_per_decision"], 1e-9), 2
+            ),
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("what", choices=["speed", "calibration", "rollout", "llm"])
+    parser.add_argument("--episodes", type=int, default=None)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--model", default=None)
+    parser.add_argument("--max-decisions", type=int, default=3)
+    args = parser.parse_args(argv)
+    {"speed": speed, "calibration": calibration, "rollout": rollout, "llm": llm}[args.what](args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
