@@ -282,3 +282,13 @@ def test_between_knot_check_catches_tunnelling(highway):
     X[1, 9, 3] = 4.0  # the speed that would carry it 0.4 m in one step
     res = check_between_knots(game, X, U, substeps=10)
     assert res["collisions"] and res["collisions"][0]["players"] == ["Red", "Green"]
+
+
+def test_mpc_continues_from_a_state_touching_a_constraint():
+    # the merge ends with Merge and Right in contact (to tolerance); the next receding-horizon
+    # step starts there and must not be refused as an infeasible start
+    sc = load_scenario("b3")
+    game = TrajectoryGame(sc)
+    mpc = simulate_mpc(game, None, 15)
+    assert mpc.success, mpc.message
+    assert summarize_behaviour(mpc.as_trajectory_result(), sc).collisions == []

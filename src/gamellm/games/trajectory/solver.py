@@ -275,7 +275,7 @@ def solve_game(
     costs = game.cost_arrays(full_params)
     opts = options or SolverOptions.from_mapping(game.scenario.solver)
     x0_arr = game.x0 if x0 is None else np.asarray(x0, dtype=float).reshape(game.M, game.nx)
-    problem = check_initial_state(game, x0_arr)
+    problem = check_initial_state(game, x0_arr, opts.tol)
     if problem:
         U = np.zeros((game.M, game.T, game.nu))
         X = game.rollout(x0_arr, U)

@@ -41,10 +41,11 @@ def _edge_y(game: TrajectoryGame, px: FloatArray) -> tuple[FloatArray, FloatArra
     return lo, hi
 
 
-def check_initial_state(game: TrajectoryGame, x0: FloatArray) -> str:
-    """Empty string when x0 satisfies every constraint, else a description of the first problem."""
+def check_initial_state(game: TrajectoryGame, x0: FloatArray, tol: float = 1e-3) -> str:
+    """Empty string when x0 satisfies every constraint up to ``tol`` (the solver's tolerance, so
+    that a receding-horizon step may start from a solution that touches a constraint), else a
+    description of the first problem."""
     names = game.players
-    tol = 1e-9
     for i, j in combinations(range(game.M), 2):
         d = float(np.hypot(*(x0[i, :2] - x0[j, :2])))
         need = game.radii[i] + game.radii[j]
