@@ -351,3 +351,39 @@ def test_size_limits_are_input_errors(monkeypatch):
     monkeypatch.setattr(dispatch, "pygambit_available", lambda: False)
     with pytest.raises(InputError, match=r"method gambit-lcp: needs pygambit"):
         solve(example("prisoners_dilemma"), "nash", "gambit-lcp")
+
+
+def test_auto_falls_back_when_a_method_comes_back_empty(monkeypatch):
+    from gamellm.games.equilibria import bimatrix
+
+    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game: [])
+    result = solve(example("matching_pennies"))
+    assert result.success and result.method == "lemke-howson"
+    assert result.attempts[0].startswith("vertex-enumeration: 0 found")
+    assert np.allclose(result.selected.strategies[0], [0.5, 0.5])
+
+
+@needs_gambit
+def test_n_player_chain_failing_keeps_pure_equilibria_or_fails_cleanly(monkeypatch):
+    from gamellm.games.equilibria import gambit
+
+    calls = []
+
+    def failing(game, method):
+        calls.append(method)
+        return [], False, "injected failure"
+
+    monkeypatch.setattr(gambit, "run", failing)
+    result = solve(example("volunteers_dilemma"))
+    assert calls == gambit.N_PLAYER_CHAIN  # every fallback was tried
+    assert result.success and result.method == "enumeration" and len(result.equilibria) == 3
+    # A 3-player game without pure equilibria: nothing found is a failure, not "none exists".
+    pennies = np.zeros((3, 2, 2, 2))
+    for idx in np.ndindex(2, 2, 2):
+        pennies[0][idx] = 1.0 if idx[0] == idx[1] else -1.0
+        pennies[1][idx] = -pennies[0][idx]
+        pennies[2][idx] = 1.0 if idx[2] == idx[0] else 0.0
+    game = NormalFormGame.from_arrays(pennies)
+    assert solve(game, "pure").equilibria == []
+    failed = solve(game)
+    assert not failed.success and failed.status == NOT_FOUND and failed.equilibria == []

@@ -171,3 +171,14 @@ def test_console_script_end_to_end():
         [str(GAMELLM), "solve", str(EXAMPLES / "nope.json")], capture_output=True, text=True
     )
     assert bad.returncode == 2 and bad.stdout == "" and bad.stderr.count("\n") == 1
+
+
+def test_method_failure_exits_1(capsys, monkeypatch):
+    from gamellm.games.equilibria import bimatrix
+
+    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game: [])
+    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game: ([], False, "injected"))
+    code, out, err = run_cli(capsys, str(EXAMPLES / "matching_pennies.json"), "--json")
+    assert code == 1
+    assert json.loads(out)["equilibria"] == []
+    assert "failed: no Nash equilibrium found" in err

@@ -186,6 +186,7 @@ def solve(
         attempts.append(f"enumeration: {len(found)} pure found")
     used = chain[0]
     exhaustive = False
+    chain_found = False
     rejected = 0
     for name in chain:
         used = name
@@ -203,12 +204,15 @@ def solve(
         if good:
             found = _deduplicate([*found, *good]) if found else good
             exhaustive = attempt.exhaustive
+            chain_found = True
             break
-        if attempt.exhaustive and not attempt.equilibria:
+        # Only pure equilibria can fail to exist; an empty answer for any other concept (whose
+        # solutions always exist) is a numerical failure, and the chain goes on.
+        if concept == "pure" and attempt.exhaustive and not attempt.equilibria:
             exhaustive = True
             break
     if with_pure:
-        used = f"enumeration+{used}"
+        used = f"enumeration+{used}" if chain_found else "enumeration"
     ordered = order_equilibria(game, found, rule=select, weights=weights)
     elapsed = time.perf_counter() - start
     if ordered:
