@@ -21,22 +21,32 @@ def default_tolerance(game: NormalFormGame) -> float:
     return 1e-12 * max(1.0, float(np.abs(game.payoffs).max()))
 
 
-def _pure_equilibrium(
-    game: NormalFormGame, idx: tuple[int, ...], best: list[np.ndarray]
-) -> Equilibrium:
-    payoffs = np.array([game.payoffs[(i, *idx)] for i in range(game.n_players)])
-    regrets = np.array(
-        [
-            max(0.0, float(best[i][(*idx[:i], 0, *idx[i + 1 :])] - payoffs[i]))
-            for i in range(game.n_players)
-        ]
-    )
-    return Equilibrium(strategies=game.pure_profile(idx), payoffs=payoffs, regrets=regrets)
+def pure_equilibria_at(game: NormalFormGame, indices: np.ndarray) -> list[Equilibrium]:
+    """Equilibrium objects for joint actions `indices` (k, N), with exact payoffs and regrets.
 
-
-def best_response_values(game: NormalFormGame) -> list[np.ndarray]:
-    """For each player i, the max of its payoff along axis i (kept as a length-1 axis)."""
-    return [game.payoffs[i].max(axis=i, keepdims=True) for i in range(game.n_players)]
+    Regrets come from each player's row of deviations at those joint actions only (one fancy
+    index per player), so a few solutions of a 10^6-entry game cost microseconds.
+    """
+    indices = np.asarray(indices, dtype=np.int64).reshape(-1, game.n_players)
+    if len(indices) == 0:
+        return []
+    cols = [indices[:, j] for j in range(game.n_players)]
+    payoffs = game.payoffs[(slice(None), *cols)]  # (N, k)
+    regrets = np.empty_like(payoffs)
+    for i, n_actions in enumerate(game.shape):
+        where = tuple(
+            np.arange(n_actions)[None, :] if j == i else cols[j][:, None]
+            for j in range(game.n_players)
+        )
+        regrets[i] = np.maximum(game.payoffs[i][where].max(axis=1) - payoffs[i], 0.0)
+    return [
+        Equilibrium(
+            strategies=game.pure_profile(idx),
+            payoffs=payoffs[:, k].copy(),
+            regrets=regrets[:, k].copy(),
+        )
+        for k, idx in enumerate(indices.tolist())
+    ]
 
 
 def pure_nash_indices(game: NormalFormGame, tol: float | None = None) -> np.ndarray:
@@ -56,11 +66,7 @@ def pure_nash_indices(game: NormalFormGame, tol: float | None = None) -> np.ndar
 
 def pure_nash(game: NormalFormGame, tol: float | None = None) -> list[Equilibrium]:
     """Every pure Nash equilibrium (regrets are exact: at most `tol`, normally 0)."""
-    indices = pure_nash_indices(game, tol)
-    if len(indices) == 0:
-        return []
-    best = best_response_values(game)
-    return [_pure_equilibrium(game, tuple(int(a) for a in idx), best) for idx in indices]
+    return pure_equilibria_at(game, pure_nash_indices(game, tol))
 
 
 def team_weights(game: NormalFormGame, weights: Sequence[float] | None) -> np.ndarray:
@@ -79,8 +85,9 @@ def team_weights(game: NormalFormGame, weights: Sequence[float] | None) -> np.nd
 
 def team_values(game: NormalFormGame, weights: Sequence[float] | None = None) -> np.ndarray:
     """The team objective at every joint action: the weighted sum of the players' payoffs."""
-    w = team_weights(game, weights)
-    return np.tensordot(w, game.payoffs, axes=1)
+    if weights is None:
+        return game.payoffs.sum(axis=0)
+    return np.tensordot(team_weights(game, weights), game.payoffs, axes=1)
 
 
 def team_optimum_indices(
@@ -99,6 +106,4 @@ def team_optimum(
 
     Each comes with its Nash regrets, which tell whether a player would gain by deviating.
     """
-    indices = team_optimum_indices(game, weights, tol)
-    best = best_response_values(game)
-    return [_pure_equilibrium(game, tuple(int(a) for a in idx), best) for idx in indices]
+    return pure_equilibria_at(game, team_optimum_indices(game, weights, tol))
