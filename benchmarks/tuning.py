@@ -4,10 +4,11 @@ For every shipped tuning scenario (`tune_*`) and tuner — the configured LLM (t
 automatic feedback from the scenario's `expect:` block) and the non-LLM baseline (coordinate
 search over the same bounds, rows tagged "tuner": "baseline") — runs the loop up to --cap rounds
 (8) for each seed and prints one line: rounds to success per seed (null where the cap was
-reached), success rate, mean rounds over successes, and seconds per round (the LLM's include
-both model calls, the solve, the summary, the files and the plot). A seed varies the LLM's
-sampling at temperature > 0 and the baseline's move order; at temperature 0 (the default) one
-LLM run per scenario is the figure. The model cache is off so that round times are real.
+reached), success rate, mean rounds over successes, and seconds per round, wall-clock and CPU
+of this process (the LLM's include both model calls, the solve, the summary, the files and the
+plot; on a shared machine the CPU figure does not depend on the neighbours). A seed varies the
+LLM's sampling at temperature > 0 and the baseline's move order; at temperature 0 (the default)
+one LLM run per scenario is the figure. The model cache is off so that round times are real.
 
     .venv/bin/python benchmarks/tuning.py [--baseline-only] [--model SPEC] [--seeds 3]
         [--temperature 0] [--cap 8] [--scenarios tune_merge ...] [--out DIR]
@@ -37,6 +38,7 @@ def _row(scenario: str, tuner: str, runs: list[dict[str, Any]], cap: int) -> dic
     rounds = [r["rounds_to_success"] for r in runs]
     wins = [n for n in rounds if n is not None]
     times = [t for r in runs for t in r["round_s"]]
+    cpu = [t for r in runs for t in r["cpu_s"]]
     return {
         "benchmark": "tuning",
         "scenario": scenario,
@@ -49,6 +51,8 @@ def _row(scenario: str, tuner: str, runs: list[dict[str, Any]], cap: int) -> dic
         "mean_rounds": round(statistics.fmean(wins), 3) if wins else None,
         "round_s_mean": round(statistics.fmean(times), 3) if times else None,
         "round_s_max": round(max(times), 3) if times else None,
+        "round_cpu_s_mean": round(statistics.fmean(cpu), 3) if cpu else None,
+        "first_round_s": [r["round_s"][0] for r in runs if r["round_s"]],
         "statuses": [r["status"] for r in runs],
     }
 
@@ -61,6 +65,7 @@ def run_once(scenario: Any, tuner: Any, out: Path, cap: int, seed: int) -> dict[
         "rounds_to_success": result.rounds if result.success else None,
         "status": result.status,
         "round_s": [r.timing.get("round_s", 0.0) for r in result.records],
+        "cpu_s": [r.timing.get("cpu_s", 0.0) for r in result.records],
     }
 
 

@@ -429,3 +429,17 @@ def test_one_round_with_the_real_embedded_model(tmp_path):
         assert (folder / name).is_file()
     assert (tmp_path / "run" / "params_evolution.png").is_file()
     assert client.stats.as_dict()["calls"] == 2
+
+
+def test_repeating_an_earlier_rounds_parameters_is_re_asked(scenario, tmp_path):
+    replies = [
+        motion_reply("left"),
+        params_reply("left"),
+        motion_reply("left"),
+        params_reply("left"),
+        params_reply("right"),
+    ]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
+    assert result.rounds == 2 and result.success
+    assert "exactly the parameters of round 1" in client.backend.received[4][-1]["content"]

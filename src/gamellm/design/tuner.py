@@ -179,7 +179,7 @@ def tune(
     warm: Any = None  # the last solved result, for warm-started retries
     while len(records) < rounds:
         number = len(records) + 1
-        round_started = time.perf_counter()
+        round_started, cpu_started = time.perf_counter(), time.process_time()
         try:
             proposal = tuner.propose(records)
         except (LLMOutputError, RunError) as exc:
@@ -196,6 +196,8 @@ def tune(
         warm = solved if solved is not None else warm
         # Seconds for the whole round: proposal (model calls), solve, summary, files, plot.
         record.timing["round_s"] = round(time.perf_counter() - round_started, 4)
+        # CPU seconds of this process (all threads): the work, whatever else loads the machine.
+        record.timing["cpu_s"] = round(time.process_time() - cpu_started, 4)
         records.append(record)
         run.write_history(records)
         if on_round is not None:

@@ -28,7 +28,7 @@ from gamellm.design.tuner_schema import (
     player_names,
     required_fields,
 )
-from gamellm.games.trajectory import PARAM_FIELDS
+from gamellm.games.trajectory import PARAM_FIELDS, validate_params
 
 
 @dataclass
@@ -160,6 +160,20 @@ class LLMTuner:
         self.template.render(values)  # raises ValueError if any slot is still unfilled
         return values
 
+    def _check_new_params(
+        self, data: Any, history: Sequence[RoundRecord]
+    ) -> dict[str, dict[str, Any]]:
+        """Valid parameters that were not already tried: a repeat would waste a round."""
+        params = self._check_params(data)
+        full = validate_params(params, self.scenario)
+        for record in history:
+            if validate_params(record.params, self.scenario) == full:
+                raise ValueError(
+                    f"these are exactly the parameters of round {record.round}, which did not "
+                    "reach the goal; change at least one value"
+                )
+        return params
+
     def propose(self, history: Sequence[RoundRecord]) -> Proposal:
         """Ask stage 1 for a description, then stage 2 for parameters; both validated."""
         seed = None if self.seed is None else self.seed + 1000 * len(history)
@@ -176,7 +190,7 @@ class LLMTuner:
         second = self.client.complete(
             self.cost_messages(description, history),
             schema=self.params_schema,
-            validate=self._check_params,
+            validate=lambda data: self._check_new_params(data, history),
             max_tokens=110 * len(self.template.cars) + 120,
             **common,
         )
