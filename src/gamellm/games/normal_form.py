@@ -72,6 +72,7 @@ class NormalFormGame:
     actions: tuple[tuple[str, ...], ...]
     payoffs: np.ndarray
     name: str = ""
+    payoff_scale: float = 1.0  # max(1, max |payoff|), computed once: tolerances are relative to it
 
     def __init__(
         self,
@@ -114,6 +115,8 @@ class NormalFormGame:
         object.__setattr__(self, "actions", tuple(actions_t))
         object.__setattr__(self, "payoffs", arr)
         object.__setattr__(self, "name", str(name))
+        scale = max(1.0, float(arr.max()), -float(arr.min()))
+        object.__setattr__(self, "payoff_scale", scale)
 
     # ----------------------------------------------------------------- basic properties
     @property
@@ -244,7 +247,7 @@ class NormalFormGame:
     def is_constant_sum(self, tol: float = 1e-9) -> bool:
         """True if the players' payoffs add up to the same constant at every joint action."""
         total = self.payoffs.sum(axis=0)
-        scale = max(1.0, float(np.abs(self.payoffs).max()))
+        scale = self.payoff_scale
         return bool(np.ptp(total) <= tol * scale)
 
     # ----------------------------------------------------------------- constructors

@@ -312,7 +312,7 @@ def lemke_howson(
     x, y = _lemke_howson_path(a, b, initial_label, max_pivots)
     x, y = x / x.sum(), y / y.sum()
     raw = make_equilibrium(game, (x, y))
-    if raw.max_regret <= 1e-13 * max(1.0, float(np.abs(game.payoffs).max())):
+    if raw.max_regret <= 1e-13 * game.payoff_scale:
         return raw
     xp, yp = _polish(game, x, y)
     polished = make_equilibrium(game, (xp, yp))
@@ -328,7 +328,7 @@ def lemke_howson_robust(
     """
     _require_bimatrix(game, "lemke-howson")
     m, n = game.shape
-    scale = max(1.0, float(np.abs(game.payoffs).max()))
+    scale = game.payoff_scale
     best: Equilibrium | None = None
     failures = 0
     for k in range(m + n):

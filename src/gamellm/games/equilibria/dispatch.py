@@ -89,7 +89,7 @@ def all_method_names() -> dict[str, list[str]]:
 
 
 def _regret_tolerance(game: NormalFormGame, eq: Equilibrium) -> float:
-    scale = max(1.0, float(abs(game.payoffs).max()))
+    scale = game.payoff_scale
     return (PURE_REGRET_TOL if eq.is_pure else MIXED_REGRET_TOL) * scale
 
 

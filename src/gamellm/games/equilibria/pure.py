@@ -18,7 +18,7 @@ from gamellm.games.normal_form import NormalFormGame
 
 def default_tolerance(game: NormalFormGame) -> float:
     """Ties are payoffs within 1e-12 of each other, relative to the payoff scale."""
-    return 1e-12 * max(1.0, float(np.abs(game.payoffs).max()))
+    return 1e-12 * game.payoff_scale
 
 
 def pure_equilibria_at(game: NormalFormGame, indices: np.ndarray) -> list[Equilibrium]:

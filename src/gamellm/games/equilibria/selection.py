@@ -74,7 +74,7 @@ def order_equilibria(
     eqs = sorted(equilibria, key=tie_break_key)
     if len(eqs) <= 1:
         return eqs
-    scale = max(1.0, float(np.abs(game.payoffs).max()))
+    scale = game.payoff_scale
     w = np.ones(game.n_players) if weights is None else np.asarray(weights, dtype=float)
     cands = list(eqs)
 
