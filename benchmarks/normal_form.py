@@ -1,8 +1,8 @@
 """Normal-form solver benchmark: gamellm beside pygambit (or a plain numpy loop) in one run.
 
 Prints one JSON object per line:
-- "pure": all pure Nash equilibria of random 2-, 3- and 4-player games up to ~10^6 joint actions,
-  against pygambit's enumpure;
+- "pure": all pure Nash equilibria of random (uniform payoff) 2-, 3- and 4-player games up to
+  ~10^6 joint actions, against pygambit's enumpure;
 - "team": the team optimum against a plain loop over joint actions (pygambit has no such method);
 - "one-nash": one Nash equilibrium of random 2-player games up to 50x50 by Lemke–Howson, against
   pygambit's lcp (stop after one); integer payoffs (LLM-like, degenerate) and continuous ones.
@@ -72,7 +72,9 @@ def team_loop(game: NormalFormGame) -> tuple[int, ...]:
 
 def bench_pure_and_team(rng: np.random.Generator, shapes, repeats: int, gambit: bool) -> None:
     for shape in shapes:
-        game = random_game(rng, shape, integer=True)
+        # Continuous payoffs: a generic game (about one pure equilibrium), so the timing measures
+        # the enumeration, not the bookkeeping of thousands of tied equilibria.
+        game = random_game(rng, shape, integer=False)
         joint = game.n_joint_actions
         ours_ms, result = median_ms(lambda g=game: solve(g, "pure"), repeats)
         record: dict[str, Any] = {
