@@ -81,10 +81,149 @@ def build():  # type: ignore[no-untyped-def]
     return game, x0
 
 
+def build_al():  # type: ignore[no-untyped-def]
+    """B1 for pydgens's augmented-Lagrangian (ALGAMES port) solver, with real constraints."""
+    import pydgens.ir.altypes as altypes
+    import pydgens.ir.constrainttypes as contypes
+    import pydgens.ir.costtypes as costtypes
+    import pydgens.ir.gametypes as gametypes
+    import pydgens.ir.systemtypes as systypes
+    import pydgens.ir.trajectorytypes as trajtypes
+
+    tg = systypes.TimeGrid(nt=NT, dt=DT, t0=0.0)
+    K = NT - 1
+
+    def f_cont(t, x, u):  # type: ignore[no-untyped-def]
+        out = []
+        for i in range(2):
+            th, v = x[4 * i + 2], x[4 * i + 3]
+            out += [v * jnp.cos(th), v * jnp.sin(th), u[2 * i], u[2 * i + 1]]
+        return jnp.array(out)
+
+    cs = systypes.SampledContinuousSystemType1(tg=tg, dynamics=f_cont, nx=8, nu=4)
+
+    def make_cost(i: int):  # type: ignore[no-untyped-def]
+        y_goal, v_goal = GOALS[i]
+
+        def state_cost(x, scale):  # type: ignore[no-untyped-def]
+            py, th, v = x[4 * i + 1], x[4 * i + 2], x[4 * i + 3]
+            return 0.5 * scale * (10 * (py - y_goal) ** 2 + th**2 + (v - v_goal) ** 2)
+
+        def running(t, x, u_local):  # type: ignore[no-untyped-def]
+            return (state_cost(x, 0.1) + 0.5 * 0.1 * jnp.sum(u_local**2)) / DT
+
+        def terminal(t, x):  # type: ignore[no-untyped-def]
+            return state_cost(x, 1.0)
+
+        return costtypes.PlayerCostSpecContinuous(
+            running=running,
+            terminal=terminal,
+            control_domain=costtypes.ControlDomain.LOCAL,
+            control_coupling=costtypes.ControlStructure.LOCAL_ONLY,
+        )
+
+    def cons(t, x, u):  # type: ignore[no-untyped-def]
+        d2 = (x[0] - x[4]) ** 2 + (x[1] - x[5]) ** 2
+        out = [(2 * R_CAR) ** 2 - d2]
+        for i in range(2):
+            px, py = x[4 * i], x[4 * i + 1]
+            out += [
+                py + R_CAR - WALL,
+                -WALL + R_CAR - py,
+                (R_CAR + R_OBS) ** 2 - (px - OBS[0]) ** 2 - (py - OBS[1]) ** 2,
+            ]
+        out += [u[k] - 3.0 for k in range(4)] + [-u[k] - 3.0 for k in range(4)]
+        return jnp.array(out)
+
+    block = contypes.ConstraintBlockGridMap(
+        tg=tg,
+        func=cons,
+        cdim_out_step=15,
+        active_steps=tuple(range(K)),
+        iseq=False,
+        terminal=False,
+    )
+    constraints = contypes.GameConstraintGridMap(ineq_blocks=(block,), eq_blocks=())
+    game = gametypes.NonlinearGameType2(
+        cs=cs,
+        N=2,
+        costs=[make_cost(0), make_cost(1)],
+        constraints=constraints,
+        u_splits=jnp.array([2, 2], dtype=jnp.int32),
+    )
+    x0 = jnp.array([-1.0, 0.10, 0.0, 0.60, -1.0, -0.10, 0.0, 0.60])
+    xs = [x0]
+    for _ in range(K):  # constant-speed initial guess
+        xk = xs[-1]
+        xs.append(xk + DT * f_cont(0.0, xk, jnp.zeros(4)))
+    op0 = trajtypes.FixedStepPrimalDualTrajectory(
+        tg=tg, xs=jnp.stack(xs), us=jnp.zeros((K, 4)), ls=jnp.zeros((K, 2, 8))
+    )
+    al0 = altypes.JointAugmentedLagrangianState(
+        lam_ineq=jnp.zeros((constraints.nc_ineq,)),
+        rho_ineq=jnp.ones((constraints.nc_ineq,)),
+        lam_eq=jnp.zeros((constraints.nc_eq,)),
+        rho_eq=jnp.ones((constraints.nc_eq,)),
+    )
+    return game, op0, al0
+
+
+def solve_al(game, op0, al0):  # type: ignore[no-untyped-def]
+    import pydgens.solvers.alsolver as alsolver
+
+    converged, op, _, _ = alsolver.al_solve_autodiff(
+        game,
+        op0,
+        al0,
+        discretize_method="rk2",
+        ineq_activation="altro",
+        max_iters=7,
+        rho_increase=10.0,
+        rho_max=1e7,
+        opt_tol=1e-3,
+        dyn_tol=1e-3,
+        ineq_tol=1e-3,
+        eq_tol=1e-3,
+        newton_max_iters=20,
+        normkind="l1_mean",
+    )
+    jax.block_until_ready(op.xs)
+    return bool(converged), op.xs
+
+
+def run_al(runs: int) -> dict:
+    t0 = time.perf_counter()
+    game, op0, al0 = build_al()
+    converged, xs = solve_al(game, op0, al0)
+    first = time.perf_counter() - t0
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        converged, xs = solve_al(game, op0, al0)
+        times.append((time.perf_counter() - t) * 1000.0)
+    d = jnp.sqrt(jnp.sum((xs[:, 0:2] - xs[:, 4:6]) ** 2, axis=1))
+    return {
+        "problem": "B1",
+        "solver": "pydgens",
+        "method": "al (ALGAMES port, autodiff Jacobian)",
+        "first_solve_s_after_imports": first,
+        "warm_median_ms": statistics.median(times),
+        "warm_min_ms": min(times),
+        "warm_max_ms": max(times),
+        "runs": runs,
+        "converged": converged,
+        "min_distance": float(d.min()),
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--method", choices=["ilq", "al"], default="ilq")
     args = ap.parse_args()
+    if args.method == "al":
+        print(json.dumps(run_al(args.runs)))
+        return
     game, x0 = build()
     sol = pdg.solve(game, x0=x0, method="ilq")
     jax.block_until_ready(sol.states)

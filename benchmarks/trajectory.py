@@ -128,14 +128,14 @@ def robustness(n: int, seed: int, clip_to_road: bool) -> dict:
     }
 
 
-def peer(python: str, runs: int) -> dict | None:
+def peer(python: str, runs: int, method: str) -> dict | None:
     script = HERE / "_pydgens_peer.py"
     try:
         out = subprocess.run(
-            [python, str(script), "--runs", str(runs)],
+            [python, str(script), "--runs", str(runs), "--method", method],
             capture_output=True,
             text=True,
-            timeout=1800,
+            timeout=3600,
             check=True,
         )
     except (OSError, subprocess.SubprocessError) as exc:
@@ -152,7 +152,13 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--peer-python", default=os.environ.get("GAMELLM_PEER_PYTHON"))
     ap.add_argument("--peer-runs", type=int, default=5)
+    ap.add_argument(
+        "--peer-methods",
+        default="ilq",
+        help="comma list of pydgens solvers: ilq (its fastest), al (its ALGAMES port; minutes)",
+    )
     args = ap.parse_args()
+    emit({"machine": f"{os.cpu_count()} CPUs", "load_average_1m": os.getloadavg()[0]})
     ours: dict[str, dict] = {}
     for label, scenario in PROBLEMS.items():
         row = {"problem": label, "scenario": scenario, "solver": "gamellm"}
@@ -175,23 +181,24 @@ def main() -> None:
             }
         )
         return
-    result = peer(python, args.peer_runs)
-    if result is None:
-        return
-    result["peer"] = "pydgens"
-    emit(result)
-    peer_ms = result.get("warm_median_ms")
-    if peer_ms:
-        emit(
-            {
-                "problem": "B1",
-                "ratio": "peer_ms / our_ms (warm median)",
-                "peer_method": result.get("method"),
-                "speedup": peer_ms / ours["B1"]["warm_median_ms"],
-                "first_solve_speedup": result.get("first_solve_s", float("nan"))
-                / ours["B1"]["first_solve_s"],
-            }
-        )
+    for method in args.peer_methods.split(","):
+        result = peer(python, args.peer_runs, method.strip())
+        if result is None:
+            continue
+        result["peer"] = "pydgens"
+        emit(result)
+        peer_ms = result.get("warm_median_ms")
+        if peer_ms:
+            emit(
+                {
+                    "problem": "B1",
+                    "ratio": "peer_ms / our_ms (warm median, same run)",
+                    "peer_method": result.get("method"),
+                    "speedup": peer_ms / ours["B1"]["warm_median_ms"],
+                    "first_solve_speedup": result.get("first_solve_s", float("nan"))
+                    / ours["B1"]["first_solve_s"],
+                }
+            )
 
 
 if __name__ == "__main__":

@@ -39,24 +39,32 @@ def main() -> None:
         summary = transport_summary(records, None if name == "single" else single)
         decisions = sum(r["decisions"] for r in records)
         results[name] = seconds / decisions
-        print(json.dumps({
-            "bench": "transport_24_episodes",
-            "planner": name,
-            "seconds": round(seconds, 4),
-            "decisions": decisions,
-            "seconds_per_decision": round(seconds / decisions, 6),
-            "transport_rate": round(summary["transport_rate"], 4),
-            "ci95": [round(v, 4) for v in summary["ci95"]],
-            "ei": None if summary["ei"] is None else round(summary["ei"], 4),
-            "ei_ci95": summary["ei_ci95"] and [round(v, 4) for v in summary["ei_ci95"]],
-            "frames_mean": round(summary["frames_mean"], 1),
-        }))
-    print(json.dumps({
-        "bench": "transport_decision_time_ratio",
-        "numerator": "game-rollout",
-        "denominator": "heuristic",
-        "ratio": round(results["game-rollout"] / results["heuristic"], 1),
-    }))
+        print(
+            json.dumps(
+                {
+                    "bench": "transport_24_episodes",
+                    "planner": name,
+                    "seconds": round(seconds, 4),
+                    "decisions": decisions,
+                    "seconds_per_decision": round(seconds / decisions, 6),
+                    "transport_rate": round(summary["transport_rate"], 4),
+                    "ci95": [round(v, 4) for v in summary["ci95"]],
+                    "ei": None if summary["ei"] is None else round(summary["ei"], 4),
+                    "ei_ci95": summary["ei_ci95"] and [round(v, 4) for v in summary["ei_ci95"]],
+                    "frames_mean": round(summary["frames_mean"], 1),
+                }
+            )
+        )
+    print(
+        json.dumps(
+            {
+                "bench": "transport_decision_time_ratio",
+                "numerator": "game-rollout",
+                "denominator": "heuristic",
+                "ratio": round(results["game-rollout"] / results["heuristic"], 1),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":
