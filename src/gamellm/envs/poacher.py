@@ -73,9 +73,9 @@ class PoacherConfig:
     map_size: float = 300.0
     cells_per_region: int = 4
     team_speed: float = 4.0
-    poacher_speed: float = 2.7
+    poacher_speed: float = 2.4
     perception_radius: float = 85.0
-    capture_radius: float = 4.0
+    capture_radius: float = 2.5
     max_ticks: int = 2000
 
     def __post_init__(self) -> None:
@@ -269,9 +269,9 @@ def tick(
 ) -> np.ndarray:
     """Advance the running episodes (or those in `active`) by one tick.
 
-    Returns (B,) bool: a decision is due (a region an agent is exploring became completely
-    searched, or the agent reached the centre of an already searched region it was sent to, or
-    a new animal was perceived). Episodes that ended this tick have their outcome set and no
+    Returns (B,) bool: a decision is due (a region became completely searched, or an agent
+    reached the centre of an already searched region it was sent to, or a new animal was
+    perceived). Episodes that ended this tick have their outcome set and no
     decision due.
     """
     running = state.outcome == RUNNING
@@ -295,8 +295,8 @@ def tick(
     region = np.where(exploring, acts, 0)  # (B, 2)
     rows = np.arange(state.size)[:, None]
     at_centre = _norm(state.team - geo.region_centres[region]) < 1e-6
-    completed = exploring & (newly_done[rows, region] | (before_done[rows, region] & at_centre))
-    completed = completed.any(axis=1) & running
+    revisited = exploring & before_done[rows, region] & at_centre
+    completed = (newly_done.any(axis=1) | revisited.any(axis=1)) & running
 
     cap = config.capture_radius
     responder = state.team[:, 0, :]
