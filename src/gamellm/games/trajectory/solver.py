@@ -3,10 +3,12 @@
 Outer loop (at most ``max_outer``): solve the KKT system of every player's augmented Lagrangian
 for fixed (λ, ρ), then λ ← clamp(λ + ρc, 0, 1e7), ρ ← min(10ρ, 1e7) from ρ = 1. Inner loop (at
 most ``max_inner``): Newton steps on the residual with the Jacobian assembled sparsely
-(`kkt.py`) and factorised by SuperLU, primal regularisation growing with the inner iteration,
-backtracking line search on the mean absolute residual. Converged when the dynamics, constraint
-and optimality violations are all below ``tol`` (1e-3). Failure is a result with success=False
-and a message, never an exception; only invalid inputs raise `InputError`.
+(`kkt.py`) and factorised as a band matrix (LAPACK dgbsv) or by SuperLU, primal regularisation
+growing with the inner iteration, backtracking line search on the mean absolute residual that
+refuses steps moving one car through another. Converged when the dynamics, constraint and
+optimality violations are all below ``tol`` (1e-3). A failed attempt is retried from a cold start
+with the options in ``retries``. Failure is a result with success=False and a message, never an
+exception; only invalid inputs raise `InputError`. Set GAMELLM_TRAJ_DEBUG=1 to trace iterations.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ RHO_MAX = 1e7
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """Tolerances and iteration limits (ALGAMES's defaults)."""
+    """Tolerances and iteration limits (ALGAMES's scheme; 40 inner iterations instead of 20)."""
 
     tol: float = 1e-3
     max_outer: int = 7
@@ -43,6 +45,8 @@ class SolverOptions:
     reg0: float = 1e-4
     reg_growth: float = 1.6
     max_backtracks: int = 12
+    #: re-solve the Newton system up to this many times with the constraints a full step would
+    #: switch on (primal-dual active-set prediction); off by default, it did not pay off here
     active_predictions: int = 0
     smoothing0: float = 0.0  # ε of the smoothed penalty switch at the first outer iteration
     smoothing_decay: float = 0.1
@@ -588,7 +592,6 @@ __all__ = [
     "SolverOptions",
     "TrajectoryResult",
     "WarmStart",
-    "replace",
     "shift_warm_start",
     "solve_game",
 ]
