@@ -8,7 +8,7 @@ Prints one JSON object per line:
   pygambit's lcp (stop after one); integer payoffs (LLM-like, degenerate) and continuous ones.
 Each line carries median wall times in ms, the ratio peer/ours, and the worst max regret.
 
-Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--repeats N] [--seed S]
+Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--only pure|one-nash] [--seed S]
 """
 
 from __future__ import annotations
@@ -162,6 +162,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=5, help="timed repeats per game")
     parser.add_argument("--games", type=int, default=20, help="games per bimatrix size")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--only", choices=("pure", "one-nash"), default=None, help="run one part (pure = pure+team)"
+    )
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     gambit = pygambit_available()
@@ -174,9 +177,11 @@ def main(argv: list[str] | None = None) -> int:
         )
     emit({"bench": "setup", "pygambit": gambit, "seed": args.seed, "quick": args.quick})
     shapes = QUICK_PURE_SHAPES if args.quick else PURE_SHAPES
-    bench_pure_and_team(rng, shapes, args.repeats, gambit)
+    if args.only in (None, "pure"):
+        bench_pure_and_team(rng, shapes, args.repeats, gambit)
     sizes = BIMATRIX_SIZES[:3] if args.quick else BIMATRIX_SIZES
-    bench_one_nash(rng, sizes, 5 if args.quick else args.games, gambit)
+    if args.only in (None, "one-nash"):
+        bench_one_nash(rng, sizes, 5 if args.quick else args.games, gambit)
     return 0
 
 

@@ -199,14 +199,19 @@ class _Tableau:
     """
 
     def __init__(self, c: np.ndarray, labels_z: np.ndarray, labels_w: np.ndarray) -> None:
+        from scipy.linalg import blas  # in-place rank-1 update: ~10x cheaper than numpy's outer
+
         rows, cols = c.shape
         self.rows = rows
-        self.t = np.hstack([np.ones((rows, 1)), np.eye(rows), c])
+        # Fortran order so that BLAS dger updates the tableau in place.
+        self.t = np.asfortranarray(np.hstack([np.ones((rows, 1)), np.eye(rows), c]))
+        self._rank1 = blas.dger
         self.n_struct = cols
         self.labels = np.concatenate([labels_z, labels_w])
         self.var_of_label = np.empty(len(self.labels), dtype=np.int64)
         self.var_of_label[self.labels] = np.arange(len(self.labels))
         self.basis = list(range(cols, cols + rows))  # slack variables start basic
+        self._ratios = np.empty(rows)
 
     def _column(self, var: int) -> int:
         """Tableau column of variable `var`."""
@@ -216,34 +221,29 @@ class _Tableau:
         """Enter the variable carrying `label` (lexicographic ratio test); return leaving label."""
         var = int(self.var_of_label[label])
         t = self.t
-        column = t[:, self._column(var)]
-        cand = np.flatnonzero(column > 1e-12)
-        if len(cand) == 0:
+        column = t[:, self._column(var)].copy()
+        positive = column > 1e-12
+        if not positive.any():
             raise ArithmeticError("unbounded ray: no leaving variable")
-        row = int(cand[0])
-        if len(cand) > 1:
-            ratios = t[cand, 0] / column[cand]
-            best = ratios.min()
-            tied = cand[ratios <= best + 1e-12 * max(1.0, abs(best))]
-            row = int(tied[0])
-            if len(tied) > 1:
-                # Lexicographic minimum of the rows (rhs, B⁻¹) / pivot entry: unique, no cycling.
-                lex = t[tied, : self.rows + 1] / column[tied, None]
-                best_row = lex[0]
-                for k in range(1, len(tied)):
-                    diff = lex[k] - best_row
-                    big = np.flatnonzero(np.abs(diff) > 1e-12)
-                    if len(big) and diff[big[0]] < 0:
-                        best_row, row = lex[k], int(tied[k])
+        ratios = self._ratios
+        ratios.fill(np.inf)
+        np.divide(t[:, 0], column, out=ratios, where=positive)
+        row = int(ratios.argmin())
+        best = ratios[row]
+        tied = np.flatnonzero(ratios <= best + 1e-12 * max(1.0, abs(best)))
+        if len(tied) > 1:
+            # Lexicographic minimum of the rows (rhs, B⁻¹) / pivot entry: unique, no cycling.
+            lex = t[tied, : self.rows + 1] / column[tied, None]
+            best_row, row = lex[0], int(tied[0])
+            for k in range(1, len(tied)):
+                diff = lex[k] - best_row
+                big = np.flatnonzero(np.abs(diff) > 1e-12)
+                if len(big) and diff[big[0]] < 0:
+                    best_row, row = lex[k], int(tied[k])
         pivot_row = t[row] / column[row]
+        column[row] = 0.0
+        self._rank1(-1.0, column, pivot_row, a=t, overwrite_a=True)  # t -= column ⊗ pivot_row
         t[row] = pivot_row
-        factor = column.copy()
-        factor[row] = 0.0
-        touched = np.flatnonzero(factor)
-        if 3 * len(touched) > self.rows:  # dense update is cheaper than fancy indexing
-            np.subtract(t, np.outer(factor, pivot_row), out=t)
-        elif len(touched):
-            t[touched] -= np.outer(factor[touched], pivot_row)
         leaving = self.basis[row]
         self.basis[row] = var
         return int(self.labels[leaving])
