@@ -57,6 +57,8 @@ class SolverOptions:
     )
     linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
     armijo: float = 1e-4
+    #: inner-loop residual tolerance at the first outer iteration, ×0.1 per outer, ≥ tol
+    inner_tol0: float = 1e-3
     between_knot_substeps: int = 10
     between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
 
@@ -381,7 +383,7 @@ def _attempt(
     ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     for outer in range(1, opts.max_outer + 1):
         for inner in range(opts.max_inner):
-            if _stationary_enough(ev, game, opts.tol):
+            if _stationary_enough(ev, game, max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))):
                 break
             reg = opts.reg0 * opts.reg_growth**inner
             step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
