@@ -443,3 +443,14 @@ def test_repeating_an_earlier_rounds_parameters_is_re_asked(scenario, tmp_path):
     result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
     assert result.rounds == 2 and result.success
     assert "exactly the parameters of round 1" in client.backend.received[4][-1]["content"]
+
+
+def test_a_model_that_insists_on_a_repeat_plays_it_rather_than_failing(scenario, tmp_path):
+    same = params_reply("left")
+    replies = [motion_reply("left"), same, motion_reply("left"), same, same, same]
+    client, tuner = _tuner(scenario, replies)
+    assert client.stats.as_dict()["calls"] == 0
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
+    assert result.status == "exhausted" and result.rounds == 2
+    assert result.records[1].llm["repeat"] is True
+    assert result.params[0] == result.params[1]

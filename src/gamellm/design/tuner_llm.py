@@ -29,6 +29,9 @@ from gamellm.design.tuner_schema import (
     required_fields,
 )
 from gamellm.games.trajectory import PARAM_FIELDS, validate_params
+from gamellm.llm import LLMOutputError, extract_json
+
+REPEAT_MESSAGE = "these are exactly the parameters of round"
 
 
 @dataclass
@@ -169,8 +172,8 @@ class LLMTuner:
         for record in history:
             if validate_params(record.params, self.scenario) == full:
                 raise ValueError(
-                    f"these are exactly the parameters of round {record.round}, which did not "
-                    "reach the goal; change at least one value"
+                    f"{REPEAT_MESSAGE} {record.round}, which did not reach the goal; "
+                    "change at least one value"
                 )
         return params
 
@@ -187,13 +190,28 @@ class LLMTuner:
         )
         slots = first.data
         description = self.template.render(slots)
-        second = self.client.complete(
-            self.cost_messages(description, history),
-            schema=self.params_schema,
-            validate=lambda data: self._check_new_params(data, history),
-            max_tokens=110 * len(self.template.cars) + 120,
-            **common,
-        )
+        try:
+            second = self.client.complete(
+                self.cost_messages(description, history),
+                schema=self.params_schema,
+                validate=lambda data: self._check_new_params(data, history),
+                max_tokens=110 * len(self.template.cars) + 120,
+                **common,
+            )
+        except LLMOutputError as exc:
+            repeat = self._insisted_repeat(exc)
+            if repeat is None:
+                raise
+            # The model keeps proposing a round it already played: play it (the parameters are
+            # valid) rather than stop the run, and say so in the record.
+            usage = {
+                "prompt_tokens": first.prompt_tokens,
+                "retries": first.retries + self.retries,
+                "completion_tokens": first.completion_tokens,
+                "repeat": True,
+                "latency_s": round(first.latency_s, 4),
+            }
+            return Proposal(repeat, description, slots, usage)
         usage = {
             "prompt_tokens": first.prompt_tokens + second.prompt_tokens,
             "completion_tokens": first.completion_tokens + second.completion_tokens,
@@ -201,6 +219,15 @@ class LLMTuner:
             "latency_s": round(first.latency_s + second.latency_s, 4),
         }
         return Proposal(second.data, description, slots, usage)
+
+    def _insisted_repeat(self, exc: LLMOutputError) -> dict[str, dict[str, Any]] | None:
+        """The last answer's parameters when its only fault was repeating an earlier round."""
+        if not exc.errors or REPEAT_MESSAGE not in exc.errors[-1]:
+            return None
+        try:
+            return self._check_params(extract_json(exc.raw_text))
+        except ValueError:
+            return None
 
 
 def _outcome(record: RoundRecord) -> str:
