@@ -37,6 +37,27 @@ def _rate(result: Any) -> dict[str, Any]:
     }
 
 
+def _one_at_a_time(planner: str, n: int, seed: int) -> float:
+    """The same episodes through PoacherEnv one by one (the per-episode path; same records)."""
+    import functools
+
+    from gamellm.experiments.poacher_task import run_episode, summarise
+    from gamellm.experiments.runner import run_experiment
+
+    started = time.perf_counter()
+    run_experiment(
+        planners=[planner],
+        episodes=n,
+        seed=seed,
+        run_episode=functools.partial(run_episode, PoacherOptions()),
+        summarise=summarise,
+        arguments={},
+        uses_llm=lambda p: False,
+        progress=False,
+    )
+    return time.perf_counter() - started
+
+
 def speed(args: argparse.Namespace) -> None:
     n = args.episodes or 1000
     for planner in ("random", "heuristic"):
@@ -54,6 +75,14 @@ def speed(args: argparse.Namespace) -> None:
                 episodes_per_s=round(n / timings[workers], 1),
                 goal_seconds=10.0,
             )
+        peer = _one_at_a_time(planner, n, args.seed)
+        emit(
+            benchmark="poacher-episodes-batched-vs-one-at-a-time",
+            planner=planner,
+            episodes=n,
+            one_at_a_time_seconds=round(peer, 3),
+            ratio=round(peer / timings[1], 2),
+        )
         if len(timings) > 1:
             emit(
                 benchmark="poacher-episodes-parallel-speedup",

@@ -232,3 +232,32 @@ def test_rollout_planner_plays_a_legal_episode():
     steps = play(env, planner, 9)
     assert steps and env.outcome in {"poached", "intercepted", "secured"}
     assert len(planner.decision_seconds) == len(steps)
+
+
+# ----------------------------------------------------------------------------- batched runner
+
+
+@pytest.mark.parametrize("planner", ["random", "heuristic"])
+def test_batched_episodes_equal_one_at_a_time(planner):
+    from gamellm.experiments.poacher_batch import run_episodes
+
+    options = PoacherOptions()
+    jobs = [EpisodeJob(planner, i, 500 + i) for i in range(60)]
+    batched = run_episodes(options, jobs)
+    single = [run_episode(options, job, None) for job in jobs]
+    for a, b in zip(batched, single, strict=True):
+        a.pop("decision_s"), b.pop("decision_s")
+        assert a == b
+
+
+def test_batched_episodes_respect_max_decisions():
+    from gamellm.experiments.poacher_batch import run_episodes
+
+    options = PoacherOptions(max_decisions=1)
+    jobs = [EpisodeJob("heuristic", i, i) for i in range(10)]
+    batched = run_episodes(options, jobs)
+    single = [run_episode(options, job, None) for job in jobs]
+    for a, b in zip(batched, single, strict=True):
+        a.pop("decision_s"), b.pop("decision_s")
+        assert a == b
+    assert any(r["outcome"] == "error" for r in batched)

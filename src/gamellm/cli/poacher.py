@@ -105,7 +105,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--resume",
         action="store_true",
-        help="continue the interrupted run in --out (same arguments)",
+        help="continue the interrupted run in --out (same arguments); starts it if there is none",
     )
     parser.add_argument(
         "--plot", action="store_true", help="write a trajectory plot per episode to OUT/plots/"

@@ -190,7 +190,19 @@ def initial_state(
         actions=np.zeros((n, 2), dtype=np.int64),
     )
     perceive(state, config, geo)
+    cap = config.capture_radius
+    state.outcome[_norm(state.team[:, 0] - state.rhino) <= cap] = SECURED
+    state.outcome[_norm(state.team[:, 0] - state.poacher) <= cap] = INTERCEPTED
     return state
+
+
+def ordered_labels(legal_row: np.ndarray, searched_row: np.ndarray) -> list[str]:
+    """Legal action labels of one episode: approaching a perceived animal first, then regions
+    not yet completely searched, then searched ones (prompts letter options in this order)."""
+    order = [GO_RHINO, GO_POACHER]
+    order += [i for i in range(len(REGIONS)) if not searched_row[i]]
+    order += [i for i in range(len(REGIONS)) if searched_row[i]]
+    return [ACTION_LABELS[i] for i in order if legal_row[i]]
 
 
 def region_done(state: BatchState, geo: Geometry) -> np.ndarray:
@@ -389,15 +401,7 @@ class PoacherEnv:
         self.seen_tick: list[int | None] = [
             0 if self.state.detected[0, i] else None for i in (RHINO, POACHER)
         ]
-        self._check_outcome_at_start()
         return self.observe()
-
-    def _check_outcome_at_start(self) -> None:
-        s, cap = self.state, self.config.capture_radius
-        if np.linalg.norm(s.team[0, 0] - s.poacher[0]) <= cap:
-            s.outcome[0] = INTERCEPTED
-        elif np.linalg.norm(s.team[0, 0] - s.rhino[0]) <= cap:
-            s.outcome[0] = SECURED
 
     @property
     def done(self) -> bool:
@@ -425,11 +429,7 @@ class PoacherEnv:
         """
         state = self._require()
         mask = legal_mask(state, self.geo)[0]
-        searched = region_done(state, self.geo)[0]
-        order = [GO_RHINO, GO_POACHER]
-        order += [i for i in range(len(REGIONS)) if not searched[i]]
-        order += [i for i in range(len(REGIONS)) if searched[i]]
-        labels = [ACTION_LABELS[i] for i in order if mask[i]]
+        labels = ordered_labels(mask, region_done(state, self.geo)[0])
         return {agent: list(labels) for agent in AGENTS}
 
     def step(self, joint_action: Mapping[str, str]) -> PoacherObservation:

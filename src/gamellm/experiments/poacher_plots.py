@@ -65,7 +65,7 @@ def plot_episode(
             f"{record['outcome']}",
             fontsize=9,
         )
-        ax.legend(loc="upper right", fontsize=7)
+        ax.legend(loc="best", fontsize=7, framealpha=0.8)
         out = Path(path)
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out)

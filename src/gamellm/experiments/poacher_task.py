@@ -17,6 +17,7 @@ from gamellm.design.payoff import SCORE_MODES, CallRecord, DecisionPrompt
 from gamellm.envs.poacher import AGENTS, PoacherConfig, PoacherEnv, objective_text
 from gamellm.errors import GameLLMError, InputError, RunError
 from gamellm.experiments.metrics import count_outcomes, success_summary, sum_llm
+from gamellm.experiments.poacher_batch import BATCH_PLANNERS, run_episodes
 from gamellm.experiments.runner import ERROR_OUTCOME, EpisodeJob, ExperimentResult, run_experiment
 from gamellm.experiments.tables import format_table, interval, percent
 from gamellm.llm import CallBudgetExceeded
@@ -229,4 +230,7 @@ def run_poacher(
         resume=resume,
         progress=progress,
         label="poacher",
+        run_chunk=functools.partial(run_episodes, options),
+        # plots need each episode's trajectories: those runs go one episode at a time
+        chunkable=lambda name: name in BATCH_PLANNERS and options.plot_dir is None,
     )

@@ -35,6 +35,7 @@ class EpisodeJob:
 
 
 EpisodeFn = Callable[[EpisodeJob, Any], dict[str, Any]]
+ChunkFn = Callable[[list[EpisodeJob], Any], list[dict[str, Any]]]
 Summariser = Callable[[str, list[dict[str, Any]]], dict[str, Any]]
 
 
@@ -80,6 +81,34 @@ def _guarded(run_episode: EpisodeFn, client: Any, job: EpisodeJob) -> dict[str, 
     return record
 
 
+def _guarded_chunk(
+    run_chunk: ChunkFn, run_episode: EpisodeFn, client: Any, jobs: tuple[EpisodeJob, ...]
+) -> list[dict[str, Any]]:
+    """Run a chunk of episodes as one batch; if the batch fails, run them one by one."""
+    started = time.perf_counter()
+    try:
+        records = [dict(r) for r in run_chunk(list(jobs), client)]
+    except (CallBudgetExceeded, InputError):
+        raise
+    except Exception:
+        return [_guarded(run_episode, client, job) for job in jobs]
+    share = round((time.perf_counter() - started) / max(len(jobs), 1), 6)
+    for record, job in zip(records, jobs, strict=True):
+        record.update(planner=job.planner, episode=job.episode, seed=job.seed)
+        record.setdefault("elapsed_s", share)
+    return records
+
+
+def _as_list(fn: Callable[[EpisodeJob], dict[str, Any]], job: EpisodeJob) -> list[dict[str, Any]]:
+    return [fn(job)]
+
+
+def _chunks(jobs: list[EpisodeJob], workers: int) -> list[tuple[EpisodeJob, ...]]:
+    """Split into chunks: several per worker (progress, load balance), 16..256 episodes each."""
+    size = max(16, min(256, -(-len(jobs) // (4 * workers))))
+    return [tuple(jobs[i : i + size]) for i in range(0, len(jobs), size)]
+
+
 def run_experiment(
     *,
     planners: Sequence[str],
@@ -95,6 +124,8 @@ def run_experiment(
     resume: bool = False,
     progress: bool = True,
     label: str = "run",
+    run_chunk: ChunkFn | None = None,
+    chunkable: Callable[[str], bool] = lambda planner: False,
 ) -> ExperimentResult:
     """Run every planner on the same seeds; see the module docstring.
 
@@ -120,14 +151,24 @@ def run_experiment(
         todo = [EpisodeJob(planner, i, seed + i) for i in range(episodes) if i not in done[planner]]
         bar = Progress(f"{label} {planner}", episodes, done=episodes - len(todo), enabled=progress)
         llm = uses_llm(planner)
-        executor = make_executor(min(workers, max(1, len(todo))), llm)
-        fn = functools.partial(_guarded, run_episode, client if llm else None)
+        shared = client if llm else None
+        if run_chunk is not None and chunkable(planner):
+            items: list[Any] = _chunks(todo, workers)
+            fn: Callable[[Any], Any] = functools.partial(
+                _guarded_chunk, run_chunk, run_episode, shared
+            )
+        else:
+            items = todo
+            single = functools.partial(_guarded, run_episode, shared)
+            fn = functools.partial(_as_list, single)
+        executor = make_executor(min(workers, max(1, len(items))), llm)
         try:
-            for _, record in executor.map_unordered(fn, todo):
-                if store is not None:
-                    store.append(record)
-                done[planner][int(record["episode"])] = record
-                bar.advance(str(record["outcome"]))
+            for _, batch in executor.map_unordered(fn, items):
+                for record in batch:
+                    if store is not None:
+                        store.append(record)
+                    done[planner][int(record["episode"])] = record
+                    bar.advance(str(record["outcome"]))
         finally:
             bar.close()
 

@@ -35,10 +35,14 @@ class RunStore:
         self.run_path = self.dir / RUN_FILE
 
     def open(self, arguments: Mapping[str, Any], resume: bool) -> list[dict[str, Any]]:
-        """Prepare the folder; returns the episode records already there (resume) or []."""
+        """Prepare the folder; returns the episode records already there (resume) or [].
+
+        Without `resume` an existing run is refused; with it, a folder holding no run starts one
+        (so a command with --resume can simply be repeated).
+        """
         arguments = json.loads(json.dumps(arguments))  # normalise tuples etc.
         exists = self.run_path.exists() or self.episodes_path.exists()
-        if not resume:
+        if not resume or not exists:  # --resume on an empty folder simply starts the run
             if exists:
                 raise InputError(
                     f"--out {self.dir}: already holds a run; pass --resume to continue it or "
@@ -48,7 +52,10 @@ class RunStore:
             self.run_path.write_text(json.dumps(arguments, indent=2) + "\n", encoding="utf-8")
             return []
         if not self.run_path.exists():
-            raise InputError(f"--resume: {self.dir} holds no run to resume ({RUN_FILE} missing)")
+            raise InputError(
+                f"--resume: {self.dir} holds episodes but no {RUN_FILE}; it was not written by "
+                "this harness (choose another --out)"
+            )
         try:
             previous = json.loads(self.run_path.read_text(encoding="utf-8"))
         except json.JSONDecodeError as exc:
