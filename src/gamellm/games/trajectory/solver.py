@@ -52,11 +52,15 @@ class SolverOptions:
     smoothing_decay: float = 0.1
     #: option overrides tried in turn, each from a cold start, when an attempt fails
     retries: tuple[tuple[tuple[str, float], ...], ...] = (
-        (("smoothing0", 0.1),),
-        (("smoothing0", 0.3),),
+        (("smoothing0", 0.1), ("stall_window", 1000)),
+        (("smoothing0", 0.3), ("stall_window", 1000)),
     )
     linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
     armijo: float = 1e-4
+    #: the inner loop stops early when the merit fell by less than stall_decrease (relative)
+    #: over the last stall_window Newton steps
+    stall_window: int = 12
+    stall_decrease: float = 0.01
     #: inner-loop residual tolerance at the first outer iteration, ×0.1 per outer, ≥ tol
     inner_tol0: float = 1e-3
     between_knot_substeps: int = 10
@@ -112,7 +116,7 @@ class TrajectoryResult:
     status: str
     message: str
     outer_iterations: int
-    inner_iterations: int
+    inner_iterations: int  # Newton iterations, summed over all attempts
     dynamics_violation: float
     constraint_violation: float
     optimality_violation: float
@@ -125,6 +129,7 @@ class TrajectoryResult:
     between_knots: dict[str, Any] = field(default_factory=dict)
     warm: WarmStart | None = None
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    attempts: int = 1  # solver attempts run (fallbacks after a failed first attempt)
 
     @property
     def max_violation(self) -> float:
@@ -147,6 +152,7 @@ class TrajectoryResult:
             "outer_iterations": self.outer_iterations,
             "inner_iterations": self.inner_iterations,
             "iterations": self.inner_iterations,
+            "attempts": self.attempts,
             "dynamics_violation": self.dynamics_violation,
             "constraint_violation": self.constraint_violation,
             "optimality_violation": self.optimality_violation,
@@ -309,15 +315,18 @@ def solve_game(
     for overrides in opts.retries:  # fallbacks start cold with different globalisation
         attempts.append((replace(opts, retries=(), **dict(overrides)), None))
     best: _Attempt | None = None
+    newton_total = 0
     for k, (attempt_opts, attempt_warm) in enumerate(attempts):
         got = _attempt(game, costs, x0_arr, attempt_opts, attempt_warm)
         got.number = k
+        newton_total += got.inner
         if best is None or got.success or got.score < best.score:
             best = got
         if got.success:
             break
     assert best is not None
     message = best.message
+    tried = min(len(attempts), (best.number + 1) if best.success else len(attempts))
     if best.number > 0:
         retry = dict(opts.retries[best.number - 1])
         message += f" (attempt {best.number + 1} of {len(attempts)}: {retry})"
@@ -331,7 +340,7 @@ def solve_game(
         best.status,
         message,
         best.outer,
-        best.inner,
+        newton_total,
         best.dyn,
         best.con,
         best.opt,
@@ -339,6 +348,7 @@ def solve_game(
         best.warm,
         opts,
         check=True,
+        attempts=tried,
     )
 
 
@@ -382,7 +392,15 @@ def _attempt(
     eps = opts.smoothing0
     ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     for outer in range(1, opts.max_outer + 1):
+        merits: list[float] = []
         for inner in range(opts.max_inner):
+            merits.append(ev.merit)
+            window = opts.stall_window
+            if (
+                len(merits) > window
+                and merits[-1] > (1.0 - opts.stall_decrease) * merits[-1 - window]
+            ):
+                break  # stalled: update the multipliers instead of crawling
             if _stationary_enough(ev, game, max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))):
                 break
             reg = opts.reg0 * opts.reg_growth**inner
@@ -554,6 +572,7 @@ def _result(
     opts: SolverOptions,
     *,
     check: bool,
+    attempts: int = 1,
 ) -> TrajectoryResult:
     between: dict[str, Any] = {}
     if check:
@@ -586,6 +605,7 @@ def _result(
         between_knots=between,
         warm=warm,
         params=params,
+        attempts=attempts,
     )
     return result
 
