@@ -98,6 +98,11 @@ class KKTPattern:
             slice(0, 0),
         )
         self.n_dyn_I = g.idx_nu.size
+        self.all_deps = np.concatenate([fam.deps.ravel() for fam in g.families])
+        self.constant_parts = [
+            np.full(g.idx_nu.size, -1e-10),  # dual regularisation
+            np.ones(2 * self.n_dyn_I),  # ∂D/∂x_{t+1} = I and its transpose
+        ]
         self.n_entries = all_r.size
         # band storage for LAPACK's banded LU (dgbsv): row kl + ku + i − j of column j
         rows_nz = self.indices.astype(np.int64)
@@ -152,12 +157,11 @@ class KKTPattern:
             root = np.sqrt(s_c * s_c + smoothing * smoothing)
             lam_hat[sl] = 0.5 * (s_c + root)
             active[sl] = 0.5 * (1.0 + s_c / root)  # d lam_hat / d shifted, in (0, 1)
-        deps = []
-        weights = []
-        for fam, (_, grad, _), sl in zip(g.families, cons, g.con_slices, strict=True):
-            deps.append(fam.deps.ravel())
-            weights.append((lam_hat[sl, None] * grad).ravel())
-        res += np.bincount(np.concatenate(deps), weights=np.concatenate(weights), minlength=g.n)
+        weights = [
+            (lam_hat[sl, None] * grad).ravel()
+            for (_, grad, _), sl in zip(cons, g.con_slices, strict=True)
+        ]
+        res += np.bincount(self.all_deps, weights=np.concatenate(weights), minlength=g.n)
         res[g.idx_nu] = dyn
         return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
 
@@ -234,11 +238,11 @@ class KKTPattern:
         W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
         vA = -ev.A[:, 1:].ravel()
         vB = -ev.B.ravel()
+        dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
         parts = [
             diag,
-            np.full(g.idx_nu.size, -dual_reg),
-            np.ones(self.n_dyn_I),
-            np.ones(self.n_dyn_I),
+            dual,
+            self.constant_parts[1],
             vA,
             vA,
             vB,
