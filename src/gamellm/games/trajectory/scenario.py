@@ -275,8 +275,11 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a shipped scenario by name or a YAML file by path; InputError on any bad field."""
     text_path = Path(name_or_path)
-    if text_path.suffix in {".yaml", ".yml"} or text_path.exists():
+    shipped = _scenario_dir() / text_path.name
+    if text_path.exists():
         path = text_path
+    elif text_path.suffix in {".yaml", ".yml"}:
+        path = shipped if shipped.exists() and text_path.name == str(name_or_path) else text_path
     else:
         path = _scenario_dir() / f"{name_or_path}.yaml"
         if not path.exists():
