@@ -292,3 +292,28 @@ def test_mpc_continues_from_a_state_touching_a_constraint():
     mpc = simulate_mpc(game, None, 15)
     assert mpc.success, mpc.message
     assert summarize_behaviour(mpc.as_trajectory_result(), sc).collisions == []
+
+
+class _GenericUnicycle(Dynamics):
+    """The unicycle written as a plain continuous model: generic RK4, numerical derivatives."""
+
+    n_x = 4
+    n_u = 2
+    state_names = Unicycle.state_names
+    control_names = Unicycle.control_names
+
+    def rhs(self, x, u):
+        return Unicycle().rhs(x, u)
+
+
+def test_a_new_dynamics_model_only_needs_its_right_hand_side(monkeypatch):
+    from gamellm.games.trajectory import dynamics as dyn_module
+
+    monkeypatch.setitem(dyn_module.DYNAMICS, "generic_unicycle", _GenericUnicycle)
+    data = _highway_dict(dynamics="generic_unicycle")
+    game = TrajectoryGame(scenario_from_dict(data))
+    res = solve_game(game)
+    ref = solve_game(TrajectoryGame(load_scenario("highway")))
+    assert res.success, res.message
+    for p in game.players:
+        assert np.allclose(res.states[p], ref.states[p], atol=1e-3)
