@@ -317,3 +317,47 @@ def test_a_new_dynamics_model_only_needs_its_right_hand_side(monkeypatch):
     assert res.success, res.message
     for p in game.players:
         assert np.allclose(res.states[p], ref.states[p], atol=1e-3)
+
+
+def test_behaviour_summary_on_a_constructed_motion(highway):
+    from gamellm.games.trajectory import TrajectoryResult
+
+    sc, game = highway
+    N, dt = game.N, game.dt
+    t = np.arange(N) * dt
+    red = np.zeros((N, 4))
+    red[:, 0] = 0.5 + 0.6 * t
+    red[:, 1] = 0.1
+    red[:, 3] = 0.6
+    green = np.zeros((N, 4))
+    green[:, 0] = 0.0 + 1.2 * t  # passes Red at t = 0.83 s
+    green[:, 1] = np.where(t < 0.4, 0.1, -0.1)  # moves to the right lane first
+    green[:, 1] = np.where(t > 1.6, 0.19, green[:, 1])  # then back left, over the edge
+    green[:, 3] = 1.2
+    res = TrajectoryResult(
+        success=True,
+        status="converged",
+        message="",
+        outer_iterations=0,
+        inner_iterations=0,
+        dynamics_violation=0.0,
+        constraint_violation=0.0,
+        optimality_violation=0.0,
+        solve_ms=0.0,
+        players=["Red", "Green"],
+        dt=dt,
+        states={"Red": red, "Green": green},
+        controls={"Red": np.zeros((N - 1, 2)), "Green": np.zeros((N - 1, 2))},
+        costs={},
+        params={"Red": {"target_speed": 0.6}, "Green": {"target_speed": 0.9}},
+    )
+    s = summarize_behaviour(res, sc)
+    assert s.ahead_at_end == "Green" and s.order_at_end == ["Green", "Red"]
+    changes = [(c["who"], c["from"], c["to"], c["side"]) for c in s.lane_changes]
+    assert changes == [("Green", "left", "right", "right"), ("Green", "right", "left", "left")]
+    assert [(o["who"], o["whom"], o["side"]) for o in s.overtakes] == [("Green", "Red", "right")]
+    assert s.speeds["Green"]["final"] == pytest.approx(1.2)
+    assert s.speeds["Green"]["target"] == 0.9
+    assert s.wall_violations and s.wall_violations[0]["who"] == "Green"
+    assert s.wall_violations[0]["edge"] == "left"
+    assert "OFF ROAD: Green" in s.text()
