@@ -5,8 +5,8 @@ pattern of the KKT Jacobian (see `kkt.py`). Parameters θ enter only through `co
 tuner re-solves with new costs without rebuilding anything.
 
 Unknown vector layout, time-major so that the KKT matrix is block-banded: the block of step
-t = 0..N−2 holds every player's ν_t^i (4 multipliers of the dynamics x_{t+1} = f(x_t, u_t)),
-then u_t^i (2 controls), then x_{t+1}^i (4 states). x_0 is data, not an unknown.
+t = 0..N−2 holds every player's u_t^i (2 controls), then ν_t^i (4 multipliers of the dynamics
+x_{t+1} = f(x_t, u_t)), then x_{t+1}^i (4 states). x_0 is data, not an unknown.
 """
 
 from __future__ import annotations
@@ -60,13 +60,14 @@ class TrajectoryGame:
         self.x0 = np.array([p.x0 for p in scenario.player_specs], dtype=float)
         self.radii = np.array([p.radius for p in scenario.player_specs], dtype=float)
 
-        # within a time block: all players' ν_t, then their u_t, then their x_{t+1}; this keeps
-        # every coupling (ν_t–x_t, u_t–x_t, ν_t–x_{t+1}, car–car at x_{t+1}) within about one
-        # block of the diagonal, so the banded factorisation stays narrow
+        # within a time block: all players' u_t, then their ν_t, then their x_{t+1}; this keeps
+        # every coupling (u_t–x_t, ν_t–x_t, ν_t–x_{t+1}, car–car at x_{t+1}) within about one
+        # block of the diagonal, so the banded factorisation stays narrow (half-bandwidth 15 for
+        # 2 players, 21 for 3: the narrowest of the grouped and per-player orders)
         start = (np.arange(self.T) * self.M * self.block)[None, :, None]  # (1, T, 1)
         player = np.arange(self.M)[:, None, None]
-        self.idx_nu = start + player * nx + np.arange(nx)  # (M, T, nx)
-        self.idx_u = start + self.M * nx + player * nu + np.arange(nu)  # (M, T, nu)
+        self.idx_u = start + player * nu + np.arange(nu)  # (M, T, nu)
+        self.idx_nu = start + self.M * nu + player * nx + np.arange(nx)  # (M, T, nx)
         idx_x = np.full((self.M, self.N, nx), -1, dtype=np.int64)
         idx_x[:, 1:, :] = start + self.M * (nx + nu) + player * nx + np.arange(nx)
         self.idx_x = idx_x  # (M, N, nx), -1 at the fixed initial state
