@@ -54,10 +54,13 @@ class CallRecord:
     raw: list[str] = field(default_factory=list)
 
     def add(self, response: Any) -> None:
+        """Count one `LLMResponse`; like the LLM layer, a cache hit is a call that spends no
+        tokens."""
         self.calls += 1
         self.retries += int(response.retries)
-        self.prompt_tokens += int(response.prompt_tokens)
-        self.completion_tokens += int(response.completion_tokens)
+        if not response.cached:
+            self.prompt_tokens += int(response.prompt_tokens)
+            self.completion_tokens += int(response.completion_tokens)
         self.latency_s += float(response.latency_s)
         self.cached += int(bool(response.cached))
         self.raw.append(response.text)
