@@ -89,7 +89,12 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from gamellm.games.trajectory.plot import plot_result
 
-        payload["plot"] = str(plot_result(result, scenario, args.plot))
+        try:
+            payload["plot"] = str(plot_result(result, scenario, args.plot))
+        except OSError as exc:  # keep the solution; say why the figure is missing
+            payload["plot"] = None
+            payload["plot_error"] = f"cannot write {args.plot}: {exc.strerror or exc}"
+            note(f"gamellm drive: warning: {payload['plot_error']}")
     if args.json:
         emit_json(payload)
     else:
@@ -100,6 +105,6 @@ def run(args: argparse.Namespace) -> int:
             f"max violation {payload['max_violation']:.2e}"
         )
         note(behaviour.text())
-        if args.plot:
+        if payload.get("plot"):
             note(f"figure written to {payload['plot']}")
     return 0 if payload["success"] else 1
