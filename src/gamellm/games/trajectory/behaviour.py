@@ -105,24 +105,30 @@ class BehaviourSummary:
 def _lane_changes(
     name: str, t: np.ndarray, y: np.ndarray, lanes: dict[str, float]
 ) -> list[dict[str, Any]]:
+    """Changes of the nearest lane, with hysteresis (10 % of the lane spacing) so that a car
+    driving on the line between two lanes does not flicker between them."""
     names = list(lanes)
     centres = np.array([lanes[n] for n in names])
-    nearest = np.abs(y[:, None] - centres[None, :]).argmin(axis=1)
+    gaps = np.diff(np.sort(centres))
+    margin = 0.1 * float(gaps.min()) if gaps.size else 0.0
+    dist = np.abs(y[:, None] - centres[None, :])
+    nearest = dist.argmin(axis=1)
     out = []
-    current = nearest[0]
+    current = int(nearest[0])
     for k in range(1, len(y)):
-        if nearest[k] != current:
-            side = "left" if centres[nearest[k]] > centres[current] else "right"
+        cand = int(nearest[k])
+        if cand != current and dist[k, cand] < dist[k, current] - margin:
+            side = "left" if centres[cand] > centres[current] else "right"
             out.append(
                 {
                     "who": name,
                     "t": float(t[k]),
                     "from": names[current],
-                    "to": names[nearest[k]],
+                    "to": names[cand],
                     "side": side,
                 }
             )
-            current = nearest[k]
+            current = cand
     return out
 
 
