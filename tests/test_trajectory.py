@@ -361,3 +361,38 @@ def test_behaviour_summary_on_a_constructed_motion(highway):
     assert s.wall_violations and s.wall_violations[0]["who"] == "Green"
     assert s.wall_violations[0]["edge"] == "left"
     assert "OFF ROAD: Green" in s.text()
+
+
+def test_side_by_side_cars_do_not_flicker_overtakes_or_lanes(highway):
+    from gamellm.games.trajectory import TrajectoryResult
+
+    sc, game = highway
+    N, dt = game.N, game.dt
+    t = np.arange(N) * dt
+    a = np.zeros((N, 4))
+    a[:, 0] = 0.6 * t
+    a[:, 1] = 0.1
+    a[:, 3] = 0.6
+    b = a.copy()
+    b[:, 0] += 0.005 * np.sin(7 * t)  # jitters around level with `a`
+    b[:, 1] = 0.002 * np.sin(9 * t)  # on the line between the lanes
+    zeros = np.zeros((N - 1, 2))
+    res = TrajectoryResult(
+        success=True,
+        status="converged",
+        message="",
+        outer_iterations=0,
+        inner_iterations=0,
+        dynamics_violation=0.0,
+        constraint_violation=0.0,
+        optimality_violation=0.0,
+        solve_ms=0.0,
+        players=["Red", "Green"],
+        dt=dt,
+        states={"Red": a, "Green": b},
+        controls={"Red": zeros, "Green": zeros},
+        costs={},
+    )
+    s = summarize_behaviour(res, sc)
+    assert s.overtakes == []
+    assert len(s.lane_changes) <= 1

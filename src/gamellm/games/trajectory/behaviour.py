@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from gamellm.games.trajectory.solver import TrajectoryResult
 
 SUBSTEPS = 10
+OVERTAKE_DEADBAND = 0.01  # metres
 
 
 @dataclass
@@ -151,13 +152,27 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
     overtakes: list[dict[str, Any]] = []
     for i, j in permutations(range(len(players)), 2):
         rel = fine[i, :, 0] - fine[j, :, 0]
-        # i passes j: i goes from behind (rel < 0) to ahead (rel > 0)
-        crossings = np.nonzero((rel[:-1] < 0) & (rel[1:] >= 0))[0]
-        for k in crossings:
-            side = "left" if fine[i, k + 1, 1] > fine[j, k + 1, 1] else "right"
-            overtakes.append(
-                {"who": players[i], "whom": players[j], "side": side, "t": float(t[k + 1])}
-            )
+        # i passes j: i goes from behind to ahead by more than a 1 cm dead band (so that two
+        # cars driving side by side do not "overtake" each other back and forth)
+        state = 0
+        last_cross = 0
+        for k in range(len(rel)):
+            if rel[k] > OVERTAKE_DEADBAND and state <= 0:
+                if state < 0:
+                    side = "left" if fine[i, last_cross, 1] > fine[j, last_cross, 1] else "right"
+                    overtakes.append(
+                        {
+                            "who": players[i],
+                            "whom": players[j],
+                            "side": side,
+                            "t": float(t[last_cross]),
+                        }
+                    )
+                state = 1
+            elif rel[k] < -OVERTAKE_DEADBAND:
+                state = -1
+            if k > 0 and rel[k - 1] < 0 <= rel[k]:
+                last_cross = k
     overtakes.sort(key=lambda o: o["t"])
     min_d: float | None = None
     pair: list[str] = []
