@@ -27,8 +27,39 @@ R_CAR, WALL, OBS, R_OBS = 0.08, 0.185, (0.50, -0.17), 0.06
 GOALS = ((0.10, 0.60), (-0.05, 0.80))  # (y, speed) per player; Q ignores px
 PENALTY = 200.0
 
+# The same problems as the gamellm scenarios b1 and highway (B2), costs of paper eq. (6):
+# stage ½(w_lane Δy² + w_heading θ² + w_speed Δv²) + ½ r |u|², terminal = w_terminal × stage.
+PROBLEMS = {
+    "B1": {
+        "dt": 0.075,
+        "nt": 41,
+        "wall": 0.185,
+        "obstacle": (0.50, -0.17, 0.06),
+        "goals": ((0.10, 0.60), (-0.05, 0.80)),
+        "weights": (1.0, 0.1, 0.1),
+        "r": 0.1,
+        "terminal": 10.0,
+        "x0": (-1.0, 0.10, 0.0, 0.60, -1.0, -0.10, 0.0, 0.60),
+    },
+    "B2": {
+        "dt": 0.1,
+        "nt": 20,
+        "wall": 0.2,
+        "obstacle": None,
+        "goals": ((0.10, 0.60), (0.10, 0.90)),
+        "weights": (1.0, 0.5, 1.0),
+        "r": 0.1,
+        "terminal": 10.0,
+        "x0": (0.5, 0.1, 0.0, 0.6, 0.0, 0.1, 0.0, 0.9),
+    },
+}
 
-def build():  # type: ignore[no-untyped-def]
+
+def build(spec: dict):  # type: ignore[no-untyped-def]
+    """pydgens frontend game for one problem; constraints as quadratic penalties (iLQ)."""
+    dt, wall, obstacle = spec["dt"], spec["wall"], spec["obstacle"]
+    w_lane, w_heading, w_speed = spec["weights"]
+
     def dyn(t, x, u):  # type: ignore[no-untyped-def]
         out = []
         for i in range(2):
@@ -40,31 +71,34 @@ def build():  # type: ignore[no-untyped-def]
         return jnp.maximum(z, 0.0) ** 2
 
     def make_cost(i: int):  # type: ignore[no-untyped-def]
-        y_goal, v_goal = GOALS[i]
+        y_goal, v_goal = spec["goals"][i]
 
         def state_cost(x, scale):  # type: ignore[no-untyped-def]
             _px, py, th, v = x[4 * i : 4 * i + 4]
-            return 0.5 * scale * (10 * (py - y_goal) ** 2 + th**2 + (v - v_goal) ** 2)
+            return (
+                0.5
+                * scale
+                * (w_lane * (py - y_goal) ** 2 + w_heading * th**2 + w_speed * (v - v_goal) ** 2)
+            )
 
         def penalties(x):  # type: ignore[no-untyped-def]
             px, py = x[4 * i], x[4 * i + 1]
             ox, oy = x[4 * (1 - i)], x[4 * (1 - i) + 1]
             d_other = jnp.sqrt((px - ox) ** 2 + (py - oy) ** 2 + 1e-12)
-            d_obs = jnp.sqrt((px - OBS[0]) ** 2 + (py - OBS[1]) ** 2 + 1e-12)
-            return PENALTY * (
-                hinge2(2 * R_CAR - d_other)
-                + hinge2(R_CAR + R_OBS - d_obs)
-                + hinge2(py + R_CAR - WALL)
-                + hinge2(-WALL + R_CAR - py)
-            )
+            out = hinge2(2 * R_CAR - d_other) + hinge2(py + R_CAR - wall)
+            out = out + hinge2(-wall + R_CAR - py)
+            if obstacle is not None:
+                d_obs = jnp.sqrt((px - obstacle[0]) ** 2 + (py - obstacle[1]) ** 2 + 1e-12)
+                out = out + hinge2(R_CAR + obstacle[2] - d_obs)
+            return PENALTY * out
 
         def running(t, x, u):  # type: ignore[no-untyped-def]
             ui = u[2 * i : 2 * i + 2]
-            stage = state_cost(x, 0.1) + 0.5 * 0.1 * jnp.sum(ui**2) + penalties(x)
-            return stage / DT  # pydgens integrates running costs over time
+            stage = state_cost(x, 1.0) + 0.5 * spec["r"] * jnp.sum(ui**2) + penalties(x)
+            return stage / dt  # pydgens integrates running costs over time
 
         def terminal(t, x):  # type: ignore[no-untyped-def]
-            return state_cost(x, 1.0)
+            return state_cost(x, spec["terminal"])
 
         return pdg.player_cost(running=running, terminal=terminal)
 
@@ -73,12 +107,24 @@ def build():  # type: ignore[no-untyped-def]
         for i in range(2)
     ]
     game = pdg.game(
-        tg=pdg.time_grid(nt=NT, dt=DT),
+        tg=pdg.time_grid(nt=spec["nt"], dt=dt),
         dynamics=pdg.nonlinear_dynamics(nx=8, nu=4, dynamics=dyn),
         players=players,
     )
-    x0 = jnp.array([-1.0, 0.10, 0.0, 0.60, -1.0, -0.10, 0.0, 0.60])
-    return game, x0
+    return game, jnp.array(spec["x0"])
+
+
+def check_motion(states, controls) -> dict:  # type: ignore[no-untyped-def]
+    """Closest approach at knots, pass-throughs (order flips while overlapping laterally)."""
+    dx = states[:, 0] - states[:, 4]
+    dy = jnp.abs(states[:, 1] - states[:, 5])
+    d = jnp.sqrt(dx**2 + dy**2)
+    flips = (dx[:-1] * dx[1:] < 0) & (dy[:-1] < 2 * R_CAR) & (dy[1:] < 2 * R_CAR)
+    return {
+        "min_distance_at_knots": float(d.min()),
+        "passes_through_between_knots": bool(flips.any()),
+        "max_abs_accel": float(jnp.abs(controls[:, 1::2]).max()),
+    }
 
 
 def build_al():  # type: ignore[no-untyped-def]
@@ -220,11 +266,13 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--method", choices=["ilq", "al"], default="ilq")
+    ap.add_argument("--problem", choices=sorted(PROBLEMS), default="B1")
     args = ap.parse_args()
     if args.method == "al":
         print(json.dumps(run_al(args.runs)))
         return
-    game, x0 = build()
+    spec = PROBLEMS[args.problem]
+    game, x0 = build(spec)
     sol = pdg.solve(game, x0=x0, method="ilq")
     jax.block_until_ready(sol.states)
     first = time.perf_counter() - T0
@@ -234,26 +282,20 @@ def main() -> None:
         sol = pdg.solve(game, x0=x0, method="ilq")
         jax.block_until_ready(sol.states)
         times.append((time.perf_counter() - t) * 1000.0)
-    states = jnp.asarray(sol.states)
-    d = jnp.sqrt(jnp.sum((states[:, 0:2] - states[:, 4:6]) ** 2, axis=1))
-    print(
-        json.dumps(
-            {
-                "problem": "B1",
-                "solver": "pydgens",
-                "method": "ilq (penalty constraints)",
-                "version": getattr(pdg, "__version__", "unknown"),
-                "first_solve_s": first,
-                "warm_median_ms": statistics.median(times),
-                "warm_min_ms": min(times),
-                "warm_max_ms": max(times),
-                "runs": args.runs,
-                "converged": bool(getattr(sol, "converged", False)),
-                "min_distance": float(d.min()),
-                "final_y": [float(states[-1, 1]), float(states[-1, 5])],
-            }
-        )
-    )
+    out = {
+        "problem": args.problem,
+        "solver": "pydgens",
+        "method": "ilq (penalty constraints)",
+        "version": getattr(pdg, "__version__", "unknown"),
+        "first_solve_s": first,
+        "warm_median_ms": statistics.median(times),
+        "warm_min_ms": min(times),
+        "warm_max_ms": max(times),
+        "runs": args.runs,
+        "converged": bool(getattr(sol, "converged", False)),
+    }
+    out.update(check_motion(jnp.asarray(sol.states), jnp.asarray(sol.joint_controls)))
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ Prints one JSON object per line:
   ~10^6 joint actions, against pygambit's enumpure;
 - "team": the team optimum against a plain loop over joint actions (pygambit has no such method);
 - "one-nash": one Nash equilibrium of random 2-player games up to 50x50 by Lemke–Howson, against
-  pygambit's lcp (stop after one); integer payoffs (LLM-like, degenerate) and continuous ones.
+  pygambit's lcp (stop after one, timed in a forked worker with a timeout because it can run
+  away; `peer_timeouts` counts those games); integer payoffs (LLM-like, degenerate) and
+  continuous ones.
 Each line carries median wall times in ms, the ratio peer/ours, and the worst max regret.
 
 Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--only pure|one-nash] [--seed S]
@@ -16,6 +18,8 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import multiprocessing
+import queue
 import statistics
 import sys
 import time
@@ -120,10 +124,40 @@ def bench_pure_and_team(rng: np.random.Generator, shapes, repeats: int, gambit: 
         )
 
 
+PEER_TIMEOUT_S = 20.0
+
+
+def _lcp_worker(payoffs: np.ndarray, out: Any) -> None:
+    import pygambit as gbt
+
+    gbt_game = NormalFormGame.from_arrays(payoffs).to_pygambit()
+    start = time.perf_counter()
+    gbt.nash.lcp_solve(gbt_game, rational=False, stop_after=1)
+    out.put(time.perf_counter() - start)
+
+
+def peer_lcp_seconds(game: NormalFormGame, timeout: float) -> float | None:
+    """pygambit's lcp time on `game`, timed inside a forked worker; None if it did not return
+    within `timeout` (it can run away on some continuous 50x50 games)."""
+    ctx = multiprocessing.get_context("fork")
+    out = ctx.Queue()
+    worker = ctx.Process(target=_lcp_worker, args=(np.asarray(game.payoffs), out))
+    worker.start()
+    try:
+        return float(out.get(timeout=timeout))
+    except queue.Empty:
+        return None
+    finally:
+        if worker.is_alive():
+            worker.kill()
+        worker.join()
+
+
 def bench_one_nash(rng: np.random.Generator, sizes, games_per_size: int, gambit: bool) -> None:
     for integer in (True, False):
         for n in sizes:
             ours, peer, regrets = [], [], []
+            peer_timeouts = 0
             for _ in range(games_per_size):
                 game = random_game(rng, (n, n), integer=integer)
                 start = time.perf_counter()
@@ -131,12 +165,11 @@ def bench_one_nash(rng: np.random.Generator, sizes, games_per_size: int, gambit:
                 ours.append(time.perf_counter() - start)
                 regrets.append(result.max_regret if result.success else float("inf"))
                 if gambit:
-                    import pygambit as gbt
-
-                    gbt_game = game.to_pygambit()
-                    start = time.perf_counter()
-                    gbt.nash.lcp_solve(gbt_game, rational=False, stop_after=1)
-                    peer.append(time.perf_counter() - start)
+                    seconds = peer_lcp_seconds(game, PEER_TIMEOUT_S)
+                    if seconds is None:
+                        peer_timeouts += 1
+                    else:
+                        peer.append(seconds)
             record: dict[str, Any] = {
                 "bench": "one-nash",
                 "shape": [n, n],
@@ -147,12 +180,13 @@ def bench_one_nash(rng: np.random.Generator, sizes, games_per_size: int, gambit:
                 "max_regret": max(regrets),
             }
             if gambit:
-                peer_ms = statistics.median(peer) * 1000
-                record.update(
-                    peer="pygambit.lcp",
-                    peer_ms=round(peer_ms, 3),
-                    ratio=round(peer_ms / record["gamellm_ms"], 2),
-                )
+                record.update(peer="pygambit.lcp", peer_timeouts=peer_timeouts)
+                if peer:
+                    # Games where pygambit did not return within the timeout are left out here.
+                    peer_ms = statistics.median(peer) * 1000
+                    record.update(
+                        peer_ms=round(peer_ms, 3), ratio=round(peer_ms / record["gamellm_ms"], 2)
+                    )
             emit(record)
 
 

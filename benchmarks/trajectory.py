@@ -128,11 +128,11 @@ def robustness(n: int, seed: int, clip_to_road: bool) -> dict:
     }
 
 
-def peer(python: str, runs: int, method: str) -> dict | None:
+def peer(python: str, runs: int, method: str, problem: str) -> dict | None:
     script = HERE / "_pydgens_peer.py"
     try:
         out = subprocess.run(
-            [python, str(script), "--runs", str(runs), "--method", method],
+            [python, str(script), "--runs", str(runs), "--method", method, "--problem", problem],
             capture_output=True,
             text=True,
             timeout=3600,
@@ -182,23 +182,25 @@ def main() -> None:
         )
         return
     for method in args.peer_methods.split(","):
-        result = peer(python, args.peer_runs, method.strip())
-        if result is None:
-            continue
-        result["peer"] = "pydgens"
-        emit(result)
-        peer_ms = result.get("warm_median_ms")
-        if peer_ms:
-            emit(
-                {
-                    "problem": "B1",
-                    "ratio": "peer_ms / our_ms (warm median, same run)",
-                    "peer_method": result.get("method"),
-                    "speedup": peer_ms / ours["B1"]["warm_median_ms"],
-                    "first_solve_speedup": result.get("first_solve_s", float("nan"))
-                    / ours["B1"]["first_solve_s"],
-                }
-            )
+        method = method.strip()
+        for problem in ("B1", "B2") if method == "ilq" else ("B1",):
+            result = peer(python, args.peer_runs, method, problem)
+            if result is None:
+                continue
+            result["peer"] = "pydgens"
+            emit(result)
+            peer_ms = result.get("warm_median_ms")
+            if peer_ms:
+                emit(
+                    {
+                        "problem": problem,
+                        "ratio": "peer_ms / our_ms (warm median, same run)",
+                        "peer_method": result.get("method"),
+                        "speedup": peer_ms / ours[problem]["warm_median_ms"],
+                        "first_solve_speedup": result.get("first_solve_s", float("nan"))
+                        / ours[problem]["first_solve_s"],
+                    }
+                )
 
 
 if __name__ == "__main__":
