@@ -245,7 +245,9 @@ def _warm_imports(chain: Sequence[str]) -> None:
     if any(name.startswith("gambit-") for name in chain):
         import pygambit  # noqa: F401
     if "linprog" in chain:
-        import scipy.optimize  # noqa: F401
+        import scipy.optimize
+    if "lemke-howson" in chain:
+        import scipy.linalg.blas  # noqa: F401
 
 
 def _deduplicate(equilibria: list[Equilibrium]) -> list[Equilibrium]:
