@@ -6,7 +6,10 @@ constraints, P = Σ_j [max(0, λ_j + ρ c_j)² − λ_j²] / (2ρ), with one mul
 shared by the players it involves (ALGAMES's choice). The residual stacks, for every player,
 ∇_{x^i, u^i} L_i and D_i. Its Jacobian has a fixed sparsity pattern, computed once in
 `KKTPattern`; each Newton step fills the nonzeros with one vectorised pass and `np.bincount`
-(no Python loop over knots) and hands a CSC matrix to SuperLU.
+(no Python loop over knots); the time-major layout makes the matrix banded, so `solve` factorises
+it with LAPACK's banded LU (O(n·b²), b ≈ 15 for two cars) or, on request, SuperLU on the CSC
+matrix — never a dense solve. The penalty weight κ of each family scales its constraints, and a
+smoothing ε > 0 can replace the max(0, ·) switch of the car–car constraints.
 """
 
 from __future__ import annotations
@@ -226,8 +229,8 @@ class KKTPattern:
     ) -> FloatArray:
         """Nonzeros (CSC order) of the residual's Jacobian, with primal regularisation ``reg``.
 
-        ``active`` overrides which constraints contribute penalty curvature ρκ²∇c∇cᵀ (the solver
-        adds those that a full step would activate, so that Newton "sees" them coming).
+        ``active`` overrides which constraints contribute penalty curvature ρκ²∇c∇cᵀ (used by the
+        optional active-set prediction, so that Newton "sees" constraints a full step would hit).
         """
         active_all = ev.active if active is None else active
         g = self.game
