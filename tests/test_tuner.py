@@ -454,3 +454,28 @@ def test_a_model_that_insists_on_a_repeat_plays_it_rather_than_failing(scenario,
     assert result.status == "exhausted" and result.rounds == 2
     assert result.records[1].llm["repeat"] is True
     assert result.params[0] == result.params[1]
+
+
+def test_older_rounds_are_told_in_brief(scenario):
+    from gamellm.design.tuner_llm import FULL_HISTORY_ROUNDS
+    from gamellm.design.tuner_rundir import RoundRecord
+
+    _, tuner = _tuner(scenario, [])
+    history = [
+        RoundRecord(
+            n,
+            json.loads(params_reply()),
+            {"success": True},
+            {},
+            f"outcome {n}",
+            description_slots=json.loads(motion_reply()),
+            feedback=f"feedback {n}",
+            decision="retry",
+        )
+        for n in range(1, FULL_HISTORY_ROUNDS + 3)
+    ]
+    for messages in (tuner.motion_messages(history), tuner.cost_messages("d", history)):
+        text = "\n".join(m["content"] for m in messages)
+        assert "Round 1 (did not reach the goal)" in text and "feedback 1" not in text
+        assert f"feedback {len(history)}" in text
+    assert len(tuner.motion_messages(history)) == 2 + 2 * FULL_HISTORY_ROUNDS

@@ -32,6 +32,9 @@ from gamellm.games.trajectory import PARAM_FIELDS, validate_params
 from gamellm.llm import LLMOutputError, extract_json
 
 REPEAT_MESSAGE = "these are exactly the parameters of round"
+# The last rounds are told in full (outcome and feedback); older ones in one line each, so that
+# the prompt, and a local model's time per round, stays bounded.
+FULL_HISTORY_ROUNDS = 3
 
 
 @dataclass
@@ -101,15 +104,16 @@ class LLMTuner:
     # --- prompts -------------------------------------------------------------------------
 
     def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
-        """Stage-1 conversation: goal and template, then every earlier round and its feedback."""
+        """Stage-1 conversation: the last rounds' descriptions and feedback, older ones in brief."""
+        older, recent = _split_history(history)
+        first_user = fill("motion_user.txt")
+        if older:
+            first_user = f"{_brief(older)}\n{first_user}"
         messages = [
             {"role": "system", "content": self._system},
-            {
-                "role": "user",
-                "content": fill("motion_user.txt"),
-            },
+            {"role": "user", "content": first_user},
         ]
-        for record in history:
+        for record in recent:
             if record.description_slots is not None:
                 slots = json.dumps(record.description_slots, separators=(", ", ": "))
                 messages.append({"role": "assistant", "content": slots})
@@ -130,7 +134,8 @@ class LLMTuner:
     def cost_messages(
         self, description: str, history: Sequence[RoundRecord]
     ) -> list[dict[str, str]]:
-        """Stage-2 prompt: the description plus the earlier rounds in brief."""
+        """Stage-2 prompt: the description plus the earlier rounds (the oldest in brief)."""
+        older, recent = _split_history(history)
         past = "\n".join(
             fill(
                 "cost_history.txt",
@@ -139,8 +144,10 @@ class LLMTuner:
                 outcome=_outcome(r),
                 feedback=r.feedback or "(none)",
             )
-            for r in history
+            for r in recent
         )
+        if older:
+            past = f"{_brief(older)}\n{past}"
         history_text = f"\nEarlier rounds, oldest first:\n{past}" if past else ""
         return [
             {"role": "system", "content": self._system},
@@ -228,6 +235,24 @@ class LLMTuner:
             return self._check_params(extract_json(exc.raw_text))
         except ValueError:
             return None
+
+
+def _split_history(
+    history: Sequence[RoundRecord],
+) -> tuple[Sequence[RoundRecord], Sequence[RoundRecord]]:
+    """Rounds told in brief (all but the last FULL_HISTORY_ROUNDS) and rounds told in full."""
+    cut = max(0, len(history) - FULL_HISTORY_ROUNDS)
+    return history[:cut], history[cut:]
+
+
+def _brief(records: Sequence[RoundRecord]) -> str:
+    """One line per older round: its parameters and whether it reached the goal."""
+    lines = []
+    for r in records:
+        verdict = "reached the goal" if r.expectation_met else "did not reach the goal"
+        params = json.dumps(r.params, separators=(",", ":"))
+        lines.append(f"Round {r.round} ({verdict}): {params}")
+    return "Older rounds in brief:\n" + "\n".join(lines)
 
 
 def _outcome(record: RoundRecord) -> str:
