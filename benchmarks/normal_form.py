@@ -131,6 +131,8 @@ def _lcp_worker(payoffs: np.ndarray, out: Any) -> None:
     import pygambit as gbt
 
     gbt_game = NormalFormGame.from_arrays(payoffs).to_pygambit()
+    warm = NormalFormGame.from_arrays(np.eye(3), np.eye(3)).to_pygambit()
+    gbt.nash.lcp_solve(warm, rational=False, stop_after=1)  # warm the forked worker's code paths
     start = time.perf_counter()
     gbt.nash.lcp_solve(gbt_game, rational=False, stop_after=1)
     out.put(time.perf_counter() - start)
