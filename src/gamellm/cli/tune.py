@@ -60,7 +60,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "--out",
         metavar="DIR",
         default=None,
-        help="run folder (default: gamellm-runs/tune-SCENARIO-TIME)",
+        help="run folder (default: runs/tune-SCENARIO-TIME)",
     )
     parser.add_argument(
         "--rounds", type=_rounds, default=8, metavar="N", help="round cap (default 8)"
@@ -121,7 +121,7 @@ def human_feedback(stdin: TextIO = sys.stdin, stderr: TextIO = sys.stderr) -> An
 
 def _default_out(scenario_name: str) -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
-    return Path("gamellm-runs") / f"tune-{scenario_name}-{stamp}"
+    return Path("runs") / f"tune-{scenario_name}-{stamp}"
 
 
 def handle(args: argparse.Namespace) -> int:
