@@ -107,7 +107,7 @@ def run_episode(options: PoacherOptions, job: EpisodeJob, client: Any) -> dict[s
         started = time.perf_counter()
         try:
             joint = planner.act(observation, env.legal_actions())
-        except CallBudgetExceeded:
+        except (CallBudgetExceeded, InputError):  # budget reached / a user mistake: stop the run
             raise
         except (GameLLMError, RunError) as exc:
             failures += int(type(exc).__name__ == "LLMOutputError")
