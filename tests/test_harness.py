@@ -205,3 +205,8 @@ def test_bad_flags_are_one_line_errors(tmp_path):
     assert done.returncode == 2 and "--plot needs --out" in done.stderr
     done = cli("--planner", "nope")
     assert done.returncode == 2
+    done = cli("--planner", "game-rollout", "--concept", "zero-sum", "--episodes", "1")
+    assert done.returncode == 2 and "constant-sum" in done.stderr
+    assert "Traceback" not in done.stderr
+    done = cli("--planner", "game-llm", "--model", "nonsense:thing", "--episodes", "1")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
