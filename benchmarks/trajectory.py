@@ -4,9 +4,11 @@ For each problem: first solve in a fresh process including imports and setup, th
 (built once, each started from the same cold initial guess) over --runs runs: median/min/max,
 iterations and max violation. Plus the receding-horizon rate on B2 (warm-started from the
 shifted previous solution) and the fraction of --perturbed perturbed B1 starts solved
-(px, py ± 0.05, speed ± 0.1, seeded). When a Python with pydgens is given (--peer-python, or
-pydgens importable here) the peer solves B1 in the same run and our/peer ratios are printed;
-without it our figures are still reported.
+(px, py ± 0.05, speed ± 0.1, seeded; also with y clipped into the road, since most starts of
+the set-up as specified are infeasible). When a Python with pydgens is given (--peer-python,
+GAMELLM_PEER_PYTHON, or pydgens importable here) the peer solves B1 and B2 with its iLQ solver
+(and B1 with its ALGAMES port if --peer-methods includes al) in the same run and our/peer
+ratios are printed; without it our figures are still reported.
 
     .venv/bin/python benchmarks/trajectory.py [--runs 30] [--perturbed 200] [--peer-python PY]
 """
