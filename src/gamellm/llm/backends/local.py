@@ -7,6 +7,7 @@ so one loaded model is safe to share between threads and clients.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import importlib.util
 import os
@@ -27,6 +28,20 @@ DEFAULT_N_THREADS = 1 if (os.cpu_count() or 1) <= 2 else 2
 _models: dict[tuple[str, int, int], Any] = {}
 _locks: dict[tuple[str, int, int], threading.Lock] = {}
 _registry_lock = threading.Lock()
+
+
+def _close_models() -> None:
+    """Free loaded models before interpreter shutdown, while llama.cpp's bindings still exist
+    (left to `Llama.__del__` at exit, freeing fails with a traceback on stderr)."""
+    with _registry_lock:
+        for model in _models.values():
+            with contextlib.suppress(Exception):
+                model.close()
+        _models.clear()
+        _locks.clear()
+
+
+atexit.register(_close_models)
 
 
 def default_model_path() -> Path:
