@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from gamellm.cli._args import int_at_least
 from gamellm.llm import SPEC_HELP, LLMClient, make_client
 
 
@@ -36,7 +37,7 @@ def add_llm_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--max-calls",
         metavar="N",
-        type=_positive_int,
+        type=int_at_least(1, 'max-calls'),
         default=None,
         help="stop cleanly before making more than N model calls",
     )

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from gamellm.cli._args import int_at_least
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
 from gamellm.design.payoff import SCORE_MODES
@@ -21,25 +22,8 @@ from gamellm.experiments.poacher_task import (
 )
 from gamellm.games import CONCEPTS
 
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+_positive = int_at_least(1, "positive integer")
+_seed = int_at_least(0, "seed")
 
 
 def register(subparsers: Any) -> None:

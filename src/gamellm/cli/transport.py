@@ -16,6 +16,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from gamellm.cli._args import int_at_least
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError
@@ -28,18 +29,6 @@ JSON_KEYS = (
 )
 
 
-def _int(name: str, low: int) -> Any:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
-        return value
-
-    parse.__name__ = name
-    return parse
 
 
 def register(subparsers: Any) -> None:
@@ -53,22 +42,27 @@ def register(subparsers: Any) -> None:
     p.add_argument("--planner", required=True, choices=[*PLANNERS, "all"])
     add_llm_arguments(p)
     p.add_argument(
-        "--episodes", type=_int("episodes", 1), default=TEST_EPISODES,
+        "--episodes", type=int_at_least(1, "episodes"), default=TEST_EPISODES,
         help=f"run the first N of the {TEST_EPISODES} test episodes (default {TEST_EPISODES})",
     )
     p.add_argument(
-        "--generated", type=_int("generated", 1), metavar="N", default=None,
+        "--generated", type=int_at_least(1, "generated"), metavar="N", default=None,
         help="run N generated houses instead (house i from seed S + i)",
     )
-    p.add_argument("--seed", type=int, default=0, help="episode i uses seed S + i (default 0)")
-    p.add_argument("--workers", type=_int("workers", 1), default=1, help="episodes in parallel")
     p.add_argument(
-        "--prune", type=_int("prune", 0), default=DEFAULT_PRUNE, metavar="K",
+        "--seed", type=int_at_least(0, "seed"), default=0,
+        help="episode i uses seed S + i (default 0)",
+    )
+    p.add_argument(
+        "--workers", type=int_at_least(1, "workers"), default=1, help="episodes in parallel"
+    )
+    p.add_argument(
+        "--prune", type=int_at_least(0, "prune"), default=DEFAULT_PRUNE, metavar="K",
         help=f"game-llm: keep the K most sensible options per agent first (default "
         f"{DEFAULT_PRUNE}, so at most {DEFAULT_PRUNE * DEFAULT_PRUNE} pairs are scored; 0 = off)",
     )
     p.add_argument(
-        "--max-decisions", type=_int("max-decisions", 1), default=None, metavar="N",
+        "--max-decisions", type=int_at_least(1, "max-decisions"), default=None, metavar="N",
         help="end each episode after N decisions (short LLM smoke runs)",
     )
     p.add_argument("--out", metavar="DIR", default=None, help="write episodes/summaries here")
