@@ -76,7 +76,8 @@ def test_missing_or_unknown_cars_are_rejected():
 def test_prompts_suggest_no_cost_values():
     """Paper §3.1.1: no values or orders of magnitude for the cost parameters in any prompt."""
     for name in (
-        "tune_system.txt", "motion_task.txt",
+        "tune_system.txt",
+        "motion_task.txt",
         "motion_user.txt",
         "cost_task.txt",
         "cost_user.txt",
