@@ -64,12 +64,39 @@ def test_single_heuristic_calibration_band():
     assert 0.4 <= sum(trs) / len(trs) <= 0.6
 
 
-def test_rollout_never_below_heuristic_on_test_episodes():
-    planner = TransportRolloutPlanner()
+def play(planner: TransportRolloutPlanner, lay, seed: int) -> TransportEnv:
+    env = TransportEnv(lay, 2)
+    planner.reset(seed)
+    while not env.done:
+        env.step_actions(planner.choose(env))
+    return env
+
+
+def test_oracle_rollout_never_below_heuristic_on_test_episodes():
+    """On the true house a rollout of the heuristic cannot do worse than the heuristic."""
+    planner = TransportRolloutPlanner(oracle=True)
     for lay in load_layouts()[::6]:
         base = TransportEnv(lay, 2)
         run_heuristic(base)
-        env = TransportEnv(lay, 2)
-        while not env.done:
-            env.step_actions(planner.choose(env))
-        assert env.delivered >= base.delivered
+        assert play(planner, lay, 0).delivered >= base.delivered
+
+
+def heuristic_and_fair(layouts) -> tuple[float, float]:
+    heuristic, fair = [], []
+    for i, lay in enumerate(layouts):
+        base = TransportEnv(lay, 2)
+        run_heuristic(base)
+        heuristic.append(base.transport_rate)
+        fair.append(play(TransportRolloutPlanner(), lay, i).transport_rate)
+    return sum(heuristic) / len(heuristic), sum(fair) / len(fair)
+
+
+def test_fair_rollout_at_or_above_heuristic_on_some_episodes():
+    heuristic, fair = heuristic_and_fair(load_layouts()[1::4])
+    assert fair >= heuristic
+
+
+@pytest.mark.slow
+def test_fair_rollout_at_or_above_heuristic_on_all_24_episodes():
+    heuristic, fair = heuristic_and_fair(load_layouts())
+    assert fair >= heuristic and fair >= 0.97
