@@ -1,8 +1,10 @@
 """Transport benchmark: wall time and figures of the no-LLM planners on the 24 test episodes.
 
 Prints JSON lines: one per planner (seconds for all 24 episodes, seconds per decision, TR, EI
-against `single`), and one ratio line comparing game-rollout's per-decision time with the
-heuristic's (its peer in the same process). Run: `.venv/bin/python benchmarks/transport.py`.
+against `single`; `game-rollout` is the fair default that samples unseen objects,
+`game-rollout-oracle` the reference that looks at the true house), and ratio lines comparing
+the rollouts' per-decision time with the heuristic's (their peer in the same process).
+Run: `.venv/bin/python benchmarks/transport.py`.
 """
 
 from __future__ import annotations
@@ -34,8 +36,9 @@ def main() -> None:
         ("single", TransportHeuristicPlanner("single")),
         ("heuristic", TransportHeuristicPlanner("heuristic")),
         ("game-rollout", TransportRolloutPlanner()),
+        ("game-rollout-oracle", TransportRolloutPlanner(oracle=True)),
     ):
-        records, seconds = run(name, planner)
+        records, seconds = run(name.removesuffix("-oracle"), planner)
         summary = transport_summary(records, None if name == "single" else single)
         decisions = sum(r["decisions"] for r in records)
         results[name] = seconds / decisions
@@ -55,17 +58,17 @@ def main() -> None:
                 }
             )
         )
-    print(
-        json.dumps(
-            {
-                "bench": "transport_decision_time_ratio",
-                "numerator": "game-rollout",
-                "denominator": "heuristic",
-                "ratio": round(results["game-rollout"] / results["heuristic"], 1),
-            }
+    for numerator in ("game-rollout", "game-rollout-oracle"):
+        print(
+            json.dumps(
+                {
+                    "bench": "transport_decision_time_ratio",
+                    "numerator": numerator,
+                    "denominator": "heuristic",
+                    "ratio": round(results[numerator] / results["heuristic"], 1),
+                }
+            )
         )
-    )
-
 
 if __name__ == "__main__":
     main()
