@@ -4,7 +4,11 @@ At each decision, hidden Rhino/Poacher positions are sampled consistent with eve
 has perceived (an unseen animal was never within the perception radius of the team's recorded
 track; a seen Poacher walked a straight line to the Rhino from a start inside the park). Every
 joint action is then rolled out on every sample — the same batched dynamics as the environment —
-with the first action pair fixed until the next decision and the heuristic afterwards. A pair's
+with the first action pair fixed until the next decision and then a base policy: the heuristic,
+except that once both animals are known the Responder secures the Rhino whenever it gets there
+before the Poacher and chases the Poacher otherwise (`continuation_actions`; with the heuristic's
+plain "closer animal" rule as the continuation, rollout lost 7 of seeds 0-199 to the heuristic and
+won none of them back). Every pair sees the same samples (common random numbers). A pair's
 payoff is its success frequency (minus a tiny time penalty that prefers faster successes, plus a
 tinier bonus on the heuristic's own pair so that ties fall back to it); re-sweeping searched
 regions is not simulated. The identical-interest `NormalFormGame` is solved with
@@ -22,7 +26,11 @@ import numpy as np
 from gamellm.envs.poacher import (
     ACTION_LABELS,
     AGENTS,
+    GO_POACHER,
+    GO_RHINO,
     POACHED,
+    POACHER,
+    RHINO,
     RUNNING,
     BatchState,
     Geometry,
@@ -118,8 +126,35 @@ def _path_unseen(path: np.ndarray, track: np.ndarray, radius: float) -> np.ndarr
     return ((dx * dx + dy * dy) > radius * radius).all(axis=(1, 2))
 
 
+def continuation_actions(
+    state: BatchState, legal: np.ndarray, geo: Geometry, config: PoacherConfig
+) -> np.ndarray:
+    """(B, 2) rollout base policy: the heuristic, with a sharper Responder once both are known.
+
+    The heuristic sends the Responder to whichever animal is closer; here it secures the Rhino
+    whenever it gets there before the Poacher does (the Poacher walks straight at it), and
+    otherwise chases the Poacher, its only remaining chance. The Drone follows the Responder.
+    """
+    actions = heuristic_actions(state, legal, geo)
+    both = state.detected[:, RHINO] & state.detected[:, POACHER]
+    if both.any():
+        cap = config.capture_radius
+        responder = state.team[both, 0, :]
+        rhino = state.rhino[both]
+        to_rhino = (np.linalg.norm(rhino - responder, axis=1) - cap) / config.team_speed
+        poacher_to_rhino = (
+            np.linalg.norm(rhino - state.poacher[both], axis=1) - cap
+        ) / config.poacher_speed
+        actions[both] = np.where(to_rhino < poacher_to_rhino, GO_RHINO, GO_POACHER)[:, None]
+    return actions
+
+
 def rollout_values(
-    obs: PoacherObservation, codes: Sequence[int], rhino: np.ndarray, poacher: np.ndarray
+    obs: PoacherObservation,
+    codes: Sequence[int],
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    smart_continuation: bool = True,
 ) -> np.ndarray:
     """(len(codes), len(codes)) mean payoff of each (Responder, Drone) first action pair."""
     cfg = obs.config
@@ -147,7 +182,10 @@ def rollout_values(
             sub = state.take(at)
             legal = legal_mask(sub, geo)
             state.covered[at] = sub.covered
-            state.actions[at] = heuristic_actions(sub, legal, geo)
+            if smart_continuation:
+                state.actions[at] = continuation_actions(sub, legal, geo, cfg)
+            else:
+                state.actions[at] = heuristic_actions(sub, legal, geo)
         steps += 1
         if steps % 8 == 0 or not (state.outcome == RUNNING).any():
             ended = state.outcome != RUNNING
@@ -166,9 +204,14 @@ class RolloutPlanner:
     name = "game-rollout"
 
     def __init__(
-        self, samples: int = 16, concept: str = "team", heuristic_margin: float = HEURISTIC_MARGIN
+        self,
+        samples: int = 16,
+        concept: str = "team",
+        heuristic_margin: float = HEURISTIC_MARGIN,
+        smart_continuation: bool = True,
     ) -> None:
         self.samples = samples
+        self.smart_continuation = smart_continuation
         self.heuristic_margin = heuristic_margin
         self.concept = concept
         self._rng = np.random.default_rng(0)
@@ -197,7 +240,7 @@ class RolloutPlanner:
             useful = [lab for lab in labels if lab.split()[-1] not in observation.searched]
             candidates = useful or labels
             codes = [ACTION_LABELS.index(lab) for lab in candidates]
-            values = rollout_values(observation, codes, rhino, poacher)
+            values = rollout_values(observation, codes, rhino, poacher, self.smart_continuation)
             # Ties, and gains smaller than the margin (sampling noise: the best of many noisy
             # estimates is biased upwards), go to the heuristic's pair.
             # With both animals known the rollouts are exact: no margin then.
