@@ -131,6 +131,9 @@ def rollout(args: argparse.Namespace) -> None:
     decisions = sum(r["decisions"] for r in records)
     per_decision = sum(r["decision_s"] * r["decisions"] for r in records) / max(decisions, 1)
     r_rate, h_rate = _rate(roll), _rate(heur)
+    won = {"intercepted", "secured"}
+    heur_won = {r["seed"]: r["outcome"] in won for r in heur.records["heuristic"]}
+    paired = [(r["outcome"] in won, heur_won[r["seed"]]) for r in records]
     emit(
         benchmark="poacher-rollout",
         episodes=n,
@@ -143,6 +146,9 @@ def rollout(args: argparse.Namespace) -> None:
         rollout=r_rate,
         heuristic=h_rate,
         success_ratio_vs_heuristic=round(r_rate["success_rate"] / h_rate["success_rate"], 3),
+        # Paired on the same seeds: episodes only one of the two planners won.
+        won_only_by_rollout=sum(a and not b for a, b in paired),
+        won_only_by_heuristic=sum(b and not a for a, b in paired),
     )
 
 
