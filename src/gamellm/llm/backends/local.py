@@ -21,9 +21,22 @@ from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 DEFAULT_GGUF = "SmolLM2-135M-Instruct.Q4_1.gguf"
 DEFAULT_N_CTX = 8192
-# On a 2-core machine shared with other work, 2 llama.cpp threads spin on barriers and stall
-# whenever one is descheduled (measured: 10x slower generation under load); 1 thread is steadier.
-DEFAULT_N_THREADS = 1 if (os.cpu_count() or 1) <= 2 else 2
+
+
+def default_n_threads() -> int:
+    """Threads for llama.cpp: every core but one spare on big machines; on a small machine all
+    cores only while it is otherwise idle. llama.cpp's threads spin on barriers and stall whenever
+    one is descheduled (measured on 2 busy cores: up to 10x slower), while on 2 idle cores two
+    threads are 1.6x faster than one."""
+    cores = os.cpu_count() or 1
+    if cores > 2:
+        return min(4, cores - 1)
+    try:
+        busy = os.getloadavg()[0]
+    except OSError:
+        return 1
+    return cores if busy < 0.5 else 1
+
 
 _models: dict[tuple[str, int, int], Any] = {}
 _locks: dict[tuple[str, int, int], threading.Lock] = {}
@@ -123,7 +136,7 @@ class LocalBackend:
                 raise LLMConfigError(f"--model local:{model_path}: no such GGUF file")
         self.model = self.path.name.removesuffix(".gguf")
         self.n_ctx = n_ctx or _env_int("GAMELLM_LOCAL_N_CTX", DEFAULT_N_CTX)
-        self.n_threads = n_threads or _env_int("GAMELLM_LOCAL_THREADS", DEFAULT_N_THREADS)
+        self.n_threads = n_threads or _env_int("GAMELLM_LOCAL_THREADS", default_n_threads())
 
     def cache_identity(self) -> str:
         return f"local:{self.path.name}:{self.path.stat().st_size}"
