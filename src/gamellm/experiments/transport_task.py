@@ -18,6 +18,7 @@ from gamellm.envs.transport_episodes import Layout, load_layouts
 from gamellm.envs.transport_frames import DEFAULT_FRAMES, FramesModel
 from gamellm.envs.transport_house import generate_layouts
 from gamellm.errors import InputError
+from gamellm.experiments.metrics import sum_llm
 from gamellm.experiments.transport_episode import agents_for, run_transport_episode
 from gamellm.experiments.transport_metrics import transport_summary
 from gamellm.planners.llm_usage import usage_dict
@@ -109,6 +110,6 @@ def summarise(
         "ei_excluded": summary["ei_excluded"],
         "frames_mean": summary["frames_mean"],
         "errors": summary["errors"],
-        "llm": dict(llm),
+        "llm": {**sum_llm(()), **llm},  # the LLM layer's keys, zero for planners without a model
         "ei_ci95": summary["ei_ci95"],
     }
