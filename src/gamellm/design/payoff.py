@@ -97,6 +97,42 @@ def _messages(system: str, user: str) -> list[dict[str, str]]:
     ]
 
 
+def _ask(
+    prompt: DecisionPrompt,
+    client: Any,
+    template: str,
+    *,
+    schema: dict[str, Any],
+    validate: Any,
+    max_tokens: int,
+    record: CallRecord | None,
+    retries: int,
+    **fields: Any,
+) -> Any:
+    """One structured call: the user template filled with the scene, objective, options and
+    `fields`, the prompt's (or the default) system text, the paper's sampling settings; the
+    usage goes to `record`. Returns the validated data."""
+    user = prompt_template(template).format(
+        scene=prompt.scene.strip(),
+        objective=prompt.objective.strip(),
+        options=_option_block(prompt),
+        **fields,
+    )
+    system = prompt.system or prompt_template("payoff_system.txt")
+    response = client.complete(
+        _messages(system, user),
+        schema=schema,
+        validate=validate,
+        temperature=0.0,
+        top_p=1.0,
+        max_tokens=max_tokens,
+        retries=retries,
+    )
+    if record is not None:
+        record.add(response)
+    return response.data
+
+
 def _check_prompt(prompt: DecisionPrompt) -> None:
     if len(prompt.options) < 2:
         raise InputError("options: a joint decision needs at least two agents")
@@ -255,26 +291,19 @@ def design_game(
         raise InputError(f"scores: expected one of {', '.join(SCORE_MODES)}, got {scores!r}")
     agents = prompt.agents
     sizes = [len(prompt.options[a]) for a in agents]
-    user = prompt_template("payoff_user.txt").format(
-        scene=prompt.scene.strip(),
-        objective=prompt.objective.strip(),
-        options=_option_block(prompt),
-        format=_table_instructions(prompt, scores),
-    )
-    system = prompt.system or prompt_template("payoff_system.txt")
-    response = client.complete(
-        _messages(system, user),
+    payoffs = _ask(
+        prompt,
+        client,
+        "payoff_user.txt",
         schema=table_schema(sizes, agents, scores),
         validate=lambda data: parse_scores(data, sizes, agents, scores),
-        temperature=0.0,
-        top_p=1.0,
         max_tokens=max_tokens,
+        record=record,
         retries=retries,
+        format=_table_instructions(prompt, scores),
     )
-    if record is not None:
-        record.add(response)
     return NormalFormGame(
-        agents, [list(prompt.options[a]) for a in agents], response.data, name="llm-designed"
+        agents, [list(prompt.options[a]) for a in agents], payoffs, name="llm-designed"
     )
 
 
@@ -331,30 +360,23 @@ def prune_options(
         raise InputError(f"prune: K must be at least 1, got {keep}")
     if all(len(opts) <= keep for opts in prompt.options.values()):
         return prompt
-    user = prompt_template("prune_user.txt").format(
-        scene=prompt.scene.strip(),
-        objective=prompt.objective.strip(),
-        options=_option_block(prompt),
+    ratings = _ask(
+        prompt,
+        client,
+        "prune_user.txt",
+        schema=_prune_schema(prompt),
+        validate=lambda data: _parse_relevance(data, prompt),
+        max_tokens=512,
+        record=record,
+        retries=retries,
         keep=keep,
         lo=SCORE_MIN,
         hi=SCORE_MAX,
         agents=", ".join(prompt.agents),
     )
-    system = prompt.system or prompt_template("payoff_system.txt")
-    response = client.complete(
-        _messages(system, user),
-        schema=_prune_schema(prompt),
-        validate=lambda data: _parse_relevance(data, prompt),
-        temperature=0.0,
-        top_p=1.0,
-        max_tokens=512,
-        retries=retries,
-    )
-    if record is not None:
-        record.add(response)
     kept: dict[str, list[str]] = {}
     for agent, opts in prompt.options.items():
-        rating = response.data[agent]
+        rating = ratings[agent]
         order = sorted(range(len(opts)), key=lambda i: (-rating[i], i))[:keep]
         kept[agent] = [opts[i] for i in sorted(order)]
     return DecisionPrompt(prompt.scene, prompt.objective, kept, prompt.system)
@@ -397,22 +419,15 @@ def choose_directly(
 ) -> dict[str, str]:
     """The Direct-LLM baseline: one call, one option letter per agent, zero-shot."""
     _check_prompt(prompt)
-    user = prompt_template("direct_user.txt").format(
-        scene=prompt.scene.strip(),
-        objective=prompt.objective.strip(),
-        options=_option_block(prompt),
-        agents=", ".join(prompt.agents),
-    )
-    system = prompt.system or prompt_template("payoff_system.txt")
-    response = client.complete(
-        _messages(system, user),
+    choice = _ask(
+        prompt,
+        client,
+        "direct_user.txt",
         schema=_choice_schema(prompt),
         validate=lambda data: _parse_choice(data, prompt),
-        temperature=0.0,
-        top_p=1.0,
         max_tokens=64,
+        record=record,
         retries=retries,
+        agents=", ".join(prompt.agents),
     )
-    if record is not None:
-        record.add(response)
-    return dict(response.data)
+    return dict(choice)
