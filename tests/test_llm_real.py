@@ -196,3 +196,41 @@ def test_prompt_longer_than_the_context_is_a_clear_error():
     long = [{"role": "user", "content": "payoff table row. " * 200}]
     with pytest.raises(LLMUnavailableError, match="GAMELLM_LOCAL_N_CTX"):
         client.complete(long, schema={"type": "object"}, max_tokens=10)
+
+
+def test_fill_decoder_sees_the_prompt_the_grammar_decoder_sees_and_both_answer_validly():
+    """The filler formats the chat like llama-cpp-python does (same prompt tokens, so the KV
+    prefix of one is reused by the other), and both decoders answer the payoff schema."""
+    from gamellm.llm.backends.local import LocalBackend
+    from gamellm.llm.backends.local_fill import _adapter
+
+    answers = {}
+    for decoder in ("grammar", "fill"):
+        client = make_client(cache=False, decoder=decoder)
+        answers[decoder] = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
+        jsonschema.validate(answers[decoder].data, PAYOFF_TABLE)
+    llama = LocalBackend().load()
+    prompt = _adapter(llama).prompt_tokens(PROMPT)
+    assert answers["fill"].prompt_tokens == answers["grammar"].prompt_tokens == len(prompt)
+    assert list(llama.input_ids[: len(prompt)]) == prompt  # what was evaluated last
+    assert answers["fill"].text.startswith('{"payoffs":[{"joint_action":')
+
+
+def test_fill_decoder_falls_back_to_the_grammar_for_schemas_it_cannot_write():
+    client = make_client(cache=False, decoder="fill")
+    schema = {
+        "type": "object",
+        "properties": {"n": {"anyOf": [{"type": "integer"}, {"type": "null"}]}},
+        "required": ["n"],
+    }
+    msgs = [{"role": "user", "content": "Reply with a JSON object with n = 4."}]
+    data = client.complete(msgs, schema=schema, max_tokens=20).data
+    jsonschema.validate(data, schema)
+
+
+def test_unknown_decoder_is_a_configuration_error(monkeypatch):
+    from gamellm.llm import LLMConfigError
+
+    monkeypatch.setenv("GAMELLM_LOCAL_DECODER", "beam")
+    with pytest.raises(LLMConfigError, match="GAMELLM_LOCAL_DECODER"):
+        make_client(cache=False)

@@ -3,6 +3,11 @@
 
 Models are loaded once per process (cache keyed by path) and generation is serialised by a lock,
 so one loaded model is safe to share between threads and clients.
+
+Two decoders answer a call with a schema: "fill" (the default; `local_fill.py`) forces the JSON
+skeleton the schema fixes and lets the model choose only the values, several times faster than
+"grammar", llama.cpp's grammar-constrained sampling, which is used for schemas the filler does not
+support (and everywhere with GAMELLM_LOCAL_DECODER=grammar).
 """
 
 from __future__ import annotations
@@ -15,12 +20,14 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from gamellm.llm.backends.local_fill import fill_answer
 from gamellm.llm.decoding import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 DEFAULT_GGUF = "SmolLM2-135M-Instruct.Q4_1.gguf"
 DEFAULT_N_CTX = 8192
+DECODERS = ("fill", "grammar")
 
 
 def default_n_threads() -> int:
@@ -127,6 +134,7 @@ class LocalBackend:
         model_path: str | Path | None = None,
         n_ctx: int | None = None,
         n_threads: int | None = None,
+        decoder: str | None = None,
     ) -> None:
         if model_path is None:
             self.path = default_model_path()
@@ -137,18 +145,42 @@ class LocalBackend:
         self.model = self.path.name.removesuffix(".gguf")
         self.n_ctx = n_ctx or _env_int("GAMELLM_LOCAL_N_CTX", DEFAULT_N_CTX)
         self.n_threads = n_threads or _env_int("GAMELLM_LOCAL_THREADS", default_n_threads())
+        self.decoder = decoder or os.environ.get("GAMELLM_LOCAL_DECODER") or "fill"
+        if self.decoder not in DECODERS:
+            raise LLMConfigError(
+                f"GAMELLM_LOCAL_DECODER must be one of {', '.join(DECODERS)}, got {self.decoder!r}"
+            )
 
     def cache_identity(self) -> str:
-        return f"local:{self.path.name}:{self.path.stat().st_size}"
+        # The decoder is part of the identity: the two write different (both valid) answers.
+        return f"local:{self.path.name}:{self.path.stat().st_size}:{self.decoder}"
 
     def load(self) -> Any:
         """Load (once per process) and return the llama.cpp model."""
         return load_model(self.path, self.n_ctx, self.n_threads)[0]
 
+    def _guarded(self, call: Any) -> Any:
+        """Run a llama.cpp call, turning its failures into LLMUnavailableError."""
+        try:
+            return call()
+        except ValueError as exc:
+            # llama.cpp reports an over-long prompt as ValueError("Requested tokens ...").
+            raise LLMUnavailableError(
+                f"local model {self.model}: {exc} (context {self.n_ctx} tokens; set "
+                "GAMELLM_LOCAL_N_CTX or shorten the prompt)"
+            ) from exc
+        except RuntimeError as exc:
+            raise LLMUnavailableError(f"local model {self.model} failed: {exc}") from exc
+
     def generate(
         self, messages: list[Message], schema: dict[str, Any] | None, params: SamplingParams
     ) -> BackendReply:
         model, lock = load_model(self.path, self.n_ctx, self.n_threads)
+        if schema is not None and self.decoder == "fill":
+            with lock:
+                reply = self._guarded(lambda: fill_answer(model, messages, schema, params))
+            if reply is not None:
+                return reply
         kwargs: dict[str, Any] = {
             "messages": messages,
             "temperature": params.temperature,
@@ -162,16 +194,7 @@ class LocalBackend:
         if schema is not None:
             kwargs["response_format"] = {"type": "json_object", "schema": grammar_friendly(schema)}
         with lock:
-            try:
-                out = model.create_chat_completion(**kwargs)
-            except ValueError as exc:
-                # llama.cpp reports an over-long prompt as ValueError("Requested tokens ...").
-                raise LLMUnavailableError(
-                    f"local model {self.model}: {exc} (context {self.n_ctx} tokens; set "
-                    "GAMELLM_LOCAL_N_CTX or shorten the prompt)"
-                ) from exc
-            except RuntimeError as exc:
-                raise LLMUnavailableError(f"local model {self.model} failed: {exc}") from exc
+            out = self._guarded(lambda: model.create_chat_completion(**kwargs))
         choice = out["choices"][0]
         usage = out.get("usage") or {}
         return BackendReply(
