@@ -83,7 +83,9 @@ def test_loop_with_feedback_reaching_the_prompt_and_files_written(scenario, tmp_
         text = "\n".join(m["content"] for m in messages)
         assert first.feedback in text
         assert first.summary_text.split(".")[0] in text
-    assert any(m["role"] == "assistant" for m in received[2])  # stage 1 keeps the conversation
+    # Every call: the run's system message and one user message (history, then the request).
+    assert all([m["role"] for m in messages] == ["system", "user"] for messages in received)
+    assert len({messages[0]["content"] for messages in received}) == 1
     # Stage 2's schema is built from the scenario and was sent to the backend.
     schema = client.backend.schemas[1]
     assert schema["required"] == ["Red", "Green"] and schema["additionalProperties"] is False
@@ -447,35 +449,194 @@ def test_repeating_an_earlier_rounds_parameters_is_re_asked(scenario, tmp_path):
 
 def test_a_model_that_insists_on_a_repeat_plays_it_rather_than_failing(scenario, tmp_path):
     same = params_reply("left")
-    replies = [motion_reply("left"), same, motion_reply("left"), same, same, same]
+    replies = [motion_reply("left"), same, motion_reply("left"), same, same]
     client, tuner = _tuner(scenario, replies)
     assert client.stats.as_dict()["calls"] == 0
     result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
     assert result.status == "exhausted" and result.rounds == 2
     assert result.records[1].llm["repeat"] is True
     assert result.params[0] == result.params[1]
+    # One re-ask for the repeat, no more: 2 calls in round 1, 3 in round 2.
+    assert len(client.backend.received) == 5
+    assert client.stats.as_dict()["calls"] == 5 and client.stats.as_dict()["retries"] == 0
+
+
+def _history(n, start=1):
+    from gamellm.design.tuner_rundir import RoundRecord
+
+    return [
+        RoundRecord(
+            k,
+            json.loads(params_reply(w_speed=float(k))),
+            {"success": True},
+            {},
+            f"outcome {k}",
+            description_slots=json.loads(motion_reply()),
+            description=f"description {k}",
+            feedback=f"feedback {k}",
+            decision="retry",
+        )
+        for k in range(start, start + n)
+    ]
 
 
 def test_older_rounds_are_told_in_brief(scenario):
     from gamellm.design.tuner_llm import FULL_HISTORY_ROUNDS
-    from gamellm.design.tuner_rundir import RoundRecord
 
     _, tuner = _tuner(scenario, [])
-    history = [
-        RoundRecord(
-            n,
-            json.loads(params_reply()),
-            {"success": True},
-            {},
-            f"outcome {n}",
-            description_slots=json.loads(motion_reply()),
-            feedback=f"feedback {n}",
-            decision="retry",
-        )
-        for n in range(1, FULL_HISTORY_ROUNDS + 3)
+    history = _history(FULL_HISTORY_ROUNDS + 3)
+    for messages in (
+        tuner.motion_messages(history),
+        tuner.cost_messages(json.loads(motion_reply()), history),
+    ):
+        assert [m["role"] for m in messages] == ["system", "user"]
+        text = messages[1]["content"]
+        lines = text.splitlines()
+        assert "Round 1 (did not reach the goal), parameters:" in lines
+        assert "Feedback: feedback 1" not in lines and "Feedback: feedback 5" in lines
+        assert f"Feedback: feedback {len(history)}" in lines
+        assert f"What happened: outcome {len(history)}" in lines
+    # Bounded: condensing keeps at most FULL_HISTORY_ROUNDS rounds in full.
+    for n in range(FULL_HISTORY_ROUNDS + 1, 4 * FULL_HISTORY_ROUNDS):
+        text = tuner.history_text(_history(n))
+        full = text.count("What happened:")
+        assert 0 < full <= FULL_HISTORY_ROUNDS
+        assert text.count("(did not reach the goal)") == n - full
+
+
+def _user(messages):
+    assert [m["role"] for m in messages] == ["system", "user"]
+    return messages[1]["content"]
+
+
+def test_both_stages_of_a_round_share_the_system_message_and_the_history(scenario):
+    from gamellm.design.tuner_llm import FULL_HISTORY_ROUNDS
+
+    _, tuner = _tuner(scenario, [])
+    slots = json.loads(motion_reply("right"))
+    for n in range(FULL_HISTORY_ROUNDS + 2):
+        history = _history(n)
+        block = tuner.history_text(history)
+        motion, cost = tuner.motion_messages(history), tuner.cost_messages(slots, history)
+        assert motion[0] == cost[0] == {"role": "system", "content": tuner._system}
+        assert _user(motion).startswith(block) and _user(cost).startswith(block)
+        assert _user(motion) != _user(cost)
+        assert (n == 0) == (block == "")
+
+
+def test_the_history_is_append_only_up_to_eight_rounds(scenario):
+    from gamellm.design.tuner_llm import FULL_HISTORY_ROUNDS
+
+    assert FULL_HISTORY_ROUNDS == 8
+    _, tuner = _tuner(scenario, [])
+    history = _history(FULL_HISTORY_ROUNDS)
+    for k in range(FULL_HISTORY_ROUNDS):
+        block = tuner.history_text(history[:k])
+        nxt = tuner.motion_messages(history[: k + 1])
+        # Round k+2's stage-1 prompt: round k+1's history block, one new entry, the request.
+        assert _user(nxt).startswith(block)
+        new = _user(nxt)[len(block) :]
+        entry = tuner.history_text(history[k : k + 1])
+        assert new.startswith(entry) and new.count("What happened:") == 1
+        assert f"Round {k + 1} description:" in entry and f"feedback {k + 1}" in entry
+        # ... and it goes on the way round k+1's stage-2 request began (its description).
+        cost_request = _user(tuner.cost_messages(history[k].description_slots, history[:k]))
+        head = cost_request[len(block) :].split("\nStage two")[0]
+        assert head and entry.startswith(head + "\n")
+    # Past FULL_HISTORY_ROUNDS the oldest rounds are condensed (the prefix may change).
+    longer = _history(FULL_HISTORY_ROUNDS + 1)
+    assert not tuner.history_text(longer).startswith(tuner.history_text(history))
+
+
+def test_prompts_of_a_scripted_run_extend_each_other(scenario, tmp_path):
+    """The prompts as sent: within a round and from one round to the next, each call's user
+    message shares everything with the previous one up to the end of its history block."""
+    replies = []
+    for k in range(3):
+        replies += [motion_reply("left"), params_reply("left", w_speed=1.0 + k)]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=3)
+    assert result.rounds == 3
+    received = client.backend.received
+    assert len(received) == 6
+    for k in range(3):
+        block = tuner.history_text(result.records[:k])
+        stage1, stage2 = received[2 * k], received[2 * k + 1]
+        assert stage1[0] == stage2[0]
+        assert _user(stage1).startswith(block) and _user(stage2).startswith(block)
+        if k:
+            previous = tuner.history_text(result.records[: k - 1])
+            assert block.startswith(previous) and len(block) > len(previous)
+            # The feedback, the outcome and the parameters of the last round reach both stages.
+            last = result.records[k - 1]
+            for messages in (stage1, stage2):
+                assert last.feedback in _user(messages)
+                assert last.summary_text in _user(messages)
+                assert json.dumps(last.params["Green"], separators=(",", ":")) in _user(messages)
+
+
+def test_a_repeat_is_re_asked_exactly_once_quoting_the_round(scenario, tmp_path):
+    replies = [
+        motion_reply("left"),
+        params_reply("left"),
+        motion_reply("left"),
+        params_reply("left"),  # repeats round 1
+        params_reply("right"),  # the one re-ask
     ]
-    for messages in (tuner.motion_messages(history), tuner.cost_messages("d", history)):
-        text = "\n".join(m["content"] for m in messages)
-        assert "Round 1 (did not reach the goal)" in text and "feedback 1" not in text
-        assert f"feedback {len(history)}" in text
-    assert len(tuner.motion_messages(history)) == 2 + 2 * FULL_HISTORY_ROUNDS
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
+    received = client.backend.received
+    assert len(received) == 5 and result.success
+    reask = received[4]
+    # As the client re-prompts: the stage-2 prompt, the answer, a message naming the round.
+    assert reask[:2] == received[3]
+    assert reask[2] == {"role": "assistant", "content": params_reply("left")}
+    assert reask[3]["role"] == "user"
+    assert "exactly the parameters of round 1" in reask[3]["content"]
+    assert "change at least one value" in reask[3]["content"]
+    record = result.records[1]
+    assert record.params["Green"]["target_lane"] == "right"
+    assert "repeat" not in record.llm and record.llm["repeat_reask"] == 1
+    assert record.llm["calls"] == 3 and record.llm["retries"] == 0
+    words = sum(len(m["content"].split()) for m in reask)  # the double counts words
+    assert record.llm["prompt_tokens"] >= words
+    totals = client.stats.as_dict()
+    assert sum(r.llm["calls"] for r in result.records) == totals["calls"] == 5
+    assert sum(r.llm["prompt_tokens"] for r in result.records) == totals["prompt_tokens"]
+    assert sum(r.llm["completion_tokens"] for r in result.records) == totals["completion_tokens"]
+
+
+def test_an_invalid_answer_to_the_repeat_re_ask_plays_the_repeat(scenario, tmp_path):
+    same = params_reply("left")
+    bad = params_reply("right", w_lane=-1.0)
+    replies = [motion_reply("left"), same, motion_reply("left"), same, bad]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
+    assert result.rounds == 2 and len(client.backend.received) == 5  # no re-ask of the re-ask
+    record = result.records[1]
+    assert record.llm["repeat"] is True and record.params == result.records[0].params
+    assert record.llm["calls"] == 3
+    totals = client.stats.as_dict()
+    assert sum(r.llm["prompt_tokens"] for r in result.records) == totals["prompt_tokens"]
+    assert sum(r.llm["completion_tokens"] for r in result.records) == totals["completion_tokens"]
+
+
+def test_schema_errors_are_still_re_asked_before_the_repeat_check(scenario, tmp_path):
+    same = params_reply("left")
+    replies = [
+        motion_reply("left"),
+        same,
+        motion_reply("left"),
+        params_reply("left", w_lane=-1.0),  # invalid: the client re-asks (retries)
+        same,  # valid, but repeats round 1: one re-ask
+        params_reply("right"),
+    ]
+    client, tuner = _tuner(scenario, replies)
+    result = tune(scenario, tuner, tmp_path / "run", goal=GOAL_WORDS, rounds=2)
+    received = client.backend.received
+    assert len(received) == 6 and result.success
+    assert "Green.w_lane" in received[4][-1]["content"]
+    assert "exactly the parameters of round 1" in received[5][-1]["content"]
+    record = result.records[1]
+    assert record.llm["calls"] == 3 and record.llm["retries"] == 1
+    assert client.stats.as_dict()["retries"] == 1

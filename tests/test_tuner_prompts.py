@@ -32,7 +32,10 @@ def test_template_has_number_and_choice_slots_per_car_with_lane_names():
     assert kinds == {"num", "choice"}
     lane_slot = next(s for s in template.slots["Green"] if s.key == "lane")
     assert lane_slot.options == ("left", "right")
-    assert "lane | <car> aims to drive in the {CHOICE: [left, right]} lane." in template.text()
+    # The model sees each line once for all cars, without the car's name or a default number.
+    assert "lane | aims to drive in the {CHOICE: [left, right]} lane." in template.text()
+    assert "speed | aims to drive at [NUM] m/s." in template.text()
+    assert "<car>" not in template.text() and not re.search(r"\d", template.text())
     assert lane_slot.sentence == "Green aims to drive in the {CHOICE: [left, right]} lane."
 
 
@@ -82,8 +85,29 @@ def test_prompts_suggest_no_cost_values():
         "cost_task.txt",
         "cost_user.txt",
         "cost_params.txt",
-        "cost_history.txt",
-        "motion_feedback.txt",
+        "tune_round.txt",
+        "tune_history.txt",
+        "tune_brief.txt",
     ):
         text = load_template(name)
         assert not re.search(r"\d", text), f"{name} contains a number"
+
+
+def test_the_system_message_states_ranges_and_no_values():
+    """The numbers in the shared system message are the scene's, the goal's and the ranges."""
+    from gamellm.design.tuner_llm import LLMTuner, param_table
+    from gamellm.design.tuner_scene import scene_text
+    from gamellm.games.trajectory import load_scenario
+
+    scenario = load_scenario("tune_force_overtake")
+    goal = scenario.raw["goal"]
+    system = LLMTuner(None, scenario, goal)._system
+    table = param_table(scenario)
+    for part in (scene_text(scenario), goal, table):
+        assert part in system
+    rest = system.replace(scene_text(scenario), "").replace(goal, "").replace(table, "")
+    assert not re.search(r"\d", rest)
+    assert "target_speed: wanted speed in m/s, 0 to 1.5" in table
+    assert "Weights (0.001 to 1000):" in table
+    assert re.findall(r"\d[\d.]*", table) == ["0", "1.5", "0.001", "1000"]
+    assert "w_terminal (optional)" in table and "w_lane (optional)" not in table

@@ -1,18 +1,21 @@
 """The two-stage LLM tuner: motion descriptor (stage 1), then cost tuner (stage 2).
 
-Both stages share one system message (the world's rules, the scene, the goal, the template and
-the parameter table), so a local model evaluates it once per run. Stage 1 keeps the
-conversation: for each earlier round its description, the parameters it led to, what happened and
-the feedback. Stage 2 is asked afresh each round with the current description plus a compact
-history of earlier rounds' parameters, outcomes and feedback, so it can step from what it tried.
-Both answers are JSON checked against schemas built from the scenario and re-asked (quoting the
-error) when invalid; nothing the model writes is executed.
+Every call is the same system message (the world's rules, the scene, the goal, the template and
+the parameter table; fixed for the run) and one user message: the history of earlier rounds,
+oldest first (each round's description, its parameters, what happened and the feedback), then
+the stage's request. A history entry, once written, never changes and reads the same in both
+stages, and this round's stage-2 request opens with the text that starts its entry next round; so
+a local model, which reuses the evaluated prefix shared with its previous prompt, evaluates only
+the new request within a round and only the new entry and request from one round to the next.
+Past FULL_HISTORY_ROUNDS earlier rounds, the oldest are condensed to one line each, in steps of
+CONDENSE_STEP rounds, so that the prompt stays bounded. Both answers are JSON checked against
+schemas built from the scenario and re-asked (quoting the error) when invalid; parameters that
+repeat an earlier round are re-asked once. Nothing the model writes is executed.
 """
 
 from __future__ import annotations
 
-import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -22,19 +25,21 @@ from gamellm.design.tuner_scene import scene_text
 from gamellm.design.tuner_schema import (
     field_bounds,
     lane_names,
-    optional_fields,
     params_schema,
     params_validator,
     player_names,
     required_fields,
 )
 from gamellm.games.trajectory import PARAM_FIELDS, validate_params
-from gamellm.llm import LLMOutputError, extract_json
+from gamellm.llm import LLMOutputError
+from gamellm.llm.structured import repair_prompt
 
 REPEAT_MESSAGE = "these are exactly the parameters of round"
-# The last rounds are told in full (outcome and feedback); older ones in one line each, so that
-# the prompt, and a local model's time per round, stays bounded.
-FULL_HISTORY_ROUNDS = 3
+# Up to this many earlier rounds the history is append-only (each call's prompt extends the
+# previous one's); beyond it, the oldest rounds are told in one line each, CONDENSE_STEP rounds
+# at a time, so that the prompt stays bounded and its prefix is shared between the steps.
+FULL_HISTORY_ROUNDS = 8
+CONDENSE_STEP = 4
 
 
 @dataclass
@@ -48,19 +53,40 @@ class Proposal:
 
 
 def param_table(scenario: Any) -> str:
-    """One line per parameter: meaning and allowed range (no suggested values)."""
+    """The parameters: meaning and allowed range (no suggested values), weights grouped."""
     meanings = param_meanings()
     bounds = field_bounds(scenario)
+    required = set(required_fields())
+
+    def label(name: str) -> str:
+        return name if name in required else f"{name} (optional)"
+
+    def span(name: str) -> str:
+        lo, hi = bounds[name]
+        return f"{lo:g} to {hi:g}"
+
+    weights = [name for name in PARAM_FIELDS if name.startswith("w_")]
+    shared = {bounds[name] for name in weights}
     lines = []
     for name in PARAM_FIELDS:
+        if name in weights:
+            continue
         meaning = meanings.get(name, name.replace("_", " "))
-        if name == "target_lane":
-            allowed = "one of " + ", ".join(lane_names(scenario))
-        else:
-            lo, hi = bounds[name]
-            allowed = f"a number from {lo:g} to {hi:g}"
-        lines.append(f"- {name}: {meaning}; {allowed}.")
+        allowed = _one_of(lane_names(scenario)) if name == "target_lane" else span(name)
+        lines.append(f"{label(name)}: {meaning}, {allowed}")
+    if weights:
+        each = f" ({span(weights[0])})" if len(shared) == 1 else ""
+        lines.append(f"Weights{each}:")
+        for name in weights:
+            meaning = meanings.get(name, name.removeprefix("w_").replace("_", " "))
+            lines.append(f"{label(name)}: {meaning}" + ("" if each else f"; {span(name)}"))
     return "\n".join(lines)
+
+
+def _one_of(words: Sequence[str]) -> str:
+    if len(words) <= 2:
+        return " or ".join(words)
+    return f"one of {', '.join(words)}"
 
 
 class LLMTuner:
@@ -103,64 +129,50 @@ class LLMTuner:
 
     # --- prompts -------------------------------------------------------------------------
 
-    def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
-        """Stage-1 conversation: the last rounds' descriptions and feedback, older ones in brief."""
+    def history_text(self, history: Sequence[RoundRecord]) -> str:
+        """The history block that opens every user message: one entry per earlier round.
+
+        Up to FULL_HISTORY_ROUNDS rounds it only grows (an entry never changes); each entry and
+        the block end with a blank line, so the block is a prefix of the whole user message.
+        """
         older, recent = _split_history(history)
-        first_user = fill("motion_user.txt")
+        parts = []
         if older:
-            first_user = f"{_brief(older)}\n{first_user}"
-        messages = [
-            {"role": "system", "content": self._system},
-            {"role": "user", "content": first_user},
-        ]
-        for record in recent:
-            if record.description_slots is not None:
-                slots = json.dumps(record.description_slots, separators=(", ", ": "))
-                messages.append({"role": "assistant", "content": slots})
-            messages.append(
-                {
-                    "role": "user",
-                    "content": fill(
-                        "motion_feedback.txt",
-                        round=record.round,
-                        params=compact_json(record.params),
-                        outcome=_outcome(record),
-                        feedback=record.feedback or "(none)",
-                    ),
-                }
-            )
-        return messages
+            parts.append("\n".join(_brief(r) for r in older))
+        parts.extend(self._entry(r) for r in recent)
+        return "".join(f"{part}\n\n" for part in parts)
+
+    def _entry(self, record: RoundRecord) -> str:
+        slots = record.description_slots
+        description = record.description if slots is None else slots
+        return fill(
+            "tune_history.txt",
+            head=_head(record.round, description),
+            params=compact_json(record.params),
+            outcome=_outcome(record),
+            feedback=record.feedback or "(none)",
+        )
+
+    def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
+        """Stage-1 prompt: the history, then the request to fill in the template."""
+        request = fill("motion_user.txt", round=len(history) + 1)
+        return self._messages(history, request)
 
     def cost_messages(
-        self, description: str, history: Sequence[RoundRecord]
+        self, description: str | Mapping[str, Any], history: Sequence[RoundRecord]
     ) -> list[dict[str, str]]:
-        """Stage-2 prompt: the description plus the earlier rounds (the oldest in brief)."""
-        older, recent = _split_history(history)
-        past = "\n".join(
-            fill(
-                "cost_history.txt",
-                round=r.round,
-                params=compact_json(r.params),
-                outcome=_outcome(r),
-                feedback=r.feedback or "(none)",
-            )
-            for r in recent
-        )
-        if older:
-            past = f"{_brief(older)}\n{past}"
-        history_text = f"\nEarlier rounds, oldest first:\n{past}" if past else ""
+        """Stage-2 prompt: the history, then this round's description and the request.
+
+        `description` is the stage-1 answer (its slots, told as in the history) or a text.
+        """
+        number = len(history) + 1
+        request = fill("cost_user.txt", head=_head(number, description), round=number)
+        return self._messages(history, request)
+
+    def _messages(self, history: Sequence[RoundRecord], request: str) -> list[dict[str, str]]:
         return [
             {"role": "system", "content": self._system},
-            {
-                "role": "user",
-                "content": fill(
-                    "cost_user.txt",
-                    description=description,
-                    history=history_text,
-                    required=", ".join(required_fields()),
-                    optional=", ".join(optional_fields()) or "none",
-                ),
-            },
+            {"role": "user", "content": self.history_text(history) + request},
         ]
 
     # --- the two calls -------------------------------------------------------------------
@@ -170,89 +182,157 @@ class LLMTuner:
         self.template.render(values)  # raises ValueError if any slot is still unfilled
         return values
 
-    def _check_new_params(
-        self, data: Any, history: Sequence[RoundRecord]
-    ) -> dict[str, dict[str, Any]]:
-        """Valid parameters that were not already tried: a repeat would waste a round."""
-        params = self._check_params(data)
+    def repeated_round(
+        self, params: dict[str, dict[str, Any]], history: Sequence[RoundRecord]
+    ) -> RoundRecord | None:
+        """The earlier round whose parameters these are (defaults filled in), if any."""
         full = validate_params(params, self.scenario)
         for record in history:
             if validate_params(record.params, self.scenario) == full:
-                raise ValueError(
-                    f"{REPEAT_MESSAGE} {record.round}, which did not reach the goal; "
-                    "change at least one value"
-                )
-        return params
+                return record
+        return None
 
     def propose(self, history: Sequence[RoundRecord]) -> Proposal:
-        """Ask stage 1 for a description, then stage 2 for parameters; both validated."""
+        """Ask stage 1 for a description, then stage 2 for parameters; both validated.
+
+        Parameters that repeat an earlier round would waste a round: they are re-asked once,
+        quoting the round; if the model repeats (or the re-ask gives no valid answer), the
+        repeat is played and marked `"repeat": true` in the record.
+        """
         seed = None if self.seed is None else self.seed + 1000 * len(history)
-        common = {"temperature": self.temperature, "seed": seed, "retries": self.retries}
+        common = {"temperature": self.temperature, "seed": seed}
+        max_tokens = 110 * len(self.template.cars) + 120
         first = self.client.complete(
             self.motion_messages(history),
             schema=self.motion_schema,
             validate=self._validate_motion,
             max_tokens=60 * len(self.template.cars) + 120,
+            retries=self.retries,
             **common,
         )
         slots = first.data
         description = self.template.render(slots)
-        try:
-            second = self.client.complete(
-                self.cost_messages(description, history),
-                schema=self.params_schema,
-                validate=lambda data: self._check_new_params(data, history),
-                max_tokens=110 * len(self.template.cars) + 120,
-                **common,
-            )
-        except LLMOutputError as exc:
-            repeat = self._insisted_repeat(exc)
-            if repeat is None:
-                raise
-            # The model keeps proposing a round it already played: play it (the parameters are
-            # valid) rather than stop the run, and say so in the record.
-            usage = {
-                "prompt_tokens": first.prompt_tokens,
-                "retries": first.retries + self.retries,
-                "completion_tokens": first.completion_tokens,
-                "repeat": True,
-                "latency_s": round(first.latency_s, 4),
-            }
-            return Proposal(repeat, description, slots, usage)
-        usage = {
-            "prompt_tokens": first.prompt_tokens + second.prompt_tokens,
-            "completion_tokens": first.completion_tokens + second.completion_tokens,
-            "retries": first.retries + second.retries,
-            "latency_s": round(first.latency_s + second.latency_s, 4),
-        }
-        return Proposal(second.data, description, slots, usage)
+        messages = self.cost_messages(slots, history)
+        second = self.client.complete(
+            messages,
+            schema=self.params_schema,
+            validate=self._check_params,
+            max_tokens=max_tokens,
+            retries=self.retries,
+            **common,
+        )
+        usage = _usage(first, second)
+        params = second.data
+        repeated = self.repeated_round(params, history)
+        if repeated is not None:
+            usage["repeat_reask"] = repeated.round
+            reask = [
+                *messages,
+                {"role": "assistant", "content": second.text},
+                {"role": "user", "content": repair_prompt(_repeat_problem(repeated))},
+            ]
+            before = _tokens_so_far(self.client)
+            try:
+                third = self.client.complete(
+                    reask,
+                    schema=self.params_schema,
+                    validate=self._check_params,
+                    max_tokens=max_tokens,
+                    retries=0,
+                    **common,
+                )
+            except LLMOutputError:
+                # No valid answer to the re-ask: the repeat (valid) is played. The failed
+                # attempt's tokens are known only from the client's totals.
+                _add_spent(usage, before, _tokens_so_far(self.client))
+            else:
+                _add(usage, third)
+                params = third.data
+                repeated = self.repeated_round(params, history)
+            if repeated is not None:
+                # The model insists on a round it already played: play it (the parameters are
+                # valid) rather than stop the run, and say so in the record.
+                usage["repeat"] = True
+        usage["latency_s"] = round(usage["latency_s"], 4)
+        return Proposal(params, description, slots, usage)
 
-    def _insisted_repeat(self, exc: LLMOutputError) -> dict[str, dict[str, Any]] | None:
-        """The last answer's parameters when its only fault was repeating an earlier round."""
-        if not exc.errors or REPEAT_MESSAGE not in exc.errors[-1]:
-            return None
-        try:
-            return self._check_params(extract_json(exc.raw_text))
-        except ValueError:
-            return None
+
+def _usage(*responses: Any) -> dict[str, Any]:
+    """The record's accounting: model calls, re-prompts (retries), tokens and latency."""
+    usage: dict[str, Any] = {
+        "calls": 0,
+        "prompt_tokens": 0,
+        "completion_tokens": 0,
+        "retries": 0,
+        "latency_s": 0.0,
+    }
+    for response in responses:
+        _add(usage, response)
+    return usage
+
+
+def _add(usage: dict[str, Any], response: Any) -> None:
+    usage["calls"] += 1
+    usage["prompt_tokens"] += response.prompt_tokens
+    usage["completion_tokens"] += response.completion_tokens
+    usage["retries"] += response.retries
+    usage["latency_s"] += response.latency_s
+
+
+def _tokens_so_far(client: Any) -> tuple[int, int, float]:
+    stats = getattr(client, "stats", None)
+    if stats is None:
+        return 0, 0, 0.0
+    return stats.prompt_tokens, stats.completion_tokens, stats.latency_s
+
+
+def _add_spent(
+    usage: dict[str, Any], before: tuple[int, int, float], after: tuple[int, int, float]
+) -> None:
+    usage["calls"] += 1
+    usage["prompt_tokens"] += after[0] - before[0]
+    usage["completion_tokens"] += after[1] - before[1]
+    usage["latency_s"] += after[2] - before[2]
+
+
+def _repeat_problem(record: RoundRecord) -> str:
+    verdict = "" if record.expectation_met else ", which did not reach the goal"
+    return f"{REPEAT_MESSAGE} {record.round}{verdict}; change at least one value"
+
+
+def _head(number: int, description: str | Mapping[str, Any] | None) -> str:
+    """The opening of a round's entry: its number and its description."""
+    if description is None:
+        text = "(none)"
+    elif isinstance(description, Mapping):
+        text = compact_json(dict(description))
+    else:
+        text = description
+    return fill("tune_round.txt", round=number, description=text)
 
 
 def _split_history(
     history: Sequence[RoundRecord],
 ) -> tuple[Sequence[RoundRecord], Sequence[RoundRecord]]:
-    """Rounds told in brief (all but the last FULL_HISTORY_ROUNDS) and rounds told in full."""
-    cut = max(0, len(history) - FULL_HISTORY_ROUNDS)
+    """Rounds told in one line each and rounds told in full.
+
+    All in full up to FULL_HISTORY_ROUNDS; beyond, the oldest are condensed CONDENSE_STEP at a
+    time, which leaves between FULL_HISTORY_ROUNDS - CONDENSE_STEP + 1 and FULL_HISTORY_ROUNDS
+    rounds in full.
+    """
+    extra = len(history) - FULL_HISTORY_ROUNDS
+    if extra <= 0:
+        return history[:0], history
+    cut = CONDENSE_STEP * ((extra - 1) // CONDENSE_STEP + 1)
     return history[:cut], history[cut:]
 
 
-def _brief(records: Sequence[RoundRecord]) -> str:
-    """One line per older round: its parameters and whether it reached the goal."""
-    lines = []
-    for r in records:
-        verdict = "reached the goal" if r.expectation_met else "did not reach the goal"
-        params = json.dumps(r.params, separators=(",", ":"))
-        lines.append(f"Round {r.round} ({verdict}): {params}")
-    return "Older rounds in brief:\n" + "\n".join(lines)
+def _brief(record: RoundRecord) -> str:
+    """One older round in brief: whether it reached the goal, and its parameters."""
+    verdict = "reached the goal" if record.expectation_met else "did not reach the goal"
+    return fill(
+        "tune_brief.txt", round=record.round, verdict=verdict, params=compact_json(record.params)
+    )
 
 
 def _outcome(record: RoundRecord) -> str:

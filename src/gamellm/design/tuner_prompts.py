@@ -68,8 +68,10 @@ class MotionTemplate:
     lines: tuple[str, ...] = ()  # the template's "slot | sentence" lines, with <car> kept
 
     def text(self) -> str:
-        """The template as the model sees it, once for all cars (<car> stands for each name)."""
-        return "\n".join(self.lines)
+        """The template as the model sees it, once for all cars: "slot | sentence" lines, the
+        sentences without the car's name (each is said of every car) and [NUM] slots without
+        their default (no value is suggested)."""
+        return "\n".join(_NUM.sub("[NUM]", ln.replace("<car> ", "")) for ln in self.lines)
 
     def schema(self) -> dict[str, Any]:
         """JSON Schema of a stage-1 answer: every car, every slot, nothing else."""
@@ -179,7 +181,8 @@ def param_meanings(name: str = "cost_params.txt") -> dict[str, str]:
 
 
 def compact_json(value: Any) -> str:
-    """Parameters as one short JSON line per car (keeps the history small for small models)."""
+    """A {car: {...}} mapping as one tight JSON line per car: few tokens, in the answers' format
+    (keeps the history small for small models); anything else as JSON."""
     if isinstance(value, dict):
-        return "\n".join(f"{k}: {json.dumps(v, separators=(', ', ': '))}" for k, v in value.items())
+        return "\n".join(f"{k}: {json.dumps(v, separators=(',', ':'))}" for k, v in value.items())
     return json.dumps(value)
