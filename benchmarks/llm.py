@@ -1,6 +1,9 @@
 """LLM layer benchmark (JSON lines): embedded model cold load, one structured answer of at most
 100 output tokens, prompt processing speed, and cache hits — each next to its peer in the same
-process (raw llama-cpp-python call; a real model call for the cache).
+process (raw llama-cpp-python call; a real model call for the cache) — and the two local
+decoders side by side on the same prompts: "fill" (forces the JSON skeleton, the default) against
+"grammar" (llama.cpp's grammar-constrained sampling), prompt already evaluated, so only the
+answer's cost is compared.
 
     .venv/bin/python benchmarks/llm.py [--repeats N]
 """
@@ -45,6 +48,25 @@ MESSAGES = [
 
 def emit(**fields: Any) -> None:
     print(json.dumps(fields), flush=True)
+
+
+def decoder_cases() -> list[tuple[str, list[dict[str, str]], dict[str, Any]]]:
+    """(name, messages, schema): a payoff table, and the cost tuner's two stages."""
+    from gamellm.design.tuner import scenario_goal
+    from gamellm.design.tuner_llm import LLMTuner
+    from gamellm.games.trajectory import load_scenario
+
+    scenario = load_scenario("tune_force_overtake")
+    tuner = LLMTuner(None, scenario, scenario_goal(scenario, None))
+    description = "\n".join(
+        f"{car} aims to drive at {speed} m/s in the {lane} lane."
+        for car, speed, lane in (("Red", 0.6, "left"), ("Green", 0.9, "right"))
+    )
+    return [
+        ("payoff_table_4x2", MESSAGES, ANSWER_SCHEMA),
+        ("tuner_stage1_motion", tuner.motion_messages([]), tuner.motion_schema),
+        ("tuner_stage2_params", tuner.cost_messages(description, []), tuner.params_schema),
+    ]
 
 
 def main() -> int:
@@ -126,6 +148,21 @@ def main() -> int:
             seconds=round(eval_s, 4),
             tokens_per_s=round(len(tokens_in) / eval_s, 1),
         )
+
+        for name, messages, schema in decoder_cases():
+            row: dict[str, Any] = {"bench": "llm.decoders", "case": name}
+            for decoder in ("grammar", "fill"):
+                peer = make_client("local", cache=False, decoder=decoder)
+                peer.complete(messages, schema=schema, max_tokens=400)  # prompt into the KV cache
+                runs = [
+                    peer.complete(messages, schema=schema, max_tokens=400)
+                    for _ in range(max(1, args.repeats))
+                ]
+                row[f"{decoder}_s"] = round(statistics.median(r.latency_s for r in runs), 4)
+                row[f"{decoder}_tokens"] = runs[0].completion_tokens
+                row[f"{decoder}_answer"] = runs[0].data
+            row["speedup"] = round(row["grammar_s"] / row["fill_s"], 2) if row["fill_s"] else None
+            emit(**row)
 
         cached = make_client("local", cache=True, cache_dir=cache_dir)
         first = cached.complete(MESSAGES, schema=ANSWER_SCHEMA, max_tokens=100)
