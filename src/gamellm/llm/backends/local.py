@@ -17,6 +17,7 @@ import contextlib
 import importlib.util
 import os
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -32,17 +33,47 @@ DECODERS = ("fill", "grammar")
 
 def default_n_threads() -> int:
     """Threads for llama.cpp: every core but one spare on big machines; on a small machine all
-    cores only while it is otherwise idle. llama.cpp's threads spin on barriers and stall whenever
-    one is descheduled (measured on 2 busy cores: up to 10x slower), while on 2 idle cores two
-    threads are 1.6x faster than one."""
+    cores only while nothing else is using them. llama.cpp's threads spin on barriers and stall
+    whenever one is descheduled (measured on 2 busy cores: up to 10x slower), while on 2 idle
+    cores two threads are 1.6x faster than one."""
     cores = os.cpu_count() or 1
     if cores > 2:
         return min(4, cores - 1)
-    try:
-        busy = os.getloadavg()[0]
-    except OSError:
-        return 1
+    busy = _cores_busy_now()
     return cores if busy < 0.5 else 1
+
+
+def _cores_busy_now(window_s: float = 0.1) -> float:
+    """How many cores other programs keep busy right now (from /proc/stat over a short window;
+    the 1-minute load average where that file is missing, which also counts our own past)."""
+
+    def sample() -> tuple[int, int]:
+        with open("/proc/stat", encoding="ascii") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+        idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
+        return sum(fields[:8]), idle
+
+    try:
+        total0, idle0 = sample()
+        time.sleep(window_s)
+        total1, idle1 = sample()
+    except (OSError, ValueError, IndexError):
+        try:
+            return os.getloadavg()[0]
+        except OSError:
+            return float(os.cpu_count() or 1)
+    spent = max(1, total1 - total0)
+    return (os.cpu_count() or 1) * (1.0 - (idle1 - idle0) / spent)
+
+
+def _flash_attention() -> bool:
+    """Flash attention evaluates prompts about 25% faster on this model (measured with 2 threads);
+    GAMELLM_LOCAL_FLASH_ATTN=0 turns it off."""
+    return os.environ.get("GAMELLM_LOCAL_FLASH_ATTN", "1").strip().lower() not in (
+        "0",
+        "false",
+        "no",
+    )
 
 
 _models: dict[tuple[str, int, int], Any] = {}
@@ -115,6 +146,7 @@ def load_model(path: Path, n_ctx: int, n_threads: int) -> tuple[Any, threading.L
                     n_ctx=n_ctx,
                     n_threads=n_threads,
                     n_threads_batch=n_threads,
+                    flash_attn=_flash_attention(),
                     verbose=False,
                 )
         except (ValueError, RuntimeError, OSError) as exc:

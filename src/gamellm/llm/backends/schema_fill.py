@@ -368,6 +368,12 @@ class SchemaFiller:
             if len(alive) == 1:
                 self.force(options[alive[0]][len(done) :])
                 return alive[0]
+            if all(options[i] != done for i in alive):
+                shared = _token_safe_prefix([options[i][len(done) :] for i in alive])
+                if shared:
+                    self.force(shared)
+                    done += shared
+                    continue
             logits = self._next_logits()
             tokens: list[int] = []
             for i in alive:
@@ -391,10 +397,18 @@ class SchemaFiller:
         """Digits chosen by the model, always a number inside the rule's bounds."""
         text = ""
         while True:
-            logits = self._next_logits()
             tokens = [t for t, p in self.vocab.numeric if rule.prefix_ok(text + p.decode())]
+            can_end = rule.complete(text)
+            if len(tokens) == 1 and not can_end:  # e.g. the "." after a leading "0"
+                piece = self.vocab.pieces[tokens[0]]
+                self.force(piece)
+                text += piece.decode()
+                continue
+            if not tokens and can_end:
+                return int(text) if rule.integer else float(text)
+            logits = self._next_logits()
             scores = [float(logits[t]) for t in tokens]
-            if rule.complete(text):
+            if can_end:
                 scores.append(self._end_score(logits, followers))
             if not scores:
                 raise FillDeadEnd(f"no digits continue {text!r} within the bounds")
@@ -481,6 +495,31 @@ class SchemaFiller:
                     self.force(b",")
             self.value(node["items"], root, b",]")
         self.force(b"]")
+
+
+def _word_byte(byte: int) -> bool:
+    return byte >= 0x80 or chr(byte).isalnum()
+
+
+def _token_safe_prefix(rests: list[bytes]) -> bytes:
+    """The text all `rests` start with, cut back so that forcing it does not split a word or
+    leave a trailing space (a tokenizer would join those with what follows)."""
+    shared = rests[0]
+    for rest in rests[1:]:
+        n = 0
+        while n < min(len(shared), len(rest)) and shared[n] == rest[n]:
+            n += 1
+        shared = shared[:n]
+    n = len(shared)
+    while n > 0:
+        last = shared[n - 1]
+        if last == 0x20 or (
+            _word_byte(last) and any(len(r) > n and _word_byte(r[n]) for r in rests)
+        ):
+            n -= 1
+            continue
+        break
+    return shared[:n]
 
 
 def _json(value: Any) -> bytes:
