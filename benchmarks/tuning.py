@@ -30,6 +30,9 @@ from gamellm.design.tuner_llm import LLMTuner
 from gamellm.games.trajectory import list_scenarios, load_scenario
 
 
+ROUND_GOAL_S = 10.0  # issue goal: one tuning round with the embedded model
+
+
 def emit(obj: dict[str, Any]) -> None:
     print(json.dumps(obj), flush=True)
 
@@ -122,7 +125,12 @@ def main(argv: list[str] | None = None) -> int:
             llm_retries=after["retries"] - before["retries"],
             llm_failures=after["failures"] - before["failures"],
             llm_latency_s=round(after["latency_s"] - before["latency_s"], 3),
+            round_goal_s=ROUND_GOAL_S,
+            round_goal_met=row["round_s_max"] is not None and row["round_s_max"] <= ROUND_GOAL_S,
         )
+        for attribute in ("n_threads", "decoder"):  # the embedded model's settings
+            if hasattr(client.backend, attribute):
+                row[attribute] = getattr(client.backend, attribute)
         emit(row)
     print(f"run directories: {root}", file=sys.stderr)
     return 0

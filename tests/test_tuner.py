@@ -640,3 +640,20 @@ def test_schema_errors_are_still_re_asked_before_the_repeat_check(scenario, tmp_
     record = result.records[1]
     assert record.llm["calls"] == 3 and record.llm["retries"] == 1
     assert client.stats.as_dict()["retries"] == 1
+
+
+def test_a_repeated_round_is_told_by_reference_and_the_history_stays_append_only(scenario):
+    import dataclasses
+
+    _, tuner = _tuner(scenario, [])
+    first = _history(1)[0]
+    again = dataclasses.replace(first, round=2)  # same parameters, outcome and feedback
+    other = _history(1, start=3)[0]
+    history = [first, again, other]
+    text = tuner.history_text(history)
+    second = text.split("Round 2 description:")[1].split("Round 3 description:")[0]
+    assert second.count("the same as in round 1") == 3
+    assert "w_speed" not in second and "outcome 1" not in second  # no copies
+    assert text.count("feedback 3") == 1 and "the same as" not in text.split("Round 3")[1]
+    for k in range(len(history)):
+        assert tuner.history_text(history[: k + 1]).startswith(tuner.history_text(history[:k]))

@@ -139,19 +139,23 @@ class LLMTuner:
         parts = []
         if older:
             parts.append("\n".join(_brief(r) for r in older))
-        parts.extend(self._entry(r) for r in recent)
+        first = len(history) - len(recent)
+        parts.extend(self._entry(r, history[: first + i]) for i, r in enumerate(recent))
         return "".join(f"{part}\n\n" for part in parts)
 
-    def _entry(self, record: RoundRecord) -> str:
+    def _entry(self, record: RoundRecord, earlier: Sequence[RoundRecord]) -> str:
+        """One round told in full, except that parameters, outcome or feedback identical to an
+        earlier round's are told by reference ("the same as in round 2"): a model that repeats
+        itself would otherwise fill the prompt with copies. Depends only on rounds up to this
+        one, so the entry never changes once written."""
         slots = record.description_slots
         description = record.description if slots is None else slots
-        return fill(
-            "tune_history.txt",
-            head=_head(record.round, description),
-            params=compact_json(record.params),
-            outcome=_outcome(record),
-            feedback=record.feedback or "(none)",
-        )
+        told = _entry_parts(record)
+        for before in reversed(earlier):
+            for name, text in _entry_parts(before).items():
+                if told[name] == text:
+                    told[name] = f"the same as in round {before.round}"
+        return fill("tune_history.txt", head=_head(record.round, description), **told)
 
     def motion_messages(self, history: Sequence[RoundRecord]) -> list[dict[str, str]]:
         """Stage-1 prompt: the history, then the request to fill in the template."""
@@ -333,6 +337,15 @@ def _brief(record: RoundRecord) -> str:
     return fill(
         "tune_brief.txt", round=record.round, verdict=verdict, params=compact_json(record.params)
     )
+
+
+def _entry_parts(record: RoundRecord) -> dict[str, str]:
+    """What a history entry tells after the description: parameters, outcome, feedback."""
+    return {
+        "params": compact_json(record.params),
+        "outcome": _outcome(record),
+        "feedback": record.feedback or "(none)",
+    }
 
 
 def _outcome(record: RoundRecord) -> str:
