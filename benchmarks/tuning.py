@@ -29,7 +29,6 @@ from gamellm.design.tuner_baseline import BaselineTuner
 from gamellm.design.tuner_llm import LLMTuner
 from gamellm.games.trajectory import list_scenarios, load_scenario
 
-
 ROUND_GOAL_S = 10.0  # issue goal: one tuning round with the embedded model
 
 
