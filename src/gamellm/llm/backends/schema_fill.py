@@ -355,6 +355,23 @@ class SchemaFiller:
         ids = self.vocab.starting_with(followers)
         return float(logits[ids].max()) if ids.size else -math.inf
 
+    def _pick_token(
+        self,
+        logits: np.ndarray,
+        tokens: Sequence[int] | np.ndarray,
+        can_end: bool,
+        followers: bytes | None,
+    ) -> int | None:
+        """The model's choice among `tokens`, or None when it ends the value here instead."""
+        ids = np.asarray(tokens, dtype=np.intp)
+        scores = logits[ids].astype(np.float64).tolist() if ids.size else []
+        if can_end:
+            scores.append(self._end_score(logits, followers))
+        if not scores:
+            raise FillDeadEnd("no token continues the answer within the schema")
+        pick = self._pick(scores)
+        return None if pick == len(ids) else int(ids[pick])
+
     # --- choices -------------------------------------------------------------------------
 
     def choose(self, options: Sequence[bytes], followers: bytes | None) -> int:
@@ -382,16 +399,11 @@ class SchemaFiller:
                     token = self.vocab.by_piece.get(rest[:n])
                     if token is not None and token not in tokens:
                         tokens.append(token)
-            scores = [float(logits[t]) for t in tokens]
             finished = [i for i in alive if options[i] == done]
-            if finished:
-                scores.append(self._end_score(logits, followers))
-            if not scores:
-                raise FillDeadEnd(f"no token spells any of {options!r}")
-            pick = self._pick(scores)
-            if pick == len(tokens):
+            token = self._pick_token(logits, tokens, bool(finished), followers)
+            if token is None:
                 return finished[0]
-            done += self._commit(tokens[pick])
+            done += self._commit(token)
 
     def number(self, rule: NumberRule, followers: bytes | None) -> float | int:
         """Digits chosen by the model, always a number inside the rule's bounds."""
@@ -406,16 +418,10 @@ class SchemaFiller:
                 continue
             if not tokens and can_end:
                 return int(text) if rule.integer else float(text)
-            logits = self._next_logits()
-            scores = [float(logits[t]) for t in tokens]
-            if can_end:
-                scores.append(self._end_score(logits, followers))
-            if not scores:
-                raise FillDeadEnd(f"no digits continue {text!r} within the bounds")
-            pick = self._pick(scores)
-            if pick == len(tokens):
+            token = self._pick_token(self._next_logits(), tokens, can_end, followers)
+            if token is None:
                 return int(text) if rule.integer else float(text)
-            text += self._commit(tokens[pick]).decode()
+            text += self._commit(token).decode()
 
     def free_string(self, max_chars: int | None, min_chars: int) -> None:
         """A string's characters (the quotes are forced around it): any plain token, until the
@@ -425,15 +431,12 @@ class SchemaFiller:
         for _ in range(MAX_FREE_STRING_TOKENS):
             if chars >= limit:
                 return
-            logits = self._next_logits()
             tokens = self.vocab.plain[self.vocab.plain_chars <= limit - chars]
-            scores = logits[tokens].astype(np.float64).tolist()
-            if chars >= min_chars or not tokens.size:
-                scores.append(self._end_score(logits, b'"'))
-            pick = self._pick(scores)
-            if pick == len(tokens):
+            can_end = chars >= min_chars or not tokens.size
+            token = self._pick_token(self._next_logits(), tokens, can_end, b'"')
+            if token is None:
                 return
-            chars += len(self._commit(int(tokens[pick])).decode("utf-8"))
+            chars += len(self._commit(token).decode("utf-8"))
 
     # --- the schema walk ---------------------------------------------------------------
 
