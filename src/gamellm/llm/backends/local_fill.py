@@ -17,7 +17,6 @@ from gamellm.llm.backends.schema_fill import (
     FillDeadEnd,
     SchemaNotSupported,
     Vocabulary,
-    check_supported,
     fill_schema,
 )
 from gamellm.llm.types import BackendReply, Message, SamplingParams
@@ -119,10 +118,6 @@ def fill_answer(
 ) -> BackendReply | None:
     """The answer written by the schema filler, or None when it cannot write this schema (the
     caller then uses llama.cpp's grammar). Call with the model's lock held."""
-    try:
-        check_supported(schema)
-    except SchemaNotSupported:
-        return None
     adapter = _adapter(llama)
     if adapter.formatter is None:
         return None
@@ -132,7 +127,8 @@ def fill_answer(
         text, _chosen = fill_schema(
             adapter, adapter.vocab, logits, schema, params.temperature, params.top_p, params.seed
         )
-    except FillDeadEnd:
+    except (SchemaNotSupported, FillDeadEnd):
+        # Nothing is lost: the grammar decoder reuses the prompt just evaluated (same tokens).
         return None
     return BackendReply(
         text=text,
