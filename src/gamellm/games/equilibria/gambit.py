@@ -14,7 +14,8 @@ import numpy as np
 
 from gamellm.errors import InputError
 from gamellm.games.equilibria.result import Equilibrium, make_equilibrium
-from gamellm.games.normal_form import NormalFormGame, _import_pygambit
+from gamellm.games.normal_form import NormalFormGame
+from gamellm.games.normal_form.interop import import_pygambit
 
 # Methods that can fail to find an equilibrium are tried in this order by "auto" (N ≥ 3).
 N_PLAYER_CHAIN: list[str] = [
@@ -108,7 +109,7 @@ def run(game: NormalFormGame, method: str) -> tuple[list[Equilibrium], bool, str
     """Run one pygambit method; returns (equilibria, exhaustive, message) for `solve`."""
     if method not in _DESCRIPTIONS:
         raise InputError(f"method: unknown method {method!r}")
-    gbt = _import_pygambit(f"method {method}")
+    gbt = import_pygambit(f"method {method}")
     gbt_game = game.to_pygambit()
     try:
         result = _solvers(gbt)[method](gbt_game)

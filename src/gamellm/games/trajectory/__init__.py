@@ -10,7 +10,9 @@ from __future__ import annotations
 from gamellm.games.trajectory.behaviour import BehaviourSummary, summarize_behaviour
 from gamellm.games.trajectory.dynamics import Dynamics, Unicycle
 from gamellm.games.trajectory.game import TrajectoryGame
+from gamellm.games.trajectory.loading import list_scenarios, load_scenario, scenario_from_dict
 from gamellm.games.trajectory.mpc import MPCResult, simulate_mpc
+from gamellm.games.trajectory.options import SolverOptions
 from gamellm.games.trajectory.params import (
     PARAM_BOUNDS,
     PARAM_FIELDS,
@@ -18,9 +20,8 @@ from gamellm.games.trajectory.params import (
     param_bounds,
     validate_params,
 )
-from gamellm.games.trajectory.scenario import Scenario, list_scenarios, load_scenario
+from gamellm.games.trajectory.scenario import Scenario
 from gamellm.games.trajectory.solver import (
-    SolverOptions,
     TrajectoryResult,
     WarmStart,
     shift_warm_start,
@@ -43,6 +44,7 @@ __all__ = [
     "load_params",
     "load_scenario",
     "param_bounds",
+    "scenario_from_dict",
     "shift_warm_start",
     "simulate_mpc",
     "solve_game",

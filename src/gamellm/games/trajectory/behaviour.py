@@ -1,27 +1,69 @@
 """What happened in a solved game, as data and as text (the tuning loop feeds it to the LLM).
 
-Computed on a fine re-integration between knots: who is ahead at the end, lane changes (who,
-when, from/to, side), overtakes (who passed whom, on which side, when), minimum distance,
-speeds reached versus targets, collisions and road-edge violations. Cars drive towards +x, so
-"left" is +y.
+Lane changes, the minimum distance, collisions and road-edge violations are computed on a fine
+re-integration between knots; who is ahead and the overtakes (who passed whom, on which side,
+when; the definition is `Pass`) on the knots; speeds reached versus targets. Cars drive towards
++x, so "left" is +y.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from itertools import permutations
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from gamellm.games.trajectory.validate import check_between_knots
-
-if TYPE_CHECKING:
-    from gamellm.games.trajectory.scenario import Scenario
-    from gamellm.games.trajectory.solver import TrajectoryResult
+from gamellm.games.trajectory.layout import GameLayout
+from gamellm.games.trajectory.scenario import Scenario
+from gamellm.games.trajectory.solver import TrajectoryResult
+from gamellm.games.trajectory.validate import check_between_knots, fine_positions
 
 SUBSTEPS = 10
-OVERTAKE_DEADBAND = 0.01  # metres
+
+
+@dataclass(frozen=True)
+class Pass:
+    """How car A moved along x relative to car B, on the knot states: the one definition of
+    *overtakes* that the behaviour summary and the tuner's expectations share.
+
+    A *overtakes* B on side S when A starts behind B (gap_AB(0) < 0, gap_AB = px_A − px_B), ends
+    ahead of B by more than r_A + r_B, and at the last knot interval where gap_AB turns from
+    negative to non-negative A is on side S of B (right: y_A < y_B; left: y_A > y_B; linearly
+    interpolated). Cars drive towards +x.
+    """
+
+    starts_behind: bool
+    end_gap: float  # gap_AB at the last knot
+    end_margin: float  # end_gap − (r_A + r_B): positive when A ends clearly ahead
+    side: str | None  # side of B at the last crossing from behind; None if A never drew level
+    dy: float  # y_A − y_B at that crossing (nan without one)
+    t: float | None  # time of that crossing (interpolated)
+
+    @property
+    def overtook(self) -> bool:
+        """A overtook B (on `side`)."""
+        return self.starts_behind and self.end_margin > 0 and self.side is not None
+
+
+def relative_pass(
+    a: NDArray[np.float64], b: NDArray[np.float64], radius_sum: float, dt: float
+) -> Pass:
+    """The `Pass` of car A (knot states (N, 4)) relative to car B."""
+    gap = a[:, 0] - b[:, 0]
+    dy = a[:, 1] - b[:, 1]
+    crossings = [k for k in range(len(gap) - 1) if gap[k] < 0 <= gap[k + 1]]
+    side: str | None = None
+    dy_pass, t_pass = float("nan"), None
+    if crossings:
+        k = crossings[-1]
+        frac = -gap[k] / (gap[k + 1] - gap[k]) if gap[k + 1] != gap[k] else 0.0
+        dy_pass = float(dy[k] + frac * (dy[k + 1] - dy[k]))
+        side = "right" if dy_pass < 0 else "left"
+        t_pass = float((k + frac) * dt)
+    end_gap = float(gap[-1])
+    return Pass(bool(gap[0] < 0), end_gap, end_gap - radius_sum, side, dy_pass, t_pass)
 
 
 @dataclass
@@ -32,6 +74,8 @@ class BehaviourSummary:
     order_at_end: list[str]
     lane_changes: list[dict[str, Any]] = field(default_factory=list)
     overtakes: list[dict[str, Any]] = field(default_factory=list)
+    #: passes from behind that do not end clearly ahead (who, whom, side, t, end_gap)
+    draws_level: list[dict[str, Any]] = field(default_factory=list)
     min_distance: float | None = None
     min_distance_pair: list[str] = field(default_factory=list)
     min_distance_t: float | None = None
@@ -48,6 +92,7 @@ class BehaviourSummary:
             "order_at_end": list(self.order_at_end),
             "lane_changes": list(self.lane_changes),
             "overtakes": list(self.overtakes),
+            "draws_level": list(self.draws_level),
             "min_distance": self.min_distance,
             "min_distance_pair": list(self.min_distance_pair),
             "min_distance_t": self.min_distance_t,
@@ -76,6 +121,12 @@ class BehaviourSummary:
         for ov in self.overtakes:
             lines.append(
                 f"{ov['who']} overtakes {ov['whom']} on the {ov['side']} at t = {ov['t']:.1f} s."
+            )
+        for lv in self.draws_level:
+            lines.append(
+                f"{lv['who']} draws level with {lv['whom']} on the {lv['side']} at "
+                f"t = {lv['t']:.1f} s but does not get clearly ahead (gap {lv['end_gap']:.2f} m "
+                "at the end)."
             )
         if not self.overtakes and len(self.order_at_end) > 1:
             lines.append("Nobody overtakes anybody.")
@@ -138,10 +189,8 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
     players = result.players
     X = np.stack([result.states[p] for p in players])
     U = np.stack([result.controls[p] for p in players])
-    game = _LightGame(scenario, result.dt, X.shape[1])
-    from gamellm.games.trajectory.validate import fine_positions
-
-    fine = fine_positions(game, X, U, SUBSTEPS)  # type: ignore[arg-type]
+    game = GameLayout(scenario, dt=result.dt, horizon=X.shape[1])
+    fine = fine_positions(game, X, U, SUBSTEPS)
     t = np.arange(fine.shape[1]) * (result.dt / SUBSTEPS)
     order = sorted(range(len(players)), key=lambda i: -fine[i, -1, 0])
     lanes = scenario.road.lanes
@@ -150,29 +199,14 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
         lane_changes.extend(_lane_changes(name, t, fine[i, :, 1], lanes))
     lane_changes.sort(key=lambda c: c["t"])
     overtakes: list[dict[str, Any]] = []
+    level: list[dict[str, Any]] = []
     for i, j in permutations(range(len(players)), 2):
-        rel = fine[i, :, 0] - fine[j, :, 0]
-        # i passes j: i goes from behind to ahead by more than a 1 cm dead band (so that two
-        # cars driving side by side do not "overtake" each other back and forth)
-        state = 0
-        last_cross = 0
-        for k in range(len(rel)):
-            if rel[k] > OVERTAKE_DEADBAND and state <= 0:
-                if state < 0:
-                    side = "left" if fine[i, last_cross, 1] > fine[j, last_cross, 1] else "right"
-                    overtakes.append(
-                        {
-                            "who": players[i],
-                            "whom": players[j],
-                            "side": side,
-                            "t": float(t[last_cross]),
-                        }
-                    )
-                state = 1
-            elif rel[k] < -OVERTAKE_DEADBAND:
-                state = -1
-            if k > 0 and rel[k - 1] < 0 <= rel[k]:
-                last_cross = k
+        moved = relative_pass(X[i], X[j], float(game.radii[i] + game.radii[j]), result.dt)
+        entry = {"who": players[i], "whom": players[j], "side": moved.side, "t": moved.t}
+        if moved.overtook:
+            overtakes.append(entry)
+        elif moved.starts_behind and moved.side is not None:
+            level.append({**entry, "end_gap": moved.end_gap})
     overtakes.sort(key=lambda o: o["t"])
     min_d: float | None = None
     pair: list[str] = []
@@ -199,12 +233,13 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
             "mean": float(v.mean()),
             "target": target,
         }
-    checks = check_between_knots(game, X, U, SUBSTEPS)  # type: ignore[arg-type]
+    checks = check_between_knots(game, X, U, SUBSTEPS)
     return BehaviourSummary(
         ahead_at_end=players[order[0]],
         order_at_end=[players[i] for i in order],
         lane_changes=lane_changes,
         overtakes=overtakes,
+        draws_level=sorted(level, key=lambda o: o["t"]),
         min_distance=min_d,
         min_distance_pair=pair,
         min_distance_t=min_t,
@@ -216,29 +251,3 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
         wall_violations=checks["wall_violations"],
         solved=bool(result.success),
     )
-
-
-class _LightGame:
-    """The attributes of TrajectoryGame the fine checks need, without the KKT pattern."""
-
-    def __init__(self, scenario: Scenario, dt: float, n_knots: int):
-        from gamellm.games.trajectory.dynamics import DYNAMICS
-
-        self.scenario = scenario
-        self.dt = dt
-        self.N = n_knots
-        self.T = n_knots - 1
-        self.M = len(scenario.players)
-        self.dynamics = DYNAMICS[scenario.dynamics]()
-        self.nx = self.dynamics.n_x
-        self.players = scenario.players
-        self.radii = np.array([p.radius for p in scenario.player_specs])
-
-    def edge_profile(self, which: str) -> tuple[np.ndarray, np.ndarray]:
-        road = self.scenario.road
-        points = road.lower_edge if which == "lower" else road.upper_edge
-        if points:
-            arr = np.array(points, dtype=float)
-            return arr[:, 0].copy(), arr[:, 1].copy()
-        wall = road.walls[0] if which == "lower" else road.walls[1]
-        return np.zeros(1), np.array([wall], dtype=float)

@@ -15,7 +15,7 @@ smoothing ε > 0 can replace the max(0, ·) switch of the car–car constraints.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,8 +23,8 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbsv
 
-if TYPE_CHECKING:
-    from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
+from gamellm.games.trajectory.constraints import Family
+from gamellm.games.trajectory.layout import CostArrays, GameLayout
 
 FloatArray = NDArray[np.float64]
 
@@ -55,9 +55,12 @@ class Evaluation:
 class KKTPattern:
     """Fixed sparsity pattern of the KKT Jacobian and the map from entry groups to CSC slots."""
 
-    def __init__(self, game: TrajectoryGame):
-        self.game = game
-        g = game
+    def __init__(self, layout: GameLayout, families: list[Family], con_slices: list[slice]) -> None:
+        self.layout = layout
+        self.families = families
+        self.con_slices = con_slices
+        self.kappa = np.concatenate([np.full(f.size, f.kappa) for f in families])
+        g = layout
         M, T, nx = g.M, g.T, g.nx
         rows: list[np.ndarray] = []
         cols: list[np.ndarray] = []
@@ -81,7 +84,7 @@ class KKTPattern:
         hc = np.broadcast_to(y_idx[:, :, None, :], (M, T, nx + g.nu, nx + g.nu))
         self.hess_keep = ((hr >= 0) & (hc >= 0)).ravel()
         add(hr.ravel()[self.hess_keep], hc.ravel()[self.hess_keep])  # −Σ ν ∇²f
-        for fam in g.families:
+        for fam in self.families:
             d = fam.deps
             add(d[:, :, None], d[:, None, :])  # constraint curvature ρ g gᵀ + λ̂ ∇²c
         all_r = np.concatenate(rows)
@@ -97,11 +100,15 @@ class KKTPattern:
             np.int32
         )
         self.smooth_slice = next(
-            (sl for f, sl in zip(g.families, g.con_slices, strict=True) if f.name == "collision"),
+            (
+                sl
+                for f, sl in zip(self.families, self.con_slices, strict=True)
+                if f.name == "collision"
+            ),
             slice(0, 0),
         )
         self.n_dyn_I = g.idx_nu.size
-        self.all_deps = np.concatenate([fam.deps.ravel() for fam in g.families])
+        self.all_deps = np.concatenate([fam.deps.ravel() for fam in self.families])
         self.constant_parts = [
             np.full(g.idx_nu.size, -1e-10),  # dual regularisation
             np.ones(2 * self.n_dyn_I),  # ∂D/∂x_{t+1} = I and its transpose
@@ -130,7 +137,7 @@ class KKTPattern:
         ``smoothing`` ε > 0 replaces max(0, s) in the penalty gradient by ½(s + √(s² + ε²)), so
         that Newton does not stall on the kink where a constraint switches on (ε → 0 over the
         outer iterations recovers the exact augmented Lagrangian)."""
-        g = self.game
+        g = self.layout
         X, U, NU = g.unpack(w, x0)
         F, A, B = g.dynamics.jacobians(X[:, :-1], U, g.dt)
         dyn = X[:, 1:] - F
@@ -145,7 +152,7 @@ class KKTPattern:
         res[g.idx_u] = gu
         cons = []
         c_parts = []
-        for fam in g.families:
+        for fam in self.families:
             c, grad, hess = fam.evaluate(X, U)
             k = fam.kappa
             cons.append((k * c, k * grad, None if hess is None else k * hess))
@@ -162,7 +169,7 @@ class KKTPattern:
             active[sl] = 0.5 * (1.0 + s_c / root)  # d lam_hat / d shifted, in (0, 1)
         weights = [
             (lam_hat[sl, None] * grad).ravel()
-            for (_, grad, _), sl in zip(cons, g.con_slices, strict=True)
+            for (_, grad, _), sl in zip(cons, self.con_slices, strict=True)
         ]
         res += np.bincount(self.all_deps, weights=np.concatenate(weights), minlength=g.n)
         res[g.idx_nu] = dyn
@@ -172,15 +179,15 @@ class KKTPattern:
     def linear_shift(self, ev: Evaluation, step: FloatArray, rho: float) -> FloatArray:
         """λ + ρκ(c + ∇cᵀ·step): the shifted constraints predicted by linearisation."""
         parts = []
-        for fam, (_, grad, _) in zip(self.game.families, ev.cons, strict=True):
+        for fam, (_, grad, _) in zip(self.families, ev.cons, strict=True):
             parts.append((grad * step[fam.deps]).sum(axis=1))
         return ev.shifted + rho * np.concatenate(parts)
 
     def penalty_force(self, ev: Evaluation, weights: FloatArray) -> FloatArray:
         """Σ_j weights_j κ∇c_j scattered into the unknown vector."""
-        g = self.game
+        g = self.layout
         deps, vals = [], []
-        for fam, (_, grad, _), sl in zip(g.families, ev.cons, g.con_slices, strict=True):
+        for fam, (_, grad, _), sl in zip(self.families, ev.cons, self.con_slices, strict=True):
             wj = weights[sl]
             if not wj.any():
                 continue
@@ -194,15 +201,15 @@ class KKTPattern:
         self, w: FloatArray, x0: FloatArray, lam: FloatArray, rho: float
     ) -> FloatArray:
         """λ + ρκc at unknowns w (positive = the penalty acts), without the rest of the residual."""
-        g = self.game
+        g = self.layout
         X, U, _ = g.unpack(w, x0)
-        c = np.concatenate([fam.evaluate(X, U)[0] for fam in g.families])
-        return lam + rho * g.kappa * c
+        c = np.concatenate([fam.evaluate(X, U)[0] for fam in self.families])
+        return lam + rho * self.kappa * c
 
     def solve(self, data: FloatArray, rhs: FloatArray, method: str = "banded") -> FloatArray:
         """Solve J·x = rhs for Jacobian nonzeros ``data``: banded LU (LAPACK dgbsv, O(n·b²)) or
         SuperLU on the CSC matrix. Raises np.linalg.LinAlgError on a singular matrix."""
-        n = self.game.n
+        n = self.layout.n
         if method == "splu":
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
@@ -233,7 +240,7 @@ class KKTPattern:
         optional active-set prediction, so that Newton "sees" constraints a full step would hit).
         """
         active_all = ev.active if active is None else active
-        g = self.game
+        g = self.layout
         hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
         hx[:, -1] = costs.qf
         hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
@@ -252,7 +259,7 @@ class KKTPattern:
             vB,
             -W.ravel()[self.hess_keep],
         ]
-        for (_, grad, hess), sl in zip(ev.cons, g.con_slices, strict=True):
+        for (_, grad, hess), sl in zip(ev.cons, self.con_slices, strict=True):
             act = active_all[sl]
             block = (rho * act)[:, None, None] * grad[:, :, None] * grad[:, None, :]
             if hess is not None:
@@ -264,5 +271,5 @@ class KKTPattern:
     def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
         data = self.jacobian(*args, **kwargs)
-        n = self.game.n
+        n = self.layout.n
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))

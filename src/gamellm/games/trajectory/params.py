@@ -13,12 +13,10 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from gamellm.errors import InputError
-
-if TYPE_CHECKING:
-    from gamellm.games.trajectory.scenario import Scenario
+from gamellm.games.trajectory.scenario import Scenario
 
 PARAM_FIELDS: tuple[str, ...] = (
     "target_speed",

@@ -1,23 +1,15 @@
-"""Driving scenarios as YAML files: road, players, obstacles, bounds; validated on load.
+"""Driving scenarios as data: road, players, obstacles, bounds (validated by `loading`).
 
-A scenario is either the name of a file shipped in ``gamellm/data/scenarios`` (``highway``,
-``b1``, ``b3``) or a path. Every problem in a file is reported as an `InputError` naming the
-field (``players[1].x0: expected 4 numbers``) so that the CLI can print one line and exit 2.
-Cars drive towards +x; "left" is +y.
+Cars drive towards +x; "left" is +y. `loading.load_scenario` reads and validates YAML files.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from importlib import resources
-from itertools import pairwise
-from pathlib import Path
 from typing import Any
 
-import yaml
-
-from gamellm.errors import InputError
+import numpy as np
+from numpy.typing import NDArray
 
 DEFAULT_CONTROL_BOUNDS: dict[str, tuple[float, float]] = {
     "steer": (-2.0, 2.0),  # rad/s
@@ -51,6 +43,22 @@ class Road:
     def lane_of(self, y: float) -> str:
         """Name of the lane whose centre is nearest to ``y``."""
         return min(self.lanes, key=lambda name: abs(self.lanes[name] - y))
+
+    def edge_profile(self, which: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Polyline (xs, ys) of the "lower" or "upper" edge (one point = straight wall)."""
+        points = self.lower_edge if which == "lower" else self.upper_edge
+        if points:
+            arr = np.array(points, dtype=float)
+            return arr[:, 0].copy(), arr[:, 1].copy()
+        wall = self.walls[0] if which == "lower" else self.walls[1]
+        return np.zeros(1), np.array([wall], dtype=float)
+
+    def edge_y(self, which: str, px: NDArray[np.float64]) -> NDArray[np.float64]:
+        """y of the "lower" or "upper" edge at each x in ``px`` (constant outside its range)."""
+        xs, ys = self.edge_profile(which)
+        if xs.size > 1:
+            return np.interp(px, xs, ys)
+        return np.full_like(np.asarray(px, dtype=float), ys[0])
 
 
 @dataclass(frozen=True)
@@ -91,210 +99,3 @@ class Scenario:
             if spec.name == name:
                 return spec
         raise KeyError(name)
-
-
-def _scenario_dir() -> Path:
-    return Path(str(resources.files("gamellm") / "data" / "scenarios"))
-
-
-def list_scenarios() -> list[str]:
-    """Names of the scenarios shipped with gamellm."""
-    return sorted(p.stem for p in _scenario_dir().glob("*.yaml"))
-
-
-def _number(value: Any, where: str, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where}: expected a number, got {value!r}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise InputError(f"{where}: expected a finite number, got {value!r}")
-    if positive and out <= 0:
-        raise InputError(f"{where}: must be > 0, got {value!r}")
-    return out
-
-
-def _pair(value: Any, where: str) -> tuple[float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise InputError(f"{where}: expected a list of 2 numbers, got {value!r}")
-    lo, hi = (_number(v, f"{where}[{i}]") for i, v in enumerate(value))
-    if lo >= hi:
-        raise InputError(f"{where}: lower bound {lo} must be below upper bound {hi}")
-    return lo, hi
-
-
-def _edge(value: Any, where: str) -> tuple[tuple[float, float], ...]:
-    if value is None:
-        return ()
-    if not isinstance(value, list) or len(value) < 2:
-        raise InputError(f"{where}: expected a list of at least 2 [x, y] points")
-    points: list[tuple[float, float]] = []
-    for i, point in enumerate(value):
-        if not isinstance(point, list | tuple) or len(point) != 2:
-            raise InputError(f"{where}[{i}]: expected [x, y], got {point!r}")
-        points.append(
-            (_number(point[0], f"{where}[{i}][0]"), _number(point[1], f"{where}[{i}][1]"))
-        )
-    xs = [p[0] for p in points]
-    if any(b <= a for a, b in pairwise(xs)):
-        raise InputError(f"{where}: x coordinates must increase strictly")
-    return tuple(points)
-
-
-def _road(data: Any) -> Road:
-    if not isinstance(data, dict):
-        raise InputError("road: expected a mapping with lanes, walls, speed_limits")
-    lanes_raw = data.get("lanes")
-    if not isinstance(lanes_raw, dict) or not lanes_raw:
-        raise InputError("road.lanes: expected a mapping lane name -> centre y")
-    lanes = {str(k): _number(v, f"road.lanes.{k}") for k, v in lanes_raw.items()}
-    if "walls" not in data:
-        raise InputError("road.walls: missing (expected [y_low, y_high])")
-    walls = _pair(data["walls"], "road.walls")
-    speed_limits = _pair(data.get("speed_limits", [0.0, 2.0]), "road.speed_limits")
-    for name, y in lanes.items():
-        if not walls[0] < y < walls[1]:
-            raise InputError(f"road.lanes.{name}: centre {y} lies outside road.walls {list(walls)}")
-    return Road(
-        lanes=lanes,
-        walls=walls,
-        speed_limits=speed_limits,
-        lower_edge=_edge(data.get("lower_edge"), "road.lower_edge"),
-        upper_edge=_edge(data.get("upper_edge"), "road.upper_edge"),
-    )
-
-
-def _players(data: Any, road: Road) -> tuple[PlayerSpec, ...]:
-    if not isinstance(data, list) or not data:
-        raise InputError("players: expected a non-empty list of players")
-    specs: list[PlayerSpec] = []
-    seen: set[str] = set()
-    for i, item in enumerate(data):
-        where = f"players[{i}]"
-        if not isinstance(item, dict):
-            raise InputError(f"{where}: expected a mapping with name, x0, radius")
-        name = item.get("name")
-        if not isinstance(name, str) or not name.strip():
-            raise InputError(f"{where}.name: expected a non-empty string")
-        if name in seen:
-            raise InputError(f"{where}.name: duplicate player name {name!r}")
-        seen.add(name)
-        x0 = item.get("x0")
-        if not isinstance(x0, list | tuple) or len(x0) != 4:
-            raise InputError(f"{where}.x0: expected 4 numbers [px, py, heading, speed], got {x0!r}")
-        x0_vals = tuple(_number(v, f"{where}.x0[{j}]") for j, v in enumerate(x0))
-        radius = _number(item.get("radius", 0.08), f"{where}.radius", positive=True)
-        params = item.get("params", {}) or {}
-        if not isinstance(params, dict):
-            raise InputError(f"{where}.params: expected a mapping of parameter -> value")
-        color = item.get("color")
-        if color is not None and not isinstance(color, str):
-            raise InputError(f"{where}.color: expected a colour name string")
-        specs.append(PlayerSpec(name, x0_vals, radius, dict(params), color))  # type: ignore[arg-type]
-    return tuple(specs)
-
-
-def _obstacles(data: Any) -> tuple[Obstacle, ...]:
-    if data is None:
-        return ()
-    if not isinstance(data, list):
-        raise InputError("obstacles: expected a list of {x, y, radius}")
-    out = []
-    for i, item in enumerate(data):
-        if not isinstance(item, dict):
-            raise InputError(f"obstacles[{i}]: expected a mapping with x, y, radius")
-        out.append(
-            Obstacle(
-                _number(item.get("x"), f"obstacles[{i}].x"),
-                _number(item.get("y"), f"obstacles[{i}].y"),
-                _number(item.get("radius"), f"obstacles[{i}].radius", positive=True),
-            )
-        )
-    return tuple(out)
-
-
-def _control_bounds(data: Any) -> dict[str, tuple[float, float]]:
-    bounds = dict(DEFAULT_CONTROL_BOUNDS)
-    if data is None:
-        return bounds
-    if not isinstance(data, dict):
-        raise InputError("control_bounds: expected a mapping {steer: [lo, hi], accel: [lo, hi]}")
-    for key, value in data.items():
-        if key not in bounds:
-            raise InputError(f"control_bounds.{key}: unknown control (known: steer, accel)")
-        bounds[key] = _pair(value, f"control_bounds.{key}")
-    return bounds
-
-
-def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
-    """Validate a scenario mapping (as read from YAML) and build a `Scenario`."""
-    # local import: params imports Scenario types from here
-    from gamellm.games.trajectory.params import validate_params
-
-    if not isinstance(data, dict):
-        raise InputError(f"{source}: expected a YAML mapping at the top level")
-    name = data.get("name", Path(source).stem)
-    if not isinstance(name, str):
-        raise InputError("name: expected a string")
-    dt = _number(data.get("dt"), "dt", positive=True)
-    horizon = data.get("horizon")
-    if isinstance(horizon, bool) or not isinstance(horizon, int) or not 2 <= horizon <= 400:
-        raise InputError(
-            f"horizon: expected an integer number of knots in [2, 400], got {horizon!r}"
-        )
-    dynamics = data.get("dynamics", "unicycle")
-    from gamellm.games.trajectory.dynamics import DYNAMICS
-
-    if dynamics not in DYNAMICS:
-        raise InputError(f"dynamics: unknown model {dynamics!r} (known: {', '.join(DYNAMICS)})")
-    road = _road(data.get("road"))
-    players = _players(data.get("players"), road)
-    solver = data.get("solver", {}) or {}
-    if not isinstance(solver, dict):
-        raise InputError("solver: expected a mapping of solver options")
-    scenario = Scenario(
-        name=name,
-        dt=dt,
-        horizon=horizon,
-        road=road,
-        player_specs=players,
-        obstacles=_obstacles(data.get("obstacles")),
-        control_bounds=_control_bounds(data.get("control_bounds")),
-        dynamics=dynamics,
-        solver=dict(solver),
-        raw=data,
-        source=source,
-    )
-    # the players' own parameters must pass the same checks as a --params file
-    validate_params({}, scenario)
-    from gamellm.games.trajectory.solver import SolverOptions
-
-    SolverOptions.from_mapping(scenario.solver)  # unknown or nonsense options fail on load
-    return scenario
-
-
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a shipped scenario by name or a YAML file by path; InputError on any bad field."""
-    text_path = Path(name_or_path)
-    shipped = _scenario_dir() / text_path.name
-    if text_path.exists():
-        path = text_path
-    elif text_path.suffix in {".yaml", ".yml"}:
-        path = shipped if shipped.exists() and text_path.name == str(name_or_path) else text_path
-    else:
-        path = _scenario_dir() / f"{name_or_path}.yaml"
-        if not path.exists():
-            known = ", ".join(list_scenarios())
-            raise InputError(
-                f"scenario: no file or shipped scenario {str(name_or_path)!r} (shipped: {known})"
-            )
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"scenario: cannot read {path}: {exc.strerror or exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"scenario: {path.name} is not valid YAML{at}") from None
-    return scenario_from_dict(data, source=str(path))

@@ -22,8 +22,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory.constraints import PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
+from gamellm.games.trajectory.options import SolverOptions
 from gamellm.games.trajectory.validate import check_between_knots, check_initial_state
 
 FloatArray = NDArray[np.float64]
@@ -31,72 +33,6 @@ FloatArray = NDArray[np.float64]
 _DEBUG = bool(os.environ.get("GAMELLM_TRAJ_DEBUG"))
 LAMBDA_MAX = 1e7
 RHO_MAX = 1e7
-
-
-@dataclass(frozen=True)
-class SolverOptions:
-    """Tolerances and iteration limits (ALGAMES's scheme; 40 inner iterations instead of 20)."""
-
-    tol: float = 1e-3
-    max_outer: int = 7
-    max_inner: int = 40
-    rho0: float = 1.0
-    rho_growth: float = 10.0
-    reg0: float = 1e-4
-    reg_growth: float = 1.6
-    max_backtracks: int = 12
-    #: re-solve the Newton system up to this many times with the constraints a full step would
-    #: switch on (primal-dual active-set prediction); off by default, it did not pay off here
-    active_predictions: int = 0
-    smoothing0: float = 0.0  # ε of the smoothed penalty switch at the first outer iteration
-    smoothing_decay: float = 0.1
-    #: option overrides tried in turn, each from a cold start, when an attempt fails
-    retries: tuple[tuple[tuple[str, float], ...], ...] = (
-        (("smoothing0", 0.1), ("stall_window", 1000)),
-        (("smoothing0", 0.3), ("stall_window", 1000)),
-    )
-    linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
-    armijo: float = 1e-4
-    #: the inner loop stops early when the merit fell by less than stall_decrease (relative)
-    #: over the last stall_window Newton steps
-    stall_window: int = 12
-    stall_decrease: float = 0.01
-    #: inner-loop residual tolerance at the first outer iteration, ×0.1 per outer, ≥ tol
-    inner_tol0: float = 1e-3
-    between_knot_substeps: int = 10
-    between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
-
-    @classmethod
-    def from_mapping(cls, data: dict[str, Any] | None) -> SolverOptions:
-        """Options from a scenario's ``solver`` section (unknown keys are an InputError)."""
-        from gamellm.errors import InputError
-
-        if not data:
-            return cls()
-        defaults = cls()
-        known = {
-            k
-            for k in cls.__dataclass_fields__
-            if isinstance(getattr(defaults, k), int | float)
-            and not isinstance(getattr(defaults, k), bool)
-        }
-        for key, value in data.items():
-            if key not in known:
-                raise InputError(
-                    f"solver.{key}: unknown solver option (known: {', '.join(sorted(known))})"
-                )
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not np.isfinite(value)
-                or value <= 0
-            ):
-                raise InputError(f"solver.{key}: expected a positive number, got {value!r}")
-        typed = {
-            k: (int(v) if isinstance(getattr(defaults, k), int) else float(v))
-            for k, v in data.items()
-        }
-        return cls(**typed)
 
 
 @dataclass
@@ -511,7 +447,7 @@ def _line_search(
     for _ in range(opts.max_backtracks):
         w_trial = w + alpha * step
         trial = pattern.evaluate(w_trial, x0, costs, lam, rho, eps)
-        if _passes_through(pattern.game, ev.X, trial.X):
+        if _passes_through(pattern.families[0], ev.X, trial.X):
             alpha *= 0.5
             continue
         merit = trial.merit
@@ -525,14 +461,13 @@ def _line_search(
     return best
 
 
-def _passes_through(game: TrajectoryGame, X_old: FloatArray, X_new: FloatArray) -> bool:
+def _passes_through(fam: Any, X_old: FloatArray, X_new: FloatArray) -> bool:
     """True if a step moves one car *through* another: at some knot the two overlap laterally
     before and after, yet their longitudinal order flips. Overtaking needs a lateral move first;
-    the augmented Lagrangian alone would happily tunnel (cheap at small ρ, then locked in)."""
-    pairs = getattr(game.families[0], "pi", None)
-    if pairs is None:
+    the augmented Lagrangian alone would happily tunnel (cheap at small ρ, then locked in).
+    ``fam`` is the first constraint family, the car–car one when there are several cars."""
+    if not isinstance(fam, PairCollision):
         return False
-    fam = game.families[0]
     reach = fam.R  # (P, 1)
     dx_old = X_old[fam.pi, 1:, 0] - X_old[fam.pj, 1:, 0]
     dx_new = X_new[fam.pi, 1:, 0] - X_new[fam.pj, 1:, 0]
@@ -611,7 +546,6 @@ def _result(
 
 
 __all__ = [
-    "SolverOptions",
     "TrajectoryResult",
     "WarmStart",
     "shift_warm_start",

@@ -9,18 +9,17 @@ and road edges there.
 from __future__ import annotations
 
 from itertools import combinations
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-if TYPE_CHECKING:
-    from gamellm.games.trajectory.game import TrajectoryGame
+from gamellm.games.trajectory.layout import GameLayout
 
 FloatArray = NDArray[np.float64]
 
 
-def fine_positions(game: TrajectoryGame, X: FloatArray, U: FloatArray, substeps: int) -> FloatArray:
+def fine_positions(game: GameLayout, X: FloatArray, U: FloatArray, substeps: int) -> FloatArray:
     """States on a grid of ``substeps`` points per step: (M, T*substeps + 1, 4)."""
     h = game.dt / substeps
     M, T = game.M, game.T
@@ -33,15 +32,12 @@ def fine_positions(game: TrajectoryGame, X: FloatArray, U: FloatArray, substeps:
     return np.concatenate([fine, X[:, -1:]], axis=1)
 
 
-def _edge_y(game: TrajectoryGame, px: FloatArray) -> tuple[FloatArray, FloatArray]:
-    lo_x, lo_y = game.edge_profile("lower")
-    hi_x, hi_y = game.edge_profile("upper")
-    lo = np.interp(px, lo_x, lo_y) if lo_x.size > 1 else np.full_like(px, lo_y[0])
-    hi = np.interp(px, hi_x, hi_y) if hi_x.size > 1 else np.full_like(px, hi_y[0])
-    return lo, hi
+def _edge_y(game: GameLayout, px: FloatArray) -> tuple[FloatArray, FloatArray]:
+    road = game.scenario.road
+    return road.edge_y("lower", px), road.edge_y("upper", px)
 
 
-def check_initial_state(game: TrajectoryGame, x0: FloatArray, tol: float = 1e-3) -> str:
+def check_initial_state(game: GameLayout, x0: FloatArray, tol: float = 1e-3) -> str:
     """Empty string when x0 satisfies every constraint up to ``tol`` (the solver's tolerance, so
     that a receding-horizon step may start from a solution that touches a constraint), else a
     description of the first problem."""
@@ -74,7 +70,7 @@ def check_initial_state(game: TrajectoryGame, x0: FloatArray, tol: float = 1e-3)
 
 
 def check_between_knots(
-    game: TrajectoryGame, X: FloatArray, U: FloatArray, substeps: int = 10, tol: float = 5e-3
+    game: GameLayout, X: FloatArray, U: FloatArray, substeps: int = 10, tol: float = 5e-3
 ) -> dict[str, Any]:
     """Overlaps on a fine re-integration: cars with each other, obstacles and road edges."""
     fine = fine_positions(game, X, U, substeps)

@@ -12,7 +12,7 @@ import pytest
 from gamellm.cli import main
 from gamellm.games import pygambit_available
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GAMELLM = Path(sys.executable).with_name("gamellm")
 HEAD = '{"players": ["A", "B"], '  # start of the bad game files below
 

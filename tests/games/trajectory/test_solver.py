@@ -17,7 +17,7 @@ from gamellm.games.trajectory import (
     summarize_behaviour,
 )
 from gamellm.games.trajectory.dynamics import Dynamics, Unicycle
-from gamellm.games.trajectory.scenario import scenario_from_dict
+from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.solver import cold_start
 from gamellm.games.trajectory.validate import check_between_knots
 
@@ -186,19 +186,40 @@ def test_highway_no_overtake_green_stays_behind_without_collision(highway):
     assert (res.states["Green"][:, 0] < res.states["Red"][:, 0]).all()
 
 
-def test_highway_overtake_on_the_right(highway):
+def test_highway_pass_on_the_right_is_not_yet_an_overtake(highway):
+    """In the 2 s highway game Green draws level on the right but ends only 7 cm ahead: by the
+    one definition of overtaking (ends ahead by more than both radii) that is no overtake."""
     sc, game = highway
     res = solve_game(game, OVERTAKE_RIGHT)
     assert res.success, res.message
     _check_feasible(game, res)
     summary = summarize_behaviour(res, sc)
     assert res.between_knots["collisions"] == []
-    assert [(o["who"], o["whom"], o["side"]) for o in summary.overtakes] == [
+    assert summary.overtakes == []
+    assert [(o["who"], o["whom"], o["side"]) for o in summary.draws_level] == [
         ("Green", "Red", "right")
     ]
     assert summary.lanes_at_end == {"Red": "left", "Green": "right"}
     assert any(c["who"] == "Green" and c["side"] == "right" for c in summary.lane_changes)
+    assert "Green draws level with Red on the right" in summary.text()
+
+
+def test_overtake_in_a_longer_game_agrees_with_the_expectation_check():
+    sc = load_scenario("tune_force_overtake")
+    res = solve_game(TrajectoryGame(sc), OVERTAKE_RIGHT)
+    assert res.success, res.message
+    summary = summarize_behaviour(res, sc)
+    assert [(o["who"], o["whom"], o["side"]) for o in summary.overtakes] == [
+        ("Green", "Red", "right")
+    ]
     assert "Green overtakes Red on the right" in summary.text()
+    from gamellm.design.expectations import check_expectation, parse_expectation
+    from gamellm.design.tuner_scene import motion_of
+
+    conditions = parse_expectation(
+        {"overtake": {"who": "Green", "whom": "Red", "side": "right"}}, sc.players, sc.road.lanes
+    )
+    assert check_expectation(conditions, motion_of(res, sc)).ok
 
 
 def test_b3_merge_solves():

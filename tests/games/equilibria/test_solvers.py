@@ -24,7 +24,7 @@ from gamellm.games import (
 )
 from gamellm.games.equilibria.result import NONE_EXISTS, NOT_FOUND
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 needs_gambit = pytest.mark.skipif(not pygambit_available(), reason="pygambit not installed")
 
 

@@ -1,62 +1,28 @@
-"""Normal-form games: labelled players and actions, payoffs as an `(n_players, A1, ..., AN)` array.
+"""`NormalFormGame`: labelled players and actions, payoffs as an `(n_players, A1, ..., AN)` array.
 
-A `NormalFormGame` is immutable and validated on construction, so every solver can trust it.
-It is built from arrays, from the JSON/YAML game file format, or from a table of joint-action rows
-(what a language model returns when it scores each joint action). Conversions to and from nashpy
-and pygambit are one call each; both libraries are optional imports.
+A game is immutable and validated on construction, so every solver can trust it. It is built from
+arrays, from a game file (`io`), from a table of joint-action rows (what a language model returns
+when it scores each joint action), or from nashpy / pygambit (`interop`).
 """
 
 from __future__ import annotations
 
-import importlib.util
-import io
 import itertools
-import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gamellm.errors import InputError
+from gamellm.games.normal_form import interop
+from gamellm.games.normal_form.io import GameParts, game_dict, parts_from_dict, read_game_file
+from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
 
-Profile = Sequence[np.ndarray]
-
-
-def _label_list(field: str, labels: Any) -> tuple[str, ...]:
-    """Validate a list of labels: non-empty strings (numbers are accepted), unique."""
-    if isinstance(labels, str | bytes) or not isinstance(labels, Sequence):
-        raise InputError(f"{field}: expected a list of labels, got {type(labels).__name__}")
-    out: list[str] = []
-    for k, label in enumerate(labels):
-        if isinstance(label, bool) or not isinstance(label, str | int | float):
-            raise InputError(f"{field}[{k}]: expected a string label, got {type(label).__name__}")
-        text = str(label).strip()
-        if not text:
-            raise InputError(f"{field}[{k}]: empty label")
-        if text in out:
-            raise InputError(f"{field}: duplicate label {text!r}")
-        out.append(text)
-    return tuple(out)
-
-
-def _first_bad_index(arr: np.ndarray) -> tuple[int, ...]:
-    """Index of the first non-finite entry of `arr` (which must have one)."""
-    return tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-
-
-def _as_float_array(field: str, value: Any) -> np.ndarray:
-    """Convert nested lists to a float array with errors that name the field."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{field}: not a rectangular array of numbers ({exc})") from None
-    if arr.dtype == object:
-        raise InputError(f"{field}: not a rectangular array of numbers")
-    return arr
+Profile = Sequence[NDArray[np.float64]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,7 +47,7 @@ class NormalFormGame:
         payoffs: Any,
         name: str = "",
     ) -> None:
-        players_t = _label_list("players", players)
+        players_t = label_list("players", players)
         if len(players_t) < 2:
             raise InputError(f"players: a game needs at least 2 players, got {len(players_t)}")
         if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
@@ -93,18 +59,18 @@ class NormalFormGame:
             )
         actions_t = []
         for i, acts in enumerate(actions):
-            labels = _label_list(f"actions[{i}] ({players_t[i]})", acts)
+            labels = label_list(f"actions[{i}] ({players_t[i]})", acts)
             if not labels:
                 raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
             actions_t.append(labels)
-        arr = _as_float_array("payoffs", payoffs)
+        arr = float_array("payoffs", payoffs)
         shape = (len(players_t), *(len(a) for a in actions_t))
         if arr.shape != shape:
             raise InputError(
                 f"payoffs: expected shape {shape} from players/actions, got {arr.shape}"
             )
         if not np.all(np.isfinite(arr)):
-            idx = _first_bad_index(arr)
+            idx = first_bad_index(arr)
             raise InputError(
                 f"payoffs[{players_t[idx[0]]}][{']['.join(map(str, idx[1:]))}]: "
                 f"not a finite number ({arr[idx]})"
@@ -201,7 +167,7 @@ class NormalFormGame:
             raise InputError(f"profile: expected {self.n_players} strategies, got {len(profile)}")
         out = []
         for i, s in enumerate(profile):
-            arr = _as_float_array(f"profile[{self.players[i]}]", s)
+            arr = float_array(f"profile[{self.players[i]}]", s)
             if arr.shape != (self.shape[i],):
                 raise InputError(
                     f"profile[{self.players[i]}]: expected {self.shape[i]} probabilities, "
@@ -264,9 +230,9 @@ class NormalFormGame:
         Labels default to `P1, P2, ...` and `a1, a2, ...` per player.
         """
         if len(matrices) == 1:
-            stacked = _as_float_array("payoffs", matrices[0])
+            stacked = float_array("payoffs", matrices[0])
         else:
-            arrays = [_as_float_array(f"payoffs[{k}]", m) for k, m in enumerate(matrices)]
+            arrays = [float_array(f"payoffs[{k}]", m) for k, m in enumerate(matrices)]
             shapes = {a.shape for a in arrays}
             if len(shapes) != 1:
                 raise InputError(f"payoffs: the players' arrays differ in shape: {sorted(shapes)}")
@@ -284,107 +250,19 @@ class NormalFormGame:
         return cls(players, actions, stacked, name=name)
 
     @classmethod
+    def from_parts(cls, parts: GameParts) -> NormalFormGame:
+        """Build from what a game-file reader returns."""
+        return cls(parts.players, parts.actions, parts.payoffs, name=parts.name)
+
+    @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> NormalFormGame:
         """Build from the game-file structure: players, actions, payoffs (by player or in order)."""
-        if not isinstance(data, Mapping):
-            raise InputError(
-                f"game: expected an object with players/actions/payoffs, got {type(data).__name__}"
-            )
-        for key in ("players", "actions", "payoffs"):
-            if key not in data:
-                raise InputError(f"{key}: missing field")
-        players = _label_list("players", data["players"])
-        if len(players) < 2:
-            raise InputError(f"players: a game needs at least 2 players, got {len(players)}")
-        actions = data["actions"]
-        if isinstance(actions, Mapping):  # {player: [actions]} is accepted as well
-            unknown = [p for p in actions if str(p) not in players]
-            if unknown:
-                raise InputError(f"actions: unknown player {unknown[0]!r}")
-            missing = [p for p in players if p not in actions]
-            if missing:
-                raise InputError(f"actions: no action list for player {missing[0]!r}")
-            actions = [actions[p] for p in players]
-        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
-            raise InputError("actions: expected one list of action labels per player")
-        if len(actions) != len(players):
-            raise InputError(
-                f"actions: expected {len(players)} action lists (one per player), "
-                f"got {len(actions)}"
-            )
-        for i, acts in enumerate(actions):
-            if not _label_list(f"actions[{i}] ({players[i]})", acts):
-                raise InputError(f"actions[{i}] ({players[i]}): empty action list")
-        raw = data["payoffs"]
-        if isinstance(raw, Mapping):
-            unknown = [p for p in raw if str(p) not in players]
-            if unknown:
-                raise InputError(
-                    f"payoffs: unknown player {unknown[0]!r} (players: {', '.join(players)})"
-                )
-            missing = [p for p in players if p not in raw]
-            if missing:
-                raise InputError(f"payoffs: no payoffs for player {missing[0]!r}")
-            per_player = [raw[p] for p in players]
-        elif isinstance(raw, Sequence) and not isinstance(raw, str | bytes):
-            if len(raw) != len(players):
-                raise InputError(
-                    f"payoffs: expected one array per player ({len(players)}), got {len(raw)}"
-                )
-            per_player = list(raw)
-        else:
-            raise InputError("payoffs: expected {player: nested list} or a list in player order")
-        shape = tuple(len(a) for a in actions)
-        arrays = []
-        for p, value in zip(players, per_player, strict=True):
-            arr = _as_float_array(f"payoffs.{p}", value)
-            if arr.shape != shape:
-                raise InputError(
-                    f"payoffs.{p}: expected shape {shape} from actions, got {arr.shape}"
-                )
-            if not np.all(np.isfinite(arr)):
-                idx = _first_bad_index(arr)
-                raise InputError(
-                    f"payoffs.{p}[{']['.join(map(str, idx))}]: not a finite number ({arr[idx]})"
-                )
-            arrays.append(arr)
-        name = data.get("name", "")
-        return cls(players, actions, np.stack(arrays), name=str(name) if name is not None else "")
+        return cls.from_parts(parts_from_dict(data))
 
     @classmethod
     def from_file(cls, path: str | Path) -> NormalFormGame:
         """Read a game file (JSON, or YAML by extension `.yaml`/`.yml`)."""
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise InputError(
-                f"game file {str(path)!r}: cannot read ({exc.strerror or exc})"
-            ) from None
-        except UnicodeDecodeError:
-            raise InputError(f"game file {str(path)!r}: not UTF-8 text") from None
-        if path.suffix.lower() in (".yaml", ".yml"):
-            import yaml
-
-            try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError as exc:
-                line = getattr(getattr(exc, "problem_mark", None), "line", None)
-                where = f" at line {line + 1}" if line is not None else ""
-                raise InputError(f"game file {str(path)!r}: invalid YAML{where}") from None
-        else:
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError as exc:
-                raise InputError(
-                    f"game file {str(path)!r}: invalid JSON at line {exc.lineno} "
-                    f"column {exc.colno}: "
-                    f"{exc.msg}"
-                ) from None
-        game = cls.from_dict(data)
-        if not game.name:
-            object.__setattr__(game, "name", path.stem)
-        return game
+        return cls.from_parts(read_game_file(path))
 
     @classmethod
     def from_table(
@@ -400,7 +278,7 @@ class NormalFormGame:
         [v1, ..., vN]}`. Every joint action must appear exactly once: a missing or repeated joint
         action is an `InputError` (payoffs are never invented).
         """
-        players_t = _label_list("players", players)
+        players_t = label_list("players", players)
         if isinstance(actions, Mapping):
             missing = [p for p in players_t if p not in actions]
             if missing:
@@ -459,13 +337,7 @@ class NormalFormGame:
     # ----------------------------------------------------------------- export
     def to_dict(self) -> dict[str, Any]:
         """The game-file structure (payoffs keyed by player), ready for `json.dump`."""
-        out: dict[str, Any] = {}
-        if self.name:
-            out["name"] = self.name
-        out["players"] = list(self.players)
-        out["actions"] = [list(a) for a in self.actions]
-        out["payoffs"] = {p: self.payoffs[i].tolist() for i, p in enumerate(self.players)}
-        return out
+        return game_dict(self.players, self.actions, self.payoffs, self.name)
 
     def to_table(self) -> list[dict[str, Any]]:
         """One row per joint action: {"actions": {player: action}, "payoffs": {player: value}}."""
@@ -488,13 +360,7 @@ class NormalFormGame:
     # ----------------------------------------------------------------- nashpy / pygambit
     def to_nashpy(self) -> Any:
         """A `nashpy.Game` (two players only; nashpy is an optional dependency)."""
-        if self.n_players != 2:
-            raise InputError(f"to_nashpy: nashpy handles 2 players, this game has {self.n_players}")
-        try:
-            import nashpy
-        except ImportError:
-            raise InputError("to_nashpy: nashpy is not installed (pip install nashpy)") from None
-        return nashpy.Game(np.array(self.payoffs[0]), np.array(self.payoffs[1]))
+        return interop.nashpy_game(self.payoffs)
 
     @classmethod
     def from_nashpy(
@@ -511,58 +377,11 @@ class NormalFormGame:
     def to_pygambit(self, exact: bool = False) -> Any:
         """A `pygambit.StrategicGame` with the same labels (the optional `gambit` extra).
 
-        The payoffs travel as a Gambit `.nfg` text (far faster than `from_arrays` for large
-        games); with `exact=True` they become fractions, exact for short-decimal payoffs.
+        With `exact=True` the payoffs become fractions, exact for short-decimal payoffs.
         """
-        gbt = _import_pygambit("to_pygambit")
-        if exact:
-            to_fraction = np.vectorize(
-                lambda v: Fraction(v).limit_denominator(10**9), otypes=[object]
-            )
-            arrays = [to_fraction(np.array(self.payoffs[i])) for i in range(self.n_players)]
-            game = gbt.StrategicGame.from_arrays(*arrays, title=self.name or "gamellm game")
-        else:
-            game = gbt.read_nfg(io.StringIO(self._nfg_text()))
-        default_players = list(game.players)
-        game.relabel_players(dict(zip(default_players, self.players, strict=True)))
-        for i, player in enumerate(self.players):
-            default_actions = game.get_strategies(player)
-            game.relabel_strategies(
-                player, dict(zip(default_actions, self.actions[i], strict=True))
-            )
-        return game
-
-    def _nfg_text(self) -> str:
-        """Gambit's payoff-list `.nfg` format: the first player's action varies fastest."""
-        n = self.n_players
-        by_profile = np.moveaxis(np.asarray(self.payoffs), 0, -1)  # (A1, ..., AN, n)
-        by_profile = by_profile.transpose(*reversed(range(n)), n)  # C order: A1 fastest
-        body = " ".join(map(repr, by_profile.ravel().tolist()))
-        players = " ".join(f'"{k + 1}"' for k in range(n))
-        shape = " ".join(map(str, self.shape))
-        title = (self.name or "gamellm game").replace('"', "'")
-        return f'NFG 1 R "{title}" {{ {players} }} {{ {shape} }}\n\n{body}\n'
+        return interop.pygambit_game(self.players, self.actions, self.payoffs, self.name, exact)
 
     @classmethod
     def from_pygambit(cls, game: Any) -> NormalFormGame:
         """Build from a strategic-form pygambit game (labels kept)."""
-        players = [str(p) for p in game.players]
-        actions = [[str(s) for s in game.get_strategies(p)] for p in players]
-        arrays = [np.asarray(a, dtype=float) for a in game.to_arrays(dtype=float)]
-        return cls(players, actions, np.stack(arrays), name=str(game.title or ""))
-
-
-def _import_pygambit(what: str) -> Any:
-    """Import pygambit or raise an InputError saying how to install it."""
-    try:
-        import pygambit
-    except ImportError:
-        raise InputError(
-            f"{what}: pygambit is not installed (pip install 'gamellm[gambit]')"
-        ) from None
-    return pygambit
-
-
-def pygambit_available() -> bool:
-    """True when the optional pygambit package is installed (found without importing it)."""
-    return importlib.util.find_spec("pygambit") is not None
+        return cls.from_parts(interop.parts_from_pygambit(game))

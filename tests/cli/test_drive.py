@@ -45,7 +45,8 @@ def test_drive_params_overtake_and_png(capsys, tmp_path):
     code, out, _ = _run(capsys, "highway", "--params", str(params), "--plot", str(png), "--json")
     assert code == 0
     data = json.loads(out)
-    assert data["behaviour"]["overtakes"][0]["side"] == "right"
+    assert data["behaviour"]["overtakes"] == []  # 2 s: Green only draws level
+    assert data["behaviour"]["draws_level"][0]["side"] == "right"
     assert png.stat().st_size > 1000 and png.read_bytes()[:4] == b"\x89PNG"
 
 

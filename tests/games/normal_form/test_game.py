@@ -11,7 +11,7 @@ import pytest
 from gamellm import InputError, NormalFormGame
 from gamellm.games import pygambit_available
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 PD = {
     "players": ["Row", "Col"],
