@@ -52,8 +52,8 @@ def emit(**fields: Any) -> None:
 
 def decoder_cases() -> list[tuple[str, list[dict[str, str]], dict[str, Any]]]:
     """(name, messages, schema): a payoff table, and the cost tuner's two stages."""
-    from gamellm.design.tuner import scenario_goal
-    from gamellm.design.tuner_llm import LLMTuner
+    from gamellm.design.tuning.loop import scenario_goal
+    from gamellm.design.tuning.llm_tuner import LLMTuner
     from gamellm.games.trajectory import load_scenario
 
     scenario = load_scenario("tune_force_overtake")
@@ -105,7 +105,7 @@ def main() -> int:
         tokens = statistics.median(r.completion_tokens for r in warm)
 
         # Peer: the same request straight to llama-cpp-python, no client layer.
-        from gamellm.llm.decoding import grammar_friendly
+        from gamellm.llm.decoding.grammar import grammar_friendly
 
         raw_times = []
         for _ in range(max(1, args.repeats)):

@@ -1,8 +1,10 @@
-"""The `gamellm` command: one sub-command module per task, each a thin layer over the API.
+"""The `gamellm` command: one thin sub-command module per command, over the Python API.
 
 Each module in `COMMANDS` exposes `register(subparsers)`, which adds its parser and sets
-`func(args) -> int` as the handler. Exit codes: 0 done, 1 the run could not reach its result,
-2 a user mistake (one line on stderr, no traceback).
+`func(args) -> int` as the handler; every task known to the registry (the built-in ones,
+package entry points, $GAMELLM_TASKS) gets the one episodes command (`cli.episodes`).
+Exit codes: 0 done, 1 the run could not reach its result, 2 a user mistake (one line on stderr,
+no traceback).
 """
 
 from __future__ import annotations
@@ -13,13 +15,16 @@ import sys
 from collections.abc import Sequence
 
 from gamellm import __version__
+from gamellm.cli.episodes import register_task_command
 from gamellm.errors import InputError, RunError
+from gamellm.harness.registry import get_task, register_path, task_names
+from gamellm.tasks import BUILTIN_TASKS
 
-COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "transport", "poacher")
+COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Assemble the top-level parser from every registered command module."""
+    """Assemble the top-level parser: the command modules, then one episodes command per task."""
     parser = argparse.ArgumentParser(
         prog="gamellm",
         description="LLMs design game-theoretic objectives; solvers play the games.",
@@ -28,6 +33,17 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f"gamellm.cli.{name}").register(subparsers)
+    for name, path in BUILTIN_TASKS.items():
+        register_path(name, path)
+    for name in task_names():
+        if name in COMMANDS:
+            continue
+        try:
+            task = get_task(name)
+        except InputError as exc:
+            print(f"gamellm: warning: task {name!r} not loaded: {exc}", file=sys.stderr)
+            continue
+        register_task_command(subparsers, task)
     return parser
 
 

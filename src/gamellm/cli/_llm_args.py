@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from gamellm.cli._args import int_at_least
+from gamellm.argtypes import int_at_least
 from gamellm.llm import SPEC_HELP, LLMClient, make_client
 
 
@@ -37,7 +37,7 @@ def add_llm_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--max-calls",
         metavar="N",
-        type=int_at_least(1, 'max-calls'),
+        type=int_at_least(1, "max-calls"),
         default=None,
         help="stop cleanly before making more than N model calls",
     )
@@ -63,7 +63,7 @@ def llm_totals(client: LLMClient) -> dict[str, Any]:
 def report_llm(client: LLMClient) -> None:
     """Print the model totals line to stderr."""
     s = client.stats.as_dict()
-    hits = client.stats.cache_hits
+    hits = client.stats.cached
     print(
         f"llm {client.spec}: {s['calls']} call(s) ({hits} cached), "
         f"{s['retries']} retr{'y' if s['retries'] == 1 else 'ies'}, {s['failures']} failure(s), "

@@ -16,12 +16,21 @@ from typing import Any, TextIO
 
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, llm_totals, report_llm
 from gamellm.cli._output import emit_json, note
-from gamellm.design.tuner import ACCEPT, RETRY, STOP, Feedback, auto_feedback, scenario_goal, tune
-from gamellm.design.tuner_baseline import BaselineTuner
-from gamellm.design.tuner_llm import LLMTuner
-from gamellm.design.tuner_rundir import RoundRecord
+from gamellm.design.tuning.baseline import BaselineTuner
+from gamellm.design.tuning.llm_tuner import LLMTuner
+from gamellm.design.tuning.loop import (
+    ACCEPT,
+    RETRY,
+    STOP,
+    Feedback,
+    auto_feedback,
+    scenario_goal,
+    tune,
+)
+from gamellm.design.tuning.rundir import RoundRecord
 from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
+from gamellm.llm import resolve_spec
 
 
 def _rounds(text: str) -> int:
@@ -106,7 +115,10 @@ def human_feedback(stdin: TextIO = sys.stdin, stderr: TextIO = sys.stderr) -> An
             file=stderr,
             flush=True,
         )
-        line = stdin.readline()
+        try:
+            line = stdin.readline()
+        except (OSError, ValueError):  # no usable input stream: nobody is there to judge
+            line = ""
         if line == "":  # end of input: nobody is there to judge further rounds
             return Feedback(STOP, "end of input")
         text = line.strip()
@@ -149,7 +161,7 @@ def handle(args: argparse.Namespace) -> int:
         note(f"round {record.round}: {state}; files in {out / f'round_{record.round:02d}'}")
 
     settings = {
-        "model": getattr(client, "model", None),
+        "model": resolve_spec(args.model) if client is not None else None,
         "seed": args.seed,
         "temperature": args.temperature,
     }

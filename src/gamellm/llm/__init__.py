@@ -14,14 +14,24 @@ from gamellm.llm.errors import (
     LLMOutputError,
     LLMUnavailableError,
 )
-from gamellm.llm.spec import DEFAULT_SPEC, SPEC_HELP, ModelSpec, make_client, parse_spec
+from gamellm.llm.spec import (
+    DEFAULT_SPEC,
+    SPEC_HELP,
+    ModelSpec,
+    format_spec,
+    make_client,
+    parse_spec,
+    resolve_spec,
+)
 from gamellm.llm.structured import extract_json
-from gamellm.llm.types import STATS_KEYS, LLMResponse, LLMStats, Message, SamplingParams
+from gamellm.llm.types import LLMResponse, Message, SamplingParams
+from gamellm.llm.usage import STATS_KEYS, USAGE_KEYS, LLMStats, Usage
 
 __all__ = [
     "DEFAULT_SPEC",
     "SPEC_HELP",
     "STATS_KEYS",
+    "USAGE_KEYS",
     "CallBudgetExceeded",
     "LLMClient",
     "LLMConfigError",
@@ -32,7 +42,10 @@ __all__ = [
     "Message",
     "ModelSpec",
     "SamplingParams",
+    "Usage",
     "extract_json",
+    "format_spec",
     "make_client",
     "parse_spec",
+    "resolve_spec",
 ]

@@ -21,7 +21,8 @@ from gamellm.llm.structured import (
     schema_dict,
 )
 from gamellm.llm.transcript import Transcript
-from gamellm.llm.types import Backend, BackendReply, LLMResponse, LLMStats, Message, SamplingParams
+from gamellm.llm.types import Backend, BackendReply, LLMResponse, Message, SamplingParams
+from gamellm.llm.usage import LLMStats
 
 
 def _check_messages(messages: list[Message]) -> list[Message]:
@@ -100,7 +101,7 @@ class LLMClient:
                     f"--max-calls {self.max_calls} reached: stopping before call "
                     f"{self.stats.calls + 1} (raise --max-calls to continue)"
                 )
-            self.stats.add(calls=1)
+            self.stats.count(calls=1)
 
     def _log(self, **record: Any) -> None:
         if self.transcript is not None:
@@ -151,12 +152,12 @@ class LLMClient:
         reply = BackendReply(text="")
         for attempt in range(retries + 1):
             if attempt:
-                self.stats.add(retries=1)
+                self.stats.count(retries=1)
             attempt_started = time.perf_counter()
             try:
                 reply = self.backend.generate(conversation, schema_json, params)
             except Exception as exc:
-                self.stats.add(failures=1, latency_s=time.perf_counter() - attempt_started)
+                self.stats.count(failures=1, latency_s=time.perf_counter() - attempt_started)
                 self._log(
                     messages=conversation,
                     response=None,
@@ -169,7 +170,7 @@ class LLMClient:
             attempt_latency = time.perf_counter() - attempt_started
             prompt_tokens += reply.prompt_tokens
             completion_tokens += reply.completion_tokens
-            self.stats.add(
+            self.stats.count(
                 prompt_tokens=reply.prompt_tokens,
                 completion_tokens=reply.completion_tokens,
                 latency_s=attempt_latency,
@@ -217,7 +218,7 @@ class LLMClient:
                 completion_tokens=completion_tokens,
                 retries=attempt,
             )
-        self.stats.add(failures=1)
+        self.stats.count(failures=1)
         raise LLMOutputError(
             f"{self.model} gave no valid answer after {retries + 1} attempt(s): {errors[-1]}",
             raw_text=reply.text,
@@ -238,7 +239,7 @@ class LLMClient:
         except OutputRejected:
             return None
         latency = time.perf_counter() - started
-        self.stats.add(cache_hits=1, latency_s=latency)
+        self.stats.count(cached=1, latency_s=latency)
         self._log(
             messages=conversation,
             response=hit.text,

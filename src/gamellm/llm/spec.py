@@ -59,6 +59,21 @@ def parse_spec(spec: str | None) -> ModelSpec:
     raise LLMConfigError(f"{source} {spec!r}: unknown backend {kind!r}; {SPEC_HELP}")
 
 
+def format_spec(parsed: ModelSpec) -> str:
+    """The canonical spec string of a parsed spec (what run folders record)."""
+    text = parsed.kind + (f":{parsed.model}" if parsed.model else "")
+    return text + (f"@{parsed.base_url}" if parsed.base_url else "")
+
+
+def resolve_spec(spec: str | None) -> str:
+    """The model a spec means here and now: `spec`, else $GAMELLM_MODEL, else "local".
+
+    Run folders record this resolved form, so that a resume under another `GAMELLM_MODEL` is
+    recognised as a different run. Raises LLMConfigError if the spec is malformed.
+    """
+    return format_spec(parse_spec(spec))
+
+
 def make_backend(parsed: ModelSpec, replies: Sequence[Any] | None = None, **options: Any) -> Any:
     """Instantiate the backend for a parsed spec; options go to its constructor."""
     if parsed.kind == "scripted":

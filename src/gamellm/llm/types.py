@@ -2,20 +2,10 @@
 
 from __future__ import annotations
 
-import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 Message = dict[str, str]
-
-STATS_KEYS: tuple[str, ...] = (
-    "calls",
-    "retries",
-    "failures",
-    "prompt_tokens",
-    "completion_tokens",
-    "latency_s",
-)
 
 
 @dataclass(frozen=True)
@@ -56,34 +46,6 @@ class LLMResponse:
     prompt_tokens: int
     completion_tokens: int
     retries: int
-
-
-@dataclass
-class LLMStats:
-    """Per-client totals: calls (first attempts, cache hits included), re-prompts, answers that
-    never validated, tokens spent (cache hits spend none) and wall-clock latency."""
-
-    calls: int = 0
-    retries: int = 0
-    failures: int = 0
-    prompt_tokens: int = 0
-    completion_tokens: int = 0
-    latency_s: float = 0.0
-    cache_hits: int = 0
-    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
-
-    def add(self, **amounts: float) -> None:
-        """Add amounts to the named counters, atomically."""
-        with self._lock:
-            for name, amount in amounts.items():
-                setattr(self, name, getattr(self, name) + amount)
-
-    def as_dict(self) -> dict[str, Any]:
-        """The accounting keys every `--json` output carries under "llm"."""
-        with self._lock:
-            out: dict[str, Any] = {key: getattr(self, key) for key in STATS_KEYS}
-        out["latency_s"] = round(float(out["latency_s"]), 6)
-        return out
 
 
 class Backend(Protocol):

@@ -1,15 +1,36 @@
-"""gamellm.planners: per-decision policies sharing `planners.base.Planner`.
+"""gamellm.planners: task-neutral per-decision policies sharing `planners.base.Planner`.
 
-Generic: `RandomPlanner`, `DirectLLMPlanner`, `GameLLMPlanner` (they take a prompt adapter, so any
-task with discrete joint actions reuses them). Stop-the-Poacher specific: `HeuristicPlanner`
-(paper §4.2.3) and `RolloutPlanner` (`game-rollout`, simulated payoffs).
+`RandomPlanner`, `DirectLLMPlanner` and `GameLLMPlanner` take a task's prompt adapter, so any
+task with discrete joint actions reuses them; task-specific planners (heuristics, rollouts)
+live in their task's package.
 """
 
 from __future__ import annotations
 
-from gamellm.planners.base import JointAction, Planner
+from gamellm.planners.base import (
+    JointAction,
+    LegalActions,
+    Planner,
+    PromptAdapter,
+    is_privileged,
+)
 from gamellm.planners.direct_llm import DirectLLMPlanner
+from gamellm.planners.factory import GENERIC_PLANNERS, LLM_PLANNERS, make_generic_planner
 from gamellm.planners.game_llm import GameLLMPlanner
+from gamellm.planners.options import DesignOptions
 from gamellm.planners.random_planner import RandomPlanner
 
-__all__ = ["DirectLLMPlanner", "GameLLMPlanner", "JointAction", "Planner", "RandomPlanner"]
+__all__ = [
+    "GENERIC_PLANNERS",
+    "LLM_PLANNERS",
+    "DesignOptions",
+    "DirectLLMPlanner",
+    "GameLLMPlanner",
+    "JointAction",
+    "LegalActions",
+    "Planner",
+    "PromptAdapter",
+    "RandomPlanner",
+    "is_privileged",
+    "make_generic_planner",
+]

@@ -1,18 +1,25 @@
 """The one interface every per-decision planner implements, whatever the task.
 
-A planner sees the current observation (task-specific, typically the environment state plus a
-text description) and the legal actions of every agent that must decide now, and returns one
-action per agent. Planners that call a model report their usage through the LLM client they were
-given; planners that fail to reach a valid decision raise `gamellm.errors.RunError` (the harness
-records the episode as outcome `error`).
+A planner sees the team's observation (what the agents may know; never the simulator) and the
+legal actions of every agent that decides now, and returns one legal action per agent. Planners
+that call a model count what they spent in `usage` (a `gamellm.llm.Usage`); a planner that cannot
+reach a decision raises a `GameLLMError` (the harness records the episode as outcome `error`).
+
+A planner whose `privileged` attribute is true is a *reference*, not a competitor: the harness
+gives it the environment's full state (`env.state()`) instead of the observation. Such planners
+carry names that say so (e.g. `oracle`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
+from gamellm.design import DecisionPrompt
+
 JointAction = dict[str, str]
+LegalActions = Mapping[str, Sequence[str]]
+PromptAdapter = Callable[[Any, LegalActions], DecisionPrompt]
 
 
 @runtime_checkable
@@ -25,6 +32,11 @@ class Planner(Protocol):
         """Start a new episode; a planner with randomness reseeds itself from `seed`."""
         ...
 
-    def act(self, observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> JointAction:
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         """Return one legal action per agent listed in `legal_actions`."""
         ...
+
+
+def is_privileged(planner: Any) -> bool:
+    """True for a reference planner that is given the full state instead of the observation."""
+    return bool(getattr(planner, "privileged", False))

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from gamellm.design.payoff import CallRecord, DecisionPrompt, choose_directly
-from gamellm.planners.base import JointAction
-
-PromptAdapter = Callable[[Any, Mapping[str, Sequence[str]]], DecisionPrompt]
+from gamellm.design import choose_directly
+from gamellm.llm import Usage
+from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
 
 
 class DirectLLMPlanner:
@@ -19,11 +17,11 @@ class DirectLLMPlanner:
     def __init__(self, client: Any, adapter: PromptAdapter) -> None:
         self.client = client
         self.adapter = adapter
-        self.usage = CallRecord()
+        self.usage = Usage()
 
     def reset(self, seed: int) -> None:
-        self.usage = CallRecord()
+        self.usage = Usage()
 
-    def act(self, observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> JointAction:
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         prompt = self.adapter(observation, legal_actions)
-        return choose_directly(prompt, self.client, record=self.usage)
+        return choose_directly(prompt, self.client, usage=self.usage)

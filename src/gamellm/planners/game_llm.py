@@ -8,52 +8,45 @@ legal actions into a `DecisionPrompt`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from gamellm.design.payoff import CallRecord, DecisionPrompt, design_game, prune_options
+from gamellm.design import design_game, prune_options
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
-from gamellm.planners.base import JointAction
-
-PromptAdapter = Callable[[Any, Mapping[str, Sequence[str]]], DecisionPrompt]
+from gamellm.llm import Usage
+from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
+from gamellm.planners.options import DesignOptions
 
 
 class GameLLMPlanner:
-    """LLM-designed normal-form game per decision, solved for `concept` (default team)."""
+    """LLM-designed normal-form game per decision, solved for the design's concept."""
 
     name = "game-llm"
 
     def __init__(
-        self,
-        client: Any,
-        adapter: PromptAdapter,
-        concept: str = "team",
-        scores: str = "team",
-        prune: int | None = None,
+        self, client: Any, adapter: PromptAdapter, design: DesignOptions | None = None
     ) -> None:
         self.client = client
         self.adapter = adapter
-        self.concept = concept
-        self.scores = scores
-        self.prune = prune
-        self.usage = CallRecord()
+        self.design = design or DesignOptions()
+        self.usage = Usage()
         self.last_game: NormalFormGame | None = None
 
     def reset(self, seed: int) -> None:
-        self.usage = CallRecord()
+        self.usage = Usage()
         self.last_game = None
 
-    def act(self, observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> JointAction:
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         prompt = self.adapter(observation, legal_actions)
-        if self.prune is not None:
-            prompt = prune_options(prompt, self.client, self.prune, record=self.usage)
-        game = design_game(prompt, self.client, scores=self.scores, record=self.usage)
+        if self.design.prune is not None:
+            prompt = prune_options(prompt, self.client, self.design.prune, usage=self.usage)
+        game = design_game(prompt, self.client, scores=self.design.scores, usage=self.usage)
         self.last_game = game
-        result = solve(game, concept=self.concept)
+        result = solve(game, concept=self.design.concept)
         joint = result.joint_action()
         if not result.success or joint is None:
             raise RunError(
-                f"game-llm: no {self.concept} solution of the designed game ({result.message})"
+                f"game-llm: no {self.design.concept} solution of the designed game "
+                f"({result.message})"
             )
         return dict(joint)

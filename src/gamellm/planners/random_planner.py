@@ -1,13 +1,12 @@
-"""Uniformly random joint actions: the lower baseline of Table 1."""
+"""Uniformly random joint actions: the lower baseline of every task."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from gamellm.planners.base import JointAction
+from gamellm.planners.base import JointAction, LegalActions
 
 
 class RandomPlanner:
@@ -21,7 +20,7 @@ class RandomPlanner:
     def reset(self, seed: int) -> None:
         self._rng = np.random.default_rng([seed, 0x5EED])
 
-    def act(self, observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> JointAction:
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         return {
             agent: str(options[int(self._rng.integers(len(options)))])
             for agent, options in legal_actions.items()

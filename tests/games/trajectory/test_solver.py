@@ -213,8 +213,8 @@ def test_overtake_in_a_longer_game_agrees_with_the_expectation_check():
         ("Green", "Red", "right")
     ]
     assert "Green overtakes Red on the right" in summary.text()
-    from gamellm.design.expectations import check_expectation, parse_expectation
-    from gamellm.design.tuner_scene import motion_of
+    from gamellm.design.tuning.expectations import check_expectation, parse_expectation
+    from gamellm.design.tuning.scene import motion_of
 
     conditions = parse_expectation(
         {"overtake": {"who": "Green", "whom": "Red", "side": "right"}}, sc.players, sc.road.lanes

@@ -1,7 +1,7 @@
 """Scenario files: YAML in, a validated `Scenario` out, every problem an `InputError`.
 
-A scenario is either the name of a file shipped in ``gamellm/data/scenarios`` (``highway``,
-``b1``, ``b3``, ``tune_*``) or a path. Each problem is reported naming the field
+A scenario is either the name of a file shipped in ``gamellm/games/trajectory/scenarios``
+(``highway``, ``b1``, ``b3``, ``tune_*``) or a path. Each problem is reported naming the field
 (``players[1].x0: expected 4 numbers``) so that the CLI can print one line and exit 2.
 """
 
@@ -29,7 +29,7 @@ from gamellm.games.trajectory.scenario import (
 
 
 def _scenario_dir() -> Path:
-    return Path(str(resources.files("gamellm") / "data" / "scenarios"))
+    return Path(str(resources.files("gamellm.games.trajectory") / "scenarios"))
 
 
 def list_scenarios() -> list[str]:

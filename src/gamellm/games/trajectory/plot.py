@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from gamellm.figures import new_figure
 from gamellm.games.trajectory.scenario import Scenario
 from gamellm.games.trajectory.solver import TrajectoryResult
 
@@ -31,16 +32,6 @@ def player_colors(scenario: Scenario) -> list[str]:
                 break
         out.append(chosen)
     return out
-
-
-def new_figure(width: float, height: float) -> Any:
-    """A matplotlib `Figure` with its own Agg canvas (no pyplot, no global backend)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height))
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def draw_road(ax: Any, scenario: Scenario, x_range: tuple[float, float]) -> None:

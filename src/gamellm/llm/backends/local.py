@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.llm.backends.local_fill import fill_answer
-from gamellm.llm.decoding import grammar_friendly
+from gamellm.llm.decoding.grammar import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 

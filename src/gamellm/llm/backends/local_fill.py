@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from gamellm.llm.backends.schema_fill import (
+from gamellm.llm.decoding.schema_fill import (
     FillDeadEnd,
     SchemaNotSupported,
     Vocabulary,

@@ -23,7 +23,7 @@ from gamellm.llm.backends.retry import (
     default_timeout,
     retry_after_seconds,
 )
-from gamellm.llm.decoding import grammar_friendly
+from gamellm.llm.decoding.grammar import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
 from gamellm.llm.structured import schema_instruction
 from gamellm.llm.types import BackendReply, Message, SamplingParams

@@ -1,0 +1,171 @@
+"""`gamellm <task>`: the one episodes command, registered once for every task.
+
+    gamellm poacher|transport|... --planner NAME|all [--episodes N] [--seed S] [--workers K]
+        [--concept C] [--scores team|per-player] [--prune K] [--max-decisions N]
+        [--out DIR] [--resume] [--plot] [--json] [model flags] [the task's own flags]
+
+Episode i uses seed S + i. The task's table, progress and model totals go to stderr; with
+`--json` stdout holds exactly one object: one planner's summary, or for `--planner all`
+`{"planner": "all", "episodes": N, "planners": [one summary per planner]}`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from gamellm.argtypes import int_at_least
+from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
+from gamellm.cli._output import emit_json, note
+from gamellm.design import SCORE_MODES
+from gamellm.errors import InputError
+from gamellm.games import CONCEPTS
+from gamellm.harness import Task, print_table, run_experiment
+from gamellm.llm import resolve_spec
+from gamellm.planners import DesignOptions
+
+
+def register_task_command(subparsers: Any, task: Task) -> None:
+    """Add the episodes command of `task` (named after it)."""
+    design = task.default_design
+    parser = subparsers.add_parser(
+        task.name,
+        help=task.help or f"{task.title or task.name} episodes",
+        description=f"Run {task.title or task.name} episodes (episode i uses seed SEED+i) and "
+        "print the task's table with 95%% intervals.",
+    )
+    parser.add_argument(
+        "--planner",
+        required=True,
+        choices=[*task.all_planners(), "all"],
+        help=f"'all' runs {', '.join(task.planners)} on the same seeds",
+    )
+    parser.add_argument(
+        "--episodes",
+        type=int_at_least(1, "episodes"),
+        default=None,
+        help=f"number of episodes (default {task.default_episodes})",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int_at_least(0, "seed"),
+        default=0,
+        help="seed of episode 0 (default 0); comparisons are reported on seeds >= 200000",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int_at_least(1, "workers"),
+        default=1,
+        help="parallel episodes (processes; threads sharing the model for LLM planners)",
+    )
+    group = parser.add_argument_group("game design (LLM planners)")
+    group.add_argument(
+        "--concept",
+        choices=CONCEPTS,
+        default=design.concept,
+        help=f"solution concept of the designed game (default {design.concept})",
+    )
+    group.add_argument(
+        "--scores",
+        choices=SCORE_MODES,
+        default=design.scores,
+        help="game-llm: one team score per pair, or one score per player",
+    )
+    group.add_argument(
+        "--prune",
+        type=int_at_least(0, "prune"),
+        default=design.prune or 0,
+        metavar="K",
+        help="game-llm: a first call keeps the K most sensible actions per agent "
+        f"(0 = off; default {design.prune or 0})",
+    )
+    parser.add_argument(
+        "--max-decisions",
+        type=int_at_least(1, "max-decisions"),
+        default=None,
+        metavar="N",
+        help="end an episode as 'capped' after N decisions (a guard for slow models)",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="run folder: run.json, episodes.jsonl, summary.json, transcript.jsonl, plots/",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in --out (same arguments); starts it if there is none",
+    )
+    parser.add_argument("--plot", action="store_true", help="write figures to OUT/plots/")
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object on stdout ({planner: all, planners: [...]} with --planner all)",
+    )
+    task.add_arguments(parser)
+    add_llm_arguments(parser)
+    parser.set_defaults(func=lambda args: run_episodes_command(task, args))
+
+
+def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
+    """Run the episodes the flags describe; print the table (stderr) and the JSON (stdout)."""
+    planners = list(task.planners) if args.planner == "all" else [args.planner]
+    if args.plot and args.out is None:
+        raise InputError("--plot needs --out DIR (plots go to DIR/plots/)")
+    if args.resume and args.out is None:
+        raise InputError("--resume needs --out DIR (the folder of the run to continue)")
+    design = DesignOptions(concept=args.concept, scores=args.scores, prune=args.prune or None)
+    options = task.options_from_args(args)
+    uses_llm = any(p in task.llm_planners for p in planners)
+    client = None
+    model_spec = None
+    if uses_llm:
+        model_spec = resolve_spec(args.model)
+        if args.out is not None:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+        client = client_from_args(args, run_dir=args.out)
+    try:
+        result = run_experiment(
+            task,
+            planners,
+            episodes=args.episodes,
+            seed=args.seed,
+            options=options,
+            design=design,
+            client=client,
+            model_spec=model_spec,
+            workers=args.workers,
+            out_dir=args.out,
+            resume=args.resume,
+            max_decisions=args.max_decisions,
+            plot=args.plot,
+        )
+    finally:
+        if client is not None:
+            report_llm(client)
+    episodes = result.arguments["episodes"]
+    rows = [s.to_json() for s in result.summaries]
+    print_table(rows, task.table_columns(), task.table_title(episodes, args.seed))
+    if result.resumed_episodes:
+        note(f"resumed: {result.resumed_episodes} episode(s) were already in {args.out}")
+    failed = [r for rs in result.records.values() for r in rs if r.outcome == "error"]
+    if failed:
+        first = failed[0]
+        note(
+            f"{len(failed)} episode(s) ended in an error (first: {first.planner} episode "
+            f"{first.episode}: {first.message})"
+        )
+    for path in result.notes:
+        note(f"plot: {path}")
+    if args.out is not None:
+        note(
+            f"run folder: {args.out} (run.json, episodes.jsonl, summary.json"
+            + (", transcript.jsonl" if uses_llm else "")
+            + (", plots/" if args.plot else "")
+            + ")"
+        )
+    if args.json:
+        emit_json(result.to_json(as_all=args.planner == "all"))
+    return 0

@@ -1,1 +1,0 @@
-"""gamellm.envs."""

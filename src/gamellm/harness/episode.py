@@ -1,0 +1,103 @@
+"""One episode of any task: the paper's decision loop over the PettingZoo parallel API.
+
+While agents remain, the planner sees the team's observation (or, for a privileged reference
+planner, the full state) and every live agent's legal actions, and returns one action each; the
+environment runs to the next decision. An action that is not legal is the planner's bug and ends
+the episode as `error`; it is never replaced by another. A planner that cannot decide raises a
+`GameLLMError` (also `error`); a spent `--max-calls` budget and user mistakes stop the whole run.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from gamellm.errors import GameLLMError, InputError
+from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
+from gamellm.harness.task import Task
+from gamellm.llm import CallBudgetExceeded, LLMOutputError, Usage
+from gamellm.planners import DesignOptions, Planner, is_privileged, make_generic_planner
+
+
+def build_planner(
+    task: Task, name: str, options: Any, client: Any, design: DesignOptions
+) -> Planner:
+    """The task's planner `name`, else the task-neutral one (with the task's prompt adapter)."""
+    if name not in task.all_planners():
+        known = ", ".join(task.all_planners())
+        raise InputError(
+            f"--planner: unknown planner {name!r} for {task.name} (choose from {known})"
+        )
+    planner = task.make_planner(name, options, client, design)
+    if planner is None:
+        planner = make_generic_planner(name, client, task.prompt, design)
+    return planner
+
+
+def play_episode(
+    task: Task,
+    options: Any,
+    design: DesignOptions,
+    job: EpisodeJob,
+    client: Any = None,
+    max_decisions: int | None = None,
+    plot_dir: str | None = None,
+) -> EpisodeRecord:
+    """Play episode `job` to its end and return its record."""
+    started = time.perf_counter()
+    env = task.make_env(options, job.episode, job.seed, job.planner)
+    planner = build_planner(task, job.planner, options, client, design)
+    planner.reset(job.seed)
+    observations, infos = env.reset(seed=job.seed)
+    privileged = is_privileged(planner)
+    decisions, think_s = 0, 0.0
+    outcome, message, failures = "", "", 0
+    while env.agents:
+        if max_decisions is not None and decisions >= max_decisions:
+            outcome, message = CAPPED, f"stopped after --max-decisions {max_decisions}"
+            break
+        legal = {agent: list(infos[agent]["legal_actions"]) for agent in env.agents}
+        seen = env.state() if privileged else observations[env.agents[0]]
+        t0 = time.perf_counter()
+        try:
+            joint = planner.act(seen, legal)
+        except (CallBudgetExceeded, InputError):
+            raise
+        except GameLLMError as exc:
+            failures += int(isinstance(exc, LLMOutputError))
+            outcome = ERROR
+            message = f"decision {decisions + 1}: {type(exc).__name__}: {exc}"
+            think_s += time.perf_counter() - t0
+            break
+        think_s += time.perf_counter() - t0
+        bad = [agent for agent in legal if joint.get(agent) not in legal[agent]]
+        if bad:
+            outcome = ERROR
+            message = (
+                f"decision {decisions + 1}: planner {job.planner} returned an illegal action "
+                + ", ".join(f"for {agent} ({joint.get(agent)!r})" for agent in bad)
+            )
+            break
+        observations, _, _, _, infos = env.step({agent: joint[agent] for agent in legal})
+        decisions += 1
+    usage = Usage.from_dict(getattr(planner, "usage", Usage()).as_dict())
+    usage.failures += failures
+    record = EpisodeRecord(
+        planner=job.planner,
+        episode=job.episode,
+        seed=job.seed,
+        outcome=outcome or str(env.outcome),
+        decisions=decisions,
+        message=message,
+        llm=usage,
+        decision_s=think_s / decisions if decisions else 0.0,
+        figures=task.episode_figures(env),
+    )
+    if plot_dir is not None and task.plots_episodes:
+        path = Path(plot_dir) / f"{job.planner}-episode{job.episode:04d}.png"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        task.plot_episode(env, record, path)
+        record.figures["plot"] = str(path)
+    record.elapsed_s = time.perf_counter() - started
+    return record

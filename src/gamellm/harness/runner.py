@@ -1,0 +1,262 @@
+"""The experiment harness: N episodes × planners on seeds seed..seed+N-1, for any task.
+
+Episode `i` always uses seed `seed + i`, whatever the worker count or order. Episodes run in
+this thread, in worker processes (planners without a model) or in threads sharing a model client
+(LLM planners); tasks with a batched path run their cheap planners in chunks. Every finished
+episode is appended to OUT/episodes.jsonl at once; a resume continues without duplicates and
+refuses other arguments. The task's reference planner (e.g. transport's single agent, for EI)
+runs beside the others when the task has one, and its records feed every summary.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gamellm.errors import GameLLMError, InputError
+from gamellm.harness.episode import play_episode
+from gamellm.harness.executors import make_executor
+from gamellm.harness.progress import ProgressBar
+from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
+from gamellm.harness.registry import get_task
+from gamellm.harness.store import RunStore
+from gamellm.harness.task import Task
+from gamellm.llm import CallBudgetExceeded, Usage
+from gamellm.planners import DesignOptions
+
+ClientFactory = Callable[[str], Any]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What every episode of a run shares; picklable for worker processes (the task travels
+    by reference to its class, so a task must be defined at module level)."""
+
+    task: Task
+    options: Any
+    design: DesignOptions
+    max_decisions: int | None = None
+    plot_dir: str | None = None
+
+
+@dataclass
+class ExperimentResult:
+    """Records per planner (by episode), one `Summary` per requested planner, the folder."""
+
+    task: str
+    records: dict[str, list[EpisodeRecord]]
+    summaries: list[Summary]
+    reference: list[EpisodeRecord] | None
+    arguments: dict[str, Any]
+    out_dir: Path | None
+    resumed_episodes: int = 0
+    elapsed_s: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+    def summary_json(self, planner: str) -> dict[str, Any]:
+        """One planner's JSON summary."""
+        return next(s.to_json() for s in self.summaries if s.planner == planner)
+
+    def to_json(self, as_all: bool) -> dict[str, Any]:
+        """The `--json` object: one planner's summary, or `{"planner": "all", ...}`."""
+        if not as_all and len(self.summaries) == 1:
+            return self.summaries[0].to_json()
+        return {
+            "planner": "all",
+            "episodes": self.arguments["episodes"],
+            "planners": [s.to_json() for s in self.summaries],
+        }
+
+
+def _run_job(spec: RunSpec, client: Any, job: EpisodeJob) -> list[EpisodeRecord]:
+    """One episode, guarded: a model that never validated or a crash becomes outcome `error`."""
+    started = time.perf_counter()
+    task = spec.task
+    try:
+        record = play_episode(
+            task, spec.options, spec.design, job, client, spec.max_decisions, spec.plot_dir
+        )
+    except (CallBudgetExceeded, InputError):
+        raise
+    except GameLLMError as exc:
+        record = error_record(job, f"{type(exc).__name__}: {exc}")
+    except Exception as exc:  # a bug: keep the run going but make it loud in the record
+        record = error_record(job, f"unexpected {type(exc).__name__}: {exc}")
+        record.figures["traceback"] = traceback.format_exc(limit=5)
+    record.elapsed_s = record.elapsed_s or time.perf_counter() - started
+    return [record]
+
+
+def _run_chunk(spec: RunSpec, client: Any, jobs: tuple[EpisodeJob, ...]) -> list[EpisodeRecord]:
+    """A chunk of episodes through the task's batched path; one by one if that fails."""
+    started = time.perf_counter()
+    task = spec.task
+    try:
+        records = task.run_chunk(spec.options, list(jobs), spec.max_decisions)
+    except (CallBudgetExceeded, InputError):
+        raise
+    except Exception:
+        records = None
+    if records is None:
+        return [r for job in jobs for r in _run_job(spec, client, job)]
+    share = (time.perf_counter() - started) / max(len(jobs), 1)
+    for record in records:
+        record.elapsed_s = record.elapsed_s or share
+    return records
+
+
+def _chunks(jobs: list[EpisodeJob], workers: int) -> list[tuple[EpisodeJob, ...]]:
+    """Several chunks per worker (progress, load balance), 16..256 episodes each."""
+    size = max(16, min(256, -(-len(jobs) // (4 * workers))))
+    return [tuple(jobs[i : i + size]) for i in range(0, len(jobs), size)]
+
+
+def summarise(
+    task: Task,
+    planner: str,
+    records: Sequence[EpisodeRecord],
+    reference: Sequence[EpisodeRecord] | None,
+) -> Summary:
+    """One planner's `Summary`: the shared counts plus the task's figures."""
+    return Summary(
+        planner=planner,
+        episodes=len(records),
+        errors=sum(1 for r in records if r.outcome == ERROR),
+        capped=sum(1 for r in records if r.outcome == CAPPED),
+        llm=Usage.total(r.llm for r in records),
+        figures=task.summarise(planner, records, reference),
+        order=task.summary_order,
+    )
+
+
+def run_experiment(
+    task: Task | str,
+    planners: Sequence[str],
+    *,
+    episodes: int | None = None,
+    seed: int = 0,
+    options: Any = None,
+    design: DesignOptions | None = None,
+    client: Any = None,
+    client_factory: ClientFactory | None = None,
+    model_spec: str | None = None,
+    workers: int = 1,
+    out_dir: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    max_decisions: int | None = None,
+    plot: bool = False,
+) -> ExperimentResult:
+    """Run every planner on the same seeds (the Python form of `gamellm <task>`).
+
+    LLM planners use `client_factory(planner)` when given, else the shared `client`;
+    `model_spec` is what the run records as its model (resolved, e.g. from $GAMELLM_MODEL).
+    Without `out_dir` nothing is written and `resume` is an error.
+    """
+    task = get_task(task) if isinstance(task, str) else task
+    if workers < 1:
+        raise InputError(f"--workers: must be at least 1, got {workers}")
+    if max_decisions is not None and max_decisions < 1:
+        raise InputError(f"--max-decisions: expected at least 1, got {max_decisions}")
+    if out_dir is None and (resume or plot):
+        flag = "--resume" if resume else "--plot"
+        raise InputError(f"{flag} needs --out DIR")
+    design = design or task.default_design
+    options = options if options is not None else task.default_options()
+    count = task.episode_count(options, episodes)
+    if count < 1:
+        raise InputError(f"--episodes: must be at least 1, got {count}")
+    for name in planners:
+        if name not in task.all_planners():
+            known = ", ".join(task.all_planners())
+            raise InputError(f"--planner: unknown planner {name!r} (choose from {known}, all)")
+    uses_llm = [p for p in planners if p in task.llm_planners]
+    if uses_llm and client is None and client_factory is None:
+        raise InputError(f"--planner {uses_llm[0]}: needs a language model client")
+    model = model_spec or (getattr(client, "spec", None) if uses_llm else None)
+    arguments: dict[str, Any] = {
+        "task": task.name,
+        "planners": list(planners),
+        "episodes": count,
+        "seed": seed,
+        "model": model if uses_llm else None,
+        "max_decisions": max_decisions,
+        "design": asdict(design) if uses_llm else None,
+        "options": task.fingerprint(options),
+    }
+    started = time.perf_counter()
+    store = RunStore(out_dir) if out_dir is not None else None
+    previous = store.start(arguments, resume) if store is not None else []
+    plot_dir = str(store.plots_dir) if store is not None and plot else None
+    spec = RunSpec(task, options, design, max_decisions, plot_dir)
+
+    reference = task.reference_planner
+    order = list(dict.fromkeys([*([reference] if reference else []), *planners]))
+    done: dict[str, dict[int, EpisodeRecord]] = {p: {} for p in order}
+    for record in previous:
+        if record.planner in done and 0 <= record.episode < count:
+            done[record.planner][record.episode] = record
+    resumed = sum(len(v) for p, v in done.items() if p in planners)
+
+    clients: dict[str, Any] = {}
+    for planner in order:
+        llm = planner in task.llm_planners
+        if llm and planner not in clients:
+            clients[planner] = client_factory(planner) if client_factory else client
+        todo = [EpisodeJob(planner, i, seed + i) for i in range(count) if i not in done[planner]]
+        chunked = planner in task.batch_planners and plot_dir is None
+        items: list[Any]
+        if chunked:
+            items = list(_chunks(todo, workers))
+            fn: Callable[[Any], list[EpisodeRecord]] = functools.partial(_run_chunk, spec, None)
+        else:
+            items = list(todo)
+            fn = functools.partial(_run_job, spec, clients.get(planner))
+        executor = make_executor(min(workers, max(1, len(items))), llm)
+        label = f"{task.name} {planner}" + (" (reference)" if planner not in planners else "")
+        with ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar:
+            for _, batch in executor.map_unordered(fn, items):
+                for record in batch:
+                    if store is not None:
+                        store.append(record)
+                    done[planner][record.episode] = record
+                    bar.advance(record.outcome)
+
+    records = {p: [done[p][i] for i in sorted(done[p])] for p in order}
+    ref_records = records.get(reference) if reference else None
+    summaries = [summarise(task, p, records[p], ref_records) for p in planners]
+    result = ExperimentResult(
+        task=task.name,
+        records={p: records[p] for p in planners},
+        summaries=summaries,
+        reference=ref_records,
+        arguments=arguments,
+        out_dir=Path(out_dir) if out_dir is not None else None,
+        resumed_episodes=resumed,
+        elapsed_s=time.perf_counter() - started,
+    )
+    if store is not None:
+        store.write_summary(
+            {
+                "arguments": arguments,
+                "summaries": [s.to_json() for s in summaries],
+                "reference": reference,
+            }
+        )
+        store.update(status="done", message=f"{count} episodes x {len(planners)} planner(s)")
+        if plot:
+            result.notes.extend(str(p) for p in task.plot_run(records, store.plots_dir))
+    return result
+
+
+def records_by_planner(records: Sequence[EpisodeRecord]) -> Mapping[str, list[EpisodeRecord]]:
+    """Group records by planner, each list sorted by episode."""
+    out: dict[str, list[EpisodeRecord]] = {}
+    for record in sorted(records, key=lambda r: (r.planner, r.episode)):
+        out.setdefault(record.planner, []).append(record)
+    return out

@@ -1,0 +1,46 @@
+"""The statistics every comparison uses, built on `scipy.stats`: intervals and counts.
+
+- `wilson_interval`: the Wilson score interval of a success proportion (episodes are the unit).
+- `mean_interval`: the Student-t interval of a mean over episodes (for rates such as TR).
+- `count_outcomes`: how many episodes ended in each outcome.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Sequence
+
+from scipy import stats
+
+CONFIDENCE = 0.95
+
+
+def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Wilson score interval of successes/n; (0, 1) when there are no trials."""
+    if n < 0 or not 0 <= successes <= n:
+        raise ValueError(f"need 0 <= successes <= n, got {successes} of {n}")
+    if n == 0:
+        return 0.0, 1.0
+    ci = stats.binomtest(int(successes), int(n)).proportion_ci(
+        confidence_level=confidence, method="wilson"
+    )
+    return max(0.0, float(ci.low)), min(1.0, float(ci.high))
+
+
+def mean_interval(
+    values: Sequence[float], confidence: float = CONFIDENCE
+) -> tuple[float, float] | None:
+    """Student-t interval of the mean of `values`; None with fewer than two values."""
+    n = len(values)
+    if n < 2:
+        return None
+    mean = sum(values) / n
+    var = sum((v - mean) ** 2 for v in values) / (n - 1)
+    half = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) * math.sqrt(var / n)
+    return mean - half, mean + half
+
+
+def count_outcomes(outcomes: Iterable[str]) -> Counter[str]:
+    """How many episodes ended in each outcome."""
+    return Counter(outcomes)

@@ -1,0 +1,61 @@
+"""The run folder of an episodes run, the same for every task.
+
+    OUT/run.json         what the run is (task, planners, episodes, seed, model, options) + status
+    OUT/episodes.jsonl   one `EpisodeRecord` per finished episode, appended at once
+    OUT/summary.json     the arguments, every planner's `Summary` (and the reference planner's)
+    OUT/transcript.jsonl every model call (written by the LLM layer)
+    OUT/plots/           per-episode and per-run figures, when asked for
+
+Start and resume follow `gamellm.runfolder.RunFolder`: a resume continues without duplicates
+(a line torn by a kill is dropped) and refuses a run started with other arguments.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from gamellm.harness.records import EpisodeRecord
+from gamellm.runfolder import RunFolder, append_jsonl, read_jsonl, write_json
+
+RUN_KIND = "episodes"
+EPISODES_FILE = "episodes.jsonl"
+SUMMARY_FILE = "summary.json"
+TRANSCRIPT_FILE = "transcript.jsonl"
+PLOTS_DIR = "plots"
+
+
+class RunStore(RunFolder):
+    """Owns one output folder of episodes."""
+
+    @property
+    def episodes_path(self) -> Path:
+        return self.root / EPISODES_FILE
+
+    @property
+    def plots_dir(self) -> Path:
+        return self.root / PLOTS_DIR
+
+    def start(self, arguments: Mapping[str, Any], resume: bool) -> list[EpisodeRecord]:
+        """Prepare the folder; the episode records already there (resume) or []."""
+        stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,))
+        return [] if stored is None else self.records()
+
+    def records(self) -> list[EpisodeRecord]:
+        """Every whole, unique record in the folder (the file is repaired if needed)."""
+        lines = read_jsonl(self.episodes_path, key=lambda r: (str(r["planner"]), int(r["episode"])))
+        out = []
+        for line in lines:
+            try:
+                out.append(EpisodeRecord.from_json(line))
+            except (KeyError, TypeError, ValueError):
+                continue
+        return out
+
+    def append(self, record: EpisodeRecord) -> None:
+        """Write one finished episode at once (flushed, so a kill loses nothing written)."""
+        append_jsonl(self.episodes_path, record.to_json())
+
+    def write_summary(self, summary: Mapping[str, Any]) -> None:
+        write_json(self.root / SUMMARY_FILE, summary)

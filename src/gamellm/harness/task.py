@@ -1,0 +1,145 @@
+"""The Task protocol: what a task tells the one harness, the one episodes command and the tables.
+
+A task is a plug-in package (`gamellm.tasks.poacher`, `gamellm.tasks.transport`, or your own):
+it subclasses `Task` once and registers the instance (`gamellm.harness.registry`). The harness
+then runs its episodes with any planner, writes the run folder, summarises and prints the
+table; `gamellm <task-name>` is the same episodes command for every task.
+
+A task provides:
+
+- `planners` (the `--planner all` set, in table order), `extra_planners` (selectable by name
+  only, e.g. references such as `oracle`), `llm_planners` (those that need a model client);
+- `make_env(options, episode, seed)`: an environment with the PettingZoo parallel API
+  (`reset(seed=...)`, `step({agent: action})`, `agents`, `infos[agent]["legal_actions"]`);
+- `make_planner(name, options, client, design)`: its own planners; the task-neutral ones
+  (random, direct-llm, game-llm) come from `gamellm.planners` through `prompt`, the task's
+  prompt adapter (observation + legal actions -> `DecisionPrompt`);
+- `episode_figures(env)`: the task's own fields of the episode record;
+- `summarise(planner, records, reference)`: the task's figures of one planner's row, and
+  `summary_order` / `table_columns` / `table_title` for the JSON and the table;
+- optionally `reference_planner` (run beside the others when a summary needs it, e.g. the
+  single agent of transport's EI), `run_chunk` (a batched path for cheap planners),
+  `plot_episode` and `plot_run`, and `add_arguments` / `options_from_args` for its own flags.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, is_dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+from gamellm.design import DecisionPrompt
+from gamellm.harness.records import EpisodeJob, EpisodeRecord
+from gamellm.harness.tables import Column
+from gamellm.planners import DesignOptions, Planner
+
+
+class Task:
+    """Base class of every task; see the module docstring for what to override."""
+
+    name: ClassVar[str] = ""
+    title: ClassVar[str] = ""
+    help: ClassVar[str] = ""
+    planners: ClassVar[tuple[str, ...]] = ()
+    extra_planners: ClassVar[tuple[str, ...]] = ()
+    llm_planners: ClassVar[frozenset[str]] = frozenset({"direct-llm", "game-llm"})
+    reference_planner: ClassVar[str | None] = None
+    batch_planners: ClassVar[frozenset[str]] = frozenset()
+    success_outcomes: ClassVar[tuple[str, ...]] = ()
+    summary_order: ClassVar[tuple[str, ...]] = ()
+    default_episodes: ClassVar[int] = 64
+    default_design: ClassVar[DesignOptions] = DesignOptions()
+
+    # --- configuration ------------------------------------------------------------------
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Add the task's own flags to its command (default: none)."""
+
+    def default_options(self) -> Any:
+        """The task's options when none are given (a frozen, picklable dataclass, or None)."""
+        return None
+
+    def options_from_args(self, args: argparse.Namespace) -> Any:
+        """The task's options from its parsed flags (default: the defaults)."""
+        return self.default_options()
+
+    def fingerprint(self, options: Any) -> dict[str, Any]:
+        """Everything in `options` that changes results (a resume must match it)."""
+        if options is None:
+            return {}
+        if is_dataclass(options) and not isinstance(options, type):
+            return asdict(options)
+        raise TypeError(f"{self.name}: options must be a dataclass, got {type(options).__name__}")
+
+    def episode_count(self, options: Any, requested: int | None) -> int:
+        """How many episodes a run has (`--episodes`, or a task-specific rule)."""
+        return requested if requested is not None else self.default_episodes
+
+    def all_planners(self) -> tuple[str, ...]:
+        """Every planner a command accepts by name."""
+        return (*self.planners, *self.extra_planners)
+
+    # --- episodes -----------------------------------------------------------------------
+
+    def make_env(self, options: Any, episode: int, seed: int, planner: str = "") -> Any:
+        """The environment of episode `episode` for `planner` (PettingZoo parallel API; it has
+        `outcome`, the episode's task outcome once it is over)."""
+        raise NotImplementedError
+
+    def prompt(
+        self, observation: Any, legal_actions: Mapping[str, Sequence[str]]
+    ) -> DecisionPrompt:
+        """The prompt adapter: scene text, objective and options of one decision."""
+        raise NotImplementedError
+
+    def make_planner(
+        self, name: str, options: Any, client: Any, design: DesignOptions
+    ) -> Planner | None:
+        """The task's own planner `name`, or None to use the task-neutral one of that name."""
+        return None
+
+    def episode_figures(self, env: Any) -> dict[str, Any]:
+        """The task's own fields of an episode record, read off the finished environment."""
+        return {}
+
+    def run_chunk(
+        self, options: Any, jobs: Sequence[EpisodeJob], max_decisions: int | None = None
+    ) -> list[EpisodeRecord] | None:
+        """Records of several episodes of `batch_planners` at once (None: not supported)."""
+        return None
+
+    # --- results ------------------------------------------------------------------------
+
+    def summarise(
+        self,
+        planner: str,
+        records: Sequence[EpisodeRecord],
+        reference: Sequence[EpisodeRecord] | None = None,
+    ) -> dict[str, Any]:
+        """The task's figures of one planner (default: the success rate, if outcomes say)."""
+        return {}
+
+    def table_columns(self) -> list[Column]:
+        """The columns of the task's table."""
+        return [Column("PLANNER", "planner", left=True)]
+
+    def table_title(self, episodes: int, seed: int) -> str:
+        """The title line of the table."""
+        return (
+            f"{self.title or self.name}, {episodes} episodes, seeds {seed}..{seed + episodes - 1}"
+        )
+
+    def plot_episode(self, env: Any, record: EpisodeRecord, path: Path) -> None:
+        """Draw one finished episode (optional)."""
+        raise NotImplementedError
+
+    def plot_run(self, records: Mapping[str, Sequence[EpisodeRecord]], out_dir: Path) -> list[Path]:
+        """Draw a whole run (optional); returns the files written."""
+        return []
+
+    @property
+    def plots_episodes(self) -> bool:
+        """Whether the task draws single episodes."""
+        return type(self).plot_episode is not Task.plot_episode

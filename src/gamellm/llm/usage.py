@@ -1,0 +1,109 @@
+"""What model calls cost, counted one way everywhere: `Usage`, and its thread-safe `LLMStats`.
+
+A call is one request for an answer (its re-prompts are `retries`, not calls). A cache hit is a
+call that spends no tokens: it counts in `calls` and `cached`, never in the token totals, so a
+rerun served from the cache reports the same calls and zero new tokens. `failures` counts calls
+that ended without a valid answer.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any, Protocol
+
+STATS_KEYS: tuple[str, ...] = (
+    "calls",
+    "retries",
+    "failures",
+    "prompt_tokens",
+    "completion_tokens",
+    "latency_s",
+)
+USAGE_KEYS: tuple[str, ...] = (*STATS_KEYS, "cached")
+
+
+class CountedResponse(Protocol):
+    """What `Usage.add_response` reads of an `LLMResponse`."""
+
+    cached: bool
+    retries: int
+    prompt_tokens: int
+    completion_tokens: int
+    latency_s: float
+
+
+@dataclass
+class Usage:
+    """Calls, re-prompts, failures, tokens spent, wall-clock latency and cache hits."""
+
+    calls: int = 0
+    retries: int = 0
+    failures: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    latency_s: float = 0.0
+    cached: int = 0
+
+    def add_response(self, response: CountedResponse) -> None:
+        """Count one answered call (a cache hit spends no tokens)."""
+        self.calls += 1
+        self.retries += int(response.retries)
+        if response.cached:
+            self.cached += 1
+        else:
+            self.prompt_tokens += int(response.prompt_tokens)
+            self.completion_tokens += int(response.completion_tokens)
+        self.latency_s += float(response.latency_s)
+
+    def add(self, other: Usage | Mapping[str, Any]) -> None:
+        """Add another usage (or its `as_dict()`) to this one."""
+        values = other.as_dict() if isinstance(other, Usage) else other
+        for key in USAGE_KEYS:
+            setattr(self, key, getattr(self, key) + (values.get(key) or 0))
+
+    def as_dict(self) -> dict[str, Any]:
+        """The accounting keys every `--json` output carries under "llm" (plus "cached")."""
+        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(Usage)}
+        out["latency_s"] = round(float(out["latency_s"]), 6)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None) -> Usage:
+        """Read an `as_dict()` back (missing keys count zero; older records lack "cached")."""
+        usage = cls()
+        if data:
+            usage.add(data)
+        return usage
+
+    @classmethod
+    def total(cls, items: Iterable[Usage | Mapping[str, Any] | None]) -> Usage:
+        """The sum of several usages (None and empty entries count zero)."""
+        out = cls()
+        for item in items:
+            if item:
+                out.add(item)
+        return out
+
+
+@dataclass
+class LLMStats(Usage):
+    """A client's running totals; safe to update from several threads."""
+
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
+
+    def count(self, **amounts: float) -> None:
+        """Add amounts to the named counters, atomically."""
+        with self._lock:
+            for name, amount in amounts.items():
+                setattr(self, name, getattr(self, name) + amount)
+
+    def as_dict(self) -> dict[str, Any]:
+        with self._lock:
+            return super().as_dict()
+
+    def snapshot(self) -> Usage:
+        """A copy of the totals now (for differences around a piece of work)."""
+        with self._lock:
+            return Usage(**{f.name: getattr(self, f.name) for f in fields(Usage)})

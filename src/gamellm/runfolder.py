@@ -1,0 +1,192 @@
+"""Run folders: one `run.json` that says what a run is, and the rules for starting and resuming.
+
+Every command that writes results (`gamellm poacher`, `transport`, `tune`, a sweep's cells) owns
+one folder through `RunFolder`:
+
+- a fresh start refuses a folder that already holds a run (pass `--resume`, or another `--out`);
+- `--resume` on a folder that holds no run starts one, so a command with `--resume` can simply
+  be repeated;
+- `--resume` on a run started with other arguments (the *fingerprint*: everything that changes
+  the results, the resolved model spec included) is refused with one line naming each difference.
+
+Files are written atomically (temporary file, then rename) and JSON-lines files are appended one
+flushed line at a time, so an interrupted run leaves whole files and at most one torn last line,
+which `read_jsonl` drops.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from gamellm.errors import InputError
+
+RUN_FILE = "run.json"
+RUN_FORMAT = "gamellm.run/1"
+
+
+def json_safe(value: Any) -> Any:
+    """Numpy scalars and arrays as plain values, non-finite floats as null, keys as strings."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def write_json(path: Path, payload: Any) -> None:
+    """Write JSON atomically (temporary file, then rename)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(json_safe(payload), indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write a text file atomically, ending it with a newline."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def append_jsonl(path: Path, record: Mapping[str, Any]) -> None:
+    """Append one record as one line, flushed to disk (a kill loses nothing already written)."""
+    line = json.dumps(json_safe(record), separators=(",", ":"))
+    with path.open("a", encoding="utf-8") as fh:
+        fh.write(line + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def read_jsonl(
+    path: Path, key: Callable[[dict[str, Any]], Hashable] | None = None
+) -> list[dict[str, Any]]:
+    """Whole records of a JSON-lines file, the first of each `key`; the file is repaired if a
+    torn line (a kill during a write) or a duplicate had to be dropped."""
+    if not path.exists():
+        return []
+    kept_lines: list[str] = []
+    records: list[dict[str, Any]] = []
+    seen: set[Hashable] = set()
+    repaired = False
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            record = json.loads(line)
+            if not isinstance(record, dict):
+                raise TypeError("not an object")
+            ident = key(record) if key is not None else None
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+            repaired = True
+            continue
+        if key is not None:
+            if ident in seen:
+                repaired = True
+                continue
+            seen.add(ident)
+        kept_lines.append(line)
+        records.append(record)
+    if repaired:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("".join(x + "\n" for x in kept_lines), encoding="utf-8")
+        os.replace(tmp, path)
+    return records
+
+
+def describe_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
+    """'key: was X, now Y; ...' for every key whose value differs."""
+    keys = sorted(set(old) | set(new))
+    return "; ".join(
+        f"{k}: was {old.get(k)!r}, now {new.get(k)!r}" for k in keys if old.get(k) != new.get(k)
+    )
+
+
+class RunFolder:
+    """One run's folder and its `run.json`: {format, kind, arguments, status, message, ...}."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self.run_file = self.root / RUN_FILE
+
+    def path(self, name: str) -> Path:
+        """A file of the run."""
+        return self.root / name
+
+    def holds_run(self, also: Sequence[str] = ()) -> bool:
+        """True when the folder holds a run (its run.json, or any of the files `also`)."""
+        return self.run_file.exists() or any((self.root / name).exists() for name in also)
+
+    def open(
+        self,
+        kind: str,
+        arguments: Mapping[str, Any],
+        resume: bool,
+        *,
+        also: Sequence[str] = (),
+        extra: Mapping[str, Any] | None = None,
+    ) -> dict[str, Any] | None:
+        """Start a run (returns None) or reopen one for `--resume` (returns its run.json).
+
+        `arguments` is the fingerprint; `also` names files whose presence means a run is here
+        even without run.json; `extra` is written into a fresh run.json beside the arguments.
+        """
+        arguments = json.loads(json.dumps(json_safe(arguments)))  # tuples -> lists etc.
+        if not self.holds_run(also):
+            self.root.mkdir(parents=True, exist_ok=True)
+            write_json(
+                self.run_file,
+                {
+                    "format": RUN_FORMAT,
+                    "kind": kind,
+                    "arguments": arguments,
+                    "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    "status": "running",
+                    "message": "",
+                    **(extra or {}),
+                },
+            )
+            return None
+        if not resume:
+            raise InputError(
+                f"--out {self.root}: already holds a run; pass --resume to continue it or "
+                "choose another folder"
+            )
+        stored = self.read()
+        if stored.get("format") != RUN_FORMAT or stored.get("kind") != kind:
+            raise InputError(
+                f"--resume: {self.root} holds no {kind} run of this gamellm version "
+                f"({RUN_FILE} says {stored.get('kind')!r}); choose another --out"
+            )
+        if stored.get("arguments") != arguments:
+            raise InputError(
+                f"--resume: {self.root} was started with different arguments "
+                f"({describe_difference(stored.get('arguments') or {}, arguments)}); repeat the "
+                "original arguments or choose another --out"
+            )
+        return stored
+
+    def read(self) -> dict[str, Any]:
+        """The run.json record (InputError if it is missing or unreadable)."""
+        try:
+            data = json.loads(self.run_file.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise InputError(
+                f"--resume: {self.root} holds results but no readable {RUN_FILE} ({exc.strerror});"
+                " it was not written by gamellm (choose another --out)"
+            ) from None
+        except ValueError as exc:
+            raise InputError(f"--resume: {self.run_file} is not valid JSON ({exc})") from None
+        if not isinstance(data, dict):
+            raise InputError(f"--resume: {self.run_file} is not a JSON object")
+        return data
+
+    def update(self, **changes: Any) -> None:
+        """Merge `changes` into run.json (status, message, counts ...)."""
+        write_json(self.run_file, {**self.read(), **changes})

@@ -1,0 +1,28 @@
+"""What the Stop-the-Poacher team knows at a decision: the one observation type of every planner."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gamellm.tasks.poacher.config import PoacherConfig
+
+
+@dataclass(frozen=True, eq=False)
+class PoacherObservation:
+    """What the team knows at a decision; nothing here reveals an unperceived animal."""
+
+    tick: int
+    config: PoacherConfig
+    team: np.ndarray  # (2, 2)
+    covered: np.ndarray  # (n_cells,) bool
+    searched: tuple[str, ...]  # completely searched regions
+    rhino: np.ndarray | None  # known position or None
+    poacher: np.ndarray | None
+    rhino_seen_tick: int | None
+    poacher_seen_tick: int | None
+    team_track: np.ndarray  # (tick + 1, 2, 2) team positions since the start
+    history: tuple[dict[str, Any], ...]  # past decisions: {"tick", "actions": {agent: label}}
+    full_information: bool = False  # True only for `PoacherEnv.state()`

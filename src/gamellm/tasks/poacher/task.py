@@ -1,0 +1,146 @@
+"""Stop-the-Poacher as a task of the one harness (paper §4.2, Table 1): `gamellm poacher`."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from gamellm.argtypes import int_at_least
+from gamellm.design import DecisionPrompt
+from gamellm.harness.records import EpisodeJob, EpisodeRecord
+from gamellm.harness.statistics import count_outcomes, wilson_interval
+from gamellm.harness.tables import Column, interval, percent
+from gamellm.harness.task import Task
+from gamellm.planners import DesignOptions, LegalActions, Planner
+from gamellm.tasks.poacher.batch import BATCH_PLANNERS, run_episodes
+from gamellm.tasks.poacher.config import AGENTS, SUCCESS_OUTCOMES
+from gamellm.tasks.poacher.env import PoacherEnv
+from gamellm.tasks.poacher.heuristic import HeuristicPlanner
+from gamellm.tasks.poacher.observation import PoacherObservation
+from gamellm.tasks.poacher.options import PoacherOptions
+from gamellm.tasks.poacher.perception import describe, objective_text
+from gamellm.tasks.poacher.rollout import OracleRolloutPlanner, RolloutPlanner
+
+TABLE_NAMES = {
+    "random": "Random action",
+    "heuristic": "Heuristic",
+    "direct-llm": "Direct LLM",
+    "game-llm": "Game LLM",
+    "game-rollout": "Game rollout",
+    "oracle": "Oracle (full information)",
+}
+
+
+class PoacherTask(Task):
+    """Responder + Drone protect a Rhino from a Poacher; success = intercepted or secured."""
+
+    name = "poacher"
+    title = "Stop-the-Poacher"
+    help = "Stop-the-Poacher matrix-game planning (paper §4.2, Table 1)"
+    planners = ("random", "heuristic", "direct-llm", "game-llm", "game-rollout")
+    extra_planners = ("oracle",)
+    batch_planners = BATCH_PLANNERS
+    success_outcomes = SUCCESS_OUTCOMES
+    summary_order = (
+        "planner",
+        "episodes",
+        "poaches",
+        "interceptions",
+        "secured",
+        "errors",
+        "success_rate",
+        "ci95",
+        "llm",
+    )
+    default_episodes = 64
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        parser.add_argument(
+            "--samples",
+            type=int_at_least(1, "samples"),
+            default=16,
+            help="game-rollout / oracle: hidden-position samples per decision (default 16)",
+        )
+
+    def default_options(self) -> PoacherOptions:
+        return PoacherOptions()
+
+    def options_from_args(self, args: argparse.Namespace) -> PoacherOptions:
+        return PoacherOptions(rollout_samples=args.samples)
+
+    def make_env(
+        self, options: PoacherOptions, episode: int, seed: int, planner: str = ""
+    ) -> PoacherEnv:
+        return PoacherEnv(options.config, full_information=planner == "oracle")
+
+    def prompt(
+        self, observation: PoacherObservation, legal_actions: LegalActions
+    ) -> DecisionPrompt:
+        return DecisionPrompt(
+            scene=describe(observation),
+            objective=objective_text(),
+            options={agent: list(legal_actions[agent]) for agent in AGENTS},
+        )
+
+    def make_planner(
+        self, name: str, options: PoacherOptions, client: Any, design: DesignOptions
+    ) -> Planner | None:
+        if name == "heuristic":
+            return HeuristicPlanner()
+        if name == "game-rollout":
+            return RolloutPlanner(samples=options.rollout_samples, concept=design.concept)
+        if name == "oracle":
+            return OracleRolloutPlanner(samples=options.rollout_samples, concept=design.concept)
+        return None
+
+    def episode_figures(self, env: PoacherEnv) -> dict[str, Any]:
+        return {
+            "ticks": env.tick_count,
+            "actions": [[h["tick"], *(h["actions"][a] for a in AGENTS)] for h in env.history],
+        }
+
+    def run_chunk(
+        self, options: PoacherOptions, jobs: Sequence[EpisodeJob], max_decisions: int | None = None
+    ) -> list[EpisodeRecord]:
+        return run_episodes(options, jobs, max_decisions)
+
+    def summarise(
+        self,
+        planner: str,
+        records: Sequence[EpisodeRecord],
+        reference: Sequence[EpisodeRecord] | None = None,
+    ) -> dict[str, Any]:
+        """Table 1's counts and the success rate over all episodes (errors count as failures)."""
+        counts = count_outcomes(r.outcome for r in records)
+        wins = sum(counts.get(o, 0) for o in SUCCESS_OUTCOMES)
+        n = len(records)
+        lo, hi = wilson_interval(wins, n)
+        return {
+            "poaches": counts.get("poached", 0),
+            "interceptions": counts.get("intercepted", 0),
+            "secured": counts.get("secured", 0),
+            "success_rate": wins / n if n else 0.0,
+            "ci95": [lo, hi],
+        }
+
+    def table_columns(self) -> list[Column]:
+        return [
+            Column("ALGORITHM", "planner", lambda p: TABLE_NAMES.get(p, p), left=True),
+            Column("POACHES", "poaches"),
+            Column("INTERCEPTIONS", "interceptions"),
+            Column("SECURED", "secured"),
+            Column("ERRORS", "errors"),
+            Column("SUCCESS RATE", "success_rate", percent),
+            Column("95% CI", "ci95", interval),
+            Column("LLM CALLS", "llm", lambda u: str(u["calls"] or "")),
+        ]
+
+    def plot_episode(self, env: PoacherEnv, record: EpisodeRecord, path: Path) -> None:
+        from gamellm.tasks.poacher.plots import plot_episode
+
+        plot_episode(env.trajectories(), env.config, record.to_json(), path)
+
+
+TASK = PoacherTask()

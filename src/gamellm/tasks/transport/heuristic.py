@@ -1,0 +1,174 @@
+"""Hand-written transport policies: `single` (one agent) and `heuristic` (two agents).
+
+One agent's rule, in priority order:
+
+1. a held target and a held container with room: put the target in (cheap, frees a hand);
+2. holding something and only just enough frames left to reach the bed: transport now;
+3. a free hand and revealed targets nobody else is going for: if no container is held, a free
+   container exists and at least three targets remain unclaimed, fetch the container first
+   (a trip then carries four targets, not two) — unless a target is much nearer, then take that;
+   otherwise go for the nearest target that can still reach the bed in time;
+4. hands full (nothing more fits): transport;
+5. nothing revealed to fetch: explore the current room if unexplored, else go to the nearest
+   unexplored room nobody else is heading to;
+6. otherwise transport what is held, or walk to an unexplored (or the bed's) room.
+
+The rule reads only what the agents know (revealed objects, explored rooms, the goal's count of
+targets), so it runs unchanged on a world rebuilt from an observation (`known_world`) and, in
+rollouts, on sampled worlds.
+
+The two-agent `heuristic` divides the work by claims: the agents decide in turn and an object or
+room that the other agent is going for (an ongoing action, or its choice this step) is left to
+it, so they fetch and explore different things; nearest-first then splits the house naturally.
+"""
+
+from __future__ import annotations
+
+from gamellm.planners.base import JointAction, LegalActions
+from gamellm.tasks.transport.observation import TransportObservation, known_world
+from gamellm.tasks.transport.world import (
+    CONTAINER_CAPACITY,
+    FLOOR,
+    HANDS,
+    Action,
+    TransportWorld,
+)
+
+CONTINUE_ACTION: Action = ("continue", 0, 0)
+
+
+def _claims(act: Action | None) -> tuple[int | None, int | None]:
+    """(item, room) that an action is going for."""
+    if act is None:
+        return None, None
+    if act[0] == "grasp":
+        return act[1], None
+    if act[0] in ("goto", "explore"):
+        return None, act[1]
+    return None, None
+
+
+def choose_action(
+    env: TransportWorld, k: int, taken_items: set[int], taken_rooms: set[int]
+) -> Action:
+    """The heuristic's action for idle agent `k`, leaving claimed items and rooms to others."""
+    a = env.agents[k]
+    fm = env.frames_model
+    remaining = fm.max_frames - env.frame
+    rooms = env.layout.rooms
+    bed = env.layout.bed
+    held_targets = [h for h in a.held if env.is_target(h)]
+    container = next((h for h in a.held if not env.is_target(h)), None)
+    inside = len(env.contents.get(container, ())) if container is not None else 0
+
+    if container is not None and held_targets and inside < CONTAINER_CAPACITY:
+        return ("put", held_targets[0], container)
+
+    to_bed = fm.travel(a.pos, bed, a.room != env.bed_room) + fm.drop_frames * len(a.held)
+    if a.held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
+        return ("transport", 0, 0)
+
+    free_hand = len(a.held) < HANDS
+    if free_hand:
+        targets: list[tuple[int, int]] = []
+        boxes: list[tuple[int, int]] = []
+        for i, where in enumerate(env.loc):
+            if where != FLOOR or not env.known[i] or i in taken_items:
+                continue
+            item_room = env.item_room[i]
+            cost = fm.travel(a.pos, env.items[i].pos, item_room != a.room) + fm.grasp_frames
+            back = fm.travel(env.items[i].pos, bed, item_room != env.bed_room)
+            if cost + back + fm.drop_frames * (len(a.held) + 1) > remaining:
+                continue  # could not be delivered in time
+            (targets if env.is_target(i) else boxes).append((cost, i))
+        undelivered_free = sum(
+            1 for i in range(env.n_targets) if env.loc[i] == FLOOR and i not in taken_items
+        )
+        if container is None and boxes and undelivered_free >= 3 and not held_targets:
+            box_cost, box = min(boxes)
+            near = min(targets)[0] if targets else None
+            if near is None or box_cost <= 2 * near + fm.door_frames:
+                return ("grasp", box, 0)
+        if targets:
+            return ("grasp", min(targets)[1], 0)
+
+    if not free_hand:
+        return ("transport", 0, 0)
+
+    unexplored = [r for r in range(len(rooms)) if not env.explored[r] and r not in taken_rooms]
+    if held_targets or inside:
+        # worth exploring on the way only when there is time to come back
+        unexplored = [
+            r
+            for r in unexplored
+            if fm.travel(a.pos, rooms[r].centre, r != a.room)
+            + fm.explore_frames * rooms[r].regions
+            + fm.travel(rooms[r].centre, bed, True)
+            < remaining
+        ]
+    if a.room in unexplored:
+        return ("explore", a.room, 0)
+    if unexplored:
+        nearest = min(unexplored, key=lambda r: fm.travel(a.pos, rooms[r].centre, True))
+        return ("goto", nearest, 0)
+    if a.held:
+        return ("transport", 0, 0)
+    waiting = [r for r in range(len(rooms)) if not env.explored[r] and r != a.room]
+    if waiting:
+        return ("goto", waiting[0], 0)
+    if a.room != env.bed_room:
+        return ("goto", env.bed_room, 0)
+    return ("goto", (env.bed_room + 1) % len(rooms), 0)
+
+
+def heuristic_actions(env: TransportWorld) -> list[Action]:
+    """Every agent's heuristic action this decision (busy agents continue), with claims."""
+    taken_items: set[int] = set()
+    taken_rooms: set[int] = set()
+    for ag in env.agents:
+        item, room = _claims(ag.action)
+        if item is not None:
+            taken_items.add(item)
+        if room is not None:
+            taken_rooms.add(room)
+    out: list[Action] = []
+    for k, ag in enumerate(env.agents):
+        if ag.action is not None:
+            out.append(CONTINUE_ACTION)
+            continue
+        act = choose_action(env, k, taken_items, taken_rooms)
+        item, room = _claims(act)
+        if item is not None:
+            taken_items.add(item)
+        if room is not None:
+            taken_rooms.add(room)
+        out.append(act)
+    return out
+
+
+def run_heuristic(env: TransportWorld, max_decisions: int = 10_000) -> int:
+    """Play the heuristic to the end of the episode from the current state; returns decisions."""
+    n = 0
+    while not env.done and n < max_decisions:
+        env.step_actions(heuristic_actions(env))
+        n += 1
+    return n
+
+
+class TransportHeuristicPlanner:
+    """`single` / `heuristic`: the rule above for every idle agent, on what the team knows."""
+
+    def __init__(self, name: str = "heuristic") -> None:
+        self.name = name
+
+    def reset(self, seed: int) -> None:
+        """Deterministic: nothing to reseed."""
+
+    def act(self, observation: TransportObservation, legal_actions: LegalActions) -> JointAction:
+        world = known_world(observation)
+        actions = heuristic_actions(world)
+        return {
+            name: world.label(act)
+            for name, act in zip(world.possible_agents, actions, strict=True)
+            if name in legal_actions
+        }

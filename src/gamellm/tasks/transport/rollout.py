@@ -1,0 +1,154 @@
+"""`game-rollout`: the no-LLM reference planner, payoffs from simulated rollouts over beliefs.
+
+At each decision it builds the two-player team game the LLM planners build, but scores each
+joint action by simulation instead of by a language model. It is given the team's observation,
+so each joint action is played on `samples` sampled houses that agree with everything known
+(`belief.sample_world`), the `heuristic` policy then plays both agents to the end, and the
+payoff is the mean over the samples of
+
+    delivered targets at the end − (frame of the last delivery) / (10 · max_frames)
+
+(more targets first; among equal counts, sooner). The same sampled houses score every joint
+action of a decision (common random numbers), drawn from a generator seeded by the episode seed
+and the decision count, so a run is deterministic under its seed. The team optimum of that table
+is executed; exact ties, and gains below `margin`, go to the heuristic's own joint action. To
+stay under the per-decision budget each idle agent's options are pruned to the `width` most
+promising ones (the heuristic's choice always among them).
+
+`OracleRolloutPlanner` (`oracle`) is the same look-ahead on the true house — the simulator's
+full state, unseen objects included — which the harness gives only to planners marked
+privileged: a reference bound, not a fair competitor.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import random
+from collections.abc import Sequence
+from typing import Any
+
+from gamellm.planners.base import JointAction, LegalActions
+from gamellm.tasks.transport.belief import object_rooms, sample_world
+from gamellm.tasks.transport.heuristic import CONTINUE_ACTION, heuristic_actions, run_heuristic
+from gamellm.tasks.transport.observation import TransportObservation, known_world
+from gamellm.tasks.transport.world import Action, TransportWorld
+
+
+def rollout_value(env: TransportWorld, joint: Sequence[Action]) -> float:
+    """Team payoff of playing `joint` now and the heuristic afterwards on `env` as it is."""
+    sim = env.clone()
+    sim.step_actions(joint)
+    run_heuristic(sim)
+    return sim.delivered - sim.finish_frame / (10.0 * sim.frames_model.max_frames)
+
+
+def expected_value(worlds: Sequence[TransportWorld], joint: Sequence[Action]) -> float:
+    """Mean rollout payoff of `joint` over sampled houses."""
+    return sum(rollout_value(w, joint) for w in worlds) / len(worlds)
+
+
+def _priority(env: TransportWorld, k: int, act: Action) -> float:
+    """Cheap ranking of an option for pruning: frames to reach what it is about (lower first)."""
+    a = env.agents[k]
+    kind, x, _ = act
+    if kind == "put":
+        return -2.0
+    if kind == "transport":
+        return -1.0 if len(a.held) >= 2 else 1e4
+    if kind == "explore":
+        return 0.0
+    p = env.items[x].pos if kind == "grasp" else env.layout.rooms[x].centre
+    return math.hypot(p[0] - a.pos[0], p[1] - a.pos[1])
+
+
+def candidate_actions(env: TransportWorld, k: int, preferred: Action, width: int) -> list[Action]:
+    """The heuristic's choice plus the `width - 1` best-ranked other legal options."""
+    legal = env.legal(k)
+    rest = sorted((act for act in legal if act != preferred), key=lambda a: _priority(env, k, a))
+    return [preferred, *rest[: max(0, width - 1)]]
+
+
+class TransportRolloutPlanner:
+    """Team optimum of a rollout-scored joint-action table over sampled houses (deterministic)."""
+
+    name = "game-rollout"
+
+    def __init__(self, width: int = 6, samples: int = 32, margin: float = 0.0) -> None:
+        if samples < 1:
+            raise ValueError(f"samples: expected at least 1, got {samples}")
+        self.width = width
+        self.samples = samples
+        self.margin = margin
+        self.seed = 0
+        self.decisions = 0
+        self.last_table: dict[str, Any] | None = None
+
+    def reset(self, seed: int) -> None:
+        self.seed = seed
+        self.decisions = 0
+
+    def worlds(self, obs: TransportObservation) -> list[TransportWorld]:
+        """The houses this decision's rollouts run on."""
+        if not object_rooms(obs, containers=False):  # every room seen: nothing left to sample
+            return [known_world(obs)]
+        rng = random.Random(f"game-rollout/{self.seed}/{self.decisions}")
+        return [sample_world(obs, rng) for _ in range(self.samples)]
+
+    def choose_in(self, world: TransportWorld, worlds: Sequence[TransportWorld]) -> list[Action]:
+        """The executed joint action (internal form), chosen in `world` and scored on `worlds`."""
+        base = heuristic_actions(world)
+        per_agent = [
+            candidate_actions(world, k, base[k], self.width) if world.idle(k) else [CONTINUE_ACTION]
+            for k in range(world.n_agents)
+        ]
+        self.decisions += 1
+        base_value = expected_value(worlds, base)
+        best, best_value = list(base), base_value
+        scored = 1
+        for joint in itertools.product(*per_agent):
+            joint_list = list(joint)
+            if joint_list == base:
+                continue
+            value = expected_value(worlds, joint_list)
+            scored += 1
+            if value > best_value + 1e-12 and value > base_value + self.margin:
+                best, best_value = joint_list, value
+        self.last_table = {
+            "joint_actions": scored,
+            "samples": len(worlds),
+            "value": best_value,
+            "heuristic_value": base_value,
+        }
+        return best
+
+    def choose(self, obs: TransportObservation) -> list[Action]:
+        """The executed joint action for an observation (internal form of its known world)."""
+        return self.choose_in(known_world(obs), self.worlds(obs))
+
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
+        world = known_world(observation)
+        chosen = self.choose_in(world, self.worlds(observation))
+        return _labels(world, chosen, legal_actions)
+
+
+class OracleRolloutPlanner(TransportRolloutPlanner):
+    """`oracle`: the look-ahead on the true house (the simulator's full state); a reference."""
+
+    name = "oracle"
+    privileged = True
+
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
+        world: TransportWorld = observation  # the harness passes env.state() to privileged ones
+        chosen = self.choose_in(world, [world])
+        return _labels(world, chosen, legal_actions)
+
+
+def _labels(
+    world: TransportWorld, chosen: Sequence[Action], legal_actions: LegalActions
+) -> JointAction:
+    return {
+        name: world.label(act)
+        for name, act in zip(world.possible_agents, chosen, strict=True)
+        if name in legal_actions
+    }

@@ -1,0 +1,214 @@
+"""Household transport as a task of the one harness (paper §4.3, Table 2): `gamellm transport`.
+
+Episodes are the 24 TDW-MAT test layouts (episode i = test episode i) or generated houses
+(house i built from seed S + i). The `single` planner (one heuristic agent) is the reference run
+beside every other planner, so that EI is computed on the same episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gamellm.argtypes import int_at_least
+from gamellm.design import DecisionPrompt
+from gamellm.errors import InputError
+from gamellm.harness.records import EpisodeRecord
+from gamellm.harness.tables import Column, interval
+from gamellm.harness.task import Task
+from gamellm.planners import DesignOptions, LegalActions, Planner
+from gamellm.tasks.transport.env import TransportEnv
+from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
+from gamellm.tasks.transport.heuristic import TransportHeuristicPlanner
+from gamellm.tasks.transport.houses import generate_layout
+from gamellm.tasks.transport.layouts import Layout, load_layouts
+from gamellm.tasks.transport.metrics import transport_summary
+from gamellm.tasks.transport.observation import TransportObservation
+from gamellm.tasks.transport.perception import describe, objective_text
+from gamellm.tasks.transport.rollout import OracleRolloutPlanner, TransportRolloutPlanner
+
+TEST_EPISODES = 24
+SINGLE_AGENT_PLANNERS = ("single",)
+
+
+@functools.cache
+def test_layouts() -> tuple[Layout, ...]:
+    """The 24 shipped TDW-MAT test layouts."""
+    return tuple(load_layouts())
+
+
+@dataclass(frozen=True)
+class TransportOptions:
+    """Which houses a run uses and how long actions take (part of the run's fingerprint)."""
+
+    generated: int | None = None
+    frames: FramesModel = field(default_factory=lambda: DEFAULT_FRAMES)
+
+    def __post_init__(self) -> None:
+        if self.generated is not None and self.generated < 1:
+            raise InputError(f"--generated: expected at least 1 house, got {self.generated}")
+
+
+def agents_for(planner: str) -> int:
+    """One agent for `single`, two for every other planner."""
+    return 1 if planner in SINGLE_AGENT_PLANNERS else 2
+
+
+def _fmt(value: float | None, pct: bool = False) -> str:
+    if value is None:
+        return "-"
+    return f"{100 * value:.1f}%" if pct else f"{value:.3f}"
+
+
+class TransportTask(Task):
+    """Alice and Bob carry targets to the bed with containers; transport rate and EI."""
+
+    name = "transport"
+    title = "Household transport"
+    help = "household multi-agent transport on the TDW-MAT test layouts (paper Table 2)"
+    planners = ("single", "heuristic", "direct-llm", "game-llm", "game-rollout")
+    extra_planners = ("oracle",)
+    reference_planner = "single"
+    summary_order = (
+        "planner",
+        "episodes",
+        "transport_rate",
+        "ci95",
+        "ei",
+        "ei_excluded",
+        "frames_mean",
+        "errors",
+        "llm",
+        "ei_ci95",
+    )
+    default_episodes = TEST_EPISODES
+    default_design = DesignOptions(prune=5)
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        parser.add_argument(
+            "--generated",
+            type=int_at_least(1, "generated"),
+            metavar="N",
+            default=None,
+            help="run N generated houses instead of the test layouts (house i from seed S + i)",
+        )
+
+    def default_options(self) -> TransportOptions:
+        return TransportOptions()
+
+    def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
+        return TransportOptions(generated=args.generated)
+
+    def fingerprint(self, options: TransportOptions) -> dict[str, Any]:
+        return {"generated": options.generated, "frames": asdict(options.frames)}
+
+    def episode_count(self, options: TransportOptions, requested: int | None) -> int:
+        if options.generated is not None:
+            return options.generated
+        count = TEST_EPISODES if requested is None else requested
+        if not 1 <= count <= TEST_EPISODES:
+            raise InputError(f"--episodes: expected 1..{TEST_EPISODES}, got {count}")
+        return count
+
+    def layout(self, options: TransportOptions, episode: int, seed: int) -> Layout:
+        """Episode `episode`'s house: test episode i, or the house generated from `seed`."""
+        if options.generated is not None:
+            return generate_layout(seed)
+        return test_layouts()[episode]
+
+    def make_env(
+        self, options: TransportOptions, episode: int, seed: int, planner: str = ""
+    ) -> TransportEnv:
+        return TransportEnv(
+            self.layout(options, episode, seed), agents_for(planner), options.frames
+        )
+
+    def prompt(
+        self, observation: TransportObservation, legal_actions: LegalActions
+    ) -> DecisionPrompt:
+        return DecisionPrompt(
+            scene=describe(observation),
+            objective=objective_text(observation.house.frames),
+            options={agent: list(labels) for agent, labels in legal_actions.items()},
+        )
+
+    def make_planner(
+        self, name: str, options: TransportOptions, client: Any, design: DesignOptions
+    ) -> Planner | None:
+        if name in ("single", "heuristic"):
+            return TransportHeuristicPlanner(name)
+        if name == "game-rollout":
+            return TransportRolloutPlanner()
+        if name == "oracle":
+            return OracleRolloutPlanner()
+        return None
+
+    def episode_figures(self, env: TransportEnv) -> dict[str, Any]:
+        world = env.world
+        return {
+            "layout": env.layout.name,
+            "agents": world.n_agents,
+            "delivered": world.delivered,
+            "targets": world.n_targets,
+            "transport_rate": world.transport_rate,
+            "frames": world.frame,
+            "deliveries": delivery_curve(world.history),
+            "trace": list(env.decisions),
+        }
+
+    def summarise(
+        self,
+        planner: str,
+        records: Sequence[EpisodeRecord],
+        reference: Sequence[EpisodeRecord] | None = None,
+    ) -> dict[str, Any]:
+        singles = None if planner == "single" or reference is None else reference
+        summary = transport_summary(
+            [r.to_json() for r in records], [r.to_json() for r in singles] if singles else None
+        )
+        return {
+            "transport_rate": summary["transport_rate"],
+            "ci95": summary["ci95"],
+            "ei": summary["ei"],
+            "ei_excluded": summary["ei_excluded"],
+            "frames_mean": summary["frames_mean"],
+            "ei_ci95": summary["ei_ci95"],
+        }
+
+    def table_columns(self) -> list[Column]:
+        return [
+            Column("planner", "planner", left=True),
+            Column("TR", "transport_rate", _fmt),
+            Column("TR 95% CI", "ci95", lambda ci: interval(ci, scale=1.0, digits=3)),
+            Column("EI", "ei", lambda v: _fmt(v, pct=True)),
+            Column("EI 95% CI", "ei_ci95", interval),
+            Column("EI excl", "ei_excluded"),
+            Column("frames", "frames_mean", lambda v: f"{v:.0f}"),
+            Column("errors", "errors"),
+        ]
+
+    def table_title(self, episodes: int, seed: int) -> str:
+        return f"Household transport, {episodes} episodes (TR, EI over the single agent)"
+
+    def plot_run(self, records: Mapping[str, Sequence[EpisodeRecord]], out_dir: Path) -> list[Path]:
+        from gamellm.tasks.transport.plots import plot_run
+
+        return plot_run({p: [r.to_json() for r in rs] for p, rs in records.items()}, out_dir)
+
+
+def delivery_curve(history: Sequence[tuple[int, str, str, str]]) -> list[list[int]]:
+    """[frame, delivered so far] at the start and after every delivery (for plots)."""
+    curve = [[0, 0]]
+    total = 0
+    for frame, _, _, outcome in history:
+        if outcome.startswith("delivered ") and outcome != "delivered 0":
+            total += int(outcome.split()[1])
+            curve.append([frame, total])
+    return curve
+
+
+TASK = TransportTask()

@@ -1,0 +1,348 @@
+"""The household transport simulator (after TDW-MAT): the full state and the rules.
+
+One or two agents (Alice, Bob) carry target objects to the bed, using containers. Information and
+decisions are centralised (paper §4.3): what one agent has seen, both know; there are no
+messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6):
+
+- `go to <room>`: walk to the room's centre.
+- `explore current room <room>`: walk to the centre and look around; reveals every target and
+  container lying in that room. Offered while the room is unexplored.
+- `go grasp target object <name> (id)` / `go grasp container <name> (id)`: walk to a revealed
+  object on the floor and pick it up. Two hands: at most 2 things held, a container counts as
+  one; at most one container held. If the object is gone on arrival (the other agent took it),
+  the action fails and the frames are spent.
+- `put <obj> into the container <c>`: needs a held container with fewer than 3 objects and a
+  held target.
+- `transport objects I'm holding to the bed`: walk to the bed and drop everything; each target
+  held, and each target inside a held container, is delivered (a delivered target counts once;
+  the container is used up, as the CoELA prompt says).
+
+Time: each action lasts the frames `FramesModel` gives it; its effect happens when it ends.
+A decision is taken whenever at least one agent is idle; an agent still busy has the single
+legal option `continue`, so a two-agent decision is always a two-player joint action. The episode
+ends when every target is delivered or when `max_frames` (3000) have passed; an action that would
+end after that has no effect. Simultaneous finishes resolve in agent order (Alice first).
+
+`TransportWorld` holds everything, unseen objects included: it is the simulator behind
+`env.TransportWorld` and the world the rollout planners simulate, never what a planner is given.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from gamellm.errors import InputError
+from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
+from gamellm.tasks.transport.layouts import AGENT_NAMES, Item, Layout
+
+CONTAINER_CAPACITY = 3
+HANDS = 2
+CONTINUE = "continue"
+TRANSPORT = "transport objects I'm holding to the bed"
+
+# item locations (TransportWorld.loc)
+FLOOR = -1
+DELIVERED = -2
+IN_CONTAINER = 100  # loc = IN_CONTAINER + container item index
+ABSENT_ROOM = -1  # item_room of a slot whose room nobody knows (never revealed by exploring)
+
+Action = tuple[str, int, int]  # (kind, a, b): goto room | explore | grasp item | put t c | ...
+
+
+@dataclass
+class AgentState:
+    """One agent: where it is, what it holds (item indices) and what it is doing."""
+
+    pos: tuple[float, float]
+    room: int
+    held: list[int] = field(default_factory=list)
+    action: Action | None = None
+    finish: int = 0
+
+    def copy(self) -> AgentState:
+        return AgentState(self.pos, self.room, list(self.held), self.action, self.finish)
+
+
+class TransportWorld:
+    """The simulator for one layout; `reset()`, then `step({agent: label})` until `done`."""
+
+    def __init__(
+        self, layout: Layout, n_agents: int = 2, frames: FramesModel = DEFAULT_FRAMES
+    ) -> None:
+        if n_agents not in (1, 2):
+            raise InputError(f"n_agents: expected 1 or 2, got {n_agents}")
+        self.layout = layout
+        self.frames_model = frames
+        self.n_agents = n_agents
+        self.possible_agents: tuple[str, ...] = AGENT_NAMES[:n_agents]
+        self.items = layout.targets + layout.containers
+        self.n_targets = len(layout.targets)
+        self._room_index = {room.name: i for i, room in enumerate(layout.rooms)}
+        self.item_room = [self._room_index[it.room] for it in self.items]  # room index per item
+        self.bed_room = self._room_index[layout.bed_room]  # room index of the bed
+        self.reset()
+
+    # ------------------------------------------------------------------------------------------
+    # state
+
+    def reset(self, seed: int | None = None) -> None:
+        """Back to the episode start (the simulator is deterministic; `seed` is accepted for the
+        PettingZoo-like interface and ignored)."""
+        del seed
+        layout = self.layout
+        self.frame = 0
+        self.loc = [FLOOR] * len(self.items)
+        self.known = [False] * len(self.items)
+        self.explored = [False] * len(layout.rooms)
+        self.contents: dict[int, list[int]] = {}
+        self.delivered = 0
+        self.finish_frame = 0
+        self.history: list[tuple[int, str, str, str]] = []  # (frame, agent, label, outcome)
+        self.agents = [
+            AgentState(pos=layout.starts[k], room=self._start_room(layout.starts[k]))
+            for k in range(self.n_agents)
+        ]
+
+    def _start_room(self, pos: tuple[float, float]) -> int:
+        """The room whose centre, or any of whose objects, lies nearest the start position."""
+        best, best_d = 0, float("inf")
+        points = [(r.centre, i) for i, r in enumerate(self.layout.rooms)]
+        points += [(it.pos, self._room_index[it.room]) for it in self.items]
+        for p, i in points:
+            d = (p[0] - pos[0]) ** 2 + (p[1] - pos[1]) ** 2
+            if d < best_d:
+                best, best_d = i, d
+        return best
+
+    def clone(self) -> TransportWorld:
+        """An independent copy of the current state (for rollouts)."""
+        twin = object.__new__(TransportWorld)
+        twin.layout = self.layout
+        twin.frames_model = self.frames_model
+        twin.n_agents = self.n_agents
+        twin.possible_agents = self.possible_agents
+        twin.items = self.items
+        twin.n_targets = self.n_targets
+        twin._room_index = self._room_index
+        twin.item_room = self.item_room
+        twin.bed_room = self.bed_room
+        twin.frame = self.frame
+        twin.loc = list(self.loc)
+        twin.known = list(self.known)
+        twin.explored = list(self.explored)
+        twin.contents = {c: list(v) for c, v in self.contents.items()}
+        twin.delivered = self.delivered
+        twin.finish_frame = self.finish_frame
+        twin.history = list(self.history)
+        twin.agents = [a.copy() for a in self.agents]
+        return twin
+
+    @classmethod
+    def assemble(
+        cls,
+        layout: Layout,
+        n_agents: int,
+        frames: FramesModel,
+        items: Sequence[Item],
+        item_room: Sequence[int],
+        n_targets: int,
+    ) -> TransportWorld:
+        """A world over `items` (targets first) whose rooms are given by index; the state is the
+        start state until the caller sets it (used to rebuild a world from an observation)."""
+        world = object.__new__(TransportWorld)
+        world.layout = layout
+        world.frames_model = frames
+        world.n_agents = n_agents
+        world.possible_agents = AGENT_NAMES[:n_agents]
+        world.items = tuple(items)
+        world.n_targets = n_targets
+        world._room_index = {room.name: i for i, room in enumerate(layout.rooms)}
+        world.item_room = list(item_room)
+        world.bed_room = world._room_index[layout.bed_room]
+        world.frame = 0
+        world.loc = [FLOOR] * len(world.items)
+        world.known = [False] * len(world.items)
+        world.explored = [False] * len(layout.rooms)
+        world.contents = {}
+        world.delivered = 0
+        world.finish_frame = 0
+        world.history = []
+        world.agents = []
+        return world
+
+    @property
+    def done(self) -> bool:
+        """All targets delivered, or the frame budget is spent."""
+        return self.delivered >= self.n_targets or self.frame >= self.frames_model.max_frames
+
+    @property
+    def transport_rate(self) -> float:
+        """Delivered targets / all targets, a fraction in [0, 1]."""
+        return self.delivered / self.n_targets
+
+    def is_target(self, item: int) -> bool:
+        """Items 0..n_targets-1 are targets, the rest containers."""
+        return item < self.n_targets
+
+    def idle(self, agent: int) -> bool:
+        """True when the agent has no action under way (it decides now)."""
+        return self.agents[agent].action is None
+
+    # ------------------------------------------------------------------------------------------
+    # actions
+
+    def legal(self, agent: int) -> list[Action]:
+        """The agent's legal actions now (just `continue` while it is busy)."""
+        a = self.agents[agent]
+        if a.action is not None:
+            return [("continue", 0, 0)]
+        out: list[Action] = [("goto", r, 0) for r in range(len(self.layout.rooms)) if r != a.room]
+        if not self.explored[a.room]:
+            out.append(("explore", a.room, 0))
+        held_container = next((h for h in a.held if not self.is_target(h)), None)
+        if len(a.held) < HANDS:
+            for i, where in enumerate(self.loc):
+                if where != FLOOR or not self.known[i]:
+                    continue
+                if self.is_target(i) or held_container is None:
+                    out.append(("grasp", i, 0))
+        if held_container is not None and len(self.contents.get(held_container, ())) < 3:
+            out.extend(("put", h, held_container) for h in a.held if self.is_target(h))
+        if a.held:
+            out.append(("transport", 0, 0))
+        return out
+
+    def label(self, action: Action) -> str:
+        """The option text for an action (CoELA's wording)."""
+        kind, x, y = action
+        if kind == "goto":
+            return f"go to {self.layout.rooms[x].name}"
+        if kind == "explore":
+            return f"explore current room {self.layout.rooms[x].name}"
+        if kind == "grasp":
+            it = self.items[x]
+            what = "target object" if self.is_target(x) else "container"
+            return f"go grasp {what} <{it.name}> ({it.id})"
+        if kind == "put":
+            t, c = self.items[x], self.items[y]
+            return f"put <{t.name}> ({t.id}) into the container <{c.name}> ({c.id})"
+        if kind == "transport":
+            return TRANSPORT
+        return CONTINUE
+
+    def legal_actions(self) -> dict[str, list[str]]:
+        """Every agent's legal options as labels (PettingZoo-style action lists)."""
+        return {
+            name: [self.label(act) for act in self.legal(k)]
+            for k, name in enumerate(self.possible_agents)
+        }
+
+    def parse(self, agent: int, label: str) -> Action:
+        """The legal action whose label is `label` (ValueError if it is not legal now)."""
+        for act in self.legal(agent):
+            if self.label(act) == label:
+                return act
+        raise ValueError(f"'{label}' is not a legal action for {self.possible_agents[agent]} now")
+
+    def step(self, joint: Mapping[str, str]) -> None:
+        """Apply one label per agent (busy agents: `continue`) and run to the next decision."""
+        if self.done:
+            raise ValueError("the episode is over")
+        missing = [n for n in self.possible_agents if n not in joint]
+        if missing:
+            raise ValueError(f"no action for {', '.join(missing)}")
+        self.step_actions([self.parse(k, joint[n]) for k, n in enumerate(self.possible_agents)])
+
+    def step_actions(self, actions: Sequence[Action]) -> None:
+        """Like `step` with internal actions (no legality check beyond what `legal` produced)."""
+        for k, act in enumerate(actions):
+            if act[0] != "continue" and self.agents[k].action is None:
+                self._start(k, act)
+        self._advance()
+
+    def _start(self, k: int, act: Action) -> None:
+        a = self.agents[k]
+        fm = self.frames_model
+        kind, x, _ = act
+        room = self.layout.rooms[a.room]
+        if kind == "goto":
+            dest = self.layout.rooms[x]
+            frames = fm.travel(a.pos, dest.centre, new_room=True)
+        elif kind == "explore":
+            frames = fm.travel(a.pos, room.centre, False) + fm.explore_frames * room.regions
+        elif kind == "grasp":
+            frames = fm.travel(a.pos, self.items[x].pos, self.item_room[x] != a.room)
+            frames += fm.grasp_frames
+        elif kind == "put":
+            frames = fm.put_frames
+        elif kind == "transport":
+            frames = fm.travel(a.pos, self.layout.bed, a.room != self.bed_room)
+            frames += fm.drop_frames * len(a.held)
+        else:
+            raise ValueError(f"unknown action kind {kind!r}")
+        a.action = act
+        a.finish = self.frame + max(1, frames)
+        self.history.append((self.frame, self.possible_agents[k], self.label(act), "started"))
+
+    def _advance(self) -> None:
+        busy = [a.finish for a in self.agents if a.action is not None]
+        if not busy:
+            return
+        nxt = min(busy)
+        if nxt > self.frames_model.max_frames:
+            self.frame = self.frames_model.max_frames
+            return
+        self.frame = nxt
+        for k, a in enumerate(self.agents):
+            if a.action is not None and a.finish == nxt:
+                self._complete(k)
+
+    def _complete(self, k: int) -> None:
+        a = self.agents[k]
+        kind, x, y = a.action  # type: ignore[misc]
+        label = self.label(a.action)  # type: ignore[arg-type]
+        a.action = None
+        outcome = "done"
+        if kind == "goto":
+            a.pos, a.room = self.layout.rooms[x].centre, x
+        elif kind == "explore":
+            a.pos = self.layout.rooms[a.room].centre
+            self.explored[a.room] = True
+            found = 0
+            for i, r in enumerate(self.item_room):
+                if r == a.room and not self.known[i]:
+                    self.known[i] = True
+                    found += 1
+            outcome = f"found {found} objects"
+        elif kind == "grasp":
+            a.pos, a.room = self.items[x].pos, self.item_room[x]
+            has_container = any(not self.is_target(h) for h in a.held)
+            if self.loc[x] != FLOOR:
+                outcome = "failed: the object was already taken"
+            elif len(a.held) >= HANDS or (not self.is_target(x) and has_container):
+                outcome = "failed: no free hand"
+            else:
+                self.loc[x] = k
+                a.held.append(x)
+        elif kind == "put":
+            box = self.contents.setdefault(y, [])
+            if x in a.held and y in a.held and len(box) < CONTAINER_CAPACITY:
+                a.held.remove(x)
+                box.append(x)
+                self.loc[x] = IN_CONTAINER + y
+            else:
+                outcome = "failed"
+        elif kind == "transport":
+            a.pos, a.room = self.layout.bed, self.bed_room
+            before = self.delivered
+            for h in a.held:
+                for i in [h, *self.contents.get(h, [])]:
+                    if self.is_target(i) and self.loc[i] != DELIVERED:
+                        self.delivered += 1
+                    self.loc[i] = DELIVERED
+            a.held.clear()
+            outcome = f"delivered {self.delivered - before}"
+            if self.delivered > before:
+                self.finish_frame = self.frame
+        self.history.append((self.frame, self.possible_agents[k], label, outcome))

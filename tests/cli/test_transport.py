@@ -1,0 +1,96 @@
+"""`gamellm transport`: JSON contract, Table 2, resume, generated houses, errors, exit codes."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from gamellm.cli import main
+
+KEYS = {"planner", "episodes", "transport_rate", "ci95", "ei", "ei_excluded", "frames_mean",
+        "errors", "llm"}
+
+
+STDERR: list[str] = []
+
+
+def run_json(capsys, *argv: str) -> dict:
+    assert main(["transport", *argv, "--json"]) == 0
+    captured = capsys.readouterr()
+    STDERR.append(captured.err)
+    assert len(captured.out.strip().splitlines()) == 1
+    return json.loads(captured.out)
+
+
+def test_single_and_heuristic_json_on_all_24_episodes(capsys):
+    single = run_json(capsys, "--planner", "single")
+    assert set(single) >= KEYS
+    assert single["episodes"] == 24 and single["ei"] is None
+    assert 0.4 <= single["transport_rate"] <= 0.6
+    heur = run_json(capsys, "--planner", "heuristic")
+    assert set(heur) >= KEYS
+    assert heur["transport_rate"] > single["transport_rate"]
+    assert heur["ei"] is not None and heur["ei_excluded"] == 0
+    lo, hi = heur["ci95"]
+    assert 0 <= lo <= heur["transport_rate"] <= hi <= 1
+
+
+def test_all_prints_table_and_counts_llm_errors(capsys):
+    # the scripted double has no replies: every LLM decision fails, and that is shown
+    out = run_json(capsys, "--planner", "all", "--episodes", "2", "--model", "scripted")
+    rows = {r["planner"]: r for r in out["planners"]}
+    assert list(rows) == ["single", "heuristic", "direct-llm", "game-llm", "game-rollout"]
+    assert rows["direct-llm"]["errors"] == 2 and rows["game-llm"]["errors"] == 2
+    assert out["episodes"] == 2 and all(r["episodes"] == 2 for r in rows.values())
+    err = STDERR[-1]
+    assert "EI 95% CI" in err and "game-rollout" in err
+    assert "ended in an error" in err
+
+
+def test_resume_finishes_without_duplicates_and_refuses_other_arguments(tmp_path, capsys):
+    out = tmp_path / "run"
+    first = run_json(capsys, "--planner", "heuristic", "--episodes", "4", "--out", str(out))
+    path = out / "episodes.jsonl"
+    lines = path.read_text().splitlines()
+    assert len(lines) == 8  # the reference planner (single) and heuristic, 4 episodes each
+    path.write_text("\n".join(lines[:6]) + "\n" + lines[6][:15])  # interrupted mid-line
+    again = run_json(
+        capsys, "--planner", "heuristic", "--episodes", "4", "--out", str(out), "--resume"
+    )
+    assert again["transport_rate"] == first["transport_rate"]
+    records = [json.loads(x) for x in path.read_text().splitlines()]
+    heuristic = [r["episode"] for r in records if r["planner"] == "heuristic"]
+    assert heuristic[:2] == [0, 1] and sorted(heuristic) == [0, 1, 2, 3]
+    assert len(records) == 8
+    assert main(["transport", "--planner", "heuristic", "--episodes", "4", "--out", str(out)]) == 2
+    assert "--resume" in capsys.readouterr().err
+    code = main(["transport", "--planner", "heuristic", "--episodes", "3", "--out", str(out),
+                 "--resume"])
+    assert code == 2 and "different arguments" in capsys.readouterr().err
+
+
+def test_generated_houses_and_plots(tmp_path, capsys):
+    out = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5",
+                   "--out", str(tmp_path), "--plot")
+    assert out["episodes"] == 3
+    assert (tmp_path / "plots" / "episode_000.png").stat().st_size > 0
+    assert (tmp_path / "plots" / "transport_rate.png").exists()
+    again = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5",
+                     "--workers", "2")
+    assert again["transport_rate"] == out["transport_rate"]  # same houses, any worker count
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--planner", "heuristic", "--episodes", "30"], "--episodes"),
+        (["--planner", "heuristic", "--resume"], "--resume"),
+        (["--planner", "heuristic", "--plot"], "--plot"),
+        (["--planner", "direct-llm", "--episodes", "1", "--model", "nonsense:x"], "model"),
+    ],
+)
+def test_user_mistakes_exit_2_with_one_line(capsys, argv, message):
+    assert main(["transport", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert message in err[-1]

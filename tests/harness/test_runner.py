@@ -1,0 +1,221 @@
+"""The one harness, through Stop-the-Poacher: seeds, workers, JSON, errors, kill + resume, plots."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gamellm.harness import run_experiment
+from gamellm.harness.statistics import wilson_interval
+from gamellm.llm import make_client
+from gamellm.tasks.poacher.options import PoacherOptions
+from gamellm.tasks.poacher.task import TASK, PoacherTask
+
+GAMELLM = [str(Path(sys.executable).parent / "gamellm")]
+KEYS = [
+    "planner",
+    "episodes",
+    "poaches",
+    "interceptions",
+    "secured",
+    "errors",
+    "success_rate",
+    "ci95",
+    "llm",
+]
+
+
+def cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        [*GAMELLM, "poacher", *args], capture_output=True, text=True, timeout=timeout, env=env
+    )
+
+
+def without_timing(records):
+    out = []
+    for record in records:
+        data = record.to_json() if hasattr(record, "to_json") else dict(record)
+        out.append({k: v for k, v in data.items() if k not in ("elapsed_s", "decision_s")})
+    return out
+
+
+def run_poacher(planners, **kwargs):
+    kwargs.setdefault("progress", False)
+    return run_experiment(TASK, planners, **kwargs)
+
+
+def test_wilson_interval_known_values():
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.27753, abs=1e-4)
+    lo, hi = wilson_interval(5, 10)
+    assert (lo, hi) == (pytest.approx(0.23659, abs=1e-4), pytest.approx(0.76341, abs=1e-4))
+    lo, hi = wilson_interval(52, 64)
+    assert lo < 52 / 64 < hi and lo >= 0 and hi <= 1
+    with pytest.raises(ValueError):
+        wilson_interval(3, 2)
+
+
+def test_seeds_and_results_do_not_depend_on_workers():
+    one = run_poacher(["random"], episodes=6, seed=40, workers=1, progress=False)
+    two = run_poacher(["random"], episodes=6, seed=40, workers=2, progress=False)
+    assert [r["seed"] for r in one.records["random"]] == list(range(40, 46))
+    assert without_timing(one.records["random"]) == without_timing(two.records["random"])
+    assert [s.to_json() for s in one.summaries] == [s.to_json() for s in two.summaries]
+
+
+def test_json_output_is_one_object_with_the_contract_keys():
+    done = cli("--planner", "heuristic", "--episodes", "4", "--seed", "3", "--json")
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert list(data)[: len(KEYS)] == KEYS
+    assert data["episodes"] == 4 and data["poaches"] + data["interceptions"] + data["secured"] == 4
+    assert 0 <= data["ci95"][0] <= data["success_rate"] <= data["ci95"][1] <= 1
+    assert "SUCCESS RATE" in done.stderr and "Heuristic" in done.stderr
+
+
+def test_all_planners_same_seeds_and_errors_are_counted():
+    # The scripted model has no replies: every LLM decision fails -> outcome "error", counted.
+    done = cli("--planner", "all", "--episodes", "2", "--model", "scripted", "--json")
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert data["planner"] == "all" and data["episodes"] == 2
+    data = data["planners"]
+    assert [d["planner"] for d in data] == [
+        "random",
+        "heuristic",
+        "direct-llm",
+        "game-llm",
+        "game-rollout",
+    ]
+    by_name = {d["planner"]: d for d in data}
+    assert by_name["game-llm"]["errors"] == 2 and by_name["direct-llm"]["errors"] == 2
+    assert by_name["game-llm"]["success_rate"] == 0.0
+    assert by_name["heuristic"]["errors"] == 0
+    assert "ERRORS" in done.stderr and "Game LLM" in done.stderr
+
+
+def test_a_decision_that_never_validates_ends_the_episode_as_error(tmp_path):
+    client = make_client("scripted", replies=["not json"] * 9)
+    result = run_poacher(["game-llm"], episodes=3, client=client, out_dir=tmp_path)
+    summary = result.summaries[0]
+    assert summary["errors"] == 3 and summary["episodes"] == 3
+    record = result.records["game-llm"][0]
+    assert record.outcome == "error" and "LLMOutputError" in record.message
+    assert record.llm.failures == 1
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["summaries"][0]["errors"] == 3
+
+
+def test_existing_run_needs_resume_and_resume_needs_same_arguments(tmp_path):
+    out = str(tmp_path / "run")
+    assert cli("--planner", "random", "--episodes", "3", "--out", out).returncode == 0
+    again = cli("--planner", "random", "--episodes", "3", "--out", out)
+    assert again.returncode == 2 and "--resume" in again.stderr
+    other = cli("--planner", "random", "--episodes", "5", "--out", out, "--resume")
+    assert other.returncode == 2
+    assert "different arguments" in other.stderr and "episodes" in other.stderr
+    assert "Traceback" not in other.stderr
+    same = cli("--planner", "random", "--episodes", "3", "--out", out, "--resume", "--json")
+    assert same.returncode == 0 and json.loads(same.stdout)["episodes"] == 3
+
+
+class FlakyPoacher(PoacherTask):
+    """Stop-the-Poacher whose fourth episode is interrupted (as by Ctrl-C)."""
+
+    calls = 0
+
+    def make_env(self, options, episode, seed, planner=""):
+        FlakyPoacher.calls += 1
+        if FlakyPoacher.calls == 4:
+            raise KeyboardInterrupt
+        return super().make_env(options, episode, seed, planner)
+
+
+def test_interrupted_run_resumes_without_duplicates(tmp_path):
+    def run(task, resume):
+        return run_experiment(
+            task, ["heuristic"], episodes=7, seed=5, out_dir=tmp_path, resume=resume,
+            progress=False,
+        )
+
+    flaky = FlakyPoacher()
+    flaky.batch_planners = frozenset()  # one episode at a time, so the fourth is interrupted
+    with pytest.raises(KeyboardInterrupt):
+        run(flaky, resume=False)
+    assert len((tmp_path / "episodes.jsonl").read_text().splitlines()) == 3
+    result = run(TASK, resume=True)
+    assert result.resumed_episodes == 3
+    records = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    assert sorted(r["episode"] for r in records) == list(range(7))
+    assert result.summaries[0]["episodes"] == 7
+    run_json = json.loads((tmp_path / "run.json").read_text())
+    assert run_json["kind"] == "episodes" and run_json["arguments"]["task"] == "poacher"
+
+
+@pytest.mark.slow
+def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
+    out = tmp_path / "run"
+    n = 10
+    args = ["--planner", "game-rollout", "--episodes", str(n), "--samples", "4", "--out", str(out)]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.Popen(
+        [*GAMELLM, "poacher", *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env
+    )
+    episodes = out / "episodes.jsonl"
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if episodes.exists() and len(episodes.read_text().splitlines()) >= 3:
+            break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, "the run finished before it could be killed"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    lines_before = episodes.read_text().splitlines()
+    assert 3 <= len(lines_before) < n
+    # a kill during a write leaves half a line: the resume must drop it, not choke on it
+    with episodes.open("a") as fh:
+        fh.write('{"planner": "game-rollout", "episo')
+    done = cli(*args, "--resume", "--json")
+    assert done.returncode == 0, done.stderr
+    records = [json.loads(line) for line in episodes.read_text().splitlines()]
+    assert sorted(r["episode"] for r in records) == list(range(n))
+    assert sorted(r["seed"] for r in records) == list(range(n))
+    assert json.loads(done.stdout)["episodes"] == n
+    assert f"resumed: {len(lines_before)} episode(s)" in done.stderr
+    # the resumed run equals an uninterrupted one
+    fresh = run_poacher(["game-rollout"], episodes=n, options=PoacherOptions(rollout_samples=4))
+    by_episode = {r["episode"]: r for r in records}
+    assert without_timing([by_episode[i] for i in range(n)]) == without_timing(
+        fresh.records["game-rollout"]
+    )
+
+
+def test_plots_are_written_per_episode(tmp_path):
+    out = tmp_path / "run"
+    done = cli("--planner", "heuristic", "--episodes", "2", "--out", str(out), "--plot")
+    assert done.returncode == 0, done.stderr
+    plots = sorted(Path(out, "plots").glob("*.png"))
+    assert [p.name for p in plots] == ["heuristic-episode0000.png", "heuristic-episode0001.png"]
+    assert plots[0].stat().st_size > 5000
+
+
+def test_bad_flags_are_one_line_errors(tmp_path):
+    done = cli("--planner", "heuristic", "--plot")
+    assert done.returncode == 2 and "--plot needs --out" in done.stderr
+    done = cli("--planner", "nope")
+    assert done.returncode == 2
+    done = cli("--planner", "game-rollout", "--concept", "zero-sum", "--episodes", "1")
+    assert done.returncode == 2 and "constant-sum" in done.stderr
+    assert "Traceback" not in done.stderr
+    done = cli("--planner", "game-llm", "--model", "nonsense:thing", "--episodes", "1")
+    assert done.returncode == 2 and "Traceback" not in done.stderr

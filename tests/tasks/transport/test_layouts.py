@@ -1,0 +1,73 @@
+"""The shipped transport data file matches the shared TDW-MAT test layouts it was converted from."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from gamellm.tasks.transport.layouts import convert_shared, load_layouts, load_records
+
+# The shared folder lies beside the repository (where the session and CI put it).
+SHARED = Path(__file__).resolve().parents[4] / "shared" / "tdwmat"
+needs_shared = pytest.mark.skipif(
+    not (SHARED / "episodes.json").exists(), reason="shared TDW-MAT extract not on this machine"
+)
+
+
+def test_shipped_file_has_the_24_test_episodes():
+    layouts = load_layouts()
+    assert len(layouts) == 24
+    for lay in layouts:
+        assert len(lay.targets) == 10
+        assert len(lay.containers) in (2, 5)
+        assert sum(r.type == "Bedroom" for r in lay.rooms) == 1
+        assert lay.room(lay.bed_room).centre == lay.bed
+    doc = load_records()
+    assert "Co-LLM-Agents" in doc["source"]["dataset"]
+    assert "MIT" in doc["source"]["dataset_licence"]
+    assert "BSD-2" in doc["source"]["bed_licence"]
+    assert [e["task"] for e in doc["episodes"]] == ["food"] * 12 + ["stuff"] * 12
+
+
+@needs_shared
+def test_shipped_file_matches_shared_episodes():
+    shared = json.loads((SHARED / "episodes.json").read_text())
+    ours = load_records()["episodes"]
+    assert len(ours) == len(shared)
+    for mine, theirs in zip(ours, shared, strict=True):
+        assert mine["episode"] == theirs["episode"]
+        assert (mine["scene"], mine["layout"], mine["task"]) == (
+            theirs["scene"], theirs["layout"], theirs["task"]
+        )
+        assert mine["bed"]["pos"] == [theirs["goal"]["pos"][0], theirs["goal"]["pos"][2]]
+        for k in ("0", "1"):
+            assert mine["agent_start"][k] == [
+                theirs["agent_start"][k][0], theirs["agent_start"][k][2]
+            ]
+        assert [r["type"] for r in mine["regions"]] == [r["type"] for r in theirs["rooms"]]
+        for key in ("targets", "containers"):
+            assert [(o["id"], o["name"], o["room"], o["pos"]) for o in mine[key]] == [
+                (o["id"], o["name"], o["room"], o["pos"]) for o in theirs[key]
+            ]
+
+
+@needs_shared
+def test_shipped_file_matches_raw_layout_files():
+    """Every target/container sits where the TDW layout file's add_object command puts it."""
+    raw = SHARED / "raw" / "dataset_test"
+    for ep in load_records()["episodes"]:
+        commands = json.loads((raw / f"{ep['scene']}_{ep['layout']}.json").read_text())
+        placed = {c["id"]: c for c in commands if c.get("$type") == "add_object"}
+        for obj in ep["targets"] + ep["containers"]:
+            cmd = placed[obj["id"]]
+            assert cmd["name"] == obj["model"]
+            p = cmd["position"]
+            assert obj["pos"] == pytest.approx([p["x"], p["y"], p["z"]], abs=0.006)
+        assert sum(len(v) for v in ep["room_placements"].values()) == len(placed)
+
+
+@needs_shared
+def test_conversion_reproduces_the_shipped_file():
+    assert convert_shared(SHARED) == load_records()

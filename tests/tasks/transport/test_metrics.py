@@ -1,0 +1,88 @@
+"""TR and EI on hand-computed cases, the calibration band, and the rollout's guarantee."""
+
+from __future__ import annotations
+
+import pytest
+
+from gamellm.harness import run_experiment
+from gamellm.harness.statistics import mean_interval, wilson_interval
+from gamellm.tasks.transport.heuristic import run_heuristic
+from gamellm.tasks.transport.layouts import load_layouts
+from gamellm.tasks.transport.metrics import efficiency_improvement, transport_summary
+from gamellm.tasks.transport.task import TASK, TransportOptions
+from gamellm.tasks.transport.world import TransportWorld
+
+
+def rec(ep: int, delivered: int, frames: int = 3000, outcome: str = "done") -> dict:
+    return {"episode": ep, "delivered": delivered, "targets": 10, "frames": frames,
+            "outcome": outcome}
+
+
+def test_transport_rate_and_ei_hand_computed():
+    multi = [rec(0, 8, 2000), rec(1, 5), rec(2, 0), rec(3, 10, 1000, "error")]
+    single = [rec(0, 4), rec(1, 5), rec(2, 3), rec(3, 6)]
+    out = transport_summary(multi, single)
+    assert out["transport_rate"] == pytest.approx((0.8 + 0.5 + 0.0 + 1.0) / 4)
+    # EI over episodes 0, 1, 3: (0.8-0.4)/0.8 = 0.5, 0, (1.0-0.6)/1.0 = 0.4; episode 2 excluded
+    assert out["ei"] == pytest.approx((0.5 + 0.0 + 0.4) / 3)
+    assert out["ei_excluded"] == 1
+    assert out["errors"] == 1
+    assert out["frames_mean"] == pytest.approx((2000 + 3000 + 3000 + 1000) / 4)
+    lo, hi = out["ci95"]
+    assert 0.0 <= lo < out["transport_rate"] < hi <= 1.0
+    assert out["ei_ci95"][0] < out["ei"] < out["ei_ci95"][1]
+
+
+def test_ei_all_excluded_and_negative():
+    ei = efficiency_improvement([0.0, 0.0], [0.2, 0.0])
+    assert ei.value is None and ei.excluded == 2
+    ei = efficiency_improvement([0.5], [1.0])
+    assert ei.value == pytest.approx(-1.0) and ei.ci95 is None
+    with pytest.raises(ValueError):
+        transport_summary([rec(5, 3)], [rec(4, 3)])
+
+
+def test_intervals():
+    lo, hi = wilson_interval(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)
+    lo, hi = mean_interval([0.4, 0.6])  # mean 0.5, s = 0.1414, t(0.975, 1) = 12.706
+    assert hi - 0.5 == pytest.approx(12.7062 * 0.1, rel=1e-3)
+    assert mean_interval([0.5]) is None
+    assert transport_summary([rec(0, 10)])["ci95"][1] == pytest.approx(1.0)
+
+
+@pytest.mark.regression_guard
+def test_single_heuristic_calibration_band():
+    """Regression guard: the frames model was calibrated on these 24 layouts so that one
+    heuristic agent transports 0.5 ± 0.1; this keeps it there."""
+    trs = []
+    for lay in load_layouts():
+        world = TransportWorld(lay, 1)
+        run_heuristic(world)
+        trs.append(world.transport_rate)
+    assert 0.4 <= sum(trs) / len(trs) <= 0.6
+
+
+def rates(planners: list[str], houses: int, seed: int) -> dict[str, list[float]]:
+    """Per-house transport rates of each planner on generated houses seed..seed+houses-1."""
+    result = run_experiment(
+        TASK, planners, options=TransportOptions(generated=houses), seed=seed, progress=False
+    )
+    return {p: [r["transport_rate"] for r in result.records[p]] for p in planners}
+
+
+def test_oracle_rollout_never_below_heuristic():
+    """On the true house a rollout of the heuristic cannot do worse than the heuristic."""
+    got = rates(["heuristic", "oracle"], 4, 100_000)
+    assert all(o >= h for h, o in zip(got["heuristic"], got["oracle"], strict=True))
+
+
+def test_fair_rollout_at_or_above_heuristic_on_unseen_houses():
+    got = rates(["heuristic", "game-rollout"], 4, 100_100)
+    assert sum(got["game-rollout"]) >= sum(got["heuristic"])
+
+
+@pytest.mark.slow
+def test_fair_rollout_at_or_above_heuristic_on_24_unseen_houses():
+    got = rates(["heuristic", "game-rollout"], 24, 100_000)
+    assert sum(got["game-rollout"]) >= sum(got["heuristic"])
