@@ -52,8 +52,8 @@ def emit(**fields: Any) -> None:
 
 def decoder_cases() -> list[tuple[str, list[dict[str, str]], dict[str, Any]]]:
     """(name, messages, schema): a payoff table, and the cost tuner's two stages."""
-    from gamellm.design.tuning.loop import scenario_goal
     from gamellm.design.tuning.llm_tuner import LLMTuner
+    from gamellm.design.tuning.loop import scenario_goal
     from gamellm.games.trajectory import load_scenario
 
     scenario = load_scenario("tune_force_overtake")

@@ -18,7 +18,17 @@ import sys
 import time
 from typing import Any
 
-from gamellm.experiments.poacher_task import PoacherOptions, run_poacher
+from gamellm.harness import play_episode, run_experiment
+from gamellm.harness.records import EpisodeJob
+from gamellm.planners import DesignOptions
+from gamellm.tasks.poacher.options import PoacherOptions
+from gamellm.tasks.poacher.task import TASK
+
+
+def run_poacher(planners: list[str], *, episodes: int, seed: int, **kwargs: Any) -> Any:
+    """The harness on Stop-the-Poacher (what `gamellm poacher` runs)."""
+    kwargs.setdefault("progress", False)
+    return run_experiment(TASK, planners, episodes=episodes, seed=seed, **kwargs)
 
 
 def emit(**fields: Any) -> None:
@@ -26,7 +36,7 @@ def emit(**fields: Any) -> None:
 
 
 def _rate(result: Any) -> dict[str, Any]:
-    s = result.summaries[0]
+    s = result.summaries[0].to_json()
     return {
         "success_rate": s["success_rate"],
         "ci95": [round(x, 4) for x in s["ci95"]],
@@ -39,22 +49,9 @@ def _rate(result: Any) -> dict[str, Any]:
 
 def _one_at_a_time(planner: str, n: int, seed: int) -> float:
     """The same episodes through PoacherEnv one by one (the per-episode path; same records)."""
-    import functools
-
-    from gamellm.experiments.poacher_task import run_episode, summarise
-    from gamellm.experiments.runner import run_experiment
-
     started = time.perf_counter()
-    run_experiment(
-        planners=[planner],
-        episodes=n,
-        seed=seed,
-        run_episode=functools.partial(run_episode, PoacherOptions()),
-        summarise=summarise,
-        arguments={},
-        uses_llm=lambda p: False,
-        progress=False,
-    )
+    for i in range(n):
+        play_episode(TASK, PoacherOptions(), DesignOptions(), EpisodeJob(planner, i, seed + i))
     return time.perf_counter() - started
 
 
@@ -64,7 +61,7 @@ def speed(args: argparse.Namespace) -> None:
         timings = {}
         for workers in sorted({1, args.workers}):
             started = time.perf_counter()
-            run_poacher([planner], episodes=n, seed=args.seed, workers=workers, progress=False)
+            run_poacher([planner], episodes=n, seed=args.seed, workers=workers)
             timings[workers] = time.perf_counter() - started
             emit(
                 benchmark="poacher-episodes",
@@ -97,9 +94,7 @@ def calibration(args: argparse.Namespace) -> None:
     targets = {"random": 0.14, "heuristic": 0.81}
     for split, seed in (("tuning", 0), ("check", 100000)):
         for planner, target in targets.items():
-            result = run_poacher(
-                [planner], episodes=n, seed=seed, workers=args.workers, progress=False
-            )
+            result = run_poacher([planner], episodes=n, seed=seed, workers=args.workers)
             rate = _rate(result)
             emit(
                 benchmark="poacher-calibration",
@@ -123,17 +118,16 @@ def rollout(args: argparse.Namespace) -> None:
         seed=args.seed,
         options=options,
         workers=args.workers,
-        progress=False,
     )
     seconds = time.perf_counter() - started
-    heur = run_poacher(["heuristic"], episodes=n, seed=args.seed, workers=1, progress=False)
+    heur = run_poacher(["heuristic"], episodes=n, seed=args.seed, workers=1)
     records = roll.records["game-rollout"]
-    decisions = sum(r["decisions"] for r in records)
-    per_decision = sum(r["decision_s"] * r["decisions"] for r in records) / max(decisions, 1)
+    decisions = sum(r.decisions for r in records)
+    per_decision = sum(r.decision_s * r.decisions for r in records) / max(decisions, 1)
     r_rate, h_rate = _rate(roll), _rate(heur)
     won = {"intercepted", "secured"}
-    heur_won = {r["seed"]: r["outcome"] in won for r in heur.records["heuristic"]}
-    paired = [(r["outcome"] in won, heur_won[r["seed"]]) for r in records]
+    heur_won = {r.seed: r.outcome in won for r in heur.records["heuristic"]}
+    paired = [(r.outcome in won, heur_won[r.seed]) for r in records]
     emit(
         benchmark="poacher-rollout",
         episodes=n,
@@ -160,19 +154,21 @@ def llm(args: argparse.Namespace) -> None:
     per: dict[str, dict[str, Any]] = {}
     variants = [("game-llm", None), ("game-llm", 3), ("direct-llm", None)]
     for planner, prune in variants:
-        options = PoacherOptions(prune=prune, max_decisions=args.max_decisions)
         started = time.perf_counter()
         result = run_poacher(
-            [planner], episodes=n, seed=args.seed, options=options, client=client, progress=False
+            [planner],
+            episodes=n,
+            seed=args.seed,
+            design=DesignOptions(prune=prune),
+            client=client,
+            max_decisions=args.max_decisions,
         )
         seconds = time.perf_counter() - started
         records = result.records[planner]
-        decisions = sum(r["decisions"] for r in records) + sum(
-            1
-            for r in records
-            if r["outcome"] == "error" and "max-decisions" not in r.get("error", "")
+        decisions = sum(r.decisions for r in records) + sum(
+            1 for r in records if r.outcome == "error"
         )
-        total = result.summaries[0]["llm"]
+        total = result.summaries[0].llm.as_dict()
         d = max(decisions, 1)
         name = planner + (f" --prune {prune}" if prune else "")
         per[name] = {

@@ -12,33 +12,34 @@ from __future__ import annotations
 import json
 import time
 
-from gamellm.envs.transport_episodes import load_layouts
-from gamellm.experiments.transport_episode import agents_for, run_transport_episode
-from gamellm.experiments.transport_metrics import transport_summary
-from gamellm.planners.transport_heuristic import TransportHeuristicPlanner
-from gamellm.planners.transport_rollout import TransportRolloutPlanner
+from gamellm.harness import play_episode
+from gamellm.harness.records import EpisodeJob
+from gamellm.planners import DesignOptions
+from gamellm.tasks.transport.metrics import transport_summary
+from gamellm.tasks.transport.task import TASK, TEST_EPISODES, TransportOptions
 
 
-def run(name: str, planner) -> tuple[list[dict], float]:
-    layouts = load_layouts()
+def run(planner: str) -> tuple[list[dict], float]:
+    """All 24 test episodes of `planner` through the harness's episode loop; records, seconds."""
     t0 = time.perf_counter()
     records = [
-        run_transport_episode(lay, planner, episode=i, seed=i, n_agents=agents_for(name))
-        for i, lay in enumerate(layouts)
+        play_episode(TASK, TransportOptions(), DesignOptions(), EpisodeJob(planner, i, i)).to_json()
+        for i in range(TEST_EPISODES)
     ]
     return records, time.perf_counter() - t0
 
 
 def main() -> None:
     results = {}
-    single, _ = run("single", TransportHeuristicPlanner("single"))
+    single, _ = run("single")
+    # `oracle` is the look-ahead on the true house (full state): the reference row
     for name, planner in (
-        ("single", TransportHeuristicPlanner("single")),
-        ("heuristic", TransportHeuristicPlanner("heuristic")),
-        ("game-rollout", TransportRolloutPlanner()),
-        ("game-rollout-oracle", TransportRolloutPlanner(oracle=True)),
+        ("single", "single"),
+        ("heuristic", "heuristic"),
+        ("game-rollout", "game-rollout"),
+        ("game-rollout-oracle", "oracle"),
     ):
-        records, seconds = run(name.removesuffix("-oracle"), planner)
+        records, seconds = run(planner)
         summary = transport_summary(records, None if name == "single" else single)
         decisions = sum(r["decisions"] for r in records)
         results[name] = seconds / decisions
@@ -69,6 +70,7 @@ def main() -> None:
                 }
             )
         )
+
 
 if __name__ == "__main__":
     main()

@@ -24,9 +24,9 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from gamellm.design.tuning.loop import scenario_goal, tune
 from gamellm.design.tuning.baseline import BaselineTuner
 from gamellm.design.tuning.llm_tuner import LLMTuner
+from gamellm.design.tuning.loop import scenario_goal, tune
 from gamellm.games.trajectory import list_scenarios, load_scenario
 
 ROUND_GOAL_S = 10.0  # issue goal: one tuning round with the embedded model

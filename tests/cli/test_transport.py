@@ -8,8 +8,17 @@ import pytest
 
 from gamellm.cli import main
 
-KEYS = {"planner", "episodes", "transport_rate", "ci95", "ei", "ei_excluded", "frames_mean",
-        "errors", "llm"}
+KEYS = {
+    "planner",
+    "episodes",
+    "transport_rate",
+    "ci95",
+    "ei",
+    "ei_excluded",
+    "frames_mean",
+    "errors",
+    "llm",
+}
 
 
 STDERR: list[str] = []
@@ -65,19 +74,31 @@ def test_resume_finishes_without_duplicates_and_refuses_other_arguments(tmp_path
     assert len(records) == 8
     assert main(["transport", "--planner", "heuristic", "--episodes", "4", "--out", str(out)]) == 2
     assert "--resume" in capsys.readouterr().err
-    code = main(["transport", "--planner", "heuristic", "--episodes", "3", "--out", str(out),
-                 "--resume"])
+    code = main(
+        ["transport", "--planner", "heuristic", "--episodes", "3", "--out", str(out), "--resume"]
+    )
     assert code == 2 and "different arguments" in capsys.readouterr().err
 
 
 def test_generated_houses_and_plots(tmp_path, capsys):
-    out = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5",
-                   "--out", str(tmp_path), "--plot")
+    out = run_json(
+        capsys,
+        "--planner",
+        "game-rollout",
+        "--generated",
+        "3",
+        "--seed",
+        "5",
+        "--out",
+        str(tmp_path),
+        "--plot",
+    )
     assert out["episodes"] == 3
     assert (tmp_path / "plots" / "episode_000.png").stat().st_size > 0
     assert (tmp_path / "plots" / "transport_rate.png").exists()
-    again = run_json(capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5",
-                     "--workers", "2")
+    again = run_json(
+        capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5", "--workers", "2"
+    )
     assert again["transport_rate"] == out["transport_rate"]  # same houses, any worker count
 
 

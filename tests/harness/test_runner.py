@@ -142,7 +142,12 @@ class FlakyPoacher(PoacherTask):
 def test_interrupted_run_resumes_without_duplicates(tmp_path):
     def run(task, resume):
         return run_experiment(
-            task, ["heuristic"], episodes=7, seed=5, out_dir=tmp_path, resume=resume,
+            task,
+            ["heuristic"],
+            episodes=7,
+            seed=5,
+            out_dir=tmp_path,
+            resume=resume,
             progress=False,
         )
 

@@ -45,7 +45,7 @@ def _no_verb(parser: argparse.ArgumentParser) -> int:
     return 2
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())[:300]
 
 

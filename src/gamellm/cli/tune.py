@@ -53,7 +53,7 @@ def _temperature(text: str) -> float:
     return value
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: Any) -> None:
     """Add the `tune` sub-command."""
     parser = subparsers.add_parser(
         "tune",

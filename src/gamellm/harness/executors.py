@@ -30,7 +30,7 @@ class SerialExecutor:
 
 
 class _PoolExecutor:
-    pool_class: type[cf.Executor] = cf.ThreadPoolExecutor
+    pool_class: Callable[..., cf.Executor] = cf.ThreadPoolExecutor
 
     def __init__(self, workers: int) -> None:
         if workers < 1:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import jsonschema
 
@@ -32,7 +32,7 @@ def schema_dict(schema: SchemaLike | None) -> dict[str, Any] | None:
     if schema is None:
         return None
     if _is_pydantic_model(schema):
-        return schema.model_json_schema()  # type: ignore[union-attr]
+        return cast(dict[str, Any], schema.model_json_schema())  # type: ignore[union-attr]
     if isinstance(schema, dict):
         jsonschema.Draft202012Validator.check_schema(schema)
         return schema

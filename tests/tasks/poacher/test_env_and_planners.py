@@ -265,8 +265,6 @@ def test_batched_episodes_respect_max_decisions():
     options = PoacherOptions()
     jobs = [EpisodeJob("heuristic", i, i) for i in range(10)]
     batched = run_episodes(options, jobs, max_decisions=1)
-    single = [
-        play_episode(TASK, options, DesignOptions(), job, max_decisions=1) for job in jobs
-    ]
+    single = [play_episode(TASK, options, DesignOptions(), job, max_decisions=1) for job in jobs]
     assert [without_timing(a) for a in batched] == [without_timing(b) for b in single]
     assert any(r.outcome == "capped" for r in batched)

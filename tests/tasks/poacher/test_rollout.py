@@ -58,8 +58,13 @@ def test_continuation_is_the_heuristic_while_at_most_one_animal_is_known():
 
 def wins(planners: list[str], n: int, seed: int, samples: int = 16) -> dict[str, int]:
     result = run_experiment(
-        TASK, planners, episodes=n, seed=seed, options=PoacherOptions(rollout_samples=samples),
-        progress=False, workers=2,
+        TASK,
+        planners,
+        episodes=n,
+        seed=seed,
+        options=PoacherOptions(rollout_samples=samples),
+        progress=False,
+        workers=2,
     )
     return {
         name: sum(r.outcome in ("intercepted", "secured") for r in result.records[name])

@@ -23,8 +23,9 @@ def explored_once(lay) -> TransportEnv:
     env.reset(seed=0)
     while not any(env.world.explored):
         world = env.world
-        env.step(dict(zip(env.possible_agents, map(world.label, heuristic_actions(world)),
-                          strict=True)))
+        env.step(
+            dict(zip(env.possible_agents, map(world.label, heuristic_actions(world)), strict=True))
+        )
     return env
 
 
@@ -61,8 +62,9 @@ def test_sample_keeps_the_known_and_moves_the_unseen_to_allowed_unexplored_rooms
                 rooms = allowed_targets if sim.is_target(i) else allowed_boxes
                 assert sim.item_room[i] in rooms
                 assert sim.layout.rooms[sim.item_room[i]].type != "Bedroom"
-        assert sim.n_targets == 10 and all(sim.loc[i] == FLOOR for i in range(10)
-                                           if not sim.known[i])
+        assert sim.n_targets == 10 and all(
+            sim.loc[i] == FLOOR for i in range(10) if not sim.known[i]
+        )
         boxes = [i for i in range(sim.n_targets, len(sim.items)) if sim.loc[i] != DELIVERED]
         assert len(boxes) in (2, 5) or sum(not it.target for it in obs.items) > 5
         assert sim.delivered == obs.delivered and sim.frame == obs.frame
@@ -88,8 +90,13 @@ def shuffled_unseen(lay, seed: int):
     targets = []
     for t in lay.targets:
         room = rng.choice(rooms)
-        targets.append(dataclasses.replace(t, room=room.name, pos=(
-            room.centre[0] + rng.uniform(-1, 1), room.centre[1] + rng.uniform(-1, 1))))
+        targets.append(
+            dataclasses.replace(
+                t,
+                room=room.name,
+                pos=(room.centre[0] + rng.uniform(-1, 1), room.centre[1] + rng.uniform(-1, 1)),
+            )
+        )
     return dataclasses.replace(lay, targets=tuple(targets))
 
 
@@ -126,8 +133,9 @@ def test_deterministic_under_a_seed_and_seed_sensitive():
         observations, infos = env.reset(seed=seed)
         values = []
         while env.agents:
-            joint = planner.act(observations["Alice"], {a: infos[a]["legal_actions"]
-                                                        for a in env.agents})
+            joint = planner.act(
+                observations["Alice"], {a: infos[a]["legal_actions"] for a in env.agents}
+            )
             values.append(planner.last_table["value"])
             observations, _, _, _, infos = env.step(joint)
         return [env.world.delivered, env.world.frame, *values]

@@ -39,12 +39,15 @@ def test_shipped_file_matches_shared_episodes():
     for mine, theirs in zip(ours, shared, strict=True):
         assert mine["episode"] == theirs["episode"]
         assert (mine["scene"], mine["layout"], mine["task"]) == (
-            theirs["scene"], theirs["layout"], theirs["task"]
+            theirs["scene"],
+            theirs["layout"],
+            theirs["task"],
         )
         assert mine["bed"]["pos"] == [theirs["goal"]["pos"][0], theirs["goal"]["pos"][2]]
         for k in ("0", "1"):
             assert mine["agent_start"][k] == [
-                theirs["agent_start"][k][0], theirs["agent_start"][k][2]
+                theirs["agent_start"][k][0],
+                theirs["agent_start"][k][2],
             ]
         assert [r["type"] for r in mine["regions"]] == [r["type"] for r in theirs["rooms"]]
         for key in ("targets", "containers"):

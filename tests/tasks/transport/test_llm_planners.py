@@ -74,8 +74,9 @@ def test_never_valid_answer_ends_episode_as_error_not_replaced():
     from gamellm.harness.records import EpisodeJob
 
     client = make_client("scripted", cache=False, replies=["nonsense"] * 3)
-    rec = play_episode(SMALL, TransportOptions(), DesignOptions(), EpisodeJob("direct-llm", 0, 0),
-                       client)
+    rec = play_episode(
+        SMALL, TransportOptions(), DesignOptions(), EpisodeJob("direct-llm", 0, 0), client
+    )
     assert rec.outcome == "error" and rec.decisions == 0
     assert "decision 1" in rec.message and "LLMOutputError" in rec.message
     assert rec.llm.failures == 1 and rec["delivered"] == 0
@@ -104,9 +105,7 @@ def test_game_llm_scores_pairs_prunes_and_runs_team_optimum():
 
 def test_busy_agent_game_is_one_by_k():
     env, _, legal = start()
-    observations, _, _, _, infos = env.step(
-        {"Alice": legal["Alice"][0], "Bob": legal["Bob"][-1]}
-    )
+    observations, _, _, _, infos = env.step({"Alice": legal["Alice"][0], "Bob": legal["Bob"][-1]})
     legal = {a: infos[a]["legal_actions"] for a in env.agents}
     busy = [a for a, opts in legal.items() if opts == [CONTINUE]]
     assert len(busy) == 1
@@ -131,8 +130,14 @@ def test_llm_planners_with_real_embedded_model(name):
     from gamellm.harness.records import EpisodeJob
 
     client = make_client("local", cache=False)
-    rec = play_episode(SMALL, TransportOptions(), DesignOptions(prune=3),
-                       EpisodeJob(name, 0, 0), client, max_decisions=2)
+    rec = play_episode(
+        SMALL,
+        TransportOptions(),
+        DesignOptions(prune=3),
+        EpisodeJob(name, 0, 0),
+        client,
+        max_decisions=2,
+    )
     assert rec.outcome in ("capped", "done"), rec.message
     assert rec.decisions >= 1
     calls = client.stats.as_dict()["calls"]

@@ -14,8 +14,13 @@ from gamellm.tasks.transport.world import TransportWorld
 
 
 def rec(ep: int, delivered: int, frames: int = 3000, outcome: str = "done") -> dict:
-    return {"episode": ep, "delivered": delivered, "targets": 10, "frames": frames,
-            "outcome": outcome}
+    return {
+        "episode": ep,
+        "delivered": delivered,
+        "targets": 10,
+        "frames": frames,
+        "outcome": outcome,
+    }
 
 
 def test_transport_rate_and_ei_hand_computed():

@@ -16,8 +16,13 @@ from gamellm.tasks.transport.perception import describe, format_options
 from gamellm.tasks.transport.world import CONTINUE, TRANSPORT, TransportWorld
 
 FM = FramesModel(
-    frames_per_metre=10.0, door_frames=5, explore_frames=20, grasp_frames=3, put_frames=4,
-    drop_frames=2, max_frames=3000,
+    frames_per_metre=10.0,
+    door_frames=5,
+    explore_frames=20,
+    grasp_frames=3,
+    put_frames=4,
+    drop_frames=2,
+    max_frames=3000,
 )
 
 
@@ -118,8 +123,11 @@ def test_same_object_goes_to_first_arrival_and_counts_once():
     assert env.history[-1][1] == "Bob" and env.history[-1][3].startswith("failed")
     act(env, TRANSPORT, "go grasp target object <apple1> (101)")
     while not env.idle(0):
-        act(env, CONTINUE if not env.idle(0) else TRANSPORT,
-            CONTINUE if not env.idle(1) else TRANSPORT)
+        act(
+            env,
+            CONTINUE if not env.idle(0) else TRANSPORT,
+            CONTINUE if not env.idle(1) else TRANSPORT,
+        )
     assert env.delivered == 1
     assert apple not in env.legal_actions()["Bob"]
 

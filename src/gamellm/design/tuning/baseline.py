@@ -129,7 +129,7 @@ class BaselineTuner:
     ) -> dict[str, dict[str, Any]] | None:
         params = {p: dict(v) for p, v in base.items()}
         values = params[move.player]
-        current = values.get(move.field)
+        current: Any = values.get(move.field)
         if move.field == "target_lane":
             if current == move.value:
                 return None

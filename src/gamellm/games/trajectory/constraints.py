@@ -19,9 +19,8 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-# Penalty weights κ per family. Car–car constraints get 10 so that the first outer iteration
-# (ρ = 1) already keeps a fast car from squeezing into a slow one; raising κ for obstacles and
-# road edges as well cost robustness on the perturbed B1 starts (81 % vs 98 %), so they keep 1.
+# Penalty weights κ per family: car–car constraints get 10 so that the first outer iteration
+# (ρ = 1) already keeps a fast car from squeezing into a slow one; the others keep 1.
 GEOMETRIC_KAPPA = 1.0  # obstacles, road edges
 BOUND_KAPPA = 1.0  # speed and control bounds
 COLLISION_KAPPA = 10.0  # car–car

@@ -67,7 +67,7 @@ class Dynamics:
         def grad(yy: FloatArray) -> FloatArray:
             _, a, b = self.jacobians(yy[..., : self.n_x], yy[..., self.n_x :], dt)
             jac = np.concatenate([a, b], axis=-1)
-            return np.einsum("...k,...kj->...j", nu, jac)
+            return np.asarray(np.einsum("...k,...kj->...j", nu, jac), dtype=float)
 
         for j in range(n):
             yp = y.copy()

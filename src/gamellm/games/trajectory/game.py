@@ -98,7 +98,7 @@ class TrajectoryGame(GameLayout):
         stage = 0.5 * np.einsum("mtk,mk,mtk->m", e[:, :-1], costs.q, e[:, :-1])
         final = 0.5 * np.einsum("mk,mk,mk->m", e[:, -1], costs.qf, e[:, -1])
         ctrl = 0.5 * np.einsum("mtk,mk,mtk->m", U, costs.r, U)
-        return stage + final + ctrl
+        return np.asarray(stage + final + ctrl, dtype=float)
 
     def constraint_values(self, X: FloatArray, U: FloatArray) -> FloatArray:
         """All constraint values c (≤ 0 is feasible), families concatenated."""

@@ -195,7 +195,9 @@ class KKTPattern:
             vals.append((wj[:, None] * grad).ravel())
         if not deps:
             return np.zeros(g.n)
-        return np.bincount(np.concatenate(deps), weights=np.concatenate(vals), minlength=g.n)
+        return _floats(
+            np.bincount(np.concatenate(deps), weights=np.concatenate(vals), minlength=g.n)
+        )
 
     def shifted_constraints(
         self, w: FloatArray, x0: FloatArray, lam: FloatArray, rho: float
@@ -204,7 +206,7 @@ class KKTPattern:
         g = self.layout
         X, U, _ = g.unpack(w, x0)
         c = np.concatenate([fam.evaluate(X, U)[0] for fam in self.families])
-        return lam + rho * self.kappa * c
+        return _floats(lam + rho * self.kappa * c)
 
     def solve(self, data: FloatArray, rhs: FloatArray, method: str = "banded") -> FloatArray:
         """Solve J·x = rhs for Jacobian nonzeros ``data``: banded LU (LAPACK dgbsv, O(n·b²)) or
@@ -213,7 +215,7 @@ class KKTPattern:
         if method == "splu":
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
-                return spla.splu(mat).solve(rhs)
+                return _floats(spla.splu(mat).solve(rhs))
             except RuntimeError as exc:
                 raise np.linalg.LinAlgError(str(exc)) from None
         ab = np.zeros(self.band_rows * n)
@@ -223,7 +225,7 @@ class KKTPattern:
         )
         if info != 0:
             raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
-        return x
+        return _floats(x)
 
     def jacobian(
         self,
@@ -266,10 +268,15 @@ class KKTPattern:
                 block = block + ev.lam_hat[sl, None, None] * hess
             parts.append(block.ravel())
         vals = np.concatenate(parts)
-        return np.bincount(self.inverse, weights=vals, minlength=self.nnz)
+        return _floats(np.bincount(self.inverse, weights=vals, minlength=self.nnz))
 
     def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
         data = self.jacobian(*args, **kwargs)
         n = self.layout.n
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
+
+
+def _floats(values: Any) -> FloatArray:
+    """`values` as a float64 array (numpy's stubs type bincount and LAPACK results loosely)."""
+    return np.asarray(values, dtype=np.float64)

@@ -10,8 +10,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gamellm.games.trajectory.game import TrajectoryGame
+from gamellm.games.trajectory.options import SolverOptions
 from gamellm.games.trajectory.solver import (
-    SolverOptions,
     TrajectoryResult,
     WarmStart,
     shift_warm_start,

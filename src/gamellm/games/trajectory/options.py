@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -71,4 +71,4 @@ class SolverOptions:
             k: (int(v) if isinstance(getattr(defaults, k), int) else float(v))
             for k, v in data.items()
         }
-        return cls(**typed)
+        return cls(**cast(dict[str, Any], typed))

@@ -249,7 +249,8 @@ def solve_game(
     warm = _as_warm(game, warm_start, x0_arr)
     attempts = [(opts, warm)]
     for overrides in opts.retries:  # fallbacks start cold with different globalisation
-        attempts.append((replace(opts, retries=(), **dict(overrides)), None))
+        changes: dict[str, Any] = dict(overrides)
+        attempts.append((replace(opts, retries=(), **changes), None))
     best: _Attempt | None = None
     newton_total = 0
     for k, (attempt_opts, attempt_warm) in enumerate(attempts):

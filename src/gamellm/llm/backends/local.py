@@ -33,9 +33,8 @@ DECODERS = ("fill", "grammar")
 
 def default_n_threads() -> int:
     """Threads for llama.cpp: every core but one spare on big machines; on a small machine all
-    cores only while nothing else is using them. llama.cpp's threads spin on barriers and stall
-    whenever one is descheduled (measured on 2 busy cores: up to 10x slower), while on 2 idle
-    cores two threads are 1.6x faster than one."""
+    cores only while nothing else is using them, because llama.cpp's threads spin on barriers
+    and stall whenever one of them is descheduled."""
     cores = os.cpu_count() or 1
     if cores > 2:
         return min(4, cores - 1)
@@ -67,7 +66,7 @@ def _cores_busy_now(window_s: float = 0.1) -> float:
 
 
 def _flash_attention() -> bool:
-    """Flash attention evaluates prompts about 25% faster on this model (measured with 2 threads);
+    """Flash attention (on by default: it evaluates prompts faster on this model);
     GAMELLM_LOCAL_FLASH_ATTN=0 turns it off."""
     return os.environ.get("GAMELLM_LOCAL_FLASH_ATTN", "1").strip().lower() not in (
         "0",
@@ -210,7 +209,9 @@ class LocalBackend:
         model, lock = load_model(self.path, self.n_ctx, self.n_threads)
         if schema is not None and self.decoder == "fill":
             with lock:
-                reply = self._guarded(lambda: fill_answer(model, messages, schema, params))
+                reply: BackendReply | None = self._guarded(
+                    lambda: fill_answer(model, messages, schema, params)
+                )
             if reply is not None:
                 return reply
         kwargs: dict[str, Any] = {

@@ -78,9 +78,9 @@ class RetryPolicy:
     def delay(self, attempt: int, retry_after: float | None) -> float:
         """Pause before `attempt` (1-based retries): Retry-After if given, else 2^k with jitter."""
         if retry_after is not None:
-            return min(retry_after, self.max_delay)
+            return float(min(retry_after, self.max_delay))
         ceiling = min(self.max_delay, self.base_delay * 2 ** (attempt - 1))
-        return ceiling * (0.5 + 0.5 * random.random())
+        return float(ceiling * (0.5 + 0.5 * random.random()))
 
     def run(self, attempt_once: Callable[[], T], where: str) -> T:
         """Call `attempt_once` until it stops raising TransientBackendError, at most

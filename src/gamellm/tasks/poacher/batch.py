@@ -65,7 +65,7 @@ def run_episodes(
         state.covered[deciding] = sub.covered
         searched = region_done(sub, geo)
         heuristic = heuristic_actions(known_only(sub), legal, geo)
-        for k, i in enumerate(deciding):
+        for k, i in enumerate(deciding.tolist()):
             if i in randoms:
                 labels = ordered_labels(legal[k], searched[k])
                 joint = randoms[i].act(None, dict.fromkeys(AGENTS, labels))

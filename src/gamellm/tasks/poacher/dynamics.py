@@ -151,7 +151,7 @@ def ordered_labels(legal_row: np.ndarray, searched_row: np.ndarray) -> list[str]
 
 def region_done(state: BatchState, geo: Geometry) -> np.ndarray:
     """(B, 9) bool: region completely searched."""
-    return state.covered[:, geo.region_cells].all(axis=2)
+    return np.asarray(state.covered[:, geo.region_cells].all(axis=2))
 
 
 def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:

@@ -54,9 +54,7 @@ class PoacherEnv:
 
     metadata: ClassVar[dict[str, Any]] = {"name": "stop_the_poacher_v1", "render_modes": []}
 
-    def __init__(
-        self, config: PoacherConfig | None = None, full_information: bool = False
-    ) -> None:
+    def __init__(self, config: PoacherConfig | None = None, full_information: bool = False) -> None:
         self.config = config or PoacherConfig()
         self.full_information = full_information
         self.geo = geometry(self.config)

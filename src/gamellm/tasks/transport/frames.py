@@ -16,8 +16,8 @@ the task rules of the TDW-MAT extract, §3). This model makes those costs explic
 
 The defaults are calibrated, not measured: `frames_per_metre` was chosen so that one agent run by
 the `single` heuristic planner transports 0.5 ± 0.1 of the targets on the 24 test episodes
-(Table 2 of the paper implies a single agent near 0.52). `gamellm transport --planner single`
-prints that figure; `tests/test_transport_metrics.py` keeps it in the band.
+(Table 2 of the paper implies a single agent near 0.52); `gamellm transport --planner single`
+prints that figure.
 """
 
 from __future__ import annotations

@@ -25,7 +25,8 @@ def plot_run(records: Mapping[str, Sequence[Mapping[str, Any]]], out_dir: Path) 
                 continue
             targets = rec["targets"]
             curve = [list(p) for p in rec["deliveries"]] + [[rec["frames"], rec["delivered"]]]
-            xs, ys = zip(*curve, strict=True)
+            xs = [point[0] for point in curve]
+            ys = [point[1] for point in curve]
             ax.step(xs, ys, where="post", label=f"{planner} ({rec['outcome']})")
         ax.set(
             xlabel="frame",

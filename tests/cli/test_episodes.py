@@ -1,0 +1,54 @@
+"""The one episodes command behind `gamellm poacher` and `gamellm transport`: one contract."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+GAMELLM = str(Path(sys.executable).parent / "gamellm")
+LAYOUT = {"run.json", "episodes.jsonl", "summary.json", "transcript.jsonl"}
+
+
+def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
+    environ = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
+    environ.update(MPLBACKEND="Agg", **env)
+    return subprocess.run([GAMELLM, *args], capture_output=True, text=True, timeout=300,
+                          env=environ)
+
+
+@pytest.mark.parametrize("task", ["poacher", "transport"])
+def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task, tmp_path):
+    out = tmp_path / task
+    done = cli(task, "--planner", "all", "--episodes", "2", "--json", "--out", str(out),
+               GAMELLM_MODEL="scripted")
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert list(data) == ["planner", "episodes", "planners"]
+    assert data["planner"] == "all" and data["episodes"] == 2
+    assert all({"planner", "episodes", "errors", "llm", "ci95"} <= set(p) for p in data["planners"])
+    assert {p.name for p in out.iterdir()} == LAYOUT
+    run = json.loads((out / "run.json").read_text())
+    assert run["kind"] == "episodes" and run["arguments"]["task"] == task
+    assert run["arguments"]["model"] == "scripted"  # the resolved $GAMELLM_MODEL
+    summary = json.loads((out / "summary.json").read_text())
+    assert [s["planner"] for s in summary["summaries"]] == [p["planner"] for p in data["planners"]]
+
+
+@pytest.mark.parametrize("task", ["poacher", "transport"])
+def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path):
+    out = str(tmp_path / "run")
+    args = (task, "--planner", "direct-llm", "--episodes", "1", "--out", out)
+    first = cli(*args, GAMELLM_MODEL="scripted")
+    assert first.returncode == 0, first.stderr
+    again = cli(*args, "--resume", GAMELLM_MODEL="scripted:other")
+    assert again.returncode == 2
+    last = again.stderr.strip().splitlines()[-1]
+    assert "model: was 'scripted', now 'scripted:other'" in last
+    assert "Traceback" not in again.stderr
+    same = cli(*args, "--resume", GAMELLM_MODEL="scripted")
+    assert same.returncode == 0, same.stderr

@@ -1,0 +1,81 @@
+"""The tiny third task runs through the real harness and the real `gamellm` CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from gamellm.harness import run_experiment
+
+HERE = Path(__file__).resolve().parent
+GAMELLM = str(Path(sys.executable).parent / "gamellm")
+sys.path.insert(0, str(HERE))
+
+from rendezvous_task import TASK, RendezvousEnv, RendezvousOptions  # noqa: E402
+
+
+def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
+    environ = dict(
+        os.environ,
+        MPLBACKEND="Agg",
+        PYTHONPATH=str(HERE),
+        GAMELLM_TASKS="rendezvous=rendezvous_task:TASK",
+        **env,
+    )
+    return subprocess.run(
+        [GAMELLM, *args], capture_output=True, text=True, timeout=120, env=environ
+    )
+
+
+def test_the_tiny_task_runs_through_the_harness(tmp_path):
+    result = run_experiment(
+        TASK,
+        ["random", "greedy"],
+        episodes=12,
+        seed=200_000,
+        out_dir=tmp_path,
+        progress=False,
+        workers=2,
+    )
+    by_name = {s.planner: s.to_json() for s in result.summaries}
+    assert by_name["greedy"]["met"] >= by_name["random"]["met"]
+    assert list(by_name["greedy"])[:5] == ["planner", "episodes", "met", "success_rate", "ci95"]
+    lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
+    assert len(lines) == 24 and {json.loads(x)["planner"] for x in lines} == {"random", "greedy"}
+
+
+def test_the_tiny_task_is_a_command_of_the_real_cli(tmp_path):
+    done = cli(
+        "rendezvous",
+        "--planner",
+        "all",
+        "--episodes",
+        "3",
+        "--model",
+        "scripted",
+        "--json",
+        "--out",
+        str(tmp_path / "run"),
+    )
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert data["planner"] == "all" and [p["planner"] for p in data["planners"]] == [
+        "random",
+        "greedy",
+        "direct-llm",
+        "game-llm",
+    ]
+    llm_rows = [p for p in data["planners"] if p["planner"].endswith("llm")]
+    assert all(p["errors"] == 3 for p in llm_rows)  # the scripted double has no replies
+    assert "Rendezvous" in done.stderr and "SUCCESS" in done.stderr
+    listed = cli("--help")
+    assert "rendezvous" in listed.stdout
+
+
+def test_the_tiny_env_follows_the_pettingzoo_parallel_api():
+    from pettingzoo.test import parallel_api_test
+
+    parallel_api_test(RendezvousEnv(RendezvousOptions()), num_cycles=50)
