@@ -205,3 +205,30 @@ def test_nashpy_round_trip_or_clear_error():
         return
     back = NormalFormGame.from_nashpy(game.to_nashpy(), players=game.players, actions=game.actions)
     assert np.array_equal(back.payoffs, game.payoffs)
+
+
+def test_fraction_payoffs_stay_exact_and_floats_read_as_written():
+    from fractions import Fraction
+
+    third = Fraction(1, 3)
+    game = NormalFormGame(["a", "b"], [["x", "y"], ["u"]], [[[third], [2]], [[Fraction(-1)], [0]]])
+    assert game.exact_payoffs[0, 0, 0] == third and game.payoffs[0, 0, 0] == pytest.approx(1 / 3)
+    assert game.exact_payoffs[0, 1, 0] == 2 and isinstance(game.exact_payoffs[0, 1, 0], Fraction)
+    assert not game.exact_payoffs.flags.writeable
+    floats = NormalFormGame.from_arrays([[0.1, 2.5]], [[1e-3, -7.0]])
+    assert floats.exact_payoffs.tolist() == [
+        [[Fraction(1, 10), Fraction(5, 2)]],
+        [[Fraction(1, 1000), Fraction(-7)]],
+    ]
+    doubled = game.with_payoffs(game.exact_payoffs * 2)
+    assert doubled.exact_payoffs[0, 0, 0] == Fraction(2, 3)
+    with pytest.raises(InputError, match=r"payoffs\[0\]\[0\]\[1\]: not an exact number"):
+        NormalFormGame(["a", "b"], [["x"], ["u", "v"]], [[[third, "high"]], [[1, 1]]])
+
+
+def test_payoff_ranges_and_relative_regret_tolerance():
+    game = NormalFormGame.from_arrays([[0, 4], [2, 1]], [[1e6, 1e6 + 2], [1e6, 1e6]])
+    assert game.payoff_ranges.tolist() == [4.0, 2.0]
+    tol = game.regret_tolerance(1e-6)
+    assert tol[0] == pytest.approx(4e-6 + 1e-13 * game.payoff_scale)
+    assert tol[1] == pytest.approx(2e-6 + 1e-13 * game.payoff_scale)

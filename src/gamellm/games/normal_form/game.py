@@ -1,8 +1,10 @@
 """`NormalFormGame`: labelled players and actions, payoffs as an `(n_players, A1, ..., AN)` array.
 
 A game is immutable and validated on construction, so every solver can trust it. It is built from
-arrays, from a game file (`io`), from a table of joint-action rows (what a language model returns
-when it scores each joint action), or from nashpy / pygambit (`interop`).
+arrays, from a game file (`io`: JSON, YAML or Gambit `.nfg`), from a table of joint-action rows
+(what a language model returns when it scores each joint action), or from nashpy / pygambit
+(`interop`). Beside the float payoffs it keeps exact ones (`exact_payoffs`, fractions) for the
+exact solvers: as given where the source is exact, else read off the floats as written.
 """
 
 from __future__ import annotations
@@ -20,7 +22,14 @@ from numpy.typing import NDArray
 from gamellm.errors import InputError
 from gamellm.games.normal_form import interop
 from gamellm.games.normal_form.io import GameParts, game_dict, parts_from_dict, read_game_file
-from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
+from gamellm.games.normal_form.nfg import nfg_text
+from gamellm.games.normal_form.validation import (
+    exact_array,
+    first_bad_index,
+    float_array,
+    label_list,
+    to_fraction,
+)
 
 Profile = Sequence[NDArray[np.float64]]
 
@@ -32,13 +41,16 @@ class NormalFormGame:
     `payoffs[i][a1, ..., aN]` is player i's payoff (higher is better) when player j plays action
     index `aj`. Construct with `NormalFormGame(players, actions, payoffs)` or one of the
     `from_*` class methods; all of them validate and raise `InputError` naming the bad field.
+    Payoffs given as `fractions.Fraction` objects are kept exactly (see `exact_payoffs`).
     """
 
     players: tuple[str, ...]
     actions: tuple[tuple[str, ...], ...]
     payoffs: np.ndarray
     name: str = ""
-    payoff_scale: float = 1.0  # max(1, max |payoff|), computed once: tolerances are relative to it
+    comment: str = ""
+    payoff_scale: float = 1.0  # max(1, max |payoff|), computed once
+    payoff_ranges: np.ndarray | None = None  # per player max - min: tolerances are relative to it
 
     def __init__(
         self,
@@ -46,6 +58,8 @@ class NormalFormGame:
         actions: Sequence[Sequence[str]],
         payoffs: Any,
         name: str = "",
+        *,
+        comment: str = "",
     ) -> None:
         players_t = label_list("players", players)
         if len(players_t) < 2:
@@ -63,7 +77,11 @@ class NormalFormGame:
             if not labels:
                 raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
             actions_t.append(labels)
-        arr = float_array("payoffs", payoffs)
+        exact = exact_array("payoffs", payoffs)
+        try:
+            arr = float_array("payoffs", payoffs if exact is None else exact)
+        except OverflowError:
+            raise InputError("payoffs: a number is too large for a float") from None
         shape = (len(players_t), *(len(a) for a in actions_t))
         if arr.shape != shape:
             raise InputError(
@@ -77,12 +95,44 @@ class NormalFormGame:
             )
         arr = np.ascontiguousarray(arr)
         arr.setflags(write=False)
+        if exact is not None:
+            exact.setflags(write=False)
         object.__setattr__(self, "players", players_t)
         object.__setattr__(self, "actions", tuple(actions_t))
         object.__setattr__(self, "payoffs", arr)
         object.__setattr__(self, "name", str(name))
+        object.__setattr__(self, "comment", str(comment))
+        object.__setattr__(self, "_exact", exact)
         scale = max(1.0, float(arr.max()), -float(arr.min()))
         object.__setattr__(self, "payoff_scale", scale)
+        flat = arr.reshape(len(players_t), -1)
+        ranges = flat.max(axis=1) - flat.min(axis=1)
+        ranges.setflags(write=False)
+        object.__setattr__(self, "payoff_ranges", ranges)
+
+    @property
+    def exact_payoffs(self) -> NDArray[np.object_]:
+        """The payoffs as an object array of `fractions.Fraction`, same shape as `payoffs`.
+
+        Exact as given where the game was built from exact numbers (a `.nfg` file, Fraction
+        entries); otherwise each float read as the shortest decimal that is that float, i.e. the
+        number as written in a JSON or YAML file (`0.1` is 1/10).
+        """
+        exact = self._exact  # type: ignore[attr-defined]
+        if exact is None:
+            exact = np.empty(self.payoffs.shape, dtype=object)
+            exact.reshape(-1)[:] = [to_fraction(v) for v in self.payoffs.ravel().tolist()]
+            exact.setflags(write=False)
+            object.__setattr__(self, "_exact", exact)
+        return exact
+
+    def regret_tolerance(self, rtol: float) -> np.ndarray:
+        """Per-player regret tolerance `rtol` times the payoff range (shift and scale free).
+
+        A float round-off floor of 1e-13 x the payoff magnitude keeps a game with a tiny range
+        on large payoffs (or a constant game) from demanding more than floats can give.
+        """
+        return rtol * self.payoff_ranges + 1e-13 * self.payoff_scale
 
     # ----------------------------------------------------------------- basic properties
     @property
@@ -252,7 +302,8 @@ class NormalFormGame:
     @classmethod
     def from_parts(cls, parts: GameParts) -> NormalFormGame:
         """Build from what a game-file reader returns."""
-        return cls(parts.players, parts.actions, parts.payoffs, name=parts.name)
+        payoffs = parts.payoffs if parts.exact is None else parts.exact
+        return cls(parts.players, parts.actions, payoffs, name=parts.name, comment=parts.comment)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> NormalFormGame:
@@ -261,7 +312,7 @@ class NormalFormGame:
 
     @classmethod
     def from_file(cls, path: str | Path) -> NormalFormGame:
-        """Read a game file (JSON, or YAML by extension `.yaml`/`.yml`)."""
+        """Read a game file: JSON, YAML (`.yaml`/`.yml`) or Gambit strategic form (`.nfg`)."""
         return cls.from_parts(read_game_file(path))
 
     @classmethod
@@ -337,7 +388,11 @@ class NormalFormGame:
     # ----------------------------------------------------------------- export
     def to_dict(self) -> dict[str, Any]:
         """The game-file structure (payoffs keyed by player), ready for `json.dump`."""
-        return game_dict(self.players, self.actions, self.payoffs, self.name)
+        return game_dict(self.players, self.actions, self.payoffs, self.name, self.comment)
+
+    def to_nfg(self) -> str:
+        """The game as a Gambit `.nfg` file (payoff-list layout, exact payoffs, labels kept)."""
+        return nfg_text(self.players, self.actions, self.exact_payoffs, self.name, self.comment)
 
     def to_table(self) -> list[dict[str, Any]]:
         """One row per joint action: {"actions": {player: action}, "payoffs": {player: value}}."""
@@ -354,8 +409,10 @@ class NormalFormGame:
         return rows
 
     def with_payoffs(self, payoffs: Any) -> NormalFormGame:
-        """Same players and actions, new payoff array (validated)."""
-        return NormalFormGame(self.players, self.actions, payoffs, name=self.name)
+        """Same players and actions, new payoff array (validated; Fraction entries stay exact)."""
+        return NormalFormGame(
+            self.players, self.actions, payoffs, name=self.name, comment=self.comment
+        )
 
     # ----------------------------------------------------------------- nashpy / pygambit
     def to_nashpy(self) -> Any:
@@ -377,11 +434,14 @@ class NormalFormGame:
     def to_pygambit(self, exact: bool = False) -> Any:
         """A `pygambit.StrategicGame` with the same labels (the optional `gambit` extra).
 
-        With `exact=True` the payoffs become fractions, exact for short-decimal payoffs.
+        With `exact=True` the payoffs travel as `exact_payoffs` (fractions).
         """
-        return interop.pygambit_game(self.players, self.actions, self.payoffs, self.name, exact)
+        exact_payoffs = self.exact_payoffs if exact else None
+        return interop.pygambit_game(
+            self.players, self.actions, self.payoffs, self.name, exact_payoffs
+        )
 
     @classmethod
     def from_pygambit(cls, game: Any) -> NormalFormGame:
-        """Build from a strategic-form pygambit game (labels kept)."""
+        """Build from a strategic-form pygambit game (labels, title and exact payoffs kept)."""
         return cls.from_parts(interop.parts_from_pygambit(game))

@@ -12,7 +12,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gamellm.errors import InputError
-from gamellm.games.normal_form.io import GameParts
+from gamellm.games.normal_form.nfg import nfg_text
+from gamellm.games.normal_form.parts import GameParts
 
 
 def import_pygambit(what: str) -> Any:
@@ -59,20 +60,25 @@ def pygambit_game(
     actions: Sequence[Sequence[str]],
     payoffs: NDArray[np.float64],
     name: str = "",
-    exact: bool = False,
+    exact_payoffs: NDArray[np.object_] | None = None,
 ) -> Any:
     """A `pygambit.StrategicGame` with these labels.
 
-    The payoffs travel as a Gambit `.nfg` text (far faster than `from_arrays` for large games);
-    with `exact=True` they become fractions, exact for short-decimal payoffs.
+    The payoffs travel as a Gambit `.nfg` text (far faster than `from_arrays` for large games):
+    `exact_payoffs` (fractions) where given, else the floats as their shortest decimals. Labels
+    are set afterwards through pygambit's API, so no label depends on its string escaping.
     """
     gbt = import_pygambit("to_pygambit")
-    if exact:
-        to_fraction = np.vectorize(lambda v: Fraction(v).limit_denominator(10**9), otypes=[object])
-        arrays = [to_fraction(np.array(payoffs[i])) for i in range(len(players))]
-        game = gbt.StrategicGame.from_arrays(*arrays, title=name or "gamellm game")
+    if exact_payoffs is not None:
+        numbered = [[str(k + 1) for k in range(n)] for n in payoffs.shape[1:]]
+        players_n = [str(k + 1) for k in range(len(players))]
+        text = nfg_text(
+            players_n, numbered, exact_payoffs, (name or "gamellm game").replace('"', "'")
+        )
     else:
-        game = gbt.read_nfg(io.StringIO(_payoff_list_text(payoffs, name)))
+        text = _payoff_list_text(payoffs, name)
+    game = gbt.read_nfg(io.StringIO(text))
+    game.title = name or "gamellm game"
     default_players = list(game.players)
     game.relabel_players(dict(zip(default_players, players, strict=True)))
     for i, player in enumerate(players):
@@ -85,5 +91,8 @@ def parts_from_pygambit(game: Any) -> GameParts:
     """Labels and payoffs of a strategic-form pygambit game."""
     players = tuple(str(p) for p in game.players)
     actions = tuple(tuple(str(s) for s in game.get_strategies(p)) for p in players)
-    arrays = [np.asarray(a, dtype=float) for a in game.to_arrays(dtype=float)]
-    return GameParts(players, actions, np.stack(arrays), str(game.title or ""))
+    exact = np.stack(game.to_arrays(dtype=Fraction))
+    comment = str(getattr(game, "description", "") or "")
+    return GameParts(
+        players, actions, exact.astype(float), str(game.title or ""), exact=exact, comment=comment
+    )

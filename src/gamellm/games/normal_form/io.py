@@ -1,7 +1,8 @@
-"""Game files: the JSON/YAML game format, read into plain parts (labels and a payoff array).
+"""Game files: JSON/YAML and Gambit `.nfg`, read into plain parts (labels and payoff arrays).
 
 The readers return `GameParts`, never a game object, so that `NormalFormGame` depends on the
 formats and not the other way round; `NormalFormGame.from_file` / `from_dict` build the game.
+The format follows the file's extension: `.yaml`/`.yml` YAML, `.nfg` Gambit, anything else JSON.
 """
 
 from __future__ import annotations
@@ -9,22 +10,17 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gamellm.errors import InputError
+from gamellm.games.normal_form.nfg import parse_nfg
+from gamellm.games.normal_form.parts import GameParts
 from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
 
-
-class GameParts(NamedTuple):
-    """What a game file holds: players, actions per player, payoffs (n, A1, ..., An), name."""
-
-    players: tuple[str, ...]
-    actions: tuple[tuple[str, ...], ...]
-    payoffs: NDArray[np.float64]
-    name: str
+__all__ = ["GameParts", "game_dict", "parse_game_text", "parts_from_dict", "read_game_file"]
 
 
 def _action_lists(actions: Any, players: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
@@ -96,11 +92,20 @@ def parts_from_dict(data: Any) -> GameParts:
             )
         arrays.append(arr)
     name = data.get("name", "")
-    return GameParts(players, actions, np.stack(arrays), str(name) if name is not None else "")
+    comment = data.get("comment", "")
+    return GameParts(
+        players,
+        actions,
+        np.stack(arrays),
+        str(name) if name is not None else "",
+        comment=str(comment) if comment is not None else "",
+    )
 
 
 def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
-    """Parse the text of a game file; `suffix` picks the format (YAML for .yaml/.yml)."""
+    """Parse the text of a game file; `suffix` picks the format (.yaml/.yml, .nfg, else JSON)."""
+    if suffix.lower() == ".nfg":
+        return parse_nfg(text, source)
     if suffix.lower() in (".yaml", ".yml"):
         import yaml
 
@@ -122,7 +127,7 @@ def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
 
 
 def read_game_file(path: str | Path) -> GameParts:
-    """Read a game file (JSON, or YAML by extension); a file without a name gets its stem."""
+    """Read a game file (format by extension); a file without a name or title gets its stem."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -139,11 +144,14 @@ def game_dict(
     actions: Sequence[Sequence[str]],
     payoffs: NDArray[np.float64],
     name: str = "",
+    comment: str = "",
 ) -> dict[str, Any]:
     """The game-file structure (payoffs keyed by player), ready for `json.dump`."""
     out: dict[str, Any] = {}
     if name:
         out["name"] = name
+    if comment:
+        out["comment"] = comment
     out["players"] = list(players)
     out["actions"] = [list(a) for a in actions]
     out["payoffs"] = {p: payoffs[i].tolist() for i, p in enumerate(players)}

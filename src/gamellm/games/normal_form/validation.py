@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from decimal import Decimal
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -42,3 +45,49 @@ def float_array(field: str, value: Any) -> NDArray[np.float64]:
     if arr.dtype == object:
         raise InputError(f"{field}: not a rectangular array of numbers")
     return arr
+
+
+def to_fraction(value: Any) -> Fraction:
+    """One payoff as an exact fraction; a float counts as the shortest decimal that is it.
+
+    `Fraction(repr(x))` gives back the number as written in a JSON or YAML file (`0.1` is
+    1/10, not the binary double nearest to it), which is the game its author meant.
+    """
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a payoff")
+    if isinstance(value, int | np.integer):
+        return Fraction(int(value))
+    if isinstance(value, Decimal):
+        return Fraction(value)
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"not a finite number ({number})")
+    return Fraction(repr(number))
+
+
+def exact_array(field: str, value: Any) -> NDArray[np.object_] | None:
+    """The payoffs as an object array of `Fraction` when `value` holds any Fraction, else None.
+
+    A float array (the common case) is never scanned; exact payoffs come from `.nfg` files or
+    from callers that pass `fractions.Fraction` entries on purpose.
+    """
+    if isinstance(value, np.ndarray) and value.dtype != object:
+        return None
+    try:
+        arr = np.asarray(value, dtype=object)
+    except ValueError:
+        return None  # ragged: float_array reports it
+    flat = arr.ravel()
+    if not any(isinstance(v, Fraction) for v in flat):
+        return None
+    out = np.empty(arr.shape, dtype=object)
+    out_flat = out.reshape(-1)
+    for k, v in enumerate(flat):
+        try:
+            out_flat[k] = to_fraction(v)
+        except (TypeError, ValueError) as exc:
+            idx = "][".join(map(str, np.unravel_index(k, arr.shape)))
+            raise InputError(f"{field}[{idx}]: not an exact number ({exc})") from None
+    return out
