@@ -32,8 +32,19 @@ def run_json(capsys, *args: str) -> dict:
 
 def test_json_output_matches_the_contract(capsys):
     data = run_json(capsys, str(EXAMPLES / "prisoners_dilemma.json"))
-    assert set(data) == {"concept", "method", "elapsed_ms", "equilibria"}
+    assert set(data) == {
+        "concept",
+        "method",
+        "elapsed_ms",
+        "equilibria",
+        "count",
+        "complete",
+        "exact",
+        "note",
+    }
     assert data["concept"] == "nash" and isinstance(data["elapsed_ms"], float)
+    assert data["count"] == 1 and data["complete"] is True and data["exact"] is True
+    assert data["note"] == ""
     (eq,) = data["equilibria"]
     assert eq["strategies"] == {
         "Row": {"Cooperate": 0.0, "Defect": 1.0},
@@ -42,6 +53,13 @@ def test_json_output_matches_the_contract(capsys):
     assert eq["payoffs"] == {"Row": 1.0, "Col": 1.0}
     assert eq["regrets"] == {"Row": 0.0, "Col": 0.0}
     assert eq["max_regret"] == 0.0
+    assert eq["fractions"] == {
+        "strategies": {
+            "Row": {"Cooperate": "0", "Defect": "1"},
+            "Col": {"Cooperate": "0", "Defect": "1"},
+        },
+        "payoffs": {"Row": "1", "Col": "1"},
+    }
 
 
 def test_all_flag_and_pure_concept(capsys):
@@ -176,8 +194,8 @@ def test_console_script_end_to_end():
 def test_method_failure_exits_1(capsys, monkeypatch):
     from gamellm.games.equilibria import bimatrix
 
-    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game: [])
-    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game: ([], False, "injected"))
+    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game, **kw: [])
+    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game, **kw: ([], False, "injected"))
     code, out, err = run_cli(capsys, str(EXAMPLES / "matching_pennies.json"), "--json")
     assert code == 1
     assert json.loads(out)["equilibria"] == []

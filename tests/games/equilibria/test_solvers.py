@@ -162,7 +162,7 @@ def test_unknown_concept_method_and_non_constant_sum():
 def test_failed_method_is_a_result_not_an_exception(monkeypatch):
     from gamellm.games.equilibria import bimatrix
 
-    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game: ([], False, "injected"))
+    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game, **kw: ([], False, "injected"))
     result = solve(NormalFormGame.from_arrays(np.eye(30), np.eye(30)), "nash", "lemke-howson")
     assert not result.success and result.status == NOT_FOUND and result.equilibria == []
     assert "injected" in result.attempts[0]
@@ -356,7 +356,7 @@ def test_size_limits_are_input_errors(monkeypatch):
 def test_auto_falls_back_when_a_method_comes_back_empty(monkeypatch):
     from gamellm.games.equilibria import bimatrix
 
-    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game: [])
+    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game, **kw: [])
     result = solve(example("matching_pennies"))
     assert result.success and result.method == "lemke-howson"
     assert result.attempts[0].startswith("vertex-enumeration: 0 found")

@@ -104,6 +104,17 @@ def test_float_games_write_their_decimals():
     assert format_number(Fraction(-12)) == "-12"
 
 
+def test_example_nfg_files_load():
+    files = sorted(EXAMPLES.glob("*.nfg"))
+    assert len(files) >= 3
+    for path in files:
+        assert NormalFormGame.from_file(path).n_players == 2
+    outcome_form = NormalFormGame.from_file(EXAMPLES / "battle_of_the_sexes.nfg")
+    json_form = NormalFormGame.from_file(EXAMPLES / "battle_of_the_sexes.json")
+    assert outcome_form.actions == json_form.actions
+    assert np.array_equal(outcome_form.payoffs, json_form.payoffs)
+
+
 def test_json_games_keep_their_comment_and_write_nfg(tmp_path):
     game = NormalFormGame.from_file(EXAMPLES / "prisoners_dilemma.json")
     back = NormalFormGame.from_parts(parse_nfg(game.to_nfg()))

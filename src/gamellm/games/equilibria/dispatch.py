@@ -3,7 +3,8 @@
 Concepts: "nash" (mixed Nash), "pure" (all pure Nash), "team" (cooperative optimum),
 "zero-sum" (value and maximin strategies by LP), "correlated" (welfare-maximising correlated
 equilibrium by LP). Each concept has an "auto" method that picks a sound default and, where a
-method can come back empty-handed, falls back to the next one.
+method can come back empty-handed, falls back to the next one. Two-player Nash methods also run
+in exact rational arithmetic (`exact=`), by default where that is cheap.
 """
 
 from __future__ import annotations
@@ -28,8 +29,13 @@ from gamellm.games.equilibria.selection import order_equilibria
 from gamellm.games.normal_form import NormalFormGame, pygambit_available
 
 CONCEPTS: tuple[str, ...] = ("nash", "pure", "team", "zero-sum", "correlated")
+# Methods with an exact (fractions) mode, all for 2-player Nash equilibria.
+EXACT_METHODS: tuple[str, ...] = ("vertex-enumeration", "support-enumeration", "lemke-howson")
+# Methods whose answer is every solution of its kind (every extreme one for mixed Nash).
+_COMPLETE = {"vertex-enumeration", "enumeration", "argmax", "gambit-enummixed", "gambit-enumpure"}
 
-# Accuracy a returned equilibrium must reach, relative to the payoff scale.
+# Accuracy a returned equilibrium must reach: each player's regret relative to that player's
+# payoff range (see `NormalFormGame.regret_tolerance`), so a shift or a scaling changes nothing.
 PURE_REGRET_TOL = 1e-9
 MIXED_REGRET_TOL = 1e-6
 
@@ -58,8 +64,10 @@ def _own_methods(concept: str, n_players: int) -> dict[str, str]:
         return {"linprog": "welfare-maximising correlated equilibrium LP (scipy HiGHS)"}
     if n_players == 2:
         return {
-            "lemke-howson": "one equilibrium, lexicographic Lemke–Howson (degenerate-safe)",
-            "vertex-enumeration": "all extreme equilibria by best-response polytope vertices",
+            "lemke-howson": "one equilibrium, lexicographic Lemke–Howson (degenerate-safe; "
+            "exact up to 8x8)",
+            "vertex-enumeration": "all extreme equilibria by best-response polytope vertices "
+            "(exact fractions by default)",
             "support-enumeration": "equilibria with equal-size supports (nondegenerate games)",
         }
     return {}
@@ -88,13 +96,34 @@ def all_method_names() -> dict[str, list[str]]:
     return out
 
 
-def _regret_tolerance(game: NormalFormGame, eq: Equilibrium) -> float:
-    scale = game.payoff_scale
-    return (PURE_REGRET_TOL if eq.is_pure else MIXED_REGRET_TOL) * scale
+def _accurate(game: NormalFormGame, eq: Equilibrium) -> bool:
+    """Every player's regret within tolerance, relative to that player's payoff range."""
+    rtol = PURE_REGRET_TOL if eq.is_pure else MIXED_REGRET_TOL
+    return bool(np.all(eq.regrets <= game.regret_tolerance(rtol)))
+
+
+def _exact_for(game: NormalFormGame, method: str, exact: bool | None) -> bool:
+    """Whether `method` runs exactly: as asked, else by default where it is cheap.
+
+    Exact vertex enumeration was as fast as the float one at every size measured, so it is the
+    default; exact Lemke–Howson is the default on games up to 8x8 (`exact_by_default`); exact
+    support enumeration (one fraction system per support pair) only on request.
+    """
+    if method not in EXACT_METHODS:
+        return False
+    if exact is not None:
+        return exact
+    if method == "vertex-enumeration":
+        return True
+    return method == "lemke-howson" and bimatrix.exact_by_default(game)
 
 
 def _run(
-    game: NormalFormGame, concept: str, method: str, weights: Sequence[float] | None
+    game: NormalFormGame,
+    concept: str,
+    method: str,
+    weights: Sequence[float] | None,
+    exact: bool = False,
 ) -> _Attempt:
     """Run one named method (never "auto")."""
     if method.startswith("gambit-"):
@@ -109,17 +138,19 @@ def _run(
         if concept == "correlated":
             return _Attempt([lp.correlated_equilibrium(game, weights)], exhaustive=True)
         if method == "lemke-howson":
-            return _Attempt(*bimatrix.lemke_howson_robust(game))
+            return _Attempt(*bimatrix.lemke_howson_robust(game, exact=exact))
         if method == "vertex-enumeration":
-            return _Attempt(bimatrix.vertex_enumeration(game), exhaustive=True)
+            return _Attempt(bimatrix.vertex_enumeration(game, exact=exact), exhaustive=True)
         if method == "support-enumeration":
-            return _Attempt(bimatrix.support_enumeration(game), exhaustive=False)
+            return _Attempt(bimatrix.support_enumeration(game, exact=exact), exhaustive=False)
     except RunError as exc:
         return _Attempt([], exhaustive=False, message=str(exc))
     raise InputError(f"method: unknown method {method!r} for concept {concept!r}")
 
 
-def _auto_chain(game: NormalFormGame, concept: str) -> list[str]:
+def _auto_chain(
+    game: NormalFormGame, concept: str, exact: bool | None, enumerate_all: bool
+) -> list[str]:
     """The methods "auto" tries, in order, until one finds something."""
     if concept == "team":
         return ["argmax"]
@@ -128,7 +159,10 @@ def _auto_chain(game: NormalFormGame, concept: str) -> list[str]:
     if concept in ("zero-sum", "correlated"):
         return ["linprog"]
     if game.n_players == 2:
-        if bimatrix.vertex_enumeration_feasible(game):
+        if enumerate_all:
+            return ["vertex-enumeration"]
+        limit = bimatrix.AUTO_VERTEX_SUBSETS if exact is False else bimatrix.AUTO_EXACT_SUBSETS
+        if bimatrix.vertex_enumeration_feasible(game, limit):
             return ["vertex-enumeration", "lemke-howson"]
         return ["lemke-howson"]
     if not pygambit_available():
@@ -146,12 +180,20 @@ def solve(
     *,
     select: str = "welfare",
     weights: Sequence[float] | None = None,
+    exact: bool | None = None,
+    enumerate_all: bool = False,
 ) -> SolveResult:
     """Solve `game` for a solution concept; the selected equilibrium comes first in the result.
 
     `select` is the selection rule (see `order_equilibria`); `weights` weigh the players in the
-    team objective and in welfare selection. Invalid input (unknown concept or method, a
-    3-player "nash" without pygambit, a non-constant-sum game for "zero-sum") raises
+    team objective and in welfare selection. `exact=True` solves a 2-player Nash problem in
+    exact rational arithmetic (every equilibrium as fractions, verified exactly), `False` in
+    floats, `None` exactly where that is cheap: vertex enumeration, and Lemke–Howson on games
+    with C(m+n, m) ≤ 12 870 (up to 8x8), where "auto" enumerates every extreme equilibrium.
+    `enumerate_all=True` makes 2-player Nash "auto" list every extreme equilibrium whatever the
+    size (vertex enumeration). `SolveResult.complete` says whether the list is every solution of
+    its kind. Invalid input (unknown concept or method, a 3-player "nash" without pygambit, a
+    non-constant-sum game for "zero-sum", `exact=True` where no exact method applies) raises
     `InputError`; a method that finds nothing returns `success=False` (or, for an exhaustive
     method, `status=NONE_EXISTS`).
     """
@@ -175,7 +217,9 @@ def solve(
             "concept zero-sum: needs a 2-player constant-sum game (the payoffs must add up to "
             "the same number at every joint action); use --concept nash or correlated"
         )
-    chain = _auto_chain(game, concept) if method == "auto" else [method]
+    if exact:
+        _check_exact(game, concept, method)
+    chain = _auto_chain(game, concept, exact, enumerate_all) if method == "auto" else [method]
     # With 3+ players "auto" adds the (exhaustive, cheap) pure equilibria to pygambit's mixed one.
     with_pure = method == "auto" and concept == "nash" and game.n_players > 2
     _warm_imports(chain)  # one-off library imports are not part of the solve time
@@ -190,10 +234,10 @@ def solve(
     rejected = 0
     for name in chain:
         used = name
-        attempt = _run(game, concept, name, weights)
+        attempt = _run(game, concept, name, weights, _exact_for(game, name, exact))
         good = attempt.equilibria
         if concept != "team":
-            good = [e for e in attempt.equilibria if e.max_regret <= _regret_tolerance(game, e)]
+            good = [e for e in attempt.equilibria if _accurate(game, e)]
         bad = len(attempt.equilibria) - len(good)
         rejected += bad
         attempts.append(
@@ -227,6 +271,7 @@ def solve(
     else:
         status, success = NOT_FOUND, False
         message = f"no {_describe(concept)} found by {', '.join(chain)}"
+    complete = success and not rejected and used in _COMPLETE
     return SolveResult(
         game=game,
         concept=concept,
@@ -237,6 +282,53 @@ def solve(
         message=message,
         elapsed=elapsed,
         attempts=attempts,
+        complete=complete,
+        exact=bool(ordered) and all(e.is_exact for e in ordered),
+        note="" if complete or not success else _incomplete_note(game, concept, used),
+    )
+
+
+def _check_exact(game: NormalFormGame, concept: str, method: str) -> None:
+    """InputError unless an exact method applies (2-player Nash, an exact-capable method)."""
+    if concept != "nash":
+        raise InputError(
+            f"exact: exact arithmetic is for mixed Nash equilibria of 2-player games "
+            f"(concept nash), not concept {concept}"
+        )
+    if game.n_players != 2:
+        raise InputError(f"exact: needs a 2-player game, this one has {game.n_players} players")
+    if method != "auto" and method not in EXACT_METHODS:
+        raise InputError(
+            f"exact: method {method} has no exact mode (use {', '.join(EXACT_METHODS)})"
+        )
+
+
+def _incomplete_note(game: NormalFormGame, concept: str, used: str) -> str:
+    """Plain words on why the list may leave solutions out (empty when there is nothing to say)."""
+    if concept != "nash":
+        return ""
+    if game.n_players > 2:
+        n = game.n_players
+        if "+" in used:
+            mixed = used.split("+", 1)[1]
+            return (
+                f"{n}-player game: the mixed equilibria come from {mixed}, which finds some "
+                "equilibria, not all (the pure ones listed are all of them)"
+            )
+        if used == "enumeration":
+            return (
+                f"{n}-player game: no mixed-equilibrium method found one; the list holds the "
+                "pure equilibria (all of them) and may miss mixed ones"
+            )
+        return f"{n}-player game: {used} finds some equilibria, not all"
+    if used == "support-enumeration":
+        return (
+            "support-enumeration lists equilibria with equal-size supports: all of them only "
+            "in a nondegenerate game (vertex-enumeration lists every extreme one)"
+        )
+    return (
+        f"{used} finds one equilibrium, not all; --all (enumerate_all=True) lists every "
+        "extreme equilibrium by vertex enumeration"
     )
 
 

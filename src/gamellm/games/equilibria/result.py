@@ -7,6 +7,7 @@ They follow the scipy `OptimizeResult` convention: a failed solve is a result wi
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,8 @@ class Equilibrium:
     `regrets[i]` is player i's best gain from a unilateral pure deviation (for a correlated
     equilibrium: from the best deviation *plan* given each recommendation). `distribution`
     is the joint distribution (shape `(A1, ..., AN)`) of a correlated equilibrium, `value` the
-    first player's value of a zero-sum game.
+    first player's value of a zero-sum game. An equilibrium from an exact solver also carries
+    `exact_strategies` and `exact_payoffs` as fractions; its regrets were computed exactly.
     """
 
     strategies: tuple[np.ndarray, ...]
@@ -42,6 +44,13 @@ class Equilibrium:
     regrets: np.ndarray
     distribution: np.ndarray | None = None
     value: float | None = None
+    exact_strategies: tuple[tuple[Fraction, ...], ...] | None = None
+    exact_payoffs: tuple[Fraction, ...] | None = None
+
+    @property
+    def is_exact(self) -> bool:
+        """True when the strategies are exact fractions, verified with exact arithmetic."""
+        return self.exact_strategies is not None
 
     @property
     def max_regret(self) -> float:
@@ -103,6 +112,18 @@ class Equilibrium:
             ]
         if self.value is not None:
             out["value"] = float(self.value)
+        if self.exact_strategies is not None and self.exact_payoffs is not None:
+            out["fractions"] = {
+                "strategies": {
+                    p: {a: str(s[k]) for k, a in enumerate(game.actions[i])}
+                    for i, (p, s) in enumerate(
+                        zip(game.players, self.exact_strategies, strict=True)
+                    )
+                },
+                "payoffs": {
+                    p: str(v) for p, v in zip(game.players, self.exact_payoffs, strict=True)
+                },
+            }
         return out
 
 
@@ -111,6 +132,21 @@ def _clean_strategy(strategy: Any) -> np.ndarray:
     s[s < 1e-12] = 0.0
     total = s.sum()
     return s / total if total > 0 else s
+
+
+def exact_equilibrium(
+    strategies: tuple[tuple[Fraction, ...], ...],
+    payoffs: tuple[Fraction, ...],
+    regrets: tuple[Fraction, ...],
+) -> Equilibrium:
+    """An `Equilibrium` from exact strategies, payoffs and regrets (floats derived from them)."""
+    return Equilibrium(
+        strategies=tuple(np.array([float(p) for p in s]) for s in strategies),
+        payoffs=np.array([float(v) for v in payoffs]),
+        regrets=np.array([float(r) for r in regrets]),
+        exact_strategies=strategies,
+        exact_payoffs=payoffs,
+    )
 
 
 def make_equilibrium(
@@ -136,7 +172,10 @@ class SolveResult:
 
     `equilibria` lists every solution the method found (selected one first), `selected` is the
     one chosen by the selection rule (None if nothing was found). `elapsed` is in seconds.
-    `attempts` records each method tried in a fallback chain with its outcome.
+    `attempts` records each method tried in a fallback chain with its outcome. `complete` is
+    True when `equilibria` is every solution of its kind (every extreme equilibrium for mixed
+    Nash, every pure one for "pure"); `exact` when every equilibrium is exact fractions; `note`
+    says in words why the list may leave solutions out.
     """
 
     game: NormalFormGame
@@ -148,6 +187,9 @@ class SolveResult:
     message: str
     elapsed: float = 0.0
     attempts: list[str] = field(default_factory=list)
+    complete: bool = False
+    exact: bool = False
+    note: str = ""
 
     @property
     def selected(self) -> Equilibrium | None:
@@ -165,13 +207,21 @@ class SolveResult:
         return None if eq is None else eq.joint_action(self.game)
 
     def to_dict(self, all_equilibria: bool = False) -> dict[str, Any]:
-        """The CLI's JSON output: concept, method, elapsed_ms and equilibria."""
+        """The CLI's JSON output: concept, method, elapsed_ms, equilibria, and the list's status.
+
+        `count` is the number of equilibria found (also when one is printed), `complete`,
+        `exact` and `note` as on the result.
+        """
         chosen = self.equilibria if all_equilibria else self.equilibria[:1]
         return {
             "concept": self.concept,
             "method": self.method,
             "elapsed_ms": round(self.elapsed * 1000.0, 6),
             "equilibria": [e.to_dict(self.game) for e in chosen],
+            "count": len(self.equilibria),
+            "complete": self.complete,
+            "exact": self.exact,
+            "note": self.note,
         }
 
     def __repr__(self) -> str:
