@@ -200,3 +200,105 @@ def test_method_failure_exits_1(capsys, monkeypatch):
     assert code == 1
     assert json.loads(out)["equilibria"] == []
     assert "failed: no Nash equilibrium found" in err
+
+
+# ------------------------------------------------------------------------------ .nfg, --exact
+def test_nfg_game_files_solve_and_all_lists_every_extreme_equilibrium(capsys):
+    data = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--all")
+    assert data["count"] == 75 and len(data["equilibria"]) == 75
+    assert data["complete"] is True and data["exact"] is True
+    assert data["method"] == "vertex-enumeration"
+    assert all(eq["max_regret"] == 0.0 for eq in data["equilibria"])
+    mixed = [
+        eq
+        for eq in data["equilibria"]
+        if "/" in "".join(eq["fractions"]["strategies"]["1"].values())
+    ]
+    pure = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--concept", "pure", "--all")
+    assert len(mixed) + pure["count"] == 75 and pure["count"] >= 1  # the rest are fractions
+    floats = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--all", "--no-exact")
+    assert floats["count"] == 75 and floats["exact"] is False and floats["complete"] is True
+    assert "fractions" not in floats["equilibria"][0]
+    one = run_json(capsys, str(EXAMPLES / "von_stengel_6x6_small.nfg"))
+    assert one["count"] == 75 and len(one["equilibria"]) == 1
+
+
+def test_exact_flag_gives_fractions(capsys):
+    data = run_json(
+        capsys,
+        str(EXAMPLES / "battle_of_the_sexes.nfg"),
+        "--all",
+        "--exact",
+        "--method",
+        "support-enumeration",
+    )
+    mixed = [
+        eq for eq in data["equilibria"] if "/" in eq["fractions"]["strategies"]["Alice"]["Opera"]
+    ]
+    assert mixed[0]["fractions"]["strategies"]["Alice"] == {"Opera": "3/5", "Football": "2/5"}
+    assert mixed[0]["fractions"]["payoffs"] == {"Alice": "6/5", "Bob": "6/5"}
+    assert data["exact"] is True and data["complete"] is False  # support enumeration
+    assert "equal-size supports" in data["note"]
+
+
+def test_table_says_whether_the_list_is_complete(capsys):
+    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"))
+    assert code == 0 and "complete: every extreme equilibrium (3), exact fractions" in out
+    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--method", "lemke-howson")
+    assert code == 0 and "not complete: lemke-howson finds one equilibrium, not all" in out
+
+
+@pytest.mark.skipif(not pygambit_available(), reason="pygambit not installed")
+def test_three_players_say_plainly_the_list_is_not_complete(capsys):
+    path = str(EXAMPLES / "volunteers_dilemma.json")
+    data = run_json(capsys, path, "--all")
+    assert data["complete"] is False and data["count"] == 4
+    assert "some equilibria, not all" in data["note"]
+    code, out, _ = run_cli(capsys, path, "--all")
+    assert code == 0 and "not complete: 3-player game: the mixed equilibria come from" in out
+    pure = run_json(capsys, path, "--concept", "pure", "--all")
+    assert pure["complete"] is True and pure["note"] == ""
+
+
+def test_write_nfg_json_and_yaml(capsys, tmp_path):
+    source = EXAMPLES / "von_stengel_6x6.nfg"
+    for name in ("copy.nfg", "copy.json", "copy.yaml"):
+        target = tmp_path / name
+        data = run_json(capsys, str(source), "--write", str(target))
+        assert data["count"] == 75
+        again = run_json(capsys, str(target), "--all")
+        assert again["count"] == 75
+    from gamellm import NormalFormGame
+
+    original = NormalFormGame.from_file(source)
+    copy = NormalFormGame.from_file(tmp_path / "copy.nfg")
+    assert copy.to_nfg() == original.to_nfg() and copy.comment == original.comment
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--write", "game.txt"], "--write: expected a file name ending in .nfg, .json, .yaml"),
+        (["--write", "missing-dir/game.nfg"], "--write: cannot write 'missing-dir/game.nfg'"),
+        (["--exact", "--concept", "pure"], "exact: exact arithmetic is for mixed Nash"),
+        (["--exact", "--method", "gambit-lcp"], "exact: method gambit-lcp has no exact mode"),
+    ],
+)
+def test_bad_write_and_exact_flags_exit_2(capsys, tmp_path, monkeypatch, args, fragment):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_cli(capsys, str(EXAMPLES / "prisoners_dilemma.json"), *args)
+    assert code == 2 and out == ""
+    assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_exact_on_three_players_exits_2(capsys):
+    code, out, err = run_cli(capsys, str(EXAMPLES / "volunteers_dilemma.json"), "--exact")
+    assert code == 2 and out == "" and "exact: needs a 2-player game" in err
+
+
+def test_malformed_nfg_exits_2_with_line_and_column(capsys, tmp_path):
+    path = tmp_path / "bad.nfg"
+    path.write_text('NFG 1 R "t" { "A" "B" } { 2 2 }\n1 2 3 4\n5 6 7 oops\n')
+    code, out, err = run_cli(capsys, str(path), "--json")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert f"{path}:3:7: expected a payoff (a number such as 3, -1.5e3 or 3/4), got 'oops'" in err

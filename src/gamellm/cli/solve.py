@@ -1,14 +1,17 @@
-"""`gamellm solve GAME.json`: solve a normal-form game file and print its equilibria.
+"""`gamellm solve GAME`: solve a normal-form game file and print its equilibria.
 
 A thin layer over `gamellm.games.solve`: a readable table by default, one JSON object with
-`--json`. Exit 0 when the method ran to completion (also when the game has no equilibrium of the
-asked kind: `"equilibria": []`), 1 when a method found nothing although one may exist, 2 for
-bad input.
+`--json`. Game files are JSON, YAML or Gambit `.nfg`; `--write OUT` saves the game in the format
+of OUT's extension. Exit 0 when the method ran to completion (also when the game has no
+equilibrium of the asked kind: `"equilibria": []`), 1 when a method found nothing although one
+may exist, 2 for bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 from typing import Any
 
 from gamellm.cli._output import emit_json, note
@@ -24,6 +27,10 @@ def _methods_epilog() -> str:
     for concept, names in all_method_names().items():
         lines.append(f"  {concept:<11} {', '.join(names)}")
     lines.append("nash with 3+ players needs pygambit: pip install 'gamellm[gambit]'")
+    lines.append(
+        "2-player nash is exact (fractions) by default where cheap: vertex enumeration, and "
+        "auto/lemke-howson up to 8x8; --exact / --no-exact force either"
+    )
     return "\n".join(lines)
 
 
@@ -31,12 +38,12 @@ def register(subparsers: Any) -> None:
     """Add the `solve` sub-command."""
     parser = subparsers.add_parser(
         "solve",
-        help="solve a normal-form game file (JSON or YAML)",
+        help="solve a normal-form game file (JSON, YAML or Gambit .nfg)",
         description="Compute equilibria of a normal-form game file.",
         epilog=_methods_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("game", metavar="GAME", help="game file (.json, .yaml or .yml)")
+    parser.add_argument("game", metavar="GAME", help="game file (.json, .yaml/.yml or .nfg)")
     parser.add_argument(
         "--concept",
         default="nash",
@@ -45,7 +52,23 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument("--method", default="auto", metavar="M", help="method (see below)")
     parser.add_argument(
-        "--all", action="store_true", help="print every equilibrium found, not one selected"
+        "--all",
+        action="store_true",
+        help="print every equilibrium found, not one selected; for 2-player nash (auto) every "
+        "extreme equilibrium, by vertex enumeration",
+    )
+    parser.add_argument(
+        "--exact",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="2-player nash in exact rational arithmetic (fractions, verified exactly); "
+        "--no-exact: floats (default: exact where cheap)",
+    )
+    parser.add_argument(
+        "--write",
+        default=None,
+        metavar="OUT",
+        help="also write the game to OUT (.nfg Gambit, .json, .yaml/.yml by extension)",
     )
     parser.add_argument(
         "--select",
@@ -79,12 +102,17 @@ def run(args: argparse.Namespace) -> int:
             f"--concept: unknown concept {args.concept!r} (choose from {', '.join(CONCEPTS)})"
         )
     game = NormalFormGame.from_file(args.game)
+    weights = _parse_weights(args.weights)
+    if args.write is not None:
+        write_game(game, args.write)
     result = solve(
         game,
         concept=args.concept,
         method=args.method,
         select=args.select,
-        weights=_parse_weights(args.weights),
+        weights=weights,
+        exact=args.exact,
+        enumerate_all=args.all,
     )
     if args.json:
         emit_json(result.to_dict(all_equilibria=args.all))
@@ -96,6 +124,28 @@ def run(args: argparse.Namespace) -> int:
     if not result.equilibria:
         note(f"gamellm solve: {result.message}")
     return 0
+
+
+def write_game(game: NormalFormGame, target: str) -> None:
+    """Write `game` to `target` in the format of its extension (InputError if not possible)."""
+    path = Path(target)
+    suffix = path.suffix.lower()
+    if suffix == ".nfg":
+        text = game.to_nfg()
+    elif suffix == ".json":
+        text = json.dumps(game.to_dict()) + "\n"
+    elif suffix in (".yaml", ".yml"):
+        import yaml
+
+        text = yaml.safe_dump(game.to_dict(), sort_keys=False)
+    else:
+        raise InputError(
+            f"--write: expected a file name ending in .nfg, .json, .yaml or .yml, got {target!r}"
+        )
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"--write: cannot write {target!r} ({exc.strerror or exc})") from None
 
 
 def _strategy_text(game: NormalFormGame, i: int, probs: Any) -> str:
@@ -134,6 +184,11 @@ def render_table(result: SolveResult, all_equilibria: bool = False) -> str:
         f"concept {result.concept}, method {result.method}, {result.elapsed * 1000:.3g} ms: "
         f"{result.message}",
     ]
+    if result.complete and result.concept == "nash":
+        kind = "exact fractions" if result.exact else "floats"
+        lines.append(f"complete: every extreme equilibrium ({len(result.equilibria)}), {kind}")
+    if result.note:
+        lines.append(f"not complete: {result.note}")
     if len(result.equilibria) > len(shown):
         lines.append(f"showing the selected one of {len(result.equilibria)} (use --all for all)")
     for k, eq in enumerate(shown, start=1):
