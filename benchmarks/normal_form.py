@@ -8,9 +8,16 @@ Prints one JSON object per line:
   pygambit's lcp (stop after one, timed in a forked worker with a timeout because it can run
   away; `peer_timeouts` counts those games); integer payoffs (LLM-like, degenerate) and
   continuous ones.
+- "von-stengel": every equilibrium of von Stengel's 6x6 game with 75 (examples/, both payoff
+  versions) by vertex enumeration, exact and float, against pygambit's enummixed (rational and
+  float) on the same game: count found, time, and whether the two sets agree;
+- "exact-vs-float": exact against float vertex enumeration on 8x8 and 12x12 degenerate integer
+  games (payoffs 0-9): median times, their ratio, and whether the equilibrium sets agree (float
+  strategies within 1e-6 of the exact fractions), with pygambit's float enummixed beside them.
 Each line carries median wall times in ms, the ratio peer/ours, and the worst max regret.
 
-Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--only pure|one-nash] [--seed S]
+Usage: .venv/bin/python benchmarks/normal_form.py [--quick] [--only PART] [--seed S]
+(PART: pure, one-nash, von-stengel, exact)
 """
 
 from __future__ import annotations
@@ -23,12 +30,19 @@ import queue
 import statistics
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from gamellm.games import NormalFormGame, pygambit_available, solve
+from gamellm.games import NormalFormGame, pygambit_available, solve, vertex_enumeration
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+VON_STENGEL = {"original": "von_stengel_6x6.nfg", "small": "von_stengel_6x6_small.nfg"}
+EXACT_SIZES = {8: 5, 12: 3}  # size: games per size
+QUICK_EXACT_SIZES = {8: 2, 12: 1}
 
 PURE_SHAPES = [
     (64, 64),
@@ -192,6 +206,114 @@ def bench_one_nash(rng: np.random.Generator, sizes, games_per_size: int, gambit:
             emit(record)
 
 
+def _same_sets(first: Sequence[np.ndarray], second: Sequence[np.ndarray], atol: float) -> bool:
+    """The same equilibria (concatenated strategy vectors) within `atol`, in any order."""
+    return len(first) == len(second) and all(
+        any(np.abs(x - y).max() <= atol for y in second) for x in first
+    )
+
+
+def _profiles(equilibria: Sequence[Any]) -> list[np.ndarray]:
+    return [np.concatenate(e.strategies) for e in equilibria]
+
+
+def _gambit_profiles(result: Any, gbt_game: Any, exact: bool) -> list[Any]:
+    """pygambit equilibria as tuples of fractions (exact) or float vectors."""
+    out = []
+    for profile in result.equilibria:
+        values = [profile[p][s] for p in gbt_game.players for s in gbt_game.get_strategies(p)]
+        out.append(tuple(Fraction(str(v)) for v in values) if exact else np.array(values, float))
+    return out
+
+
+def bench_von_stengel(repeats: int, gambit: bool) -> None:
+    for version, file in VON_STENGEL.items():
+        game = NormalFormGame.from_file(EXAMPLES / file)
+        for exact in (True, False):
+            ours_ms, eqs = median_ms(
+                lambda g=game, e=exact: vertex_enumeration(g, exact=e), repeats
+            )
+            record: dict[str, Any] = {
+                "bench": "von-stengel",
+                "version": version,
+                "max_abs_payoff": int(np.abs(game.payoffs).max()),
+                "mode": "exact" if exact else "float",
+                "gamellm_ms": round(ours_ms, 3),
+                "equilibria": len(eqs),
+                "published": 75,
+                "max_regret": max(e.max_regret for e in eqs),
+            }
+            if gambit:
+                import pygambit as gbt
+
+                gbt_game = game.to_pygambit(exact=True)
+                peer_ms, peer = median_ms(
+                    lambda g=gbt_game, e=exact: gbt.nash.enummixed_solve(g, rational=e), repeats
+                )
+                theirs = _gambit_profiles(peer, gbt_game, exact)
+                if exact:
+                    agree = {tuple(itertools.chain(*e.exact_strategies)) for e in eqs} == set(
+                        theirs
+                    )
+                else:
+                    agree = _same_sets(_profiles(eqs), theirs, 1e-6)
+                record.update(
+                    peer=f"pygambit.enummixed(rational={exact})",
+                    peer_ms=round(peer_ms, 3),
+                    peer_equilibria=len(theirs),
+                    ratio=round(peer_ms / ours_ms, 2),
+                    agree=agree,
+                )
+            emit(record)
+
+
+def bench_exact_vs_float(rng: np.random.Generator, sizes: dict[int, int], gambit: bool) -> None:
+    for n, games in sizes.items():
+        float_s, exact_s, peer_s, counts = [], [], [], []
+        agree = peer_agree = True
+        for _ in range(games):
+            game = random_game(rng, (n, n), integer=True)
+            start = time.perf_counter()
+            exact = vertex_enumeration(game, exact=True)
+            exact_s.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            floats = vertex_enumeration(game, exact=False)
+            float_s.append(time.perf_counter() - start)
+            counts.append(len(exact))
+            agree &= _same_sets(_profiles(floats), _profiles(exact), 1e-6)
+            if gambit:
+                import pygambit as gbt
+
+                gbt_game = game.to_pygambit()
+                start = time.perf_counter()
+                peer = gbt.nash.enummixed_solve(gbt_game, rational=False)
+                peer_s.append(time.perf_counter() - start)
+                theirs = _gambit_profiles(peer, gbt_game, exact=False)
+                peer_agree &= _same_sets(theirs, _profiles(exact), 1e-6)
+        exact_ms = statistics.median(exact_s) * 1000
+        float_ms = statistics.median(float_s) * 1000
+        record: dict[str, Any] = {
+            "bench": "exact-vs-float",
+            "shape": [n, n],
+            "payoffs": "integer 0-9",
+            "games": games,
+            "exact_ms": round(exact_ms, 3),
+            "float_ms": round(float_ms, 3),
+            "float_over_exact": round(float_ms / exact_ms, 2),
+            "equilibria": counts,
+            "sets_agree": agree,
+        }
+        if gambit:
+            peer_ms = statistics.median(peer_s) * 1000
+            record.update(
+                peer="pygambit.enummixed(rational=False)",
+                peer_ms=round(peer_ms, 3),
+                ratio=round(peer_ms / exact_ms, 2),
+                agree=peer_agree,
+            )
+        emit(record)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small games only (seconds)")
@@ -199,7 +321,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--games", type=int, default=20, help="games per bimatrix size")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--only", choices=("pure", "one-nash"), default=None, help="run one part (pure = pure+team)"
+        "--only",
+        choices=("pure", "one-nash", "von-stengel", "exact"),
+        default=None,
+        help="run one part (pure = pure+team, exact = exact-vs-float)",
     )
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
@@ -218,6 +343,10 @@ def main(argv: list[str] | None = None) -> int:
     sizes = BIMATRIX_SIZES[:3] if args.quick else BIMATRIX_SIZES
     if args.only in (None, "one-nash"):
         bench_one_nash(rng, sizes, 5 if args.quick else args.games, gambit)
+    if args.only in (None, "von-stengel"):
+        bench_von_stengel(args.repeats, gambit)
+    if args.only in (None, "exact"):
+        bench_exact_vs_float(rng, QUICK_EXACT_SIZES if args.quick else EXACT_SIZES, gambit)
     return 0
 
 
