@@ -302,3 +302,12 @@ def test_malformed_nfg_exits_2_with_line_and_column(capsys, tmp_path):
     code, out, err = run_cli(capsys, str(path), "--json")
     assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
     assert f"{path}:3:7: expected a payoff (a number such as 3, -1.5e3 or 3/4), got 'oops'" in err
+
+
+def test_write_happens_only_after_a_solve_without_input_errors(capsys, tmp_path):
+    target = tmp_path / "copy.nfg"
+    path = str(EXAMPLES / "volunteers_dilemma.json")
+    code, _, err = run_cli(capsys, path, "--exact", "--write", str(target))
+    assert code == 2 and "exact: needs a 2-player game" in err and not target.exists()
+    code, _, _ = run_cli(capsys, path, "--concept", "pure", "--write", str(target))
+    assert code == 0 and target.exists()

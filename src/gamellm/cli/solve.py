@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     game = NormalFormGame.from_file(args.game)
     weights = _parse_weights(args.weights)
     if args.write is not None:
-        write_game(game, args.write)
+        _write_format(args.write)  # a bad name fails before the solve, the file is written after
     result = solve(
         game,
         concept=args.concept,
@@ -114,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
         exact=args.exact,
         enumerate_all=args.all,
     )
+    if args.write is not None:
+        write_game(game, args.write)
     if args.json:
         emit_json(result.to_dict(all_equilibria=args.all))
     else:
@@ -126,24 +128,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def write_game(game: NormalFormGame, target: str) -> None:
-    """Write `game` to `target` in the format of its extension (InputError if not possible)."""
-    path = Path(target)
-    suffix = path.suffix.lower()
-    if suffix == ".nfg":
-        text = game.to_nfg()
-    elif suffix == ".json":
-        text = json.dumps(game.to_dict()) + "\n"
-    elif suffix in (".yaml", ".yml"):
-        import yaml
-
-        text = yaml.safe_dump(game.to_dict(), sort_keys=False)
-    else:
+def _write_format(target: str) -> str:
+    """The format `--write` uses for `target` (by extension); InputError if there is none."""
+    suffix = Path(target).suffix.lower()
+    formats = {".nfg": "nfg", ".json": "json", ".yaml": "yaml", ".yml": "yaml"}
+    if suffix not in formats:
         raise InputError(
             f"--write: expected a file name ending in .nfg, .json, .yaml or .yml, got {target!r}"
         )
+    return formats[suffix]
+
+
+def write_game(game: NormalFormGame, target: str) -> None:
+    """Write `game` to `target` in the format of its extension (InputError if not possible)."""
+    kind = _write_format(target)
+    if kind == "nfg":
+        text = game.to_nfg()
+    elif kind == "json":
+        text = json.dumps(game.to_dict()) + "\n"
+    else:
+        import yaml
+
+        text = yaml.safe_dump(game.to_dict(), sort_keys=False)
     try:
-        path.write_text(text, encoding="utf-8")
+        Path(target).write_text(text, encoding="utf-8")
     except OSError as exc:
         raise InputError(f"--write: cannot write {target!r} ({exc.strerror or exc})") from None
 
