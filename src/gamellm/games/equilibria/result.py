@@ -197,6 +197,11 @@ class SolveResult:
         return self.equilibria[0] if self.equilibria else None
 
     @property
+    def count(self) -> int:
+        """Number of equilibria found (all of them, also when one is selected)."""
+        return len(self.equilibria)
+
+    @property
     def max_regret(self) -> float:
         """Largest max-regret over the returned equilibria (0 when there are none)."""
         return max((e.max_regret for e in self.equilibria), default=0.0)
@@ -218,7 +223,7 @@ class SolveResult:
             "method": self.method,
             "elapsed_ms": round(self.elapsed * 1000.0, 6),
             "equilibria": [e.to_dict(self.game) for e in chosen],
-            "count": len(self.equilibria),
+            "count": self.count,
             "complete": self.complete,
             "exact": self.exact,
             "note": self.note,
