@@ -146,7 +146,10 @@ def test_json_games_keep_their_comment_and_write_nfg(tmp_path):
             "bad.nfg:2:5: expected a payoff (a number such as 3, -1.5e3 or 3/4), got 'x'",
         ),
         ('NFG 1 R "t" { "A" "B" } { 1 1 }\n1', "bad.nfg:2:2: expected a payoff"),
-        ('NFG 1 R "t" { "A" "B" } { 1 1 } 1 2 3', "bad.nfg:1:37: expected end of file after 1"),
+        (
+            'NFG 1 R "t" { "A" "B" } { 1 1 } 1 2 3',
+            "bad.nfg:1:37: expected end of file after the payoffs of 1 contingency, got '3'",
+        ),
         ('NFG 1 R "t" { "A" "B" } { 1 1 } 1/0 2', "bad.nfg:1:33: expected a nonzero denominator"),
         ('NFG 1 R "t" { "A" "B" } { 1 1 } 1.5/2 2', "got '1.5/2'"),
         ('NFG 1 R "t" { "A" "B" } { 1 1 } 1, 2', "expected a payoff (a number such as"),
@@ -156,6 +159,10 @@ def test_json_games_keep_their_comment_and_write_nfg(tmp_path):
         ),
         ('NFG 1 R "t" { "A" "B" } { 1 1 } { { "o" 1 2 3 } } 1', "expected '}' closing an outcome"),
         ('NFG 1 R "t" { "A" "B" } { { "x" "x_1" "x" } { "y" } } 1 2 3 4 5 6', "distinct strategy"),
+        (
+            'NFG 1 R "t" { "A" "B" } { 1 1 } 1e400 2',
+            "bad.nfg:1:33: expected a payoff within the range",
+        ),
         ('NFG 1 R "unterminated { "A" "B" }', "expected a closing '\"', got end of file"),
     ],
 )

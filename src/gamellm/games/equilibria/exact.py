@@ -170,7 +170,7 @@ def polytope_vertices(
     while queue:
         tab = queue.popleft()
         z = tab.structural()
-        key = (*_canonical([*z, tab.det]),)
+        key = _canonical([*z, tab.det])
         if key not in vertices:
             vertices[key] = (z, tab.det, tab.zero_mask())
         basic = sum(1 << v for v in tab.basis)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import bisect
 import math
 import re
+import sys
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -38,6 +39,7 @@ _TOKENS = re.compile(
 _INTEGER = re.compile(r"-?\d+")
 _NUMBER = re.compile(r"-?(?:\d+/\d+|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
 _PAYOFF = "a payoff (a number such as 3, -1.5e3 or 3/4)"
+_FLOAT_MAX = Fraction(sys.float_info.max)
 
 
 @dataclass(frozen=True)
@@ -125,9 +127,12 @@ class _Parser:
         if token.kind != "word" or not _NUMBER.fullmatch(token.text):
             raise self.fail(token, _PAYOFF)
         try:
-            return Fraction(token.text)
+            value = Fraction(token.text)
         except ZeroDivisionError:
             raise self.fail(token, "a nonzero denominator") from None
+        if abs(value) > _FLOAT_MAX:
+            raise self.fail(token, "a payoff within the range of a float")
+        return value
 
     def labels(self, what: str) -> tuple[_Token, list[str]]:
         """A brace block of quoted labels; returns the opening brace and the labels."""
@@ -183,7 +188,8 @@ def parse_nfg(text: str, source: str = "<nfg>") -> GameParts:
         by_profile = [[p.number() for _ in range(n)] for _ in range(joint)]
     token = p.take()
     if token.kind != "eof":
-        raise p.fail(token, f"end of file after {joint} contingencies")
+        noun = "contingency" if joint == 1 else "contingencies"
+        raise p.fail(token, f"end of file after the payoffs of {joint} {noun}")
     table = np.empty((joint, n), dtype=object)
     table[:, :] = by_profile
     exact = np.stack([table[:, i].reshape(shape, order="F") for i in range(n)])
