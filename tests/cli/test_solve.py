@@ -32,8 +32,19 @@ def run_json(capsys, *args: str) -> dict:
 
 def test_json_output_matches_the_contract(capsys):
     data = run_json(capsys, str(EXAMPLES / "prisoners_dilemma.json"))
-    assert set(data) == {"concept", "method", "elapsed_ms", "equilibria"}
+    assert set(data) == {
+        "concept",
+        "method",
+        "elapsed_ms",
+        "equilibria",
+        "count",
+        "complete",
+        "exact",
+        "note",
+    }
     assert data["concept"] == "nash" and isinstance(data["elapsed_ms"], float)
+    assert data["count"] == 1 and data["complete"] is True and data["exact"] is True
+    assert data["note"] == ""
     (eq,) = data["equilibria"]
     assert eq["strategies"] == {
         "Row": {"Cooperate": 0.0, "Defect": 1.0},
@@ -42,6 +53,13 @@ def test_json_output_matches_the_contract(capsys):
     assert eq["payoffs"] == {"Row": 1.0, "Col": 1.0}
     assert eq["regrets"] == {"Row": 0.0, "Col": 0.0}
     assert eq["max_regret"] == 0.0
+    assert eq["fractions"] == {
+        "strategies": {
+            "Row": {"Cooperate": "0", "Defect": "1"},
+            "Col": {"Cooperate": "0", "Defect": "1"},
+        },
+        "payoffs": {"Row": "1", "Col": "1"},
+    }
 
 
 def test_all_flag_and_pure_concept(capsys):
@@ -176,9 +194,120 @@ def test_console_script_end_to_end():
 def test_method_failure_exits_1(capsys, monkeypatch):
     from gamellm.games.equilibria import bimatrix
 
-    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game: [])
-    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game: ([], False, "injected"))
+    monkeypatch.setattr(bimatrix, "vertex_enumeration", lambda game, **kw: [])
+    monkeypatch.setattr(bimatrix, "lemke_howson_robust", lambda game, **kw: ([], False, "injected"))
     code, out, err = run_cli(capsys, str(EXAMPLES / "matching_pennies.json"), "--json")
     assert code == 1
     assert json.loads(out)["equilibria"] == []
     assert "failed: no Nash equilibrium found" in err
+
+
+# ------------------------------------------------------------------------------ .nfg, --exact
+def test_nfg_game_files_solve_and_all_lists_every_extreme_equilibrium(capsys):
+    data = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--all")
+    assert data["count"] == 75 and len(data["equilibria"]) == 75
+    assert data["complete"] is True and data["exact"] is True
+    assert data["method"] == "vertex-enumeration"
+    assert all(eq["max_regret"] == 0.0 for eq in data["equilibria"])
+    mixed = [
+        eq
+        for eq in data["equilibria"]
+        if "/" in "".join(eq["fractions"]["strategies"]["1"].values())
+    ]
+    pure = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--concept", "pure", "--all")
+    assert len(mixed) + pure["count"] == 75 and pure["count"] >= 1  # the rest are fractions
+    floats = run_json(capsys, str(EXAMPLES / "von_stengel_6x6.nfg"), "--all", "--no-exact")
+    assert floats["count"] == 75 and floats["exact"] is False and floats["complete"] is True
+    assert "fractions" not in floats["equilibria"][0]
+    one = run_json(capsys, str(EXAMPLES / "von_stengel_6x6_small.nfg"))
+    assert one["count"] == 75 and len(one["equilibria"]) == 1
+
+
+def test_exact_flag_gives_fractions(capsys):
+    data = run_json(
+        capsys,
+        str(EXAMPLES / "battle_of_the_sexes.nfg"),
+        "--all",
+        "--exact",
+        "--method",
+        "support-enumeration",
+    )
+    mixed = [
+        eq for eq in data["equilibria"] if "/" in eq["fractions"]["strategies"]["Alice"]["Opera"]
+    ]
+    assert mixed[0]["fractions"]["strategies"]["Alice"] == {"Opera": "3/5", "Football": "2/5"}
+    assert mixed[0]["fractions"]["payoffs"] == {"Alice": "6/5", "Bob": "6/5"}
+    assert data["exact"] is True and data["complete"] is False  # support enumeration
+    assert "equal-size supports" in data["note"]
+
+
+def test_table_says_whether_the_list_is_complete(capsys):
+    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"))
+    assert code == 0 and "complete: every extreme equilibrium (3), exact fractions" in out
+    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--method", "lemke-howson")
+    assert code == 0 and "not complete: lemke-howson finds one equilibrium, not all" in out
+
+
+@pytest.mark.skipif(not pygambit_available(), reason="pygambit not installed")
+def test_three_players_say_plainly_the_list_is_not_complete(capsys):
+    path = str(EXAMPLES / "volunteers_dilemma.json")
+    data = run_json(capsys, path, "--all")
+    assert data["complete"] is False and data["count"] == 4
+    assert "some equilibria, not all" in data["note"]
+    code, out, _ = run_cli(capsys, path, "--all")
+    assert code == 0 and "not complete: 3-player game: the mixed equilibria come from" in out
+    pure = run_json(capsys, path, "--concept", "pure", "--all")
+    assert pure["complete"] is True and pure["note"] == ""
+
+
+def test_write_nfg_json_and_yaml(capsys, tmp_path):
+    source = EXAMPLES / "von_stengel_6x6.nfg"
+    for name in ("copy.nfg", "copy.json", "copy.yaml"):
+        target = tmp_path / name
+        data = run_json(capsys, str(source), "--write", str(target))
+        assert data["count"] == 75
+        again = run_json(capsys, str(target), "--all")
+        assert again["count"] == 75
+    from gamellm import NormalFormGame
+
+    original = NormalFormGame.from_file(source)
+    copy = NormalFormGame.from_file(tmp_path / "copy.nfg")
+    assert copy.to_nfg() == original.to_nfg() and copy.comment == original.comment
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--write", "game.txt"], "--write: expected a file name ending in .nfg, .json, .yaml"),
+        (["--write", "missing-dir/game.nfg"], "--write: cannot write 'missing-dir/game.nfg'"),
+        (["--exact", "--concept", "pure"], "exact: exact arithmetic is for mixed Nash"),
+        (["--exact", "--method", "gambit-lcp"], "exact: method gambit-lcp has no exact mode"),
+    ],
+)
+def test_bad_write_and_exact_flags_exit_2(capsys, tmp_path, monkeypatch, args, fragment):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_cli(capsys, str(EXAMPLES / "prisoners_dilemma.json"), *args)
+    assert code == 2 and out == ""
+    assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_exact_on_three_players_exits_2(capsys):
+    code, out, err = run_cli(capsys, str(EXAMPLES / "volunteers_dilemma.json"), "--exact")
+    assert code == 2 and out == "" and "exact: needs a 2-player game" in err
+
+
+def test_malformed_nfg_exits_2_with_line_and_column(capsys, tmp_path):
+    path = tmp_path / "bad.nfg"
+    path.write_text('NFG 1 R "t" { "A" "B" } { 2 2 }\n1 2 3 4\n5 6 7 oops\n')
+    code, out, err = run_cli(capsys, str(path), "--json")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert f"{path}:3:7: expected a payoff (a number such as 3, -1.5e3 or 3/4), got 'oops'" in err
+
+
+def test_write_happens_only_after_a_solve_without_input_errors(capsys, tmp_path):
+    target = tmp_path / "copy.nfg"
+    path = str(EXAMPLES / "volunteers_dilemma.json")
+    code, _, err = run_cli(capsys, path, "--exact", "--write", str(target))
+    assert code == 2 and "exact: needs a 2-player game" in err and not target.exists()
+    code, _, _ = run_cli(capsys, path, "--concept", "pure", "--write", str(target))
+    assert code == 0 and target.exists()
