@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +66,9 @@ def _require_bimatrix(game: NormalFormGame, what: str) -> tuple[np.ndarray, np.n
     return _unit_range(np.asarray(game.payoffs[0])), _unit_range(np.asarray(game.payoffs[1]))
 
 
-def _integer_bimatrix(game: NormalFormGame, what: str) -> tuple[ex.IntMatrix, ex.IntMatrix, list]:
+def _integer_bimatrix(
+    game: NormalFormGame, what: str
+) -> tuple[ex.IntMatrix, ex.IntMatrix, list[Any]]:
     """Both exact payoff matrices as positive integers, and each one's map back (low, unit)."""
     _require_two(game, what)
     a, low_a, unit_a = ex.integer_payoffs(game.exact_payoffs[0])
@@ -73,7 +77,7 @@ def _integer_bimatrix(game: NormalFormGame, what: str) -> tuple[ex.IntMatrix, ex
 
 
 def _exact_equilibria(
-    game: NormalFormGame, pairs: list[tuple[list[int], list[int]]], what: str
+    game: NormalFormGame, pairs: Sequence[tuple[Sequence[Any], Sequence[Any]]], what: str
 ) -> list[Equilibrium]:
     """Exactly verified `Equilibrium` objects for integer (or fraction) strategy pairs."""
     a, b, maps = _integer_bimatrix(game, what)
@@ -265,7 +269,7 @@ def support_enumeration(
                 and col_vals.max() <= col_vals[cj[k]].min() + _FEAS_TOL
             ):
                 found.append((x / x.sum(), y / y.sum()))
-    unique: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+    unique: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray]] = {}
     for x, y in found:
         unique.setdefault(tuple(np.round(np.concatenate([x, y]), 9)), (x, y))
     return [make_equilibrium(game, xy) for xy in unique.values()]
@@ -297,7 +301,7 @@ class _Tableau:
 
     def _column(self, var: int) -> int:
         """Tableau column of variable `var`."""
-        return 1 + self.rows + var if var < self.n_struct else 1 + (var - self.n_struct)
+        return int(1 + self.rows + var if var < self.n_struct else 1 + (var - self.n_struct))
 
     def pivot_label(self, label: int) -> int:
         """Enter the variable carrying `label` (lexicographic ratio test); return leaving label."""

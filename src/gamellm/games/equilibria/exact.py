@@ -27,6 +27,7 @@ import math
 from collections import deque
 from collections.abc import Iterator, Sequence
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
@@ -330,7 +331,7 @@ def support_pairs(a: IntMatrix, b: IntMatrix) -> Iterator[tuple[list[Fraction], 
 
 
 # ------------------------------------------------------------------------------ verification
-def _values(mat: Sequence[Sequence[int]], strategy: Sequence[Fraction | int]) -> list:
+def _values(mat: Sequence[Sequence[int]], strategy: Sequence[Fraction | int]) -> list[Any]:
     """Each row's value `mat[i] · strategy` (exact for integer or fraction entries)."""
     return [sum(v * p for v, p in zip(row, strategy, strict=True) if p) for row in mat]
 

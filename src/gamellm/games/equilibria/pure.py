@@ -8,6 +8,7 @@ along that player's own axis (its best-response value against the others' action
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +32,8 @@ def pure_equilibria_at(game: NormalFormGame, indices: np.ndarray) -> list[Equili
     if len(indices) == 0:
         return []
     cols = [indices[:, j] for j in range(game.n_players)]
-    payoffs = game.payoffs[(slice(None), *cols)]  # (N, k)
+    where: tuple[Any, ...] = (slice(None), *cols)
+    payoffs = game.payoffs[where]  # (N, k)
     regrets = np.empty_like(payoffs)
     for i, n_actions in enumerate(game.shape):
         where = tuple(
@@ -86,8 +88,8 @@ def team_weights(game: NormalFormGame, weights: Sequence[float] | None) -> np.nd
 def team_values(game: NormalFormGame, weights: Sequence[float] | None = None) -> np.ndarray:
     """The team objective at every joint action: the weighted sum of the players' payoffs."""
     if weights is None:
-        return game.payoffs.sum(axis=0)
-    return np.tensordot(team_weights(game, weights), game.payoffs, axes=1)
+        return np.asarray(game.payoffs.sum(axis=0), dtype=float)
+    return np.asarray(np.tensordot(team_weights(game, weights), game.payoffs, axes=1), dtype=float)
 
 
 def team_optimum_indices(

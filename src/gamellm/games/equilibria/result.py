@@ -87,8 +87,10 @@ class Equilibrium:
             flat = rng.choice(self.distribution.size, p=self.distribution.ravel())
             idx = np.unravel_index(int(flat), self.distribution.shape)
         else:
-            idx = tuple(int(rng.choice(len(s), p=s / s.sum())) for s in self.strategies)
-        return game.joint_labels(idx)
+            return game.joint_labels(
+                [int(rng.choice(len(s), p=s / s.sum())) for s in self.strategies]
+            )
+        return game.joint_labels([int(i) for i in idx])
 
     def to_dict(self, game: NormalFormGame) -> dict[str, Any]:
         """The CLI's JSON form: strategies, payoffs and regrets keyed by labels."""
@@ -105,7 +107,7 @@ class Equilibrium:
             support = np.argwhere(self.distribution > 0)
             out["distribution"] = [
                 {
-                    "actions": game.joint_labels(idx),
+                    "actions": game.joint_labels([int(i) for i in idx]),
                     "probability": float(self.distribution[tuple(idx)]),
                 }
                 for idx in support
@@ -131,7 +133,7 @@ def _clean_strategy(strategy: Any) -> np.ndarray:
     s = np.clip(np.asarray(strategy, dtype=float), 0.0, None)
     s[s < 1e-12] = 0.0
     total = s.sum()
-    return s / total if total > 0 else s
+    return np.asarray(s / total if total > 0 else s, dtype=float)
 
 
 def exact_equilibrium(

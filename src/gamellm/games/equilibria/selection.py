@@ -9,6 +9,7 @@ indices), never on the order in which a method happened to find them.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +24,7 @@ def _close(a: float, b: float, scale: float) -> bool:
     return abs(a - b) <= 1e-9 * scale
 
 
-def tie_break_key(eq: Equilibrium) -> tuple:
+def tie_break_key(eq: Equilibrium) -> tuple[Any, ...]:
     """Deterministic order: lower max regret (rounded), pure first, then action probabilities."""
     probs = tuple((-np.round(np.concatenate(eq.strategies), 9)).tolist())
     return (round(eq.max_regret, 9), not eq.is_pure, probs)

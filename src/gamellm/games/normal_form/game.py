@@ -124,7 +124,8 @@ class NormalFormGame:
             exact.reshape(-1)[:] = [to_fraction(v) for v in self.payoffs.ravel().tolist()]
             exact.setflags(write=False)
             object.__setattr__(self, "_exact", exact)
-        return exact
+        out: NDArray[np.object_] = exact
+        return out
 
     def regret_tolerance(self, rtol: float) -> np.ndarray:
         """Per-player regret tolerance `rtol` times the payoff range (shift and scale free).
@@ -132,7 +133,8 @@ class NormalFormGame:
         A float round-off floor of 1e-13 x the payoff magnitude keeps a game with a tiny range
         on large payoffs (or a constant game) from demanding more than floats can give.
         """
-        return rtol * self.payoff_ranges + 1e-13 * self.payoff_scale
+        ranges = np.asarray(self.payoff_ranges, dtype=float)
+        return np.asarray(rtol * ranges + 1e-13 * self.payoff_scale, dtype=float)
 
     # ----------------------------------------------------------------- basic properties
     @property
