@@ -20,3 +20,14 @@ def int_at_least(low: int, name: str = "integer") -> Callable[[str], int]:
 
     parse.__name__ = name  # argparse names the type in its "invalid ... value" message
     return parse
+
+
+def temperature(text: str) -> float:
+    """An argparse `type=` for a sampling temperature in [0, 2]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 <= value <= 2.0:
+        raise argparse.ArgumentTypeError(f"must be within [0, 2], got {value}")
+    return value

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
-LAYOUT = {"run.json", "episodes.jsonl", "summary.json", "transcript.jsonl"}
+LAYOUT = {"run.json", "episodes.jsonl", "summary.json", "transcript.jsonl", "decisions.jsonl"}
 
 
 def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
@@ -28,7 +28,7 @@ def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task
                GAMELLM_MODEL="scripted")
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
-    assert list(data) == ["planner", "episodes", "planners"]
+    assert list(data) == ["planner", "episodes", "planners", "paired"]
     assert data["planner"] == "all" and data["episodes"] == 2
     assert all({"planner", "episodes", "errors", "llm", "ci95"} <= set(p) for p in data["planners"])
     assert {p.name for p in out.iterdir()} == LAYOUT

@@ -15,15 +15,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from gamellm.argtypes import int_at_least
+from gamellm.argtypes import int_at_least, temperature
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
-from gamellm.design import SCORE_MODES
+from gamellm.design import SCORE_MODES, SCORINGS
 from gamellm.errors import InputError
 from gamellm.games import CONCEPTS
 from gamellm.harness import Task, print_table, run_experiment
+from gamellm.harness.paired import paired_rows
 from gamellm.llm import resolve_spec
-from gamellm.planners import DesignOptions
+from gamellm.planners import OPTION_ORDERS, DesignOptions
 
 
 def register_task_command(subparsers: Any, task: Task) -> None:
@@ -80,6 +81,40 @@ def register_task_command(subparsers: Any, task: Task) -> None:
         help="game-llm: a first call keeps the K most sensible actions per agent "
         f"(0 = off; default {design.prune or 0})",
     )
+    group.add_argument(
+        "--option-order",
+        choices=OPTION_ORDERS,
+        default=design.option_order,
+        help="shuffled (default): each decision's options in a seeded random order and seeded "
+        "tie-breaks; fixed: the task's order and the earlier option on ties",
+    )
+    group.add_argument(
+        "--scoring",
+        choices=SCORINGS,
+        default=design.scoring,
+        help="greedy (default): the model's one score per cell; expected: each cell's expected "
+        "score from the model's probabilities (direct-llm: the most probable letter)",
+    )
+    group.add_argument(
+        "--votes",
+        type=int_at_least(1, "votes"),
+        default=design.votes,
+        metavar="K",
+        help="K answers per call (needs --temperature above 0): tables averaged, letters by "
+        "majority; K calls per decision (2K with --prune)",
+    )
+    group.add_argument(
+        "--temperature",
+        type=temperature,
+        default=design.temperature,
+        metavar="T",
+        help="sampling temperature of the LLM planners (default 0)",
+    )
+    group.add_argument(
+        "--hints",
+        action="store_true",
+        help="add the task's strategy hints to the objective (a variant: its rows are its own)",
+    )
     parser.add_argument(
         "--max-decisions",
         type=int_at_least(1, "max-decisions"),
@@ -116,7 +151,18 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
         raise InputError("--plot needs --out DIR (plots go to DIR/plots/)")
     if args.resume and args.out is None:
         raise InputError("--resume needs --out DIR (the folder of the run to continue)")
-    design = DesignOptions(concept=args.concept, scores=args.scores, prune=args.prune or None)
+    design = DesignOptions(
+        concept=args.concept,
+        scores=args.scores,
+        prune=args.prune or None,
+        option_order=args.option_order,
+        scoring=args.scoring,
+        votes=args.votes,
+        temperature=args.temperature,
+        hints=args.hints,
+    )
+    if design.hints and task.hints() is None:
+        raise InputError(f"--hints: {task.name} has no strategy hints")
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)
     client = None
@@ -148,6 +194,9 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     episodes = result.arguments["episodes"]
     rows = [s.to_json() for s in result.summaries]
     print_table(rows, task.table_columns(), task.table_title(episodes, args.seed))
+    if result.paired:
+        pair_rows, pair_columns = paired_rows(task, result.paired)
+        print_table(pair_rows, pair_columns, "Paired on the same seeds (A vs B)")
     if result.resumed_episodes:
         note(f"resumed: {result.resumed_episodes} episode(s) were already in {args.out}")
     failed = [r for rs in result.records.values() for r in rs if r.outcome == "error"]

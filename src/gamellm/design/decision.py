@@ -2,23 +2,59 @@
 
 Task-neutral: a `DecisionPrompt` carries the scene text, the objective text and each agent's
 legal actions, with no task-specific types. `ask` renders a prompt template (a file under
-`design/prompts/`), sends it with the paper's sampling settings and a JSON schema, validates the
-answer through the client's `validate` hook (a bad answer is re-asked with the problem quoted,
-never filled in) and counts what it cost.
+`design/prompts/`), sends it with a JSON schema, validates each answer through the client's
+`validate` hook (a bad answer is re-asked with the problem quoted, never filled in) and counts
+what it cost. A `CallPlan` says how: greedy answers or the model's value probabilities
+(`scoring`), how many answers to combine (`votes`, sampled at `temperature` with seeds from
+`seed`), and the generator that breaks ties (None: the first option wins).
 """
 
 from __future__ import annotations
 
 import string
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from gamellm.errors import InputError
-from gamellm.llm import Usage
+from gamellm.llm import LLMResponse, Usage
 from gamellm.templates import render_file, template_text
 
 PROMPTS = "gamellm.design"
+SCORINGS = ("greedy", "expected")
+
+
+@dataclass
+class CallPlan:
+    """How the model calls of one decision are made (see the module docstring)."""
+
+    scoring: str = "greedy"
+    votes: int = 1
+    temperature: float = 0.0
+    seed: int | None = None
+    rng: np.random.Generator | None = None
+    usage: Usage | None = None
+    #: every raw answer text, in call order (for the decision log)
+    answers: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.scoring not in SCORINGS:
+            raise InputError(f"--scoring: expected one of {', '.join(SCORINGS)}")
+        if self.votes < 1:
+            raise InputError(f"--votes: expected at least 1, got {self.votes}")
+        if not 0.0 <= self.temperature <= 2.0:
+            raise InputError(f"--temperature: expected 0..2, got {self.temperature}")
+        if self.votes > 1 and self.temperature == 0.0:
+            raise InputError(
+                "--votes above 1 needs --temperature above 0: at temperature 0 every vote is "
+                "the same answer"
+            )
+
+    def order(self, n: int) -> list[int]:
+        """Tie-break ranks of n options: a seeded random order, or 0..n-1 without a generator."""
+        return list(range(n)) if self.rng is None else [int(v) for v in self.rng.permutation(n)]
 
 
 @dataclass(frozen=True)
@@ -76,13 +112,14 @@ def ask(
     schema: dict[str, Any],
     validate: Callable[[Any], Any],
     max_tokens: int,
-    usage: Usage | None,
+    plan: CallPlan,
     retries: int,
     **fields: Any,
-) -> Any:
-    """One structured call: the user template filled with the scene, objective, options and
-    `fields`, the prompt's (or the default) system text, temperature 0 and top-p 1; the cost is
-    added to `usage`. Returns the validated data."""
+) -> list[LLMResponse]:
+    """`plan.votes` structured calls: the user template filled with the scene, objective,
+    options and `fields`, the prompt's (or the default) system text, top-p 1, the plan's
+    temperature and seeds; each answer validated. Their cost goes to `plan.usage`, their texts
+    to `plan.answers`."""
     user = render_file(
         PROMPTS,
         f"prompts/{template}",
@@ -92,18 +129,43 @@ def ask(
         **fields,
     )
     system = prompt.system or template_text(PROMPTS, "prompts/payoff_system.txt")
-    response = client.complete(
-        [
-            {"role": "system", "content": system.strip()},
-            {"role": "user", "content": user.strip()},
-        ],
-        schema=schema,
-        validate=validate,
-        temperature=0.0,
-        top_p=1.0,
-        max_tokens=max_tokens,
-        retries=retries,
-    )
-    if usage is not None:
-        usage.add_response(response)
-    return response.data
+    messages = [
+        {"role": "system", "content": system.strip()},
+        {"role": "user", "content": user.strip()},
+    ]
+    responses = []
+    for vote in range(plan.votes):
+        response = client.complete(
+            messages,
+            schema=schema,
+            validate=validate,
+            temperature=plan.temperature,
+            top_p=1.0,
+            max_tokens=max_tokens,
+            seed=None if plan.seed is None else plan.seed + vote,
+            retries=retries,
+            value_probs=plan.scoring == "expected",
+        )
+        if plan.usage is not None:
+            plan.usage.add_response(response)
+        plan.answers.append(response.text)
+        responses.append(response)
+    return responses
+
+
+def plan_for(usage: Usage | None, plan: CallPlan | None) -> CallPlan:
+    """The plan to use: `plan`, else one greedy call counted in `usage`."""
+    if plan is None:
+        return CallPlan(usage=usage)
+    if usage is not None and plan.usage is None:
+        plan.usage = usage
+    return plan
+
+
+def expected_leaf(response: LLMResponse, path: tuple[str | int, ...], given: float) -> float:
+    """The expected value at one leaf of an answer (its greedy value when it has no
+    distribution there)."""
+    from gamellm.llm.value_probs import expected_value
+
+    probs = (response.value_probs or {}).get(path)
+    return expected_value(probs) if probs else float(given)

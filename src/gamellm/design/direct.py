@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from gamellm.design.decision import DecisionPrompt, ask, check_prompt, letters
+from gamellm.design.decision import CallPlan, DecisionPrompt, ask, check_prompt, letters, plan_for
 from gamellm.llm import Usage
 
 
@@ -39,19 +39,46 @@ def _parse_choice(data: Any, prompt: DecisionPrompt) -> dict[str, str]:
 
 
 def choose_directly(
-    prompt: DecisionPrompt, client: Any, usage: Usage | None = None, retries: int = 2
+    prompt: DecisionPrompt,
+    client: Any,
+    usage: Usage | None = None,
+    retries: int = 2,
+    plan: CallPlan | None = None,
 ) -> dict[str, str]:
-    """The Direct-LLM baseline: one call, one option letter per agent, zero-shot."""
+    """The Direct-LLM baseline: the model names one option letter per agent, zero-shot.
+
+    With several votes each agent's option is the majority's; with `plan.scoring ==
+    "expected"` it is the option the model gives the highest probability (summed over votes).
+    Ties go by the plan's tie-break order (the earlier option without a generator).
+    """
     check_prompt(prompt)
-    choice = ask(
+    plan = plan_for(usage, plan)
+    responses = ask(
         prompt,
         client,
         "direct_user.txt",
         schema=_choice_schema(prompt),
         validate=lambda data: _parse_choice(data, prompt),
         max_tokens=64,
-        usage=usage,
+        plan=plan,
         retries=retries,
         agents=", ".join(prompt.agents),
     )
-    return dict(choice)
+    if len(responses) == 1 and plan.scoring == "greedy":
+        return dict(responses[0].data)
+    out: dict[str, str] = {}
+    for agent, opts in prompt.options.items():
+        tags = letters(len(opts))
+        weight = dict.fromkeys(opts, 0.0)
+        for response in responses:
+            probs = (response.value_probs or {}).get((agent,))
+            if plan.scoring == "expected" and probs:
+                for tag, p in probs.items():
+                    if tag in tags:
+                        weight[opts[tags.index(tag)]] += float(p)
+            else:
+                weight[response.data[agent]] += 1.0
+        ties = plan.order(len(opts))
+        best = max(range(len(opts)), key=lambda i: (weight[opts[i]], -ties[i]))
+        out[agent] = opts[best]
+    return out

@@ -8,7 +8,14 @@ from typing import Any
 
 import numpy as np
 
-from gamellm.design.decision import DecisionPrompt, ask, check_prompt
+from gamellm.design.decision import (
+    CallPlan,
+    DecisionPrompt,
+    ask,
+    check_prompt,
+    expected_leaf,
+    plan_for,
+)
 from gamellm.design.scores import SCORE_MAX, SCORE_MIN, check_table
 from gamellm.errors import InputError
 from gamellm.llm import Usage
@@ -52,26 +59,29 @@ def prune_options(
     keep: int,
     usage: Usage | None = None,
     retries: int = 2,
+    plan: CallPlan | None = None,
 ) -> DecisionPrompt:
     """First call of `--prune K`: the LLM rates each option alone; the K best per agent stay.
 
     Rating every option (a fixed-length list the schema enforces) instead of naming K of them
-    keeps the answer always well-formed; ties keep the earlier option. Options are kept in their
-    original order.
+    keeps the answer always well-formed. Ratings of several votes are averaged (expected ratings
+    with `plan.scoring == "expected"`); ties go by the plan's tie-break order (the earlier
+    option without a generator). Options are kept in the order they were given.
     """
+    plan = plan_for(usage, plan)
     check_prompt(prompt)
     if keep < 1:
         raise InputError(f"prune: K must be at least 1, got {keep}")
     if all(len(opts) <= keep for opts in prompt.options.values()):
         return prompt
-    ratings = ask(
+    responses = ask(
         prompt,
         client,
         "prune_user.txt",
         schema=_prune_schema(prompt),
         validate=lambda data: _parse_relevance(data, prompt),
         max_tokens=512,
-        usage=usage,
+        plan=plan,
         retries=retries,
         keep=keep,
         lo=SCORE_MIN,
@@ -80,7 +90,19 @@ def prune_options(
     )
     kept: dict[str, list[str]] = {}
     for agent, opts in prompt.options.items():
-        rating = ratings[agent]
-        order = sorted(range(len(opts)), key=lambda i: (-rating[i], i))[:keep]
+        rating = np.mean(
+            [
+                [
+                    expected_leaf(r, (agent, i), float(r.data[agent][i]))
+                    if plan.scoring == "expected"
+                    else float(r.data[agent][i])
+                    for i in range(len(opts))
+                ]
+                for r in responses
+            ],
+            axis=0,
+        )
+        ties = plan.order(len(opts))
+        order = sorted(range(len(opts)), key=lambda i: (-rating[i], ties[i]))[:keep]
         kept[agent] = [opts[i] for i in sorted(order)]
     return DecisionPrompt(prompt.scene, prompt.objective, kept, prompt.system)

@@ -14,7 +14,15 @@ from typing import Any
 
 import numpy as np
 
-from gamellm.design.decision import DecisionPrompt, ask, check_prompt, letters
+from gamellm.design.decision import (
+    CallPlan,
+    DecisionPrompt,
+    ask,
+    check_prompt,
+    expected_leaf,
+    letters,
+    plan_for,
+)
 from gamellm.errors import InputError
 from gamellm.games import NormalFormGame
 from gamellm.llm import Usage
@@ -161,6 +169,24 @@ def _table_instructions(prompt: DecisionPrompt, scores: str) -> str:
     )
 
 
+def _expected_payoffs(
+    response: Any, greedy: np.ndarray, agents: Sequence[str], scores: str
+) -> np.ndarray:
+    """Each cell's expected score under the model's value probabilities."""
+    out = np.empty_like(greedy)
+    for index in np.ndindex(*greedy.shape):
+        player, cell = index[0], index[1:]
+        if scores == "team":
+            if player:
+                out[index] = out[(0, *cell)]
+                continue
+            path: tuple[str | int, ...] = ("scores", *cell)
+        else:
+            path = ("scores", agents[player], *cell)
+        out[index] = expected_leaf(response, path, float(greedy[index]))
+    return out
+
+
 def design_game(
     prompt: DecisionPrompt,
     client: Any,
@@ -168,27 +194,37 @@ def design_game(
     usage: Usage | None = None,
     max_tokens: int = 1024,
     retries: int = 2,
+    plan: CallPlan | None = None,
 ) -> NormalFormGame:
-    """One LLM call scoring every joint action; returns the validated `NormalFormGame`.
+    """The model scores every joint action; returns the validated `NormalFormGame`.
 
-    Raises `gamellm.llm.LLMOutputError` if no valid table came back after `retries` re-asks.
+    One call, or `plan.votes` calls whose tables are averaged; with `plan.scoring ==
+    "expected"` each cell is the expected score under the model's probabilities of the allowed
+    scores instead of its one greedy integer. Raises `gamellm.llm.LLMOutputError` if no valid
+    table came back after `retries` re-asks.
     """
     check_prompt(prompt)
     if scores not in SCORE_MODES:
         raise InputError(f"scores: expected one of {', '.join(SCORE_MODES)}, got {scores!r}")
+    plan = plan_for(usage, plan)
     agents = prompt.agents
     sizes = [len(prompt.options[a]) for a in agents]
-    payoffs = ask(
+    responses = ask(
         prompt,
         client,
         "payoff_user.txt",
         schema=table_schema(sizes, agents, scores),
         validate=lambda data: parse_scores(data, sizes, agents, scores),
         max_tokens=max_tokens,
-        usage=usage,
+        plan=plan,
         retries=retries,
         format=_table_instructions(prompt, scores),
     )
+    tables = [
+        _expected_payoffs(r, r.data, agents, scores) if plan.scoring == "expected" else r.data
+        for r in responses
+    ]
+    payoffs = np.mean(np.stack(tables), axis=0)
     return NormalFormGame(
         agents, [list(prompt.options[a]) for a in agents], payoffs, name="llm-designed"
     )

@@ -31,7 +31,7 @@ def build_planner(
         )
     planner = task.make_planner(name, options, client, design)
     if planner is None:
-        planner = make_generic_planner(name, client, task.prompt, design)
+        planner = make_generic_planner(name, client, task.adapter(design), design)
     return planner
 
 
@@ -83,6 +83,10 @@ def play_episode(
         decisions += 1
     usage = Usage.from_dict(getattr(planner, "usage", Usage()).as_dict())
     usage.failures += failures
+    figures = task.episode_figures(env)
+    planner_figures = getattr(planner, "figures", None)
+    if callable(planner_figures):
+        figures.update(planner_figures())
     record = EpisodeRecord(
         planner=job.planner,
         episode=job.episode,
@@ -92,7 +96,8 @@ def play_episode(
         message=message,
         llm=usage,
         decision_s=think_s / decisions if decisions else 0.0,
-        figures=task.episode_figures(env),
+        figures=figures,
+        decision_log=list(getattr(planner, "trace", [])),
     )
     if plot_dir is not None and task.plots_episodes:
         path = Path(plot_dir) / f"{job.planner}-episode{job.episode:04d}.png"

@@ -60,6 +60,8 @@ class EpisodeRecord:
     decision_s: float = 0.0
     elapsed_s: float = 0.0
     figures: dict[str, Any] = field(default_factory=dict)
+    #: the LLM planner's decisions (written to decisions.jsonl, not to episodes.jsonl)
+    decision_log: list[dict[str, Any]] = field(default_factory=list, repr=False)
 
     @property
     def key(self) -> tuple[str, int]:

@@ -21,6 +21,7 @@ from typing import Any
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.episode import play_episode
 from gamellm.harness.executors import make_executor
+from gamellm.harness.paired import compare_all
 from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
 from gamellm.harness.registry import get_task
@@ -57,6 +58,7 @@ class ExperimentResult:
     resumed_episodes: int = 0
     elapsed_s: float = 0.0
     notes: list[str] = field(default_factory=list)
+    paired: list[dict[str, Any]] = field(default_factory=list)
 
     def summary_json(self, planner: str) -> dict[str, Any]:
         """One planner's JSON summary."""
@@ -70,6 +72,7 @@ class ExperimentResult:
             "planner": "all",
             "episodes": self.arguments["episodes"],
             "planners": [s.to_json() for s in self.summaries],
+            "paired": self.paired,
         }
 
 
@@ -122,14 +125,21 @@ def summarise(
     records: Sequence[EpisodeRecord],
     reference: Sequence[EpisodeRecord] | None,
 ) -> Summary:
-    """One planner's `Summary`: the shared counts plus the task's figures."""
+    """One planner's `Summary`: the shared counts, the task's figures, and for planners that
+    design tables the share of table cells tied with their table's best."""
+    figures = task.summarise(planner, records, reference)
+    cells = sum(int(r.figures.get("cells") or 0) for r in records)
+    if cells:
+        tied = sum(int(r.figures.get("tied_cells") or 0) for r in records)
+        figures["tables"] = sum(int(r.figures.get("tables") or 0) for r in records)
+        figures["tied_cell_fraction"] = tied / cells
     return Summary(
         planner=planner,
         episodes=len(records),
         errors=sum(1 for r in records if r.outcome == ERROR),
         capped=sum(1 for r in records if r.outcome == CAPPED),
         llm=Usage.total(r.llm for r in records),
-        figures=task.summarise(planner, records, reference),
+        figures=figures,
         order=task.summary_order,
     )
 
@@ -230,6 +240,7 @@ def run_experiment(
     records = {p: [done[p][i] for i in sorted(done[p])] for p in order}
     ref_records = records.get(reference) if reference else None
     summaries = [summarise(task, p, records[p], ref_records) for p in planners]
+    paired = compare_all(task, records, planners)
     result = ExperimentResult(
         task=task.name,
         records={p: records[p] for p in planners},
@@ -239,12 +250,14 @@ def run_experiment(
         out_dir=Path(out_dir) if out_dir is not None else None,
         resumed_episodes=resumed,
         elapsed_s=time.perf_counter() - started,
+        paired=paired,
     )
     if store is not None:
         store.write_summary(
             {
                 "arguments": arguments,
                 "summaries": [s.to_json() for s in summaries],
+                "paired": paired,
                 "reference": reference,
             }
         )

@@ -2,6 +2,9 @@
 
 - `wilson_interval`: the Wilson score interval of a success proportion (episodes are the unit).
 - `mean_interval`: the Student-t interval of a mean over episodes (for rates such as TR).
+- `mcnemar_exact`: McNemar's exact test of two planners' successes on the same episodes (the
+  two-sided binomial test of the episodes only one of them won).
+- `paired_difference`: the mean of per-episode differences with its Student-t interval.
 - `count_outcomes`: how many episodes ended in each outcome.
 """
 
@@ -39,6 +42,29 @@ def mean_interval(
     var = sum((v - mean) ** 2 for v in values) / (n - 1)
     half = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) * math.sqrt(var / n)
     return mean - half, mean + half
+
+
+def mcnemar_exact(only_a: int, only_b: int) -> float:
+    """Two-sided exact p-value that planners A and B succeed equally often, from the episodes
+    only A won and only B won (1.0 when no episode tells them apart)."""
+    if only_a < 0 or only_b < 0:
+        raise ValueError("counts must be non-negative")
+    discordant = only_a + only_b
+    if discordant == 0:
+        return 1.0
+    return float(stats.binomtest(only_a, discordant, 0.5).pvalue)
+
+
+def paired_difference(
+    a: Sequence[float], b: Sequence[float], confidence: float = CONFIDENCE
+) -> tuple[float, tuple[float, float] | None]:
+    """Mean of a_i − b_i over paired episodes, and its Student-t interval (None below two)."""
+    if len(a) != len(b):
+        raise ValueError("paired values need the same episodes")
+    if not a:
+        raise ValueError("no paired episodes")
+    diffs = [x - y for x, y in zip(a, b, strict=True)]
+    return sum(diffs) / len(diffs), mean_interval(diffs, confidence)
 
 
 def count_outcomes(outcomes: Iterable[str]) -> Counter[str]:

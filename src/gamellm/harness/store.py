@@ -3,6 +3,8 @@
     OUT/run.json         what the run is (task, planners, episodes, seed, model, options) + status
     OUT/episodes.jsonl   one `EpisodeRecord` per finished episode, appended at once
     OUT/summary.json     the arguments, every planner's `Summary` (and the reference planner's)
+    OUT/decisions.jsonl  every decision of the LLM planners: scene, options as shown, the
+                         designed table, the choice, the raw answers and what they cost
     OUT/transcript.jsonl every model call (written by the LLM layer)
     OUT/plots/           per-episode and per-run figures, when asked for
 
@@ -12,6 +14,8 @@ Start and resume follow `gamellm.runfolder.RunFolder`: a resume continues withou
 
 from __future__ import annotations
 
+import json
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -22,6 +26,7 @@ from gamellm.runfolder import RunFolder, append_jsonl, read_jsonl, write_json
 RUN_KIND = "episodes"
 EPISODES_FILE = "episodes.jsonl"
 SUMMARY_FILE = "summary.json"
+DECISIONS_FILE = "decisions.jsonl"
 TRANSCRIPT_FILE = "transcript.jsonl"
 PLOTS_DIR = "plots"
 
@@ -40,7 +45,24 @@ class RunStore(RunFolder):
     def start(self, arguments: Mapping[str, Any], resume: bool) -> list[EpisodeRecord]:
         """Prepare the folder; the episode records already there (resume) or []."""
         stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,))
-        return [] if stored is None else self.records()
+        if stored is None:
+            return []
+        records = self.records()
+        self._drop_unfinished_decisions({r.key for r in records})
+        return records
+
+    def _drop_unfinished_decisions(self, finished: set[tuple[str, int]]) -> None:
+        """Keep the decisions of finished episodes only: an episode cut short runs again and
+        writes its decisions again."""
+        path = self.root / DECISIONS_FILE
+        if not path.exists():
+            return
+        lines = read_jsonl(path)
+        kept = [d for d in lines if (str(d.get("planner")), int(d.get("episode", -1))) in finished]
+        if len(kept) != len(lines):
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_text("".join(json.dumps(d) + "\n" for d in kept), encoding="utf-8")
+            os.replace(tmp, path)
 
     def records(self) -> list[EpisodeRecord]:
         """Every whole, unique record in the folder (the file is repaired if needed)."""
@@ -54,7 +76,18 @@ class RunStore(RunFolder):
         return out
 
     def append(self, record: EpisodeRecord) -> None:
-        """Write one finished episode at once (flushed, so a kill loses nothing written)."""
+        """Write one finished episode at once (flushed, so a kill loses nothing written): its
+        decisions first, then its record (which marks the episode finished)."""
+        for decision in record.decision_log:
+            append_jsonl(
+                self.root / DECISIONS_FILE,
+                {
+                    "planner": record.planner,
+                    "episode": record.episode,
+                    "seed": record.seed,
+                    **decision,
+                },
+            )
         append_jsonl(self.episodes_path, record.to_json())
 
     def write_summary(self, summary: Mapping[str, Any]) -> None:

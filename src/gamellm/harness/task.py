@@ -48,6 +48,8 @@ class Task:
     reference_planner: ClassVar[str | None] = None
     batch_planners: ClassVar[frozenset[str]] = frozenset()
     success_outcomes: ClassVar[tuple[str, ...]] = ()
+    #: the per-episode figure two planners are compared by (None: by success, McNemar)
+    paired_metric: ClassVar[str | None] = None
     summary_order: ClassVar[tuple[str, ...]] = ()
     default_episodes: ClassVar[int] = 64
     default_design: ClassVar[DesignOptions] = DesignOptions()
@@ -93,6 +95,24 @@ class Task:
     ) -> DecisionPrompt:
         """The prompt adapter: scene text, objective and options of one decision."""
         raise NotImplementedError
+
+    def hints(self) -> str | None:
+        """The task's strategy hints for `--hints` (None: the task has none)."""
+        return None
+
+    def adapter(self, design: DesignOptions) -> Any:
+        """The prompt adapter the LLM planners use: `prompt`, with the hints added to the
+        objective when the design asks for them."""
+        hints = self.hints() if design.hints else None
+        if hints is None:
+            return self.prompt
+
+        def hinted(observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> DecisionPrompt:
+            prompt = self.prompt(observation, legal_actions)
+            objective = f"{prompt.objective.strip()}\nHints: {hints.strip()}"
+            return DecisionPrompt(prompt.scene, objective, prompt.options, prompt.system)
+
+        return hinted
 
     def make_planner(
         self, name: str, options: Any, client: Any, design: DesignOptions

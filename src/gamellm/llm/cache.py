@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -10,6 +11,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from gamellm.llm import value_probs
 from gamellm.llm.errors import LLMConfigError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
@@ -42,6 +44,8 @@ def cache_key(
         "max_tokens": params.max_tokens,
         "seed": params.seed,
     }
+    if params.value_probs:  # keys of plain calls stay what they were
+        payload["value_probs"] = True
     blob = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
@@ -59,8 +63,14 @@ class ResponseCache:
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute(
                 "CREATE TABLE IF NOT EXISTS answers (key TEXT PRIMARY KEY, text TEXT NOT NULL,"
-                " prompt_tokens INTEGER NOT NULL, completion_tokens INTEGER NOT NULL)"
+                " prompt_tokens INTEGER NOT NULL, completion_tokens INTEGER NOT NULL,"
+                " extra TEXT)"
             )
+            columns = {row[1] for row in self._db.execute("PRAGMA table_info(answers)")}
+            if "extra" not in columns:  # a cache written by an earlier gamellm
+                # (another process may add it at the same moment)
+                with contextlib.suppress(sqlite3.OperationalError):
+                    self._db.execute("ALTER TABLE answers ADD COLUMN extra TEXT")
             self._db.commit()
         except (OSError, sqlite3.Error) as exc:
             raise LLMConfigError(
@@ -72,18 +82,31 @@ class ResponseCache:
         """The stored reply for `key`, or None."""
         with self._lock:
             row = self._db.execute(
-                "SELECT text, prompt_tokens, completion_tokens FROM answers WHERE key = ?", (key,)
+                "SELECT text, prompt_tokens, completion_tokens, extra FROM answers WHERE key = ?",
+                (key,),
             ).fetchone()
         if row is None:
             return None
-        return BackendReply(text=row[0], prompt_tokens=row[1], completion_tokens=row[2])
+        extra = json.loads(row[3]) if row[3] else {}
+        return BackendReply(
+            text=row[0],
+            prompt_tokens=row[1],
+            completion_tokens=row[2],
+            value_probs=value_probs.from_json(extra.get("value_probs")),
+        )
 
     def put(self, key: str, reply: BackendReply) -> None:
         """Store (or replace) the reply for `key`."""
         with self._lock:
+            extra = (
+                json.dumps({"value_probs": value_probs.to_json(reply.value_probs)})
+                if reply.value_probs is not None
+                else None
+            )
             self._db.execute(
-                "INSERT OR REPLACE INTO answers VALUES (?, ?, ?, ?)",
-                (key, reply.text, reply.prompt_tokens, reply.completion_tokens),
+                "INSERT OR REPLACE INTO answers"
+                " (key, text, prompt_tokens, completion_tokens, extra) VALUES (?, ?, ?, ?, ?)",
+                (key, reply.text, reply.prompt_tokens, reply.completion_tokens, extra),
             )
             self._db.commit()
 

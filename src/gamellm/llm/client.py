@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 from gamellm.llm.cache import ResponseCache, cache_key
-from gamellm.llm.errors import CallBudgetExceeded, LLMOutputError
+from gamellm.llm.errors import CallBudgetExceeded, LLMConfigError, LLMOutputError
 from gamellm.llm.structured import (
     OutputRejected,
     SchemaLike,
@@ -83,7 +83,8 @@ class LLMClient:
 
     def _use_cache(self, params: SamplingParams) -> bool:
         if self._cache_mode is None:
-            return params.temperature == 0.0 and self.backend.name != "scripted"
+            # the doubles (scripted, null) answer instantly: caching them would only hide calls
+            return params.temperature == 0.0 and self.backend.name not in ("scripted", "null")
         return bool(self._cache_mode)
 
     def _get_cache(self) -> ResponseCache:
@@ -117,11 +118,14 @@ class LLMClient:
         max_tokens: int = 1024,
         seed: int | None = None,
         retries: int = 2,
+        value_probs: bool = False,
     ) -> LLMResponse:
         """One structured (or free-text, without a schema) answer; see the module docstring.
 
         On a rejected answer the conversation is extended with the answer and a message quoting
         the error, up to `retries` times; then LLMOutputError with the raw text and errors.
+        With `value_probs`, the response also carries the model's probability of each allowed
+        value at the answer's leaves; a backend that cannot give them is an `LLMConfigError`.
         """
         conversation = _check_messages(messages)
         schema_json = schema_dict(schema)
@@ -133,7 +137,9 @@ class LLMClient:
             raise ValueError(
                 f"need 0 <= temperature <= 2 and 0 < top_p <= 1, got {temperature}, {top_p}"
             )
-        params = SamplingParams(float(temperature), float(top_p), int(max_tokens), seed)
+        params = SamplingParams(
+            float(temperature), float(top_p), int(max_tokens), seed, bool(value_probs)
+        )
         self._reserve_call()
         started = time.perf_counter()
 
@@ -206,6 +212,12 @@ class LLMClient:
                 latency_s=attempt_latency,
                 usage=_usage(reply),
             )
+            if params.value_probs and reply.value_probs is None:
+                raise LLMConfigError(
+                    f"{self.spec}: this model gave no token probabilities; scoring by expected "
+                    "value (--scoring expected) needs the embedded model, a null model or an "
+                    "OpenAI-compatible server that returns logprobs (use --scoring greedy)"
+                )
             if use_cache and first_key is not None:
                 self._get_cache().put(first_key, reply)
             return LLMResponse(
@@ -217,6 +229,7 @@ class LLMClient:
                 prompt_tokens=prompt_tokens,
                 completion_tokens=completion_tokens,
                 retries=attempt,
+                value_probs=reply.value_probs,
             )
         self.stats.count(failures=1)
         raise LLMOutputError(
@@ -258,6 +271,7 @@ class LLMClient:
             prompt_tokens=hit.prompt_tokens,
             completion_tokens=hit.completion_tokens,
             retries=0,
+            value_probs=hit.value_probs,
         )
 
     def _semaphore(self) -> asyncio.Semaphore:
@@ -278,6 +292,7 @@ class LLMClient:
         max_tokens: int = 1024,
         seed: int | None = None,
         retries: int = 2,
+        value_probs: bool = False,
     ) -> LLMResponse:
         """`complete` in a worker thread; at most `max_concurrency` in flight per event loop."""
         async with self._semaphore():
@@ -291,6 +306,7 @@ class LLMClient:
                 max_tokens=max_tokens,
                 seed=seed,
                 retries=retries,
+                value_probs=value_probs,
             )
 
     def close(self) -> None:

@@ -2,7 +2,8 @@
 
 Specs: "local" (embedded SmolLM2), "local:/path/model.gguf", "openai:MODEL[@BASE_URL]" (split at
 the first ':' and the last '@'), "anthropic:MODEL" (optional extra; ANTHROPIC_API_KEY,
-ANTHROPIC_BASE_URL), "scripted" (test double).
+ANTHROPIC_BASE_URL), "null:first" / "null:random" (answers from the schema alone: controls with
+no judgement), "scripted" (test double).
 With no spec, GAMELLM_MODEL is used, else "local".
 """
 
@@ -18,8 +19,8 @@ from gamellm.llm.errors import LLMConfigError
 
 DEFAULT_SPEC = "local"
 SPEC_HELP = (
-    "model spec: local | local:/path/model.gguf | openai:MODEL[@BASE_URL] | anthropic:MODEL "
-    "(default: $GAMELLM_MODEL, else local)"
+    "model spec: local | local:/path/model.gguf | openai:MODEL[@BASE_URL] | anthropic:MODEL | "
+    "null:first | null:random (default: $GAMELLM_MODEL, else local)"
 )
 
 
@@ -43,6 +44,13 @@ def parse_spec(spec: str | None) -> ModelSpec:
     kind = kind.lower()
     if kind in ("local", "scripted"):
         return ModelSpec(kind, rest.strip() if sep else "")
+    if kind == "null":
+        mode = rest.strip()
+        if mode not in ("first", "random"):
+            raise LLMConfigError(
+                f"{source} {spec!r}: a null model is null:first or null:random"
+            )
+        return ModelSpec(kind, mode)
     if kind in ("openai", "anthropic"):
         model, base_url = rest, None
         if kind == "openai" and "@" in rest:
@@ -80,6 +88,10 @@ def make_backend(parsed: ModelSpec, replies: Sequence[Any] | None = None, **opti
         from gamellm.llm.backends.scripted import ScriptedBackend
 
         return ScriptedBackend(replies, model=parsed.model or "scripted")
+    if parsed.kind == "null":
+        from gamellm.llm.backends.null import NullBackend
+
+        return NullBackend(parsed.model)
     if parsed.kind == "local":
         from gamellm.llm.backends.local import LocalBackend
 

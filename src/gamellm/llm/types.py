@@ -6,6 +6,8 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 Message = dict[str, str]
+#: per JSON leaf (a path of keys and indices) the model's probability of each allowed value
+ValueProbs = dict[tuple[str | int, ...], dict[Any, float]]
 
 
 @dataclass(frozen=True)
@@ -16,6 +18,9 @@ class SamplingParams:
     top_p: float = 1.0
     max_tokens: int = 1024
     seed: int | None = None
+    #: also return the probability of every allowed value at the bounded integer and enum
+    #: leaves of the answer (`BackendReply.value_probs`)
+    value_probs: bool = False
 
 
 @dataclass(frozen=True)
@@ -27,6 +32,7 @@ class BackendReply:
     prompt_tokens: int = 0
     completion_tokens: int = 0
     finish_reason: str | None = None
+    value_probs: ValueProbs | None = None
 
 
 @dataclass
@@ -35,7 +41,8 @@ class LLMResponse:
 
     `data` is the parsed, schema-valid JSON (the return value of `validate` if one was given,
     an instance of the class when the schema was a pydantic model); None when no schema.
-    Token counts of a cached response are those of the original call.
+    Token counts of a cached response are those of the original call. `value_probs` holds
+    the model's probabilities of the allowed values at the answer's leaves when asked for.
     """
 
     text: str
@@ -46,6 +53,7 @@ class LLMResponse:
     prompt_tokens: int
     completion_tokens: int
     retries: int
+    value_probs: ValueProbs | None = None
 
 
 class Backend(Protocol):

@@ -14,15 +14,18 @@ from gamellm.planners.base import (
     PromptAdapter,
     is_privileged,
 )
+from gamellm.planners.deciding import DecisionLog
 from gamellm.planners.direct_llm import DirectLLMPlanner
 from gamellm.planners.factory import GENERIC_PLANNERS, LLM_PLANNERS, make_generic_planner
 from gamellm.planners.game_llm import GameLLMPlanner
-from gamellm.planners.options import DesignOptions
+from gamellm.planners.options import OPTION_ORDERS, DesignOptions
 from gamellm.planners.random_planner import RandomPlanner
 
 __all__ = [
     "GENERIC_PLANNERS",
     "LLM_PLANNERS",
+    "OPTION_ORDERS",
+    "DecisionLog",
     "DesignOptions",
     "DirectLLMPlanner",
     "GameLLMPlanner",

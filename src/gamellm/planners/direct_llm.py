@@ -1,12 +1,20 @@
-"""Direct-LLM baseline (paper §4.2.3): one call per decision picks every agent's action."""
+"""Direct-LLM baseline (paper §4.2.3): one call per decision picks every agent's action.
+
+The options are shown in a seeded order (or the task's); with several votes the letters go by
+majority, with expected scoring by the model's letter probabilities; ties by the seeded order.
+"""
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from gamellm.design import choose_directly
+from gamellm.errors import GameLLMError
 from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
+from gamellm.planners.deciding import DecisionLog, failure
+from gamellm.planners.options import DesignOptions
 
 
 class DirectLLMPlanner:
@@ -14,14 +22,36 @@ class DirectLLMPlanner:
 
     name = "direct-llm"
 
-    def __init__(self, client: Any, adapter: PromptAdapter) -> None:
+    def __init__(
+        self, client: Any, adapter: PromptAdapter, design: DesignOptions | None = None
+    ) -> None:
         self.client = client
         self.adapter = adapter
-        self.usage = Usage()
+        self.design = design or DesignOptions()
+        self.log = DecisionLog(self.design)
+
+    @property
+    def usage(self) -> Usage:
+        return self.log.usage
+
+    @property
+    def trace(self) -> list[dict[str, Any]]:
+        return self.log.trace
+
+    def figures(self) -> dict[str, Any]:
+        return self.log.figures()
 
     def reset(self, seed: int) -> None:
-        self.usage = Usage()
+        self.log.reset(seed)
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
-        prompt = self.adapter(observation, legal_actions)
-        return choose_directly(prompt, self.client, usage=self.usage)
+        started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())
+        prompt, order = self.log.present(self.adapter(observation, legal_actions))
+        plan = self.log.plan()
+        try:
+            joint = choose_directly(prompt, self.client, plan=plan)
+        except GameLLMError as exc:
+            self.log.record(prompt, order, plan, before, started, {}, error=failure(exc))
+            raise
+        self.log.record(prompt, order, plan, before, started, joint)
+        return joint

@@ -1,20 +1,24 @@
 """Game-LLM (paper §3.1.1, §4.2): the LLM scores every joint action, a solver picks one.
 
-Per decision: (optional `prune=K` call keeping the K most sensible options per agent) -> one call
-for the score table -> `NormalFormGame` -> `gamellm.games.solve(game, concept)` -> the selected
-equilibrium's joint action. Task-neutral: a prompt adapter turns the task's observation and
-legal actions into a `DecisionPrompt`.
+Per decision: the options shown in a seeded order (or the task's) -> optional `prune=K` call
+keeping the K most sensible options per agent -> the score table (one call, or several votes
+averaged; greedy scores or expected ones) -> `NormalFormGame` -> `gamellm.games.solve(game,
+concept)` with seeded tie-breaks -> the selected equilibrium's joint action. Task-neutral: a
+prompt adapter turns the task's observation and legal actions into a `DecisionPrompt`.
 """
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from gamellm.design import design_game, prune_options
-from gamellm.errors import RunError
+from gamellm.errors import GameLLMError, RunError
 from gamellm.games import NormalFormGame, solve
+from gamellm.games.equilibria.pure import team_values
 from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
+from gamellm.planners.deciding import DecisionLog, failure
 from gamellm.planners.options import DesignOptions
 
 
@@ -29,24 +33,52 @@ class GameLLMPlanner:
         self.client = client
         self.adapter = adapter
         self.design = design or DesignOptions()
-        self.usage = Usage()
+        self.log = DecisionLog(self.design)
         self.last_game: NormalFormGame | None = None
 
+    @property
+    def usage(self) -> Usage:
+        return self.log.usage
+
+    @property
+    def trace(self) -> list[dict[str, Any]]:
+        return self.log.trace
+
+    def figures(self) -> dict[str, Any]:
+        return self.log.figures()
+
     def reset(self, seed: int) -> None:
-        self.usage = Usage()
+        self.log.reset(seed)
         self.last_game = None
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
-        prompt = self.adapter(observation, legal_actions)
-        if self.design.prune is not None:
-            prompt = prune_options(prompt, self.client, self.design.prune, usage=self.usage)
-        game = design_game(prompt, self.client, scores=self.design.scores, usage=self.usage)
-        self.last_game = game
-        result = solve(game, concept=self.design.concept)
-        joint = result.joint_action()
-        if not result.success or joint is None:
-            raise RunError(
-                f"game-llm: no {self.design.concept} solution of the designed game "
-                f"({result.message})"
-            )
+        started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())
+        prompt, order = self.log.present(self.adapter(observation, legal_actions))
+        plan = self.log.plan()
+        try:
+            if self.design.prune is not None:
+                prompt = prune_options(prompt, self.client, self.design.prune, plan=plan)
+            game = design_game(prompt, self.client, scores=self.design.scores, plan=plan)
+            self.last_game = game
+            tied = self.log.count_ties(team_values(game))
+            result = solve(game, concept=self.design.concept, rng=plan.rng)
+            joint = result.joint_action()
+            if not result.success or joint is None:
+                raise RunError(
+                    f"game-llm: no {self.design.concept} solution of the designed game "
+                    f"({result.message})"
+                )
+        except GameLLMError as exc:
+            self.log.record(prompt, order, plan, before, started, {}, error=failure(exc))
+            raise
+        self.log.record(
+            prompt,
+            order,
+            plan,
+            before,
+            started,
+            dict(joint),
+            table={p: game.payoffs[i].tolist() for i, p in enumerate(game.players)},
+            tied_cells=tied,
+        )
         return dict(joint)

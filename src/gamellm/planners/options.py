@@ -4,23 +4,41 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gamellm.design import SCORE_MODES
+from gamellm.design import SCORE_MODES, SCORINGS
 from gamellm.errors import InputError
 from gamellm.games import CONCEPTS
+
+OPTION_ORDERS = ("shuffled", "fixed")
 
 
 @dataclass(frozen=True)
 class DesignOptions:
-    """How game-llm designs and solves each decision's game (and what direct-llm is asked).
+    """How the LLM planners ask and decide (every field is part of a run's fingerprint).
 
-    `concept`: the solution concept of the designed game (team = the cooperative optimum);
-    `scores`: one team score per joint action, or one score per player; `prune`: a first call
-    keeps the K most sensible options of each agent (None: score every pair).
+    - `concept`: the solution concept of game-llm's designed game (team = the cooperative
+      optimum); `scores`: one team score per joint action, or one score per player;
+    - `prune`: a first call keeps the K most sensible options of each agent (None: score all);
+    - `option_order`: "shuffled" presents each agent's options in a seeded random order at
+      every decision and breaks ties (between team optima, equally good equilibria, equally
+      rated options, equally voted letters) with the same seeded generator, so that no action
+      wins for its position; "fixed" keeps the task's order and deterministic tie-breaks (the
+      earlier option), which is how position bias is measured;
+    - `scoring`: "greedy" takes the model's one answer per cell; "expected" takes each cell's
+      expected score (direct-llm: the most probable letter) from the model's probabilities of
+      the allowed values;
+    - `votes` answers per call (self-consistency), sampled at `temperature` (votes above 1 need
+      a temperature above 0): tables are averaged before solving, letters go by majority;
+    - `hints`: add the task's strategy hints to the objective (a variant with its own rows).
     """
 
     concept: str = "team"
     scores: str = "team"
     prune: int | None = None
+    option_order: str = "shuffled"
+    scoring: str = "greedy"
+    votes: int = 1
+    temperature: float = 0.0
+    hints: bool = False
 
     def __post_init__(self) -> None:
         if self.concept not in CONCEPTS:
@@ -29,3 +47,20 @@ class DesignOptions:
             raise InputError(f"--scores: expected one of {', '.join(SCORE_MODES)}")
         if self.prune is not None and self.prune < 1:
             raise InputError(f"--prune: K must be at least 1, got {self.prune}")
+        if self.option_order not in OPTION_ORDERS:
+            raise InputError(f"--option-order: expected one of {', '.join(OPTION_ORDERS)}")
+        if self.scoring not in SCORINGS:
+            raise InputError(f"--scoring: expected one of {', '.join(SCORINGS)}")
+        if self.votes < 1:
+            raise InputError(f"--votes: expected at least 1, got {self.votes}")
+        if not 0.0 <= self.temperature <= 2.0:
+            raise InputError(f"--temperature: expected a number in [0, 2], got {self.temperature}")
+        if self.votes > 1 and self.temperature == 0.0:
+            raise InputError(
+                "--votes above 1 needs --temperature above 0: at temperature 0 every vote is "
+                "the same answer"
+            )
+
+    @property
+    def shuffled(self) -> bool:
+        return self.option_order == "shuffled"

@@ -31,7 +31,9 @@ SMALL: Task = SmallHouseTask()
 
 
 def planner_for(name: str, client, prune: int | None = None):
-    return build_planner(TASK, name, TransportOptions(), client, DesignOptions(prune=prune))
+    # a fixed option order: the scripted answers below name options by their position
+    design = DesignOptions(prune=prune, option_order="fixed")
+    return build_planner(TASK, name, TransportOptions(), client, design)
 
 
 def start() -> tuple[TransportEnv, object, dict]:

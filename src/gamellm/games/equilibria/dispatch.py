@@ -182,6 +182,7 @@ def solve(
     weights: Sequence[float] | None = None,
     exact: bool | None = None,
     enumerate_all: bool = False,
+    rng: np.random.Generator | None = None,
 ) -> SolveResult:
     """Solve `game` for a solution concept; the selected equilibrium comes first in the result.
 
@@ -191,11 +192,12 @@ def solve(
     floats, `None` exactly where that is cheap: vertex enumeration, and Lemke–Howson on games
     with C(m+n, m) ≤ 12 870 (up to 8x8), where "auto" enumerates every extreme equilibrium.
     `enumerate_all=True` makes 2-player Nash "auto" list every extreme equilibrium whatever the
-    size (vertex enumeration). `SolveResult.complete` says whether the list is every solution of
-    its kind. Invalid input (unknown concept or method, a 3-player "nash" without pygambit, a
-    non-constant-sum game for "zero-sum", `exact=True` where no exact method applies) raises
-    `InputError`; a method that finds nothing returns `success=False` (or, for an exhaustive
-    method, `status=NONE_EXISTS`).
+    size (vertex enumeration). `rng` breaks ties between equally selected equilibria at random
+    (without it they go to a deterministic order). `SolveResult.complete` says whether the
+    list is every solution of its kind. Invalid input (unknown concept or method, a 3-player
+    "nash" without pygambit, a non-constant-sum game for "zero-sum", `exact=True` where no exact
+    method applies) raises `InputError`; a method that finds nothing returns `success=False`
+    (or, for an exhaustive method, `status=NONE_EXISTS`).
     """
     if not isinstance(game, NormalFormGame):
         raise InputError(f"game: expected a NormalFormGame, got {type(game).__name__}")
@@ -257,7 +259,7 @@ def solve(
             break
     if with_pure:
         used = f"enumeration+{used}" if chain_found else "enumeration"
-    ordered = order_equilibria(game, found, rule=select, weights=weights)
+    ordered = order_equilibria(game, found, rule=select, weights=weights, rng=rng)
     elapsed = time.perf_counter() - start
     if ordered:
         status, success = FOUND, True

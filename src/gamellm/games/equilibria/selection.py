@@ -61,12 +61,15 @@ def order_equilibria(
     equilibria: Sequence[Equilibrium],
     rule: str = "welfare",
     weights: Sequence[float] | None = None,
+    rng: np.random.Generator | None = None,
 ) -> list[Equilibrium]:
     """Return the equilibria with the selected one first, the rest in tie-break order.
 
     `rule`: "welfare" keeps those maximising the (weighted) total payoff; "payoff-dominance"
     keeps those no other equilibrium Pareto-dominates; "risk-dominance" applies the 2×2 risk
-    dominance test first. Remaining ties go to risk dominance (2×2) and then `tie_break_key`.
+    dominance test first. Remaining ties go to risk dominance (2×2), then to `rng` (a uniform
+    draw among the tied, so that no action wins for its position) or, without one, to the
+    deterministic `tie_break_key` (agents solving the same game independently agree).
     """
     if rule not in SELECTION_RULES:
         raise InputError(
@@ -96,5 +99,5 @@ def order_equilibria(
         top = max(welfare)
         cands = [e for e, v in zip(cands, welfare, strict=True) if _close(v, top, scale * len(w))]
     cands = risk_filter(cands)
-    chosen = cands[0]
+    chosen = cands[0] if rng is None or len(cands) == 1 else cands[int(rng.integers(len(cands)))]
     return [chosen, *[e for e in eqs if e is not chosen]]

@@ -98,6 +98,11 @@ class AnthropicBackend:
     def generate(
         self, messages: list[Message], schema: dict[str, Any] | None, params: SamplingParams
     ) -> BackendReply:
+        if params.value_probs:
+            raise LLMConfigError(
+                f"{self.where}: Anthropic's API gives no token probabilities; --scoring expected "
+                "needs them (use --scoring greedy)"
+            )
         request = self._request(messages, schema, params)
         return self.retry.run(lambda: self._once(request), f"{self.where}, model {self.model!r}")
 

@@ -19,7 +19,7 @@ from gamellm.llm.decoding.schema_fill import (
     Vocabulary,
     fill_schema,
 )
-from gamellm.llm.types import BackendReply, Message, SamplingParams
+from gamellm.llm.types import BackendReply, Message, SamplingParams, ValueProbs
 
 
 class LlamaTokens:
@@ -48,6 +48,16 @@ class LlamaTokens:
 
     def tokenize(self, text: bytes) -> list[int]:
         return list(self.llama.tokenize(text, add_bos=False, special=False))
+
+    def peek(self, tokens: list[int]) -> np.ndarray:
+        """The logits after `tokens`, then the KV cache is cut back to where it was."""
+        llama = self.llama
+        before = llama.n_tokens
+        logits = self.feed(tokens)
+        if not llama._ctx.kv_cache_seq_rm(-1, before, -1):
+            raise ValueError("the model's KV cache cannot be cut back")
+        llama.n_tokens = before
+        return logits
 
     def feed(self, tokens: list[int]) -> np.ndarray:
         llama = self.llama
@@ -123,9 +133,17 @@ def fill_answer(
         return None
     prompt = adapter.prompt_tokens(messages)
     logits = adapter.start(prompt)
+    probs: ValueProbs | None = {} if params.value_probs else None
     try:
         text, _chosen = fill_schema(
-            adapter, adapter.vocab, logits, schema, params.temperature, params.top_p, params.seed
+            adapter,
+            adapter.vocab,
+            logits,
+            schema,
+            params.temperature,
+            params.top_p,
+            params.seed,
+            value_probs=probs,
         )
     except (SchemaNotSupported, FillDeadEnd):
         # Nothing is lost: the grammar decoder reuses the prompt just evaluated (same tokens).
@@ -135,4 +153,5 @@ def fill_answer(
         prompt_tokens=len(prompt),
         completion_tokens=len(adapter.tokenize(text.encode("utf-8"))),
         finish_reason="stop",
+        value_probs=probs,
     )

@@ -11,12 +11,15 @@ Schema enforcement dialects (GAMELLM_OPENAI_DIALECT or the `dialect` option):
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
+from gamellm.llm import value_probs
 from gamellm.llm.backends.retry import (
     RetryPolicy,
     default_attempts,
@@ -29,6 +32,7 @@ from gamellm.llm.structured import schema_instruction
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
 DIALECTS = ("auto", "json_schema", "json_object", "text")
+LOGPROB_ALTERNATIVES = 20  # top_logprobs per token: OpenAI's maximum
 OPENAI_DEFAULT_URL = "https://api.openai.com/v1"
 RETRYABLE_STATUS = {408, 409, 425, 429}
 _FORMAT_WORDS = ("response_format", "json_schema", "json_object", "schema")
@@ -90,6 +94,7 @@ class OpenAIBackend:
         )
         self._token_param = "max_tokens"
         self._send_sampling = True
+        self._last_logprobs: list[tuple[str, list[tuple[str, float]]]] | None = None
         self._client = openai.OpenAI(
             api_key=key, base_url=self.base_url, max_retries=0, timeout=self.timeout
         )
@@ -135,6 +140,8 @@ class OpenAIBackend:
             request.update(temperature=params.temperature, top_p=params.top_p)
         if params.seed is not None:
             request["seed"] = params.seed
+        if params.value_probs:
+            request.update(logprobs=True, top_logprobs=LOGPROB_ALTERNATIVES)
         if schema is None:
             return request
         if dialect == "json_schema":
@@ -156,10 +163,20 @@ class OpenAIBackend:
         params: SamplingParams,
         dialect: str,
     ) -> BackendReply:
-        return self.retry.run(
+        reply = self.retry.run(
             lambda: self._once(self._request(messages, schema, params, dialect), dialect),
             f"{self.where}, model {self.model!r}",
         )
+        if not params.value_probs or schema is None:
+            return reply
+        tokens = self._last_logprobs
+        if tokens is None:
+            return reply  # the client reports that no probabilities came back
+        try:
+            probs = value_probs.from_logprobs(reply.text, tokens, schema)
+        except (ValueError, IndexError):
+            return reply
+        return replace(reply, value_probs=probs)
 
     def _once(self, request: dict[str, Any], dialect: str) -> BackendReply:
         oa = self._openai
@@ -193,6 +210,11 @@ class OpenAIBackend:
                 # Reasoning models take no sampling parameters: send none from now on.
                 self._send_sampling = False
                 raise TransientBackendError("retrying without temperature/top_p") from None
+            if "logprobs" in request and "logprob" in lowered:
+                raise LLMConfigError(
+                    f"{self.where} does not give token probabilities ({message}); "
+                    "--scoring expected needs them (use --scoring greedy)"
+                ) from None
             if "response_format" in request and any(w in lowered for w in _FORMAT_WORDS):
                 raise _DialectRejected(message) from None
             if "model" in message.lower() and ("not found" in message or "exist" in message):
@@ -232,6 +254,7 @@ class OpenAIBackend:
         choices = getattr(completion, "choices", None)
         if not choices:
             raise TransientBackendError("the server sent a malformed response (no choices)")
+        self._last_logprobs = _token_logprobs(getattr(choices[0], "logprobs", None))
         message = getattr(choices[0], "message", None)
         text = getattr(message, "content", None)
         if not isinstance(text, str):
@@ -253,6 +276,26 @@ class OpenAIBackend:
             text = text.replace(self._secret, "[key]")
         text = " ".join(_KEYLIKE.sub("[key]", text).split())
         return text if len(text) <= 300 else text[:297] + "..."
+
+
+def _token_logprobs(logprobs: Any) -> list[tuple[str, list[tuple[str, float]]]] | None:
+    """(token, [(alternative, logprob), ...]) per answer token, or None when there are none."""
+    content = getattr(logprobs, "content", None)
+    if not content:
+        return None
+    out = []
+    for item in content:
+        token = getattr(item, "token", None)
+        if not isinstance(token, str):
+            return None
+        alternatives = [
+            (str(getattr(alt, "token", "")), float(getattr(alt, "logprob", -math.inf)))
+            for alt in (getattr(item, "top_logprobs", None) or [])
+        ]
+        if not alternatives:
+            alternatives = [(token, float(getattr(item, "logprob", 0.0)))]
+        out.append((token, alternatives))
+    return out
 
 
 def _status_message(exc: Any) -> str:

@@ -10,11 +10,12 @@ from typing import Any
 from gamellm.errors import RunError
 from gamellm.llm.types import BackendReply, Message, SamplingParams
 
-Reply = str | Callable[[list[Message]], str]
+Reply = str | BackendReply | Callable[[list[Message]], str]
 
 
 class ScriptedBackend:
-    """Each reply is a string or a callable(messages) -> str, used once, in order.
+    """Each reply is a string, a `BackendReply` (to script value probabilities too) or a
+    callable(messages) -> str, used once, in order.
 
     `received` holds a copy of the messages of every call, so tests can check that validation
     errors reach the prompt. Running out of replies is a RunError (the test scripted too few).
@@ -45,6 +46,8 @@ class ScriptedBackend:
                     f"call {index + 1} has none"
                 )
             reply = self._replies[index]
+        if isinstance(reply, BackendReply):
+            return reply
         text = reply(messages) if callable(reply) else reply
         prompt_words = sum(len(m["content"].split()) for m in messages)
         return BackendReply(text, prompt_tokens=prompt_words, completion_tokens=len(text.split()))

@@ -30,6 +30,7 @@ MAX_FREE_STRING_TOKENS = 96
 MAX_ARRAY_ITEMS = 256
 MAX_FRACTION_DIGITS = 6
 MAX_INTEGER_DIGITS = 15
+PROB_FLOOR = 1e-4  # a branch less likely than this is not evaluated for value probabilities
 _NUMBER_CHARS = frozenset(b"0123456789.-")
 _COMPLETE_NUMBER = re.compile(r"-?(0|[1-9][0-9]*)(\.[0-9]+)?")
 _IGNORED_KEYWORDS = frozenset(
@@ -71,6 +72,11 @@ class TokenModel(Protocol):
 
     def feed(self, tokens: list[int]) -> np.ndarray:
         """Append tokens to the context and return the logits of the next token."""
+        ...
+
+    def peek(self, tokens: list[int]) -> np.ndarray:
+        """The logits after `tokens`, leaving the context as it was (used only to compute the
+        probabilities of values the answer does not take)."""
         ...
 
 
@@ -277,6 +283,11 @@ class NumberRule:
                 return True
         return False
 
+    @property
+    def small(self) -> bool:
+        """Few enough values to give each a probability (a score range, not a measurement)."""
+        return math.isfinite(self.low) and math.isfinite(self.high) and self.high - self.low < 64
+
     def complete(self, text: str) -> bool:
         """`text` is a whole number inside the bounds."""
         if not _COMPLETE_NUMBER.fullmatch(text) or (self.integer and "." in text):
@@ -297,12 +308,17 @@ class SchemaFiller:
         temperature: float = 0.0,
         top_p: float = 1.0,
         seed: int | None = None,
+        value_probs: dict[tuple[str | int, ...], dict[Any, float]] | None = None,
     ) -> None:
         self.model = model
         self.vocab = vocab
         self.temperature = temperature
         self.top_p = top_p
         self.rng = np.random.default_rng(seed)
+        #: when given, filled with the model's probability of each allowed value at the
+        #: bounded-integer and enum leaves, keyed by the leaf's path (see `gamellm.llm.value_probs`)
+        self.value_probs = value_probs
+        self.path: list[str | int] = []
         self.out = bytearray()
         self._pending = bytearray()
         self._unfed: list[int] = []
@@ -407,6 +423,8 @@ class SchemaFiller:
 
     def number(self, rule: NumberRule, followers: bytes | None) -> float | int:
         """Digits chosen by the model, always a number inside the rule's bounds."""
+        if self.value_probs is not None and rule.integer and rule.small:
+            self.value_probs[tuple(self.path)] = self._integer_probs(rule, followers)
         text = ""
         while True:
             tokens = [t for t, p in self.vocab.numeric if rule.prefix_ok(text + p.decode())]
@@ -422,6 +440,53 @@ class SchemaFiller:
             if token is None:
                 return int(text) if rule.integer else float(text)
             text += self._commit(token).decode()
+
+    # --- value probabilities --------------------------------------------------------------
+
+    def _softmax(self, logits: np.ndarray, tokens: Sequence[int], end: float | None) -> np.ndarray:
+        scores = [float(logits[t]) for t in tokens] + ([end] if end is not None else [])
+        values = np.asarray(scores, dtype=np.float64)
+        if not np.isfinite(values.max()):
+            return np.full(len(values), 1.0 / max(len(values), 1))
+        weights = np.exp(values - values.max())
+        return np.asarray(weights / weights.sum(), dtype=np.float64)
+
+    def _integer_probs(self, rule: NumberRule, followers: bytes | None) -> dict[Any, float]:
+        """P(value) of every integer the rule allows: the model's probabilities of the digit
+        tokens that spell it (and of ending there), renormalised over what the schema allows.
+        Branches the greedy answer does not take are evaluated with `peek`."""
+        out: dict[Any, float] = {}
+
+        def visit(text: str, logits: np.ndarray, path: list[int], weight: float) -> None:
+            tokens = [t for t, p in self.vocab.numeric if rule.prefix_ok(text + p.decode())]
+            can_end = rule.complete(text)
+            end = self._end_score(logits, followers) if can_end else None
+            probs = self._softmax(logits, tokens, end)
+            if can_end:
+                out[int(text)] = out.get(int(text), 0.0) + weight * float(probs[-1])
+            for token, p in zip(tokens, probs[: len(tokens)], strict=True):
+                share = weight * float(p)
+                if share < PROB_FLOOR:
+                    continue
+                child = text + self.vocab.pieces[token].decode()
+                grows = any(rule.prefix_ok(child + q.decode()) for _, q in self.vocab.numeric)
+                if not grows:
+                    if rule.complete(child):
+                        out[int(child)] = out.get(int(child), 0.0) + share
+                    continue
+                visit(child, self.model.peek([*path, token]), [*path, token], share)
+
+        visit("", self._next_logits(), [], 1.0)
+        total = sum(out.values())
+        return {v: p / total for v, p in sorted(out.items())} if total > 0 else {}
+
+    def _choice_probs(self, options: Sequence[bytes], followers: bytes | None) -> dict[int, float]:
+        """P(option) for options that are each one token of their own (else {})."""
+        tokens = [self.vocab.by_piece.get(option) for option in options]
+        if any(t is None for t in tokens) or len(set(tokens)) != len(tokens):
+            return {}
+        probs = self._softmax(self._next_logits(), [int(t) for t in tokens if t is not None], None)
+        return {i: float(p) for i, p in enumerate(probs)}
 
     def free_string(self, max_chars: int | None, min_chars: int) -> None:
         """A string's characters (the quotes are forced around it): any plain token, until the
@@ -447,7 +512,14 @@ class SchemaFiller:
             values = node["enum"] if kind == "enum" else [node["const"]]
             if all(isinstance(v, str) for v in values):
                 self.force(b'"')
-                self.choose([_json(v)[1:-1] for v in values], b'"')
+                options = [_json(v)[1:-1] for v in values]
+                if self.value_probs is not None:
+                    probs = self._choice_probs(options, b'"')
+                    if probs:
+                        self.value_probs[tuple(self.path)] = {
+                            values[i]: p for i, p in probs.items()
+                        }
+                self.choose(options, b'"')
                 self.force(b'"')
             else:
                 self.choose([_json(v) for v in values], followers)
@@ -475,7 +547,9 @@ class SchemaFiller:
         first = True
         for name in required:
             self.force((b"" if first else b",") + _json(name) + b":")
+            self.path.append(name)
             self.value(props[name], root, b",}")
+            self.path.pop()
             first = False
         while optional:
             sep = b"" if first else b","
@@ -483,7 +557,10 @@ class SchemaFiller:
             pick = self.choose(options, None)
             if pick == len(optional):
                 return
-            self.value(props[optional.pop(pick)], root, b",}")
+            name = optional.pop(pick)
+            self.path.append(name)
+            self.value(props[name], root, b",}")
+            self.path.pop()
             first = False
         self.force(b"}")
 
@@ -496,7 +573,9 @@ class SchemaFiller:
                     return
                 if index < low:
                     self.force(b",")
+            self.path.append(index)
             self.value(node["items"], root, b",]")
+            self.path.pop()
         self.force(b"]")
 
 
@@ -537,10 +616,13 @@ def fill_schema(
     temperature: float = 0.0,
     top_p: float = 1.0,
     seed: int | None = None,
+    value_probs: dict[tuple[str | int, ...], dict[Any, float]] | None = None,
 ) -> tuple[str, int]:
-    """The answer (compact JSON text) and how many tokens the model chose (the rest forced)."""
+    """The answer (compact JSON text) and how many tokens the model chose (the rest forced);
+    with `value_probs` given, it is filled with the model's probability of every allowed value
+    at each bounded-integer and enum leaf."""
     check_supported(schema)
-    filler = SchemaFiller(model, vocab, temperature, top_p, seed)
+    filler = SchemaFiller(model, vocab, temperature, top_p, seed, value_probs)
     filler.start(prompt_logits)
     filler.value(schema, schema, None)
     return filler.out.decode("utf-8"), filler.chosen_tokens

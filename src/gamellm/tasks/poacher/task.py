@@ -22,6 +22,7 @@ from gamellm.tasks.poacher.observation import PoacherObservation
 from gamellm.tasks.poacher.options import PoacherOptions
 from gamellm.tasks.poacher.perception import describe, objective_text
 from gamellm.tasks.poacher.rollout import OracleRolloutPlanner, RolloutPlanner
+from gamellm.templates import template_text
 
 TABLE_NAMES = {
     "random": "Random action",
@@ -83,6 +84,9 @@ class PoacherTask(Task):
             objective=objective_text(),
             options={agent: list(legal_actions[agent]) for agent in AGENTS},
         )
+
+    def hints(self) -> str:
+        return template_text("gamellm.tasks.poacher", "templates/hints.txt")
 
     def make_planner(
         self, name: str, options: PoacherOptions, client: Any, design: DesignOptions

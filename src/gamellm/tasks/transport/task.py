@@ -30,6 +30,7 @@ from gamellm.tasks.transport.metrics import transport_summary
 from gamellm.tasks.transport.observation import TransportObservation
 from gamellm.tasks.transport.perception import describe, objective_text
 from gamellm.tasks.transport.rollout import OracleRolloutPlanner, TransportRolloutPlanner
+from gamellm.templates import template_text
 
 TEST_EPISODES = 24
 SINGLE_AGENT_PLANNERS = ("single",)
@@ -73,6 +74,7 @@ class TransportTask(Task):
     planners = ("single", "heuristic", "direct-llm", "game-llm", "game-rollout")
     extra_planners = ("oracle",)
     reference_planner = "single"
+    paired_metric = "transport_rate"
     summary_order = (
         "planner",
         "episodes",
@@ -135,6 +137,9 @@ class TransportTask(Task):
             objective=objective_text(observation.house.frames),
             options={agent: list(labels) for agent, labels in legal_actions.items()},
         )
+
+    def hints(self) -> str:
+        return template_text("gamellm.tasks.transport", "templates/hints.txt")
 
     def make_planner(
         self, name: str, options: TransportOptions, client: Any, design: DesignOptions

@@ -1,0 +1,92 @@
+"""Paired comparisons of every two planners of a run, on the episodes both played (same seeds).
+
+A task whose episodes succeed or fail (`Task.success_outcomes`) is compared by McNemar's exact
+test: the episodes won only by each planner, and the p-value that both succeed equally often.
+A task with a rate per episode (`Task.paired_metric`, e.g. the transport rate) is compared by
+the mean per-episode difference and its 95 % Student-t interval.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from itertools import combinations
+from typing import Any
+
+from gamellm.harness.records import EpisodeRecord
+from gamellm.harness.statistics import mcnemar_exact, paired_difference
+from gamellm.harness.task import Task
+
+
+def compare(
+    task: Task,
+    a: str,
+    b: str,
+    records_a: Sequence[EpisodeRecord],
+    records_b: Sequence[EpisodeRecord],
+) -> dict[str, Any] | None:
+    """The paired comparison of planners a and b (None if they share no episode)."""
+    by_a = {r.episode: r for r in records_a}
+    by_b = {r.episode: r for r in records_b}
+    common = sorted(set(by_a) & set(by_b))
+    if not common:
+        return None
+    out: dict[str, Any] = {"a": a, "b": b, "episodes": len(common)}
+    if task.paired_metric is not None:
+        va = [float(by_a[e].get(task.paired_metric) or 0.0) for e in common]
+        vb = [float(by_b[e].get(task.paired_metric) or 0.0) for e in common]
+        mean, ci = paired_difference(va, vb)
+        out.update(metric=task.paired_metric, mean_difference=mean, ci95=list(ci) if ci else None)
+        return out
+    if not task.success_outcomes:
+        return None
+    won = set(task.success_outcomes)
+    wa = [by_a[e].outcome in won for e in common]
+    wb = [by_b[e].outcome in won for e in common]
+    only_a = sum(x and not y for x, y in zip(wa, wb, strict=True))
+    only_b = sum(y and not x for x, y in zip(wa, wb, strict=True))
+    out.update(
+        won_only_by_a=only_a,
+        won_only_by_b=only_b,
+        difference=(sum(wa) - sum(wb)) / len(common),
+        mcnemar_p=mcnemar_exact(only_a, only_b),
+    )
+    return out
+
+
+def compare_all(
+    task: Task, records: Mapping[str, Sequence[EpisodeRecord]], planners: Sequence[str]
+) -> list[dict[str, Any]]:
+    """Every pair of `planners`, in the order given."""
+    out = []
+    for a, b in combinations(planners, 2):
+        row = compare(task, a, b, records.get(a, ()), records.get(b, ()))
+        if row is not None:
+            out.append(row)
+    return out
+
+
+def paired_rows(
+    task: Task, pairs: Sequence[Mapping[str, Any]]
+) -> tuple[list[dict[str, Any]], list[Any]]:
+    """Rows and columns of the printed paired table."""
+    from gamellm.harness.tables import Column
+
+    rows = [{**p, "pair": f"{p['a']} vs {p['b']}"} for p in pairs]
+    if task.paired_metric is not None:
+        columns = [
+            Column("PAIR", "pair", left=True),
+            Column("EPISODES", "episodes"),
+            Column(
+                f"MEAN {task.paired_metric.upper()} DIFF", "mean_difference", lambda v: f"{v:+.3f}"
+            ),
+            Column("95% CI", "ci95", lambda ci: "-" if not ci else f"[{ci[0]:+.3f}, {ci[1]:+.3f}]"),
+        ]
+    else:
+        columns = [
+            Column("PAIR", "pair", left=True),
+            Column("EPISODES", "episodes"),
+            Column("WON ONLY BY A", "won_only_by_a"),
+            Column("WON ONLY BY B", "won_only_by_b"),
+            Column("McNEMAR p", "mcnemar_p", lambda v: f"{v:.3g}"),
+        ]
+    return rows, columns
