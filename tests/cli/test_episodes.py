@@ -17,15 +17,25 @@ LAYOUT = {"run.json", "episodes.jsonl", "summary.json", "transcript.jsonl", "dec
 def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
     environ = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
     environ.update(MPLBACKEND="Agg", **env)
-    return subprocess.run([GAMELLM, *args], capture_output=True, text=True, timeout=300,
-                          env=environ)
+    return subprocess.run(
+        [GAMELLM, *args], capture_output=True, text=True, timeout=300, env=environ
+    )
 
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
 def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task, tmp_path):
     out = tmp_path / task
-    done = cli(task, "--planner", "all", "--episodes", "2", "--json", "--out", str(out),
-               GAMELLM_MODEL="scripted")
+    done = cli(
+        task,
+        "--planner",
+        "all",
+        "--episodes",
+        "2",
+        "--json",
+        "--out",
+        str(out),
+        GAMELLM_MODEL="scripted",
+    )
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
     assert list(data) == ["planner", "episodes", "planners", "paired"]
@@ -52,3 +62,50 @@ def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path):
     assert "Traceback" not in again.stderr
     same = cli(*args, "--resume", GAMELLM_MODEL="scripted")
     assert same.returncode == 0, same.stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--votes", "3"], "--votes above 1 needs --temperature above 0"),
+        (["--option-order", "sideways"], "invalid choice"),
+    ],
+)
+def test_design_flags_reject_mistakes_with_one_line(args, message):
+    done = cli("poacher", "--planner", "game-llm", "--episodes", "1", *args)
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path):
+    out = tmp_path / "run"
+    done = cli(
+        "transport",
+        "--planner",
+        "game-llm",
+        "--episodes",
+        "1",
+        "--max-decisions",
+        "3",
+        "--model",
+        "null:random",
+        "--hints",
+        "--scoring",
+        "expected",
+        "--out",
+        str(out),
+        "--json",
+    )
+    assert done.returncode == 0, done.stderr
+    decisions = [json.loads(x) for x in (out / "decisions.jsonl").read_text().splitlines()]
+    assert [d["decision"] for d in decisions] == [0, 1, 2]
+    first = decisions[0]
+    assert first["planner"] == "game-llm" and "Hints:" in first["objective"]
+    assert set(first["options"]) == {"Alice", "Bob"} and first["table"]
+    for agent, shown in first["options"].items():
+        assert sorted(first["order"][agent]) == list(range(len(shown)))
+    summary = json.loads(done.stdout)
+    assert 0.0 <= summary["tied_cell_fraction"] <= 1.0 and summary["tables"] >= 3
+    run = json.loads((out / "run.json").read_text())
+    assert run["arguments"]["design"]["hints"] is True
+    assert run["arguments"]["design"]["scoring"] == "expected"

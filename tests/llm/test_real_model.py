@@ -172,6 +172,23 @@ def test_openai_backend_makes_a_structured_call_to_llama_cpp_server(llama_server
     assert client.stats.as_dict()["failures"] == 0
 
 
+def test_openai_backend_reads_value_probabilities_from_the_servers_logprobs(
+    llama_server, monkeypatch
+):
+    monkeypatch.setenv("OPENAI_API_KEY", "dummy")
+    client = make_client(f"openai:smollm2@{llama_server}", cache=False, timeout=120)
+    schema = {
+        "type": "object",
+        "properties": {"pick": {"type": "string", "enum": ["A", "B", "C"]}},
+        "required": ["pick"],
+        "additionalProperties": False,
+    }
+    msgs = [{"role": "user", "content": "Pick A, B or C."}]
+    resp = client.complete(msgs, schema=schema, max_tokens=20, value_probs=True)
+    dist = resp.value_probs[("pick",)]
+    assert sum(dist.values()) == pytest.approx(1.0) and resp.data["pick"] in dist
+
+
 def test_cli_llm_check_with_the_embedded_model(tmp_path):
     env = {**os.environ, "GAMELLM_CACHE_DIR": str(tmp_path)}
     env.pop("GAMELLM_MODEL", None)
@@ -216,7 +233,25 @@ def test_fill_decoder_sees_the_prompt_the_grammar_decoder_sees_and_both_answer_v
     assert answers["fill"].text.startswith('{"payoffs":[{"joint_action":')
 
 
-def test_fill_decoder_falls_back_to_the_grammar_for_schemas_it_cannot_write():
+def test_fill_decoder_falls_back_to_the_grammar_for_schemas_it_cannot_write(monkeypatch):
+    from gamellm.llm.backends import local
+
+    filled, grammar = [], []
+    real_fill = local.fill_answer
+
+    def spy_fill(*args, **kwargs):
+        filled.append(real_fill(*args, **kwargs))
+        return filled[-1]
+
+    monkeypatch.setattr(local, "fill_answer", spy_fill)
+    model = local.LocalBackend().load()
+    real_grammar = model.create_chat_completion
+
+    def spy_grammar(**kwargs):
+        grammar.append(kwargs.get("response_format"))
+        return real_grammar(**kwargs)
+
+    monkeypatch.setattr(model, "create_chat_completion", spy_grammar)
     client = make_client(cache=False, decoder="fill")
     schema = {
         "type": "object",
@@ -226,6 +261,36 @@ def test_fill_decoder_falls_back_to_the_grammar_for_schemas_it_cannot_write():
     msgs = [{"role": "user", "content": "Reply with a JSON object with n = 4."}]
     data = client.complete(msgs, schema=schema, max_tokens=20).data
     jsonschema.validate(data, schema)
+    assert filled == [None]  # the filler declined this schema ...
+    assert len(grammar) == 1 and grammar[0]["type"] == "json_object"  # ... the grammar answered
+
+
+def test_embedded_model_gives_value_probabilities_that_agree_with_its_answer():
+    client = make_client(cache=False)
+    schema = {
+        "type": "object",
+        "properties": {
+            "scores": {
+                "type": "array",
+                "minItems": 2,
+                "maxItems": 2,
+                "items": {"type": "integer", "minimum": 0, "maximum": 10},
+            },
+            "pick": {"type": "string", "enum": ["A", "B", "C"]},
+        },
+        "required": ["scores", "pick"],
+        "additionalProperties": False,
+    }
+    msgs = [{"role": "user", "content": "Score two options from 0 to 10, then pick A, B or C."}]
+    resp = client.complete(msgs, schema=schema, max_tokens=40, value_probs=True)
+    probs = resp.value_probs
+    assert set(probs) == {("scores", 0), ("scores", 1), ("pick",)}
+    for path, dist in probs.items():
+        assert sum(dist.values()) == pytest.approx(1.0)
+        given = resp.data[path[0]] if len(path) == 1 else resp.data[path[0]][path[1]]
+        assert max(dist, key=dist.get) == given  # greedy decoding takes the most probable value
+    assert set(probs[("scores", 0)]) <= set(range(11))
+    assert set(probs[("pick",)]) == {"A", "B", "C"}
 
 
 def test_unknown_decoder_is_a_configuration_error(monkeypatch):

@@ -387,3 +387,21 @@ def test_n_player_chain_failing_keeps_pure_equilibria_or_fails_cleanly(monkeypat
     assert solve(game, "pure").equilibria == []
     failed = solve(game)
     assert not failed.success and failed.status == NOT_FOUND and failed.equilibria == []
+
+
+def test_a_generator_breaks_ties_between_equally_selected_team_optima():
+    flat = NormalFormGame.from_arrays(np.ones((3, 3)), np.ones((3, 3)))
+    assert solve(flat, "team").joint_action() == {"P1": "a1", "P2": "a1"}  # deterministic
+    picked = {
+        tuple(solve(flat, "team", rng=np.random.default_rng(s)).joint_action().values())
+        for s in range(20)
+    }
+    assert len(picked) > 3
+    same = [solve(flat, "team", rng=np.random.default_rng(9)).joint_action() for _ in range(2)]
+    assert same[0] == same[1]
+    clear = NormalFormGame.from_arrays(np.eye(3), np.eye(3))
+    clear = clear.with_payoffs(clear.payoffs * np.array([1, 1, 2])[None, None, :])
+    assert solve(clear, "team", rng=np.random.default_rng(1)).joint_action() == {
+        "P1": "a3",
+        "P2": "a3",
+    }  # no tie: the generator changes nothing
