@@ -7,17 +7,38 @@
                                              seconds per decision
   python benchmarks/planning.py llm          tokens, calls and seconds per decision of game-llm
                                              (with and without --prune) and direct-llm
+  python benchmarks/planning.py comparison   every planner on the same fresh seeds (200 episodes
+                                             from 200000): random, heuristic, game-rollout, the
+                                             oracle reference, direct-llm and game-llm with each
+                                             --models spec, greedy and expected; paired block
+                                             and tied-cell fractions
+  python benchmarks/planning.py bias         position bias: null:first direct-llm and game-llm
+                                             with --option-order fixed and shuffled
 Common flags: --episodes N, --seed S, --workers K, --model SPEC (llm), --max-decisions N (llm).
+comparison / bias: --models A,B,... --out DIR (one resumable run folder per row), --only TEXT
+(run only the rows whose name contains TEXT; repeat it; for parallel processes).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
+from _comparison import (
+    DEFAULT_MODELS,
+    Row,
+    bias_rows,
+    emit,
+    llm_rows,
+    paired_block,
+    row_line,
+    row_records,
+    run_rows,
+    tied_lines,
+)
 from gamellm.harness import play_episode, run_experiment
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -29,10 +50,6 @@ def run_poacher(planners: list[str], *, episodes: int, seed: int, **kwargs: Any)
     """The harness on Stop-the-Poacher (what `gamellm poacher` runs)."""
     kwargs.setdefault("progress", False)
     return run_experiment(TASK, planners, episodes=episodes, seed=seed, **kwargs)
-
-
-def emit(**fields: Any) -> None:
-    print(json.dumps(fields), flush=True)
 
 
 def _rate(result: Any) -> dict[str, Any]:
@@ -204,19 +221,64 @@ def llm(args: argparse.Namespace) -> None:
         )
 
 
+FRESH_SEED = 200000
+NO_MODEL_ROWS = [Row(p, p) for p in ("random", "heuristic", "game-rollout", "oracle")]
+
+
+def _compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
+    n = args.episodes or 200
+    seed = FRESH_SEED if args.seed is None else args.seed
+    out = Path(args.out or f"runs/bench-poacher-{label}")
+    results = run_rows(
+        TASK, rows, episodes=n, seed=seed, out=out, workers=args.workers, only=args.only
+    )
+    context = {"episodes": n, "seeds": [seed, seed + n - 1]}
+    summaries, records = {}, {}
+    for row in rows:
+        if row.name not in results:
+            continue
+        summaries[row.name] = results[row.name].summaries[0].to_json()
+        records[row.name] = row_records(results[row.name], row)
+        emit(**row_line(TASK, row, summaries[row.name], **context))
+    tied_lines(TASK, rows, summaries)
+    paired_block(TASK, rows, records, **context)
+
+
+def comparison(args: argparse.Namespace) -> None:
+    _compare_rows(args, NO_MODEL_ROWS + llm_rows(args.models), "comparison")
+
+
+def bias(args: argparse.Namespace) -> None:
+    rows = [Row("random", "random"), Row("heuristic", "heuristic"), *bias_rows("null:first")]
+    _compare_rows(args, rows, "bias")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("what", choices=["speed", "calibration", "rollout", "llm"])
+    modes = {
+        "speed": speed,
+        "calibration": calibration,
+        "rollout": rollout,
+        "llm": llm,
+        "comparison": comparison,
+        "bias": bias,
+    }
+    parser.add_argument("what", choices=list(modes))
     parser.add_argument("--episodes", type=int, default=None)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--samples", type=int, default=16)
     parser.add_argument("--model", default=None)
     parser.add_argument("--max-decisions", type=int, default=3)
+    parser.add_argument("--models", type=lambda t: t.split(","), default=list(DEFAULT_MODELS))
+    parser.add_argument("--out", default=None)
+    parser.add_argument("--only", action="append", default=[])
     args = parser.parse_args(argv)
-    {"speed": speed, "calibration": calibration, "rollout": rollout, "llm": llm}[args.what](args)
+    if args.seed is None and args.what not in ("comparison", "bias"):
+        args.seed = 0
+    modes[args.what](args)
     return 0
 
 

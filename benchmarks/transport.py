@@ -5,13 +5,36 @@ against `single`; `game-rollout` is the fair default that samples unseen objects
 `game-rollout-oracle` the reference that looks at the true house), and ratio lines comparing
 the rollouts' per-decision time with the heuristic's (their peer in the same process).
 Run: `.venv/bin/python benchmarks/transport.py`.
+
+`benchmarks/transport.py comparison` runs every planner (single, heuristic, game-rollout, the
+oracle reference, direct-llm and game-llm with each --models spec, greedy and expected) on the
+24 test layouts and on --generated N (default 48) houses from seed 200000, and prints a line per
+row and split, the tied-cell fractions and the paired block (per split and both together).
+`benchmarks/transport.py bias` does the same for null:first with fixed and shuffled options.
+Flags: --models A,B,... --generated N --seed S --out DIR (one resumable run folder per row and
+split) --only TEXT (only the rows whose name contains TEXT; repeat it; for parallel processes).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 import time
+from pathlib import Path
 
+from _comparison import (
+    DEFAULT_MODELS,
+    Row,
+    bias_rows,
+    emit,
+    llm_rows,
+    paired_block,
+    row_line,
+    row_records,
+    run_rows,
+    tied_lines,
+)
 from gamellm.harness import play_episode
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -29,7 +52,7 @@ def run(planner: str) -> tuple[list[dict], float]:
     return records, time.perf_counter() - t0
 
 
-def main() -> None:
+def speed() -> None:
     results = {}
     single, _ = run("single")
     # `oracle` is the look-ahead on the true house (full state): the reference row
@@ -72,5 +95,59 @@ def main() -> None:
         )
 
 
+FRESH_SEED = 200000
+NO_MODEL_ROWS = [Row(p, p) for p in ("single", "heuristic", "game-rollout", "oracle")]
+
+
+def compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
+    """Every row on both splits; lines per row and split, tied cells, paired blocks."""
+    seed = FRESH_SEED if args.seed is None else args.seed
+    out = Path(args.out or f"runs/bench-transport-{label}")
+    splits = {
+        "layouts": (TransportOptions(), TEST_EPISODES),
+        "generated": (TransportOptions(generated=args.generated), args.generated),
+    }
+    combined: dict[str, list] = {}
+    offset = 0
+    for split, (options, count) in splits.items():
+        results = run_rows(
+            TASK, rows, episodes=count, seed=seed, out=out / split, options=options, only=args.only
+        )
+        context = {"split": split, "episodes": count, "seed": seed}
+        summaries, records = {}, {}
+        for row in rows:
+            if row.name not in results:
+                continue
+            summaries[row.name] = results[row.name].summaries[0].to_json()
+            records[row.name] = row_records(results[row.name], row)
+            combined.setdefault(row.name, []).extend(row_records(results[row.name], row, offset))
+            emit(**row_line(TASK, row, summaries[row.name], **context))
+        tied_lines(TASK, rows, summaries)
+        paired_block(TASK, rows, records, **context)
+        offset += count
+    paired_block(TASK, rows, combined, split="both", seed=seed)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("what", nargs="?", default="speed", choices=["speed", "comparison", "bias"])
+    parser.add_argument("--models", type=lambda t: t.split(","), default=list(DEFAULT_MODELS))
+    parser.add_argument("--generated", type=int, default=48)
+    parser.add_argument("--seed", type=int, default=None)
+    parser.add_argument("--out", default=None)
+    parser.add_argument("--only", action="append", default=[])
+    args = parser.parse_args(argv)
+    if args.what == "speed":
+        speed()
+    elif args.what == "comparison":
+        compare_rows(args, NO_MODEL_ROWS + llm_rows(args.models), "comparison")
+    else:
+        rows = [Row("single", "single"), Row("heuristic", "heuristic"), *bias_rows("null:first")]
+        compare_rows(args, rows, "bias")
+    return 0
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
