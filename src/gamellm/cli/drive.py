@@ -21,9 +21,20 @@ def register(subparsers: Any) -> None:
         help="solve a driving trajectory game (generalized Nash, ALGAMES-style)",
         description="Solve a driving scenario's generalized Nash trajectory game.",
     )
-    parser.add_argument("scenario", help="shipped scenario name (highway, b1, b3) or YAML path")
-    parser.add_argument("--params", help="JSON file {player: {parameter: value}} overriding θ")
-    parser.add_argument("--mpc", type=int, metavar="STEPS", help="receding-horizon loop for STEPS")
+    parser.add_argument(
+        "scenario",
+        metavar="SCENARIO",
+        help="shipped scenario name (e.g. highway, b1, b3) or YAML path",
+    )
+    parser.add_argument(
+        "--params", metavar="FILE", help="JSON file {player: {parameter: value}} overriding θ"
+    )
+    parser.add_argument(
+        "--mpc",
+        type=int,
+        metavar="STEPS",
+        help="re-solve in a receding-horizon (MPC) loop for STEPS steps",
+    )
     parser.add_argument("--plot", metavar="FILE", help="write a figure (.png) or animation (.gif)")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.set_defaults(func=run)

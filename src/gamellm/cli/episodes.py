@@ -33,31 +33,39 @@ def register_task_command(subparsers: Any, task: Task) -> None:
     parser = subparsers.add_parser(
         task.name,
         help=task.help or f"{task.title or task.name} episodes",
-        description=f"Run {task.title or task.name} episodes (episode i uses seed SEED+i) and "
-        "print the task's table with 95%% intervals.",
+        description=f"{task.title or task.name}: run episodes (episode i uses seed S + i) and "
+        "print the task's table with 95 % intervals and the paired comparisons.",
     )
     parser.add_argument(
         "--planner",
         required=True,
         choices=[*task.all_planners(), "all"],
-        help=f"'all' runs {', '.join(task.planners)} on the same seeds",
+        help=f"'all' runs {', '.join(task.planners)} on the same seeds"
+        + (
+            f"; {', '.join(task.extra_planners)} only by name (reference rows)"
+            if task.extra_planners
+            else ""
+        ),
     )
     parser.add_argument(
         "--episodes",
         type=int_at_least(1, "episodes"),
         default=None,
+        metavar="N",
         help=f"number of episodes (default {task.default_episodes})",
     )
     parser.add_argument(
         "--seed",
         type=int_at_least(0, "seed"),
         default=0,
+        metavar="S",
         help="seed of episode 0 (default 0); comparisons are reported on seeds >= 200000",
     )
     parser.add_argument(
         "--workers",
         type=int_at_least(1, "workers"),
         default=1,
+        metavar="K",
         help="parallel episodes (processes; threads sharing the model for LLM planners)",
     )
     group = parser.add_argument_group("game design (LLM planners)")

@@ -31,9 +31,19 @@ CHECK_MESSAGES = [
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add `gamellm llm check`."""
-    parser = subparsers.add_parser("llm", help="language model utilities")
+    parser = subparsers.add_parser(
+        "llm",
+        help="language model utilities",
+        description="Language model utilities: check makes one structured round trip.",
+    )
     verbs = parser.add_subparsers(dest="llm_command", metavar="VERB")
-    check = verbs.add_parser("check", help="one structured round trip to the model")
+    check = verbs.add_parser(
+        "check",
+        help="one structured round trip to the model",
+        description="Ask the model one small structured question and report how it went "
+        "(validity, tokens, seconds). Exit 0: a valid answer; 1: the model failed or never "
+        "gave a valid answer; 2: a bad model spec or configuration.",
+    )
     check.add_argument("--model", metavar="SPEC", default=None, help=SPEC_HELP)
     check.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     check.set_defaults(func=run_check)

@@ -32,6 +32,14 @@ from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
 from gamellm.llm import resolve_spec
 
+DESCRIPTION = """\
+An LLM designs every car's cost parameters, round after round.
+
+Feedback comes from a person at the terminal (--feedback human, the default: an empty line or
+"ok" accepts, "quit" stops, anything else goes to the model) or from the scenario's expect:
+block (--feedback auto). Every round is written to the run folder (--out) as it finishes;
+--resume continues an interrupted run."""
+
 
 def _rounds(text: str) -> int:
     try:
@@ -58,12 +66,15 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "tune",
         help="let an LLM tune the cost parameters of a driving game, with feedback rounds",
-        description=__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name or YAML path")
     parser.add_argument(
-        "--goal", default=None, help="the wanted behaviour (default: the scenario's goal)"
+        "--goal",
+        metavar="TEXT",
+        default=None,
+        help="the wanted behaviour (default: the scenario's goal)",
     )
     parser.add_argument(
         "--out",

@@ -47,9 +47,7 @@ def parse_spec(spec: str | None) -> ModelSpec:
     if kind == "null":
         mode = rest.strip()
         if mode not in ("first", "random"):
-            raise LLMConfigError(
-                f"{source} {spec!r}: a null model is null:first or null:random"
-            )
+            raise LLMConfigError(f"{source} {spec!r}: a null model is null:first or null:random")
         return ModelSpec(kind, mode)
     if kind in ("openai", "anthropic"):
         model, base_url = rest, None

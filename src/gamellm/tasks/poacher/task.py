@@ -61,6 +61,7 @@ class PoacherTask(Task):
         parser.add_argument(
             "--samples",
             type=int_at_least(1, "samples"),
+            metavar="N",
             default=16,
             help="game-rollout / oracle: hidden-position samples per decision (default 16)",
         )

@@ -1,0 +1,49 @@
+"""Every command's --help reads as written: a description, named values, no formatting debris."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+
+from gamellm.cli import build_parser
+
+
+def commands() -> dict[str, argparse.ArgumentParser]:
+    out: dict[str, argparse.ArgumentParser] = {}
+
+    def walk(parser: argparse.ArgumentParser, name: str) -> None:
+        out[name] = parser
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub_name, sub in action.choices.items():
+                    walk(sub, f"{name} {sub_name}".strip())
+
+    walk(build_parser(), "")
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(commands()))
+def test_help_text_is_clean(name: str) -> None:
+    parser = commands()[name]
+    text = parser.format_help()
+    assert "%%" not in text and "`" not in text, text
+    assert parser.description or name in ("",), f"gamellm {name}: no description"
+    for action in parser._actions:
+        if not action.option_strings or action.nargs == 0:
+            continue
+        if isinstance(action, argparse._VersionAction | argparse._HelpAction):
+            continue
+        assert action.help, f"gamellm {name} {action.option_strings[0]}: no help"
+        assert action.metavar or action.choices, (
+            f"gamellm {name} {action.option_strings[0]}: value shown as its dest; give a metavar"
+        )
+
+
+def test_version_flag(capsys: pytest.CaptureFixture[str]) -> None:
+    from gamellm import __version__
+
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"gamellm {__version__}"
