@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from gamellm import __version__
 from gamellm.cli.episodes import register_task_command
 from gamellm.errors import InputError, RunError
+from gamellm.games.equilibria.concepts import discovery_problems
 from gamellm.harness.registry import get_task, register_path, task_names
 from gamellm.tasks import BUILTIN_TASKS
 
@@ -31,6 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"gamellm {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for problem in discovery_problems():
+        print(f"gamellm: warning: concept not loaded: {problem}", file=sys.stderr)
     for name in COMMANDS:
         importlib.import_module(f"gamellm.cli.{name}").register(subparsers)
     for name, path in BUILTIN_TASKS.items():

@@ -20,7 +20,7 @@ from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_ll
 from gamellm.cli._output import emit_json, note
 from gamellm.design import SCORE_MODES, SCORINGS
 from gamellm.errors import InputError
-from gamellm.games import CONCEPTS
+from gamellm.games import concept_names
 from gamellm.harness import Task, print_table, run_experiment
 from gamellm.harness.paired import paired_rows
 from gamellm.llm import resolve_spec
@@ -71,7 +71,7 @@ def register_task_command(subparsers: Any, task: Task) -> None:
     group = parser.add_argument_group("game design (LLM planners)")
     group.add_argument(
         "--concept",
-        choices=CONCEPTS,
+        choices=concept_names(),
         default=design.concept,
         help=f"solution concept of the designed game (default {design.concept})",
     )

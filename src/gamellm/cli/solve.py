@@ -17,7 +17,8 @@ from typing import Any
 from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError
 from gamellm.games import NormalFormGame, solve
-from gamellm.games.equilibria.dispatch import CONCEPTS, all_method_names
+from gamellm.games.equilibria.concepts import concept_names
+from gamellm.games.equilibria.dispatch import all_method_names
 from gamellm.games.equilibria.result import INACCURATE, NOT_FOUND, Equilibrium, SolveResult
 from gamellm.games.equilibria.selection import SELECTION_RULES
 
@@ -48,7 +49,7 @@ def register(subparsers: Any) -> None:
         "--concept",
         default="nash",
         metavar="C",
-        help=f"solution concept: {'|'.join(CONCEPTS)} (default: nash)",
+        help=f"solution concept: {'|'.join(concept_names())} (default: nash)",
     )
     parser.add_argument("--method", default="auto", metavar="M", help="method (see below)")
     parser.add_argument(
@@ -97,9 +98,10 @@ def _parse_weights(text: str | None) -> list[float] | None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of `gamellm solve`."""
-    if args.concept not in CONCEPTS:
+    if args.concept not in concept_names():
         raise InputError(
-            f"--concept: unknown concept {args.concept!r} (choose from {', '.join(CONCEPTS)})"
+            f"--concept: unknown concept {args.concept!r} "
+            f"(choose from {', '.join(concept_names())})"
         )
     game = NormalFormGame.from_file(args.game)
     weights = _parse_weights(args.weights)

@@ -115,7 +115,7 @@ def check_table(
 def parse_scores(
     data: Any, sizes: Sequence[int], agents: Sequence[str], scores: str = "team"
 ) -> np.ndarray:
-    """Validate an answer and return payoffs of shape (n_agents, *sizes); ValueError if bad."""
+    """Validate an answer and return payoffs of shape ``(n_agents, *sizes)``; ValueError if bad."""
     if not isinstance(data, Mapping):
         raise ValueError('the answer must be a JSON object with the key "scores"')
     extra = sorted(set(data) - {"scores"})

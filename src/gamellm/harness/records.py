@@ -65,7 +65,7 @@ class EpisodeRecord:
 
     @property
     def key(self) -> tuple[str, int]:
-        """What makes a record unique in a run: (planner, episode)."""
+        """What makes a record unique in a run, (planner, episode)."""
         return (self.planner, self.episode)
 
     def to_json(self) -> dict[str, Any]:

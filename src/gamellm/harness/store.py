@@ -1,4 +1,4 @@
-"""The run folder of an episodes run, the same for every task.
+"""The run folder of an episodes run, the same for every task::
 
     OUT/run.json         what the run is (task, planners, episodes, seed, model, options) + status
     OUT/episodes.jsonl   one `EpisodeRecord` per finished episode, appended at once

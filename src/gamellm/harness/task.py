@@ -48,7 +48,7 @@ class Task:
     reference_planner: ClassVar[str | None] = None
     batch_planners: ClassVar[frozenset[str]] = frozenset()
     success_outcomes: ClassVar[tuple[str, ...]] = ()
-    #: the per-episode figure two planners are compared by (None: by success, McNemar)
+    #: the per-episode figure two planners are compared by (None compares success, McNemar)
     paired_metric: ClassVar[str | None] = None
     summary_order: ClassVar[tuple[str, ...]] = ()
     default_episodes: ClassVar[int] = 64

@@ -78,7 +78,7 @@ class LLMClient:
 
     @property
     def spec(self) -> str:
-        """Backend and model as one string, e.g. local:SmolLM2-135M-Instruct.Q4_1 (run records)."""
+        """Backend and model as one string, e.g. ``local:SmolLM2-135M-Instruct.Q4_1``."""
         return f"{self.backend.name}:{self.backend.model}"
 
     def _use_cache(self, params: SamplingParams) -> bool:

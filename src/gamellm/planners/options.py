@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from gamellm.design import SCORE_MODES, SCORINGS
 from gamellm.errors import InputError
-from gamellm.games import CONCEPTS
+from gamellm.games import concept_names
 
 OPTION_ORDERS = ("shuffled", "fixed")
 
@@ -41,8 +41,8 @@ class DesignOptions:
     hints: bool = False
 
     def __post_init__(self) -> None:
-        if self.concept not in CONCEPTS:
-            raise InputError(f"--concept: expected one of {', '.join(CONCEPTS)}")
+        if self.concept not in concept_names():
+            raise InputError(f"--concept: expected one of {', '.join(concept_names())}")
         if self.scores not in SCORE_MODES:
             raise InputError(f"--scores: expected one of {', '.join(SCORE_MODES)}")
         if self.prune is not None and self.prune < 1:

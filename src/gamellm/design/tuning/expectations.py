@@ -103,7 +103,7 @@ class CheckResult:
 
     @property
     def margin(self) -> float:
-        """The smallest condition margin: positive iff every condition holds.
+        """The smallest condition margin, positive iff every condition holds.
 
         The implicit conditions (solved, no collision) count only when they fail: a collision
         constraint that is active (clearance 0) says nothing about the wanted behaviour.

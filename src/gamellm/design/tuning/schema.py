@@ -28,10 +28,12 @@ def player_names(scenario: Any) -> list[str]:
 
 
 def lane_names(scenario: Any) -> list[str]:
+    """The road's lane names, the allowed values of target_lane."""
     return [str(name) for name in scenario.road.lanes]
 
 
 def speed_bounds(scenario: Any) -> tuple[float, float]:
+    """The road's speed limits, the bounds of target_speed."""
     lo, hi = scenario.road.speed_limits
     return float(lo), float(hi)
 
@@ -44,10 +46,12 @@ def field_bounds(scenario: Any) -> dict[str, tuple[float, float]]:
 
 
 def required_fields() -> list[str]:
+    """The parameters every stage-2 answer must give, in the order of PARAM_FIELDS."""
     return [f for f in REQUIRED_FIELDS if f in PARAM_FIELDS]
 
 
 def optional_fields() -> list[str]:
+    """The parameters an answer may leave out (the defaults stay)."""
     return [f for f in PARAM_FIELDS if f not in REQUIRED_FIELDS]
 
 

@@ -7,9 +7,10 @@ from gamellm.games.equilibria.bimatrix import (
     support_enumeration,
     vertex_enumeration,
 )
+from gamellm.games.equilibria.concepts import Concept, concept_names, register_concept
 from gamellm.games.equilibria.dispatch import CONCEPTS, methods, solve
 from gamellm.games.equilibria.lp import correlated_equilibrium, zero_sum
-from gamellm.games.equilibria.pure import pure_nash, team_optimum
+from gamellm.games.equilibria.pure import pure_equilibria_at, pure_nash, team_optimum
 from gamellm.games.equilibria.result import (
     FOUND,
     INACCURATE,
@@ -17,6 +18,7 @@ from gamellm.games.equilibria.result import (
     NOT_FOUND,
     Equilibrium,
     SolveResult,
+    make_equilibrium,
 )
 from gamellm.games.equilibria.selection import SELECTION_RULES, order_equilibria
 
@@ -27,13 +29,18 @@ __all__ = [
     "NONE_EXISTS",
     "NOT_FOUND",
     "SELECTION_RULES",
+    "Concept",
     "Equilibrium",
     "SolveResult",
+    "concept_names",
     "correlated_equilibrium",
     "lemke_howson",
+    "make_equilibrium",
     "methods",
     "order_equilibria",
+    "pure_equilibria_at",
     "pure_nash",
+    "register_concept",
     "solve",
     "support_enumeration",
     "team_optimum",

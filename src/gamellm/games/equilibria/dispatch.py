@@ -2,9 +2,10 @@
 
 Concepts: "nash" (mixed Nash), "pure" (all pure Nash), "team" (cooperative optimum),
 "zero-sum" (value and maximin strategies by LP), "correlated" (welfare-maximising correlated
-equilibrium by LP). Each concept has an "auto" method that picks a sound default and, where a
-method can come back empty-handed, falls back to the next one. Two-player Nash methods also run
-in exact rational arithmetic (`exact=`), by default where that is cheap.
+equilibrium by LP), and any concept registered in `gamellm.games.equilibria.concepts`. Each
+concept has an "auto" method that picks a sound default and, where a method can come back
+empty-handed, falls back to the next one. Two-player Nash methods also run in exact rational
+arithmetic (`exact=`), by default where that is cheap.
 """
 
 from __future__ import annotations
@@ -17,6 +18,12 @@ import numpy as np
 
 from gamellm.errors import InputError, RunError
 from gamellm.games.equilibria import bimatrix, gambit, lp, pure
+from gamellm.games.equilibria.concepts import (
+    BUILTIN_CONCEPTS,
+    check_concept,
+    concept_names,
+    registered_concepts,
+)
 from gamellm.games.equilibria.result import (
     FOUND,
     INACCURATE,
@@ -28,7 +35,8 @@ from gamellm.games.equilibria.result import (
 from gamellm.games.equilibria.selection import order_equilibria
 from gamellm.games.normal_form import NormalFormGame, pygambit_available
 
-CONCEPTS: tuple[str, ...] = ("nash", "pure", "team", "zero-sum", "correlated")
+#: the built-in concepts (`concept_names()` adds the registered ones)
+CONCEPTS: tuple[str, ...] = BUILTIN_CONCEPTS
 # Methods with an exact (fractions) mode, all for 2-player Nash equilibria.
 EXACT_METHODS: tuple[str, ...] = ("vertex-enumeration", "support-enumeration", "lemke-howson")
 # Methods whose answer is every solution of its kind (every extreme one for mixed Nash).
@@ -75,11 +83,12 @@ def _own_methods(concept: str, n_players: int) -> dict[str, str]:
 
 def methods(concept: str, n_players: int = 2) -> dict[str, str]:
     """Every method available for a concept (including pygambit's when it is installed)."""
-    if concept not in CONCEPTS:
-        raise InputError(
-            f"concept: unknown concept {concept!r} (choose from {', '.join(CONCEPTS)})"
-        )
+    check_concept(concept)
     out = {"auto": "a sound default with fallbacks"}
+    custom = registered_concepts().get(concept)
+    if custom is not None and concept not in BUILTIN_CONCEPTS:
+        out[custom.method] = custom.description
+        return out
     out.update(_own_methods(concept, n_players))
     if pygambit_available():
         out.update(gambit.gambit_methods(concept, n_players))
@@ -89,7 +98,7 @@ def methods(concept: str, n_players: int = 2) -> dict[str, str]:
 def all_method_names() -> dict[str, list[str]]:
     """For `--help`: concept -> method names (2-player and N-player together)."""
     out: dict[str, list[str]] = {}
-    for concept in CONCEPTS:
+    for concept in concept_names():
         names = list(methods(concept, 2))
         names += [m for m in methods(concept, 3) if m not in names]
         out[concept] = names
@@ -128,6 +137,19 @@ def _run(
     """Run one named method (never "auto")."""
     if method.startswith("gambit-"):
         return _Attempt(*gambit.run(game, method))
+    custom = None if concept in BUILTIN_CONCEPTS else registered_concepts().get(concept)
+    if custom is not None:
+        try:
+            found = list(custom.function(game, weights))
+        except RunError as exc:
+            return _Attempt([], exhaustive=False, message=str(exc))
+        bad = [e for e in found if not isinstance(e, Equilibrium)]
+        if bad:
+            raise RunError(
+                f"concept {concept}: its function returned a {type(bad[0]).__name__}, "
+                "expected Equilibrium objects"
+            )
+        return _Attempt(found, exhaustive=custom.complete)
     try:
         if concept == "team":
             return _Attempt(pure.team_optimum(game, weights), exhaustive=True)
@@ -158,6 +180,8 @@ def _auto_chain(
         return ["enumeration"]
     if concept in ("zero-sum", "correlated"):
         return ["linprog"]
+    if concept not in BUILTIN_CONCEPTS:
+        return [registered_concepts()[concept].method]
     if game.n_players == 2:
         if enumerate_all:
             return ["vertex-enumeration"]
@@ -238,7 +262,7 @@ def solve(
         used = name
         attempt = _run(game, concept, name, weights, _exact_for(game, name, exact))
         good = attempt.equilibria
-        if concept != "team":
+        if _verified(concept):
             good = [e for e in attempt.equilibria if _accurate(game, e)]
         bad = len(attempt.equilibria) - len(good)
         rejected += bad
@@ -273,7 +297,7 @@ def solve(
     else:
         status, success = NOT_FOUND, False
         message = f"no {_describe(concept)} found by {', '.join(chain)}"
-    complete = success and not rejected and used in _COMPLETE
+    complete = success and not rejected and (used in _COMPLETE or _complete_custom(concept))
     return SolveResult(
         game=game,
         concept=concept,
@@ -288,6 +312,18 @@ def solve(
         exact=bool(ordered) and all(e.is_exact for e in ordered),
         note="" if complete or not success else _incomplete_note(game, concept, used),
     )
+
+
+def _verified(concept: str) -> bool:
+    """Whether the solutions of `concept` are equilibria whose regrets `solve` checks."""
+    if concept in BUILTIN_CONCEPTS:
+        return concept != "team"
+    return registered_concepts()[concept].equilibrium
+
+
+def _complete_custom(concept: str) -> bool:
+    custom = None if concept in BUILTIN_CONCEPTS else registered_concepts().get(concept)
+    return custom is not None and custom.complete
 
 
 def _check_exact(game: NormalFormGame, concept: str, method: str) -> None:
@@ -363,4 +399,4 @@ def _describe(concept: str) -> str:
         "team": "team optimum",
         "zero-sum": "zero-sum solution",
         "correlated": "correlated equilibrium",
-    }[concept]
+    }.get(concept, f"{concept} solution")

@@ -33,7 +33,7 @@ class Family:
     name: str
     deps: IntArray  # (n, d) indices into the unknown vector
     groups: int  # n = groups * T
-    #: penalty weight: the augmented Lagrangian sees κ·c, so ρ = 1 already holds cars apart
+    #: penalty weight; the augmented Lagrangian sees κ·c, so ρ = 1 already holds cars apart
     #: against the costs (violations are still reported in natural units)
     kappa: float = 1.0
 

@@ -1,0 +1,371 @@
+"""Directives that build the reference parts of the site from the code itself, so they cannot
+drift from it:
+
+- ``gamellm-cli COMMAND``: a command's usage, description and options, from its argparse parser;
+  a command of `gamellm.cli.build_parser` without such a directive on the site is a warning.
+- ``gamellm-schema NAME``: a file format's JSON Schema (from `gamellm.schemas`) and a table of
+  its fields; a format without such a directive is a warning.
+- ``gamellm-benchmarks FILE``: the JSON lines a benchmark printed (``benchmarks/results/``), one
+  table per kind of line, under the stamp the recorder wrote (date, commit, CPU, load).
+- ``gamellm-run``: runs a ``gamellm`` command at build time in a scratch folder and shows the
+  command with what it printed; an unexpected exit status is a warning.
+
+The site is built with warnings as errors, so each of these checks fails the build.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, ClassVar
+
+from docutils import nodes
+from docutils.parsers.rst import directives
+from sphinx.application import Sphinx
+from sphinx.util import logging
+from sphinx.util.docutils import SphinxDirective
+
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "benchmarks" / "results"
+logger = logging.getLogger(__name__)
+
+
+# ---------------------------------------------------------------------------------------------
+# The command line
+
+
+def _commands() -> dict[str, argparse.ArgumentParser]:
+    """Every command and sub-command of `gamellm`, by its full name ('' is the top level)."""
+    from gamellm.cli import build_parser
+
+    out: dict[str, argparse.ArgumentParser] = {}
+
+    def walk(parser: argparse.ArgumentParser, name: str) -> None:
+        out[name] = parser
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub_name, sub in action.choices.items():
+                    walk(sub, f"{name} {sub_name}".strip())
+
+    walk(build_parser(), "")
+    return out
+
+
+def _cell(text: str) -> str:
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def _option_rows(parser: argparse.ArgumentParser) -> list[str]:
+    rows = ["| option | value | meaning |", "| --- | --- | --- |"]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction | argparse._HelpAction):
+            continue
+        if action.option_strings:
+            name = ", ".join(f"`{o}`" for o in action.option_strings)
+        else:
+            name = f"`{action.metavar or action.dest}`"
+        if action.nargs == 0:
+            value = ""
+        elif action.choices:
+            value = " \\| ".join(f"`{c}`" for c in action.choices)
+        else:
+            value = f"`{action.metavar or action.dest.upper()}`"
+        meaning = action.help or ""
+        if meaning == argparse.SUPPRESS:
+            continue
+        if "%(" in meaning:
+            meaning = meaning % {"default": action.default, "prog": parser.prog}
+        if action.required and action.option_strings:
+            meaning += " (required)"
+        rows.append(f"| {name} | {_cell(value)} | {_cell(meaning)} |")
+    return rows
+
+
+class CliDirective(SphinxDirective):
+    """``gamellm-cli COMMAND``: the generated reference of one command."""
+
+    required_arguments = 0
+    optional_arguments = 8
+    final_argument_whitespace = False
+
+    def run(self) -> list[nodes.Node]:
+        name = " ".join(self.arguments)
+        commands = _commands()
+        if name not in commands:
+            known = ", ".join(sorted(n for n in commands if n))
+            raise self.error(f"gamellm-cli: unknown command {name!r} (known: {known})")
+        self.env.gamellm_cli_documented = getattr(self.env, "gamellm_cli_documented", set())
+        self.env.gamellm_cli_documented.add(name)
+        parser = commands[name]
+        usage = parser.format_usage().removeprefix("usage: ").strip()
+        lines = ["```text", usage, "```", ""]
+        if parser.description:
+            lines += [_cell(parser.description), ""]
+        lines += _option_rows(parser)
+        if parser.epilog:
+            lines += ["", "```text", parser.epilog.strip(), "```"]
+        return self.parse_text_to_nodes("\n".join(lines))
+
+
+# ---------------------------------------------------------------------------------------------
+# File formats
+
+
+def _schemas() -> dict[str, Any]:
+    try:
+        from gamellm.schemas import SCHEMAS
+    except ImportError as exc:
+        logger.warning("the file formats cannot be documented: %s", exc)
+        return {}
+    return SCHEMAS
+
+
+def _type_of(prop: dict[str, Any]) -> str:
+    if "enum" in prop:
+        return " \\| ".join(f"`{json.dumps(v)}`" for v in prop["enum"])
+    if "const" in prop:
+        return f"`{json.dumps(prop['const'])}`"
+    kind = prop.get("type")
+    if isinstance(kind, list):
+        return " or ".join(kind)
+    if kind == "array" and isinstance(prop.get("items"), dict):
+        return f"array of {_type_of(prop['items'])}"
+    if kind:
+        return str(kind)
+    for key in ("oneOf", "anyOf"):
+        if key in prop:
+            return " or ".join(_type_of(p) for p in prop[key])
+    if "$ref" in prop:
+        return f"`{prop['$ref'].rsplit('/', 1)[-1]}`"
+    return "any"
+
+
+def _bounds(prop: dict[str, Any]) -> str:
+    parts = []
+    for key, sign in (("minimum", "≥"), ("exclusiveMinimum", ">"), ("maximum", "≤")):
+        if key in prop:
+            parts.append(f"{sign} {prop[key]}")
+    if "exclusiveMaximum" in prop:
+        parts.append(f"< {prop['exclusiveMaximum']}")
+    if "default" in prop:
+        parts.append(f"default `{json.dumps(prop['default'])}`")
+    return ", ".join(parts)
+
+
+class SchemaDirective(SphinxDirective):
+    """``gamellm-schema NAME``: a format's fields and its full JSON Schema."""
+
+    required_arguments = 1
+
+    def run(self) -> list[nodes.Node]:
+        name = self.arguments[0]
+        schemas = _schemas()
+        if name not in schemas:
+            known = ", ".join(schemas)
+            raise self.error(f"gamellm-schema: unknown format {name!r} (known: {known})")
+        self.env.gamellm_schemas_documented = getattr(self.env, "gamellm_schemas_documented", set())
+        self.env.gamellm_schemas_documented.add(name)
+        schema = schemas[name]()
+        lines = []
+        if schema.get("description"):
+            lines += [_cell(schema["description"]), ""]
+        props = schema.get("properties") or {}
+        if props:
+            required = set(schema.get("required", ()))
+            lines += ["| field | type | required | bounds | meaning |", "|" + " --- |" * 5]
+            for key, prop in props.items():
+                lines.append(
+                    f"| `{key}` | {_cell(_type_of(prop))} | {'yes' if key in required else ''} | "
+                    f"{_cell(_bounds(prop))} | {_cell(prop.get('description', ''))} |"
+                )
+            lines.append("")
+        lines += [
+            f"The JSON Schema (`gamellm schema {name}`):",
+            "",
+            "```json",
+            json.dumps(schema, indent=2),
+            "```",
+        ]
+        return self.parse_text_to_nodes("\n".join(lines))
+
+
+# ---------------------------------------------------------------------------------------------
+# Benchmark results
+
+
+def _value(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, dict | list):
+        return "`" + json.dumps(value, separators=(",", ":")) + "`"
+    return str(value)
+
+
+class BenchmarksDirective(SphinxDirective):
+    """``gamellm-benchmarks FILE``: the recorded JSON lines of one benchmark run, as tables."""
+
+    required_arguments = 1
+    option_spec: ClassVar[dict[str, Any]] = {"kinds": directives.unchanged}
+
+    def run(self) -> list[nodes.Node]:
+        path = RESULTS / f"{self.arguments[0]}.jsonl"
+        self.env.note_dependency(str(path))
+        if not path.exists():
+            raise self.error(f"gamellm-benchmarks: no recorded results {path.relative_to(ROOT)}")
+        stamp: dict[str, Any] = {}
+        groups: dict[str, list[dict[str, Any]]] = {}
+        for number, text in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if not text.strip():
+                continue
+            try:
+                line = json.loads(text)
+            except json.JSONDecodeError as exc:
+                raise self.error(f"{path.name}:{number}: not JSON ({exc})") from None
+            if "stamp" in line:
+                stamp = line["stamp"]
+                continue
+            kind = str(line.get("benchmark") or line.get("bench") or "result")
+            groups.setdefault(kind, []).append(line)
+        wanted = self.options.get("kinds")
+        if wanted:
+            groups = {k: v for k, v in groups.items() if k in wanted.split()}
+        lines = []
+        if stamp:
+            lines += [
+                f"Recorded {stamp.get('date', '?')} at commit `{stamp.get('commit', '?')}` on "
+                f"{stamp.get('cpu', '?')} ({stamp.get('cores', '?')} cores), load average "
+                f"{stamp.get('load_before', '?')} before and {stamp.get('load_after', '?')} after; "
+                f"command `{stamp.get('command', '?')}`.",
+                "",
+            ]
+        for kind, rows in groups.items():
+            keys: list[str] = []
+            for row in rows:
+                keys += [k for k in row if k not in keys and k not in ("benchmark", "bench")]
+            lines += [f"**{kind}**", "", "| " + " | ".join(keys) + " |"]
+            lines.append("|" + " --- |" * len(keys))
+            for row in rows:
+                cells = (_cell(_value(row[k])) if k in row else "" for k in keys)
+                lines.append("| " + " | ".join(cells) + " |")
+            lines.append("")
+        return self.parse_text_to_nodes("\n".join(lines))
+
+
+# ---------------------------------------------------------------------------------------------
+# Executed command examples
+
+
+def _scratch(app: Sphinx) -> Path:
+    folder = getattr(app, "gamellm_scratch", None)
+    if folder is None:
+        folder = Path(tempfile.mkdtemp(prefix="gamellm-docs-"))
+        (folder / "examples").symlink_to(ROOT / "examples")
+        app.gamellm_scratch = folder
+    return folder
+
+
+class RunDirective(SphinxDirective):
+    """``gamellm-run``: each content line is a command, run in order in one scratch folder."""
+
+    has_content = True
+    option_spec: ClassVar[dict[str, Any]] = {
+        "returncode": directives.nonnegative_int,
+        "lines": directives.nonnegative_int,
+        "timeout": directives.positive_int,
+        "hide-output": directives.flag,
+    }
+
+    def run(self) -> list[nodes.Node]:
+        folder = _scratch(self.env.app)
+        expected = self.options.get("returncode", 0)
+        keep = self.options.get("lines", 25)
+        shown: list[str] = []
+        env = {
+            **os.environ,
+            "MPLBACKEND": "Agg",
+            "GAMELLM_CACHE_DIR": str(folder / "cache"),
+            "COLUMNS": "100",
+            "NO_COLOR": "1",
+        }
+        env.pop("GAMELLM_MODEL", None)
+        for command in self.content:
+            if not command.strip():
+                continue
+            argv = shlex.split(command)
+            if argv[0] == "gamellm":
+                argv = [sys.executable, "-m", "gamellm", *argv[1:]]
+            else:
+                raise self.error(f"gamellm-run: only gamellm commands are run, got {command!r}")
+            try:
+                done = subprocess.run(
+                    argv,
+                    cwd=folder,
+                    env=env,
+                    capture_output=True,
+                    text=True,
+                    timeout=self.options.get("timeout", 600),
+                    check=False,
+                )
+            except subprocess.TimeoutExpired:
+                raise self.error(f"gamellm-run: {command!r} did not finish in time") from None
+            output = (done.stdout + done.stderr).rstrip().splitlines()
+            if done.returncode != expected:
+                logger.warning(
+                    "gamellm-run: %r exited %d, expected %d:\n%s",
+                    command,
+                    done.returncode,
+                    expected,
+                    "\n".join(output[-30:]),
+                    location=(self.env.docname, self.lineno),
+                )
+            shown.append(f"$ {command}")
+            if "hide-output" not in self.options:
+                if len(output) > keep:
+                    output = [*output[:keep], f"... ({len(output) - keep} more lines)"]
+                shown += output
+        block = nodes.literal_block("\n".join(shown), "\n".join(shown))
+        block["language"] = "console"
+        return [block]
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def _check_complete(app: Sphinx, env: Any) -> None:
+    """Every command and every file format is documented somewhere on the site."""
+    documented = getattr(env, "gamellm_cli_documented", set())
+    for name in sorted(set(_commands()) - documented - {""}):
+        logger.warning("gamellm %s has no gamellm-cli reference on the site", name)
+    formats = getattr(env, "gamellm_schemas_documented", set())
+    for name in sorted(set(_schemas()) - formats):
+        logger.warning("file format %r has no gamellm-schema reference on the site", name)
+
+
+def _merge(app: Sphinx, env: Any, docnames: Any, other: Any) -> None:
+    for attr in ("gamellm_cli_documented", "gamellm_schemas_documented"):
+        merged = getattr(env, attr, set()) | getattr(other, attr, set())
+        setattr(env, attr, merged)
+
+
+def _cleanup(app: Sphinx, exception: Exception | None) -> None:
+    folder = getattr(app, "gamellm_scratch", None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def setup(app: Sphinx) -> dict[str, Any]:
+    app.add_directive("gamellm-cli", CliDirective)
+    app.add_directive("gamellm-schema", SchemaDirective)
+    app.add_directive("gamellm-benchmarks", BenchmarksDirective)
+    app.add_directive("gamellm-run", RunDirective)
+    app.connect("env-check-consistency", _check_complete)
+    app.connect("env-merge-info", _merge)
+    app.connect("build-finished", _cleanup)
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Build the sdist and, from it, the wheel; install the wheel into a fresh venv and run one smoke
+# command per sub-command from outside the source tree, so that a file missing from the package
+# (prompts, templates, scenarios, layouts, the studio's files) fails here and not for a user.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+PY=${PYTHON:-python3}
+bash scripts/llama_wheel.sh
+rm -rf dist
+LOG=$(mktemp)
+.venv/bin/python -m build --outdir dist . >"$LOG" 2>&1 || { cat "$LOG" >&2; exit 1; }
+rm -f "$LOG"
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+"$PY" -m venv "$WORK/venv"
+"$WORK/venv/bin/python" -m pip install --quiet --upgrade pip
+"$WORK/venv/bin/python" -m pip install --quiet --find-links "$ROOT/.wheels" "$ROOT"/dist/gamellm-*.whl
+cd "$WORK"
+G="$WORK/venv/bin/gamellm"
+export MPLBACKEND=Agg GAMELLM_CACHE_DIR="$WORK/cache"
+run() { echo "+ gamellm $*" >&2; "$G" "$@" >"$WORK/last.out" 2>"$WORK/last.err" || {
+  cat "$WORK/last.out" "$WORK/last.err" >&2; echo "package check failed: gamellm $*" >&2; exit 1; }; }
+cat >game.json <<'JSON'
+{"players": ["Row", "Col"], "actions": [["Up", "Down"], ["Left", "Right"]],
+ "payoffs": {"Row": [[3, 0], [5, 1]], "Col": [[3, 5], [0, 1]]}}
+JSON
+run --version
+run solve game.json --write game.nfg --json
+run solve game.nfg --all --json
+run llm check --model null:first --json
+run llm check --model local --json
+run drive highway --json
+run tune tune_no_overtake --tuner baseline --feedback auto --rounds 1 --out tune-run --json
+run tune tune_no_overtake --feedback auto --rounds 1 --model null:random --out tune-llm --json
+run poacher --planner heuristic --episodes 4 --json
+run poacher --planner game-llm --model local --episodes 1 --max-decisions 1 --json
+run transport --planner heuristic --episodes 2 --plot --out transport-run --json
+run transport --planner direct-llm --model null:random --generated 1 --max-decisions 2 --json
+echo "package check: sdist, wheel and $(ls "$ROOT"/dist | wc -l) files; every smoke command passed" >&2
