@@ -20,9 +20,12 @@ import json
 import os
 import shlex
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
+import time
+import urllib.request
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -271,8 +274,58 @@ def _scratch(app: Sphinx) -> Path:
     return folder
 
 
+class _LlamaServer:
+    """llama-cpp-python's OpenAI-compatible server on the embedded model, on a free port."""
+
+    def __init__(self) -> None:
+        self.process: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> int:
+        from gamellm.llm.backends.local import default_model_path
+
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = int(probe.getsockname()[1])
+        self.process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "llama_cpp.server",
+                "--model",
+                str(default_model_path()),
+                "--host",
+                "127.0.0.1",
+                "--port",
+                str(port),
+                "--n_ctx",
+                "4096",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/v1/models", timeout=2):
+                    return port
+            except OSError:
+                time.sleep(0.5)
+        self.stop()
+        raise RuntimeError("the llama.cpp server did not start within 120 s")
+
+    def stop(self) -> None:
+        if self.process is not None:
+            self.process.terminate()
+            self.process.wait(timeout=30)
+            self.process = None
+
+
 class RunDirective(SphinxDirective):
-    """``gamellm-run``: each content line is a command, run in order in one scratch folder."""
+    """``gamellm-run``: each content line is a command, run in order in one scratch folder.
+
+    ``:server:`` starts llama.cpp's OpenAI-compatible server on the embedded model for the
+    block and replaces ``$PORT`` in the commands with its port.
+    """
 
     has_content = True
     option_spec: ClassVar[dict[str, Any]] = {
@@ -280,13 +333,13 @@ class RunDirective(SphinxDirective):
         "lines": directives.nonnegative_int,
         "timeout": directives.positive_int,
         "hide-output": directives.flag,
+        "image": directives.unchanged,
+        "alt": directives.unchanged,
+        "server": directives.flag,
     }
 
     def run(self) -> list[nodes.Node]:
         folder = _scratch(self.env.app)
-        expected = self.options.get("returncode", 0)
-        keep = self.options.get("lines", 25)
-        shown: list[str] = []
         env = {
             **os.environ,
             "MPLBACKEND": "Agg",
@@ -295,14 +348,35 @@ class RunDirective(SphinxDirective):
             "NO_COLOR": "1",
         }
         env.pop("GAMELLM_MODEL", None)
+        server = _LlamaServer() if "server" in self.options else None
+        try:
+            port = server.start() if server is not None else None
+            if port is not None:
+                env["OPENAI_API_KEY"] = "dummy"
+            shown = self._run_all(folder, env, port)
+        finally:
+            if server is not None:
+                server.stop()
+        block = nodes.literal_block("\n".join(shown), "\n".join(shown))
+        block["language"] = "console"
+        out: list[nodes.Node] = [block]
+        for image in self.options.get("image", "").split():
+            out.append(self._image(folder / image))
+        return out
+
+    def _run_all(self, folder: Path, env: dict[str, str], port: int | None) -> list[str]:
+        expected = self.options.get("returncode", 0)
+        keep = self.options.get("lines", 25)
+        shown: list[str] = []
         for command in self.content:
             if not command.strip():
                 continue
+            if port is not None:
+                command = command.replace("$PORT", str(port))
             argv = shlex.split(command)
-            if argv[0] == "gamellm":
-                argv = [sys.executable, "-m", "gamellm", *argv[1:]]
-            else:
+            if argv[0] != "gamellm":
                 raise self.error(f"gamellm-run: only gamellm commands are run, got {command!r}")
+            argv = [sys.executable, "-m", "gamellm", *argv[1:]]
             try:
                 done = subprocess.run(
                     argv,
@@ -330,9 +404,17 @@ class RunDirective(SphinxDirective):
                 if len(output) > keep:
                     output = [*output[:keep], f"... ({len(output) - keep} more lines)"]
                 shown += output
-        block = nodes.literal_block("\n".join(shown), "\n".join(shown))
-        block["language"] = "console"
-        return [block]
+        return shown
+
+    def _image(self, made: Path) -> nodes.Node:
+        """A figure the commands wrote, copied into the source tree's generated folder."""
+        if not made.exists():
+            raise self.error(f"gamellm-run: the commands wrote no {made.name}")
+        target = Path(self.env.srcdir) / "_generated" / self.env.docname.replace("/", "-")
+        target.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(made, target / made.name)
+        uri = f"/_generated/{target.name}/{made.name}"
+        return nodes.image(uri=uri, alt=self.options.get("alt", made.name))
 
 
 # ---------------------------------------------------------------------------------------------
