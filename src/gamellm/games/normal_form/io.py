@@ -20,7 +20,19 @@ from gamellm.games.normal_form.nfg import parse_nfg
 from gamellm.games.normal_form.parts import GameParts
 from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
 
-__all__ = ["GameParts", "game_dict", "parse_game_text", "parts_from_dict", "read_game_file"]
+__all__ = [
+    "MIN_PLAYERS",
+    "REQUIRED_FIELDS",
+    "GameParts",
+    "game_dict",
+    "parse_game_text",
+    "parts_from_dict",
+    "read_game_file",
+]
+
+#: The fields every JSON/YAML game file must have, and the fewest players a game has.
+REQUIRED_FIELDS: tuple[str, ...] = ("players", "actions", "payoffs")
+MIN_PLAYERS = 2
 
 
 def _action_lists(actions: Any, players: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
@@ -53,12 +65,14 @@ def parts_from_dict(data: Any) -> GameParts:
         raise InputError(
             f"game: expected an object with players/actions/payoffs, got {type(data).__name__}"
         )
-    for key in ("players", "actions", "payoffs"):
+    for key in REQUIRED_FIELDS:
         if key not in data:
             raise InputError(f"{key}: missing field")
     players = label_list("players", data["players"])
-    if len(players) < 2:
-        raise InputError(f"players: a game needs at least 2 players, got {len(players)}")
+    if len(players) < MIN_PLAYERS:
+        raise InputError(
+            f"players: a game needs at least {MIN_PLAYERS} players, got {len(players)}"
+        )
     actions = _action_lists(data["actions"], players)
     raw = data["payoffs"]
     if isinstance(raw, Mapping):
