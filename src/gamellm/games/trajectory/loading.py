@@ -27,6 +27,12 @@ from gamellm.games.trajectory.scenario import (
     Scenario,
 )
 
+#: What a scenario may leave out, and the range of its horizon (knots).
+DEFAULT_DYNAMICS = "unicycle"
+DEFAULT_SPEED_LIMITS: tuple[float, float] = (0.0, 2.0)
+DEFAULT_RADIUS = 0.08
+HORIZON_RANGE: tuple[int, int] = (2, 400)
+
 
 def _scenario_dir() -> Path:
     return Path(str(resources.files("gamellm.games.trajectory") / "scenarios"))
@@ -85,7 +91,7 @@ def _road(data: Any) -> Road:
     if "walls" not in data:
         raise InputError("road.walls: missing (expected [y_low, y_high])")
     walls = _pair(data["walls"], "road.walls")
-    speed_limits = _pair(data.get("speed_limits", [0.0, 2.0]), "road.speed_limits")
+    speed_limits = _pair(data.get("speed_limits", list(DEFAULT_SPEED_LIMITS)), "road.speed_limits")
     for name, y in lanes.items():
         if not walls[0] < y < walls[1]:
             raise InputError(f"road.lanes.{name}: centre {y} lies outside road.walls {list(walls)}")
@@ -117,7 +123,7 @@ def _players(data: Any, road: Road) -> tuple[PlayerSpec, ...]:
         if not isinstance(x0, list | tuple) or len(x0) != 4:
             raise InputError(f"{where}.x0: expected 4 numbers [px, py, heading, speed], got {x0!r}")
         x0_vals = tuple(_number(v, f"{where}.x0[{j}]") for j, v in enumerate(x0))
-        radius = _number(item.get("radius", 0.08), f"{where}.radius", positive=True)
+        radius = _number(item.get("radius", DEFAULT_RADIUS), f"{where}.radius", positive=True)
         params = item.get("params", {}) or {}
         if not isinstance(params, dict):
             raise InputError(f"{where}.params: expected a mapping of parameter -> value")
@@ -169,11 +175,12 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         raise InputError("name: expected a string")
     dt = _number(data.get("dt"), "dt", positive=True)
     horizon = data.get("horizon")
-    if isinstance(horizon, bool) or not isinstance(horizon, int) or not 2 <= horizon <= 400:
+    lo, hi = HORIZON_RANGE
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or not lo <= horizon <= hi:
         raise InputError(
-            f"horizon: expected an integer number of knots in [2, 400], got {horizon!r}"
+            f"horizon: expected an integer number of knots in [{lo}, {hi}], got {horizon!r}"
         )
-    dynamics = data.get("dynamics", "unicycle")
+    dynamics = data.get("dynamics", DEFAULT_DYNAMICS)
 
     if dynamics not in DYNAMICS:
         raise InputError(f"dynamics: unknown model {dynamics!r} (known: {', '.join(DYNAMICS)})")

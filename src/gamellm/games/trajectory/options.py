@@ -44,17 +44,23 @@ class SolverOptions:
     between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
 
     @classmethod
+    def scenario_fields(cls) -> dict[str, int | float]:
+        """The options a scenario's ``solver`` section may set (the numeric ones), with their
+        defaults; each must be a positive number."""
+        defaults = cls()
+        return {
+            k: v
+            for k in cls.__dataclass_fields__
+            if isinstance(v := getattr(defaults, k), int | float) and not isinstance(v, bool)
+        }
+
+    @classmethod
     def from_mapping(cls, data: dict[str, Any] | None) -> SolverOptions:
         """Options from a scenario's ``solver`` section (unknown keys are an InputError)."""
         if not data:
             return cls()
         defaults = cls()
-        known = {
-            k
-            for k in cls.__dataclass_fields__
-            if isinstance(getattr(defaults, k), int | float)
-            and not isinstance(getattr(defaults, k), bool)
-        }
+        known = cls.scenario_fields()
         for key, value in data.items():
             if key not in known:
                 raise InputError(
