@@ -6,9 +6,19 @@ import math
 
 import numpy as np
 import pytest
+from jsonschema import Draft202012Validator
 
-from gamellm.design.tuning.expectations import Motion, check_expectation, parse_expectation
+from gamellm.design.tuning.expectations import (
+    CONDITION_NAMES,
+    SIDES,
+    Motion,
+    check_expectation,
+    expect_block_schema,
+    parse_expectation,
+)
 from gamellm.errors import InputError
+from gamellm.games.trajectory import list_scenarios, load_scenario
+from gamellm.schema_parts import DRAFT
 
 LANES = {"left": 0.1, "right": -0.1}
 PLAYERS = ["Red", "Green"]
@@ -105,3 +115,58 @@ def test_unsolved_game_fails_with_the_solver_message():
 def test_bad_expect_blocks_name_the_field(block, field):
     with pytest.raises(InputError, match=field.replace("[", r"\[").replace("]", r"\]")):
         parse_expectation(block, PLAYERS, LANES)
+
+
+EXPECT = Draft202012Validator({"$schema": DRAFT, **expect_block_schema()})
+
+
+def test_the_expect_schema_is_built_from_the_parser():
+    Draft202012Validator.check_schema({"$schema": DRAFT, **expect_block_schema()})
+    conditions = expect_block_schema()["anyOf"][0]["properties"]
+    assert tuple(conditions) == CONDITION_NAMES
+    assert conditions["overtake"]["required"] == ["who", "whom"]
+    assert conditions["overtake"]["properties"]["side"]["enum"] == list(SIDES)
+
+
+@pytest.mark.parametrize("name", [n for n in list_scenarios() if n.startswith("tune_")])
+def test_every_shipped_expect_block_passes_schema_and_parser(name):
+    scenario = load_scenario(name)
+    block = scenario.raw["expect"]
+    assert EXPECT.is_valid(block)
+    assert parse_expectation(block, scenario.players, scenario.road.lanes)
+
+
+@pytest.mark.parametrize(
+    "block",
+    [
+        None,
+        {},
+        [{"slows_down": {"who": "Green", "by": 0.1}}, {"slows_down": {"who": "Red"}}],
+        {"stays_in_lane": {"who": "Red"}, "keeps_speed": {"who": "Green", "tol": 0}},
+    ],
+)
+def test_accepted_expect_blocks_pass_both(block):
+    parse_expectation(block, PLAYERS, LANES)
+    assert EXPECT.is_valid(block)
+
+
+@pytest.mark.parametrize(
+    "block",
+    [
+        {"overtake": {"who": "Green"}},
+        {"overtake": {"who": "Green", "whom": "Red", "side": "up"}},
+        {"overtake": {"who": "Green", "whom": "Red", "speed": 1}},
+        {"fly": {"who": "Green"}},
+        {"slows_down": {"who": "Green", "by": -0.1}},
+        {"slows_down": {"who": "Green", "by": "much"}},
+        {"slows_down": "Green"},
+        [{"slows_down": {"who": "Green"}, "keeps_speed": {"who": "Red"}}],
+        [{}],
+        ["slows_down"],
+        "overtake",
+    ],
+)
+def test_structurally_bad_expect_blocks_fail_both(block):
+    with pytest.raises(InputError):
+        parse_expectation(block, PLAYERS, LANES)
+    assert not EXPECT.is_valid(block)

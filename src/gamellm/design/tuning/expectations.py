@@ -33,6 +33,7 @@ import numpy as np
 
 from gamellm.errors import InputError
 from gamellm.games.trajectory.behaviour import Pass, relative_pass
+from gamellm.schema_parts import check_described
 
 COLLISION_TOLERANCE = 1e-3
 SIDES = ("left", "right")
@@ -467,3 +468,73 @@ _DESCRIBE: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "slows_down": lambda a: f"{a['who']} slows down",
     "keeps_speed": lambda a: f"{a['who']} keeps its speed",
 }
+
+
+# ---------------------------------------------------------------------------------------------
+# The JSON Schema of `expect:` blocks (composed into the scenario schema by `gamellm.schemas`)
+
+_FIELD_DESCRIPTIONS: dict[str, str] = {
+    "who": "The player the condition is about (a player of the scenario).",
+    "whom": "The other player (a player of the scenario, not who).",
+    "of": "The other player (a player of the scenario, not who).",
+    "lane": "A lane of the scenario (stays_in_lane: default the lane who starts in).",
+    "side": "The side of the pass: left (larger y) or right; left out, either side.",
+    "by": "How far, in m/s, the lowest speed falls below the start at least (default 0.05).",
+    "tol": "How far, in m/s, the speed may leave its start (default 0.1).",
+}
+
+
+def _field_schema(key: str) -> dict[str, Any]:
+    if key in ("who", "whom", "of", "lane"):
+        schema: dict[str, Any] = {"type": "string"}
+    elif key == "side":
+        schema = {"type": "string", "enum": list(SIDES)}
+    else:
+        schema = {"type": "number", "minimum": 0}
+    return {"title": key, "description": _FIELD_DESCRIPTIONS[key], **schema}
+
+
+def condition_schemas() -> dict[str, dict[str, Any]]:
+    """Each condition's schema, from the parser's fields (`_FIELDS`) and descriptions."""
+    keys = {k for required, optional in _FIELDS.values() for k in (*required, *optional)}
+    check_described(keys, _FIELD_DESCRIPTIONS, "expect condition fields")
+    out: dict[str, dict[str, Any]] = {}
+    for name, (required, optional) in _FIELDS.items():
+        example = Condition(name, {k: k.upper() for k in required}).describe()
+        out[name] = {
+            "title": name,
+            "description": f"Holds when {example}.",
+            "type": "object",
+            "required": list(required),
+            "properties": {k: _field_schema(k) for k in (*required, *optional)},
+            "additionalProperties": False,
+        }
+    return out
+
+
+def expect_block_schema() -> dict[str, Any]:
+    """The schema of a scenario's `expect:` block: a mapping or a list of one-key mappings."""
+    conditions = condition_schemas()
+    one_each = {
+        "title": "conditions",
+        "description": "Condition name -> its fields; other names are refused.",
+        "type": "object",
+        "properties": conditions,
+        "additionalProperties": False,
+    }
+    return {
+        "title": "expect",
+        "description": "Conditions on the solved motion that gamellm tune --feedback auto "
+        "checks, besides a successful solve and no collision: a mapping condition -> fields, "
+        "or a list of one-condition mappings (to name a condition twice).",
+        "anyOf": [
+            one_each,
+            {
+                "title": "condition list",
+                "description": "Conditions one by one, each a mapping with exactly one key.",
+                "type": "array",
+                "items": {**one_each, "minProperties": 1, "maxProperties": 1},
+            },
+            {"type": "null"},
+        ],
+    }
