@@ -25,9 +25,11 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
+from gamellm.schema_parts import described, document
 
 RUN_FILE = "run.json"
 RUN_FORMAT = "gamellm.run/1"
+CREATED_FORMAT = "%Y-%m-%dT%H:%M:%SZ"  # UTC, for time.strftime
 
 
 def json_safe(value: Any) -> Any:
@@ -146,7 +148,7 @@ class RunFolder:
                     "format": RUN_FORMAT,
                     "kind": kind,
                     "arguments": arguments,
-                    "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    "created": time.strftime(CREATED_FORMAT, time.gmtime()),
                     "status": "running",
                     "message": "",
                     **(extra or {}),
@@ -190,3 +192,52 @@ class RunFolder:
     def update(self, **changes: Any) -> None:
         """Merge `changes` into run.json (status, message, counts ...)."""
         write_json(self.run_file, {**self.read(), **changes})
+
+
+def run_file_schema(kinds: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+    """The JSON Schema of `run.json`; `kinds` maps each kind of run to what its run.json adds
+    (the commands that own run folders sit above this module and pass their parts in)."""
+    kind: dict[str, Any] = {"type": "string"}
+    if kinds:
+        kind["enum"] = list(kinds)
+    body: dict[str, Any] = {
+        "type": "object",
+        "required": ["format", "kind", "arguments", "created", "status", "message"],
+        "properties": {
+            "format": described(
+                "format",
+                "The version of this layout; a resume refuses any other.",
+                {"const": RUN_FORMAT},
+            ),
+            "kind": described("kind", "Which command's run this is.", kind),
+            "arguments": described(
+                "arguments",
+                "The run's fingerprint: everything that changes its results. A resume must "
+                "repeat them.",
+                {"type": "object"},
+            ),
+            "created": described(
+                "created",
+                "When the run started, in UTC (YYYY-MM-DDTHH:MM:SSZ).",
+                {"type": "string", "pattern": r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z$"},
+            ),
+            "status": described(
+                "status", "running while the run goes on, then how it ended.", {"type": "string"}
+            ),
+            "message": described(
+                "message", "How it ended, in words (empty while running).", {"type": "string"}
+            ),
+        },
+    }
+    if kinds:
+        body["allOf"] = [
+            {"if": {"properties": {"kind": {"const": name}}}, "then": dict(part)}
+            for name, part in kinds.items()
+        ]
+    return document(
+        "run",
+        "Run folder record (run.json)",
+        "The first file of every run folder (gamellm poacher, transport, tune): what the run "
+        "is and how far it got. Commands add their own keys beside these.",
+        body,
+    )
