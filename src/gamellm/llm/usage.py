@@ -13,6 +13,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
+from gamellm.schema_parts import dataclass_properties, described
+
 STATS_KEYS: tuple[str, ...] = (
     "calls",
     "retries",
@@ -107,3 +109,32 @@ class LLMStats(Usage):
         """A copy of the totals now (for differences around a piece of work)."""
         with self._lock:
             return Usage(**{f.name: getattr(self, f.name) for f in fields(Usage)})
+
+
+USAGE_DESCRIPTIONS: dict[str, str] = {
+    "calls": "Requests for an answer (a re-prompt is a retry, not a call; cache hits count).",
+    "retries": "Re-prompts after an answer that did not validate.",
+    "failures": "Calls that ended without a valid answer.",
+    "prompt_tokens": "Prompt tokens spent (cache hits spend none).",
+    "completion_tokens": "Completion tokens spent (cache hits spend none).",
+    "latency_s": "Wall-clock seconds spent waiting for answers.",
+    "cached": "Calls answered from the cache (absent in records older than the cache count).",
+}
+
+
+def usage_schema(description: str = "What the model calls cost.") -> dict[str, Any]:
+    """JSON Schema of `Usage.as_dict()` (the `llm` object of the run files): its fields, each
+    a non-negative count; every one is written, `cached` only since it was counted."""
+    properties = dataclass_properties(Usage, USAGE_DESCRIPTIONS, defaults=False)
+    for prop in properties.values():
+        prop["minimum"] = 0
+    return described(
+        "llm",
+        description,
+        {
+            "type": "object",
+            "required": [name for name in properties if name != "cached"],
+            "properties": properties,
+            "additionalProperties": False,
+        },
+    )
