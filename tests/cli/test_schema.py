@@ -1,0 +1,86 @@
+"""`gamellm schema`: the list, one schema, every schema written to a folder, unknown names; and
+every registered schema is a valid draft 2020-12 schema with a title and a description on the
+document, every field and every definition."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from jsonschema import Draft202012Validator
+
+from gamellm.cli import main
+from gamellm.schema_parts import DRAFT, walk
+from gamellm.schemas import SCHEMAS, schema
+
+NAMES = [
+    "game",
+    "scenario",
+    "params",
+    "run",
+    "episode-record",
+    "decision-record",
+    "summary",
+    "tuning-round",
+]
+
+
+def test_every_format_is_registered():
+    assert list(SCHEMAS) == NAMES
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_each_schema_is_valid_and_described_throughout(name):
+    built = schema(name)
+    Draft202012Validator.check_schema(built)
+    assert built["$schema"] == DRAFT and built["$id"] == f"gamellm:{name}"
+    named = 0
+    for path, sub in walk(built):
+        parts = path.split("/")
+        if "if" in parts:  # the condition of a conditional part names no field
+            continue
+        if path == "#" or (len(parts) > 2 and parts[-2] in ("properties", "$defs")):
+            assert sub.get("title") and sub.get("description"), f"{name}: {path}"
+            named += 1
+    assert named > 3
+
+
+def test_the_scenario_schema_refines_expect_with_the_tuning_conditions():
+    expect = schema("scenario")["properties"]["expect"]
+    valid = Draft202012Validator({"$schema": DRAFT, **expect})
+    assert valid.is_valid({"overtake": {"who": "Green", "whom": "Red"}})
+    assert not valid.is_valid({"overtake": {"who": "Green"}})
+
+
+def test_the_list_names_every_format_once(capsys):
+    assert main(["schema"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in out] == NAMES
+    assert all(len(line.split(None, 1)) == 2 for line in out)
+
+
+def test_one_schema_is_printed_as_indented_json(capsys):
+    assert main(["schema", "scenario"]) == 0
+    text = capsys.readouterr().out
+    assert json.loads(text) == schema("scenario")
+    assert text.startswith('{\n  "$schema"')
+
+
+def test_out_writes_every_schema_or_the_one_named(tmp_path, capsys):
+    assert main(["schema", "--out", str(tmp_path / "all")]) == 0
+    written = sorted(p.name for p in (tmp_path / "all").iterdir())
+    assert written == sorted(f"{name}.schema.json" for name in NAMES)
+    for name in NAMES:
+        text = (tmp_path / "all" / f"{name}.schema.json").read_text(encoding="utf-8")
+        assert json.loads(text) == schema(name)
+    assert main(["schema", "game", "--out", str(tmp_path / "one")]) == 0
+    assert [p.name for p in (tmp_path / "one").iterdir()] == ["game.schema.json"]
+    assert capsys.readouterr().out == ""
+
+
+def test_an_unknown_name_is_exit_2_with_one_line(capsys):
+    assert main(["schema", "games"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and captured.out == ""
+    assert "'games'" in lines[0] and all(name in lines[0] for name in NAMES)
