@@ -68,7 +68,8 @@ html_theme = "furo"
 html_static_path = ["_static"]
 html_title = f"gamellm {release}"
 
-doctest_global_setup = """
+doctest_global_setup = f"""
 import os
 os.environ.setdefault("MPLBACKEND", "Agg")
+ROOT = {str(HERE.parent)!r}  # the repository root, for examples that live in the test suite
 """

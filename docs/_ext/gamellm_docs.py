@@ -175,7 +175,7 @@ class SchemaDirective(SphinxDirective):
             raise self.error(f"gamellm-schema: unknown format {name!r} (known: {known})")
         self.env.gamellm_schemas_documented = getattr(self.env, "gamellm_schemas_documented", set())
         self.env.gamellm_schemas_documented.add(name)
-        schema = schemas[name]()
+        schema = schemas[name].build()
         lines = []
         if schema.get("description"):
             lines += [_cell(schema["description"]), ""]
@@ -324,7 +324,9 @@ class RunDirective(SphinxDirective):
     """``gamellm-run``: each content line is a command, run in order in one scratch folder.
 
     ``:server:`` starts llama.cpp's OpenAI-compatible server on the embedded model for the
-    block and replaces ``$PORT`` in the commands with its port.
+    block and replaces ``$PORT`` in the commands with its port; ``:env: NAME=VALUE ...`` sets
+    environment variables (``{root}`` is the repository root); ``:image: PATH`` shows a figure
+    the commands wrote.
     """
 
     has_content = True
@@ -336,9 +338,12 @@ class RunDirective(SphinxDirective):
         "image": directives.unchanged,
         "alt": directives.unchanged,
         "server": directives.flag,
+        "env": directives.unchanged,
     }
 
     def run(self) -> list[nodes.Node]:
+        if self.env.app.builder.name == "doctest":  # the commands run once, in the HTML build
+            return []
         folder = _scratch(self.env.app)
         env = {
             **os.environ,
@@ -348,6 +353,11 @@ class RunDirective(SphinxDirective):
             "NO_COLOR": "1",
         }
         env.pop("GAMELLM_MODEL", None)
+        for item in self.options.get("env", "").split():
+            name, sep, value = item.partition("=")
+            if not sep:
+                raise self.error(f"gamellm-run: :env: expects NAME=VALUE, got {item!r}")
+            env[name] = value.replace("{root}", str(ROOT))
         server = _LlamaServer() if "server" in self.options else None
         try:
             port = server.start() if server is not None else None

@@ -1,7 +1,8 @@
 """Any OpenAI-compatible server (OpenAI, vLLM, Ollama, llama.cpp server, LM Studio) through the
 official `openai` SDK, with our own bounded retry policy (the SDK's is switched off).
 
-Schema enforcement dialects (GAMELLM_OPENAI_DIALECT or the `dialect` option):
+Schema enforcement dialects (GAMELLM_OPENAI_DIALECT or the `dialect` option)::
+
   json_schema  OpenAI / vLLM / Ollama: response_format={"type": "json_schema", ...}
   json_object  llama.cpp server: response_format={"type": "json_object", "schema": S}
   text         no enforcement: the schema goes into the prompt; validation + re-prompts remain
