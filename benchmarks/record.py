@@ -73,8 +73,10 @@ def main(argv: list[str]) -> int:
             if isinstance(value, dict):
                 lines.append(value)
     if process.returncode != 0:
-        print(f"record: {stamp['command']} exited {process.returncode}; nothing written",
-              file=sys.stderr)
+        print(
+            f"record: {stamp['command']} exited {process.returncode}; nothing written",
+            file=sys.stderr,
+        )
         return process.returncode
     stamp.update(load_after=_load(), seconds=round(time.perf_counter() - started, 1))
     RESULTS.mkdir(parents=True, exist_ok=True)
