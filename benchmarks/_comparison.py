@@ -198,3 +198,20 @@ def tied_lines(task: Task, rows: Sequence[Row], summaries: dict[str, dict[str, A
             tables=s["tables"],
             tied_cell_fraction=round(s["tied_cell_fraction"], 4),
         )
+
+
+def report(
+    task: Task, rows: Sequence[Row], results: dict[str, Any], **context: Any
+) -> dict[str, list[EpisodeRecord]]:
+    """Print the row lines, the tied-cell lines and the paired block of one run of `rows`;
+    return each row's records (renamed to the row) for further pairing."""
+    summaries, records = {}, {}
+    for row in rows:
+        if row.name not in results:
+            continue
+        summaries[row.name] = results[row.name].summaries[0].to_json()
+        records[row.name] = row_records(results[row.name], row)
+        emit(**row_line(task, row, summaries[row.name], **context))
+    tied_lines(task, rows, summaries)
+    paired_block(task, rows, records, **context)
+    return records

@@ -27,18 +27,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from _comparison import (
-    DEFAULT_MODELS,
-    Row,
-    bias_rows,
-    emit,
-    llm_rows,
-    paired_block,
-    row_line,
-    row_records,
-    run_rows,
-    tied_lines,
-)
+from _comparison import DEFAULT_MODELS, Row, bias_rows, emit, llm_rows, report, run_rows
 from gamellm.harness import play_episode, run_experiment
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -232,16 +221,7 @@ def _compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None
     results = run_rows(
         TASK, rows, episodes=n, seed=seed, out=out, workers=args.workers, only=args.only
     )
-    context = {"episodes": n, "seeds": [seed, seed + n - 1]}
-    summaries, records = {}, {}
-    for row in rows:
-        if row.name not in results:
-            continue
-        summaries[row.name] = results[row.name].summaries[0].to_json()
-        records[row.name] = row_records(results[row.name], row)
-        emit(**row_line(TASK, row, summaries[row.name], **context))
-    tied_lines(TASK, rows, summaries)
-    paired_block(TASK, rows, records, **context)
+    report(TASK, rows, results, episodes=n, seeds=[seed, seed + n - 1])
 
 
 def comparison(args: argparse.Namespace) -> None:

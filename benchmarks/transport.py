@@ -21,20 +21,10 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
-from _comparison import (
-    DEFAULT_MODELS,
-    Row,
-    bias_rows,
-    emit,
-    llm_rows,
-    paired_block,
-    row_line,
-    row_records,
-    run_rows,
-    tied_lines,
-)
+from _comparison import DEFAULT_MODELS, Row, bias_rows, llm_rows, paired_block, report, run_rows
 from gamellm.harness import play_episode
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -113,17 +103,10 @@ def compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
         results = run_rows(
             TASK, rows, episodes=count, seed=seed, out=out / split, options=options, only=args.only
         )
-        context = {"split": split, "episodes": count, "seed": seed}
-        summaries, records = {}, {}
-        for row in rows:
-            if row.name not in results:
-                continue
-            summaries[row.name] = results[row.name].summaries[0].to_json()
-            records[row.name] = row_records(results[row.name], row)
-            combined.setdefault(row.name, []).extend(row_records(results[row.name], row, offset))
-            emit(**row_line(TASK, row, summaries[row.name], **context))
-        tied_lines(TASK, rows, summaries)
-        paired_block(TASK, rows, records, **context)
+        records = report(TASK, rows, results, split=split, episodes=count, seed=seed)
+        for name, own in records.items():
+            shifted = [replace(r, episode=r.episode + offset) for r in own]
+            combined.setdefault(name, []).extend(shifted)
         offset += count
     paired_block(TASK, rows, combined, split="both", seed=seed)
 

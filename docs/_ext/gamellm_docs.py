@@ -20,12 +20,9 @@ import json
 import os
 import shlex
 import shutil
-import socket
 import subprocess
 import sys
 import tempfile
-import time
-import urllib.request
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -45,20 +42,9 @@ logger = logging.getLogger(__name__)
 
 
 def _commands() -> dict[str, argparse.ArgumentParser]:
-    """Every command and sub-command of `gamellm`, by its full name ('' is the top level)."""
-    from gamellm.cli import build_parser
+    from gamellm.cli import command_parsers
 
-    out: dict[str, argparse.ArgumentParser] = {}
-
-    def walk(parser: argparse.ArgumentParser, name: str) -> None:
-        out[name] = parser
-        for action in parser._actions:
-            if isinstance(action, argparse._SubParsersAction):
-                for sub_name, sub in action.choices.items():
-                    walk(sub, f"{name} {sub_name}".strip())
-
-    walk(build_parser(), "")
-    return out
+    return command_parsers()
 
 
 def _cell(text: str) -> str:
@@ -274,52 +260,6 @@ def _scratch(app: Sphinx) -> Path:
     return folder
 
 
-class _LlamaServer:
-    """llama-cpp-python's OpenAI-compatible server on the embedded model, on a free port."""
-
-    def __init__(self) -> None:
-        self.process: subprocess.Popen[bytes] | None = None
-
-    def start(self) -> int:
-        from gamellm.llm.backends.local import default_model_path
-
-        with socket.socket() as probe:
-            probe.bind(("127.0.0.1", 0))
-            port = int(probe.getsockname()[1])
-        self.process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "llama_cpp.server",
-                "--model",
-                str(default_model_path()),
-                "--host",
-                "127.0.0.1",
-                "--port",
-                str(port),
-                "--n_ctx",
-                "4096",
-            ],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/v1/models", timeout=2):
-                    return port
-            except OSError:
-                time.sleep(0.5)
-        self.stop()
-        raise RuntimeError("the llama.cpp server did not start within 120 s")
-
-    def stop(self) -> None:
-        if self.process is not None:
-            self.process.terminate()
-            self.process.wait(timeout=30)
-            self.process = None
-
-
 class RunDirective(SphinxDirective):
     """``gamellm-run``: each content line is a command, run in order in one scratch folder.
 
@@ -358,15 +298,15 @@ class RunDirective(SphinxDirective):
             if not sep:
                 raise self.error(f"gamellm-run: :env: expects NAME=VALUE, got {item!r}")
             env[name] = value.replace("{root}", str(ROOT))
-        server = _LlamaServer() if "server" in self.options else None
-        try:
-            port = server.start() if server is not None else None
-            if port is not None:
-                env["OPENAI_API_KEY"] = "dummy"
-            shown = self._run_all(folder, env, port)
-        finally:
-            if server is not None:
-                server.stop()
+        if "server" in self.options:
+            from gamellm.llm.serve import EmbeddedServer
+
+            env["OPENAI_API_KEY"] = "dummy"
+            server = EmbeddedServer(n_ctx=4096)
+            with server:
+                shown = self._run_all(folder, env, server.port)
+        else:
+            shown = self._run_all(folder, env, None)
         block = nodes.literal_block("\n".join(shown), "\n".join(shown))
         block["language"] = "console"
         out: list[nodes.Node] = [block]

@@ -6,21 +6,11 @@ import argparse
 
 import pytest
 
-from gamellm.cli import build_parser
+from gamellm.cli import build_parser, command_parsers
 
 
 def commands() -> dict[str, argparse.ArgumentParser]:
-    out: dict[str, argparse.ArgumentParser] = {}
-
-    def walk(parser: argparse.ArgumentParser, name: str) -> None:
-        out[name] = parser
-        for action in parser._actions:
-            if isinstance(action, argparse._SubParsersAction):
-                for sub_name, sub in action.choices.items():
-                    walk(sub, f"{name} {sub_name}".strip())
-
-    walk(build_parser(), "")
-    return out
+    return command_parsers()
 
 
 @pytest.mark.parametrize("name", sorted(commands()))

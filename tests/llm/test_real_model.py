@@ -3,15 +3,12 @@ serving it over HTTP to the openai backend, and the `gamellm llm check` command.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import socket
 import subprocess
 import sys
 import threading
 import time
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -19,7 +16,6 @@ import jsonschema
 import pytest
 
 from gamellm.llm import make_client
-from gamellm.llm.backends.local import default_model_path
 
 pytestmark = pytest.mark.slow
 
@@ -108,57 +104,13 @@ def test_embedded_model_is_shared_safely_between_threads():
     assert client.stats.as_dict()["calls"] == 2
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 @pytest.fixture
 def llama_server(tmp_path) -> Iterator[str]:
     """`python -m llama_cpp.server` with the embedded model on a free loopback port."""
-    port = _free_port()
-    log = (tmp_path / "server.log").open("w")
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "llama_cpp.server",
-            "--model",
-            str(default_model_path()),
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--n_ctx",
-            "2048",
-            "--n_threads",
-            "1",
-        ],
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}/v1"
-    try:
-        deadline = time.monotonic() + 90
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"llama_cpp.server exited: {(tmp_path / 'server.log').read_text()}")
-            with contextlib.suppress(OSError):
-                urllib.request.urlopen(url + "/models", timeout=2).close()
-                break
-            if time.monotonic() > deadline:
-                pytest.fail("llama_cpp.server did not start within 90 s")
-            time.sleep(0.3)
+    from gamellm.llm.serve import EmbeddedServer
+
+    with EmbeddedServer(log=tmp_path / "server.log", start_timeout_s=90) as url:
         yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
 
 
 def test_openai_backend_makes_a_structured_call_to_llama_cpp_server(llama_server, monkeypatch):
