@@ -4,7 +4,8 @@ Layout (every JSON file is written atomically, so an interrupted run leaves whol
 the start and resume rules are `gamellm.runfolder.RunFolder`'s, shared with every command):
 
     OUT/run.json                 what the run is (scenario, goal, tuner, model, seed ...) and status
-    OUT/history.json             every round's record, oldest first (what --resume reads)
+    OUT/history.json             every round's record, oldest first (what --resume reads); a
+                                 round a person corrected has `edit` {by, proposed, changes}
     OUT/params_evolution.png     the weights over rounds, log scale (paper Figure 3, right)
     OUT/transcript.jsonl         every model call (written by the LLM layer)
     OUT/round_NN/description.txt stage-1 motion description (LLM tuner)
@@ -44,13 +45,19 @@ class RoundRecord:
     decision: str | None = None  # "accept", "retry" or "stop"
     llm: dict[str, Any] = field(default_factory=dict)  # tokens, retries, latency of the calls
     timing: dict[str, Any] = field(default_factory=dict)  # seconds: whole round, solve + files
+    # A person's correction of the proposed values: {by, proposed, changes}; None if unedited.
+    edit: dict[str, Any] | None = None
 
     @property
     def expectation_met(self) -> bool:
         return bool(self.check and self.check.get("ok"))
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The history.json entry (no `edit` key for a round nobody edited)."""
+        data = asdict(self)
+        if data["edit"] is None:
+            del data["edit"]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RoundRecord:
