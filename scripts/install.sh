@@ -13,4 +13,4 @@ if ! .venv/bin/python -c "import llama_cpp, sys; sys.exit(llama_cpp.__version__ 
   CMAKE_ARGS="-DGGML_NATIVE=OFF -DGGML_AVX=ON -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=ON -DGGML_BMI2=ON -DLLAVA_BUILD=OFF" \
     .venv/bin/python -m pip install --quiet --no-cache-dir "llama-cpp-python[server]==$LLAMA_VERSION"
 fi
-.venv/bin/python -m pip install --quiet -e ".[${GAMELLM_EXTRAS:-test,gambit}]"
+.venv/bin/python -m pip install --quiet -e ".[${GAMELLM_EXTRAS:-test,gambit,studio}]"

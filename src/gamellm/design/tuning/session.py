@@ -106,6 +106,7 @@ class TuningSession:
         self._game: Any = None
         self._warm: Any = None  # the last solved result, for warm-started retries
         self._undrawn: tuple[RoundRecord, Any] | None = None
+        self._evolution_due: int | None = None  # rounds params_evolution.png must show
         self._proposed_s = self._proposed_cpu = 0.0
         if resume and stored.get("status") in FINAL_STATUSES:
             self._finish(stored["status"], stored.get("message", ""))
@@ -147,7 +148,7 @@ class TuningSession:
         budget or server ran out): the run then ends "failed" and `result` says why, every
         finished round staying on disk."""
         if not self.can_propose:
-            raise InputError(self._why_not())
+            raise InputError(self.why_not())
         number = len(self.records) + 1
         started, cpu = time.perf_counter(), time.process_time()
         try:
@@ -170,7 +171,7 @@ class TuningSession:
         """Solve with the proposal, summarise, check and write the round; `draw=False` leaves
         its trajectory plot to `draw()` (done at the latest before its feedback)."""
         if not self.can_propose:
-            raise InputError(self._why_not())
+            raise InputError(self.why_not())
         started, cpu = time.perf_counter(), time.process_time()
         record, motion = self._solve(len(self.records) + 1, proposal)
         self.records.append(record)
@@ -184,9 +185,10 @@ class TuningSession:
         self.run.write_history(self.records)
         return record
 
-    def edit(self, params: Any, *, by: str = "person") -> RoundRecord:
+    def edit(self, params: Any, *, by: str = "person", draw: bool = True) -> RoundRecord:
         """Replay the waiting round with corrected parameters (ValueError naming the player and
-        field when they fail the tuner's schema and bounds); recorded as `by`'s edit."""
+        field when they fail the tuner's schema and bounds); recorded as `by`'s edit.
+        `draw=False` leaves the new trajectory plot to `draw()`."""
         record = self.pending
         if record is None or self.result is not None:
             raise InputError("edit: no round waits for feedback; design one first")
@@ -202,12 +204,17 @@ class TuningSession:
         replay.timing["cpu_s"] = round(time.process_time() - cpu, 4)
         self.records[-1] = replay
         self._undrawn = (replay, motion)
-        self.draw()
+        if draw:
+            self.draw()
         self.run.write_history(self.records)
         return replay
 
     def draw(self) -> None:
-        """Write the trajectory plot of the last played round, if not done yet."""
+        """Write the plots not drawn yet: the last round's trajectories, the evolution plot."""
+        if self._evolution_due is not None:
+            judged = self.records[: self._evolution_due]
+            self._evolution_due = None
+            plot_param_evolution(self.scenario, [r.params for r in judged], self.run.evolution_plot)
         if self._undrawn is None:
             return
         record, motion = self._undrawn
@@ -226,9 +233,9 @@ class TuningSession:
             record.timing.get("solve_and_write_s", 0.0) + spent, 4
         )
 
-    def give_feedback(self, verdict: Feedback) -> TuneResult | None:
-        """Record the verdict on the waiting round and redraw the evolution plot; the run's
-        result when it ends here (accepted, stopped, or a retry past the round cap)."""
+    def give_feedback(self, verdict: Feedback, *, draw: bool = True) -> TuneResult | None:
+        """Record the verdict on the waiting round and redraw the evolution plot (`draw=False`
+        leaves it to `draw()`); the run's result when it ends here (accepted or stopped)."""
         record = self.pending
         if record is None or self.result is not None:
             raise InputError("feedback: no round waits for feedback")
@@ -240,9 +247,9 @@ class TuningSession:
         record.decision, record.feedback = verdict.decision, verdict.text
         self.run.write_feedback(record)
         self.run.write_history(self.records)
-        plot_param_evolution(
-            self.scenario, [r.params for r in self.records], self.run.evolution_plot
-        )
+        self._evolution_due = len(self.records)
+        if draw:
+            self.draw()
         self.tuner.observe(record)
         if verdict.decision == ACCEPT:
             status = "met" if record.expectation_met else "accepted"
@@ -259,7 +266,8 @@ class TuningSession:
 
     # --- internals -------------------------------------------------------------------------
 
-    def _why_not(self) -> str:
+    def why_not(self) -> str:
+        """Why no round can be proposed now (the run ended, a round waits, the cap)."""
         if self.result is not None:
             return f"the run has ended ({self.result.status}): {self.result.message}"
         pending = self.pending
