@@ -8,7 +8,7 @@ without run.json. Files inside a run are resolved the same way and by allowed su
 
 from __future__ import annotations
 
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 
 from gamellm.runfolder import RUN_FILE
 from gamellm.studio.errors import not_found
@@ -17,8 +17,8 @@ from gamellm.studio.errors import not_found
 def _parts(relative: str, what: str) -> tuple[str, ...]:
     if not relative or "\\" in relative or "\x00" in relative or relative.startswith("/"):
         raise not_found(what)
-    parts = PurePosixPath(relative).parts
-    if not parts or any(p in ("..", ".", "") or ":" in p for p in parts):
+    parts = tuple(relative.split("/"))
+    if any(p in ("..", ".", "") or ":" in p for p in parts):
         raise not_found(what)
     return parts
 

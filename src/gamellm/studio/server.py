@@ -3,6 +3,7 @@ open a browser if asked, stop cleanly on Ctrl-C (uvicorn finishes the requests i
 
 from __future__ import annotations
 
+import signal
 import socket
 import sys
 import threading
@@ -59,7 +60,20 @@ def serve(config: StudioConfig, *, open_browser: bool = False, out: TextIO = sys
     print(f"runs from {config.runs}; Ctrl-C stops the server", file=sys.stderr, flush=True)
     if open_browser:
         threading.Thread(target=_open_when_up, args=(server, url), daemon=True).start()
-    server.run(sockets=[sock])
+    # uvicorn shuts down on SIGINT/SIGTERM, then re-raises the signal: SIGTERM is made a
+    # KeyboardInterrupt too, and either one ends `serve` normally once the server has stopped.
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        server.run(sockets=[sock])
+    except KeyboardInterrupt:
+        pass
+    finally:
+        sock.close()
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def _open_when_up(server: uvicorn.Server, url: str) -> None:

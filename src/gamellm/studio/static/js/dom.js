@@ -1,5 +1,5 @@
 // Building the page from data without ever parsing data as HTML: every string becomes a text
-// node or an attribute value; there is no innerHTML anywhere in the studio.
+// node or an attribute value; no markup is ever assigned from a string anywhere in the studio.
 
 const SVG_NS = 'http://www.w3.org/2000/svg';
 

@@ -1,0 +1,96 @@
+"""Shared pieces of the studio tests: scripted model replies, a model factory, waiting helpers."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from starlette.testclient import TestClient
+
+from gamellm.llm import make_client
+from gamellm.studio import StudioConfig, create_app
+
+SCENARIO = "tune_force_overtake"
+BASE_URL = "http://127.0.0.1:8765"
+
+
+def motion_reply(green_lane: str = "left") -> str:
+    car = {
+        "speed": 0.6,
+        "lane": "left",
+        "lane_keeping": "very reluctant",
+        "speed_keeping": "must hold",
+        "heading": "mostly",
+    }
+    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
+    return json.dumps({"Red": car, "Green": green})
+
+
+def params_reply(green_lane: str = "left", **green_extra: object) -> str:
+    red = {"target_speed": 0.6, "target_lane": "left", "w_speed": 1.0, "w_lane": 1.0}
+    green = {"target_speed": 0.9, "target_lane": green_lane, "w_speed": 1.0, "w_lane": 1.0}
+    return json.dumps(
+        {"Red": {**red, "w_heading": 0.5}, "Green": {**green, "w_heading": 0.5, **green_extra}}
+    )
+
+
+def round_replies(*lanes: str) -> list[str]:
+    """Stage 1 and stage 2 replies for one round per lane given (Green's target lane)."""
+    return [reply for lane in lanes for reply in (motion_reply(lane), params_reply(lane))]
+
+
+class ScriptedModels:
+    """The studio's client factory in tests: each new run gets the next queued script."""
+
+    def __init__(self) -> None:
+        self.scripts: list[list[Any]] = []
+        self.clients: list[Any] = []
+
+    def queue(self, replies: list[Any]) -> None:
+        self.scripts.append(list(replies))
+
+    def __call__(self, spec: str | None, run_dir: Path) -> Any:
+        replies = self.scripts.pop(0) if self.scripts else []
+        client = make_client(
+            "scripted", replies=replies, transcript_path=str(run_dir / "transcript.jsonl")
+        )
+        self.clients.append(client)
+        return client
+
+
+def studio_client(runs: Path, models: ScriptedModels, **config: Any) -> TestClient:
+    """A test client of a studio over `runs` whose model is the scripted double."""
+    settings: dict[str, Any] = {"model": "scripted", "client_factory": models, **config}
+    app = create_app(StudioConfig(runs=runs, **settings))
+    return TestClient(app, base_url=BASE_URL)
+
+
+def settle(client: TestClient, view: dict[str, Any], timeout: float = 90.0) -> dict[str, Any]:
+    """Long-poll a tuning session until its job has finished; the final view."""
+    deadline = time.monotonic() + timeout
+    while view["busy"]:
+        assert time.monotonic() < deadline, f"still busy: {view['busy']}"
+        answer = client.get(
+            f"/api/tuning/{view['id']}", params={"since": view["version"], "wait": 5}
+        )
+        assert answer.status_code == 200, answer.text
+        view = answer.json()
+    return view
+
+
+def act(client: TestClient, view: dict[str, Any], action: str, body: dict[str, Any]) -> dict:
+    """POST one action (design, edit, feedback) and wait for it to finish."""
+    answer = client.post(f"/api/tuning/{view['id']}/{action}", json=body)
+    assert answer.status_code == 202, answer.text
+    return settle(client, answer.json())
+
+
+def strip_volatile(record: dict[str, Any]) -> dict[str, Any]:
+    """A history entry without what differs between two identical runs (timings)."""
+    out = json.loads(json.dumps(record))
+    out.pop("timing", None)
+    out.get("solve", {}).pop("solve_ms", None)
+    out.get("llm", {}).pop("latency_s", None)
+    return out

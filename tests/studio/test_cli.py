@@ -1,0 +1,133 @@
+"""`gamellm studio`: starts, prints its URL, serves, stops cleanly on Ctrl-C; bad flags exit 2."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+import gamellm.studio.server as server
+from gamellm.cli import main
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_the_command_serves_and_stops_cleanly_on_ctrl_c(tmp_path, stop):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    src = Path(__file__).resolve().parents[2] / "src"
+    env["PYTHONPATH"] = os.pathsep.join([str(src), env.get("PYTHONPATH", "")])
+    command = [sys.executable, "-c", "import sys; from gamellm.cli import main; sys.exit(main())"]
+    process = subprocess.Popen(
+        [*command, "studio", "--runs", str(tmp_path / "r"), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        line = process.stdout.readline()
+        assert line.startswith("gamellm studio: http://127.0.0.1:"), line
+        url = line.split(": ", 1)[1].strip()
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200 and b"gamellm studio" in page.read()
+        with urllib.request.urlopen(url + "api/runs", timeout=10) as listing:
+            assert b'"runs":[]' in listing.read()
+        process.send_signal(stop)
+        code = process.wait(timeout=20)
+        err = process.stderr.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert code == 0, err
+    assert "stopped" in err and "Traceback" not in err
+    assert (tmp_path / "r").is_dir()
+
+
+def test_a_non_loopback_host_gets_a_token(monkeypatch, tmp_path, capsys):
+    seen = {}
+    monkeypatch.setattr(server, "serve", lambda config, open_browser=False: seen.update(c=config))
+    assert main(["studio", "--runs", str(tmp_path), "--host", "0.0.0.0"]) == 0
+    config = seen["c"]
+    assert config.token and len(config.token) >= 16 and config.allowed_hosts is None
+    assert config.token in capsys.readouterr().err
+    assert (
+        main(["studio", "--runs", str(tmp_path), "--host", "0.0.0.0", "--token", "abcdefgh1"]) == 0
+    )
+    assert seen["c"].token == "abcdefgh1"
+    assert main(["studio", "--runs", str(tmp_path)]) == 0
+    assert seen["c"].token is None and "127.0.0.1" in seen["c"].allowed_hosts
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [(["--model", "nonsense:x"], "unknown backend"), (["--token", "short"], "at least 8")],
+)
+def test_bad_flags_exit_2_with_one_line(tmp_path, capsys, args, words):
+    assert main(["studio", "--runs", str(tmp_path), *args]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_port_out_of_range_is_a_usage_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["studio", "--runs", str(tmp_path), "--port", "70000"])
+    assert stop.value.code == 2 and "65535" in capsys.readouterr().err
+
+
+def test_a_busy_port_is_one_line(tmp_path, capsys):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        assert main(["studio", "--runs", str(tmp_path), "--port", str(port)]) == 2
+    err = capsys.readouterr().err
+    assert f"--port {port}: cannot listen" in err and "Traceback" not in err
+
+
+def test_runs_must_be_a_folder(tmp_path, capsys):
+    afile = tmp_path / "file"
+    afile.write_text("")
+    assert main(["studio", "--runs", str(afile)]) == 2
+    assert "not a folder" in capsys.readouterr().err
+
+
+def test_missing_extra_is_named(monkeypatch, tmp_path, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "uvicorn" else real(name, *a)
+    )
+    assert main(["studio", "--runs", str(tmp_path)]) == 2
+    assert "gamellm[studio]" in capsys.readouterr().err
+
+
+def test_serve_prints_the_url_it_listens_on(monkeypatch, tmp_path):
+    from io import StringIO
+
+    from gamellm.studio import StudioConfig
+
+    ran = {}
+
+    class FakeServer:
+        started = True
+
+        def __init__(self, config):
+            ran["config"] = config
+
+        def run(self, sockets):
+            ran["port"] = sockets[0].getsockname()[1]
+            sockets[0].close()
+
+    monkeypatch.setattr(server.uvicorn, "Server", FakeServer)
+    out = StringIO()
+    started = time.monotonic()
+    server.serve(StudioConfig(runs=tmp_path, port=0), out=out)
+    assert out.getvalue() == f"gamellm studio: http://127.0.0.1:{ran['port']}/\n"
+    assert time.monotonic() - started < 10
