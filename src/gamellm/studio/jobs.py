@@ -64,6 +64,7 @@ def _design(live: LiveRun, progress: Progress) -> None:
     progress.set("solving the game")
     session.play(proposal, draw=False)
     live.publish()  # the page draws the round now
+    live.await_delivery()
     progress.set("drawing the round's figure")
     session.draw()
     session.run.write_history(session.records)
@@ -88,6 +89,7 @@ def _edit(live: LiveRun, params: dict[str, Any], progress: Progress) -> None:
     session = live.session
     session.edit(params, by="person", draw=False)
     live.publish()
+    live.await_delivery()
     progress.set("drawing the round's figure")
     session.draw()
     session.run.write_history(session.records)

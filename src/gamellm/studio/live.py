@@ -2,14 +2,17 @@
 
 A job (design, edit, feedback) runs in its own thread, one at a time per run; request handlers
 never touch the `TuningSession` while it works. They read the view the job last published (a
-JSON copy of the rounds, made under the lock) plus the job's progress. Every change bumps
-`version`, and `wait` returns as soon as the version passes the one the page has (long poll),
-so the page hears of a finished round within a few milliseconds and never blocks.
+JSON copy of the rounds and the last round's trajectories, made under the lock) plus the job's
+progress. Every change bumps `version` and wakes the long polls waiting in `wait`, so the page
+hears of a finished round at once and never blocks. A job that has just published a round
+waits briefly (`await_delivery`) until a page has received it before drawing the PNGs, because
+matplotlib holds the interpreter while it draws and would delay the answer.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import logging
 import threading
@@ -24,10 +27,11 @@ from gamellm.games.trajectory.scenario import Scenario
 from gamellm.runfolder import json_safe
 from gamellm.studio.errors import StudioError
 from gamellm.studio.progress import Progress, ProgressClient
+from gamellm.studio.runs import round_motion
 from gamellm.studio.scenarios import UPLOAD_NAME, scene_view
 
 log = logging.getLogger("gamellm.studio")
-POLL_S = 0.02
+DELIVERY_WAIT_S = 0.3  # at most this long a job waits for a page to take a new round
 
 
 @dataclass
@@ -46,8 +50,12 @@ class LiveRun:
     error: str | None = None
     lock: threading.RLock = field(default_factory=threading.RLock)
     _records: list[dict[str, Any]] = field(default_factory=list)
+    _motion: dict[str, Any] | None = None  # the last round's trajectories
     _scene: dict[str, Any] = field(default_factory=dict)
     _yaml: str | None = None  # an uploaded scenario's text (None for a shipped one)
+    _waiters: set[tuple[asyncio.AbstractEventLoop, asyncio.Event]] = field(default_factory=set)
+    _published: int = 0  # the version that carried the last round
+    _delivered: threading.Event = field(default_factory=threading.Event)
 
     def __post_init__(self) -> None:
         self._scene = scene_view(self.scenario)
@@ -71,7 +79,7 @@ class LiveRun:
             self.progress, self.error = progress, None
             if self.client is not None:
                 self.client.progress = progress
-            self.version += 1
+        self.bump()
         thread = threading.Thread(
             target=self._run, args=(work, progress), name=f"studio-{job}", daemon=True
         )
@@ -92,22 +100,43 @@ class LiveRun:
                     self.client.progress = None
             self.publish()
 
+    def await_delivery(self) -> None:
+        """Wait (briefly) until a page has received the round published last."""
+        self._delivered.wait(DELIVERY_WAIT_S)
+
     # --- the view ------------------------------------------------------------------------
 
     def bump(self) -> None:
+        """Something changed: a new version, and every long poll wakes up."""
         with self.lock:
             self.version += 1
+            waiters = list(self._waiters)
+        for loop, event in waiters:
+            with contextlib.suppress(RuntimeError):  # that request's loop has closed
+                loop.call_soon_threadsafe(event.set)
 
     def publish(self) -> None:
         """Copy the session's rounds for readers (called by the job's thread between steps)."""
-        records = json.loads(json.dumps(json_safe([r.as_dict() for r in self.session.records])))
+        session_records = self.session.records
+        records = json.loads(json.dumps(json_safe([r.as_dict() for r in session_records])))
+        last = records[-1] if records else None
+        motion = self._motion
+        if last is not None and (motion is None or motion.get("key") != _key(last)):
+            motion = round_motion(self.folder, last["round"])
+            if motion is not None:
+                motion["key"] = _key(last)
         with self.lock:
-            self._records = records
-            self.version += 1
+            if records != self._records:
+                self._delivered.clear()
+                self._published = self.version + 1  # the version `bump` is about to make
+            self._records, self._motion = records, motion if last is not None else None
+        self.bump()
 
-    def view(self) -> dict[str, Any]:
-        """What the tuning page shows: scenario, settings, rounds, state, progress."""
+    def view(self, known: int | None = None) -> dict[str, Any]:
+        """What the tuning page shows: scenario, settings, rounds, state, progress. A reader
+        that already has the rounds of `records_version` (`known`) gets them as null."""
         with self.lock:
+            same = known is not None and known == self._published
             session = self.session
             result = session.result
             pending = session.pending
@@ -118,7 +147,7 @@ class LiveRun:
             return {
                 "id": self.id,
                 "path": self.path,
-                "scenario": self._scene,
+                "scenario": None if same else self._scene,
                 "scenario_yaml": self._yaml,
                 "goal": session.goal,
                 **self.settings,
@@ -126,7 +155,9 @@ class LiveRun:
                 "status": result.status if result is not None else "running",
                 "message": result.message if result is not None else "",
                 "success": result.success if result is not None else None,
-                "records": self._records,
+                "records": None if same else self._records,
+                "motion": None if same else self._motion,
+                "records_version": self._published,
                 "pending": pending.round if pending is not None and not self.busy else None,
                 "can_design": can_design,
                 "can_feedback": pending is not None and not self.busy and result is None,
@@ -135,9 +166,33 @@ class LiveRun:
                 "version": self.version,
             }
 
-    async def wait(self, since: int, timeout_s: float) -> dict[str, Any]:
+    async def wait(self, since: int, timeout_s: float, known: int | None = None) -> dict[str, Any]:
         """The view once `version` passes `since`, or after `timeout_s` (long poll)."""
+        loop = asyncio.get_running_loop()
+        event = asyncio.Event()
+        entry = (loop, event)
         deadline = time.monotonic() + max(0.0, timeout_s)
-        while self.version <= since and time.monotonic() < deadline:
-            await asyncio.sleep(POLL_S)
-        return self.view()
+        with self.lock:
+            self._waiters.add(entry)
+        try:
+            while True:
+                event.clear()  # before the check: a bump after it sets the event again
+                remaining = deadline - time.monotonic()
+                if self.version > since or remaining <= 0:
+                    break
+                try:
+                    await asyncio.wait_for(event.wait(), remaining)
+                except TimeoutError:
+                    break
+        finally:
+            with self.lock:
+                self._waiters.discard(entry)
+        view = self.view(known)
+        if view["version"] >= self._published:
+            self._delivered.set()
+        return view
+
+
+def _key(record: dict[str, Any]) -> str:
+    """What tells one played round from another (an edit replays the same round number)."""
+    return json.dumps([record["round"], record["params"], record["solve"].get("solve_ms")])

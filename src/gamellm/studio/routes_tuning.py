@@ -73,8 +73,9 @@ def router(sessions: Sessions) -> APIRouter:
         ident: str,
         since: int = Query(default=-1, ge=-1),
         wait: float = Query(default=0.0, ge=0.0, le=MAX_WAIT_S),
+        known: int | None = Query(default=None, ge=0),
     ) -> dict[str, Any]:
-        return await sessions.get(ident).wait(since, wait)
+        return await sessions.get(ident).wait(since, wait, known)
 
     @api.post("/tuning/{ident}/design", status_code=202)
     def design(ident: str, body: Design) -> dict[str, Any]:

@@ -50,12 +50,9 @@ export function evolutionChart(svg, players, paramsPerRound) {
     return;
   }
   const values = paramsPerRound.flatMap((p) => keys.map(([pl, n]) => (p[pl] || {})[n])).filter((v) => v > 0);
-  let lo = Math.floor(Math.log10(Math.min(...values)));
-  let hi = Math.ceil(Math.log10(Math.max(...values)));
-  if (hi === lo) {
-    lo -= 1;
-    hi += 1;
-  }
+  // whole decades, with room above the tallest bar
+  const lo = Math.floor(Math.log10(Math.min(...values)));
+  const hi = Math.max(Math.floor(Math.log10(Math.max(...values))) + 1, lo + 2);
   const y = (v) => top + ((hi - Math.log10(v)) / (hi - lo)) * (H - top - bottom);
   for (let e = lo; e <= hi; e += 1) {
     svg.appendChild(s('line', { class: 'grid', x1: left, x2: W - right, y1: y(10 ** e), y2: y(10 ** e) }));

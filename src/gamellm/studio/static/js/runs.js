@@ -300,13 +300,16 @@ function decisionView(d) {
     ),
   );
   if (d.error) box.appendChild(h('p', { class: 'message' }, `This decision failed: ${d.error}`));
-  box.appendChild(h('h4', {}, 'Scene'));
-  box.appendChild(h('pre', { class: 'scene', id: 'scene-text' }, d.scene || ''));
+  const left = h('div', { class: 'decision-text' });
+  const right = h('div', { class: 'decision-table' });
+  box.appendChild(h('div', { class: 'decision-grid' }, left, right));
+  left.appendChild(h('h4', {}, 'Scene'));
+  left.appendChild(h('pre', { class: 'scene', id: 'scene-text' }, d.scene || ''));
   if (d.objective) {
-    box.appendChild(h('h4', {}, 'Objective'));
-    box.appendChild(h('p', { class: 'objective' }, d.objective));
+    left.appendChild(h('h4', {}, 'Objective'));
+    left.appendChild(h('p', { class: 'objective' }, d.objective));
   }
-  box.appendChild(h('h4', {}, 'Options as shown'));
+  left.appendChild(h('h4', {}, 'Options as shown'));
   const optionTables = h('div', { class: 'options' });
   for (const player of players) {
     const chosen = d.chosen ? d.chosen[player] : null;
@@ -319,9 +322,9 @@ function decisionView(d) {
       ),
     );
   }
-  box.appendChild(optionTables);
+  left.appendChild(optionTables);
   if (d.table && players.length >= 2) {
-    box.appendChild(h('h4', {}, 'Designed scores'));
+    right.appendChild(h('h4', {}, 'Designed scores (the chosen joint action outlined)'));
     const maps = h('div', { class: 'heatmaps', id: 'heatmaps' });
     const owners = sameTables(d.table) ? [[null, Object.values(d.table)[0]]] : Object.entries(d.table);
     for (const [owner, nested] of owners) {
@@ -333,10 +336,10 @@ function decisionView(d) {
         maps.appendChild(heatmap({ title, rowPlayer: slice.p0, colPlayer: slice.p1, rows: d.options[slice.p0], cols: d.options[slice.p1], matrix: slice.matrix, chosen }));
       }
     }
-    box.appendChild(maps);
+    right.appendChild(maps);
   }
-  box.appendChild(h('h4', {}, `The model's answer${(d.answers || []).length === 1 ? '' : 's'} (raw text)`));
-  for (const answer of d.answers || []) box.appendChild(h('pre', { class: 'answer' }, answer));
+  right.appendChild(h('h4', {}, `The model's answer${(d.answers || []).length === 1 ? '' : 's'} (raw text)`));
+  for (const answer of d.answers || []) right.appendChild(h('pre', { class: 'answer' }, answer));
   return box;
 }
 

@@ -181,7 +181,8 @@ async function follow() {
   state.following = true;
   try {
     while (state.live && state.live.busy) {
-      const view = await api(withQuery(`/api/tuning/${state.live.id}`, { since: state.live.version, wait: WAIT_S }));
+      const { id, version, records_version: known } = state.live;
+      const view = await api(withQuery(`/api/tuning/${id}`, { since: version, wait: WAIT_S, known }));
       setLive(view);
     }
   } catch (error) {
@@ -228,35 +229,52 @@ function fillForm(view) {
 
 // ---------------------------------------------------------------- rendering a session view
 
-function setLive(view) {
+function setLive(incoming) {
+  // A view without rounds (null) means "the rounds you have": keep them.
+  const previous = state.live;
+  const view = { ...incoming };
+  const sameRun = previous && previous.id === view.id;
+  if (view.records === null && sameRun) {
+    view.records = previous.records;
+    view.motion = previous.motion;
+    view.scenario = previous.scenario;
+  }
+  const roundsChanged = !sameRun || previous.records_version !== view.records_version || !previous.records;
   state.live = view;
   state.scene = view.scenario;
   renderProgress();
   renderRun();
-  const records = view.records;
-  const last = records[records.length - 1];
-  const key = last ? `${records.length}:${JSON.stringify(last.params)}:${last.solve.solve_ms}` : '';
-  if (key !== state.lastKey) {
-    state.lastKey = key;
-    state.shownRound = last ? last.round : null;
-    renderRound();
-  } else if (!last) {
-    road.setScene(view.scenario);
+  if (roundsChanged) {
+    const records = view.records;
+    const last = records[records.length - 1];
+    const key = last ? `${records.length}:${JSON.stringify(last.params)}:${last.solve.solve_ms}` : '';
+    if (key !== state.lastKey) {
+      state.lastKey = key;
+      state.shownRound = last ? last.round : null;
+      renderRound();
+    } else if (!last) {
+      road.setScene(view.scenario);
+    }
+    evolutionChart(el('evolution'), view.scenario.players.map((p) => p.name), records.map((r) => r.params));
   }
   renderControls();
-  evolutionChart(el('evolution'), view.scenario.players.map((p) => p.name), records.map((r) => r.params));
 }
 
 function renderProgress() {
+  // One status line, always in its place (the page does not shift when a job ends).
   const live = state.live;
   const node = el('progress');
   if (state.timer) clearInterval(state.timer);
   state.timer = null;
   if (!live || !live.busy) {
-    show(node, false);
+    node.classList.remove('busy');
+    node.dataset.busy = 'false';
+    setText(node, idleText(live));
     showMessage(live && live.error ? live.error : '');
     return;
   }
+  node.classList.add('busy');
+  node.dataset.busy = 'true';
   const received = performance.now();
   const paint = () => {
     const b = live.busy;
@@ -265,8 +283,16 @@ function renderProgress() {
     setText(node, `Round ${live.records.length + (b.job === 'edit' ? 0 : 1)} · ${b.stage} · ${seconds.toFixed(1)} s${tokens}`);
   };
   paint();
-  show(node, true);
   state.timer = setInterval(paint, 100);
+}
+
+function idleText(live) {
+  if (!live) return 'Ready: pick a scenario, state the goal, then Design.';
+  if (live.pending) return `Round ${live.pending} is ready: correct a value, give feedback, or accept.`;
+  if (live.status === 'running') return 'Ready: Design plays the next round.';
+  if (live.status === 'exhausted') return 'The round cap is reached: raise it and Design to go on.';
+  if (live.status === 'failed') return 'The last round failed (see the message): Design tries again.';
+  return `The run has ended: ${live.status}. Design starts a new run.`;
 }
 
 function renderRun() {
@@ -328,6 +354,10 @@ async function renderRound() {
   renderCheck(record);
   renderParams(record);
   const key = `${record.round}:${JSON.stringify(record.params)}:${s.solve_ms}`;
+  const sent = live.motion; // the server sends the last round's trajectories with the view
+  if (sent && sent.round === record.round && record === live.records[live.records.length - 1]) {
+    state.motions.set(key, sent);
+  }
   let motion = state.motions.get(key);
   if (!motion) {
     try {
@@ -342,8 +372,13 @@ async function renderRound() {
   road.setMotion(motion);
   el('road').dataset.round = String(record.round);
   if (state.clicked !== null) {
-    document.body.dataset.drawMs = String(Math.round(performance.now() - state.clicked));
+    // Design (or feedback, or an edit) to the round on screen: measured after the next frame.
+    const clicked = state.clicked;
     state.clicked = null;
+    requestAnimationFrame(() => {
+      document.body.dataset.drawMs = String(Math.round(performance.now() - clicked));
+      document.body.dataset.drawnRound = String(record.round);
+    });
   }
 }
 

@@ -1,0 +1,370 @@
+"""The studio in a real headless Chromium (Debian's chromium + chromium-driver, via Selenium),
+driven as a person would: pick a scenario, design, watch the cars move, correct a value, give
+feedback, accept; open a Stop-the-Poacher run and read a decision's heatmap.
+
+Each test saves screenshots under its temporary folder; with GAMELLM_STUDIO_SCREENSHOTS=DIR the
+README's pictures are written there too (docs/images).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import uvicorn
+from studio_helpers import SCENARIO, ScriptedModels, round_replies
+
+from gamellm.harness import run_experiment
+from gamellm.llm import make_client
+from gamellm.studio import StudioConfig, create_app
+from gamellm.studio.server import listen
+from gamellm.tasks.poacher.task import TASK as POACHER
+
+pytestmark = pytest.mark.slow
+
+CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
+FLAGS = (
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--window-size=1400,1500",
+)
+WAIT_S = 30
+
+
+@pytest.fixture(scope="module")
+def browser():
+    webdriver = pytest.importorskip("selenium.webdriver")
+    for path in (CHROMIUM, CHROMEDRIVER):
+        assert Path(path).exists(), f"{path} is missing: apt-get install chromium chromium-driver"
+    from selenium.webdriver.chrome.service import Service
+
+    profile = tempfile.mkdtemp(prefix="studio-chromium-")
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for flag in (*FLAGS, f"--user-data-dir={profile}"):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    driver.set_page_load_timeout(WAIT_S)
+    yield driver
+    driver.quit()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+class LiveStudio:
+    """A real uvicorn server on a free loopback port, in a thread."""
+
+    def __init__(self, runs: Path, models: ScriptedModels) -> None:
+        self.runs = runs
+        sock = listen("127.0.0.1", 0)
+        self.url = f"http://127.0.0.1:{sock.getsockname()[1]}/"
+        app = create_app(StudioConfig(runs=runs, model="scripted", client_factory=models))
+        config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off")
+        self.server = uvicorn.Server(config)
+        self.thread = threading.Thread(target=self.server.run, kwargs={"sockets": [sock]})
+        self.thread.start()
+        deadline = time.monotonic() + WAIT_S
+        while not self.server.started:
+            assert time.monotonic() < deadline and self.thread.is_alive(), "server did not start"
+            time.sleep(0.02)
+
+    def stop(self) -> None:
+        self.server.should_exit = True
+        self.thread.join(timeout=WAIT_S)
+
+
+@pytest.fixture
+def studio(runs, models):
+    live = LiveStudio(runs, models)
+    yield live
+    live.stop()
+
+
+def shot(driver, tmp_path: Path, name: str, readme: str | None = None, height: int = 0) -> Path:
+    """Save a screenshot of the window (made `height` tall first, if given)."""
+    path = tmp_path / f"{name}.png"
+    if height:
+        driver.set_window_size(1400, height)
+        driver.execute_script("window.scrollTo(0, 0)")
+        time.sleep(0.2)
+    assert driver.save_screenshot(str(path)), f"screenshot {name} failed"
+    if height:
+        driver.set_window_size(1400, 1500)
+    assert path.stat().st_size > 10_000
+    target = os.environ.get("GAMELLM_STUDIO_SCREENSHOTS")
+    if target and readme:
+        Path(target).mkdir(parents=True, exist_ok=True)
+        shutil.copy(path, Path(target) / readme)
+    return path
+
+
+def wait_for(driver, condition, what: str, timeout: float = WAIT_S):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(driver, timeout, poll_frequency=0.05).until(
+        lambda d: condition(d), message=f"timed out waiting for {what}"
+    )
+
+
+def by_css(driver, selector):
+    from selenium.webdriver.common.by import By
+
+    return driver.find_elements(By.CSS_SELECTOR, selector)
+
+
+def one(driver, selector):
+    found = by_css(driver, selector)
+    assert found, f"nothing matches {selector}"
+    return found[0]
+
+
+def open_page(driver, url: str) -> None:
+    driver.get(url)
+    wait_for(driver, lambda d: one(d, "body").get_attribute("data-ready") == "true", "the page")
+
+
+def severe_console_errors(driver) -> list[str]:
+    """Script errors and failed loads, less the 422 answers a test provoked on purpose."""
+    return [
+        e["message"]
+        for e in driver.get_log("browser")
+        if e["level"] == "SEVERE" and "status of 422" not in e["message"]
+    ]
+
+
+def idle(driver) -> None:
+    """Wait until the page's job has finished (its figures drawn, the status line ready)."""
+    wait_for(driver, lambda d: one(d, "#progress").get_attribute("data-busy") == "false", "idle")
+
+
+def car_x(driver, player: str) -> float:
+    return float(one(driver, f'#road g.car[data-player="{player}"]').get_attribute("data-x"))
+
+
+def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+    from selenium.webdriver.support.ui import Select
+
+    models.queue(round_replies("left", "right"))
+    open_page(browser, studio.url + "#/tune")
+    scenario = Select(one(browser, "#scenario-select"))
+    scenario.select_by_value("tune_no_overtake")
+    wait_for(browser, lambda d: "slow" in one(d, "#goal").get_attribute("value"), "the goal")
+    scenario.select_by_value(SCENARIO)
+    wait_for(browser, lambda d: "overtakes Red" in one(d, "#goal").get_attribute("value"), "goal")
+    # before any round: the road and the cars at their start are drawn
+    assert len(by_css(browser, "#road polyline.road-edge")) == 2
+    assert len(by_css(browser, "#road g.car")) == 2
+    Select(one(browser, "#tuner")).select_by_value("llm")
+    model = one(browser, "#model")
+    model.clear()
+    model.send_keys("scripted")
+
+    one(browser, "#design").click()
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "1", "round 1")
+    idle(browser)
+    assert "Round 1 is ready" in one(browser, "#progress").text
+    assert "Green aims to drive in the left lane" in one(browser, "#description").text
+    assert "converged" in one(browser, "#solve-status").text
+    assert "Nobody overtakes" in one(browser, "#behaviour").text
+    assert len(by_css(browser, "#check li.bad")) == 1 and len(by_css(browser, "#check li.ok")) == 2
+    assert len(by_css(browser, "#road circle.path-dot")) == 100  # 2 cars x 50 knots
+    assert len(by_css(browser, "#params [data-field]")) == 16
+    assert float(one(browser, "body").get_attribute("data-draw-ms")) > 0
+
+    # the time slider moves the cars; Home and End are the first and last knot
+    slider = one(browser, "#time")
+    slider.send_keys(Keys.HOME)
+    start = {p: car_x(browser, p) for p in ("Red", "Green")}
+    assert start == {"Red": 0.5, "Green": 0.0}
+    ActionChains(browser).move_to_element(slider).click().perform()  # the middle of the slider
+    middle = {p: car_x(browser, p) for p in ("Red", "Green")}
+    assert 1.0 < float(one(browser, "#road").get_attribute("data-t")) < 4.0
+    slider.send_keys(Keys.END)
+    end = {p: car_x(browser, p) for p in ("Red", "Green")}
+    assert start["Green"] < middle["Green"] < end["Green"] and start["Red"] < end["Red"]
+    assert one(browser, "#time-label").text == "t = 4.90 s"
+    # play from the start: time advances by itself
+    slider.send_keys(Keys.HOME)
+    one(browser, "#play").click()
+    time.sleep(0.6)
+    playing_t = float(one(browser, "#road").get_attribute("data-t"))
+    assert 0.2 < playing_t < 4.9 and one(browser, "#play").text == "Pause"
+    one(browser, "#play").click()
+    assert car_x(browser, "Green") > 0.0
+    shot(browser, tmp_path, "round1")
+
+    # a person's correction: out of range first (shown at the cell), then a valid value
+    cell = one(browser, '#params input[data-player="Green"][data-field="w_lane"]')
+    cell.clear()
+    cell.send_keys("5000")
+    one(browser, "#resolve").click()
+    wait_for(browser, lambda d: one(d, "#params-error").is_displayed(), "the edit error")
+    assert "Green.w_lane: 5000 is outside the allowed range" in one(browser, "#params-error").text
+    assert "invalid" in cell.find_element("xpath", "..").get_attribute("class")
+    cell.clear()
+    cell.send_keys("0.05")
+    one(browser, "#resolve").click()
+    wait_for(browser, lambda d: "Corrected by a person" in one(d, "#edit-note").text, "the edit")
+    idle(browser)
+    assert "Green.w_lane 1 → 0.05" in one(browser, "#edit-note").text
+
+    feedback = one(browser, "#feedback-text")
+    feedback.send_keys("Green should pass Red in the right lane")
+    one(browser, "#send-feedback").click()
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "2", "round 2")
+    idle(browser)
+    assert "expectation met" in one(browser, "#round-title").text
+    assert len(by_css(browser, '#evolution rect.bar[data-round="2"]')) > 0
+    assert len(by_css(browser, '#evolution rect.bar[data-round="1"]')) > 0
+    assert len(by_css(browser, "#round-strip .round-chip")) == 2
+    slider.send_keys(Keys.END)
+    green, red = car_x(browser, "Green"), car_x(browser, "Red")
+    assert green > red  # Green has overtaken
+    shot(browser, tmp_path, "round2", readme="studio-tuning.png")
+
+    one(browser, "#accept").click()
+    wait_for(browser, lambda d: "· met" in one(d, "#run-info").text, "the accepted run")
+    run = next(studio.runs.glob("tune-tune_force_overtake-*"))
+    history = json.loads((run / "history.json").read_text())
+    assert [h["decision"] for h in history] == ["retry", "accept"]
+    assert history[0]["edit"]["changes"][0]["to"] == 0.05
+    assert history[0]["feedback"] == "Green should pass Red in the right lane"
+    assert severe_console_errors(browser) == []
+
+
+def test_a_yaml_error_is_shown_at_its_line(browser, studio, tmp_path):
+    open_page(browser, studio.url + "#/tune")
+    one(browser, "#yaml-toggle").click()
+    editor = one(browser, "#yaml-text")
+    wait_for(browser, lambda d: "players:" in editor.get_attribute("value"), "the YAML text")
+    text = editor.get_attribute("value").replace("x0: [0.0, 0.1, 0.0, 0.9]", "x0: [0.0, 0.1]")
+    browser.execute_script("arguments[0].value = arguments[1];", editor, "")
+    editor.send_keys(text)
+    assert one(browser, "#scenario-select").get_attribute("value") == "__custom__"
+    one(browser, "#yaml-check").click()
+    wait_for(browser, lambda d: one(d, "#yaml-error").is_displayed(), "the YAML error")
+    message = one(browser, "#yaml-error").text
+    line = text.splitlines().index("    x0: [0.0, 0.1]") + 1
+    expected = "players[1].x0: expected 4 numbers [px, py, heading, speed], got [0.0, 0.1]"
+    assert message == f"line {line}: {expected}"
+    assert one(browser, "#yaml-lines .bad").text == str(line)
+    shot(browser, tmp_path, "yaml-error")
+
+
+@pytest.fixture(scope="module")
+def poacher_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("poacher") / "table1"
+    run_experiment(
+        POACHER,
+        ["heuristic", "game-llm"],
+        episodes=2,
+        client=make_client("null:random"),
+        model_spec="null:random",
+        out_dir=out,
+        plot=True,
+        progress=False,
+    )
+    return out
+
+
+def test_a_poacher_run_in_the_inspector_with_a_heatmap(browser, studio, poacher_run, tmp_path):
+    shutil.copytree(poacher_run, studio.runs / "table1")
+    open_page(browser, studio.url + "#/runs")
+    wait_for(browser, lambda d: by_css(d, '#runs-table tr[data-path="table1"] a'), "the run list")
+    row = one(browser, '#runs-table tr[data-path="table1"]')
+    assert "poacher" in row.text and "heuristic, game-llm" in row.text and "null:random" in row.text
+    one(browser, '#runs-table tr[data-path="table1"] a').click()
+    wait_for(browser, lambda d: by_css(d, "#summary-table tbody tr"), "the summary table")
+    summary = one(browser, "#summary-table").text
+    assert "heuristic" in summary and "game-llm" in summary and "%" in summary
+    assert by_css(browser, "#paired-table tbody tr")
+    one(browser, '#episodes-table tr[data-planner="game-llm"][data-episode="0"]').click()
+    wait_for(browser, lambda d: by_css(d, "#heatmaps svg.heatmap"), "the heatmap")
+    cells = by_css(browser, "#heatmaps rect.cell")
+    chosen = by_css(browser, "#heatmaps rect.cell.chosen")
+    options = [len(ol.find_elements("css selector", "li")) for ol in by_css(browser, ".options ol")]
+    assert len(cells) == options[0] * options[1] and len(chosen) == 1
+    assert by_css(browser, "#heatmaps rect.chosen-mark")
+    assert one(browser, "#scene-text").text.startswith("Tick 0.")
+    assert '"scores"' in one(browser, "pre.answer").text
+    assert "call(s)" in one(browser, "#decision-cost").text
+    assert one(browser, "img.episode-plot").get_attribute("naturalWidth") != "0"
+    decisions = by_css(browser, "#decision-list .decision")
+    if len(decisions) > 1:
+        decisions[1].click()
+        wait_for(
+            browser,
+            lambda d: one(d, "#decision-detail").get_attribute("data-decision") == "1",
+            "decision 1",
+        )
+    shot(browser, tmp_path, "inspector", readme="studio-inspector.png", height=1900)
+    assert severe_console_errors(browser) == []
+
+
+def test_markup_from_a_model_or_a_file_is_shown_as_text(browser, studio, tmp_path):
+    folder = studio.runs / "canary"
+    folder.mkdir()
+    payload = '<img src=x onerror="window.__pwned=1"><script>window.__pwned=2</script>'
+    run = {
+        "format": "gamellm.run/1",
+        "kind": "episodes",
+        "status": "done",
+        "created": "2026",
+        "arguments": {"task": payload, "planners": ["game-llm"], "episodes": 1},
+    }
+    (folder / "run.json").write_text(json.dumps(run))
+    episode = {"planner": "game-llm", "episode": 0, "seed": 0, "outcome": payload, "decisions": 1}
+    (folder / "episodes.jsonl").write_text(json.dumps(episode) + "\n")
+    decision = {
+        "planner": "game-llm",
+        "episode": 0,
+        "seed": 0,
+        "decision": 0,
+        "scene": payload,
+        "objective": payload,
+        "options": {"A": [payload, "b"], "B": ["c", "d"]},
+        "chosen": {"A": payload, "B": "d"},
+        "answers": [payload],
+        "table": {"A": [[1, 2], [3, 4]], "B": [[1, 2], [3, 4]]},
+        "llm": {"calls": 1},
+    }
+    (folder / "decisions.jsonl").write_text(json.dumps(decision) + "\n")
+    open_page(browser, studio.url + "#/runs/canary")
+    wait_for(browser, lambda d: by_css(d, "#episodes-table tbody tr"), "the episodes")
+    one(browser, "#episodes-table tbody tr").click()
+    wait_for(browser, lambda d: by_css(d, "#scene-text"), "the decision")
+    time.sleep(0.3)
+    assert browser.execute_script("return window.__pwned === undefined")
+    assert one(browser, "#scene-text").text == payload
+    assert one(browser, "pre.answer").text == payload
+    assert not by_css(browser, "#run-detail img[src='x']")
+    assert not by_css(browser, "#run-body script")
+    assert len(by_css(browser, "#heatmaps rect.cell.chosen")) == 1
+
+
+def test_a_running_run_updates_as_episodes_finish(browser, studio, poacher_run):
+    folder = studio.runs / "growing"
+    folder.mkdir()
+    stored = json.loads((poacher_run / "run.json").read_text())
+    (folder / "run.json").write_text(json.dumps({**stored, "status": "running"}))
+    lines = (poacher_run / "episodes.jsonl").read_text().splitlines()
+    (folder / "episodes.jsonl").write_text(lines[0] + "\n")
+    open_page(browser, studio.url + "#/runs/growing")
+    wait_for(browser, lambda d: len(by_css(d, "#episodes-table tbody tr")) == 1, "one episode")
+    assert "still being written" in one(browser, "#run-body").text
+    (folder / "episodes.jsonl").write_text("\n".join(lines[:3]) + "\n")
+    wait_for(browser, lambda d: len(by_css(d, "#episodes-table tbody tr")) == 3, "three", 15)
