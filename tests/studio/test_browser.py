@@ -246,6 +246,63 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     assert severe_console_errors(browser) == []
 
 
+def slowly(text: str, seconds: float):
+    """A scripted reply that takes `seconds` to come, as a real model's would."""
+
+    def reply(messages):
+        time.sleep(seconds)
+        return text
+
+    return reply
+
+
+def test_the_page_shows_progress_and_stays_usable_while_the_model_works(
+    browser, studio, models, tmp_path
+):
+    models.queue([slowly(text, 1.5) for text in round_replies("right")])
+    open_page(browser, studio.url + "#/tune")
+    one(browser, "#design").click()
+    wait_for(browser, lambda d: "stage 1 of 2" in one(d, "#progress").text, "stage 1")
+    first = one(browser, "#progress").text
+    assert first.startswith("Round 1 · stage 1 of 2: the model describes the motion")
+    assert one(browser, "#design").get_attribute("disabled") is not None
+    time.sleep(0.5)
+    assert one(browser, "#progress").text != first  # the seconds count up
+    # the page stays usable: the run list opens while the model works, and the tuner comes back
+    one(browser, "#nav-runs").click()
+    wait_for(browser, lambda d: by_css(d, '#runs-table tr[data-path^="tune-"]'), "the list")
+    assert "running" in one(browser, '#runs-table tr[data-path^="tune-"]').text
+    one(browser, "#nav-tune").click()
+    wait_for(browser, lambda d: "stage 2 of 2" in one(d, "#progress").text, "stage 2")
+    assert "tokens in 1 call" in one(browser, "#progress").text
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "1", "round 1")
+    idle(browser)
+    shot(browser, tmp_path, "after-slow-model")
+
+
+def test_a_cli_run_opens_from_the_inspector_in_the_tuner(browser, studio, models):
+    from gamellm.cli import main
+
+    out = studio.runs / "cli-run"
+    args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
+    assert main([*args, "--out", str(out)]) == 0
+    open_page(browser, studio.url + "#/runs/cli-run")
+    wait_for(browser, lambda d: by_css(d, "#tuning-history tbody tr"), "the rounds")
+    assert len(by_css(browser, "#run-body svg.evolution rect.bar")) > 0
+    one(browser, "#open-in-tuner").click()
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "1", "round 1")
+    assert "exhausted" in one(browser, "#run-info").text
+    assert one(browser, "#tuner").get_attribute("value") == "baseline"
+    rounds = one(browser, "#rounds")
+    rounds.clear()
+    rounds.send_keys("3")
+    one(browser, "#design").click()
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "2", "round 2")
+    idle(browser)
+    assert json.loads((out / "run.json").read_text())["rounds"] == 3
+    assert len(json.loads((out / "history.json").read_text())) == 2
+
+
 def test_a_yaml_error_is_shown_at_its_line(browser, studio, tmp_path):
     open_page(browser, studio.url + "#/tune")
     one(browser, "#yaml-toggle").click()

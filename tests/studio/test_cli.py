@@ -125,9 +125,14 @@ def test_serve_prints_the_url_it_listens_on(monkeypatch, tmp_path):
             ran["port"] = sockets[0].getsockname()[1]
             sockets[0].close()
 
+    opened = []
     monkeypatch.setattr(server.uvicorn, "Server", FakeServer)
+    monkeypatch.setattr(server.webbrowser, "open", opened.append)
     out = StringIO()
     started = time.monotonic()
-    server.serve(StudioConfig(runs=tmp_path, port=0), out=out)
-    assert out.getvalue() == f"gamellm studio: http://127.0.0.1:{ran['port']}/\n"
-    assert time.monotonic() - started < 10
+    server.serve(StudioConfig(runs=tmp_path, port=0), out=out, open_browser=True)
+    url = f"http://127.0.0.1:{ran['port']}/"
+    assert out.getvalue() == f"gamellm studio: {url}\n"
+    while not opened and time.monotonic() - started < 10:  # --open: the browser gets the URL
+        time.sleep(0.01)
+    assert opened == [url]
