@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 import uvicorn
-from studio_helpers import SCENARIO, ScriptedModels, round_replies
+from studio_helpers import SCENARIO, ScriptedModels, motion_reply, params_reply, round_replies
 
 from gamellm.harness import run_experiment
 from gamellm.llm import make_client
@@ -158,7 +158,10 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     from selenium.webdriver.common.keys import Keys
     from selenium.webdriver.support.ui import Select
 
-    models.queue(round_replies("left", "right"))
+    # Green's heading weight has more digits than the table shows at a glance: an edit of
+    # another cell must send it back exactly (one change recorded, not two)
+    first = [motion_reply("left"), params_reply("left", w_heading=0.123456789)]
+    models.queue([*first, *round_replies("right")])
     open_page(browser, studio.url + "#/tune")
     scenario = Select(one(browser, "#scenario-select"))
     scenario.select_by_value("tune_no_overtake")
@@ -241,7 +244,10 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     run = next(studio.runs.glob("tune-tune_force_overtake-*"))
     history = json.loads((run / "history.json").read_text())
     assert [h["decision"] for h in history] == ["retry", "accept"]
-    assert history[0]["edit"]["changes"][0]["to"] == 0.05
+    assert history[0]["edit"]["changes"] == [
+        {"player": "Green", "field": "w_lane", "from": 1.0, "to": 0.05}
+    ]
+    assert history[0]["params"]["Green"]["w_heading"] == 0.123456789
     assert history[0]["feedback"] == "Green should pass Red in the right lane"
     assert severe_console_errors(browser) == []
 

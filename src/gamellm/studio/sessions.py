@@ -59,6 +59,7 @@ class Sessions:
         self._by_id: dict[str, LiveRun] = {}
         self._by_path: dict[str, str] = {}
         self._lock = threading.Lock()
+        self._opening = threading.Lock()
 
     def get(self, ident: str) -> LiveRun:
         live = self._by_id.get(ident)
@@ -128,10 +129,13 @@ class Sessions:
         """Reopen the tuning run at `path` below --runs (the live one if already open)."""
         folder = run_dir(self.root, path)
         name = relative_name(self.root, folder)
-        with self._lock:
+        with self._opening:  # two pages opening one run at once get one session
             ident = self._by_path.get(name)
-        if ident is not None:
-            return self._by_id[ident]
+            if ident is not None:
+                return self._by_id[ident]
+            return self._reopen(folder, name)
+
+    def _reopen(self, folder: Path, name: str) -> LiveRun:
         stored = RunDir(folder).read()
         if stored.get("kind") != RUN_KIND:
             raise StudioError(422, f"path: {name} is not a tuning run", "path")

@@ -426,7 +426,7 @@ function renderParams(record) {
           size: 6,
           'data-player': player,
           'data-field': field,
-          value: value === undefined ? '' : num(value, 4),
+          value: value === undefined ? '' : String(value), // exact: unchanged cells go back as they came
           placeholder: scene.required.includes(field) ? 'required' : 'default',
           disabled: !editable,
           title: boundText(scene, field),
