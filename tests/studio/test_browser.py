@@ -86,9 +86,11 @@ class LiveStudio:
 
 
 @pytest.fixture
-def studio(runs, models):
+def studio(runs, models, browser):
     live = LiveStudio(runs, models)
     yield live
+    browser.get("about:blank")  # leave the page (its long polls) before the server goes
+    browser.get_log("browser")  # and start the next test with an empty console
     live.stop()
 
 
@@ -307,6 +309,29 @@ def test_a_cli_run_opens_from_the_inspector_in_the_tuner(browser, studio, models
     idle(browser)
     assert json.loads((out / "run.json").read_text())["rounds"] == 3
     assert len(json.loads((out / "history.json").read_text())) == 2
+
+
+def test_a_ramp_is_drawn_and_a_missing_goal_is_named(browser, studio, tmp_path):
+    from selenium.webdriver.support.ui import Select
+
+    open_page(browser, studio.url + "#/tune")
+    Select(one(browser, "#scenario-select")).select_by_value("b3")
+    wait_for(browser, lambda d: len(by_css(d, "#road g.car")) == 3, "three cars")
+    lower = one(browser, '#road polyline.road-edge[data-edge="lower"]').get_attribute("points")
+    ys = {round(float(point.split(",")[1]), 1) for point in lower.split()}
+    assert len(lower.split()) >= 4 and len(ys) >= 2  # the ramp's edge rises: a polyline
+    Select(one(browser, "#tuner")).select_by_value("baseline")
+    one(browser, "#goal").clear()
+    one(browser, "#design").click()  # b3 has no goal text and none was written
+    wait_for(browser, lambda d: one(d, "#goal-error").is_displayed(), "the goal error")
+    assert one(browser, "#goal-error").text.startswith("goal: say what the cars should do")
+    assert not any(studio.runs.iterdir())  # nothing was started
+    one(browser, "#goal").send_keys("Blue merges in front of Green")
+    one(browser, "#design").click()
+    wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "1", "round 1")
+    assert "expect: block" in one(browser, "#check").text  # no automatic check: you judge
+    idle(browser)
+    shot(browser, tmp_path, "b3")
 
 
 def test_a_yaml_error_is_shown_at_its_line(browser, studio, tmp_path):

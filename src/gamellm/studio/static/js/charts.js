@@ -51,7 +51,7 @@ export function evolutionChart(svg, players, paramsPerRound) {
   }
   const values = paramsPerRound.flatMap((p) => keys.map(([pl, n]) => (p[pl] || {})[n])).filter((v) => v > 0);
   // whole decades, with room above the tallest bar
-  const lo = Math.floor(Math.log10(Math.min(...values)));
+  const lo = Math.floor(Math.log10(Math.min(...values)) - 0.3); // the smallest bar shows
   const hi = Math.max(Math.floor(Math.log10(Math.max(...values))) + 1, lo + 2);
   const y = (v) => top + ((hi - Math.log10(v)) / (hi - lo)) * (H - top - bottom);
   for (let e = lo; e <= hi; e += 1) {
@@ -84,7 +84,7 @@ export function evolutionChart(svg, players, paramsPerRound) {
     });
     const cx = left + (g + 0.5) * groupW;
     svg.appendChild(s('text', { class: 'axis-label', x: cx, y: H - bottom + 16, 'text-anchor': 'middle' }, player));
-    svg.appendChild(s('text', { class: 'axis-label', x: cx, y: H - bottom + 30, 'text-anchor': 'middle' }, name));
+    svg.appendChild(s('text', { class: 'axis-label', x: cx, y: H - bottom + 30, 'text-anchor': 'middle' }, name.replace(/^w_/, '')));
   });
   const legend = s('g', { class: 'legend' });
   const shown = Math.min(rounds, 12);

@@ -8,6 +8,7 @@ import { clear, s } from './dom.js';
 const WIDTH = 1000;
 const MARGIN_X = 0.25; // metres of road shown before the first and after the last position
 const MARGIN_Y = 0.06;
+const MAX_HEIGHT = 300;
 
 function interp(xs, ys, x) {
   if (xs.length === 1) return ys[0];
@@ -31,6 +32,20 @@ function angleLerp(a, b, f) {
   while (d > Math.PI) d -= 2 * Math.PI;
   while (d < -Math.PI) d += 2 * Math.PI;
   return a + f * d;
+}
+
+// Both road edges at x0, x1 and every polyline corner between (constant outside a polyline).
+function sampleEdges(scene, x0, x1) {
+  const samples = [x0, x1];
+  for (const edge of [scene.edges.lower, scene.edges.upper]) {
+    for (const [x] of edge) if (x > x0 && x < x1) samples.push(x);
+  }
+  samples.sort((a, b) => a - b);
+  return {
+    samples,
+    lower: samples.map((x) => edgeAt(scene.edges.lower, x)),
+    upper: samples.map((x) => edgeAt(scene.edges.upper, x)),
+  };
 }
 
 export class RoadView {
@@ -57,7 +72,11 @@ export class RoadView {
   setScene(scene) {
     this.scene = scene;
     const players = {};
-    for (const p of scene.players) players[p.name] = { t: [0], states: [p.x0] };
+    const reach = (scene.horizon - 1) * scene.dt; // where each car would be at its own speed
+    for (const p of scene.players) {
+      const [x, y, heading, speed] = p.x0;
+      players[p.name] = { t: [0], states: [p.x0], reach: x + speed * Math.cos(heading) * reach, y };
+    }
     this.draw({ players, still: true });
   }
 
@@ -77,19 +96,22 @@ export class RoadView {
       return;
     }
     const xs = all.map((st) => st[0]);
+    if (motion.still) xs.push(...names.map((n) => motion.players[n].reach));
     const x0 = Math.min(...xs) - MARGIN_X;
-    const x1 = Math.max(...xs) + MARGIN_X;
-    const samples = [x0, x1];
-    for (const edge of [scene.edges.lower, scene.edges.upper]) {
-      for (const [x] of edge) if (x > x0 && x < x1) samples.push(x);
-    }
-    samples.sort((a, b) => a - b);
-    const lower = samples.map((x) => edgeAt(scene.edges.lower, x));
-    const upper = samples.map((x) => edgeAt(scene.edges.upper, x));
-    const ys = [...lower, ...upper, ...all.map((st) => st[1])];
+    let x1 = Math.max(...xs) + MARGIN_X;
+    let edges = sampleEdges(scene, x0, x1);
+    const ys = [...edges.lower, ...edges.upper, ...all.map((st) => st[1])];
     const y0 = Math.min(...ys) - MARGIN_Y;
     const y1 = Math.max(...ys) + MARGIN_Y;
-    const k = WIDTH / (x1 - x0);
+    // one scale for x and y (cars keep their shape), the road at most MAX_HEIGHT tall: a short
+    // stretch of road is widened to fill the width
+    let k = WIDTH / (x1 - x0);
+    if ((y1 - y0) * k > MAX_HEIGHT) {
+      k = MAX_HEIGHT / (y1 - y0);
+      x1 = x0 + WIDTH / k;
+      edges = sampleEdges(scene, x0, x1);
+    }
+    const { samples, lower, upper } = edges;
     const height = Math.max(60, Math.round((y1 - y0) * k));
     this.k = k;
     this.px = (x) => (x - x0) * k;
