@@ -15,7 +15,21 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 "$PY" -m venv "$WORK/venv"
 "$WORK/venv/bin/python" -m pip install --quiet --upgrade pip
-"$WORK/venv/bin/python" -m pip install --quiet --find-links "$ROOT/.wheels" "$ROOT"/dist/gamellm-*.whl
+WHEEL=$(ls "$ROOT"/dist/gamellm-*.whl)
+"$WORK/venv/bin/python" -m pip install --quiet --find-links "$ROOT/.wheels" "$WHEEL[studio]"
+# every file of the source package (prompts, templates, scenarios, layouts, the studio's page)
+# is in the installed one
+(cd "$ROOT" && git ls-files src/gamellm) >"$WORK/tracked.txt"
+"$WORK/venv/bin/python" - "$WORK/tracked.txt" <<'PY'
+import pathlib, sys
+import gamellm
+installed = pathlib.Path(gamellm.__file__).parent
+tracked = [line.strip() for line in open(sys.argv[1]) if line.strip()]
+missing = [p for p in tracked if not (installed / p.removeprefix("src/gamellm/")).exists()]
+if missing:
+    sys.exit("missing from the wheel: " + ", ".join(missing))
+print(f"package check: all {len(tracked)} files of src/gamellm are in the wheel", file=sys.stderr)
+PY
 cd "$WORK"
 G="$WORK/venv/bin/gamellm"
 export MPLBACKEND=Agg GAMELLM_CACHE_DIR="$WORK/cache"
@@ -37,4 +51,29 @@ run poacher --planner heuristic --episodes 4 --json
 run poacher --planner game-llm --model local --episodes 1 --max-decisions 1 --json
 run transport --planner heuristic --episodes 2 --plot --out transport-run --json
 run transport --planner direct-llm --model null:random --generated 1 --max-decisions 2 --json
+run schema --out schemas
+# the studio: serve its page and its static files from the installed package, then stop it
+PORT=$("$WORK/venv/bin/python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+echo "+ gamellm studio --port $PORT" >&2
+"$G" studio --port "$PORT" --runs transport-run >"$WORK/studio.log" 2>&1 &
+STUDIO=$!
+"$WORK/venv/bin/python" - "$PORT" <<'PY' || { cat "$WORK/studio.log" >&2; kill "$STUDIO"; exit 1; }
+import re, sys, time, urllib.request
+base = f"http://127.0.0.1:{sys.argv[1]}"
+for _ in range(120):
+    try:
+        page = urllib.request.urlopen(base + "/", timeout=2).read().decode()
+        break
+    except OSError:
+        time.sleep(0.5)
+else:
+    sys.exit("the studio did not answer")
+assets = re.findall(r'(?:src|href)="(/static/[^"]+)"', page)
+assert assets, "the page names no static files"
+for path in assets:
+    urllib.request.urlopen(base + path, timeout=5).read()
+urllib.request.urlopen(base + "/api/config", timeout=5).read()
+urllib.request.urlopen(base + "/api/runs", timeout=5).read()
+PY
+kill -INT "$STUDIO"; wait "$STUDIO" || true
 echo "package check: sdist, wheel and $(ls "$ROOT"/dist | wc -l) files; every smoke command passed" >&2

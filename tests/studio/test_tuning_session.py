@@ -102,6 +102,12 @@ def test_a_persons_edit_is_checked_replayed_and_recorded(scenario, tmp_path):
     stored = json.loads((tmp_path / "r" / "history.json").read_text())
     assert {c["field"] for c in stored[0]["edit"]["changes"]} == {"w_lane", "target_lane"}
     assert json.loads((tmp_path / "r" / "round_01" / "params.json").read_text()) == again.params
+    # an edited round is still a valid round record of the documented format
+    from jsonschema import Draft202012Validator
+
+    from gamellm.design.tuning.formats import round_record_schema
+
+    Draft202012Validator(round_record_schema()).validate(stored[0])
 
 
 def test_drawing_can_wait_until_the_round_is_shown(scenario, tmp_path):

@@ -19,6 +19,15 @@ from typing import Any
 from gamellm.errors import InputError
 from gamellm.llm import SPEC_HELP, LLMConfigError, resolve_spec
 
+DESCRIPTION = """\
+The human-in-the-loop tuner and the run inspector in a local web page.
+
+Serves the studio (needs the studio extra) on 127.0.0.1 by default and prints its URL; Ctrl-C
+stops it. A non-loopback --host needs a --token (one is generated and printed when none is
+given): every request without it is refused. Tuning runs are written to, and runs are read from,
+--runs (default runs/); a run started here resumes with gamellm tune --resume and the other
+way round."""
+
 
 def _port(text: str) -> int:
     try:
@@ -35,19 +44,26 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "studio",
         help="the tuner and the run inspector as a local web app",
-        description=__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
         "--runs", metavar="DIR", default="runs", help="run folders to show and write (runs/)"
     )
-    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (127.0.0.1)")
     parser.add_argument(
-        "--port", type=_port, default=8765, help="port to listen on (8765; 0 picks a free one)"
+        "--host", metavar="ADDRESS", default="127.0.0.1", help="address to listen on (127.0.0.1)"
+    )
+    parser.add_argument(
+        "--port",
+        metavar="N",
+        type=_port,
+        default=8765,
+        help="port to listen on (8765; 0 picks a free one)",
     )
     parser.add_argument("--model", metavar="SPEC", default=None, help=SPEC_HELP)
     parser.add_argument(
         "--token",
+        metavar="TOKEN",
         default=None,
         help="require this token on every request (generated for a non-loopback --host)",
     )

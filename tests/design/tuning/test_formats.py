@@ -84,7 +84,10 @@ def test_the_llm_tuners_round_records_pass(tmp_path):
 
 
 def test_the_schema_follows_round_record_and_refuses_what_it_never_writes(baseline_run):
-    assert round_record_schema()["required"] == list(RoundRecord.__dataclass_fields__)
+    schema = round_record_schema()
+    assert list(schema["properties"]) == list(RoundRecord.__dataclass_fields__)
+    # every field is written, except a person's edit, which only edited rounds carry
+    assert schema["required"] == [f for f in RoundRecord.__dataclass_fields__ if f != "edit"]
     record = read(baseline_run / "history.json")[0]
     assert errors(ROUND, {**record, "verdict": "ok"})
     assert errors(ROUND, {**record, "decision": "maybe"})

@@ -71,6 +71,7 @@ ROUND_DESCRIPTIONS: dict[str, str] = {
     "llm": "What the round's model calls cost (empty for the baseline tuner).",
     "timing": "Seconds: round_s the whole round, cpu_s its CPU time, solve_and_write_s the "
     "solve and files.",
+    "edit": "A person's correction of the proposed values (only in rounds someone edited).",
 }
 
 
@@ -151,6 +152,37 @@ def round_record_schema() -> dict[str, Any]:
         "decision": nullable({"type": "string", "enum": [ACCEPT, RETRY, STOP]}),
         "llm": _round_llm_schema(),
         "timing": {"type": "object", "additionalProperties": {"type": "number"}},
+        "edit": {
+            "type": "object",
+            "required": ["by", "proposed", "changes"],
+            "properties": {
+                "by": described("by", "Who edited (a person, in the studio).", {"type": "string"}),
+                "proposed": described(
+                    "proposed",
+                    "The values the tuner proposed, before the edit.",
+                    {"type": "object", "additionalProperties": {"$ref": "#/$defs/player_params"}},
+                ),
+                "changes": described(
+                    "changes",
+                    "Every (player, field) the edit changed, with its value before and after.",
+                    {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "required": ["player", "field", "from", "to"],
+                            "properties": {
+                                "player": described("player", "The player.", {"type": "string"}),
+                                "field": described("field", "The parameter.", {"type": "string"}),
+                                "from": described("from", "The proposed value.", {}),
+                                "to": described("to", "The value after the edit.", {}),
+                            },
+                            "additionalProperties": False,
+                        },
+                    },
+                ),
+            },
+            "additionalProperties": False,
+        },
     }
     properties = dataclass_properties(
         RoundRecord, ROUND_DESCRIPTIONS, schemas=schemas, defaults=False
@@ -163,7 +195,7 @@ def round_record_schema() -> dict[str, Any]:
         "summary.json, check.json, feedback.txt).",
         {
             "type": "object",
-            "required": list(properties),
+            "required": [name for name in properties if name != "edit"],
             "properties": properties,
             "additionalProperties": False,
             "$defs": {"player_params": player_params_schema()},
