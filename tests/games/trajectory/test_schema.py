@@ -55,6 +55,18 @@ def test_every_shipped_scenario_passes_the_schema(name):
     load_scenario(name)
 
 
+EXAMPLE_SCENARIOS = sorted(
+    (Path(__file__).resolve().parents[3] / "examples" / "scenarios").glob("*.yaml")
+)
+
+
+@pytest.mark.parametrize("path", EXAMPLE_SCENARIOS, ids=lambda p: p.name)
+def test_every_example_scenario_passes_the_schema_and_the_loader(path):
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    assert not list(SCENARIO.iter_errors(data))
+    load_scenario(str(path))
+
+
 def _set(data: dict[str, Any], path: str, value: Any) -> None:
     *parents, last = path.split(".")
     node: Any = data
