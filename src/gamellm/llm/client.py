@@ -1,5 +1,10 @@
 """LLMClient: one model behind a backend, with structured output, re-prompts, cache, transcript,
-call budget and accounting. Sync `complete` and async `acomplete` (concurrency-limited)."""
+call budget and accounting. Sync `complete` and async `acomplete` (concurrency-limited).
+
+A `CallLimiter` (`gamellm.llm.limits`) set on the client is consulted before every request
+sent to the backend, so the limits of one model (calls in flight, calls per minute, a budget)
+can hold across every client that shares the limiter, in one process or across a cluster.
+"""
 
 from __future__ import annotations
 
@@ -11,8 +16,9 @@ import weakref
 from collections.abc import Callable
 from typing import Any
 
-from gamellm.llm.cache import ResponseCache, cache_key
+from gamellm.llm.cache import AnswerCache, ResponseCache, cache_key
 from gamellm.llm.errors import CallBudgetExceeded, LLMConfigError, LLMOutputError
+from gamellm.llm.limits import CallLimiter
 from gamellm.llm.structured import (
     OutputRejected,
     SchemaLike,
@@ -20,7 +26,7 @@ from gamellm.llm.structured import (
     repair_prompt,
     schema_dict,
 )
-from gamellm.llm.transcript import Transcript
+from gamellm.llm.transcript import Transcript, TranscriptSink
 from gamellm.llm.types import Backend, BackendReply, LLMResponse, Message, SamplingParams
 from gamellm.llm.usage import LLMStats
 
@@ -43,6 +49,9 @@ class LLMClient:
     cache: True/False, or None for "on at temperature 0" (never for the scripted double unless
     asked). max_calls bounds first attempts (cache hits included, so a rerun stops at the same
     point); the call that would exceed it raises CallBudgetExceeded before anything is sent.
+    `limiter` is asked before every backend request (see the module docstring);
+    `response_cache` and `transcript` replace the SQLite file and the transcript file (e.g. a
+    worker's `RecordingCache` and `TranscriptBuffer`).
     """
 
     def __init__(
@@ -53,6 +62,10 @@ class LLMClient:
         transcript_path: str | None = None,
         max_calls: int | None = None,
         max_concurrency: int = 4,
+        *,
+        limiter: CallLimiter | None = None,
+        response_cache: AnswerCache | None = None,
+        transcript: TranscriptSink | None = None,
     ) -> None:
         if max_calls is not None and max_calls < 0:
             raise ValueError("max_calls must be >= 0")
@@ -62,10 +75,16 @@ class LLMClient:
         self.max_concurrency = max(1, int(max_concurrency))
         self._cache_mode = cache
         self._cache_dir = cache_dir
-        self._cache: ResponseCache | None = None
+        self._cache: AnswerCache | None = None
+        self._own_cache = response_cache is None
+        if response_cache is not None:
+            self._cache = response_cache
         self._cache_pid = os.getpid()
         self._cache_lock = threading.Lock()
-        self.transcript = Transcript(transcript_path) if transcript_path else None
+        self.transcript: TranscriptSink | None = transcript
+        if transcript is None and transcript_path:
+            self.transcript = Transcript(transcript_path)
+        self.limiter = limiter
         self._budget_lock = threading.Lock()
         self._semaphores: weakref.WeakKeyDictionary[Any, asyncio.Semaphore] = (
             weakref.WeakKeyDictionary()
@@ -87,8 +106,10 @@ class LLMClient:
             return params.temperature == 0.0 and self.backend.name not in ("scripted", "null")
         return bool(self._cache_mode)
 
-    def _get_cache(self) -> ResponseCache:
+    def _get_cache(self) -> AnswerCache:
         with self._cache_lock:
+            if not self._own_cache and self._cache is not None:
+                return self._cache
             # A connection inherited through fork() must not be used: open a fresh one.
             if self._cache is None or self._cache_pid != os.getpid():
                 self._cache = ResponseCache(self._cache_dir)
@@ -159,6 +180,8 @@ class LLMClient:
         for attempt in range(retries + 1):
             if attempt:
                 self.stats.count(retries=1)
+            limiter = self.limiter
+            ticket = limiter.acquire() if limiter is not None else None
             attempt_started = time.perf_counter()
             try:
                 reply = self.backend.generate(conversation, schema_json, params)
@@ -173,6 +196,9 @@ class LLMClient:
                     latency_s=time.perf_counter() - attempt_started,
                 )
                 raise
+            finally:
+                if limiter is not None and ticket is not None:
+                    limiter.release(ticket)
             attempt_latency = time.perf_counter() - attempt_started
             prompt_tokens += reply.prompt_tokens
             completion_tokens += reply.completion_tokens
@@ -310,9 +336,10 @@ class LLMClient:
             )
 
     def close(self) -> None:
-        """Release the cache connection (the client stays usable; it reopens on demand)."""
+        """Release the cache connection (the client stays usable; it reopens on demand). A
+        cache handed in as `response_cache` belongs to the caller and stays open."""
         with self._cache_lock:
-            if self._cache is not None:
+            if self._cache is not None and self._own_cache:
                 self._cache.close()
                 self._cache = None
 
