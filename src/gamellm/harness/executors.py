@@ -1,14 +1,21 @@
 """Where episodes run: in this thread, in a thread pool (shared LLM client, concurrent calls up to
 the pool size) or in worker processes (CPU-bound simulation). One small interface, so that a
 distributed engine (e.g. Ray: submit a remote task per item, yield results as they finish) can
-be added without touching the harness.
+be added without touching the harness (`run_experiment(executor=...)` takes a factory).
+
+A worker process that dies mid-item (killed, out of memory) breaks a process pool: the items
+that had not come back are run again in a fresh pool, a bounded number of times, so every item
+is yielded exactly once.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
+
+from gamellm.errors import RunError
 
 
 class Executor(Protocol):
@@ -56,9 +63,52 @@ class ThreadExecutor(_PoolExecutor):
 
 
 class ProcessExecutor(_PoolExecutor):
-    """Worker processes: `fn` and the items must be picklable (module-level functions)."""
+    """Worker processes: `fn` and the items must be picklable (module-level functions). Items
+    lost with a dead worker are rerun in a fresh pool, at most `max_restarts` times."""
 
     pool_class = cf.ProcessPoolExecutor
+    max_restarts = 3
+
+    def map_unordered(
+        self, fn: Callable[[Any], Any], items: Iterable[Any]
+    ) -> Iterator[tuple[Any, Any]]:
+        pending = list(items)
+        restarts = 0
+        while pending:
+            lost: list[Any] = []
+            pool = self.pool_class(max_workers=self.workers)
+            try:
+                futures: dict[cf.Future[Any], Any] = {}
+                for index, item in enumerate(pending):
+                    try:
+                        futures[pool.submit(fn, item)] = item
+                    except BrokenProcessPool:
+                        lost.extend(pending[index:])
+                        break
+                for future in cf.as_completed(futures):
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool:
+                        lost.append(futures[future])
+                        continue
+                    yield futures[future], result
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+            if lost:
+                restarts += 1
+                if restarts > self.max_restarts:
+                    raise RunError(
+                        f"worker processes died {restarts} times; {len(lost)} item(s) could not "
+                        "be run (out of memory? see the system log)"
+                    )
+            pending = lost
+
+
+class ExecutorFactory(Protocol):
+    """What `run_experiment(executor=...)` takes: an executor for `workers` parallel items,
+    told whether the items share a model client."""
+
+    def __call__(self, workers: int, uses_llm: bool) -> Executor: ...
 
 
 def make_executor(workers: int, uses_llm: bool) -> Executor:

@@ -6,6 +6,10 @@ this thread, in worker processes (planners without a model) or in threads sharin
 episode is appended to OUT/episodes.jsonl at once; a resume continues without duplicates and
 refuses other arguments. The task's reference planner (e.g. transport's single agent, for EI)
 runs beside the others when the task has one, and its records feed every summary.
+
+Hooks for engines that run many runs at once (`gamellm sweep`): `executor` replaces the choice
+of executor (e.g. Ray tasks), `on_record` hears of every record once it is stored. Each
+episode's model calls are tagged with its planner and episode in the transcript.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from typing import Any
 
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.episode import play_episode
-from gamellm.harness.executors import make_executor
+from gamellm.harness.executors import ExecutorFactory, make_executor
 from gamellm.harness.paired import compare_all
 from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
@@ -28,6 +32,7 @@ from gamellm.harness.registry import get_task
 from gamellm.harness.store import RunStore
 from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, Usage
+from gamellm.llm.transcript import tagged
 from gamellm.planners import DesignOptions
 
 ClientFactory = Callable[[str], Any]
@@ -81,9 +86,10 @@ def _run_job(spec: RunSpec, client: Any, job: EpisodeJob) -> list[EpisodeRecord]
     started = time.perf_counter()
     task = spec.task
     try:
-        record = play_episode(
-            task, spec.options, spec.design, job, client, spec.max_decisions, spec.plot_dir
-        )
+        with tagged(planner=job.planner, episode=job.episode):
+            record = play_episode(
+                task, spec.options, spec.design, job, client, spec.max_decisions, spec.plot_dir
+            )
     except (CallBudgetExceeded, InputError):
         raise
     except GameLLMError as exc:
@@ -161,12 +167,16 @@ def run_experiment(
     progress: bool = True,
     max_decisions: int | None = None,
     plot: bool = False,
+    executor: ExecutorFactory | None = None,
+    on_record: Callable[[EpisodeRecord], None] | None = None,
 ) -> ExperimentResult:
     """Run every planner on the same seeds (the Python form of `gamellm <task>`).
 
     LLM planners use `client_factory(planner)` when given, else the shared `client`;
     `model_spec` is what the run records as its model (resolved, e.g. from $GAMELLM_MODEL).
-    Without `out_dir` nothing is written and `resume` is an error.
+    Without `out_dir` nothing is written and `resume` is an error. `executor(workers,
+    uses_llm)` picks where items run (default: `make_executor`); `on_record(record)` is called
+    once per new record, after it is stored. A record that comes back twice is stored once.
     """
     task = get_task(task) if isinstance(task, str) else task
     if workers < 1:
@@ -227,15 +237,20 @@ def run_experiment(
         else:
             items = list(todo)
             fn = functools.partial(_run_job, spec, clients.get(planner))
-        executor = make_executor(min(workers, max(1, len(items))), llm)
+        pick = executor or make_executor
+        runner = pick(min(workers, max(1, len(items))), llm)
         label = f"{task.name} {planner}" + (" (reference)" if planner not in planners else "")
         with ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar:
-            for _, batch in executor.map_unordered(fn, items):
+            for _, batch in runner.map_unordered(fn, items):
                 for record in batch:
+                    if record.episode in done[planner]:
+                        continue  # already stored (an item that came back twice)
                     if store is not None:
                         store.append(record)
                     done[planner][record.episode] = record
                     bar.advance(record.outcome)
+                    if on_record is not None:
+                        on_record(record)
 
     records = {p: [done[p][i] for i in sorted(done[p])] for p in order}
     ref_records = records.get(reference) if reference else None
