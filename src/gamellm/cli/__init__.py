@@ -20,7 +20,7 @@ from gamellm.errors import InputError, RunError
 from gamellm.harness.registry import get_task, register_path, task_names
 from gamellm.tasks import BUILTIN_TASKS
 
-COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune")
+COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "sweep")
 
 
 def build_parser() -> argparse.ArgumentParser:

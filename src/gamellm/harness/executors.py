@@ -5,12 +5,17 @@ be added without touching the harness (`run_experiment(executor=...)` takes a fa
 
 A worker process that dies mid-item (killed, out of memory) breaks a process pool: the items
 that had not come back are run again in a fresh pool, a bounded number of times, so every item
-is yielded exactly once.
+is yielded exactly once. Worker processes end when their parent dies (Linux: the parent-death
+signal), so a run killed with SIGKILL leaves no idle workers behind.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import os
+import signal
+import sys
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
@@ -36,6 +41,19 @@ class SerialExecutor:
             yield item, fn(item)
 
 
+def die_with_parent(parent: int) -> None:
+    """In a worker process: end when process `parent` ends (Linux; elsewhere nothing)."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+
 class _PoolExecutor:
     pool_class: Callable[..., cf.Executor] = cf.ThreadPoolExecutor
 
@@ -44,10 +62,13 @@ class _PoolExecutor:
             raise ValueError("workers must be at least 1")
         self.workers = workers
 
+    def _pool(self) -> cf.Executor:
+        return self.pool_class(max_workers=self.workers)
+
     def map_unordered(
         self, fn: Callable[[Any], Any], items: Iterable[Any]
     ) -> Iterator[tuple[Any, Any]]:
-        pool = self.pool_class(max_workers=self.workers)
+        pool = self._pool()
         try:
             futures = {pool.submit(fn, item): item for item in items}
             for future in cf.as_completed(futures):
@@ -69,6 +90,11 @@ class ProcessExecutor(_PoolExecutor):
     pool_class = cf.ProcessPoolExecutor
     max_restarts = 3
 
+    def _pool(self) -> cf.Executor:
+        return cf.ProcessPoolExecutor(
+            max_workers=self.workers, initializer=die_with_parent, initargs=(os.getpid(),)
+        )
+
     def map_unordered(
         self, fn: Callable[[Any], Any], items: Iterable[Any]
     ) -> Iterator[tuple[Any, Any]]:
@@ -76,7 +102,7 @@ class ProcessExecutor(_PoolExecutor):
         restarts = 0
         while pending:
             lost: list[Any] = []
-            pool = self.pool_class(max_workers=self.workers)
+            pool = self._pool()
             try:
                 futures: dict[cf.Future[Any], Any] = {}
                 for index, item in enumerate(pending):

@@ -1,0 +1,74 @@
+"""A tuning cell: one `gamellm tune SCENARIO --feedback auto` run, written to its folder.
+
+The run is the command's own (`tune()` with the same tuner, settings and automatic feedback),
+so the folder is the one `gamellm tune` writes and resumes; the cell's row is read back from
+it (`tuning_row`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from gamellm.design.tuning import BaselineTuner, LLMTuner, auto_feedback, tune
+from gamellm.design.tuning.rundir import HISTORY_FILE
+from gamellm.games.trajectory import load_scenario
+from gamellm.llm import Usage
+from gamellm.runfolder import RUN_FILE
+
+#: a tuning run that ended one of these ways is finished (a resume would not change it)
+FINISHED = ("met", "accepted", "stopped", "exhausted", "failed")
+
+
+def run_tuning(params: Mapping[str, Any], out_dir: Path, client: Any = None) -> dict[str, Any]:
+    """Run (or resume) the tuning cell `params` in `out_dir`; its row."""
+    scenario = load_scenario(str(params["source"]))
+    seed = int(params["seed"])
+    if params["tuner"] == "llm":
+        tuner: Any = LLMTuner(
+            client,
+            scenario,
+            str(params["goal"]),
+            temperature=float(params["temperature"]),
+            seed=seed,
+        )
+    else:
+        tuner = BaselineTuner(scenario, seed=seed)
+    settings = {
+        "model": params["spec"] if params["tuner"] == "llm" else None,
+        "seed": seed,
+        "temperature": float(params["temperature"]),
+    }
+    tune(
+        scenario,
+        tuner,
+        out_dir,
+        goal=str(params["goal"]),
+        rounds=int(params["rounds"]),
+        feedback=auto_feedback,
+        feedback_mode="auto",
+        resume=True,
+        settings=settings,
+    )
+    return tuning_row(out_dir)
+
+
+def tuning_row(folder: Path) -> dict[str, Any]:
+    """What a tuning run folder says: status, success, rounds played, model usage."""
+    try:
+        run = json.loads((folder / RUN_FILE).read_text(encoding="utf-8"))
+        history = json.loads((folder / HISTORY_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {"status": "missing", "success": False, "rounds": 0, "llm": Usage().as_dict()}
+    usage = Usage.total(r.get("llm") for r in history)
+    met = [r["round"] for r in history if (r.get("check") or {}).get("ok")]
+    return {
+        "status": run.get("status"),
+        "success": bool(run.get("success")),
+        "rounds": len(history),
+        "rounds_to_success": met[0] if met else None,
+        "message": run.get("message", ""),
+        "llm": usage.as_dict(),
+    }
