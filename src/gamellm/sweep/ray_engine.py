@@ -135,7 +135,10 @@ class RayLimiter:
         return int(value)
 
     def release(self, ticket: int) -> None:
-        self.actor.release.remote(ticket)
+        import ray
+
+        # waited for, so that the slot is free before the caller makes its next request
+        ray.get(self.actor.release.remote(ticket))
 
 
 class CellSink:

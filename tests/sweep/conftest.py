@@ -1,0 +1,50 @@
+"""Sweep tests: the built-in tasks registered by path (as the CLI does), the helpers importable
+by worker processes, and one real local Ray runtime (2 CPUs) shared by the Ray tests."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+SRC = HERE.parents[1] / "src"
+sys.path.insert(0, str(HERE))
+
+from gamellm.harness.registry import register_path  # noqa: E402
+from gamellm.tasks import BUILTIN_TASKS  # noqa: E402
+
+for _name, _path in BUILTIN_TASKS.items():
+    register_path(_name, _path)
+
+
+def worker_env(**extra: str) -> dict[str, str]:
+    """The environment of a `gamellm` subprocess or a Ray worker: these sources first, the
+    helpers importable, the test tasks known."""
+    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
+    env = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
+    env.update(
+        PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
+    )
+    env.update(extra)
+    return env
+
+
+@pytest.fixture(scope="session")
+def ray_runtime(tmp_path_factory):
+    """A local Ray runtime with 2 CPUs whose workers import these sources and helpers."""
+    ray = pytest.importorskip("ray")
+    kill_dir = tmp_path_factory.mktemp("kills")
+    saved = dict(os.environ)
+    os.environ.update(worker_env(GAMELLM_TEST_KILL_DIR=str(kill_dir)))
+    import logging
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
+    try:
+        yield {"ray": ray, "kill_dir": kill_dir}
+    finally:
+        ray.shutdown()
+        os.environ.clear()
+        os.environ.update(saved)

@@ -1,0 +1,133 @@
+"""Killing a sweep (SIGINT, SIGTERM, SIGKILL) mid-cell and running it again with --resume:
+every episode present exactly once, the finished ones unchanged, the transcript holding each
+finished episode's calls once, the result equal to an uninterrupted sweep."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from sweep_helpers import episode_lines
+
+from conftest import worker_env
+from gamellm.cli import main
+
+GAMELLM = str(Path(sys.executable).parent / "gamellm")
+LLM_CELL = "transport--game-llm--rand--seed-900"
+SWEEP = {
+    "seed": 900,
+    "models": {"rand": {"spec": "null:random"}},
+    "tasks": {"transport": {"episodes": 24}, "poacher": {"episodes": 30}},
+    "grid": {
+        "tasks": ["transport", "poacher"],
+        "planners": ["game-llm", "game-rollout"],
+        "models": ["rand"],
+    },
+    "exclude": [{"tasks": "transport", "planners": "game-rollout"}],
+}
+
+
+def llm_lines_in(path: Path) -> int:
+    """The LLM planner's lines (the cell also holds its task's reference planner's)."""
+    if not path.exists():
+        return 0
+    return sum('"planner":"game-llm"' in line for line in path.read_text().splitlines())
+
+
+def start(args: list[str], log: Path) -> subprocess.Popen:
+    # stderr to a file: a pipe would stay open as long as any child process lives
+    with log.open("w") as sink:
+        return subprocess.Popen(
+            [GAMELLM, "sweep", *args], stdout=subprocess.DEVNULL, stderr=sink, env=worker_env()
+        )
+
+
+def kill_mid_cell(proc: subprocess.Popen, episodes: Path, sig: int, at_least: int = 4) -> None:
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None:
+        if llm_lines_in(episodes) >= at_least:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the sweep finished before it could be killed"
+    proc.send_signal(sig)
+    proc.wait(timeout=120)
+
+
+def check_resumed_equals_clean(out: Path, clean: Path) -> None:
+    stored = json.loads((out / "sweep.json").read_text())
+    assert stored["status"] == "done"
+    for cell in stored["cells"]:
+        mine = episode_lines(out / cell["dir"])
+        keys = [(r["planner"], r["episode"]) for r in mine]
+        assert len(keys) == len(set(keys)), cell["id"]  # exactly once
+        assert mine == episode_lines(clean / cell["dir"]), cell["id"]
+    folder = out / "cells" / LLM_CELL
+    transcript = [json.loads(x) for x in (folder / "transcript.jsonl").read_text().splitlines()]
+    per_episode: dict[tuple[str, int], int] = {}
+    for line in transcript:
+        key = (line["planner"], line["episode"])
+        per_episode[key] = per_episode.get(key, 0) + 1
+    calls = {
+        (r["planner"], r["episode"]): r["llm"]["calls"]
+        for r in episode_lines(folder)
+        if r["llm"]["calls"]
+    }
+    assert len(calls) == 24 and per_episode == calls  # each finished episode's calls, once
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory):
+    root = tmp_path_factory.mktemp("clean")
+    path = root / "sweep.yaml"
+    path.write_text(yaml.safe_dump(SWEEP))
+    assert main(["sweep", str(path), "--out", str(root / "out"), "--workers", "2"]) == 0
+    return root / "out"
+
+
+@pytest.mark.parametrize(
+    "sig",
+    [
+        signal.SIGKILL,
+        pytest.param(signal.SIGINT, marks=pytest.mark.slow),
+        pytest.param(signal.SIGTERM, marks=pytest.mark.slow),
+    ],
+    ids=["SIGKILL", "SIGINT", "SIGTERM"],
+)
+def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(SWEEP))
+    out = tmp_path / "out"
+    args = [str(path), "--out", str(out), "--workers", "2"]
+    log = tmp_path / "stderr.txt"
+    proc = start(args, log)
+    kill_mid_cell(proc, out / "cells" / LLM_CELL / "episodes.jsonl", sig)
+    err = log.read_text()
+    kept = [r for r in episode_lines(out / "cells" / LLM_CELL) if r["planner"] == "game-llm"]
+    assert 4 <= len(kept) < 24
+    if sig == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+        # a kill during a write leaves half a line: the resume drops it
+        with (out / "cells" / LLM_CELL / "episodes.jsonl").open("a") as fh:
+            fh.write('{"planner": "game-llm", "epis')
+    else:
+        assert proc.returncode == 130, err
+        assert "continue it with: gamellm sweep" in err and "Traceback" not in err
+        assert json.loads((out / "sweep.json").read_text())["status"] == "interrupted"
+    done = subprocess.run(
+        [GAMELLM, "sweep", *args, "--resume", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=worker_env(),
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["status"] == "done"
+    check_resumed_equals_clean(out, clean)
+    by_key = {(r["planner"], r["episode"]): r for r in episode_lines(out / "cells" / LLM_CELL)}
+    assert all(by_key[(r["planner"], r["episode"])] == r for r in kept)
