@@ -20,10 +20,10 @@ models:
     spec: "null:random"
 tasks:
   poacher:
-    episodes: 40
+    episodes: 100
     options: {samples: 8}     # the task's own flags (gamellm poacher --samples 8)
   transport:
-    episodes: 6
+    episodes: 8
 grid:                         # lists expand to their product
   tasks: [poacher, transport]
   planners: [random, single, heuristic, game-rollout, oracle, direct-llm, game-llm]

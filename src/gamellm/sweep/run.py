@@ -27,7 +27,7 @@ from gamellm.harness.runner import run_experiment
 from gamellm.harness.store import RunStore
 from gamellm.llm import CallBudgetExceeded, Usage
 from gamellm.planners import DesignOptions
-from gamellm.runfolder import read_jsonl, write_text
+from gamellm.runfolder import read_jsonl, write_json, write_text
 from gamellm.sweep.cells import EPISODES, Cell, expand, units
 from gamellm.sweep.engine import TRANSCRIPT_FILE, Engine, SweepStopped
 from gamellm.sweep.folder import BUDGET, DONE, FAILED, RUNNING, SweepFolder
@@ -282,17 +282,13 @@ def run_sweep(
         sweep.progress.close()
         engine.close()
     results = collect(cells, folder.cell_dir, sweep.statuses)
-    (folder.root / SUMMARY_FILE).write_text(
-        json.dumps(
-            {
-                "sweep": spec.name,
-                **results.to_json(),
-                "cells": _cell_list(cells, sweep.statuses, folder),
-            },
-            indent=2,
-            default=str,
-        )
-        + "\n"
+    write_json(
+        folder.root / SUMMARY_FILE,
+        {
+            "sweep": spec.name,
+            **results.to_json(),
+            "cells": _cell_list(cells, sweep.statuses, folder),
+        },
     )
     write_text(folder.root / TABLE_FILE, render(results, stream=_Plain()))
     plots = plot_results(results, folder.root / PLOTS_DIR)
