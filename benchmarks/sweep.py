@@ -1,0 +1,314 @@
+"""Sweep benchmarks; prints one JSON object per line.
+
+  python benchmarks/sweep.py engines   the non-LLM Stop-the-Poacher planners x 1000 episodes:
+                                       the task commands one after another (the peer), the
+                                       sweep on the local engine, the sweep on local Ray
+                                       (start-up reported apart); the records must be identical
+  python benchmarks/sweep.py limiter   the cross-cluster limiter: Ray tasks with several threads
+                                       each call a loopback server; its measured maximum of
+                                       requests in flight, with and without a limit
+  python benchmarks/sweep.py all       both
+
+Stop-the-Poacher has four planners without a model (random, heuristic, game-rollout, oracle),
+so "5 planners" is 4 here. Flags: --episodes N, --seed S, --samples K (rollout samples),
+--workers W (processes for the commands and the local engine, CPUs of the Ray runtime),
+--limit N, --keep DIR (keep the run folders there).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+GAMELLM = str(Path(sys.executable).parent / "gamellm")
+PLANNERS = ("random", "heuristic", "game-rollout", "oracle")
+
+
+def emit(**fields: Any) -> None:
+    print(json.dumps(fields), flush=True)
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    env.pop("GAMELLM_MODEL", None)
+    return env
+
+
+def _timed(argv: list[str]) -> tuple[float, str]:
+    started = time.perf_counter()
+    done = subprocess.run(argv, capture_output=True, text=True, env=_env(), timeout=7200)
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)} failed ({done.returncode}): {done.stderr[-2000:]}")
+    return time.perf_counter() - started, done.stdout
+
+
+def _records(folder: Path) -> list[dict[str, Any]]:
+    lines = [json.loads(x) for x in (folder / "episodes.jsonl").read_text().splitlines()]
+    out = [{k: v for k, v in r.items() if k not in ("elapsed_s", "decision_s")} for r in lines]
+    return sorted(out, key=lambda r: (r["planner"], r["episode"]))
+
+
+def engines(args: argparse.Namespace, root: Path) -> None:
+    n, seed, workers = args.episodes, args.seed, args.workers
+    common = {
+        "planners": list(PLANNERS),
+        "episodes": n,
+        "workers": workers,
+        "samples": args.samples,
+        "note": "Stop-the-Poacher has 4 planners without a model",
+    }
+    peer = 0.0
+    for planner in PLANNERS:
+        seconds, _ = _timed(
+            [
+                GAMELLM,
+                "poacher",
+                "--planner",
+                planner,
+                "--episodes",
+                str(n),
+                "--seed",
+                str(seed),
+                "--samples",
+                str(args.samples),
+                "--workers",
+                str(workers),
+                "--out",
+                str(root / "commands" / planner),
+            ]
+        )
+        peer += seconds
+        emit(benchmark="sweep-peer-command", planner=planner, episodes=n, seconds=round(seconds, 2))
+    emit(benchmark="sweep-engines", engine="commands", seconds=round(peer, 2), **common)
+    sweep = {
+        "name": "bench",
+        "seed": seed,
+        "tasks": {"poacher": {"episodes": n, "options": {"samples": args.samples}}},
+        "grid": {"tasks": ["poacher"], "planners": list(PLANNERS)},
+    }
+    path = root / "sweep.yaml"
+    path.write_text(yaml.safe_dump(sweep))
+    local_s, _ = _timed(
+        [
+            GAMELLM,
+            "sweep",
+            str(path),
+            "--out",
+            str(root / "local"),
+            "--workers",
+            str(workers),
+            "--json",
+        ]
+    )
+    emit(
+        benchmark="sweep-engines",
+        engine="local",
+        seconds=round(local_s, 2),
+        ratio_to_commands=round(local_s / peer, 3),
+        **common,
+    )
+    ray_s, out = _timed(
+        [
+            GAMELLM,
+            "sweep",
+            str(path),
+            "--out",
+            str(root / "ray"),
+            "--ray",
+            "--workers",
+            str(workers),
+            "--json",
+        ]
+    )
+    startup = float(json.loads(out)["engine"]["startup_s"])
+    identical = all(
+        _records(root / "commands" / p)
+        == _records(root / "local" / "cells" / f"poacher--{p}--seed-{seed}")
+        == _records(root / "ray" / "cells" / f"poacher--{p}--seed-{seed}")
+        for p in PLANNERS
+    )
+    emit(
+        benchmark="sweep-engines",
+        engine="ray",
+        seconds=round(ray_s, 2),
+        startup_s=round(startup, 2),
+        seconds_without_startup=round(ray_s - startup, 2),
+        ratio_to_commands=round(ray_s / peer, 3),
+        overhead_vs_local=round((ray_s - startup) / local_s - 1, 3),
+        goal_overhead=0.2,
+        identical_records=identical,
+        **common,
+    )
+
+
+class _Server:
+    """Loopback chat completions ({"a": 1} after `delay_s`); records the most in flight."""
+
+    def __init__(self, delay_s: float, bound: int) -> None:
+        self.in_flight = self.max_in_flight = self.requests = 0
+        lock = threading.Lock()
+        outer = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *a: Any) -> None:
+                pass
+
+            def do_POST(self) -> None:
+                self.rfile.read(int(self.headers.get("Content-Length", 0)))
+                with lock:
+                    outer.requests += 1
+                    over = outer.requests > bound
+                    outer.in_flight += 1
+                    outer.max_in_flight = max(outer.max_in_flight, outer.in_flight)
+                try:
+                    time.sleep(delay_s)
+                    reply = {
+                        "id": "x",
+                        "object": "chat.completion",
+                        "created": 0,
+                        "model": "m",
+                        "choices": [
+                            {
+                                "index": 0,
+                                "finish_reason": "stop",
+                                "message": {"role": "assistant", "content": '{"a": 1}'},
+                            }
+                        ],
+                        "usage": {"prompt_tokens": 1, "completion_tokens": 1},
+                    }
+                    data = json.dumps(reply).encode()
+                    self.send_response(503 if over else 200)
+                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Length", str(len(data)))
+                    self.end_headers()
+                    self.wfile.write(data)
+                finally:
+                    with lock:
+                        outer.in_flight -= 1
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd.daemon_threads = True
+        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
+        threading.Thread(target=self.httpd.serve_forever, daemon=True).start()
+
+    def close(self) -> None:
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+
+def _callers(url: str, limiter: Any, threads: int, calls: int) -> int:
+    """One Ray task: `threads` threads sharing a client, `calls` calls each."""
+    from gamellm.llm import make_client
+
+    client = make_client(f"openai:m@{url}", cache=False, timeout=30, max_attempts=2)
+    client.limiter = limiter
+    schema = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
+    done: list[int] = []
+
+    def work(k: int) -> None:
+        for i in range(calls):
+            client.complete([{"role": "user", "content": f"{k} {i}"}], schema=schema)
+            done.append(1)
+
+    pool = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
+    for t in pool:
+        t.start()
+    for t in pool:
+        t.join(timeout=300)
+    return len(done)
+
+
+def limiter(args: argparse.Namespace) -> None:
+    import logging
+
+    import ray
+
+    from gamellm.llm.limits import Limits
+    from gamellm.sweep.ray_engine import LimiterActor, RayLimiter
+
+    tasks, threads, calls = 8, 4, 8
+    server = _Server(delay_s=0.02, bound=4 * tasks * threads * calls)
+    started = time.perf_counter()
+    ray.init(
+        num_cpus=args.workers,
+        include_dashboard=False,
+        log_to_driver=False,
+        logging_level=logging.ERROR,
+    )
+    startup = time.perf_counter() - started
+    try:
+        remote = ray.remote(num_cpus=0.25)(_callers)
+        t0 = time.perf_counter()
+        free = sum(ray.get([remote.remote(server.url, None, threads, calls) for _ in range(tasks)]))
+        free_s = time.perf_counter() - t0
+        unlimited = server.max_in_flight
+        server.max_in_flight = 0
+        actor = ray.remote(num_cpus=0)(LimiterActor).remote(
+            "bench", Limits(concurrency=args.limit), 0
+        )
+        t0 = time.perf_counter()
+        limited = sum(
+            ray.get(
+                [remote.remote(server.url, RayLimiter(actor), threads, calls) for _ in range(tasks)]
+            )
+        )
+        limited_s = time.perf_counter() - t0
+        stats = ray.get(actor.stats.remote())
+    finally:
+        ray.shutdown()
+        server.close()
+    emit(
+        benchmark="sweep-limiter",
+        limit=args.limit,
+        callers=tasks * threads,
+        ray_tasks=tasks,
+        calls=limited,
+        max_in_flight=server.max_in_flight,
+        limiter_max_in_flight=stats["max_in_flight"],
+        seconds=round(limited_s, 2),
+        unlimited_calls=free,
+        unlimited_max_in_flight=unlimited,
+        unlimited_seconds=round(free_s, 2),
+        ray_startup_s=round(startup, 2),
+        within_limit=server.max_in_flight <= args.limit,
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("what", choices=("engines", "limiter", "all"), nargs="?", default="all")
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=100000)
+    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--limit", type=int, default=4)
+    parser.add_argument("--keep", default=None, help="keep the run folders in this folder")
+    args = parser.parse_args()
+    root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="gamellm-bench-"))
+    root.mkdir(parents=True, exist_ok=True)
+    try:
+        if args.what in ("engines", "all"):
+            engines(args, root)
+        if args.what in ("limiter", "all"):
+            limiter(args)
+    finally:
+        if not args.keep:
+            shutil.rmtree(root, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
