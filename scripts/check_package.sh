@@ -52,6 +52,15 @@ run poacher --planner game-llm --model local --episodes 1 --max-decisions 1 --js
 run transport --planner heuristic --episodes 2 --plot --out transport-run --json
 run transport --planner direct-llm --model null:random --generated 1 --max-decisions 2 --json
 run schema --out schemas
+cat >sweep.yaml <<'YAML'
+episodes: 3
+seed: 200000
+grid: {tasks: [poacher, transport], planners: [heuristic, game-llm], models: blind}
+models: {blind: {spec: "null:random"}}
+tasks: {transport: {episodes: 1, max_decisions: 2}}
+YAML
+run sweep sweep.yaml --dry-run
+run sweep sweep.yaml --out sweep-run --json
 # the studio: serve its page and its static files from the installed package, then stop it
 PORT=$("$WORK/venv/bin/python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 echo "+ gamellm studio --port $PORT" >&2

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Create .venv and install gamellm in editable mode with its test extras; llama-cpp-python comes
-# from the portable wheel that scripts/llama_wheel.sh builds once into .wheels/.
+# Create .venv and install gamellm in editable mode with its test extras (the studio's and Ray's
+# too, so that the studio and sweep tests run); llama-cpp-python comes from the portable wheel
+# that scripts/llama_wheel.sh builds once into .wheels/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -16,4 +17,4 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
   fi
 fi
 PYTHON=.venv/bin/python bash scripts/llama_wheel.sh
-.venv/bin/python -m pip install --quiet --find-links .wheels -e ".[${GAMELLM_EXTRAS:-test,gambit,studio}]"
+.venv/bin/python -m pip install --quiet --find-links .wheels -e ".[${GAMELLM_EXTRAS:-test,gambit,studio,ray}]"

@@ -9,6 +9,7 @@ import layers, so that it may import every part and `gamellm.cli` may import it.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
@@ -20,6 +21,7 @@ from gamellm.games.trajectory.schema import params_file_schema, scenario_file_sc
 from gamellm.harness import schema as harness_schema
 from gamellm.harness.store import RUN_KIND as EPISODES_KIND
 from gamellm.runfolder import run_file_schema
+from gamellm.sweep.schema import SCHEMA as SWEEP_SCHEMA
 
 
 class Format(NamedTuple):
@@ -50,6 +52,7 @@ SCHEMAS: dict[str, Format] = {
     "tuning-round": Format(
         "one round record of a tuning run's history.json", tuning_formats.round_record_schema
     ),
+    "sweep": Format("a sweep file (.yaml, .json)", lambda: copy.deepcopy(SWEEP_SCHEMA)),
 }
 
 

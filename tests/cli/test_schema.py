@@ -22,6 +22,7 @@ NAMES = [
     "decision-record",
     "summary",
     "tuning-round",
+    "sweep",
 ]
 
 
