@@ -1,8 +1,8 @@
 """Stop-the-Poacher planning benchmarks; prints one JSON object per line.
 
   python benchmarks/planning.py speed        1000 random / heuristic episodes (serial and --workers)
-  python benchmarks/planning.py calibration  Random / Heuristic success on tuning seeds (< 100000)
-                                             and on check seeds (>= 100000), 1000 each
+  python benchmarks/planning.py calibration  Random / Heuristic / oracle success and outcome mix
+                                             on tuning seeds (0..) and check seeds (150000..)
   python benchmarks/planning.py rollout      game-rollout vs heuristic on the same seeds: success,
                                              seconds per decision
   python benchmarks/planning.py llm          tokens, calls and seconds per decision of game-llm
@@ -89,22 +89,37 @@ def speed(args: argparse.Namespace) -> None:
             )
 
 
+PAPER_TABLE_1 = {  # N = 64: poaches, interceptions, secured
+    "random": {"poaches": 55, "interceptions": 3, "secured": 6, "success_rate": 0.14},
+    "heuristic": {"poaches": 12, "interceptions": 33, "secured": 19, "success_rate": 0.8125},
+}
+
+
 def calibration(args: argparse.Namespace) -> None:
+    """Random / Heuristic (targets 14 % and 81 %, ± 4 points) and the full-information `oracle`
+    (floor 90 %) on tuning seeds 0.. and on the check seeds 150000.. (never used for tuning;
+    seeds from 200000 on are left to planner comparisons). The grid search that chose the
+    configuration is `benchmarks/calibrate_poacher.py`."""
     n = args.episodes or 1000
-    targets = {"random": 0.14, "heuristic": 0.81}
-    for split, seed in (("tuning", 0), ("check", 100000)):
+    targets = {"random": 0.14, "heuristic": 0.81, "oracle": None}
+    for split, seed in (("tuning", 0), ("check", 150_000)):
         for planner, target in targets.items():
             result = run_poacher([planner], episodes=n, seed=seed, workers=args.workers)
             rate = _rate(result)
+            check = (
+                {"target": target, "within_4_points": abs(rate["success_rate"] - target) <= 0.04}
+                if target is not None
+                else {"floor": 0.90, "at_least_floor": rate["success_rate"] >= 0.90}
+            )
             emit(
                 benchmark="poacher-calibration",
                 split=split,
                 planner=planner,
                 episodes=n,
                 seeds=[seed, seed + n - 1],
-                target=target,
-                within_4_points=abs(rate["success_rate"] - target) <= 0.04,
+                **check,
                 **rate,
+                **({"paper_n64": PAPER_TABLE_1[planner]} if planner in PAPER_TABLE_1 else {}),
             )
 
 

@@ -173,6 +173,7 @@ def _state(searched: list[str], rhino=None, poacher=None, responder=(CENTRE, CEN
         poacher=np.array([poacher or far], dtype=float),
         covered=covered,
         detected=np.array([[rhino is not None, poacher is not None]]),
+        seen_by=np.array([[[rhino is not None, poacher is not None]] * 2]),
         outcome=np.zeros(1, dtype=np.int8),
         tick=np.zeros(1, dtype=np.int64),
         actions=np.zeros((1, 2), dtype=np.int64),

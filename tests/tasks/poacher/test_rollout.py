@@ -24,6 +24,7 @@ def _both_known(responder, rhino, poacher) -> BatchState:
         poacher=np.array([poacher], dtype=float),
         covered=np.zeros((1, GEO.centres.shape[0]), dtype=bool),
         detected=np.array([[True, True]]),
+        seen_by=np.ones((1, 2, 2), dtype=bool),
         outcome=np.zeros(1, dtype=np.int8),
         tick=np.zeros(1, dtype=np.int64),
         actions=np.zeros((1, 2), dtype=np.int64),

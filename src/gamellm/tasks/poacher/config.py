@@ -56,9 +56,9 @@ class PoacherConfig:
     map_size: float = 300.0
     cells_per_region: int = 4
     team_speed: float = 4.0
-    poacher_speed: float = 2.4
-    perception_radius: float = 85.0
-    capture_radius: float = 2.5
+    poacher_speed: float = 1.8
+    perception_radius: float = 66.0
+    capture_radius: float = 2.0
     max_ticks: int = 2000
 
     def __post_init__(self) -> None:

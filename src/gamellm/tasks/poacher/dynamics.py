@@ -8,7 +8,11 @@ square coverage cells; "explore R" sweeps R by going to the nearest cell of R wh
 has perceived yet, until every cell centre of R has been perceived ("completely searched"). Once
 perceived, an animal stays tracked, and "go to Rhino" / "go to Poacher" become available. A new
 decision comes when a region becomes completely searched, an agent reaches the centre of a
-searched region it was sent to, or a new animal is perceived. Outcomes: intercepted (Responder
+searched region it was sent to, or an agent perceives an animal it had not perceived itself
+before (the paper's "a new agent is perceived", read per team member: the Responder and the
+Drone each have a perception radius, §4.2.1 — so the second member's first sight of an animal
+the other had found is a decision too; at most four such events per episode). Outcomes:
+intercepted (Responder
 reaches the Poacher), secured (Responder reaches the Rhino first), poached (Poacher reaches the
 Rhino first).
 
@@ -89,7 +93,8 @@ class BatchState:
     rhino: np.ndarray  # (B, 2)
     poacher: np.ndarray  # (B, 2)
     covered: np.ndarray  # (B, n_cells) bool: cell centre perceived by the team
-    detected: np.ndarray  # (B, 2) bool: (rhino, poacher) perceived
+    detected: np.ndarray  # (B, 2) bool: (rhino, poacher) known to the team
+    seen_by: np.ndarray  # (B, 2, 2) bool: [agent, (rhino, poacher)] perceived by that agent itself
     outcome: np.ndarray  # (B,) int8
     tick: np.ndarray  # (B,) int64
     actions: np.ndarray  # (B, 2) int64 current action codes
@@ -129,6 +134,7 @@ def initial_state(
         poacher=np.asarray(poacher, dtype=np.float64).copy(),
         covered=np.zeros((n, geo.centres.shape[0]), dtype=bool),
         detected=np.zeros((n, 2), dtype=bool),
+        seen_by=np.zeros((n, 2, 2), dtype=bool),
         outcome=np.zeros(n, dtype=np.int8),
         tick=np.zeros(n, dtype=np.int64),
         actions=np.zeros((n, 2), dtype=np.int64),
@@ -173,22 +179,24 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
 
 
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
-    """Update coverage and detections; returns (B,) bool: a new animal was perceived."""
+    """Update coverage and detections; returns (B,) bool: an agent perceived an animal for the
+    first time itself (the team's first sight of an animal is one such event)."""
     r2 = config.perception_radius**2
     dx = geo.axis[None, None, :] - state.team[:, :, 0, None]  # (B, agent, column)
     dy = geo.axis[None, None, :] - state.team[:, :, 1, None]  # (B, agent, row)
     within = (dy[:, :, :, None] ** 2 + dx[:, :, None, :] ** 2 <= r2).any(axis=1)
     state.covered |= within.reshape(state.size, -1)
-    seen = np.stack(
+    in_view = np.stack(  # (B, agent, animal)
         [
-            (_norm(state.team - state.rhino[:, None, :]) ** 2 <= r2).any(axis=1),
-            (_norm(state.team - state.poacher[:, None, :]) ** 2 <= r2).any(axis=1),
+            _norm(state.team - state.rhino[:, None, :]) ** 2 <= r2,
+            _norm(state.team - state.poacher[:, None, :]) ** 2 <= r2,
         ],
-        axis=1,
+        axis=2,
     )
-    new = seen & ~state.detected
-    state.detected |= seen
-    return new.any(axis=1)
+    new = in_view & ~state.seen_by
+    state.seen_by |= in_view
+    state.detected |= in_view.any(axis=1)
+    return np.asarray(new.any(axis=(1, 2)))
 
 
 def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
@@ -226,8 +234,8 @@ def tick(
     """Advance the running episodes (or those in `active`) by one tick.
 
     Returns (B,) bool: a decision is due (a region became completely searched, or an agent
-    reached the centre of an already searched region it was sent to, or a new animal was
-    perceived). Episodes that ended this tick have their outcome set and no
+    reached the centre of an already searched region it was sent to, or an agent perceived an
+    animal for the first time itself). Episodes that ended this tick have their outcome set and no
     decision due.
     """
     running = state.outcome == RUNNING

@@ -216,6 +216,7 @@ class PoacherEnv:
             poacher_seen_tick=self.seen_tick[POACHER],
             team_track=np.asarray(self.track),
             history=tuple(self.history),
+            perceived_by=s.seen_by[0].copy(),
         )
 
     def trajectories(self) -> dict[str, np.ndarray]:

@@ -87,10 +87,20 @@ def observation_batch(obs: PoacherObservation) -> BatchState:
         poacher=np.asarray(poacher, float)[None].copy(),
         covered=obs.covered[None].copy(),
         detected=np.array([[obs.rhino is not None, obs.poacher is not None]]),
+        seen_by=perceived_by(obs)[None].copy(),
         outcome=np.zeros(1, dtype=np.int8),
         tick=np.array([obs.tick]),
         actions=np.zeros((1, 2), dtype=np.int64),
     )
+
+
+def perceived_by(obs: PoacherObservation) -> np.ndarray:
+    """(2, 2) bool: [agent, (rhino, poacher)] perceived by that agent itself (from the
+    observation; an observation without it counts a known animal as seen by both)."""
+    if obs.perceived_by is not None:
+        return np.asarray(obs.perceived_by, dtype=bool)
+    known = np.array([obs.rhino is not None, obs.poacher is not None])
+    return np.repeat(known[None], 2, axis=0)
 
 
 def known_only(state: BatchState) -> BatchState:

@@ -26,3 +26,6 @@ class PoacherObservation:
     team_track: np.ndarray  # (tick + 1, 2, 2) team positions since the start
     history: tuple[dict[str, Any], ...]  # past decisions: {"tick", "actions": {agent: label}}
     full_information: bool = False  # True only for `PoacherEnv.state()`
+    # (2, 2) bool: [agent, (rhino, poacher)] perceived by that agent itself (the team knows which
+    # of its members has seen what; decisions come at each member's first sight of an animal)
+    perceived_by: np.ndarray | None = None

@@ -39,7 +39,7 @@ from gamellm.tasks.poacher.config import (
     PoacherConfig,
 )
 from gamellm.tasks.poacher.dynamics import BatchState, Geometry, geometry, legal_mask, tick
-from gamellm.tasks.poacher.heuristic import HeuristicPlanner, heuristic_actions
+from gamellm.tasks.poacher.heuristic import HeuristicPlanner, heuristic_actions, perceived_by
 from gamellm.tasks.poacher.observation import PoacherObservation
 
 HEURISTIC_MARGIN = 4.0  # in samples: another pair must win this many more rollouts
@@ -88,6 +88,7 @@ def rollout_values(
         poacher=np.tile(poacher, (pairs.shape[0], 1)),
         covered=np.repeat(obs.covered[None], n, axis=0),
         detected=np.repeat(np.array([[obs.rhino is not None, obs.poacher is not None]]), n, 0),
+        seen_by=np.repeat(perceived_by(obs)[None], n, axis=0),
         outcome=np.zeros(n, dtype=np.int8),
         tick=np.full(n, obs.tick, dtype=np.int64),
         actions=np.repeat(pairs, k, axis=0),
