@@ -2,9 +2,13 @@
 
 Prints JSON lines: one per planner (seconds for all 24 episodes, seconds per decision, TR, EI
 against `single`; `game-rollout` is the fair default that samples unseen objects,
-`game-rollout-oracle` the reference that looks at the true house), and ratio lines comparing
-the rollouts' per-decision time with the heuristic's (their peer in the same process).
-Run: `.venv/bin/python benchmarks/transport.py`.
+`game-rollout-oracle` the reference: the same rollout planner in the episode of an omniscient
+pair — `--planner oracle`, every object known from the start; before the headroom work it was
+the look-ahead on the true house, which is what an omniscient pair's rollout is), ratio lines
+comparing the rollouts' per-decision time with the heuristic's (their peer in the same process),
+and a `transport_headroom` line (how far the oracle and the fair rollout sit above the heuristic).
+Run: `.venv/bin/python benchmarks/transport.py`. The calibration of the simulator on generated
+houses is `benchmarks/calibrate_transport.py`.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ def run(planner: str) -> tuple[list[dict], float]:
 
 def main() -> None:
     results = {}
+    rates = {}
     single, _ = run("single")
     # `oracle` is the look-ahead on the true house (full state): the reference row
     for name, planner in (
@@ -43,6 +48,7 @@ def main() -> None:
         summary = transport_summary(records, None if name == "single" else single)
         decisions = sum(r["decisions"] for r in records)
         results[name] = seconds / decisions
+        rates[name] = summary["transport_rate"]
         print(
             json.dumps(
                 {
@@ -70,6 +76,19 @@ def main() -> None:
                 }
             )
         )
+    print(
+        json.dumps(
+            {
+                "bench": "transport_headroom",
+                "episodes": TEST_EPISODES,
+                "oracle_minus_heuristic": round(
+                    rates["game-rollout-oracle"] - rates["heuristic"], 4
+                ),
+                "rollout_minus_heuristic": round(rates["game-rollout"] - rates["heuristic"], 4),
+                "goal_oracle_minus_heuristic": 0.10,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import random
 
 import pytest
@@ -36,21 +37,44 @@ def test_observation_holds_only_what_was_seen():
     assert observations["Alice"].items == ()  # nothing revealed yet
     env = explored_once(lay)
     obs = env.observe()
-    explored = {r for r, seen in enumerate(obs.explored) if seen}
     world = env.world
     assert {it.id for it in obs.items} == {
-        it.id for i, it in enumerate(world.items) if world.item_room[i] in explored
+        it.id for i, it in enumerate(world.items) if world.known[i]
     }
+    near = world.view.near_radius
+    for i, it in enumerate(world.items):
+        if world.known[i]:  # seen from a look around its room, or right next to an agent
+            room = world.item_room[i]
+            assert world.looks[room] or any(
+                q == room and math.dist((x, z), it.pos) <= near for q, x, z in world.viewpoints
+            )
+    assert obs.looks == tuple(world.looks) and obs.viewpoints == tuple(world.viewpoints)
 
 
-def test_sample_keeps_the_known_and_moves_the_unseen_to_allowed_unexplored_rooms():
+def test_a_look_around_shows_what_is_in_view_not_the_whole_room():
+    """Over the 24 layouts, the first look around a room misses some of its objects."""
+    seen = total = 0
+    for lay in load_layouts():
+        env = explored_once(lay)
+        world = env.world
+        for room, looks in enumerate(world.looks):
+            if looks:
+                inside = [i for i, r in enumerate(world.item_room) if r == room]
+                total += len(inside)
+                seen += sum(world.known[i] for i in inside)
+    assert 0.4 * total < seen < 0.9 * total
+
+
+def test_sample_keeps_the_known_and_places_the_unseen_where_they_may_still_be():
     lay = load_layouts()[0]
     env = explored_once(lay)
     obs = env.observe()
     allowed_targets = set(object_rooms(obs, containers=False))
     allowed_boxes = set(object_rooms(obs, containers=True))
-    assert allowed_targets and all(not obs.explored[r] for r in allowed_targets)
+    assert any(obs.explored[r] for r in allowed_targets)  # a looked-at room may still hide some
+    assert all(obs.house.rooms[r].type in ("Livingroom", "Kitchen") for r in allowed_targets)
     known = {it.id: it for it in obs.items}
+    view = obs.house.view
     for s in range(20):
         sim = sample_world(obs, random.Random(s))
         for i, item in enumerate(sim.items):
@@ -62,6 +86,8 @@ def test_sample_keeps_the_known_and_moves_the_unseen_to_allowed_unexplored_rooms
                 rooms = allowed_targets if sim.is_target(i) else allowed_boxes
                 assert sim.item_room[i] in rooms
                 assert sim.layout.rooms[sim.item_room[i]].type != "Bedroom"
+                # consistent with not having been seen: the looks so far would have missed it
+                assert sim.visibility[i] >= view.seen_after(obs.looks[sim.item_room[i]])
         assert sim.n_targets == 10 and all(
             sim.loc[i] == FLOOR for i in range(10) if not sim.known[i]
         )
@@ -116,11 +142,25 @@ def test_first_decision_does_not_depend_on_unseen_objects(episode):
     assert fair[0] == fair[1]
     oracle = []
     for layout in (lay, other):
-        planner = OracleRolloutPlanner()
-        world = TransportWorld(layout, 2)
-        planner.choose_in(world, [world])
+        planner = OracleRolloutPlanner(samples=8)
+        planner.reset(3)
+        obs = observe(TransportWorld(layout, 2, full_information=True))
+        assert len(planner.worlds(obs)) == 1  # the omniscient pair's one world: the true house
+        planner.choose(obs)
         oracle.append(planner.last_table["value"])
-    assert oracle[0] != oracle[1]  # the oracle does look at them
+    assert oracle[0] != oracle[1]  # the omniscient pair does see them
+
+
+def test_the_omniscient_pair_knows_every_object_from_the_start():
+    lay = load_layouts()[5]
+    env = TransportEnv(lay, 2, full_information=True)
+    observations, infos = env.reset(seed=0)
+    obs = observations["Alice"]
+    assert obs.full_information and all(obs.explored)
+    assert {it.id for it in obs.items} == {it.id for it in lay.targets + lay.containers}
+    assert any(lab.startswith("go grasp") for lab in infos["Alice"]["legal_actions"])
+    fair = TransportEnv(lay, 2).reset(seed=0)[0]["Alice"]
+    assert not fair.full_information and fair.items == ()
 
 
 def test_deterministic_under_a_seed_and_seed_sensitive():

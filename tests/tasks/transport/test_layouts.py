@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
 
 from gamellm.tasks.transport.layouts import convert_shared, load_layouts, load_records
+from gamellm.tasks.transport.world import TransportWorld
 
 # The shared folder lies beside the repository (where the session and CI put it).
 SHARED = Path(__file__).resolve().parents[4] / "shared" / "tdwmat"
@@ -23,7 +25,8 @@ def test_shipped_file_has_the_24_test_episodes():
         assert len(lay.targets) == 10
         assert len(lay.containers) in (2, 5)
         assert sum(r.type == "Bedroom" for r in lay.rooms) == 1
-        assert lay.room(lay.bed_room).centre == lay.bed
+        bedroom = lay.room(lay.bed_room)
+        assert bedroom.type == "Bedroom" and math.dist(bedroom.centre, lay.bed) < 3.0
     doc = load_records()
     assert "Co-LLM-Agents" in doc["source"]["dataset"]
     assert "MIT" in doc["source"]["dataset_licence"]
@@ -74,3 +77,39 @@ def test_shipped_file_matches_raw_layout_files():
 @needs_shared
 def test_conversion_reproduces_the_shipped_file():
     assert convert_shared(SHARED) == load_records()
+
+
+def test_rooms_are_the_regions_and_every_room_is_reached_through_doors():
+    records = load_records()["episodes"]
+    for lay, rec in zip(load_layouts(), records, strict=True):
+        named = [r for r in rec["regions"] if r["type"] != "Porch"]
+        assert [r.name for r in lay.rooms] == [r["env_name"] for r in named]  # one room a region
+        world = TransportWorld(lay, 2)
+        for a, room_a in enumerate(lay.rooms):
+            for b, room_b in enumerate(lay.rooms):
+                frames = world.travel(room_a.centre, a, room_b.centre, b)
+                straight = world.frames_model.frames_per_metre * math.dist(
+                    room_a.centre, room_b.centre
+                )
+                assert frames >= straight - 1e-6  # never shorter than the straight line
+                if a != b:  # and at least one door on the way
+                    assert frames >= straight + world.frames_model.door_frames - 1
+
+
+def test_5a_regions_sit_on_tdw_floor_sections_and_agree_with_the_derived_hints():
+    """Scene 5a's region centres are TDW flood floor sections; objects go to the nearest region
+    of their type, which agrees with the region hints derived independently in the extract
+    (regions 0 and 3 are two Livingrooms in every layout: the hints leave them open)."""
+    if not (SHARED / "derived_room_hints.json").exists():
+        pytest.skip("shared TDW-MAT extract not on this machine")
+    hints = json.loads((SHARED / "derived_room_hints.json").read_text())
+    for lay, rec in zip(load_layouts(), load_records()["episodes"], strict=True):
+        if rec["scene"] != "5a":
+            continue
+        assert "doors" in rec["geometry"] and len(rec["geometry"]["doors"]) == 6
+        region_of = {r.name: r.region for r in lay.rooms}
+        objects = hints["layouts"][f"5a_{rec['layout']}"]["objects"]
+        for item in lay.targets + lay.containers:
+            hint = objects[str(item.id)]["region_index"]
+            allowed = set(hint) if isinstance(hint, list) else {hint}
+            assert region_of[item.room] in allowed, (rec["name"], item)

@@ -57,12 +57,34 @@ def test_intervals():
 
 
 @pytest.mark.regression_guard
-def test_single_heuristic_calibration_band():
-    """Regression guard: the frames model was calibrated on these 24 layouts so that one
-    heuristic agent transports 0.5 ± 0.1; this keeps it there."""
+def test_calibration_bands_on_generated_tuning_houses():
+    """Regression guard: the frames and view models were calibrated on generated houses (seeds
+    0-199, these among them) so that one heuristic agent transports 0.5 ± 0.1, the pair
+    heuristic 0.60-0.80 with EI 15-40 %, and the omniscient pair (`oracle`) at least 0.10 more."""
+    result = run_experiment(
+        TASK,
+        ["heuristic", "oracle"],
+        options=TransportOptions(generated=40),
+        seed=0,
+        progress=False,
+    )
+    single = [r["transport_rate"] for r in result.reference or []]
+    heuristic = result.summary_json("heuristic")
+    oracle = result.summary_json("oracle")
+    assert 0.4 <= sum(single) / len(single) <= 0.6
+    assert 0.6 <= heuristic["transport_rate"] <= 0.8
+    assert 0.15 <= heuristic["ei"] <= 0.40
+    assert oracle["transport_rate"] >= heuristic["transport_rate"] + 0.10
+
+
+@pytest.mark.regression_guard
+def test_single_agent_band_on_the_24_test_layouts():
+    """Regression guard: not tuned on the 24 layouts, but one agent measured 0.52 there after
+    the calibration on generated houses; this keeps it in the 0.5 ± 0.1 band."""
     trs = []
     for lay in load_layouts():
         world = TransportWorld(lay, 1)
+        world.reset(seed=len(trs))
         run_heuristic(world)
         trs.append(world.transport_rate)
     assert 0.4 <= sum(trs) / len(trs) <= 0.6
@@ -77,7 +99,7 @@ def rates(planners: list[str], houses: int, seed: int) -> dict[str, list[float]]
 
 
 def test_oracle_rollout_never_below_heuristic():
-    """On the true house a rollout of the heuristic cannot do worse than the heuristic."""
+    """The omniscient pair (every object known) does at least as well as the heuristic."""
     got = rates(["heuristic", "oracle"], 4, 100_000)
     assert all(o >= h for h, o in zip(got["heuristic"], got["oracle"], strict=True))
 

@@ -73,7 +73,37 @@ def test_start_room_porch_excluded_and_explore_reveals_objects():
     labels = env.legal_actions()["Alice"]
     assert "go grasp target object <apple0> (100)" in labels
     assert "go grasp container <bowl> (200)" in labels
-    assert "explore current room <Kitchen> (2000)" not in labels  # explored
+    assert "explore current room <Kitchen> (2000)" in labels  # always offered: a search
+    assert env.looks[1] == 1 and env.explored[1]
+
+
+def test_a_look_shows_what_is_in_view_and_looking_again_needs_a_walk():
+    env = make(n_targets=5, n_boxes=0)
+    view = env.view
+    # visibilities: shown by the first look, by the second (a share g of the rest), never
+    env.visibility = [0.1, 0.5, view.seen_after(1) + 0.01, 0.99, 0.2]
+    kitchen = "explore current room <Kitchen> (2000)"
+    act(env, kitchen)  # the agent walked 1 m to the centre (10, 0); apple0 at (10, 0) is near
+    assert env.known[:5] == [True, True, False, False, True]
+    assert env.looks[1] == 1
+    act(env, kitchen)  # looking again without moving: the same view
+    assert env.looks[1] == 1 and env.known[2] is False
+    act(env, "go grasp target object <apple1> (101)")  # a walk
+    act(env, kitchen)  # back to the centre: a new look, which shows part of what was hidden
+    assert env.looks[1] == 2
+    assert env.known[2] is (view.seen_after(2) > env.visibility[2]) and not env.known[3]
+    assert view.seen_after(2) == pytest.approx(
+        1 - (1 - view.look_probability) * (1 - view.repeat_gain)
+    )
+
+
+def test_a_glance_shows_what_is_next_to_where_an_agent_stops():
+    env = make(n_targets=3, n_boxes=0)
+    env.visibility = [0.99] * len(env.items)  # nothing shows from the centre
+    act(env, "explore current room <Kitchen> (2000)")  # at the centre (10, 0)
+    assert env.known[:3] == [True, True, False]  # apple0 (10, 0) and apple1 (11, 0) are near
+    act(env, "go grasp target object <apple1> (101)")  # at (11, 0): apple2 at (12, 0) is 1 m away
+    assert env.known[:3] == [True, True, True]
 
 
 def test_two_hands_without_container():
@@ -192,3 +222,34 @@ def test_generated_houses_are_seeded_and_follow_placement_rules():
         assert all(c["room"] != banned for c in rec["containers"])
         env = TransportWorld(generate_layout(seed), 2, DEFAULT_FRAMES)
         assert env.n_targets == 10
+        # TDW-MAT's container rule: Rare = 2 in one room, Enough = 5 in at most two
+        box_rooms = {c["region"] for c in rec["containers"]}
+        assert len(box_rooms) == (1 if len(rec["containers"]) == 2 else len(box_rooms))
+        assert len(box_rooms) <= 2 and len(rec["containers"]) in (2, 5)
+        kinds = ("Livingroom", "Kitchen") if rec["task"] == "food" else ("Livingroom", "Office")
+        assert all(t["room"] in kinds for t in rec["targets"])
+        # the doors reach every room, and a walk to another room crosses at least one
+        lay = env.layout
+        for a, room_a in enumerate(lay.rooms):
+            for b, room_b in enumerate(lay.rooms):
+                frames = env.travel(room_a.centre, a, room_b.centre, b)
+                straight = DEFAULT_FRAMES.frames_per_metre * math.dist(room_a.centre, room_b.centre)
+                assert straight - 1e-6 <= frames < 10 * straight + 1000
+                if a != b:
+                    assert frames >= straight + DEFAULT_FRAMES.door_frames - 1
+
+
+def test_walks_go_through_doors_not_walls():
+    """Two rooms side by side whose only door is far along the wall: the walk bends."""
+    rec = record(n_targets=1, n_boxes=0)
+    rec["geometry"] = {
+        "regions": [
+            {"region_index": 0, "centre": [0.0, 0.0]},
+            {"region_index": 1, "centre": [10.0, 0.0]},
+        ],
+        "doors": [{"between": [0, 1], "pos": [5.0, 4.0]}],
+    }
+    env = TransportWorld(layout_from_record(rec), 1, FM)
+    via_door = math.dist((10.0, 0.0), (5.0, 4.0)) + math.dist((5.0, 4.0), (0.0, 0.0))
+    assert env.travel((10.0, 0.0), 1, (0.0, 0.0), 0) == math.ceil(10.0 * via_door + 5)
+    assert env.travel((10.0, 0.0), 1, (11.0, 0.0), 1) == 10  # inside a room: straight

@@ -7,6 +7,8 @@ the catalogue's size does not tell how many objects the house holds), `put`, `tr
 `continue`. Each agent's `infos` carry `legal_actions` (labels) and `action_mask`. Both agents
 share one observation, a `TransportObservation` (what the team has perceived; see
 `observation.py`); `state()` returns a copy of the whole simulator, for reference planners only.
+`TransportEnv(..., full_information=True)` is the episode of an omniscient team: every object is
+known from the start (the `oracle` reference). The seed of `reset` fixes what looks around see.
 Rewards are the targets delivered by the step, for every agent; the episode terminates when all
 targets are delivered and is truncated when the frame budget is spent.
 """
@@ -28,6 +30,7 @@ from gamellm.tasks.transport.observation import (
     observe,
     public_house,
 )
+from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 from gamellm.tasks.transport.world import Action, TransportWorld
 
 CONTAINER_SLOTS = 8  # object slots beyond the targets in the action catalogue
@@ -43,9 +46,14 @@ class TransportEnv:
     metadata: ClassVar[dict[str, Any]] = {"name": "household_transport_v1", "render_modes": []}
 
     def __init__(
-        self, layout: Layout, n_agents: int = 2, frames: FramesModel = DEFAULT_FRAMES
+        self,
+        layout: Layout,
+        n_agents: int = 2,
+        frames: FramesModel = DEFAULT_FRAMES,
+        view: ViewModel = DEFAULT_VIEW,
+        full_information: bool = False,
     ) -> None:
-        self.world = TransportWorld(layout, n_agents, frames)
+        self.world = TransportWorld(layout, n_agents, frames, view, full_information)
         self.layout = layout
         self.possible_agents: list[str] = list(self.world.possible_agents)
         self.agents: list[str] = []
@@ -75,9 +83,9 @@ class TransportEnv:
     def reset(
         self, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[dict[str, TransportObservation], dict[str, dict[str, Any]]]:
-        """Back to the episode start (the house is fixed by the layout; the simulator has no
-        randomness, so `seed` is accepted and changes nothing)."""
-        self.world.reset()
+        """Back to the episode start (the house is fixed by the layout; `seed` fixes what each look
+        around sees, so an episode is deterministic under its seed)."""
+        self.world.reset(seed)
         self.decisions = []
         self.agents = list(self.possible_agents)
         return self._observations(), self._infos()

@@ -9,13 +9,16 @@ One agent's rule, in priority order:
    (a trip then carries four targets, not two) — unless a target is much nearer, then take that;
    otherwise go for the nearest target that can still reach the bed in time;
 4. hands full (nothing more fits): transport;
-5. nothing revealed to fetch: explore the current room if unexplored, else go to the nearest
-   unexplored room nobody else is heading to;
-6. otherwise transport what is held, or walk to an unexplored (or the bed's) room.
+5. nothing revealed to fetch: explore the current room if it may hold the task's objects and was
+   never looked around, else go to the nearest such room nobody else is heading to;
+6. every such room looked around but targets still unseen (the goal tells how many): search —
+   go to the room looked around least often (nearest first) and look again, if there is time to
+   bring a find to the bed;
+7. otherwise transport what is held, or walk to an unexplored (or the bed's) room.
 
-The rule reads only what the agents know (revealed objects, explored rooms, the goal's count of
-targets), so it runs unchanged on a world rebuilt from an observation (`known_world`) and, in
-rollouts, on sampled worlds.
+The rule reads only what the agents know (revealed objects, how often each room was looked
+around, the goal's count of targets, the public house), so it runs unchanged on a world rebuilt
+from an observation (`known_world`) and, in rollouts, on sampled worlds.
 
 The two-agent `heuristic` divides the work by claims: the agents decide in turn and an object or
 room that the other agent is going for (an ongoing action, or its choice this step) is left to
@@ -25,6 +28,7 @@ it, so they fetch and explore different things; nearest-first then splits the ho
 from __future__ import annotations
 
 from gamellm.planners.base import JointAction, LegalActions
+from gamellm.tasks.transport.layouts import object_room_types
 from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.world import (
     CONTAINER_CAPACITY,
@@ -48,6 +52,12 @@ def _claims(act: Action | None) -> tuple[int | None, int | None]:
     return None, None
 
 
+def object_rooms_of(env: TransportWorld) -> list[int]:
+    """Rooms that may hold the task's objects (public: `layouts.object_room_types`)."""
+    kinds = object_room_types(env.layout.task)
+    return [r for r, room in enumerate(env.layout.rooms) if room.type in kinds]
+
+
 def choose_action(
     env: TransportWorld, k: int, taken_items: set[int], taken_rooms: set[int]
 ) -> Action:
@@ -56,7 +66,7 @@ def choose_action(
     fm = env.frames_model
     remaining = fm.max_frames - env.frame
     rooms = env.layout.rooms
-    bed = env.layout.bed
+    bed, bed_room = env.layout.bed, env.bed_room
     held_targets = [h for h in a.held if env.is_target(h)]
     container = next((h for h in a.held if not env.is_target(h)), None)
     inside = len(env.contents.get(container, ())) if container is not None else 0
@@ -64,7 +74,7 @@ def choose_action(
     if container is not None and held_targets and inside < CONTAINER_CAPACITY:
         return ("put", held_targets[0], container)
 
-    to_bed = fm.travel(a.pos, bed, a.room != env.bed_room) + fm.drop_frames * len(a.held)
+    to_bed = env.travel(a.pos, a.room, bed, bed_room) + fm.drop_frames * len(a.held)
     if a.held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
         return ("transport", 0, 0)
 
@@ -75,9 +85,9 @@ def choose_action(
         for i, where in enumerate(env.loc):
             if where != FLOOR or not env.known[i] or i in taken_items:
                 continue
-            item_room = env.item_room[i]
-            cost = fm.travel(a.pos, env.items[i].pos, item_room != a.room) + fm.grasp_frames
-            back = fm.travel(env.items[i].pos, bed, item_room != env.bed_room)
+            pos, room = env.items[i].pos, env.item_room[i]
+            cost = env.travel(a.pos, a.room, pos, room) + fm.grasp_frames
+            back = env.travel(pos, room, bed, bed_room)
             if cost + back + fm.drop_frames * (len(a.held) + 1) > remaining:
                 continue  # could not be delivered in time
             (targets if env.is_target(i) else boxes).append((cost, i))
@@ -95,30 +105,37 @@ def choose_action(
     if not free_hand:
         return ("transport", 0, 0)
 
-    unexplored = [r for r in range(len(rooms)) if not env.explored[r] and r not in taken_rooms]
-    if held_targets or inside:
-        # worth exploring on the way only when there is time to come back
-        unexplored = [
-            r
-            for r in unexplored
-            if fm.travel(a.pos, rooms[r].centre, r != a.room)
-            + fm.explore_frames * rooms[r].regions
-            + fm.travel(rooms[r].centre, bed, True)
-            < remaining
-        ]
+    def affordable(r: int) -> bool:
+        """A look around room r, and a find brought back to the bed, fit in the time left."""
+        centre = rooms[r].centre
+        there = env.travel(a.pos, a.room, centre, r) + fm.explore_frames
+        return there + env.travel(centre, r, bed, bed_room) + fm.grasp_frames < remaining
+
+    candidates = [r for r in object_rooms_of(env) if r not in taken_rooms]
+    unexplored = [r for r in candidates if not env.explored[r]]
+    if held_targets or inside:  # worth exploring on the way only when there is time to come back
+        unexplored = [r for r in unexplored if affordable(r)]
     if a.room in unexplored:
         return ("explore", a.room, 0)
     if unexplored:
-        nearest = min(unexplored, key=lambda r: fm.travel(a.pos, rooms[r].centre, True))
+        nearest = min(unexplored, key=lambda r: env.travel(a.pos, a.room, rooms[r].centre, r))
         return ("goto", nearest, 0)
+    if env.unseen_targets() and not held_targets and not inside:
+        searchable = [r for r in candidates if affordable(r)]
+        if searchable:
+            target = min(
+                searchable,
+                key=lambda r: (env.looks[r], env.travel(a.pos, a.room, rooms[r].centre, r)),
+            )
+            return ("explore", a.room, 0) if target == a.room else ("goto", target, 0)
     if a.held:
         return ("transport", 0, 0)
     waiting = [r for r in range(len(rooms)) if not env.explored[r] and r != a.room]
     if waiting:
         return ("goto", waiting[0], 0)
-    if a.room != env.bed_room:
-        return ("goto", env.bed_room, 0)
-    return ("goto", (env.bed_room + 1) % len(rooms), 0)
+    if a.room != bed_room:
+        return ("goto", bed_room, 0)
+    return ("goto", (bed_room + 1) % len(rooms), 0)
 
 
 def heuristic_actions(env: TransportWorld) -> list[Action]:

@@ -1,20 +1,30 @@
 """Household-transport layouts: the 24 TDW-MAT test episodes shipped with gamellm, and their loader.
 
-The data file `gamellm/tasks/transport/data/transport_episodes.json` holds facts only, converted by
+The data file `gamellm/tasks/transport/data/transport_episodes.json` holds facts, converted by
 `convert_shared()` from the shared TDW-MAT extract (Co-LLM-Agents' `tdw_mat/dataset/
-dataset_test`, MIT; bed positions from TDW's BSD-2 `floorplan_layouts.json`). Per episode it keeps
-the region list, the bed, the agents' start positions, the task's targets and containers (name,
-room type, position) and, per room type, the floor positions of every object the layout file
-places (both tasks), which is all the room geometry the data holds.
+dataset_test`, MIT; bed positions and floor sections from TDW's BSD-2 `floorplan_layouts.json`
+and `floorplan_floods.json`). Per episode it keeps the region list, the bed, the agents' start
+positions, the task's targets and containers (name, room type, position), per room type the floor
+positions of every object the layout file places (both tasks), and a `geometry` block.
 
-Where the data leaves gaps the loader makes these documented choices:
+Rooms are the layout's **regions** (TDW-MAT's rooms are `<Type> (1000*(i+1))`, one per region;
+task_rules.md §1), not room types: a house with three Livingrooms has three rooms to explore.
+Where the data leaves gaps (TDW reports room bounds only at runtime, task_rules.md "Gaps") the
+loader makes these documented choices (details and checks in docs/simulators.md):
 
-- **Rooms that occur twice.** Objects are recorded by room *type* only, so the regions of one type
-  are merged into one abstract room, named after its first region (`<Livingroom> (1000)`); it
-  remembers how many regions it spans (exploring it costs that many explore units).
-- **Room geometry.** No bounds or centres are stored anywhere, so a room's centre is the mean
-  floor position of all objects the layout places in that type (both tasks; 30 per layout); the
-  Bedroom's centre is the bed. Porch regions are not rooms (the TDW env leaves them out too).
+- **Region centres.** Given in `geometry.regions` (scene 5a: the TDW flood floor-section centres;
+  generated houses: their grid), else estimated by clustering the placements of each room type
+  into as many clusters as the layout has regions of that type (2a); the single Bedroom's is the
+  bed. Which cluster gets which region index of its type is not knowable (clusters are taken in
+  order of x, then z).
+- **Objects' regions.** Given per object (`region`, generated houses), else the nearest region
+  centre among the regions of the object's recorded type.
+- **Doors.** `geometry.doors` lists door positions between regions (5a: the flood sections'
+  adjacency, a door midway between adjacent section centres); `geometry.hub` names a region that
+  joins every other (2a: its floor sections form a star; the hub is taken to be the Porch, which
+  holds no objects and is not a room; it lies at the mean of the room centres, each door midway);
+  without either, every pair of rooms shares a door midway between their centres.
+- Porch regions are not rooms (the TDW env leaves them out too).
 """
 
 from __future__ import annotations
@@ -32,18 +42,44 @@ from gamellm.errors import InputError
 DATA_FORMAT = "gamellm.transport.layouts/1"
 NAMED_ROOM_TYPES = ("Livingroom", "Kitchen", "Bedroom", "Office")
 AGENT_NAMES = ("Alice", "Bob")
+# Where a task's objects can be (the public model): never in the Bedroom (task_rules.md §1);
+# food containers never in an Office, stuff containers never in a Kitchen (§1); and in all 24
+# test episodes food targets lie only in Livingrooms and Kitchens, stuff targets only in
+# Livingrooms and Offices (per_room_counts of the extract; the scene generator's rule).
+OBJECT_ROOM_TYPES: dict[str, tuple[str, ...]] = {
+    "food": ("Livingroom", "Kitchen"),
+    "stuff": ("Livingroom", "Office"),
+}
+
+
+def object_room_types(task: str) -> tuple[str, ...]:
+    """Room types that may hold a task's targets and containers (any but the Bedroom if the
+    task is not one of TDW-MAT's two)."""
+    return OBJECT_ROOM_TYPES.get(task, tuple(t for t in NAMED_ROOM_TYPES if t != "Bedroom"))
+
 
 Point = tuple[float, float]
 
 
 @dataclass(frozen=True)
 class Room:
-    """One abstract room: all regions of one type merged; `centre` is (x, z) in metres."""
+    """One room: a region of the layout; `centre` is (x, z) in metres, `half` its half extents
+    (x, z) as far as known (used to place objects a belief has not seen)."""
 
     name: str
     type: str
     centre: Point
-    regions: int
+    regions: int = 1  # always 1: rooms are regions (kept for records and callers)
+    region: int = -1  # the region index in the layout
+    half: Point = (2.5, 2.5)
+
+
+@dataclass(frozen=True)
+class Door:
+    """A door at `pos` between two regions (region indices; a region may be a non-room area)."""
+
+    pos: Point
+    areas: tuple[int, int]
 
 
 @dataclass(frozen=True)
@@ -69,6 +105,7 @@ class Layout:
     starts: tuple[Point, ...]
     targets: tuple[Item, ...]
     containers: tuple[Item, ...]
+    doors: tuple[Door, ...] = ()
 
     def room(self, name: str) -> Room:
         """The room called `name` (KeyError if absent)."""
@@ -107,6 +144,47 @@ def _point(value: Any, where: str) -> Point:
     return (coords[0], coords[-1])
 
 
+def _mean(points: Sequence[Point]) -> Point:
+    return (sum(p[0] for p in points) / len(points), sum(p[1] for p in points) / len(points))
+
+
+def _d2(a: Point, b: Point) -> float:
+    return (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
+
+
+def cluster_points(points: Sequence[Point], k: int) -> list[Point]:
+    """`k` cluster centres of `points` (deterministic k-means, farthest-point start), in order of
+    x then z. A cluster left empty keeps its start point."""
+    pts = sorted(points)
+    if k <= 1 or len(pts) <= 1:
+        return [_mean(pts)] * max(k, 1)
+    centres = [pts[0]]
+    while len(centres) < k:
+        centres.append(max(pts, key=lambda p: min(_d2(p, c) for c in centres)))
+    for _ in range(100):
+        groups: list[list[Point]] = [[] for _ in centres]
+        for p in pts:
+            groups[min(range(k), key=lambda j: _d2(p, centres[j]))].append(p)
+        moved = [_mean(g) if g else c for g, c in zip(groups, centres, strict=True)]
+        if moved == centres:
+            break
+        centres = moved
+    return sorted(centres)
+
+
+def _geometry_centres(geometry: Mapping[str, Any], where: str) -> dict[int, tuple[Point, Point]]:
+    out: dict[int, tuple[Point, Point]] = {}
+    regions = geometry.get("regions", [])
+    if not isinstance(regions, list):
+        raise InputError(f"{where}.geometry.regions: expected a list")
+    for i, reg in enumerate(regions):
+        w = f"{where}.geometry.regions[{i}]"
+        index = int(_field(reg, "region_index", w))
+        half = _point(reg.get("half_size", [2.5, 2.5]), f"{w}.half_size")
+        out[index] = (_point(_field(reg, "centre", w), f"{w}.centre"), half)
+    return out
+
+
 def layout_from_record(record: Mapping[str, Any], where: str = "episode") -> Layout:
     """Build a `Layout` from one episode record of the data format (InputError names the field)."""
     regions = _field(record, "regions", where)
@@ -116,28 +194,44 @@ def layout_from_record(record: Mapping[str, Any], where: str = "episode") -> Lay
     if not isinstance(placements, Mapping):
         raise InputError(f"{where}.room_placements: expected an object of room type -> positions")
     bed = _point(_field(_field(record, "bed", where), "pos", f"{where}.bed"), f"{where}.bed.pos")
+    geometry = record.get("geometry") or {}
+    if not isinstance(geometry, Mapping):
+        raise InputError(f"{where}.geometry: expected an object")
 
-    first_name: dict[str, str] = {}
-    region_count: dict[str, int] = {}
+    named: list[tuple[int, str, str]] = []  # (region index, type, env name)
     for i, region in enumerate(regions):
         rtype = _field(region, "type", f"{where}.regions[{i}]")
         if rtype not in NAMED_ROOM_TYPES:
             continue  # Porch and other unnamed regions are not rooms in the TDW env either
-        first_name.setdefault(rtype, _field(region, "env_name", f"{where}.regions[{i}]"))
-        region_count[rtype] = region_count.get(rtype, 0) + 1
-    if "Bedroom" not in first_name:
-        raise InputError(f"{where}.regions: no Bedroom (the bed's room)")
+        index = int(region.get("region_index", i))
+        named.append((index, rtype, str(_field(region, "env_name", f"{where}.regions[{i}]"))))
+    types = [t for _, t, _ in named]
+    if types.count("Bedroom") != 1:
+        raise InputError(f"{where}.regions: expected exactly one Bedroom (the bed's room)")
 
-    rooms: list[Room] = []
-    for rtype, name in first_name.items():
+    given = _geometry_centres(geometry, where)
+    centre: dict[int, Point] = {}
+    half: dict[int, Point] = {}
+    for rtype in dict.fromkeys(types):
+        indices = [i for i, t, _ in named if t == rtype]
+        if all(i in given for i in indices):
+            for i in indices:
+                centre[i], half[i] = given[i]
+            continue
         if rtype == "Bedroom":
-            centre = bed
-        else:
-            pts = [_point(p, f"{where}.room_placements.{rtype}") for p in placements.get(rtype, [])]
-            if not pts:
-                raise InputError(f"{where}.room_placements.{rtype}: no positions for a room")
-            centre = (sum(p[0] for p in pts) / len(pts), sum(p[1] for p in pts) / len(pts))
-        rooms.append(Room(name=name, type=rtype, centre=centre, regions=region_count[rtype]))
+            centre[indices[0]] = bed
+            continue
+        pts = [_point(p, f"{where}.room_placements.{rtype}") for p in placements.get(rtype, [])]
+        if not pts:
+            raise InputError(f"{where}.room_placements.{rtype}: no positions for a room")
+        for i, c in zip(indices, cluster_points(pts, len(indices)), strict=True):
+            centre[i] = c
+    rooms = tuple(
+        Room(name=n, type=t, centre=centre[i], region=i, half=half.get(i, (2.5, 2.5)))
+        for i, t, n in named
+    )
+    by_region = {room.region: room for room in rooms}
+    doors = _doors(geometry, rooms, where)
 
     def items(key: str) -> tuple[Item, ...]:
         raw = _field(record, key, where)
@@ -147,14 +241,21 @@ def layout_from_record(record: Mapping[str, Any], where: str = "episode") -> Lay
         for i, obj in enumerate(raw):
             w = f"{where}.{key}[{i}]"
             rtype = _field(obj, "room", w)
-            if rtype not in first_name or rtype == "Bedroom":
+            if rtype not in types or rtype == "Bedroom":
                 raise InputError(f"{w}.room: '{rtype}' is not a room of this layout with objects")
+            pos = _point(_field(obj, "pos", w), f"{w}.pos")
+            if "region" in obj:
+                room = by_region.get(int(obj["region"]))
+                if room is None or room.type != rtype:
+                    raise InputError(f"{w}.region: {obj['region']!r} is no {rtype} of this layout")
+            else:  # the nearest region of the recorded type
+                room = min((r for r in rooms if r.type == rtype), key=lambda r: _d2(r.centre, pos))
             out.append(
                 Item(
                     id=int(_field(obj, "id", w)),
                     name=str(_field(obj, "name", w)),
-                    room=first_name[rtype],
-                    pos=_point(_field(obj, "pos", w), f"{w}.pos"),
+                    room=room.name,
+                    pos=pos,
                     on_furniture=bool(obj.get("on_furniture", False)),
                 )
             )
@@ -175,12 +276,54 @@ def layout_from_record(record: Mapping[str, Any], where: str = "episode") -> Lay
     return Layout(
         name=str(_field(record, "name", where)),
         task=str(_field(record, "task", where)),
-        rooms=tuple(rooms),
+        rooms=rooms,
         bed=bed,
-        bed_room=first_name["Bedroom"],
+        bed_room=rooms[types.index("Bedroom")].name,
         starts=starts,
         targets=targets,
         containers=containers,
+        doors=doors,
+    )
+
+
+def _midpoint(a: Point, b: Point) -> Point:
+    return ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+
+
+def _doors(geometry: Mapping[str, Any], rooms: Sequence[Room], where: str) -> tuple[Door, ...]:
+    """The doors of a layout (see the module docstring for the three cases)."""
+    centre = {r.region: r.centre for r in rooms}
+    if "doors" in geometry:
+        raw = geometry["doors"]
+        if not isinstance(raw, list):
+            raise InputError(f"{where}.geometry.doors: expected a list")
+        out = []
+        for i, door in enumerate(raw):
+            w = f"{where}.geometry.doors[{i}]"
+            between = _field(door, "between", w)
+            if not isinstance(between, Sequence) or len(between) != 2:
+                raise InputError(f"{w}.between: expected two region indices")
+            a, b = int(between[0]), int(between[1])
+            if "pos" in door:
+                pos = _point(door["pos"], f"{w}.pos")
+            elif a in centre and b in centre:
+                pos = _midpoint(centre[a], centre[b])
+            else:
+                raise InputError(f"{w}.pos: needed for a door to a region that is not a room")
+            out.append(Door(pos=pos, areas=(a, b)))
+        return tuple(out)
+    if "hub" in geometry:
+        hub = int(geometry["hub"])
+        middle = _mean([r.centre for r in rooms])
+        return tuple(
+            Door(pos=_midpoint(r.centre, middle), areas=(r.region, hub))
+            for r in rooms
+            if r.region != hub
+        )
+    return tuple(
+        Door(pos=_midpoint(a.centre, b.centre), areas=(a.region, b.region))
+        for n, a in enumerate(rooms)
+        for b in rooms[n + 1 :]
     )
 
 
@@ -251,11 +394,91 @@ def _layout_placements(raw_dir: Path, scene: str, layout: str) -> dict[str, list
     return out
 
 
+def _scene_geometry(shared: Path, scene: str, scene_episodes: Sequence[Mapping[str, Any]]) -> Any:
+    """The `geometry` block of one scene's episodes, from TDW's `floorplan_floods.json`.
+
+    Floor sections with distinct positions (5a): each region index is matched to one section by
+    the assignment of regions to sections under which every placement (all layout files of the
+    scene, both tasks) and every bed lies nearest a section of a region of its recorded type
+    (exhaustive over all assignments, the first best one in `itertools` order: two regions with
+    the same type in every layout cannot be told apart); doors midway between adjacent sections.
+    Sections that share one placeholder position (2a) give adjacency only: a star, whose hub is
+    taken to be the scene's Porch region (see the module docstring). None when neither applies.
+    """
+    import itertools
+
+    floods_path = shared / "raw" / "tdw" / "floorplan_floods.json"
+    sections = json.loads(floods_path.read_text()).get(scene[0])
+    if not sections:
+        return None
+    names = sorted(sections, key=int)
+    source = "threedworld-mit/tdw v1.11.23 Python/tdw/add_ons/floorplan_floods.json"
+    pos = {n: (sections[n]["position"]["x"], sections[n]["position"]["z"]) for n in names}
+    if len(set(pos.values())) == 1:
+        porch = {
+            r["region_index"] for ep in scene_episodes for r in ep["rooms"] if r["type"] == "Porch"
+        }
+        hub_is_star = any(len(sections[n]["adjacent_floors"]) == len(names) - 1 for n in names)
+        if len(porch) != 1 or not hub_is_star:
+            return None
+        return {
+            "source": f"{source}: adjacency only (a star); hub assumed to be the Porch region",
+            "hub": porch.pop(),
+        }
+    regions = sorted({r["region_index"] for ep in scene_episodes for r in ep["rooms"]})
+    if len(regions) != len(names):
+        return None
+    raw_dir = shared / "raw" / "dataset_test"
+    files = []
+    for ep in scene_episodes:
+        types = {r["region_index"]: r["type"] for r in ep["rooms"]}
+        places = _layout_placements(raw_dir, ep["scene"], ep["layout"])
+        points = [(t, tuple(p)) for t, ps in places.items() for p in ps]
+        points.append(("Bedroom", (ep["goal"]["pos"][0], ep["goal"]["pos"][2])))
+        files.append((types, points))
+
+    def cost(perm: tuple[str, ...]) -> float:
+        at = dict(zip(regions, perm, strict=True))
+        total = 0.0
+        for types, points in files:
+            for rtype, p in points:
+                total += min(math.dist(p, pos[at[r]]) for r in regions if types.get(r) == rtype)
+        return total
+
+    best = min(itertools.permutations(names), key=cost)
+    at = dict(zip(regions, best, strict=True))
+    floor_region = {f: r for r, f in at.items()}
+    doors = []
+    for n in names:
+        for m in sections[n]["adjacent_floors"]:
+            a, b = floor_region[n], floor_region[m]
+            if a < b:
+                mid = ((pos[n][0] + pos[m][0]) / 2, (pos[n][1] + pos[m][1]) / 2)
+                doors.append({"between": [a, b], "pos": [round(mid[0], 3), round(mid[1], 3)]})
+    return {
+        "source": f"{source}: floor-section centres and adjacency; regions matched to sections"
+        " by nearest placements (gamellm.tasks.transport.layouts._scene_geometry)",
+        "regions": [
+            {
+                "region_index": r,
+                "section": sections[at[r]]["name"],
+                "centre": [round(pos[at[r]][0], 3), round(pos[at[r]][1], 3)],
+            }
+            for r in regions
+        ],
+        "doors": sorted(doors, key=lambda d: d["between"]),
+    }
+
+
 def convert_shared(shared_dir: str | Path) -> dict[str, Any]:
     """Convert the shared TDW-MAT extract (episodes.json + raw/) into the shipped data format."""
     shared = Path(shared_dir)
     raw_dir = shared / "raw" / "dataset_test"
     source = json.loads((shared / "episodes.json").read_text())
+    geometry = {
+        scene: _scene_geometry(shared, scene, [ep for ep in source if ep["scene"] == scene])
+        for scene in dict.fromkeys(ep["scene"] for ep in source)
+    }
     episodes = []
     for ep in source:
 
@@ -286,6 +509,7 @@ def convert_shared(shared_dir: str | Path) -> dict[str, Any]:
                 "targets": [obj(o) for o in ep["targets"]],
                 "containers": [obj(o) for o in ep["containers"]],
                 "room_placements": _layout_placements(raw_dir, ep["scene"], ep["layout"]),
+                **({"geometry": geometry[ep["scene"]]} if geometry[ep["scene"]] else {}),
             }
         )
     return {
@@ -303,6 +527,8 @@ def convert_shared(shared_dir: str | Path) -> dict[str, Any]:
             "positions": "metres, rounded to 2 decimals; as placed before physics settles",
             "room_placements": "floor (x, z) of every object the layout file places, by the room"
             " type its metadata records (both tasks); used only to place room centres",
+            "geometry": "derived (not in the dataset): region centres and doors from TDW"
+            " floorplan_floods.json (BSD-2) where it has positions (5a), adjacency only (2a)",
         },
         "episodes": episodes,
     }

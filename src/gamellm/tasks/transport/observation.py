@@ -1,9 +1,11 @@
 """What the transport team knows: the one observation type of every planner, and the known world.
 
-`observe(world)` keeps exactly what the agents have perceived — the public house (rooms, the bed,
-the goal text, the frames model), every object once revealed (where it lies, who holds it, what
-is inside a container), the agents' positions, loads and current actions, the recent events —
-and nothing about objects nobody has found. Known objects are listed in the layout's order and
+`observe(world)` keeps exactly what the agents have perceived — the public house (rooms, doors,
+the bed, the goal text, the frames and view models), every object once revealed (where it lies,
+who holds it, what is inside a container), the agents' positions, loads and current actions, how
+often each room was looked around and from where the team has looked, the recent events — and
+nothing about objects nobody has found. (An omniscient team's observation, `full_information`,
+holds every object: the `oracle` reference.) Known objects are listed in the layout's order and
 identified by their object ids, never by their index in the simulator (which would tell how many
 containers the house holds).
 
@@ -19,7 +21,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from gamellm.tasks.transport.frames import FramesModel
-from gamellm.tasks.transport.layouts import Item, Layout, Point, Room
+from gamellm.tasks.transport.layouts import Door, Item, Layout, Point, Room
+from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 from gamellm.tasks.transport.world import (
     ABSENT_ROOM,
     CONTINUE,
@@ -49,6 +52,8 @@ class PublicHouse:
     goal_names: tuple[str, ...]  # the name of every target, in the goal's order
     frames: FramesModel
     agents: tuple[str, ...]
+    doors: tuple[Door, ...] = ()
+    view: ViewModel = DEFAULT_VIEW
 
 
 @dataclass(frozen=True)
@@ -76,6 +81,7 @@ class AgentView:
     held: tuple[int, ...]
     action: tuple[str, int, int] | None  # ("grasp", object id, 0), ("put", target id, box id) ...
     finish: int
+    stand: int = -1  # the room it last looked around from where it still stands (-1: moved)
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +96,9 @@ class TransportObservation:
     agents: tuple[AgentView, ...]
     items: tuple[KnownItem, ...]
     events: tuple[tuple[int, str, str, str], ...]  # (frame, agent, label, outcome)
+    looks: tuple[int, ...] = ()  # how often the team has looked around each room
+    viewpoints: tuple[tuple[int, float, float], ...] = ()  # (room, x, z) of each look or glance
+    full_information: bool = False  # an omniscient team (the `oracle` reference): all is known
 
     def item(self, ident: int) -> KnownItem:
         """The known object with this id."""
@@ -156,6 +165,8 @@ def public_house(world: TransportWorld) -> PublicHouse:
         goal_names=tuple(it.name for it in lay.targets),
         frames=world.frames_model,
         agents=tuple(world.possible_agents),
+        doors=lay.doors,
+        view=world.view,
     )
 
 
@@ -188,6 +199,7 @@ def observe(world: TransportWorld, house: PublicHouse | None = None) -> Transpor
             held=tuple(world.items[h].id for h in a.held),
             action=_action_ids(world, a.action),
             finish=a.finish,
+            stand=a.stand,
         )
         for k, a in enumerate(world.agents)
     )
@@ -200,24 +212,31 @@ def observe(world: TransportWorld, house: PublicHouse | None = None) -> Transpor
         agents=agents,
         items=tuple(items),
         events=tuple(world.history),
+        looks=tuple(world.looks),
+        viewpoints=tuple(world.viewpoints),
+        full_information=world.full_information,
     )
 
 
 @dataclass(frozen=True)
 class Placed:
-    """An object a belief puts somewhere: its room (index), position and name."""
+    """An object a belief puts somewhere: its room (index), position, name and (optionally) its
+    visibility (`view.ViewModel.visibility`; None: drawn from the world's seed)."""
 
     room: int
     pos: Point
     name: str
+    visibility: float | None = None
 
 
 def known_world(
     obs: TransportObservation,
     unseen_targets: Sequence[Placed | None] | None = None,
     unseen_containers: Sequence[Placed] = (),
+    seed: int = 0,
 ) -> TransportWorld:
-    """A world holding what `obs` knows, plus the given placements of unseen objects.
+    """A world holding what `obs` knows, plus the given placements of unseen objects; `seed`
+    drives what its future looks around see (a sample's own randomness, never the episode's).
 
     Indices: known targets (layout order), then one slot per unseen target (placed where given;
     otherwise on the floor of no known room, so that no exploring reveals it), then known
@@ -264,15 +283,25 @@ def known_world(
         starts=tuple(a.pos for a in obs.agents),
         targets=tuple(items[: house.n_targets]),
         containers=tuple(items[house.n_targets :]),
+        doors=house.doors,
     )
     world = TransportWorld.assemble(
-        layout, len(obs.agents), house.frames, items, rooms, house.n_targets
+        layout, len(obs.agents), house.frames, items, rooms, house.n_targets, house.view, seed
     )
+    for n, placed in enumerate(placements):
+        if placed is not None and placed.visibility is not None:
+            world.visibility[len(known_targets) + n] = placed.visibility
+    first_box = house.n_targets + len(known_boxes)
+    for n, placed in enumerate(unseen_containers):
+        if placed.visibility is not None:
+            world.visibility[first_box + n] = placed.visibility
     index = {it.id: i for i, it in enumerate(items)}
     world.frame = obs.frame
     world.delivered = obs.delivered
     world.finish_frame = obs.finish_frame
     world.explored = list(obs.explored)
+    world.looks = list(obs.looks) if obs.looks else [int(e) for e in obs.explored]
+    world.viewpoints = list(obs.viewpoints)
     world.history = list(obs.events)
     for it in obs.items:
         i = index[it.id]
@@ -292,6 +321,7 @@ def known_world(
             held=[index[h] for h in a.held],
             action=_action_indices(index, a.action),
             finish=a.finish,
+            stand=a.stand,
         )
         for a in obs.agents
     ]

@@ -39,9 +39,17 @@ def describe(
 ) -> str:
     """The perception text of an observation (and of the legal actions, if given)."""
     house = obs.house
+    looks = obs.looks or tuple(int(e) for e in obs.explored)
+
+    def seen(i: int) -> str:
+        if not obs.explored[i]:
+            return "not explored yet"
+        if obs.full_information or not looks[i]:
+            return "explored"
+        return f"explored (looked around {looks[i]} time{'s' if looks[i] > 1 else ''})"
+
     rooms = "\n".join(
-        f"- {r.name}: {'explored' if obs.explored[i] else 'not explored yet'}"
-        + (" (the bed is here)" if i == house.bed_room else "")
+        f"- {r.name}: {seen(i)}" + (" (the bed is here)" if i == house.bed_room else "")
         for i, r in enumerate(house.rooms)
     )
     objects = []

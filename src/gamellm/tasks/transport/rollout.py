@@ -15,9 +15,10 @@ is executed; exact ties, and gains below `margin`, go to the heuristic's own joi
 stay under the per-decision budget each idle agent's options are pruned to the `width` most
 promising ones (the heuristic's choice always among them).
 
-`OracleRolloutPlanner` (`oracle`) is the same look-ahead on the true house — the simulator's
-full state, unseen objects included — which the harness gives only to planners marked
-privileged: a reference bound, not a fair competitor.
+`OracleRolloutPlanner` (`oracle`) is the same planner in the episode of an omniscient pair
+(`TransportEnv(full_information=True)`: every object is known from the start, so its one
+rollout world is the true house): a reference for what two agents could reach in this
+simulator, not a fair competitor.
 """
 
 from __future__ import annotations
@@ -90,8 +91,9 @@ class TransportRolloutPlanner:
 
     def worlds(self, obs: TransportObservation) -> list[TransportWorld]:
         """The houses this decision's rollouts run on."""
-        if not object_rooms(obs, containers=False):  # every room seen: nothing left to sample
-            return [known_world(obs)]
+        unseen = obs.house.n_targets - sum(1 for it in obs.items if it.target)
+        if obs.full_information or not unseen or not object_rooms(obs, containers=False):
+            return [known_world(obs)]  # nothing (that matters) left to sample
         rng = random.Random(f"game-rollout/{self.seed}/{self.decisions}")
         return [sample_world(obs, rng) for _ in range(self.samples)]
 
@@ -133,15 +135,11 @@ class TransportRolloutPlanner:
 
 
 class OracleRolloutPlanner(TransportRolloutPlanner):
-    """`oracle`: the look-ahead on the true house (the simulator's full state); a reference."""
+    """`oracle`: the rollout planner of an omniscient pair — run it in a
+    `TransportEnv(full_information=True)` episode (the task does), where the observation holds
+    every object, so its single rollout world is the true house. A reference, not a competitor."""
 
     name = "oracle"
-    privileged = True
-
-    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
-        world: TransportWorld = observation  # the harness passes env.state() to privileged ones
-        chosen = self.choose_in(world, [world])
-        return _labels(world, chosen, legal_actions)
 
 
 def _labels(

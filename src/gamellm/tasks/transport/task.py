@@ -30,6 +30,7 @@ from gamellm.tasks.transport.metrics import transport_summary
 from gamellm.tasks.transport.observation import TransportObservation
 from gamellm.tasks.transport.perception import describe, objective_text
 from gamellm.tasks.transport.rollout import OracleRolloutPlanner, TransportRolloutPlanner
+from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 
 TEST_EPISODES = 24
 SINGLE_AGENT_PLANNERS = ("single",)
@@ -43,10 +44,12 @@ def test_layouts() -> tuple[Layout, ...]:
 
 @dataclass(frozen=True)
 class TransportOptions:
-    """Which houses a run uses and how long actions take (part of the run's fingerprint)."""
+    """Which houses a run uses, how long actions take and what a look around sees (part of
+    the run's fingerprint)."""
 
     generated: int | None = None
     frames: FramesModel = field(default_factory=lambda: DEFAULT_FRAMES)
+    view: ViewModel = field(default_factory=lambda: DEFAULT_VIEW)
 
     def __post_init__(self) -> None:
         if self.generated is not None and self.generated < 1:
@@ -104,7 +107,11 @@ class TransportTask(Task):
         return TransportOptions(generated=args.generated)
 
     def fingerprint(self, options: TransportOptions) -> dict[str, Any]:
-        return {"generated": options.generated, "frames": asdict(options.frames)}
+        return {
+            "generated": options.generated,
+            "frames": asdict(options.frames),
+            "view": asdict(options.view),
+        }
 
     def episode_count(self, options: TransportOptions, requested: int | None) -> int:
         if options.generated is not None:
@@ -124,7 +131,11 @@ class TransportTask(Task):
         self, options: TransportOptions, episode: int, seed: int, planner: str = ""
     ) -> TransportEnv:
         return TransportEnv(
-            self.layout(options, episode, seed), agents_for(planner), options.frames
+            self.layout(options, episode, seed),
+            agents_for(planner),
+            options.frames,
+            options.view,
+            full_information=planner == "oracle",  # the omniscient pair: a reference row
         )
 
     def prompt(

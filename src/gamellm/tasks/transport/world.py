@@ -2,11 +2,14 @@
 
 One or two agents (Alice, Bob) carry target objects to the bed, using containers. Information and
 decisions are centralised (paper §4.3): what one agent has seen, both know; there are no
-messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6):
+messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6), in a house of
+separate rooms (the layout's regions) joined by doors (`layouts`, `paths`):
 
-- `go to <room>`: walk to the room's centre.
-- `explore current room <room>`: walk to the centre and look around; reveals every target and
-  container lying in that room. Offered while the room is unexplored.
+- `go to <room>`: walk to the room's centre (along the doors).
+- `explore current room <room>`: walk to the centre and look around; an object of the room not
+  yet seen is seen if it shows from there (`view.py`: egocentric perception, objects are seen
+  when in view, not every object of a room at once). Always offered, as in CoELA: exploring a
+  room again after a walk is a search; looking again without having moved shows the same view.
 - `go grasp target object <name> (id)` / `go grasp container <name> (id)`: walk to a revealed
   object on the floor and pick it up. Two hands: at most 2 things held, a container counts as
   one; at most one container held. If the object is gone on arrival (the other agent took it),
@@ -17,14 +20,20 @@ messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4
   held, and each target inside a held container, is delivered (a delivered target counts once;
   the container is used up, as the CoELA prompt says).
 
+At the end of every walk an agent also glances around where it stops: objects within the view
+model's near radius, in that room, are seen.
+
 Time: each action lasts the frames `FramesModel` gives it; its effect happens when it ends.
 A decision is taken whenever at least one agent is idle; an agent still busy has the single
 legal option `continue`, so a two-agent decision is always a two-player joint action. The episode
 ends when every target is delivered or when `max_frames` (3000) have passed; an action that would
 end after that has no effect. Simultaneous finishes resolve in agent order (Alice first).
 
+`TransportWorld(..., full_information=True)` is the house of an omniscient team: every object is
+known and every room counted as explored from the start (the `oracle` reference).
+
 `TransportWorld` holds everything, unseen objects included: it is the simulator behind
-`env.TransportWorld` and the world the rollout planners simulate, never what a planner is given.
+`env.TransportEnv` and the world the rollout planners simulate, never what a planner is given.
 """
 
 from __future__ import annotations
@@ -34,7 +43,9 @@ from dataclasses import dataclass, field
 
 from gamellm.errors import InputError
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
-from gamellm.tasks.transport.layouts import AGENT_NAMES, Item, Layout
+from gamellm.tasks.transport.layouts import AGENT_NAMES, Item, Layout, Point
+from gamellm.tasks.transport.paths import Paths, paths_for
+from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 
 CONTAINER_CAPACITY = 3
 HANDS = 2
@@ -59,21 +70,32 @@ class AgentState:
     held: list[int] = field(default_factory=list)
     action: Action | None = None
     finish: int = 0
+    stand: int = -1  # the room it last looked around from where it still stands (-1: moved)
 
     def copy(self) -> AgentState:
-        return AgentState(self.pos, self.room, list(self.held), self.action, self.finish)
+        return AgentState(
+            self.pos, self.room, list(self.held), self.action, self.finish, self.stand
+        )
 
 
 class TransportWorld:
     """The simulator for one layout; `reset()`, then `step({agent: label})` until `done`."""
 
     def __init__(
-        self, layout: Layout, n_agents: int = 2, frames: FramesModel = DEFAULT_FRAMES
+        self,
+        layout: Layout,
+        n_agents: int = 2,
+        frames: FramesModel = DEFAULT_FRAMES,
+        view: ViewModel = DEFAULT_VIEW,
+        full_information: bool = False,
     ) -> None:
         if n_agents not in (1, 2):
             raise InputError(f"n_agents: expected 1 or 2, got {n_agents}")
         self.layout = layout
         self.frames_model = frames
+        self.view = view
+        self.full_information = full_information
+        self.paths: Paths = paths_for(layout.rooms, layout.doors, frames)
         self.n_agents = n_agents
         self.possible_agents: tuple[str, ...] = AGENT_NAMES[:n_agents]
         self.items = layout.targets + layout.containers
@@ -87,14 +109,16 @@ class TransportWorld:
     # state
 
     def reset(self, seed: int | None = None) -> None:
-        """Back to the episode start (the simulator is deterministic; `seed` is accepted for the
-        PettingZoo-like interface and ignored)."""
-        del seed
+        """Back to the episode start; `seed` fixes what each look around sees (None: 0)."""
         layout = self.layout
+        self.seed = 0 if seed is None else int(seed)
         self.frame = 0
         self.loc = [FLOOR] * len(self.items)
-        self.known = [False] * len(self.items)
-        self.explored = [False] * len(layout.rooms)
+        self.known = [self.full_information] * len(self.items)
+        self.explored = [self.full_information] * len(layout.rooms)
+        self.looks = [0] * len(layout.rooms)
+        self.viewpoints: list[tuple[int, float, float]] = []  # (room, x, z) of every look/glance
+        self.visibility = [ViewModel.visibility(self.seed, it.id) for it in self.items]
         self.contents: dict[int, list[int]] = {}
         self.delivered = 0
         self.finish_frame = 0
@@ -120,6 +144,10 @@ class TransportWorld:
         twin = object.__new__(TransportWorld)
         twin.layout = self.layout
         twin.frames_model = self.frames_model
+        twin.view = self.view
+        twin.full_information = self.full_information
+        twin.paths = self.paths
+        twin.seed = self.seed
         twin.n_agents = self.n_agents
         twin.possible_agents = self.possible_agents
         twin.items = self.items
@@ -131,6 +159,9 @@ class TransportWorld:
         twin.loc = list(self.loc)
         twin.known = list(self.known)
         twin.explored = list(self.explored)
+        twin.looks = list(self.looks)
+        twin.viewpoints = list(self.viewpoints)
+        twin.visibility = self.visibility
         twin.contents = {c: list(v) for c, v in self.contents.items()}
         twin.delivered = self.delivered
         twin.finish_frame = self.finish_frame
@@ -147,12 +178,18 @@ class TransportWorld:
         items: Sequence[Item],
         item_room: Sequence[int],
         n_targets: int,
+        view: ViewModel = DEFAULT_VIEW,
+        seed: int = 0,
     ) -> TransportWorld:
         """A world over `items` (targets first) whose rooms are given by index; the state is the
         start state until the caller sets it (used to rebuild a world from an observation)."""
         world = object.__new__(TransportWorld)
         world.layout = layout
         world.frames_model = frames
+        world.view = view
+        world.full_information = False
+        world.paths = paths_for(layout.rooms, layout.doors, frames)
+        world.seed = seed
         world.n_agents = n_agents
         world.possible_agents = AGENT_NAMES[:n_agents]
         world.items = tuple(items)
@@ -164,6 +201,9 @@ class TransportWorld:
         world.loc = [FLOOR] * len(world.items)
         world.known = [False] * len(world.items)
         world.explored = [False] * len(layout.rooms)
+        world.looks = [0] * len(layout.rooms)
+        world.viewpoints = []
+        world.visibility = [ViewModel.visibility(seed, it.id) for it in world.items]
         world.contents = {}
         world.delivered = 0
         world.finish_frame = 0
@@ -189,6 +229,14 @@ class TransportWorld:
         """True when the agent has no action under way (it decides now)."""
         return self.agents[agent].action is None
 
+    def travel(self, a: Point, room_a: int, b: Point, room_b: int) -> int:
+        """Frames to walk from `a` (in room index `room_a`) to `b` (in `room_b`), along doors."""
+        return self.paths.frames(a, room_a, b, room_b)
+
+    def unseen_targets(self) -> int:
+        """Targets nobody has seen yet (the goal text tells how many there are)."""
+        return sum(1 for i in range(self.n_targets) if not self.known[i])
+
     # ------------------------------------------------------------------------------------------
     # actions
 
@@ -198,8 +246,7 @@ class TransportWorld:
         if a.action is not None:
             return [("continue", 0, 0)]
         out: list[Action] = [("goto", r, 0) for r in range(len(self.layout.rooms)) if r != a.room]
-        if not self.explored[a.room]:
-            out.append(("explore", a.room, 0))
+        out.append(("explore", a.room, 0))
         held_container = next((h for h in a.held if not self.is_target(h)), None)
         if len(a.held) < HANDS:
             for i, where in enumerate(self.loc):
@@ -267,17 +314,16 @@ class TransportWorld:
         kind, x, _ = act
         room = self.layout.rooms[a.room]
         if kind == "goto":
-            dest = self.layout.rooms[x]
-            frames = fm.travel(a.pos, dest.centre, new_room=True)
+            frames = self.travel(a.pos, a.room, self.layout.rooms[x].centre, x)
         elif kind == "explore":
-            frames = fm.travel(a.pos, room.centre, False) + fm.explore_frames * room.regions
+            frames = self.travel(a.pos, a.room, room.centre, a.room) + fm.explore_frames
         elif kind == "grasp":
-            frames = fm.travel(a.pos, self.items[x].pos, self.item_room[x] != a.room)
+            frames = self.travel(a.pos, a.room, self.items[x].pos, self.item_room[x])
             frames += fm.grasp_frames
         elif kind == "put":
             frames = fm.put_frames
         elif kind == "transport":
-            frames = fm.travel(a.pos, self.layout.bed, a.room != self.bed_room)
+            frames = self.travel(a.pos, a.room, self.layout.bed, self.bed_room)
             frames += fm.drop_frames * len(a.held)
         else:
             raise ValueError(f"unknown action kind {kind!r}")
@@ -304,19 +350,23 @@ class TransportWorld:
         label = self.label(a.action)  # type: ignore[arg-type]
         a.action = None
         outcome = "done"
+        if kind in ("goto", "grasp", "transport"):
+            a.stand = -1  # it walked
         if kind == "goto":
             a.pos, a.room = self.layout.rooms[x].centre, x
+            outcome = self._glance_outcome(self._see(a.room, a.pos, look=False))
         elif kind == "explore":
             a.pos = self.layout.rooms[a.room].centre
             self.explored[a.room] = True
-            found = 0
-            for i, r in enumerate(self.item_room):
-                if r == a.room and not self.known[i]:
-                    self.known[i] = True
-                    found += 1
-            outcome = f"found {found} objects"
+            # looking again without having moved shows the same view: only a look after a walk
+            # (or the room's first) counts as a new look
+            if a.stand != a.room or not self.looks[a.room]:
+                self.looks[a.room] += 1
+            a.stand = a.room
+            outcome = f"found {self._see(a.room, a.pos, look=True)} objects"
         elif kind == "grasp":
             a.pos, a.room = self.items[x].pos, self.item_room[x]
+            seen = self._see(a.room, a.pos, look=False)
             has_container = any(not self.is_target(h) for h in a.held)
             if self.loc[x] != FLOOR:
                 outcome = "failed: the object was already taken"
@@ -325,6 +375,8 @@ class TransportWorld:
             else:
                 self.loc[x] = k
                 a.held.append(x)
+            if seen:
+                outcome += f"; saw {seen} object{'s' if seen > 1 else ''}"
         elif kind == "put":
             box = self.contents.setdefault(y, [])
             if x in a.held and y in a.held and len(box) < CONTAINER_CAPACITY:
@@ -346,3 +398,22 @@ class TransportWorld:
             if self.delivered > before:
                 self.finish_frame = self.frame
         self.history.append((self.frame, self.possible_agents[k], label, outcome))
+
+    @staticmethod
+    def _glance_outcome(seen: int) -> str:
+        return f"done; saw {seen} object{'s' if seen > 1 else ''}" if seen else "done"
+
+    def _see(self, room: int, at: Point, look: bool) -> int:
+        """Reveal what an agent at `at` in `room` sees: a look around (`look`) or a glance."""
+        self.viewpoints.append((room, at[0], at[1]))
+        near2 = self.view.near_radius**2
+        shown = self.view.seen_after(self.looks[room]) if look else 0.0
+        found = 0
+        for i, r in enumerate(self.item_room):
+            if r != room or self.known[i]:
+                continue
+            p = self.items[i].pos
+            if self.visibility[i] < shown or (p[0] - at[0]) ** 2 + (p[1] - at[1]) ** 2 <= near2:
+                self.known[i] = True
+                found += 1
+        return found
