@@ -2,9 +2,13 @@
 
 Prints JSON lines: one per planner (seconds for all 24 episodes, seconds per decision, TR, EI
 against `single`; `game-rollout` is the fair default that samples unseen objects,
-`game-rollout-oracle` the reference that looks at the true house), and ratio lines comparing
-the rollouts' per-decision time with the heuristic's (their peer in the same process).
-Run: `.venv/bin/python benchmarks/transport.py`.
+`game-rollout-oracle` the reference: the same rollout planner in the episode of an omniscient
+pair — `--planner oracle`, every object known from the start; before the headroom work it was
+the look-ahead on the true house, which is what an omniscient pair's rollout is), ratio lines
+comparing the rollouts' per-decision time with the heuristic's (their peer in the same process),
+and a `transport_headroom` line (how far the oracle and the fair rollout sit above the heuristic).
+Run: `.venv/bin/python benchmarks/transport.py`. The calibration of the simulator on generated
+houses is `benchmarks/calibrate_transport.py`.
 
 `benchmarks/transport.py comparison` runs every planner (single, heuristic, game-rollout, the
 oracle reference, direct-llm and game-llm with each --models spec, greedy and expected) on the
@@ -44,6 +48,7 @@ def run(planner: str) -> tuple[list[dict], float]:
 
 def speed() -> None:
     results = {}
+    rates = {}
     single, _ = run("single")
     # `oracle` is the look-ahead on the true house (full state): the reference row
     for name, planner in (
@@ -56,6 +61,7 @@ def speed() -> None:
         summary = transport_summary(records, None if name == "single" else single)
         decisions = sum(r["decisions"] for r in records)
         results[name] = seconds / decisions
+        rates[name] = summary["transport_rate"]
         print(
             json.dumps(
                 {
@@ -83,6 +89,19 @@ def speed() -> None:
                 }
             )
         )
+    print(
+        json.dumps(
+            {
+                "bench": "transport_headroom",
+                "episodes": TEST_EPISODES,
+                "oracle_minus_heuristic": round(
+                    rates["game-rollout-oracle"] - rates["heuristic"], 4
+                ),
+                "rollout_minus_heuristic": round(rates["game-rollout"] - rates["heuristic"], 4),
+                "goal_oracle_minus_heuristic": 0.10,
+            }
+        )
+    )
 
 
 FRESH_SEED = 200000
