@@ -77,6 +77,11 @@ def bias_rows(model: str = "null:first") -> list[Row]:
     ]
 
 
+def chosen(rows: Sequence[Row], skip: Sequence[str] = ()) -> list[Row]:
+    """The rows whose name contains none of the `skip` texts (`--skip`)."""
+    return [row for row in rows if not any(text in row.name for text in skip)]
+
+
 def run_rows(
     task: Task,
     rows: Sequence[Row],

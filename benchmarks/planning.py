@@ -16,7 +16,8 @@
                                              with --option-order fixed and shuffled
 Common flags: --episodes N, --seed S, --workers K, --model SPEC (llm), --max-decisions N (llm).
 comparison / bias: --models A,B,... --out DIR (one resumable run folder per row), --only TEXT
-(run only the rows whose name contains TEXT; repeat it; for parallel processes).
+(run only the rows whose name contains TEXT; repeat it; for parallel processes), --skip TEXT
+(leave out the rows whose name contains TEXT).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from _comparison import DEFAULT_MODELS, Row, bias_rows, emit, llm_rows, report, run_rows
+from _comparison import DEFAULT_MODELS, Row, bias_rows, chosen, emit, llm_rows, report, run_rows
 from gamellm.harness import play_episode, run_experiment
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -230,6 +231,7 @@ NO_MODEL_ROWS = [Row(p, p) for p in ("random", "heuristic", "game-rollout", "ora
 
 
 def _compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
+    rows = chosen(rows, args.skip)
     n = args.episodes or 200
     seed = FRESH_SEED if args.seed is None else args.seed
     out = Path(args.out or f"runs/bench-poacher-{label}")
@@ -270,6 +272,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--models", type=lambda t: t.split(","), default=list(DEFAULT_MODELS))
     parser.add_argument("--out", default=None)
     parser.add_argument("--only", action="append", default=[])
+    parser.add_argument("--skip", action="append", default=[])
     args = parser.parse_args(argv)
     if args.seed is None and args.what not in ("comparison", "bias"):
         args.seed = 0

@@ -16,7 +16,8 @@ oracle reference, direct-llm and game-llm with each --models spec, greedy and ex
 row and split, the tied-cell fractions and the paired block (per split and both together).
 `benchmarks/transport.py bias` does the same for null:first with fixed and shuffled options.
 Flags: --models A,B,... --generated N --seed S --out DIR (one resumable run folder per row and
-split) --only TEXT (only the rows whose name contains TEXT; repeat it; for parallel processes).
+split) --only TEXT (only the rows whose name contains TEXT; repeat it; for parallel processes),
+--skip TEXT (leave out the rows whose name contains TEXT).
 """
 
 from __future__ import annotations
@@ -28,7 +29,16 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from _comparison import DEFAULT_MODELS, Row, bias_rows, llm_rows, paired_block, report, run_rows
+from _comparison import (
+    DEFAULT_MODELS,
+    Row,
+    bias_rows,
+    chosen,
+    llm_rows,
+    paired_block,
+    report,
+    run_rows,
+)
 from gamellm.harness import play_episode
 from gamellm.harness.records import EpisodeJob
 from gamellm.planners import DesignOptions
@@ -110,6 +120,7 @@ NO_MODEL_ROWS = [Row(p, p) for p in ("single", "heuristic", "game-rollout", "ora
 
 def compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
     """Every row on both splits; lines per row and split, tied cells, paired blocks."""
+    rows = chosen(rows, args.skip)
     seed = FRESH_SEED if args.seed is None else args.seed
     out = Path(args.out or f"runs/bench-transport-{label}")
     splits = {
@@ -140,6 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--out", default=None)
     parser.add_argument("--only", action="append", default=[])
+    parser.add_argument("--skip", action="append", default=[])
     args = parser.parse_args(argv)
     if args.what == "speed":
         speed()
