@@ -104,6 +104,14 @@ def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path):
     assert set(first["options"]) == {"Alice", "Bob"} and first["table"]
     for agent, shown in first["options"].items():
         assert sorted(first["order"][agent]) == list(range(len(shown)))
+    # the table is over the options pruning kept (transport prunes to 5 by default)
+    pruned = [d for d in decisions if "kept" in d]
+    assert pruned, "no decision had more than 5 options to prune"
+    for d in pruned:
+        for agent, kept in d["kept"].items():
+            assert set(kept) <= set(d["options"][agent]) and len(kept) <= 5
+        rows = d["table"]["Alice"]
+        assert (len(rows), len(rows[0])) == (len(d["kept"]["Alice"]), len(d["kept"]["Bob"]))
     summary = json.loads(done.stdout)
     assert 0.0 <= summary["tied_cell_fraction"] <= 1.0 and summary["tables"] >= 3
     run = json.loads((out / "run.json").read_text())

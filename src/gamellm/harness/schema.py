@@ -179,6 +179,12 @@ def decision_record_schema() -> dict[str, Any]:
             "seconds", "Seconds the decision took.", {"type": "number", "minimum": 0}
         ),
         "error": _decision_error(),
+        "kept": _labels_by_agent(
+            "kept",
+            "game-llm with --prune: the options the first call kept (the table's rows and "
+            "columns), in the order shown; absent when pruning kept every option.",
+            {"type": "string"},
+        ),
         "table": _payoff_table(),
         "tied_cells": described(
             "tied_cells",
@@ -186,7 +192,7 @@ def decision_record_schema() -> dict[str, Any]:
             {"type": "integer", "minimum": 0},
         ),
     }
-    required = [k for k in properties if k not in ("error", "table", "tied_cells")]
+    required = [k for k in properties if k not in ("error", "kept", "table", "tied_cells")]
     payoffs = {
         "title": "payoffs",
         "description": "A number, or a list of nested payoffs.",

@@ -53,11 +53,14 @@ class GameLLMPlanner:
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())
-        prompt, order = self.log.present(self.adapter(observation, legal_actions))
-        plan = self.log.plan()
+        shown, order = self.log.present(self.adapter(observation, legal_actions))
+        prompt, plan = shown, self.log.plan()
+        kept: dict[str, Any] = {}
         try:
             if self.design.prune is not None:
-                prompt = prune_options(prompt, self.client, self.design.prune, plan=plan)
+                prompt = prune_options(shown, self.client, self.design.prune, plan=plan)
+                if prompt.options != shown.options:
+                    kept = {"kept": {a: list(o) for a, o in prompt.options.items()}}
             game = design_game(prompt, self.client, scores=self.design.scores, plan=plan)
             self.last_game = game
             tied = self.log.count_ties(team_values(game))
@@ -69,10 +72,10 @@ class GameLLMPlanner:
                     f"({result.message})"
                 )
         except GameLLMError as exc:
-            self.log.record(prompt, order, plan, before, started, {}, error=failure(exc))
+            self.log.record(shown, order, plan, before, started, {}, error=failure(exc), **kept)
             raise
         self.log.record(
-            prompt,
+            shown,
             order,
             plan,
             before,
@@ -80,5 +83,6 @@ class GameLLMPlanner:
             dict(joint),
             table={p: game.payoffs[i].tolist() for i, p in enumerate(game.players)},
             tied_cells=tied,
+            **kept,
         )
         return dict(joint)
