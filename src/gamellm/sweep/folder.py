@@ -1,5 +1,5 @@
 """The sweep folder: `sweep.json` (the file as loaded, every cell and its status) and the rule
-for starting and resuming.
+for starting and resuming::
 
     OUT/sweep.json        {format, name, source, file, cells: [{id, kind, dir, params, status,
                           message}], status, message, engine, created, updated}

@@ -1,7 +1,7 @@
 """The folder of a tuning run: one folder per round, written as each round finishes.
 
 Layout (every JSON file is written atomically, so an interrupted run leaves whole files only;
-the start and resume rules are `gamellm.runfolder.RunFolder`'s, shared with every command):
+the start and resume rules are `gamellm.runfolder.RunFolder`'s, shared with every command)::
 
     OUT/run.json                 what the run is (scenario, goal, tuner, model, seed ...) and status
     OUT/history.json             every round's record, oldest first (what --resume reads); a
