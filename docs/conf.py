@@ -62,6 +62,9 @@ nitpick_ignore_regex = [
     (r"py:class", r"([\w.]+\.)?(FloatArray|IntArray|IntMatrix|PromptAdapter|Reply|T)"),
     (r"py:class", r"_thread\.allocate_lock"),
     (r"py:class", r"(collections\.Counter|.*\._\w+)"),
+    # the web and cluster libraries, and pydantic's field constraints as autodoc renders them
+    (r"py:.*", r"(fastapi|starlette|uvicorn|annotated_types|asyncio|socket|types|ray)\..*"),
+    (r"py:class", r"ASGIApp|(max_length|min_length|le|ge|lt|gt)=.*"),
 ]
 
 html_theme = "furo"

@@ -35,7 +35,7 @@ class Engine(Protocol):
     workers: int
     #: how many cells may run at once
     cell_concurrency: int
-    #: set when the sweep is being stopped (Ctrl-C, SIGTERM): engines stop waiting
+    #: set when the sweep is being stopped by Ctrl-C or SIGTERM; engines then stop waiting
     stop: threading.Event
 
     def start(self, models: Mapping[str, ModelEntry], spent: Mapping[str, int]) -> None:

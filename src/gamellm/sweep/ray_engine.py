@@ -53,7 +53,7 @@ EXTRA = "gamellm[ray]"
 #: a limiter ticket held longer than this is taken back (its holder died mid-call)
 LEASE_S = 900.0
 POLL_S = 0.5
-#: tasks of API models mostly wait: several share a CPU
+#: tasks of API models mostly wait, so several share a CPU
 API_KINDS = ("openai", "anthropic")
 API_CPUS = 0.25
 

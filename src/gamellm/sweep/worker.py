@@ -32,7 +32,7 @@ from gamellm.llm.transcript import TranscriptBuffer
 _backends: dict[str, Any] = {}
 _caches: dict[str, ResponseCache] = {}
 _process_lock = threading.Lock()
-#: how many backends this process built (one per model: the tests read it)
+#: how many backends this process built (one per model; the tests read it)
 BUILT: dict[str, int] = {}
 
 
