@@ -99,3 +99,21 @@ def test_a_documented_command_parses(command: str, whole: bool, plugins: None) -
     model = getattr(args, "model", None)
     if model:
         parse_spec(model)
+
+
+@pytest.mark.slow
+def test_the_readme_python_example_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The README's Python tour runs as written (with the null model standing in for the
+    embedded one, which the slow tests and the site exercise)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, re.M | re.S)
+    assert blocks, "the README has no Python example"
+    monkeypatch.setenv("GAMELLM_MODEL", "null:random")
+    monkeypatch.setenv("GAMELLM_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {"__name__": "readme"})
+    printed = capsys.readouterr().out
+    assert "True" in printed and "mcnemar_p" in printed

@@ -134,7 +134,8 @@ def register_task_command(subparsers: Any, task: Task) -> None:
         "--out",
         metavar="DIR",
         default=None,
-        help="run folder: run.json, episodes.jsonl, summary.json, transcript.jsonl, plots/",
+        help="run folder: run.json, episodes.jsonl, summary.json, decisions.jsonl, "
+        "transcript.jsonl, plots/",
     )
     parser.add_argument(
         "--resume",
@@ -219,7 +220,7 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     if args.out is not None:
         note(
             f"run folder: {args.out} (run.json, episodes.jsonl, summary.json"
-            + (", transcript.jsonl" if uses_llm else "")
+            + (", decisions.jsonl, transcript.jsonl" if uses_llm else "")
             + (", plots/" if args.plot else "")
             + ")"
         )
