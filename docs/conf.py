@@ -68,7 +68,6 @@ nitpick_ignore_regex = [
 ]
 
 html_theme = "furo"
-html_static_path = ["_static"]
 html_title = f"gamellm {release}"
 
 doctest_global_setup = f"""

@@ -11,7 +11,8 @@ PY=${PYTHON:-python3}
 # downloaded); as root on Debian they are installed here, elsewhere those tests are skipped.
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-    apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null
+    { apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null; } ||
+      echo "note: chromium could not be installed; the browser tests will skip" >&2
   else
     echo "note: chromium and chromium-driver are not installed; the browser tests will skip" >&2
   fi

@@ -32,3 +32,28 @@ def test_kinds_name_the_runs_and_add_their_parts(tmp_path):
     assert valid.is_valid(written)
     assert not valid.is_valid({**written, "arguments": {}})
     assert not valid.is_valid({**written, "kind": "other"})
+
+
+def test_an_out_folder_that_cannot_be_created_is_one_line_exit_2(tmp_path, capsys):
+    from gamellm.cli import main
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    for argv in (
+        ["poacher", "--planner", "random", "--episodes", "1", "--out", str(blocker / "run")],
+        [
+            "tune",
+            "tune_yield",
+            "--tuner",
+            "baseline",
+            "--feedback",
+            "auto",
+            "--rounds",
+            "1",
+            "--out",
+            str(blocker / "tune"),
+        ],
+    ):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert err[-1].endswith("cannot create it (Not a directory)"), err

@@ -6,7 +6,7 @@
 #   gamellm sweep examples/sweeps/small.yaml --out runs/sweep-small --workers 2
 #   gamellm sweep examples/sweeps/small.yaml --out runs/sweep-small --resume   # after a kill
 #
-# Format: docs/sweeps.md. Replace the models with real ones (openai:MODEL@URL, local, ...) and
+# Format: docs/howto/sweeps.md. Replace the models with real ones (openai:MODEL@URL, local, ...) and
 # raise the episode counts for results.
 name: small
 seed: 200000                  # episode i of every cell uses seed 200000 + i

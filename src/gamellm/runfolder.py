@@ -45,6 +45,14 @@ def json_safe(value: Any) -> Any:
     return value
 
 
+def make_folder(path: Path, flag: str) -> None:
+    """Create `path` (and its parents), or say in one line why it cannot be (InputError)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{flag} {path}: cannot create it ({exc.strerror or exc})") from None
+
+
 def write_json(path: Path, payload: Any) -> None:
     """Write JSON atomically (temporary file, then rename)."""
     tmp = path.with_name(path.name + ".tmp")
@@ -141,7 +149,7 @@ class RunFolder:
         """
         arguments = json.loads(json.dumps(json_safe(arguments)))  # tuples -> lists etc.
         if not self.holds_run(also):
-            self.root.mkdir(parents=True, exist_ok=True)
+            make_folder(self.root, "--out")
             write_json(
                 self.run_file,
                 {

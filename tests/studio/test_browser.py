@@ -3,7 +3,7 @@ driven as a person would: pick a scenario, design, watch the cars move, correct 
 feedback, accept; open a Stop-the-Poacher run and read a decision's heatmap.
 
 Each test saves screenshots under its temporary folder; with GAMELLM_STUDIO_SCREENSHOTS=DIR the
-README's pictures are written there too (docs/images).
+studio guide's pictures are written there too (docs/images).
 """
 
 from __future__ import annotations

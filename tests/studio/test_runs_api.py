@@ -154,3 +154,32 @@ def test_a_run_still_being_written_is_followed(runs, poacher_run):
             "/api/run/wait", params={"path": "live", "stamp": again["stamp"], "wait": 0.3}
         ).json()
         assert same == {"stamp": again["stamp"], "changed": False}
+
+
+def test_a_pruned_decision_is_shown_over_the_options_kept(runs):
+    """Transport prunes to 5 options per agent: the table's rows and columns, and the chosen
+    cell, are among the options kept, not among all the options shown."""
+    from gamellm.tasks.transport.task import TASK as TRANSPORT
+
+    run_experiment(
+        TRANSPORT,
+        ["game-llm"],
+        episodes=1,
+        client=make_client("null:random"),
+        model_spec="null:random",
+        out_dir=runs / "pruned",
+        max_decisions=4,
+        progress=False,
+    )
+    with studio_client(runs, ScriptedModels()) as client:
+        decisions = client.get(
+            "/api/run/decisions", params={"path": "pruned", "planner": "game-llm", "episode": 0}
+        ).json()["decisions"]
+    pruned = [d for d in decisions if "kept" in d]
+    assert pruned, "no decision had more options than the prune keeps"
+    for d in pruned:
+        rows = d["table"]["Alice"]
+        assert (len(rows), len(rows[0])) == (len(d["kept"]["Alice"]), len(d["kept"]["Bob"]))
+        row, col = d["chosen_index"]["Alice"], d["chosen_index"]["Bob"]
+        assert d["kept"]["Alice"][row] == d["chosen"]["Alice"]
+        assert d["kept"]["Bob"][col] == d["chosen"]["Bob"]

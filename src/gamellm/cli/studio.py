@@ -18,6 +18,7 @@ from typing import Any
 
 from gamellm.errors import InputError
 from gamellm.llm import SPEC_HELP, LLMConfigError, resolve_spec
+from gamellm.runfolder import make_folder
 
 DESCRIPTION = """\
 The human-in-the-loop tuner and the run inspector in a local web page.
@@ -100,7 +101,7 @@ def handle(args: argparse.Namespace) -> int:
             f"must carry the token {token}",
             file=sys.stderr,
         )
-    runs.mkdir(parents=True, exist_ok=True)
+    make_folder(runs, "--runs")
     config = StudioConfig(runs=runs, host=args.host, port=args.port, token=token, model=args.model)
     serve(config, open_browser=args.open)
     print("gamellm studio: stopped", file=sys.stderr)

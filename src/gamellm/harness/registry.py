@@ -67,8 +67,8 @@ def import_object(path: str) -> Any:
         obj: Any = importlib.import_module(module)
         for part in attribute.split("."):
             obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise InputError(f"task {path!r}: cannot import it ({exc})") from None
+    except Exception as exc:  # a plug-in's import can fail in any way; name it, do not crash
+        raise InputError(f"task {path!r}: cannot import it ({type(exc).__name__}: {exc})") from None
     return obj
 
 

@@ -28,6 +28,19 @@ def free_port() -> int:
         return int(probe.getsockname()[1])
 
 
+def _port_free(port: int) -> bool:
+    with socket.socket() as probe:
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+        return True
+
+
+class _PortTaken(Exception):
+    """The port was taken between choosing it and the server binding it."""
+
+
 class EmbeddedServer:
     """Start the server on enter (waiting until it answers), stop it on exit; `url` is its
     OpenAI base URL (`http://127.0.0.1:PORT/v1`). The server's output goes to `log`."""
@@ -40,8 +53,8 @@ class EmbeddedServer:
         log: Path | None = None,
         start_timeout_s: float = 120.0,
     ) -> None:
-        self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}/v1"
+        self.port = 0
+        self.url = ""
         self.n_ctx = n_ctx
         self.n_threads = n_threads
         self.log = log
@@ -50,6 +63,16 @@ class EmbeddedServer:
         self._log_file: IO[bytes] | None = None
 
     def __enter__(self) -> str:
+        for _ in range(3):  # a port picked free can be taken before the server binds it
+            try:
+                return self._start()
+            except _PortTaken:
+                continue
+        raise LLMConfigError("llama_cpp.server: no free loopback port after 3 tries")
+
+    def _start(self) -> str:
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}/v1"
         self._log_file = self.log.open("wb") if self.log is not None else None
         command = [
             sys.executable,
@@ -72,6 +95,8 @@ class EmbeddedServer:
         while time.monotonic() < deadline:
             if self._process.poll() is not None:
                 self.stop()
+                if not _port_free(self.port):
+                    raise _PortTaken
                 raise LLMConfigError(
                     "llama_cpp.server exited at start (is the llama-cpp-python[server] extra "
                     "installed?)" + (f"; its output is in {self.log}" if self.log else "")

@@ -229,8 +229,9 @@ def _mapping(value: Any) -> dict[str, Any]:
 
 
 def _chosen_index(line: dict[str, Any]) -> dict[str, int] | None:
-    """Per player, the row/column of the chosen action among the options as shown."""
-    options, chosen = line.get("options"), line.get("chosen")
+    """Per player, the row/column of the chosen action in the designed table: among the
+    options pruning kept (`kept`), else among the options as shown."""
+    options, chosen = line.get("kept") or line.get("options"), line.get("chosen")
     if not isinstance(options, dict) or not isinstance(chosen, dict):
         return None
     out = {}

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.runfolder import describe_difference, json_safe, write_json
+from gamellm.runfolder import describe_difference, json_safe, make_folder, write_json
 from gamellm.sweep.cells import CELLS_DIR, Cell
 
 SWEEP_FILE = "sweep.json"
@@ -98,7 +98,7 @@ class SweepFolder:
                 raise InputError(
                     f"--out {self.root}: holds cells but no {SWEEP_FILE}; choose another folder"
                 )
-            self.root.mkdir(parents=True, exist_ok=True)
+            make_folder(self.root, "--out")
             self._data = fresh
             self._write()
             return {cell.id: PENDING for cell in cells}

@@ -71,17 +71,24 @@ def test_bad_concepts_are_clear_errors(registered):
         solve(GAME, "broken")
 
 
-def test_discovery_skips_a_broken_entry_and_says_why(monkeypatch: pytest.MonkeyPatch):
+def test_discovery_skips_a_broken_entry_and_says_why(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+):
     monkeypatch.setattr(concepts, "_registered", {})
     monkeypatch.setattr(concepts, "_problems", [])
     monkeypatch.setattr(concepts, "_discovered", False)
+    broken = tmp_path / "raising_concept.py"
+    broken.write_text("raise RuntimeError('broken plug-in')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.setenv(
-        "GAMELLM_CONCEPTS", "egalitarian_concept:EGALITARIAN, no_such_module:X, json:dumps"
+        "GAMELLM_CONCEPTS",
+        "egalitarian_concept:EGALITARIAN, no_such_module:X, json:dumps, raising_concept:C",
     )
     assert "egalitarian" in concept_names()
     problems = concepts.discovery_problems()
-    assert len(problems) == 2
+    assert len(problems) == 3
     assert "no_such_module:X" in problems[0] and "not a Concept" in problems[1]
+    assert "RuntimeError: broken plug-in" in problems[2]
 
 
 def gamellm(*args: str, **env: str) -> subprocess.CompletedProcess[str]:

@@ -6,8 +6,8 @@ checked on the knot points of a solution and yields `ok`, a signed `margin` (pos
 holds, in metres or m/s; the non-LLM baseline tuner climbs it) and a sentence saying what was
 wanted and what happened (the automatic feedback given to the LLM).
 
-Behaviour words, defined here once (the README repeats them). Cars drive towards +x; "right"
-is the side of smaller y. r_A is A's radius; gap_AB(t) = px_A(t) - px_B(t).
+Behaviour words, defined here once (the docs' tuning guide lists them). Cars drive towards +x;
+"right" is the side of smaller y. r_A is A's radius; gap_AB(t) = px_A(t) - px_B(t).
 
 - A is *in lane* L at t when L is the lane centre nearest to y_A(t).
 - A is *ahead of* B at the end when gap_AB(T) > r_A + r_B ("behind" is the mirror image).

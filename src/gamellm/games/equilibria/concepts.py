@@ -75,8 +75,8 @@ def _load(path: str, origin: str) -> Concept:
         raise InputError(f"{origin}: expected module:attribute, got {path!r}")
     try:
         value = getattr(importlib.import_module(module_name), attribute)
-    except (ImportError, AttributeError) as exc:
-        raise InputError(f"{origin}: cannot import {path} ({exc})") from None
+    except Exception as exc:  # a plug-in's import can fail in any way; name it, do not crash
+        raise InputError(f"{origin}: cannot import {path} ({type(exc).__name__}: {exc})") from None
     if not isinstance(value, Concept):
         raise InputError(f"{origin}: {path} is a {type(value).__name__}, not a Concept")
     return value

@@ -10,7 +10,7 @@ positions of every object the layout file places (both tasks), and a `geometry` 
 Rooms are the layout's **regions** (TDW-MAT's rooms are `<Type> (1000*(i+1))`, one per region;
 task_rules.md §1), not room types: a house with three Livingrooms has three rooms to explore.
 Where the data leaves gaps (TDW reports room bounds only at runtime, task_rules.md "Gaps") the
-loader makes these documented choices (details and checks in docs/simulators.md):
+loader makes these documented choices (details and checks in docs/explanation/simulators.md):
 
 - **Region centres.** Given in `geometry.regions` (scene 5a: the TDW flood floor-section centres;
   generated houses: their grid), else estimated by clustering the placements of each room type

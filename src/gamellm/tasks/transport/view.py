@@ -21,7 +21,7 @@ This model keeps that in two rules, with the world's seed making every episode r
 
 Exploring again is therefore a search with diminishing returns; that is the friction that makes
 two agents less than twice one (the last targets take the longest to find). The parameters are
-calibrated (TDW-MAT documents no detection rates; docs/simulators.md).
+calibrated (TDW-MAT documents no detection rates; docs/explanation/simulators.md).
 """
 
 from __future__ import annotations

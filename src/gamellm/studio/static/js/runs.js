@@ -327,13 +327,15 @@ function decisionView(d) {
     right.appendChild(h('h4', {}, 'Designed scores (the chosen joint action outlined)'));
     const maps = h('div', { class: 'heatmaps', id: 'heatmaps' });
     const owners = sameTables(d.table) ? [[null, Object.values(d.table)[0]]] : Object.entries(d.table);
+    // the table's rows and columns are the options pruning kept, when it ran
+    const axes = d.kept || d.options;
     for (const [owner, nested] of owners) {
-      for (const slice of slices(players, d.options, nested, d.chosen_index)) {
-        const where = slice.fixed.map(([p, i]) => `${p} = ${d.options[p][i]}`).join(', ');
+      for (const slice of slices(players, axes, nested, d.chosen_index)) {
+        const where = slice.fixed.map(([p, i]) => `${p} = ${axes[p][i]}`).join(', ');
         const title = `${owner ? `${owner}'s score` : 'Team score'}${where ? ` (${where})` : ''}`;
         const ci = d.chosen_index || {};
         const chosen = slice.chosen && ci[slice.p0] !== undefined && ci[slice.p1] !== undefined ? { row: ci[slice.p0], col: ci[slice.p1] } : null;
-        maps.appendChild(heatmap({ title, rowPlayer: slice.p0, colPlayer: slice.p1, rows: d.options[slice.p0], cols: d.options[slice.p1], matrix: slice.matrix, chosen }));
+        maps.appendChild(heatmap({ title, rowPlayer: slice.p0, colPlayer: slice.p1, rows: axes[slice.p0], cols: axes[slice.p1], matrix: slice.matrix, chosen }));
       }
     }
     right.appendChild(maps);

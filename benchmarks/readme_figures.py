@@ -1,0 +1,270 @@
+"""The README's figures, written from the recorded benchmark results, never by hand.
+
+  python benchmarks/readme_figures.py           print the generated blocks
+  python benchmarks/readme_figures.py --write   replace them in README.md
+  python benchmarks/readme_figures.py --check   exit 1 if README.md differs from the results
+
+Each block sits between `<!-- figures:NAME -->` and `<!-- /figures:NAME -->` in the README and
+is rebuilt from benchmarks/results/*.jsonl (see benchmarks/record.py), so the front page shows
+what the benchmarks printed; tests/docs/test_examples.py runs the check.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+README = ROOT / "README.md"
+Lines = list[dict[str, Any]]
+
+
+def load(name: str) -> tuple[dict[str, Any], Lines]:
+    """The stamp and the lines of one recorded result file."""
+    stamp: dict[str, Any] = {}
+    lines: Lines = []
+    for text in (RESULTS / f"{name}.jsonl").read_text(encoding="utf-8").splitlines():
+        if text.strip():
+            line = json.loads(text)
+            if "stamp" in line:
+                stamp = line["stamp"]
+            else:
+                lines.append(line)
+    return stamp, lines
+
+
+def kind(line: dict[str, Any]) -> str:
+    return str(line.get("benchmark") or line.get("bench") or "")
+
+
+def pick(lines: Lines, name: str, **match: Any) -> dict[str, Any]:
+    """The one line of kind `name` whose fields equal `match`."""
+    found = [x for x in lines if kind(x) == name and all(x.get(k) == v for k, v in match.items())]
+    if len(found) != 1:
+        raise SystemExit(f"readme_figures: {len(found)} lines of {name} {match}, expected one")
+    return found[0]
+
+
+def pct(value: float) -> str:
+    return f"{100 * value:.1f} %"
+
+
+def ci_pct(ci: Iterable[float] | None) -> str:
+    if not ci:
+        return "–"
+    lo, hi = ci
+    return f"[{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def ci_num(ci: Iterable[float] | None, signed: bool = False) -> str:
+    if not ci:
+        return "–"
+    lo, hi = ci
+    return f"[{lo:+.3f}, {hi:+.3f}]" if signed else f"[{lo:.3f}, {hi:.3f}]"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+    out += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def stamp_note(stamp: dict[str, Any]) -> str:
+    return f"recorded {stamp.get('date')} at `{stamp.get('commit')}`, `{stamp.get('command')}`"
+
+
+# ---------------------------------------------------------------------------------------------
+
+ROW_LABELS = {
+    "random": "Random",
+    "heuristic": "Heuristic",
+    "single": "one agent (`single`)",
+    "game-rollout": "Game-rollout (no LLM)",
+    "oracle": "oracle (full information, reference)",
+}
+
+
+def label(line: dict[str, Any]) -> str:
+    if not line.get("model"):
+        return ROW_LABELS.get(line["row"], line["row"])
+    planner = {"direct-llm": "Direct-LLM", "game-llm": "Game-LLM"}[line["planner"]]
+    return f"{planner}, `{line['model']}`, {line['scoring']}"
+
+
+def poacher_block() -> str:
+    stamp, lines = load("poacher-comparison")
+    rows = [x for x in lines if kind(x) == "poacher-comparison"]
+    paired = {(x["a"], x["b"]): x for x in lines if kind(x) == "poacher-paired"}
+    first = rows[0]
+    body = []
+    for row in rows:
+        versus = paired.get((row["row"], "heuristic"))
+        vs = (
+            f"{versus['won_only_by_a']} / {versus['won_only_by_b']}, p = {versus['mcnemar_p']:.2g}"
+            if versus
+            else ""
+        )
+        tied = row.get("tied_cell_fraction")
+        body.append(
+            [
+                label(row),
+                pct(row["success_rate"]),
+                ci_pct(row["ci95"]),
+                f"{row['poaches']} / {row['interceptions']} / {row['secured']}",
+                "" if tied is None else pct(tied),
+                vs,
+            ]
+        )
+    head = [
+        "planner",
+        "success",
+        "95 % CI",
+        "poached / intercepted / secured",
+        "tied cells",
+        "vs heuristic: won only by each, McNemar",
+    ]
+    seeds = first["seeds"]
+    return (
+        f"**Stop-the-Poacher**, {first['episodes']} episodes, seeds {seeds[0]}–{seeds[1]} "
+        f"({stamp_note(stamp)}; paper, N = 64: Random 14 %, Heuristic 81.25 %, Direct LLM "
+        "68.7 %, Game LLM 85.94 %):\n\n" + table(head, body)
+    )
+
+
+def transport_block() -> str:
+    stamp, lines = load("transport-comparison")
+    rows = [x for x in lines if kind(x) == "transport-comparison"]
+    both = {
+        (x["a"], x["b"]): x
+        for x in lines
+        if kind(x) == "transport-paired" and x.get("split") == "both"
+    }
+    by_row: dict[str, dict[str, dict[str, Any]]] = {}
+    for row in rows:
+        by_row.setdefault(row["row"], {})[row["split"]] = row
+    body = []
+    for name, splits in by_row.items():
+        lay, gen = splits.get("layouts"), splits.get("generated")
+        versus = both.get((name, "heuristic"))
+        ref = lay or gen
+        assert ref is not None
+        body.append(
+            [
+                label(ref),
+                "–" if lay is None else f"{lay['transport_rate']:.3f} {ci_num(lay['ci95'])}",
+                "–" if lay is None or lay.get("ei") is None else pct(lay["ei"]),
+                "–" if gen is None else f"{gen['transport_rate']:.3f} {ci_num(gen['ci95'])}",
+                ""
+                if versus is None
+                else f"{versus['mean_difference']:+.3f} {ci_num(versus['ci95'], True)}",
+            ]
+        )
+    gen_count = next(x["episodes"] for x in rows if x["split"] == "generated")
+    seed = rows[0]["seed"]
+    head = [
+        "planner",
+        "TR, 24 test layouts",
+        "EI",
+        f"TR, {gen_count} generated houses",
+        "vs heuristic, paired TR difference (both)",
+    ]
+    return (
+        f"**Household transport**, the 24 test layouts and {gen_count} generated houses from "
+        f"seed {seed} ({stamp_note(stamp)}; paper: Direct LLM TR 0.64 / EI 19 %, Game LLM "
+        "0.67 / 22 %):\n\n" + table(head, body)
+    )
+
+
+def bias_block() -> str:
+    stamp, lines = load("poacher-bias")
+    body = []
+    for row in (x for x in lines if kind(x) == "poacher-comparison" and x.get("model")):
+        body.append(
+            [label(row), row["option_order"], pct(row["success_rate"]), ci_pct(row["ci95"])]
+        )
+    first = next(x for x in lines if kind(x) == "poacher-comparison")
+    return (
+        f"**Position bias** of a model with no judgement (`null:first`), {first['episodes']} "
+        f"Stop-the-Poacher episodes ({stamp_note(stamp)}):\n\n"
+        + table(["planner", "option order", "success", "95 % CI"], body)
+    )
+
+
+def comparison() -> str:
+    return "\n\n".join([poacher_block(), transport_block(), bias_block()])
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def headline() -> str:
+    rows: list[list[str]] = []
+
+    def add(figure: str, measured: Callable[[], str], command: str) -> None:
+        rows.append([figure, measured(), f"`{command}`"])
+
+    _, nf = load("normal-form")
+    add(
+        "all pure equilibria, 4 players 32⁴",
+        lambda: (lambda x: f"{x['gamellm_ms']:.1f} ms, {x['ratio']:.0f}× pygambit enumpure")(
+            pick(nf, "pure", shape=[32, 32, 32, 32])
+        ),
+        "benchmarks/normal_form.py",
+    )
+    add(
+        "one Nash equilibrium, 50×50 (integer payoffs 0–9)",
+        lambda: (lambda x: f"{x['gamellm_ms']:.1f} ms median, {x['ratio']:.1f}× pygambit lcp")(
+            pick(nf, "one-nash", shape=[50, 50], payoffs="integer 0-9")
+        ),
+        "benchmarks/normal_form.py",
+    )
+    for name, text, command in HEADLINES:
+        add(name, lambda t=text: t(), command)
+    return table(["figure", "measured", "command"], rows)
+
+
+def _from(name: str, build: Callable[[Lines], str]) -> Callable[[], str]:
+    return lambda: build(load(name)[1])
+
+
+HEADLINES: list[tuple[str, Callable[[], str], str]] = []
+
+BLOCKS: dict[str, Callable[[], str]] = {"comparison": comparison, "headline": headline}
+
+
+def render(text: str) -> str:
+    """README text with every figures block rebuilt."""
+    for name, build in BLOCKS.items():
+        pattern = re.compile(rf"(<!-- figures:{name} -->\n).*?(\n<!-- /figures:{name} -->)", re.S)
+        if not pattern.search(text):
+            raise SystemExit(f"readme_figures: README.md has no figures:{name} block")
+        text = pattern.sub(lambda m, b=build: m.group(1) + b() + m.group(2), text)
+    return text
+
+
+def main(argv: list[str]) -> int:
+    current = README.read_text(encoding="utf-8")
+    wanted = render(current)
+    if "--write" in argv:
+        README.write_text(wanted, encoding="utf-8")
+    elif "--check" in argv:
+        if wanted != current:
+            print(
+                "README.md's figures differ from benchmarks/results/; run "
+                "benchmarks/readme_figures.py --write",
+                file=sys.stderr,
+            )
+            return 1
+    else:
+        for name, build in BLOCKS.items():
+            print(f"<!-- figures:{name} -->\n{build()}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
