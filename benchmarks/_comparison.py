@@ -82,6 +82,36 @@ def chosen(rows: Sequence[Row], skip: Sequence[str] = ()) -> list[Row]:
     return [row for row in rows if not any(text in row.name for text in skip)]
 
 
+@dataclass
+class PartialResult:
+    """A row read from its folder as it stands (`--partial`): the episodes finished so far."""
+
+    records: dict[str, list[EpisodeRecord]]
+    summaries: list[Any]
+    partial: bool = True
+
+
+def read_row(task: Task, row: Row, folder: Path) -> PartialResult | None:
+    """The finished episodes of a row's folder (read only: a writer may still be appending)."""
+    from gamellm.harness.runner import records_by_planner, summarise
+
+    path = folder / "episodes.jsonl"
+    if not path.exists():
+        return None
+    records = []
+    for text in path.read_text(encoding="utf-8").splitlines():
+        try:
+            records.append(EpisodeRecord.from_json(json.loads(text)))
+        except (json.JSONDecodeError, KeyError, TypeError):
+            continue  # a line still being written
+    by_planner = records_by_planner(records)
+    own = by_planner.get(row.planner, [])
+    if not own:
+        return None
+    reference = by_planner.get(task.reference_planner) if task.reference_planner else None
+    return PartialResult({row.planner: own}, [summarise(task, row.planner, own, reference)])
+
+
 def run_rows(
     task: Task,
     rows: Sequence[Row],
@@ -93,13 +123,24 @@ def run_rows(
     workers: int = 1,
     only: Sequence[str] = (),
     max_decisions: int | None = None,
+    partial: bool = False,
 ) -> dict[str, Any]:
-    """Each row's ExperimentResult (run, or resumed from OUT/<row>), by row name."""
+    """Each row's ExperimentResult (run, or resumed from OUT/<row>), by row name; with
+    `partial`, nothing runs: each row as its folder holds it (`read_row`)."""
     from gamellm.llm import make_client
 
     results: dict[str, Any] = {}
     for row in rows:
         if only and not any(pattern in row.name for pattern in only):
+            continue
+        if partial:
+            found = read_row(task, row, out / row.slug)
+            if found is not None:
+                wanted = task.episode_count(
+                    options if options is not None else task.default_options(), episodes
+                )
+                found.partial = len(found.records[row.planner]) < wanted
+                results[row.name] = found
             continue
         client = make_client(row.model, cache=False) if row.model else None
         design = replace(task.default_design, **row.design)
@@ -216,7 +257,11 @@ def report(
             continue
         summaries[row.name] = results[row.name].summaries[0].to_json()
         records[row.name] = row_records(results[row.name], row)
-        emit(**row_line(task, row, summaries[row.name], **context))
+        line = row_line(task, row, summaries[row.name], **context)
+        if getattr(results[row.name], "partial", False):
+            played = sorted(r.seed for r in records[row.name])
+            line.update(partial=True, seeds=[played[0], played[-1]])
+        emit(**line)
     tied_lines(task, rows, summaries)
     paired_block(task, rows, records, **context)
     return records

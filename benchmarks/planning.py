@@ -17,7 +17,8 @@
 Common flags: --episodes N, --seed S, --workers K, --model SPEC (llm), --max-decisions N (llm).
 comparison / bias: --models A,B,... --out DIR (one resumable run folder per row), --only TEXT
 (run only the rows whose name contains TEXT; repeat it; for parallel processes), --skip TEXT
-(leave out the rows whose name contains TEXT).
+(leave out the rows whose name contains TEXT), --partial (run nothing: report every row from the
+episodes its folder holds, marked "partial" where that is fewer than asked).
 """
 
 from __future__ import annotations
@@ -236,7 +237,14 @@ def _compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None
     seed = FRESH_SEED if args.seed is None else args.seed
     out = Path(args.out or f"runs/bench-poacher-{label}")
     results = run_rows(
-        TASK, rows, episodes=n, seed=seed, out=out, workers=args.workers, only=args.only
+        TASK,
+        rows,
+        episodes=n,
+        seed=seed,
+        out=out,
+        workers=args.workers,
+        only=args.only,
+        partial=args.partial,
     )
     report(TASK, rows, results, episodes=n, seeds=[seed, seed + n - 1])
 
@@ -273,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default=None)
     parser.add_argument("--only", action="append", default=[])
     parser.add_argument("--skip", action="append", default=[])
+    parser.add_argument("--partial", action="store_true")
     args = parser.parse_args(argv)
     if args.seed is None and args.what not in ("comparison", "bias"):
         args.seed = 0

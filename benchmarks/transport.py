@@ -17,7 +17,8 @@ row and split, the tied-cell fractions and the paired block (per split and both 
 `benchmarks/transport.py bias` does the same for null:first with fixed and shuffled options.
 Flags: --models A,B,... --generated N --seed S --out DIR (one resumable run folder per row and
 split) --only TEXT (only the rows whose name contains TEXT; repeat it; for parallel processes),
---skip TEXT (leave out the rows whose name contains TEXT).
+--skip TEXT (leave out the rows whose name contains TEXT), --partial (run nothing: every row
+from the episodes its folder holds, marked "partial" where fewer than asked).
 """
 
 from __future__ import annotations
@@ -131,7 +132,14 @@ def compare_rows(args: argparse.Namespace, rows: list[Row], label: str) -> None:
     offset = 0
     for split, (options, count) in splits.items():
         results = run_rows(
-            TASK, rows, episodes=count, seed=seed, out=out / split, options=options, only=args.only
+            TASK,
+            rows,
+            episodes=count,
+            seed=seed,
+            out=out / split,
+            options=options,
+            only=args.only,
+            partial=args.partial,
         )
         records = report(TASK, rows, results, split=split, episodes=count, seed=seed)
         for name, own in records.items():
@@ -152,6 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default=None)
     parser.add_argument("--only", action="append", default=[])
     parser.add_argument("--skip", action="append", default=[])
+    parser.add_argument("--partial", action="store_true")
     args = parser.parse_args(argv)
     if args.what == "speed":
         speed()
