@@ -232,7 +232,91 @@ def _from(name: str, build: Callable[[Lines], str]) -> Callable[[], str]:
     return lambda: build(load(name)[1])
 
 
-HEADLINES: list[tuple[str, Callable[[], str], str]] = []
+def _llm_answer(lines: Lines) -> str:
+    cold = pick(lines, "llm.cold_load")
+    answer = pick(lines, "llm.structured_answer")
+    return (
+        f"cold load {cold['load_s']:.2f} s; one schema-valid answer {answer['median_s']:.2f} s "
+        f"median, {answer['ratio_vs_raw']:.2f}× the time of llama.cpp's own grammar decoding"
+    )
+
+
+def _decoders(lines: Lines) -> str:
+    cases = [x for x in lines if kind(x) == "llm.decoders"]
+    return ", ".join(f"{x['speedup']:.1f}× ({x['case']})" for x in cases)
+
+
+def _episodes(lines: Lines) -> str:
+    rows = [x for x in lines if kind(x) == "poacher-episodes" and x["workers"] == 1]
+    ratio = {x["planner"]: x["ratio"] for x in lines if kind(x).endswith("one-at-a-time")}
+    return "; ".join(
+        f"{x['planner']} {x['seconds']:.1f} s ({ratio[x['planner']]:.1f}× one at a time)"
+        for x in rows
+    )
+
+
+def _calibration(lines: Lines) -> str:
+    rows = [x for x in lines if kind(x) == "poacher-calibration" and x["split"] == "check"]
+    return ", ".join(f"{x['planner']} {pct(x['success_rate'])}" for x in rows) + (
+        f" (seeds {rows[0]['seeds'][0]}–{rows[0]['seeds'][1]}; targets 14 ± 4, 81 ± 4, ≥ 90)"
+    )
+
+
+def _rollout(lines: Lines) -> str:
+    x = pick(lines, "poacher-rollout")
+    return (
+        f"{pct(x['rollout']['success_rate'])} vs the heuristic's "
+        f"{pct(x['heuristic']['success_rate'])} ({x['won_only_by_rollout']} / "
+        f"{x['won_only_by_heuristic']} won only by each), {x['seconds_per_decision']:.2f} s "
+        "per decision"
+    )
+
+
+def _transport(lines: Lines) -> str:
+    rows = {x["planner"]: x for x in lines if kind(x) == "transport_24_episodes"}
+    return (
+        f"TR single {rows['single']['transport_rate']:.3f}, heuristic "
+        f"{rows['heuristic']['transport_rate']:.3f} (EI {pct(rows['heuristic']['ei'])}), "
+        f"game-rollout {rows['game-rollout']['transport_rate']:.3f}, oracle "
+        f"{rows['game-rollout-oracle']['transport_rate']:.3f}"
+    )
+
+
+def _trajectory(lines: Lines) -> str:
+    b1 = next(x for x in lines if x.get("problem") == "B1" and x.get("solver") == "gamellm")
+    ratio = next(x for x in lines if x.get("problem") == "B1" and "speedup" in x)
+    mpc = next(x for x in lines if x.get("problem") == "B2" and "mpc_rate_hz" in x)
+    return (
+        f"B1 warm solve {b1['warm_median_ms']:.1f} ms median, {ratio['speedup']:.0f}× pydgens "
+        f"iLQ in the same run; B2 MPC {mpc['mpc_rate_hz']:.0f} Hz"
+    )
+
+
+HEADLINES: list[tuple[str, Callable[[], str], str]] = [
+    ("embedded model (SmolLM2-135M)", _from("llm", _llm_answer), "benchmarks/llm.py --repeats 3"),
+    ("schema filler vs llama.cpp's grammar", _from("llm", _decoders), "benchmarks/llm.py"),
+    (
+        "1000 Stop-the-Poacher episodes",
+        _from("planning-speed", _episodes),
+        "benchmarks/planning.py speed",
+    ),
+    (
+        "calibration on check seeds",
+        _from("planning-calibration", _calibration),
+        "benchmarks/planning.py calibration",
+    ),
+    (
+        "game-rollout vs heuristic, 200 fresh seeds",
+        _from("planning-rollout", _rollout),
+        "benchmarks/planning.py rollout --episodes 200 --seed 200000",
+    ),
+    ("transport, 24 test layouts", _from("transport", _transport), "benchmarks/transport.py"),
+    (
+        "trajectory games",
+        _from("trajectory", _trajectory),
+        "benchmarks/trajectory.py --peer-python PEER",
+    ),
+]
 
 BLOCKS: dict[str, Callable[[], str]] = {"comparison": comparison, "headline": headline}
 

@@ -220,7 +220,9 @@ class BenchmarksDirective(SphinxDirective):
             if "stamp" in line:
                 stamp = line["stamp"]
                 continue
-            kind = str(line.get("benchmark") or line.get("bench") or "result")
+            kind = str(line.get("benchmark") or line.get("bench") or "")
+            if not kind:  # lines without a name: one table per shape of line
+                kind = "lines with " + ", ".join(list(line)[:3])
             groups.setdefault(kind, []).append(line)
         wanted = self.options.get("kinds")
         if wanted:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 import re
 import shlex
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -117,3 +119,16 @@ def test_the_readme_python_example_runs(
         exec(compile(block, "README.md", "exec"), {"__name__": "readme"})
     printed = capsys.readouterr().out
     assert "True" in printed and "mcnemar_p" in printed
+
+
+def test_the_readme_figures_are_the_recorded_ones() -> None:
+    """The README's tables are rebuilt from benchmarks/results/ (benchmarks/readme_figures.py);
+    a figure edited by hand, or a result re-recorded without refreshing the README, fails."""
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "readme_figures.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
