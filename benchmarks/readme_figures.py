@@ -28,7 +28,10 @@ def load(name: str) -> tuple[dict[str, Any], Lines]:
     """The stamp and the lines of one recorded result file."""
     stamp: dict[str, Any] = {}
     lines: Lines = []
-    for text in (RESULTS / f"{name}.jsonl").read_text(encoding="utf-8").splitlines():
+    path = RESULTS / f"{name}.jsonl"
+    if not path.exists():
+        raise SystemExit(f"readme_figures: no {path.relative_to(ROOT)}; record it (record.py)")
+    for text in path.read_text(encoding="utf-8").splitlines():
         if text.strip():
             line = json.loads(text)
             if "stamp" in line:
@@ -93,7 +96,11 @@ def label(line: dict[str, Any]) -> str:
     if not line.get("model"):
         return ROW_LABELS.get(line["row"], line["row"])
     planner = {"direct-llm": "Direct-LLM", "game-llm": "Game-LLM"}[line["planner"]]
-    return f"{planner}, `{line['model']}`, {line['scoring']}"
+    text = f"{planner}, `{line['model']}`, {line['scoring']}"
+    if line.get("partial"):
+        first, last = line["seeds"]
+        text += f" (**partial**: {line['episodes']} episodes, seeds {first}–{last})"
+    return text
 
 
 def poacher_block() -> str:
@@ -106,6 +113,7 @@ def poacher_block() -> str:
         versus = paired.get((row["row"], "heuristic"))
         vs = (
             f"{versus['won_only_by_a']} / {versus['won_only_by_b']}, p = {versus['mcnemar_p']:.2g}"
+            + ("" if versus["episodes"] == row["episodes"] else f" ({versus['episodes']} paired)")
             if versus
             else ""
         )
@@ -292,6 +300,50 @@ def _trajectory(lines: Lines) -> str:
     )
 
 
+def _tuning(lines: Lines) -> str:
+    rows = [x for x in lines if kind(x) == "tuning"]
+    base = [x for x in rows if x["tuner"] == "baseline"]
+    llm = [x for x in rows if x["tuner"] == "llm"]
+    met_base = sum(1 for x in base if x["success_rate"] == 1.0)
+    rounds = [r for x in base for r in x["rounds_to_success"] if r is not None]
+    met_llm = sum(1 for x in llm if x["success_rate"] == 1.0)
+    times = [x["round_s_mean"] for x in llm]
+    text = (
+        f"baseline tuner: {met_base} / {len(base)} scenarios met on every seed, "
+        f"{sum(rounds) / max(len(rounds), 1):.1f} rounds on average"
+    )
+    if llm:
+        text += (
+            f"; embedded LLM tuner: {met_llm} / {len(llm)} met within {llm[0]['cap']} rounds, "
+            f"{min(times):.1f}–{max(times):.1f} s a round (a 135M model: a pipeline check)"
+        )
+    return text
+
+
+def _studio(lines: Lines) -> str:
+    x = pick(lines, "studio_design_to_drawn_summary")
+    weight = pick(lines, "studio_page_weight")
+    where = "in Chromium" if x["drawn"] else "through the API"
+    return (
+        f"Design to drawn round, {where}: {x['overhead_ms_median']:.0f} ms median over the "
+        f"solve (max {x['overhead_ms_max']:.0f} ms, goal ≤ 300 ms), {x['rounds']} rounds; "
+        f"page {weight['js_css_kb']:.0f} KB of JS and CSS, nothing loaded from elsewhere"
+    )
+
+
+def _sweep(lines: Lines) -> str:
+    engines = {x["engine"]: x for x in lines if kind(x) == "sweep-engines"}
+    peer, local, ray = engines["commands"], engines["local"], engines["ray"]
+    limiter = pick(lines, "sweep-limiter")
+    return (
+        f"{peer['seconds']:.0f} s as task commands, {local['seconds']:.0f} s on the local "
+        f"engine, {ray['seconds']:.0f} s on local Ray ({ray['startup_s']:.0f} s start-up); "
+        f"a limit of {limiter['limit']} calls held across {limiter['ray_tasks']} Ray tasks "
+        f"(at most {limiter['max_in_flight']} in flight, {limiter['unlimited_max_in_flight']} "
+        "without it)"
+    )
+
+
 HEADLINES: list[tuple[str, Callable[[], str], str]] = [
     ("embedded model (SmolLM2-135M)", _from("llm", _llm_answer), "benchmarks/llm.py --repeats 3"),
     ("schema filler vs llama.cpp's grammar", _from("llm", _decoders), "benchmarks/llm.py"),
@@ -314,7 +366,14 @@ HEADLINES: list[tuple[str, Callable[[], str], str]] = [
     (
         "trajectory games",
         _from("trajectory", _trajectory),
-        "benchmarks/trajectory.py --peer-python PEER",
+        "benchmarks/trajectory.py --peer-python PEER_PYTHON",
+    ),
+    ("cost tuner, shipped scenarios", _from("tuning", _tuning), "benchmarks/tuning.py"),
+    ("studio", _from("studio", _studio), "benchmarks/studio.py --rounds 5"),
+    (
+        "sweep, 4 planners × 1000 episodes",
+        _from("sweep", _sweep),
+        "benchmarks/sweep.py all --episodes 1000",
     ),
 ]
 
@@ -324,10 +383,11 @@ BLOCKS: dict[str, Callable[[], str]] = {"comparison": comparison, "headline": he
 def render(text: str) -> str:
     """README text with every figures block rebuilt."""
     for name, build in BLOCKS.items():
-        pattern = re.compile(rf"(<!-- figures:{name} -->\n).*?(\n<!-- /figures:{name} -->)", re.S)
+        start, end = f"<!-- figures:{name} -->", f"<!-- /figures:{name} -->"
+        pattern = re.compile(rf"({start}\n)(?:.*?\n)?({end})", re.S)
         if not pattern.search(text):
             raise SystemExit(f"readme_figures: README.md has no figures:{name} block")
-        text = pattern.sub(lambda m, b=build: m.group(1) + b() + m.group(2), text)
+        text = pattern.sub(lambda m, b=build: m.group(1) + b() + "\n" + m.group(2), text)
     return text
 
 

@@ -46,6 +46,15 @@ def _load() -> float:
         return -1.0
 
 
+def _shown(arg: str) -> str:
+    """An argument as the stamp shows it: paths outside the repository (a peer's venv, say)
+    name no machine, so they are written as OUTSIDE."""
+    path = Path(arg)
+    if path.is_absolute() and not path.resolve().is_relative_to(ROOT):
+        return "OUTSIDE"
+    return arg
+
+
 def main(argv: list[str]) -> int:
     if len(argv) < 3 or argv[1] != "--":
         print(__doc__, file=sys.stderr)
@@ -58,7 +67,7 @@ def main(argv: list[str]) -> int:
         "cpu": _cpu(),
         "cores": os.cpu_count(),
         "load_before": _load(),
-        "command": shlex.join(command),
+        "command": shlex.join(_shown(arg) for arg in command),
     }
     started = time.perf_counter()
     lines: list[dict[str, object]] = []
