@@ -22,6 +22,22 @@ def int_at_least(low: int, name: str = "integer") -> Callable[[str], int]:
     return parse
 
 
+def int_between(low: int, high: int, name: str = "integer") -> Callable[[str], int]:
+    """An argparse `type=` that accepts whole numbers within [low, high]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be within [{low}, {high}], got {value}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
 def temperature(text: str) -> float:
     """An argparse `type=` for a sampling temperature in [0, 2]."""
     try:

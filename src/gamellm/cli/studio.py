@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from gamellm.argtypes import int_between
 from gamellm.errors import InputError
 from gamellm.llm import SPEC_HELP, LLMConfigError, resolve_spec
 from gamellm.runfolder import make_folder
@@ -28,16 +29,6 @@ stops it. A non-loopback --host needs a --token (one is generated and printed wh
 given): every request without it is refused. Tuning runs are written to, and runs are read from,
 --runs (default runs/); a run started here resumes with gamellm tune --resume and the other
 way round."""
-
-
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"must be within [0, 65535], got {value}")
-    return value
 
 
 def register(subparsers: Any) -> None:
@@ -57,7 +48,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--port",
         metavar="N",
-        type=_port,
+        type=int_between(0, 65535, "port"),
         default=8765,
         help="port to listen on (8765; 0 picks a free one)",
     )

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
+from gamellm.argtypes import int_between, temperature
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, llm_totals, report_llm
 from gamellm.cli._output import emit_json, note
 from gamellm.design.tuning.baseline import BaselineTuner
@@ -41,26 +42,6 @@ block (--feedback auto). Every round is written to the run folder (--out) as it 
 --resume continues an interrupted run."""
 
 
-def _rounds(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 1 <= value <= 100:
-        raise argparse.ArgumentTypeError(f"must be between 1 and 100, got {value}")
-    return value
-
-
-def _temperature(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0.0 <= value <= 2.0:
-        raise argparse.ArgumentTypeError(f"must be within [0, 2], got {value}")
-    return value
-
-
 def register(subparsers: Any) -> None:
     """Add the `tune` sub-command."""
     parser = subparsers.add_parser(
@@ -83,12 +64,16 @@ def register(subparsers: Any) -> None:
         help="run folder (default: runs/tune-SCENARIO-TIME)",
     )
     parser.add_argument(
-        "--rounds", type=_rounds, default=8, metavar="N", help="round cap (default 8)"
+        "--rounds",
+        type=int_between(1, 100, "rounds"),
+        default=8,
+        metavar="N",
+        help="round cap (default 8)",
     )
     parser.add_argument("--seed", type=int, default=None, metavar="S", help="sampling seed")
     parser.add_argument(
         "--temperature",
-        type=_temperature,
+        type=temperature,
         default=0.0,
         metavar="T",
         help="sampling temperature (default 0: deterministic)",

@@ -9,7 +9,7 @@ distribution over what a team can know).
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 from gymnasium import spaces
@@ -45,3 +45,21 @@ def action_mask(n: int, legal: list[int]) -> np.ndarray:
     mask = np.zeros(n, dtype=np.int8)
     mask[legal] = 1
     return mask
+
+
+class SharedSpaces:
+    """PettingZoo's space accessors for an environment whose agents share one observation
+    space and one action space (set as `_obs_space` and `_action_space`)."""
+
+    _obs_space: TypedSpace
+    _action_space: spaces.Discrete
+
+    def observation_space(self, agent: str) -> TypedSpace:
+        return self._obs_space
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self._action_space
+
+    @property
+    def unwrapped(self) -> Self:
+        return self

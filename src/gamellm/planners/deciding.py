@@ -12,6 +12,7 @@ import numpy as np
 
 from gamellm.design import CallPlan, DecisionPrompt
 from gamellm.llm import Usage
+from gamellm.planners.base import PromptAdapter
 from gamellm.planners.options import DesignOptions
 
 SEED_SPACE = 2**31  # call seeds stay within what every backend accepts
@@ -126,3 +127,30 @@ class DecisionLog:
         if not self.tables:
             return {}
         return {"tables": self.tables, "cells": self.cells, "tied_cells": self.tied_cells}
+
+
+class LoggedLLMPlanner:
+    """What the LLM planners share: the model client, the task's prompt adapter, the design
+    options and the decision log that keeps their usage, trace and figures."""
+
+    def __init__(
+        self, client: Any, adapter: PromptAdapter, design: DesignOptions | None = None
+    ) -> None:
+        self.client = client
+        self.adapter = adapter
+        self.design = design or DesignOptions()
+        self.log = DecisionLog(self.design)
+
+    @property
+    def usage(self) -> Usage:
+        return self.log.usage
+
+    @property
+    def trace(self) -> list[dict[str, Any]]:
+        return self.log.trace
+
+    def figures(self) -> dict[str, Any]:
+        return self.log.figures()
+
+    def reset(self, seed: int) -> None:
+        self.log.reset(seed)

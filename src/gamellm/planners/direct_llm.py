@@ -12,37 +12,14 @@ from typing import Any
 from gamellm.design import choose_directly
 from gamellm.errors import GameLLMError
 from gamellm.llm import Usage
-from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
-from gamellm.planners.deciding import DecisionLog, failure
-from gamellm.planners.options import DesignOptions
+from gamellm.planners.base import JointAction, LegalActions
+from gamellm.planners.deciding import LoggedLLMPlanner, failure
 
 
-class DirectLLMPlanner:
+class DirectLLMPlanner(LoggedLLMPlanner):
     """Zero-shot: the model sees the scene and lettered options and names one per agent."""
 
     name = "direct-llm"
-
-    def __init__(
-        self, client: Any, adapter: PromptAdapter, design: DesignOptions | None = None
-    ) -> None:
-        self.client = client
-        self.adapter = adapter
-        self.design = design or DesignOptions()
-        self.log = DecisionLog(self.design)
-
-    @property
-    def usage(self) -> Usage:
-        return self.log.usage
-
-    @property
-    def trace(self) -> list[dict[str, Any]]:
-        return self.log.trace
-
-    def figures(self) -> dict[str, Any]:
-        return self.log.figures()
-
-    def reset(self, seed: int) -> None:
-        self.log.reset(seed)
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
         started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())

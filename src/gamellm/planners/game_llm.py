@@ -18,11 +18,11 @@ from gamellm.games import NormalFormGame, solve
 from gamellm.games.equilibria.pure import team_values
 from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
-from gamellm.planners.deciding import DecisionLog, failure
+from gamellm.planners.deciding import LoggedLLMPlanner, failure
 from gamellm.planners.options import DesignOptions
 
 
-class GameLLMPlanner:
+class GameLLMPlanner(LoggedLLMPlanner):
     """LLM-designed normal-form game per decision, solved for the design's concept."""
 
     name = "game-llm"
@@ -30,25 +30,11 @@ class GameLLMPlanner:
     def __init__(
         self, client: Any, adapter: PromptAdapter, design: DesignOptions | None = None
     ) -> None:
-        self.client = client
-        self.adapter = adapter
-        self.design = design or DesignOptions()
-        self.log = DecisionLog(self.design)
+        super().__init__(client, adapter, design)
         self.last_game: NormalFormGame | None = None
 
-    @property
-    def usage(self) -> Usage:
-        return self.log.usage
-
-    @property
-    def trace(self) -> list[dict[str, Any]]:
-        return self.log.trace
-
-    def figures(self) -> dict[str, Any]:
-        return self.log.figures()
-
     def reset(self, seed: int) -> None:
-        self.log.reset(seed)
+        super().reset(seed)
         self.last_game = None
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:

@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from gamellm.harness.spaces import TypedSpace, action_mask
+from gamellm.harness.spaces import SharedSpaces, TypedSpace, action_mask
 from gamellm.tasks.poacher.config import (
     ACTION_CODE,
     ACTION_LABELS,
@@ -49,7 +49,7 @@ def _consistent(obs: PoacherObservation) -> bool:
     return obs.team.shape == (2, 2) and obs.team_track.shape[1:] == (2, 2)
 
 
-class PoacherEnv:
+class PoacherEnv(SharedSpaces):
     """Stop-the-Poacher with PettingZoo's parallel API (see the module docstring)."""
 
     metadata: ClassVar[dict[str, Any]] = {"name": "stop_the_poacher_v1", "render_modes": []}
@@ -66,17 +66,7 @@ class PoacherEnv:
         self.seed: int | None = None
         self.max_cycles: int | None = None
 
-    # --- PettingZoo API ------------------------------------------------------------------
-
-    def observation_space(self, agent: str) -> TypedSpace:
-        return self._obs_space
-
-    def action_space(self, agent: str) -> spaces.Discrete:
-        return self._action_space
-
-    @property
-    def unwrapped(self) -> PoacherEnv:
-        return self
+    # --- PettingZoo API (spaces from SharedSpaces) ---------------------------------------
 
     def reset(
         self, seed: int | None = None, options: Mapping[str, Any] | None = None

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from gamellm.harness.spaces import TypedSpace, action_mask
+from gamellm.harness.spaces import SharedSpaces, TypedSpace, action_mask
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
 from gamellm.tasks.transport.layouts import Layout
 from gamellm.tasks.transport.observation import (
@@ -40,7 +40,7 @@ def _consistent(obs: TransportObservation) -> bool:
     return len(obs.explored) == len(obs.house.rooms) and obs.delivered <= obs.house.n_targets
 
 
-class TransportEnv:
+class TransportEnv(SharedSpaces):
     """Household transport with PettingZoo's parallel API (see the module docstring)."""
 
     metadata: ClassVar[dict[str, Any]] = {"name": "household_transport_v1", "render_modes": []}
@@ -68,17 +68,7 @@ class TransportEnv:
         self.decisions: list[dict[str, Any]] = []
         self.max_cycles: int | None = None
 
-    # --- PettingZoo API ------------------------------------------------------------------
-
-    def observation_space(self, agent: str) -> TypedSpace:
-        return self._obs_space
-
-    def action_space(self, agent: str) -> spaces.Discrete:
-        return self._action_space
-
-    @property
-    def unwrapped(self) -> TransportEnv:
-        return self
+    # --- PettingZoo API (spaces from SharedSpaces) ---------------------------------------
 
     def reset(
         self, seed: int | None = None, options: Mapping[str, Any] | None = None
