@@ -362,7 +362,11 @@ HEADLINES: list[tuple[str, Callable[[], str], str]] = [
         _from("planning-rollout", _rollout),
         "benchmarks/planning.py rollout --episodes 200 --seed 200000",
     ),
-    ("transport, 24 test layouts", _from("transport", _transport), "benchmarks/transport.py"),
+    (
+        "transport, 24 test layouts, seeds 0–23",
+        _from("transport", _transport),
+        "benchmarks/transport.py",
+    ),
     (
         "trajectory games",
         _from("trajectory", _trajectory),

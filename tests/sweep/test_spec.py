@@ -17,7 +17,7 @@ from gamellm.errors import InputError
 from gamellm.sweep import SCHEMA, expand, load_sweep, parse_sweep
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
-EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sweeps" / "small.yaml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sweep_small.yaml"
 
 BASE = {
     "seed": 7,

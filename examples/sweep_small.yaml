@@ -2,9 +2,9 @@
 # models (schema-only answers, no judgement) against every planner of both tasks, two scorings
 # of the LLM planners, and the baseline cost tuner on one scenario.
 #
-#   gamellm sweep examples/sweeps/small.yaml --dry-run
-#   gamellm sweep examples/sweeps/small.yaml --out runs/sweep-small --workers 2
-#   gamellm sweep examples/sweeps/small.yaml --out runs/sweep-small --resume   # after a kill
+#   gamellm sweep examples/sweep_small.yaml --dry-run
+#   gamellm sweep examples/sweep_small.yaml --out runs/sweep-small --workers 2
+#   gamellm sweep examples/sweep_small.yaml --out runs/sweep-small --resume   # after a kill
 #
 # Format: docs/howto/sweeps.md. Replace the models with real ones (openai:MODEL@URL, local, ...) and
 # raise the episode counts for results.
