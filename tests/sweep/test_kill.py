@@ -19,17 +19,18 @@ from conftest import worker_env
 from gamellm.cli import main
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
-LLM_CELL = "transport--game-llm--rand--seed-900"
+# the cell killed mid-way: long enough (about 10 s here) that the kill lands inside it
+LLM_CELL = "poacher--game-llm--rand--seed-900"
+LLM_EPISODES = 300
 SWEEP = {
     "seed": 900,
     "models": {"rand": {"spec": "null:random"}},
-    "tasks": {"transport": {"episodes": 24}, "poacher": {"episodes": 30}},
+    "tasks": {"transport": {"episodes": 12}, "poacher": {"episodes": LLM_EPISODES}},
     "grid": {
         "tasks": ["transport", "poacher"],
-        "planners": ["game-llm", "game-rollout"],
+        "planners": ["game-llm", "heuristic"],
         "models": ["rand"],
     },
-    "exclude": [{"tasks": "transport", "planners": "game-rollout"}],
 }
 
 
@@ -78,7 +79,9 @@ def check_resumed_equals_clean(out: Path, clean: Path) -> None:
         for r in episode_lines(folder)
         if r["llm"]["calls"]
     }
-    assert len(calls) == 24 and per_episode == calls  # each finished episode's calls, once
+    played = [r for r in episode_lines(folder) if r["planner"] == "game-llm"]
+    # each finished episode's calls, once
+    assert len(played) == LLM_EPISODES and per_episode == calls
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +112,7 @@ def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig
     kill_mid_cell(proc, out / "cells" / LLM_CELL / "episodes.jsonl", sig)
     err = log.read_text()
     kept = [r for r in episode_lines(out / "cells" / LLM_CELL) if r["planner"] == "game-llm"]
-    assert 4 <= len(kept) < 24
+    assert 4 <= len(kept) < LLM_EPISODES
     if sig == signal.SIGKILL:
         assert proc.returncode == -signal.SIGKILL
         # a kill during a write leaves half a line: the resume drops it

@@ -14,6 +14,7 @@ episode's model calls are tagged with its planner and episode in the transcript.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import time
 import traceback
@@ -117,6 +118,17 @@ def _run_chunk(spec: RunSpec, client: Any, jobs: tuple[EpisodeJob, ...]) -> list
     for record in records:
         record.elapsed_s = record.elapsed_s or share
     return records
+
+
+@contextlib.contextmanager
+def _closed(results: Any) -> Any:
+    """Close `results` (an executor's generator) when the block ends, however it ends."""
+    try:
+        yield results
+    finally:
+        close = getattr(results, "close", None)
+        if callable(close):
+            close()
 
 
 def _chunks(jobs: list[EpisodeJob], workers: int) -> list[tuple[EpisodeJob, ...]]:
@@ -240,8 +252,14 @@ def run_experiment(
         pick = executor or make_executor
         runner = pick(min(workers, max(1, len(items))), llm)
         label = f"{task.name} {planner}" + (" (reference)" if planner not in planners else "")
-        with ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar:
-            for _, batch in runner.map_unordered(fn, items):
+        results = runner.map_unordered(fn, items)
+        # an exception in this loop (Ctrl-C) closes the executor's generator at once, so its
+        # pool cancels the items not started instead of running them at exit
+        with (
+            ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar,
+            _closed(results),
+        ):
+            for _, batch in results:
                 for record in batch:
                     if record.episode in done[planner]:
                         continue  # already stored (an item that came back twice)

@@ -46,6 +46,7 @@ def test_payoffs_as_list_in_player_order_and_yaml(tmp_path):
 
 def test_every_example_file_loads():
     files = sorted(EXAMPLES.glob("*.json")) + sorted(EXAMPLES.glob("*.yaml"))
+    files = [p for p in files if not p.name.startswith("sweep_")]  # sweep files are not games
     assert len(files) >= 6
     for path in files:
         game = NormalFormGame.from_file(path)

@@ -14,7 +14,9 @@ from gamellm.games.normal_form.schema import game_file_schema
 
 ROOT = Path(__file__).resolve().parents[3]
 GAME_FILES = sorted(
-    p for p in (ROOT / "examples").iterdir() if p.suffix in (".json", ".yaml", ".yml")
+    p
+    for p in (ROOT / "examples").iterdir()
+    if p.suffix in (".json", ".yaml", ".yml") and not p.name.startswith("sweep_")  # not games
 )
 VALIDATOR = Draft202012Validator(game_file_schema())
 
