@@ -161,9 +161,10 @@ def transport_block() -> str:
         versus = both.get((name, "heuristic"))
         ref = lay or gen
         assert ref is not None
+        only = " (**partial**: the layouts only)" if gen is None and ref.get("model") else ""
         body.append(
             [
-                label(ref),
+                label(ref) + only,
                 "–" if lay is None else f"{lay['transport_rate']:.3f} {ci_num(lay['ci95'])}",
                 "–" if lay is None or lay.get("ei") is None else pct(lay["ei"]),
                 "–" if gen is None else f"{gen['transport_rate']:.3f} {ci_num(gen['ci95'])}",
