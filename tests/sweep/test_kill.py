@@ -45,8 +45,18 @@ def start(args: list[str], log: Path) -> subprocess.Popen:
     # stderr to a file: a pipe would stay open as long as any child process lives
     with log.open("w") as sink:
         return subprocess.Popen(
-            [GAMELLM, "sweep", *args], stdout=subprocess.DEVNULL, stderr=sink, env=worker_env()
+            [GAMELLM, "sweep", *args],
+            stdout=subprocess.DEVNULL,
+            stderr=sink,
+            env=worker_env(),
+            preexec_fn=_default_interrupt,
         )
+
+
+def _default_interrupt() -> None:
+    """In the child: Ctrl-C's default action, even where this test runs with SIGINT ignored
+    (a shell's background job), since Python only turns SIGINT into KeyboardInterrupt then."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def kill_mid_cell(proc: subprocess.Popen, episodes: Path, sig: int, at_least: int = 4) -> None:
