@@ -24,6 +24,7 @@ from gamellm.games.trajectory import PARAM_FIELDS, list_scenarios, load_scenario
 from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.plot import player_colors
 from gamellm.games.trajectory.scenario import Scenario
+from gamellm.yaml_text import load_yaml
 
 UPLOAD_NAME = "scenario.yaml"  # an uploaded scenario's copy inside its run folder
 MAX_PLAYERS = 6
@@ -80,12 +81,7 @@ def shipped_text(name: str) -> str:
 
 def parse_text(text: str, source: str = UPLOAD_NAME) -> Scenario:
     """Validate YAML text as a scenario, as `load_scenario` would a file (InputError)."""
-    try:
-        data = yaml.load(text, Loader=_NoAliasLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"scenario: {Path(source).name} is not valid YAML{at}") from None
+    data = load_yaml(text, f"scenario file {Path(source).name}", loader=_NoAliasLoader)
     scenario = scenario_from_dict(data, source=source)
     if len(scenario.players) > MAX_PLAYERS:
         raise InputError(f"players: at most {MAX_PLAYERS} cars in the studio")

@@ -15,8 +15,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from gamellm.design.tuning import scenario_expectation, scenario_goal
 from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
@@ -25,6 +23,7 @@ from gamellm.harness.task import Task
 from gamellm.llm import resolve_spec
 from gamellm.llm.limits import Limits
 from gamellm.sweep.schema import DESIGN_AXES, GRID_AXES, key_path, structural_error
+from gamellm.yaml_text import load_yaml
 
 
 @dataclass(frozen=True)
@@ -120,13 +119,7 @@ def read_file(path: str | Path) -> dict[str, Any]:
         text = source.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"{source}: cannot read the sweep file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or "syntax error"
-        raise InputError(f"{source}: not valid YAML ({problem}{where})") from None
+    data = load_yaml(text, str(source))
     if not isinstance(data, dict):
         raise InputError(f"{source}: a sweep file is a mapping of keys (grid:, tuning:, ...)")
     return data

@@ -96,7 +96,7 @@ def test_missing_field_and_bad_files(tmp_path):
         NormalFormGame.from_file(tmp_path / "missing.json")
     bad_yaml = tmp_path / "bad.yaml"
     bad_yaml.write_text("players: [a, b\n")
-    with pytest.raises(InputError, match="invalid YAML"):
+    with pytest.raises(InputError, match="not valid YAML"):
         NormalFormGame.from_file(bad_yaml)
 
 

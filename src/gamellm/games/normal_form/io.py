@@ -19,6 +19,7 @@ from gamellm.errors import InputError
 from gamellm.games.normal_form.nfg import parse_nfg
 from gamellm.games.normal_form.parts import GameParts
 from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
+from gamellm.yaml_text import load_yaml
 
 __all__ = [
     "MIN_PLAYERS",
@@ -121,14 +122,7 @@ def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
     if suffix.lower() == ".nfg":
         return parse_nfg(text, source)
     if suffix.lower() in (".yaml", ".yml"):
-        import yaml
-
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            line = getattr(getattr(exc, "problem_mark", None), "line", None)
-            where = f" at line {line + 1}" if line is not None else ""
-            raise InputError(f"game file {source!r}: invalid YAML{where}") from None
+        data = load_yaml(text, f"game file {source!r}")
     else:
         try:
             data = json.loads(text)

@@ -13,8 +13,6 @@ from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from gamellm.errors import InputError
 from gamellm.games.trajectory.dynamics import DYNAMICS
 from gamellm.games.trajectory.options import SolverOptions
@@ -26,6 +24,7 @@ from gamellm.games.trajectory.scenario import (
     Road,
     Scenario,
 )
+from gamellm.yaml_text import load_yaml
 
 #: What a scenario may leave out, and the range of its horizon (knots).
 DEFAULT_DYNAMICS = "unicycle"
@@ -227,10 +226,5 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"scenario: cannot read {path}: {exc.strerror or exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"scenario: {path.name} is not valid YAML{at}") from None
+    data = load_yaml(text, f"scenario file {path.name}")
     return scenario_from_dict(data, source=str(path))
