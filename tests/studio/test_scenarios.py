@@ -61,7 +61,8 @@ def test_errors_are_worded_as_the_cli_words_them_and_located(
 def test_broken_yaml_names_its_line(client):
     answer = check(client, "name: x\nroad:\n  lanes: [1, 2\n")
     detail = answer.json()["detail"]
-    assert answer.status_code == 422 and "not valid YAML (" in detail["message"] and " at line " in detail["message"]
+    assert answer.status_code == 422
+    assert "not valid YAML (" in detail["message"] and " at line " in detail["message"]
 
 
 def test_aliases_and_too_many_cars_are_refused(client, shipped_yaml):

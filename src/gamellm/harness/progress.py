@@ -1,11 +1,15 @@
-"""Progress on stderr: a rich bar on a terminal, a few plain lines in a log (one per tenth).
+"""Progress on stderr: a rich bar on a terminal, a few plain lines in a log.
 
-Never on stdout, so `--json` output stays one object.
+Never on stdout, so `--json` output stays one object. One bar serves a run (episodes, with the
+last outcome beside it) and a whole sweep (episodes and tuning runs, with the model calls made).
+A log gets one line per tenth of the work, and with `heartbeat_s` also one at least that often;
+each line says the time elapsed and about how much is left. Safe to advance from several threads.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from types import TracebackType
 from typing import TextIO
@@ -22,8 +26,21 @@ from rich.progress import (
 )
 
 
+def duration(seconds: float) -> str:
+    """A duration for people: seconds, minutes or hours, whichever reads best."""
+    seconds = max(0, round(seconds))
+    if seconds < 120:
+        return f"{seconds} s"
+    if seconds < 7200:
+        return f"{seconds // 60} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 class ProgressBar:
-    """`advance()` once per finished item; use as a context manager or call `close()`."""
+    """`advance()` once per finished item; use as a context manager or call `close()`.
+
+    `counter` names a second count shown beside the items ("model calls"), advanced with
+    `advance(count=...)`."""
 
     def __init__(
         self,
@@ -33,66 +50,91 @@ class ProgressBar:
         stream: TextIO | None = None,
         enabled: bool = True,
         unit: str = "episodes",
+        counter: str | None = None,
+        heartbeat_s: float | None = None,
     ) -> None:
         self.label, self.total, self.done, self.unit = label, total, done, unit
+        self.counter, self.count = counter, 0
+        self.heartbeat_s = heartbeat_s
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled and total > 0
         self.started = time.perf_counter()
         self.start_done = done
         self.note = ""
-        self._last_logged = -1
+        self._lock = threading.Lock()
+        self._last_tenth = -1
+        self._last_line = 0.0
         self._rich: Progress | None = None
         self._task: TaskID | None = None
         if not self.enabled:
             return
         if bool(getattr(self.stream, "isatty", lambda: False)()):
-            self._rich = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn(unit),
-                TimeElapsedColumn(),
-                TimeRemainingColumn(),
-                TextColumn("{task.fields[note]}"),
-                console=Console(file=self.stream),
-                transient=False,
-            )
+            columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn()]
+            columns.append(TextColumn(unit))
+            if counter:
+                columns.append(TextColumn("{task.fields[count]} " + counter))
+            columns += [TimeElapsedColumn(), TimeRemainingColumn()]
+            columns.append(TextColumn("{task.fields[note]}"))
+            self._rich = Progress(*columns, console=Console(file=self.stream), transient=False)
             self._rich.start()
-            self._task = self._rich.add_task(label, total=total, completed=done, note="")
+            self._task = self._rich.add_task(label, total=total, completed=done, note="", count=0)
         else:
-            self._log()
+            self._log(force=True)
 
-    def advance(self, note: str = "", amount: int = 1) -> None:
-        """Count finished items; `note` is shown beside the bar (e.g. the last outcome)."""
-        self.done += amount
-        self.note = note
-        if not self.enabled:
-            return
-        if self._rich is not None and self._task is not None:
-            self._rich.update(self._task, completed=self.done, note=note)
-        else:
-            self._log()
-
-    def _log(self) -> None:
-        tenth = (10 * self.done) // self.total
-        if tenth == self._last_logged:
-            return
-        self._last_logged = tenth
+    def remaining_s(self) -> float | None:
+        """Seconds left at this session's rate (None before anything finished)."""
         ran = self.done - self.start_done
-        rate = (time.perf_counter() - self.started) / ran if ran else 0.0
-        line = f"{self.label}: {self.done}/{self.total} {self.unit}"
-        if ran:
-            line += f", {rate:.2f} s each"
+        if ran <= 0:
+            return None
+        return (time.perf_counter() - self.started) / ran * max(0, self.total - self.done)
+
+    def line(self) -> str:
+        """The plain progress line."""
+        text = f"{self.label}: {self.done}/{self.total} {self.unit}"
+        if self.counter:
+            text += f", {self.count} {self.counter}"
+        text += f", {duration(time.perf_counter() - self.started)} elapsed"
+        left = self.remaining_s()
+        if left is not None and self.done < self.total:
+            text += f", about {duration(left)} left"
         if self.note:
-            line += f" ({self.note})"
-        self.stream.write(line + "\n")
+            text += f" ({self.note})"
+        return text
+
+    def advance(self, note: str = "", amount: int = 1, count: int = 0) -> None:
+        """Count finished items (and `count` of the counter); `note` is shown beside the bar
+        (e.g. the last outcome)."""
+        with self._lock:
+            self.done += amount
+            self.count += count
+            self.note = note
+            if not self.enabled:
+                return
+            if self._rich is not None and self._task is not None:
+                self._rich.update(self._task, completed=self.done, note=note, count=self.count)
+            else:
+                self._log()
+
+    def _log(self, force: bool = False) -> None:
+        tenth = (10 * self.done) // max(self.total, 1)
+        now = time.perf_counter()
+        due = self.heartbeat_s is not None and now - self._last_line >= self.heartbeat_s
+        if not force and tenth == self._last_tenth and not due:
+            return
+        self._last_tenth, self._last_line = tenth, now
+        self.stream.write(self.line() + "\n")
         self.stream.flush()
 
     def close(self) -> None:
-        """End the bar (idempotent)."""
-        if self._rich is not None:
-            self._rich.stop()
-            self._rich = None
+        """End the bar (idempotent); a log that has not yet said the work is done says it."""
+        with self._lock:
+            if self._rich is not None:
+                self._rich.stop()
+                self._rich = None
+            elif self.enabled and self._last_tenth != 10:
+                self._last_tenth = 10
+                self.stream.write(self.line() + "\n")
+                self.stream.flush()
 
     def __enter__(self) -> ProgressBar:
         return self

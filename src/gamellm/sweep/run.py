@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError, RunError
+from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.registry import get_task
 from gamellm.harness.runner import run_experiment
@@ -33,7 +34,6 @@ from gamellm.sweep.engine import TRANSCRIPT_FILE, Engine, SweepStopped
 from gamellm.sweep.folder import BUDGET, DONE, FAILED, RUNNING, SweepFolder
 from gamellm.sweep.plots import PLOTS_DIR, plot_results
 from gamellm.sweep.procs import RUNTIME_FILE, end_leftovers
-from gamellm.sweep.progress import SweepProgress
 from gamellm.sweep.results import SUMMARY_FILE, TABLE_FILE, Results, collect, render
 from gamellm.sweep.spec import SweepSpec
 from gamellm.sweep.tuning import FINISHED, tuning_row
@@ -119,7 +119,7 @@ class _Sweep:
         self.spec, self.folder, self.engine = spec, folder, engine
         self.statuses: dict[str, str] = {}
         self.input_errors = 0
-        self.progress: SweepProgress | None = None
+        self.progress: ProgressBar | None = None
 
     def done_units(self, cell: Cell) -> int:
         if self.statuses.get(cell.id) == DONE:
@@ -149,7 +149,7 @@ class _Sweep:
 
     def on_record(self, record: EpisodeRecord) -> None:
         if self.progress is not None:
-            self.progress.advance(1, record.llm.calls)
+            self.progress.advance(record.outcome, count=record.llm.calls)
 
     def run_cell(self, cell: Cell) -> None:
         folder = self.folder.cell_dir(cell)
@@ -164,7 +164,9 @@ class _Sweep:
                 before = Usage.from_dict(tuning_row(folder)["llm"]).calls
                 row = self.engine.run_tuning(cell, folder, model)
                 if self.progress is not None:
-                    self.progress.advance(1, Usage.from_dict(row["llm"]).calls - before)
+                    self.progress.advance(
+                        row["status"], count=Usage.from_dict(row["llm"]).calls - before
+                    )
                 status, message = DONE, f"{row['status']}: {row.get('message', '')}"
                 if row["status"] not in FINISHED:
                     status = FAILED
@@ -269,7 +271,9 @@ def run_sweep(
     folder.update(engine=engine.info())
     if on_start is not None:
         on_start(engine.info())
-    sweep.progress = SweepProgress(total, done, enabled=progress)
+    sweep.progress = ProgressBar(
+        "sweep", total, done, enabled=progress, counter="model calls", heartbeat_s=60.0
+    )
     limits: dict[str, dict[str, Any]] = {}
     try:
         _run_all(sweep, todo, engine.cell_concurrency)
