@@ -1,8 +1,14 @@
-"""Shared pytest configuration: slow tests run only with --slow (CI passes it)."""
+"""Shared pytest configuration: slow tests run only with --slow (CI passes it); helper modules
+at the top of tests/ (tuning_replies) import by name from every test folder."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

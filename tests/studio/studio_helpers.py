@@ -11,29 +11,9 @@ from starlette.testclient import TestClient
 
 from gamellm.llm import make_client
 from gamellm.studio import StudioConfig, create_app
+from tuning_replies import SCENARIO, motion_reply, params_reply  # noqa: F401 - re-exported
 
-SCENARIO = "tune_force_overtake"
 BASE_URL = "http://127.0.0.1:8765"
-
-
-def motion_reply(green_lane: str = "left") -> str:
-    car = {
-        "speed": 0.6,
-        "lane": "left",
-        "lane_keeping": "very reluctant",
-        "speed_keeping": "must hold",
-        "heading": "mostly",
-    }
-    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
-    return json.dumps({"Red": car, "Green": green})
-
-
-def params_reply(green_lane: str = "left", **green_extra: object) -> str:
-    red = {"target_speed": 0.6, "target_lane": "left", "w_speed": 1.0, "w_lane": 1.0}
-    green = {"target_speed": 0.9, "target_lane": green_lane, "w_speed": 1.0, "w_lane": 1.0}
-    return json.dumps(
-        {"Red": {**red, "w_heading": 0.5}, "Green": {**green, "w_heading": 0.5, **green_extra}}
-    )
 
 
 def round_replies(*lanes: str) -> list[str]:

@@ -17,40 +17,9 @@ from gamellm.design.tuning.schema import check_params, params_schema
 from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
 from gamellm.llm import make_client
+from tuning_replies import SCENARIO, motion_reply, params_reply
 
-SCENARIO = "tune_force_overtake"
 GOAL_WORDS = "Green overtakes Red via the right lane"
-
-
-def motion_reply(green_lane: str = "left") -> str:
-    car = {
-        "speed": 0.6,
-        "lane": "left",
-        "lane_keeping": "very reluctant",
-        "speed_keeping": "must hold",
-        "heading": "mostly",
-    }
-    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
-    return json.dumps({"Red": car, "Green": green})
-
-
-def params_reply(green_lane: str = "left", **green_extra: object) -> str:
-    red = {
-        "target_speed": 0.6,
-        "target_lane": "left",
-        "w_speed": 1.0,
-        "w_lane": 1.0,
-        "w_heading": 0.5,
-    }
-    green = {
-        "target_speed": 0.9,
-        "target_lane": green_lane,
-        "w_speed": 1.0,
-        "w_lane": 1.0,
-        "w_heading": 0.5,
-        **green_extra,
-    }
-    return json.dumps({"Red": red, "Green": green})
 
 
 @pytest.fixture(scope="module")
