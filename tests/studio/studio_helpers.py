@@ -9,11 +9,29 @@ from typing import Any
 
 from starlette.testclient import TestClient
 
+from gamellm.harness import run_experiment
 from gamellm.llm import make_client
 from gamellm.studio import StudioConfig, create_app
+from gamellm.tasks.poacher.task import TASK as POACHER
 from tuning_replies import SCENARIO, motion_reply, params_reply  # noqa: F401 - re-exported
 
 BASE_URL = "http://127.0.0.1:8765"
+
+
+def write_poacher_run(out: Path) -> Path:
+    """A real Stop-the-Poacher run folder at `out`: heuristic and game-llm (null:random) on two
+    episodes, with plots and decisions, for the run inspector to show."""
+    run_experiment(
+        POACHER,
+        ["heuristic", "game-llm"],
+        episodes=2,
+        client=make_client("null:random"),
+        model_spec="null:random",
+        out_dir=out,
+        plot=True,
+        progress=False,
+    )
+    return out
 
 
 def round_replies(*lanes: str) -> list[str]:

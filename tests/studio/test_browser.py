@@ -18,13 +18,17 @@ from pathlib import Path
 
 import pytest
 import uvicorn
-from studio_helpers import SCENARIO, ScriptedModels, motion_reply, params_reply, round_replies
+from studio_helpers import (
+    SCENARIO,
+    ScriptedModels,
+    motion_reply,
+    params_reply,
+    round_replies,
+    write_poacher_run,
+)
 
-from gamellm.harness import run_experiment
-from gamellm.llm import make_client
 from gamellm.studio import StudioConfig, create_app
 from gamellm.studio.server import listen
-from gamellm.tasks.poacher.task import TASK as POACHER
 
 pytestmark = pytest.mark.slow
 
@@ -355,18 +359,7 @@ def test_a_yaml_error_is_shown_at_its_line(browser, studio, tmp_path):
 
 @pytest.fixture(scope="module")
 def poacher_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("poacher") / "table1"
-    run_experiment(
-        POACHER,
-        ["heuristic", "game-llm"],
-        episodes=2,
-        client=make_client("null:random"),
-        model_spec="null:random",
-        out_dir=out,
-        plot=True,
-        progress=False,
-    )
-    return out
+    return write_poacher_run(tmp_path_factory.mktemp("poacher") / "table1")
 
 
 def test_a_poacher_run_in_the_inspector_with_a_heatmap(browser, studio, poacher_run, tmp_path):

@@ -8,29 +8,17 @@ import threading
 import time
 
 import pytest
-from studio_helpers import SCENARIO, ScriptedModels, studio_client
+from studio_helpers import SCENARIO, ScriptedModels, studio_client, write_poacher_run
 
 from gamellm.cli import main
 from gamellm.harness import run_experiment
 from gamellm.llm import make_client
-from gamellm.tasks.poacher.task import TASK as POACHER
 
 
 @pytest.fixture(scope="module")
 def poacher_run(tmp_path_factory):
     """A real Stop-the-Poacher run: heuristic and game-llm (null:random), plots, decisions."""
-    out = tmp_path_factory.mktemp("poacher") / "table"
-    run_experiment(
-        POACHER,
-        ["heuristic", "game-llm"],
-        episodes=2,
-        client=make_client("null:random"),
-        model_spec="null:random",
-        out_dir=out,
-        plot=True,
-        progress=False,
-    )
-    return out
+    return write_poacher_run(tmp_path_factory.mktemp("poacher") / "table")
 
 
 @pytest.fixture
