@@ -117,3 +117,34 @@ def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path):
     run = json.loads((out / "run.json").read_text())
     assert run["arguments"]["design"]["hints"] is True
     assert run["arguments"]["design"]["scoring"] == "expected"
+
+
+@pytest.mark.parametrize("task", ["poacher", "transport"])
+def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_finished(
+    task, tmp_path
+):
+    from gamellm.llm.serve import free_port
+
+    out = tmp_path / "run"
+    url = f"http://127.0.0.1:{free_port()}"  # nothing listens there
+    done = cli(
+        task,
+        "--planner",
+        "all",
+        "--episodes",
+        "2",
+        "--model",
+        f"openai:x@{url}",
+        "--out",
+        str(out),
+        GAMELLM_LLM_MAX_ATTEMPTS="1",
+    )
+    assert done.returncode == 1, done.stderr
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"gamellm {task}: failed: server {url}")
+    assert "rerun with --resume" in last and "Traceback" not in done.stderr
+    run = json.loads((out / "run.json").read_text())
+    assert run["status"] == "stopped" and "cannot connect" in run["message"]
+    records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert records and all(r["outcome"] != "error" for r in records)  # none scored as a loss
+    assert {r["planner"] for r in records} & {"direct-llm", "game-llm"} == set()

@@ -19,12 +19,13 @@ from gamellm.argtypes import int_at_least, temperature
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
 from gamellm.design import SCORE_MODES, SCORINGS
-from gamellm.errors import InputError
+from gamellm.errors import InputError, RunError
 from gamellm.games import concept_names
 from gamellm.harness import Task, print_table, run_experiment
 from gamellm.harness.paired import paired_rows
 from gamellm.llm import resolve_spec
 from gamellm.planners import OPTION_ORDERS, DesignOptions
+from gamellm.runfolder import make_folder
 
 
 def register_task_command(subparsers: Any, task: Task) -> None:
@@ -179,7 +180,7 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     if uses_llm:
         model_spec = resolve_spec(args.model)
         if args.out is not None:
-            Path(args.out).mkdir(parents=True, exist_ok=True)
+            make_folder(Path(args.out), "--out")
         client = client_from_args(args, run_dir=args.out)
     try:
         result = run_experiment(
@@ -197,6 +198,13 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
             max_decisions=args.max_decisions,
             plot=args.plot,
         )
+    except RunError as exc:
+        kept = (
+            f"the finished episodes are in {args.out}; rerun with --resume to go on"
+            if args.out is not None
+            else "nothing was kept: give --out DIR to keep finished episodes"
+        )
+        raise RunError(f"{exc} ({kept})") from None
     finally:
         if client is not None:
             report_llm(client)

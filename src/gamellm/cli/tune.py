@@ -32,6 +32,7 @@ from gamellm.design.tuning.rundir import RoundRecord
 from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
 from gamellm.llm import resolve_spec
+from gamellm.runfolder import make_folder
 
 DESCRIPTION = """\
 An LLM designs every car's cost parameters, round after round.
@@ -141,7 +142,7 @@ def handle(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out is not None else _default_out(scenario.name)
     client = None
     if args.tuner == "llm":
-        out.mkdir(parents=True, exist_ok=True)
+        make_folder(out, "--out")
         client = client_from_args(args, run_dir=out)
         tuner: Any = LLMTuner(client, scenario, goal, temperature=args.temperature, seed=args.seed)
     else:

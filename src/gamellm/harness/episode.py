@@ -16,7 +16,7 @@ from typing import Any
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
 from gamellm.harness.task import Task
-from gamellm.llm import CallBudgetExceeded, LLMOutputError, Usage
+from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
 from gamellm.planners import DesignOptions, Planner, is_privileged, make_generic_planner
 
 
@@ -62,8 +62,8 @@ def play_episode(
         t0 = time.perf_counter()
         try:
             joint = planner.act(seen, legal)
-        except (CallBudgetExceeded, InputError):
-            raise
+        except (CallBudgetExceeded, LLMUnavailableError, InputError):
+            raise  # the run stops: no planner could decide, so no episode is scored
         except GameLLMError as exc:
             failures += int(isinstance(exc, LLMOutputError))
             outcome = ERROR

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from gamellm.errors import GameLLMError, InputError
+from gamellm.errors import GameLLMError, InputError, RunError
 from gamellm.harness.episode import play_episode
 from gamellm.harness.executors import ExecutorFactory, make_executor
 from gamellm.harness.paired import compare_all
@@ -32,7 +32,7 @@ from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Su
 from gamellm.harness.registry import get_task
 from gamellm.harness.store import RunStore
 from gamellm.harness.task import Task
-from gamellm.llm import CallBudgetExceeded, Usage
+from gamellm.llm import CallBudgetExceeded, LLMUnavailableError, Usage
 from gamellm.llm.transcript import tagged
 from gamellm.planners import DesignOptions
 
@@ -91,7 +91,7 @@ def _run_job(spec: RunSpec, client: Any, job: EpisodeJob) -> list[EpisodeRecord]
             record = play_episode(
                 task, spec.options, spec.design, job, client, spec.max_decisions, spec.plot_dir
             )
-    except (CallBudgetExceeded, InputError):
+    except (CallBudgetExceeded, LLMUnavailableError, InputError):
         raise
     except GameLLMError as exc:
         record = error_record(job, f"{type(exc).__name__}: {exc}")
@@ -108,7 +108,7 @@ def _run_chunk(spec: RunSpec, client: Any, jobs: tuple[EpisodeJob, ...]) -> list
     task = spec.task
     try:
         records = task.run_chunk(spec.options, list(jobs), spec.max_decisions)
-    except (CallBudgetExceeded, InputError):
+    except (CallBudgetExceeded, LLMUnavailableError, InputError):
         raise
     except Exception:
         records = None
@@ -235,40 +235,49 @@ def run_experiment(
             done[record.planner][record.episode] = record
     resumed = sum(len(v) for p, v in done.items() if p in planners)
 
-    clients: dict[str, Any] = {}
-    for planner in order:
-        llm = planner in task.llm_planners
-        if llm and planner not in clients:
-            clients[planner] = client_factory(planner) if client_factory else client
-        todo = [EpisodeJob(planner, i, seed + i) for i in range(count) if i not in done[planner]]
-        chunked = planner in task.batch_planners and plot_dir is None
-        items: list[Any]
-        if chunked:
-            items = list(_chunks(todo, workers))
-            fn: Callable[[Any], list[EpisodeRecord]] = functools.partial(_run_chunk, spec, None)
-        else:
-            items = list(todo)
-            fn = functools.partial(_run_job, spec, clients.get(planner))
-        pick = executor or make_executor
-        runner = pick(min(workers, max(1, len(items))), llm)
-        label = f"{task.name} {planner}" + (" (reference)" if planner not in planners else "")
-        results = runner.map_unordered(fn, items)
-        # an exception in this loop (Ctrl-C) closes the executor's generator at once, so its
-        # pool cancels the items not started instead of running them at exit
-        with (
-            ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar,
-            _closed(results),
-        ):
-            for _, batch in results:
-                for record in batch:
-                    if record.episode in done[planner]:
-                        continue  # already stored (an item that came back twice)
-                    if store is not None:
-                        store.append(record)
-                    done[planner][record.episode] = record
-                    bar.advance(record.outcome)
-                    if on_record is not None:
-                        on_record(record)
+    # a model that cannot be reached (or a spent --max-calls budget) stops the run: the
+    # episodes stored so far stay, and --resume continues from them
+    try:
+        clients: dict[str, Any] = {}
+        for planner in order:
+            llm = planner in task.llm_planners
+            if llm and planner not in clients:
+                clients[planner] = client_factory(planner) if client_factory else client
+            todo = [
+                EpisodeJob(planner, i, seed + i) for i in range(count) if i not in done[planner]
+            ]
+            chunked = planner in task.batch_planners and plot_dir is None
+            items: list[Any]
+            if chunked:
+                items = list(_chunks(todo, workers))
+                fn: Callable[[Any], list[EpisodeRecord]] = functools.partial(_run_chunk, spec, None)
+            else:
+                items = list(todo)
+                fn = functools.partial(_run_job, spec, clients.get(planner))
+            pick = executor or make_executor
+            runner = pick(min(workers, max(1, len(items))), llm)
+            label = f"{task.name} {planner}" + (" (reference)" if planner not in planners else "")
+            results = runner.map_unordered(fn, items)
+            # an exception in this loop (Ctrl-C) closes the executor's generator at once, so its
+            # pool cancels the items not started instead of running them at exit
+            with (
+                ProgressBar(label, count, done=count - len(todo), enabled=progress) as bar,
+                _closed(results),
+            ):
+                for _, batch in results:
+                    for record in batch:
+                        if record.episode in done[planner]:
+                            continue  # already stored (an item that came back twice)
+                        if store is not None:
+                            store.append(record)
+                        done[planner][record.episode] = record
+                        bar.advance(record.outcome)
+                        if on_record is not None:
+                            on_record(record)
+    except RunError as exc:
+        if store is not None:
+            store.update(status="stopped", message=str(exc))
+        raise
 
     records = {p: [done[p][i] for i in sorted(done[p])] for p in order}
     ref_records = records.get(reference) if reference else None
