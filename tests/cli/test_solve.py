@@ -141,7 +141,7 @@ def test_bad_input_exits_2_with_one_line(capsys, args, fragment):
             HEAD + '"actions": [["x"], ["y"]], "payoffs": {"A": [[NaN]], "B": [[1]]}}',
             "payoffs.A[0][0]: not a finite number",
         ),
-        ('{"players": ["A", "B"], "actions": [["x"], ["y"]]', "invalid JSON"),
+        ('{"players": ["A", "B"], "actions": [["x"], ["y"]]', "not valid JSON"),
     ],
 )
 def test_bad_game_files_exit_2(capsys, tmp_path, content, fragment):

@@ -10,26 +10,15 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).resolve().parent
-SRC = HERE.parents[1] / "src"
 sys.path.insert(0, str(HERE))
+
+from sweep_helpers import worker_env  # noqa: E402
 
 from gamellm.harness.registry import register_path  # noqa: E402
 from gamellm.tasks import BUILTIN_TASKS  # noqa: E402
 
 for _name, _path in BUILTIN_TASKS.items():
     register_path(_name, _path)
-
-
-def worker_env(**extra: str) -> dict[str, str]:
-    """The environment of a `gamellm` subprocess or a Ray worker: these sources first, the
-    helpers importable, the test tasks known."""
-    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
-    env = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
-    env.update(
-        PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
-    )
-    env.update(extra)
-    return env
 
 
 @pytest.fixture(scope="session")

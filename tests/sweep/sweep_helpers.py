@@ -189,3 +189,15 @@ def ask_and_report(handle: Any, item: int) -> tuple[int, int]:
     schema = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
     handle.complete([{"role": "user", "content": f"item {item}"}], schema=schema)
     return os.getpid(), worker.BUILT[handle.spec]
+
+
+def worker_env(**extra: str) -> dict[str, str]:
+    """The environment of a `gamellm` subprocess or a Ray worker: these sources first, the
+    helpers importable, the test tasks known."""
+    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
+    env = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
+    env.update(
+        PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
+    )
+    env.update(extra)
+    return env

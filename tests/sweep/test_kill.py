@@ -13,9 +13,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from sweep_helpers import episode_lines
+from sweep_helpers import episode_lines, worker_env
 
-from conftest import worker_env
 from gamellm.cli import main
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")

@@ -23,11 +23,11 @@ from sweep_helpers import (
     episode_lines,
     history_without_timing,
     summary_rows,
+    worker_env,
 )
 from test_kill import LLM_CELL, SWEEP, check_resumed_equals_clean, llm_lines_in
 from test_local import SMALL
 
-from conftest import worker_env
 from gamellm.cli import main
 from gamellm.harness.registry import register_path
 from gamellm.llm.limits import Limits

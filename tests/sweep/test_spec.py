@@ -11,8 +11,8 @@ from pathlib import Path
 import jsonschema
 import pytest
 import yaml
+from sweep_helpers import worker_env
 
-from conftest import worker_env
 from gamellm.errors import InputError
 from gamellm.sweep import SCHEMA, expand, load_sweep, parse_sweep
 

@@ -24,14 +24,14 @@ from gamellm.games.trajectory import PARAM_FIELDS, list_scenarios, load_scenario
 from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.plot import player_colors
 from gamellm.games.trajectory.scenario import Scenario
-from gamellm.yaml_text import load_yaml
+from gamellm.readers import UniqueKeyLoader, load_yaml
 
 UPLOAD_NAME = "scenario.yaml"  # an uploaded scenario's copy inside its run folder
 MAX_PLAYERS = 6
 _STEP = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
-class _NoAliasLoader(yaml.SafeLoader):
+class _NoAliasLoader(UniqueKeyLoader):
     """Safe YAML without anchors and aliases."""
 
     def compose_node(self, parent: Any, index: Any) -> Any:

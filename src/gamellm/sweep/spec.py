@@ -22,8 +22,8 @@ from gamellm.harness.registry import get_task, task_names
 from gamellm.harness.task import Task
 from gamellm.llm import resolve_spec
 from gamellm.llm.limits import Limits
+from gamellm.readers import load_yaml
 from gamellm.sweep.schema import DESIGN_AXES, GRID_AXES, key_path, structural_error
-from gamellm.yaml_text import load_yaml
 
 
 @dataclass(frozen=True)

@@ -90,7 +90,7 @@ def test_missing_field_and_bad_files(tmp_path):
         NormalFormGame.from_dict({"players": ["a", "b"], "actions": [["x"], ["y"]]})
     bad = tmp_path / "bad.json"
     bad.write_text('{"players": ["a", "b"],')
-    with pytest.raises(InputError, match="invalid JSON at line 1"):
+    with pytest.raises(InputError, match=r"not valid JSON .* at line 1"):
         NormalFormGame.from_file(bad)
     with pytest.raises(InputError, match="cannot read"):
         NormalFormGame.from_file(tmp_path / "missing.json")

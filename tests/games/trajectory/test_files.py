@@ -104,6 +104,11 @@ players:
         ("name: t", "name: t\ncontrol_bounds: {steer: [1, -1]}", "control_bounds.steer"),
         ("name: t", "name: t\nobstacles: [{x: 1, y: 0}]", "obstacles[0].radius"),
         ("name: t", "name: t\nsolver: {tol: -1}", "solver.tol"),
+        ("name: t", "name: t\nsolver: {armijo: 5}", "solver.armijo: must be in (0, 1), got 5"),
+        ("name: t", "name: t\nsolver: {max_outer: 2.5}", "solver.max_outer: expected a whole"),
+        ("name: t", "name: t\nsolver: {tol: 1e999}", "solver.tol"),
+        ("x0: [0, 0.1, 0, 0.5]", "x0: [0, 0.1, 0, " + "9" * 400 + "]", "players[0].x0"),
+        ("horizon: 10", "horizon: 10\nhorizon: 40", "the key 'horizon' is written twice"),
     ],
 )
 def test_bad_scenarios_name_the_field(tmp_path, old, new, needle):

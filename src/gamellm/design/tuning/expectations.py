@@ -40,6 +40,14 @@ SIDES = ("left", "right")
 IMPLICIT_CONDITIONS = ("solved", "no_collision")
 
 
+def _finite(value: float) -> bool:
+    """A finite number that a float can hold (a huge integer cannot)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 @dataclass(frozen=True)
 class Motion:
     """What a check needs from a solution: knot states per player plus the road's geometry."""
@@ -229,12 +237,7 @@ def _parse_field(
         if raw not in SIDES:
             raise InputError(f"{path}: must be left or right")
         return str(raw)
-    if (
-        isinstance(raw, bool)
-        or not isinstance(raw, int | float)
-        or not math.isfinite(raw)
-        or raw < 0
-    ):
+    if isinstance(raw, bool) or not isinstance(raw, int | float) or not _finite(raw) or raw < 0:
         raise InputError(f"{path}: must be a finite non-negative number")
     return float(raw)
 

@@ -109,7 +109,10 @@ def check_params(data: Any, scenario: Any) -> dict[str, dict[str, Any]]:
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"{where}: must be a number")
-            number = float(value)
+            try:
+                number = float(value)
+            except OverflowError:
+                raise ValueError(f"{where}: too large for a float") from None
             lo, hi = bounds[name]
             if not math.isfinite(number):
                 raise ValueError(f"{where}: must be a finite number, got {value!r}")

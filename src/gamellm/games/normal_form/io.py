@@ -7,7 +7,6 @@ The format follows the file's extension: `.yaml`/`.yml` YAML, `.nfg` Gambit, any
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,7 @@ from gamellm.errors import InputError
 from gamellm.games.normal_form.nfg import parse_nfg
 from gamellm.games.normal_form.parts import GameParts
 from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
-from gamellm.yaml_text import load_yaml
+from gamellm.readers import load_json, load_yaml
 
 __all__ = [
     "MIN_PLAYERS",
@@ -124,13 +123,7 @@ def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
     if suffix.lower() in (".yaml", ".yml"):
         data = load_yaml(text, f"game file {source!r}")
     else:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputError(
-                f"game file {source!r}: invalid JSON at line {exc.lineno} column {exc.colno}: "
-                f"{exc.msg}"
-            ) from None
+        data = load_json(text, f"game file {source!r}")
     return parts_from_dict(data)
 
 

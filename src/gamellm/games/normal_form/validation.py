@@ -36,12 +36,22 @@ def first_bad_index(arr: NDArray[np.float64]) -> tuple[int, ...]:
     return tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
 
 
+def _holds_bool(value: Any) -> bool:
+    if isinstance(value, list | tuple):
+        return any(_holds_bool(v) for v in value)
+    return isinstance(value, bool | np.bool_)
+
+
 def float_array(field: str, value: Any) -> NDArray[np.float64]:
     """Convert nested lists to a float array with errors that name the field."""
+    if _holds_bool(value):
+        raise InputError(f"{field}: expected numbers, got true/false")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise InputError(f"{field}: not a rectangular array of numbers ({exc})") from None
+    except OverflowError:
+        raise InputError(f"{field}: a number is too large for a float") from None
     if arr.dtype == object:
         raise InputError(f"{field}: not a rectangular array of numbers")
     return arr

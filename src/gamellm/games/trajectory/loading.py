@@ -24,7 +24,7 @@ from gamellm.games.trajectory.scenario import (
     Road,
     Scenario,
 )
-from gamellm.yaml_text import load_yaml
+from gamellm.readers import load_yaml
 
 #: What a scenario may leave out, and the range of its horizon (knots).
 DEFAULT_DYNAMICS = "unicycle"
@@ -45,7 +45,10 @@ def list_scenarios() -> list[str]:
 def _number(value: Any, where: str, *, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(f"{where}: expected a number, got {value!r}")
-    out = float(value)
+    try:
+        out = float(value)
+    except OverflowError:
+        out = math.inf
     if not math.isfinite(out):
         raise InputError(f"{where}: expected a finite number, got {value!r}")
     if positive and out <= 0:

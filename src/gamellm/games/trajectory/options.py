@@ -2,12 +2,59 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, cast
 
-import numpy as np
-
 from gamellm.errors import InputError
+
+
+@dataclass(frozen=True)
+class Range:
+    """The values a numeric solver option may take (`low` < value, or <= with `low_closed`)."""
+
+    low: float
+    high: float = math.inf
+    low_closed: bool = False
+    high_closed: bool = False
+
+    def holds(self, value: float) -> bool:
+        above = value >= self.low if self.low_closed else value > self.low
+        below = value <= self.high if self.high_closed else value < self.high
+        return above and below
+
+    def words(self) -> str:
+        left = "[" if self.low_closed else "("
+        right = "]" if self.high_closed else ")"
+        high = "inf" if math.isinf(self.high) else f"{self.high:g}"
+        return f"{left}{self.low:g}, {high}{right}"
+
+
+POSITIVE = Range(0.0)
+AT_LEAST_ZERO = Range(0.0, low_closed=True)
+AT_LEAST_ONE = Range(1.0, low_closed=True)
+ABOVE_ONE = Range(1.0)
+FRACTION = Range(0.0, 1.0)
+#: what each option a scenario may set can be (integers are whole numbers within the range)
+OPTION_RANGES: dict[str, Range] = {
+    "tol": POSITIVE,
+    "max_outer": AT_LEAST_ONE,
+    "max_inner": AT_LEAST_ONE,
+    "rho0": POSITIVE,
+    "rho_growth": ABOVE_ONE,
+    "reg0": POSITIVE,
+    "reg_growth": AT_LEAST_ONE,
+    "max_backtracks": AT_LEAST_ZERO,
+    "active_predictions": AT_LEAST_ZERO,
+    "smoothing0": AT_LEAST_ZERO,
+    "smoothing_decay": Range(0.0, 1.0, high_closed=True),
+    "armijo": FRACTION,
+    "stall_window": AT_LEAST_ONE,
+    "stall_decrease": FRACTION,
+    "inner_tol0": POSITIVE,
+    "between_knot_substeps": AT_LEAST_ONE,
+    "between_knot_tol": AT_LEAST_ZERO,
+}
 
 
 @dataclass(frozen=True)
@@ -46,7 +93,7 @@ class SolverOptions:
     @classmethod
     def scenario_fields(cls) -> dict[str, int | float]:
         """The options a scenario's ``solver`` section may set (the numeric ones), with their
-        defaults; each must be a positive number."""
+        defaults; `OPTION_RANGES` says what each may be."""
         defaults = cls()
         return {
             k: v
@@ -66,13 +113,15 @@ class SolverOptions:
                 raise InputError(
                     f"solver.{key}: unknown solver option (known: {', '.join(sorted(known))})"
                 )
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not np.isfinite(value)
-                or value <= 0
-            ):
-                raise InputError(f"solver.{key}: expected a positive number, got {value!r}")
+            whole = isinstance(known[key], int)
+            wanted = "a whole number" if whole else "a number"
+            if isinstance(value, bool) or not isinstance(value, int if whole else int | float):
+                raise InputError(f"solver.{key}: expected {wanted}, got {value!r}")
+            allowed = OPTION_RANGES[key]
+            if not whole and abs(value) > 1e300:
+                raise InputError(f"solver.{key}: too large for a float")
+            if not allowed.holds(value):
+                raise InputError(f"solver.{key}: must be in {allowed.words()}, got {value!r}")
         typed = {
             k: (int(v) if isinstance(getattr(defaults, k), int) else float(v))
             for k, v in data.items()

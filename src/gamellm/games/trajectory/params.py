@@ -10,13 +10,13 @@ Every numeric field has finite bounds so that a search (the LLM tuner) can span 
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
 from gamellm.games.trajectory.scenario import Scenario
+from gamellm.readers import load_json
 
 PARAM_FIELDS: tuple[str, ...] = (
     "target_speed",
@@ -84,7 +84,10 @@ def _check_field(
         return value
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(f"{where}.{name}: expected a number, got {value!r}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
     if not math.isfinite(number):
         raise InputError(f"{where}.{name}: expected a finite number, got {value!r}")
     lo, hi = bounds[name]
@@ -139,8 +142,5 @@ def load_params(path: str | Path, scenario: Scenario) -> dict[str, PlayerParams]
         text = file.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"params: cannot read {file}: {exc.strerror or exc}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"params: {file.name} is not valid JSON (line {exc.lineno})") from None
+    data = load_json(text, f"params file {file.name}")
     return validate_params(data, scenario)

@@ -14,6 +14,7 @@ mapping or list; `gamellm.schemas` passes the tuning package's schema of it in (
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -25,7 +26,7 @@ from gamellm.games.trajectory.loading import (
     DEFAULT_SPEED_LIMITS,
     HORIZON_RANGE,
 )
-from gamellm.games.trajectory.options import SolverOptions
+from gamellm.games.trajectory.options import OPTION_RANGES, SolverOptions
 from gamellm.games.trajectory.params import DEFAULT_WEIGHTS, PARAM_BOUNDS, PARAM_FIELDS
 from gamellm.games.trajectory.scenario import DEFAULT_CONTROL_BOUNDS
 from gamellm.schema_parts import (
@@ -313,10 +314,16 @@ def _solver() -> dict[str, Any]:
     properties: dict[str, Any] = {}
     for name, default in options.items():
         kind = "integer" if isinstance(default, int) else "number"
+        allowed = OPTION_RANGES[name]
+        bounds: dict[str, float] = {
+            "minimum" if allowed.low_closed else "exclusiveMinimum": allowed.low
+        }
+        if math.isfinite(allowed.high):
+            bounds["maximum" if allowed.high_closed else "exclusiveMaximum"] = allowed.high
         properties[name] = described(
             name,
-            SOLVER_DESCRIPTIONS[name] + " A positive number.",
-            {"type": kind, "exclusiveMinimum": 0, "default": default},
+            SOLVER_DESCRIPTIONS[name] + f" In {allowed.words()}.",
+            {"type": kind, **bounds, "default": default},
         )
     return described(
         "solver",
