@@ -69,6 +69,7 @@ def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path):
     [
         (["--votes", "3"], "--votes above 1 needs --temperature above 0"),
         (["--option-order", "sideways"], "invalid choice"),
+        (["--concept", "zero-sum"], "a team table gives both agents the same score"),
     ],
 )
 def test_design_flags_reject_mistakes_with_one_line(args, message):
@@ -148,3 +149,11 @@ def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_fi
     records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
     assert records and all(r["outcome"] != "error" for r in records)  # none scored as a loss
     assert {r["planner"] for r in records} & {"direct-llm", "game-llm"} == set()
+
+
+def test_flags_that_do_not_apply_are_refused_before_anything_runs():
+    done = cli("poacher", "--planner", "direct-llm", "--scores", "per-player", "--episodes", "1")
+    assert done.returncode == 2 and "--scores: only game-llm" in done.stderr
+    done = cli("transport", "--planner", "heuristic", "--generated", "2", "--episodes", "5")
+    assert done.returncode == 2
+    assert "--episodes 5 with --generated 2" in done.stderr and "Traceback" not in done.stderr

@@ -230,6 +230,26 @@ def test_resume_keeps_finished_cells_runs_added_cells_and_refuses_changes(tmp_pa
     assert code == 0 and "sweep: 16/16 episodes" in err
 
 
+def test_a_resume_runs_again_a_done_cell_whose_folder_was_deleted_or_cut_short(tmp_path, capsys):
+    import shutil
+
+    path = write(tmp_path, POACHER_ONLY)
+    out = tmp_path / "sweep"
+    code, _, err = sweep(capsys, str(path), "--out", str(out))
+    assert code == 0, err
+    cells = out / "cells"
+    kept = episode_lines(cells / "poacher--random--seed-11")
+    shutil.rmtree(cells / "poacher--random--seed-11")
+    short = cells / "poacher--direct-llm--first--seed-11/episodes.jsonl"
+    short.write_text("".join(short.read_text().splitlines(keepends=True)[:2]))
+    code, result, err = sweep(capsys, str(path), "--out", str(out), "--resume", "--json")
+    assert code == 0, err
+    rows = {r["cell"]: r["summary"] for r in result["results"]}
+    assert rows["poacher--random--seed-11"]["episodes"] == 4
+    assert rows["poacher--direct-llm--first--seed-11"]["episodes"] == 4
+    assert episode_lines(cells / "poacher--random--seed-11") == kept
+
+
 def test_a_model_that_never_answers_marks_episodes_error_and_the_sweep_goes_on(tmp_path, capsys):
     data = json.loads(json.dumps(POACHER_ONLY))
     data["models"]["broken"] = {"spec": "scripted"}  # no replies: every call fails

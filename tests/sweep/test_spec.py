@@ -130,6 +130,12 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
         ),
         ({"grid.votes": [0]}, "grid.votes[0]: must be at least 1, got 0"),
         ({"grid.votes": [1, 3]}, "is not a valid design: --votes above 1 needs --temperature"),
+        ({"grid.concept": ["foo"]}, "grid.concept: 'foo' is not valid (--concept: expected one"),
+        (
+            {"models.first.calls_per_minute": float("nan")},
+            "models.first.calls_per_minute: expected a finite number, got nan",
+        ),
+        ({"grid.temperature": [float("inf")]}, "grid.temperature[0]: expected a finite number"),
         ({"grid.planners": ["random", "random"]}, "grid.planners[1]: 'random' is listed twice"),
         ({"grid.colour": ["red"]}, "grid.colour: unknown key (known: concept, hints, models"),
         ({"grid": None}, "the file needs a grid: section, a tuning: section, or both"),

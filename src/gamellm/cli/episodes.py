@@ -173,6 +173,8 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     )
     if design.hints and task.hints() is None:
         raise InputError(f"--hints: {task.name} has no strategy hints")
+    if design.scores != task.default_design.scores and "game-llm" not in planners:
+        raise InputError(f"--scores: only game-llm has the model score a table, not {args.planner}")
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)
     client = None

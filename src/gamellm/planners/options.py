@@ -45,6 +45,12 @@ class DesignOptions:
             raise InputError(f"--concept: expected one of {', '.join(concept_names())}")
         if self.scores not in SCORE_MODES:
             raise InputError(f"--scores: expected one of {', '.join(SCORE_MODES)}")
+        if self.concept == "zero-sum" and self.scores == "team":
+            raise InputError(
+                "--concept zero-sum: a team table gives both agents the same score, so it is "
+                "constant-sum only where every cell ties; use --scores per-player (game-llm) or "
+                "another concept"
+            )
         if self.prune is not None and self.prune < 1:
             raise InputError(f"--prune: K must be at least 1, got {self.prune}")
         if self.option_order not in OPTION_ORDERS:

@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from gamellm.errors import InputError
+from gamellm.games import concept_names
 from gamellm.harness.task import Task
 from gamellm.planners import DesignOptions
 from gamellm.sweep.schema import DESIGN_AXES
@@ -81,6 +82,9 @@ def _design(task: Task, values: Mapping[str, Any], where: str) -> DesignOptions:
     try:
         return DesignOptions(**base)
     except InputError as exc:
+        concept = values.get("concept")
+        if concept is not None and concept not in concept_names():  # wrong whatever else
+            raise InputError(f"grid.concept: {concept!r} is not valid ({exc})") from None
         shown = ", ".join(f"{k} {v!r}" for k, v in values.items())
         raise InputError(
             f"grid: {where} ({shown}) is not a valid design: {exc}; exclude it (exclude:)"

@@ -31,7 +31,7 @@ from gamellm.planners import DesignOptions
 from gamellm.runfolder import read_jsonl, write_json, write_text
 from gamellm.sweep.cells import EPISODES, Cell, expand, units
 from gamellm.sweep.engine import TRANSCRIPT_FILE, Engine, SweepStopped
-from gamellm.sweep.folder import BUDGET, DONE, FAILED, RUNNING, SweepFolder
+from gamellm.sweep.folder import BUDGET, DONE, FAILED, PENDING, RUNNING, SweepFolder
 from gamellm.sweep.plots import PLOTS_DIR, plot_results
 from gamellm.sweep.procs import RUNTIME_FILE, end_leftovers
 from gamellm.sweep.results import SUMMARY_FILE, TABLE_FILE, Results, collect, render
@@ -128,6 +128,14 @@ class _Sweep:
         if cell.kind == EPISODES:
             return len(_finished_keys(folder))
         return 0
+
+    def on_disk(self, cell: Cell) -> bool:
+        """Whether the cell's folder holds all it should (a cell marked done whose folder was
+        deleted or cut short is run again on a resume, not reported as done)."""
+        folder = self.folder.cell_dir(cell)
+        if cell.kind == EPISODES:
+            return len(_finished_keys(folder)) >= units(cell, self._task(cell))
+        return tuning_row(folder)["status"] != "missing"
 
     def _task(self, cell: Cell) -> Any:
         return get_task(str(cell.params["task"])) if cell.kind == EPISODES else None
@@ -263,6 +271,10 @@ def run_sweep(
     if hasattr(engine, "runtime_file"):
         engine.runtime_file = folder.root / RUNTIME_FILE
     sweep = _Sweep(spec, folder, engine)
+    statuses = dict(statuses)
+    for cell in cells:
+        if statuses.get(cell.id) == DONE and not sweep.on_disk(cell):
+            statuses[cell.id] = PENDING
     sweep.statuses = dict(statuses)
     todo = [c for c in cells if statuses.get(c.id) != DONE]
     total = sum(units(c, sweep._task(c)) for c in cells)

@@ -9,7 +9,8 @@ exclusions that match nothing) is checked afterwards by `gamellm.sweep.spec`.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import jsonschema
@@ -245,6 +246,24 @@ SCHEMA: dict[str, Any] = {
 }
 
 
+def _non_finite(value: Any, path: list[Any]) -> tuple[list[Any], float] | None:
+    """The path and value of the first NaN or infinity in `value`, or None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return path, value
+    items = (
+        value.items()
+        if isinstance(value, Mapping)
+        else enumerate(value)
+        if isinstance(value, list)
+        else ()
+    )
+    for key, item in items:
+        found = _non_finite(item, [*path, key])
+        if found is not None:
+            return found
+    return None
+
+
 def key_path(parts: Sequence[Any]) -> str:
     """`grid.planners[2]` from ("grid", "planners", 2)."""
     out = ""
@@ -288,6 +307,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
 
 def structural_error(data: Any) -> str | None:
     """The first problem with the file's shape (one line naming the key), or None."""
+    odd = _non_finite(data, [])
+    if odd is not None:  # JSON Schema bounds let NaN and infinity through
+        return f"{key_path(odd[0])}: expected a finite number, got {odd[1]}"
     validator = jsonschema.Draft202012Validator(SCHEMA)
     errors = list(validator.iter_errors(data))
     if not errors:

@@ -627,3 +627,17 @@ def test_a_repeated_round_is_told_by_reference_and_the_history_stays_append_only
     assert text.count("feedback 3") == 1 and "the same as" not in text.split("Round 3")[1]
     for k in range(len(history)):
         assert tuner.history_text(history[: k + 1]).startswith(tuner.history_text(history[:k]))
+
+
+def test_a_resume_under_an_edited_scenario_is_refused_even_with_the_same_name(scenario, tmp_path):
+    from dataclasses import replace
+
+    run = tmp_path / "run"
+    tune(scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=1)
+    edited = replace(scenario, horizon=scenario.horizon + 5)
+    with pytest.raises(InputError, match="game: was"):
+        tune(edited, BaselineTuner(edited, seed=0), run, goal=GOAL_WORDS, rounds=2, resume=True)
+    same = tune(
+        scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=2, resume=True
+    )
+    assert same.rounds >= 1

@@ -17,6 +17,8 @@ thread-safe: its caller runs one step at a time.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 from collections.abc import Mapping
 from typing import Any, Protocol
@@ -30,6 +32,7 @@ from gamellm.design.tuning.scene import motion_of
 from gamellm.design.tuning.schema import check_params
 from gamellm.errors import InputError, RunError
 from gamellm.games.trajectory import TrajectoryGame, solve_game, summarize_behaviour
+from gamellm.games.trajectory.scenario import Scenario
 from gamellm.llm import LLMOutputError
 
 SOLVE_KEYS = (
@@ -43,6 +46,13 @@ SOLVE_KEYS = (
 )
 FINAL_STATUSES = ("met", "accepted", "stopped")
 TRAJECTORY_PLOT = "trajectories.png"
+
+
+def game_digest(scenario: Scenario) -> str:
+    """A short digest of what decides the scenario's solved game: a resume under an edited
+    scenario file is refused, whatever its name."""
+    text = json.dumps(scenario.game_fields(), sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
 class Tuner(Protocol):
@@ -90,7 +100,12 @@ class TuningSession:
         self.run = RunDir(out_dir)
         # What decides the results must match on a resume; how the rounds are judged and
         # capped may change (a person may take over from the automatic check, or allow more).
-        fingerprint = {"scenario": scenario.name, "goal": goal, "tuner": tuner.name}
+        fingerprint = {
+            "scenario": scenario.name,
+            "game": game_digest(scenario),
+            "goal": goal,
+            "tuner": tuner.name,
+        }
         recorded = {
             "scenario_source": scenario.source,
             "feedback": feedback_mode,

@@ -5,7 +5,7 @@ Cars drive towards +x; "left" is +y. `loading.load_scenario` reads and validates
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -87,6 +87,20 @@ class Scenario:
     solver: dict[str, Any] = field(default_factory=dict)
     raw: dict[str, Any] = field(default_factory=dict)
     source: str = ""
+
+    def game_fields(self) -> dict[str, Any]:
+        """Everything that decides the solved game, as plain data (not the name, the goal, the
+        expectations or where the file was)."""
+        return {
+            "dt": self.dt,
+            "horizon": self.horizon,
+            "road": asdict(self.road),
+            "players": [asdict(spec) for spec in self.player_specs],
+            "obstacles": [asdict(o) for o in self.obstacles],
+            "control_bounds": {k: list(v) for k, v in sorted(self.control_bounds.items())},
+            "dynamics": self.dynamics,
+            "solver": {k: self.solver[k] for k in sorted(self.solver)},
+        }
 
     @property
     def players(self) -> list[str]:

@@ -117,6 +117,11 @@ class TransportTask(Task):
 
     def episode_count(self, options: TransportOptions, requested: int | None) -> int:
         if options.generated is not None:
+            if requested is not None and requested != options.generated:
+                raise InputError(
+                    f"--episodes {requested} with --generated {options.generated}: the generated "
+                    "houses are the episodes; give one of the two"
+                )
             return options.generated
         count = TEST_EPISODES if requested is None else requested
         if not 1 <= count <= TEST_EPISODES:
