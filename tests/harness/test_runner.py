@@ -224,3 +224,15 @@ def test_bad_flags_are_one_line_errors(tmp_path):
     assert "Traceback" not in done.stderr
     done = cli("--planner", "game-llm", "--model", "nonsense:thing", "--episodes", "1")
     assert done.returncode == 2 and "Traceback" not in done.stderr
+
+
+def test_malformed_task_entries_in_the_environment_are_named_not_dropped():
+    done = subprocess.run(
+        [*GAMELLM, "--version"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "GAMELLM_TASKS": "poacher-copy, =x"},
+    )
+    assert done.returncode == 0
+    assert "'poacher-copy' is not name=module:attribute; skipped" in done.stderr
+    assert "'=x' is not name=module:attribute" in done.stderr

@@ -136,3 +136,9 @@ def test_serve_prints_the_url_it_listens_on(monkeypatch, tmp_path):
     while not opened and time.monotonic() - started < 10:  # --open: the browser gets the URL
         time.sleep(0.01)
     assert opened == [url]
+
+
+def test_an_address_that_is_not_this_machines_blames_the_host(tmp_path, capsys):
+    code = main(["studio", "--runs", str(tmp_path), "--host", "999.1.1.1", "--token", "t" * 12])
+    err = capsys.readouterr().err
+    assert code == 2 and "--host 999.1.1.1: cannot listen" in err and "Traceback" not in err

@@ -18,6 +18,7 @@ from gamellm import __version__
 from gamellm.cli.episodes import register_task_command
 from gamellm.errors import InputError, RunError
 from gamellm.games.equilibria.concepts import discovery_problems
+from gamellm.harness.registry import env_problems as task_env_problems
 from gamellm.harness.registry import get_task, register_path, task_names
 from gamellm.tasks import BUILTIN_TASKS
 
@@ -34,6 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for problem in discovery_problems():
         print(f"gamellm: warning: concept not loaded: {problem}", file=sys.stderr)
+    for problem in task_env_problems():
+        print(f"gamellm: warning: task not loaded: {problem}", file=sys.stderr)
     for name in COMMANDS:
         importlib.import_module(f"gamellm.cli.{name}").register(subparsers)
     for name, path in BUILTIN_TASKS.items():

@@ -141,6 +141,8 @@ def handle(args: argparse.Namespace) -> int:
     goal = scenario_goal(scenario, args.goal)
     out = Path(args.out) if args.out is not None else _default_out(scenario.name)
     client = None
+    if args.tuner != "llm" and args.temperature != 0.0:
+        raise InputError("--temperature: the baseline tuner does not sample; it is for --tuner llm")
     if args.tuner == "llm":
         make_folder(out, "--out")
         client = client_from_args(args, run_dir=out)

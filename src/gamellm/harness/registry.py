@@ -37,11 +37,21 @@ def register_task(task: Task, path: str | None = None) -> None:
         _paths[task.name] = path
 
 
+def env_problems() -> list[str]:
+    """The entries of $GAMELLM_TASKS that are not `name=module:attribute` (they are skipped)."""
+    problems = []
+    for entry in os.environ.get(ENV_VAR, "").split(","):
+        name, sep, path = entry.strip().partition("=")
+        if entry.strip() and not (sep and name.strip() and path.strip()):
+            problems.append(f"${ENV_VAR}: {entry.strip()!r} is not name=module:attribute; skipped")
+    return problems
+
+
 def _discover() -> dict[str, str]:
     found: dict[str, str] = {}
     for entry in os.environ.get(ENV_VAR, "").split(","):
         name, sep, path = entry.strip().partition("=")
-        if sep and name and path:
+        if sep and name.strip() and path.strip():
             found[name.strip()] = path.strip()
     for point in entry_points(group=ENTRY_POINT_GROUP):
         found.setdefault(point.name, point.value)

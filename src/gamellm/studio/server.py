@@ -27,8 +27,11 @@ def listen(host: str, port: int) -> socket.socket:
         sock.bind((host.strip("[]"), port))
     except OSError as exc:
         sock.close()
+        # a name or address that is not this machine's is the host's fault, else the port's
+        flag = "--host" if isinstance(exc, socket.gaierror) or exc.errno == 99 else "--port"
         raise InputError(
-            f"--port {port}: cannot listen on {host}:{port} ({exc.strerror or exc})"
+            f"{flag} {host if flag == '--host' else port}: cannot listen on {host}:{port} "
+            f"({exc.strerror or exc})"
         ) from None
     sock.listen(128)
     sock.set_inheritable(True)

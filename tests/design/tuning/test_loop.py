@@ -324,6 +324,9 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
     )
     assert "goal" in capsys.readouterr().err
     assert main(["tune", SCENARIO, "--resume", "--tuner", "baseline"]) == 2
+    capsys.readouterr()
+    assert main(["tune", SCENARIO, "--tuner", "baseline", "--temperature", "0.5"]) == 2
+    assert "the baseline tuner does not sample" in capsys.readouterr().err
     # --resume on a folder that holds no run starts one (the rule of every run folder)
     empty = tmp_path / "none"
     args = ["tune", SCENARIO, "--resume", "--out", str(empty), "--tuner", "baseline"]

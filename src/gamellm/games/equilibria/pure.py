@@ -78,7 +78,7 @@ def team_weights(game: NormalFormGame, weights: Sequence[float] | None) -> np.nd
     w = np.asarray(weights, dtype=float)
     if w.shape != (game.n_players,):
         raise InputError(
-            f"weights: expected {game.n_players} numbers (one per player), got {w.shape}"
+            f"weights: expected {game.n_players} numbers (one per player), got {w.size}"
         )
     if not np.all(np.isfinite(w)) or np.any(w < 0) or not np.any(w > 0):
         raise InputError("weights: expected finite, non-negative numbers, not all zero")
