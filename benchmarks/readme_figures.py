@@ -103,6 +103,29 @@ def label(line: dict[str, Any]) -> str:
     return text
 
 
+def _game_vs_direct(pairs: list[dict[str, Any]], describe: Callable[[dict[str, Any]], str]) -> str:
+    """One sentence: Game-LLM against Direct-LLM with the same model and scoring, per model."""
+    same = [
+        x
+        for x in pairs
+        if x["a"].startswith("game-llm ") and x["b"] == "direct-llm " + x["a"][len("game-llm ") :]
+    ]
+    if not same:
+        return ""
+    parts = [
+        f"`{x['a'][len('game-llm ') :]}` {describe(x)}"
+        + (
+            " — the embedded 135M model: a pipeline check, not judgement"
+            if x["a"].split()[1].startswith("local")
+            else ""
+        )
+        for x in same
+    ]
+    return "\n\n**Game-LLM vs Direct-LLM**, the same model and scoring on the same seeds: " + (
+        "; ".join(parts) + "."
+    )
+
+
 def poacher_block() -> str:
     stamp, lines = load("poacher-comparison")
     rows = [x for x in lines if kind(x) == "poacher-comparison"]
@@ -137,10 +160,17 @@ def poacher_block() -> str:
         "vs heuristic: won only by each, McNemar",
     ]
     seeds = first["seeds"]
+    versus_direct = _game_vs_direct(
+        list(paired.values()),
+        lambda x: (
+            f"{x['won_only_by_a']} / {x['won_only_by_b']} episodes won only by each "
+            f"(McNemar p = {x['mcnemar_p']:.2g}, {x['episodes']} paired)"
+        ),
+    )
     return (
         f"**Stop-the-Poacher**, {first['episodes']} episodes, seeds {seeds[0]}–{seeds[1]} "
         f"({stamp_note(stamp)}; paper, N = 64: Random 14 %, Heuristic 81.25 %, Direct LLM "
-        "68.7 %, Game LLM 85.94 %):\n\n" + table(head, body)
+        "68.7 %, Game LLM 85.94 %):\n\n" + table(head, body) + versus_direct
     )
 
 
@@ -182,10 +212,20 @@ def transport_block() -> str:
         f"TR, {gen_count} generated houses",
         "vs heuristic, paired TR difference (both)",
     ]
+    layouts_pairs = [
+        x for x in lines if kind(x) == "transport-paired" and x.get("split") == "layouts"
+    ]
+    versus_direct = _game_vs_direct(
+        layouts_pairs,
+        lambda x: (
+            f"TR difference {x['mean_difference']:+.3f} {ci_num(x['ci95'], True)} on the "
+            f"{x['episodes']} layouts"
+        ),
+    )
     return (
         f"**Household transport**, the 24 test layouts and {gen_count} generated houses from "
         f"seed {seed} ({stamp_note(stamp)}; paper: Direct LLM TR 0.64 / EI 19 %, Game LLM "
-        "0.67 / 22 %):\n\n" + table(head, body)
+        "0.67 / 22 %):\n\n" + table(head, body) + versus_direct
     )
 
 
