@@ -208,6 +208,12 @@ def run_part() -> dict[str, Any]:
     tuners = [LLMTuner.name, BaselineTuner.name]
     arguments = {
         "scenario": described("scenario", "The scenario's name.", {"type": "string"}),
+        "game": described(
+            "game",
+            "A digest of what decides the scenario's solved game (road, cars, horizon, solver "
+            "options): a resume under an edited scenario is refused.",
+            {"type": "string", "pattern": "^[0-9a-f]{16}$"},
+        ),
         "goal": described("goal", "The goal text the tuner worked towards.", {"type": "string"}),
         "tuner": described("tuner", "Which tuner proposed the parameters.", {"enum": tuners}),
         "model": described(
@@ -223,10 +229,10 @@ def run_part() -> dict[str, Any]:
         "properties": {
             "arguments": described(
                 "arguments",
-                "What decides the results: scenario, goal, tuner and the sampling settings.",
+                "What decides the results: scenario and its game, goal, tuner, sampling settings.",
                 {
                     "type": "object",
-                    "required": ["scenario", "goal", "tuner"],
+                    "required": ["scenario", "game", "goal", "tuner"],
                     "properties": arguments,
                     "additionalProperties": False,
                 },
