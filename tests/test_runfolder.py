@@ -57,3 +57,14 @@ def test_an_out_folder_that_cannot_be_created_is_one_line_exit_2(tmp_path, capsy
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert err[-1].endswith("cannot create it (Not a directory)"), err
+
+
+def test_a_refused_resume_names_the_innermost_keys_that_changed():
+    from gamellm.runfolder import describe_difference
+
+    old = {"options": {"config": {"speed": 1.8, "size": 300}, "samples": 16}, "seed": 0}
+    new = {"options": {"config": {"speed": 2.0, "size": 300}, "samples": 3}, "seed": 0}
+    assert describe_difference(old, new) == (
+        "options.config.speed: was 1.8, now 2.0; options.samples: was 16, now 3"
+    )
+    assert describe_difference({"a": 1}, {"a": {"b": 2}}) == "a: was 1, now {'b': 2}"

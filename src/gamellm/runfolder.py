@@ -110,12 +110,20 @@ def read_jsonl(
     return records
 
 
-def describe_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
-    """'key: was X, now Y; ...' for every key whose value differs."""
-    keys = sorted(set(old) | set(new))
-    return "; ".join(
-        f"{k}: was {old.get(k)!r}, now {new.get(k)!r}" for k in keys if old.get(k) != new.get(k)
-    )
+def describe_difference(old: Mapping[str, Any], new: Mapping[str, Any], at: str = "") -> str:
+    """'key: was X, now Y; ...' for every key whose value differs, down to the innermost keys
+    where both sides are mappings ('options.rollout_samples: was 16, now 3')."""
+    parts = []
+    for key in sorted(set(old) | set(new), key=str):
+        was, now = old.get(key), new.get(key)
+        if was == now:
+            continue
+        name = f"{at}.{key}" if at else str(key)
+        if isinstance(was, Mapping) and isinstance(now, Mapping):
+            parts.append(describe_difference(was, now, name))
+        else:
+            parts.append(f"{name}: was {was!r}, now {now!r}")
+    return "; ".join(parts)
 
 
 class RunFolder:
