@@ -49,3 +49,19 @@ def test_game_payoffs_too_large_or_boolean_are_refused(suffix):
         parse_game_text(text % big, "g" + suffix, suffix)
     with pytest.raises(InputError, match="true/false"):
         parse_game_text(text % "true", "g" + suffix, suffix)
+
+
+def test_yaml_merge_keys_still_work_and_an_explicit_key_overrides_a_merged_one():
+    text = "base: &b {x: 1, y: 1}\nother: {<<: *b, y: 2}\nboth: {<<: [*b], z: 3}\n"
+    data = load_yaml(text, "f.yaml")
+    assert data["other"] == {"x": 1, "y": 2} and data["both"] == {"x": 1, "y": 1, "z": 3}
+    with pytest.raises(InputError, match="the key 'y' is written twice"):
+        load_yaml("other: {<<: {x: 1}, y: 2, y: 3}\n", "f.yaml")
+
+
+def test_input_nested_beyond_reason_is_an_error_not_a_traceback():
+    deep = "[" * 5000 + "]" * 5000
+    with pytest.raises(InputError, match="nested too deeply"):
+        load_json(deep, "g.json")
+    with pytest.raises(InputError, match="not valid YAML"):
+        load_yaml(deep, "g.yaml")

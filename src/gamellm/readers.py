@@ -16,6 +16,8 @@ from yaml.constructor import ConstructorError
 
 from gamellm.errors import InputError
 
+_MERGE_TAGS = frozenset({"tag:yaml.org,2002:merge", "tag:yaml.org,2002:value"})
+
 
 class UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that refuses a key written twice in one mapping."""
@@ -23,6 +25,8 @@ class UniqueKeyLoader(yaml.SafeLoader):
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen: set[Any] = set()
         for key_node, _ in node.value:
+            if key_node.tag in _MERGE_TAGS:  # `<<: *base` is folded in by SafeLoader below
+                continue
             key = self.construct_object(key_node, deep=True)
             try:
                 repeated = key in seen
@@ -47,8 +51,12 @@ def load_yaml(text: str, where: str, loader: type[yaml.SafeLoader] = UniqueKeyLo
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         raise InputError(f"{where}: not valid YAML ({problem}{at})") from None
+    except InputError:  # a stricter loader's own refusal, already worded
+        raise
     except ValueError as exc:  # e.g. an integer of more digits than Python converts
         raise InputError(f"{where}: not valid YAML ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{where}: not valid YAML (nested too deeply)") from None
 
 
 def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -62,7 +70,8 @@ def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
 
 def load_json(text: str, where: str) -> Any:
     """The data in JSON `text`; a syntax error, a repeated key or an unreadable number becomes
-    an InputError "`where`: not valid JSON (problem at line L, column C)"."""
+    an InputError "`where`: not valid JSON (problem)", with the line and column of a syntax
+    error."""
     try:
         return json.loads(text, object_pairs_hook=_unique_pairs)
     except json.JSONDecodeError as exc:
@@ -71,3 +80,5 @@ def load_json(text: str, where: str) -> Any:
         ) from None
     except ValueError as exc:  # a repeated key, or an integer too long to convert
         raise InputError(f"{where}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{where}: not valid JSON (nested too deeply)") from None

@@ -28,7 +28,7 @@ class SchemaServer:
     records the most requests it ever served at once. Loopback only; `max_requests` bounds it
     (later requests get HTTP 503)."""
 
-    def __init__(self, delay_s: float = 0.05, max_requests: int = 2000) -> None:
+    def __init__(self, delay_s: float = 0.05, max_requests: int = 2000, port: int = 0) -> None:
         self.delay_s = delay_s
         self.max_requests = max_requests
         self.requests = 0
@@ -68,7 +68,7 @@ class SchemaServer:
                 self.end_headers()
                 self.wfile.write(data)
 
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", port), Handler)
         self.httpd.daemon_threads = True
         self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
         self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)

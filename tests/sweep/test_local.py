@@ -370,3 +370,35 @@ def test_ray_without_the_extra_exits_2_naming_it(tmp_path, capsys, monkeypatch):
         "gamellm[ray] (pip install 'gamellm[ray]')"
     )
     assert not (tmp_path / "s").exists()
+
+
+def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
+    tmp_path, capsys, monkeypatch
+):
+    from sweep_helpers import SchemaServer
+
+    from gamellm.llm.serve import free_port
+
+    monkeypatch.setenv("GAMELLM_LLM_MAX_ATTEMPTS", "1")
+    port = free_port()
+    data = json.loads(json.dumps(POACHER_ONLY))
+    data["models"]["down"] = {"spec": f"openai:x@http://127.0.0.1:{port}/v1", "cache": False}
+    data["grid"]["models"] = ["down"]
+    path = write(tmp_path, data)
+    out = tmp_path / "s"
+    code, result, err = sweep(capsys, str(path), "--out", str(out), "--json")
+    assert code == 1, err
+    cells = {c["id"]: c for c in result["cells"]}
+    down = cells["poacher--direct-llm--down--seed-11"]
+    assert down["status"] == "failed" and "cannot connect" in down["message"]
+    assert cells["poacher--random--seed-11"]["status"] == "done"
+    kept = out / "cells/poacher--direct-llm--down--seed-11/episodes.jsonl"
+    assert not kept.exists() or '"direct-llm"' not in kept.read_text()  # nothing scored
+    # the server is back: a resume runs the failed cell again rather than keep it as a result
+    with SchemaServer(delay_s=0.0, port=port):
+        code, result, err = sweep(capsys, str(path), "--out", str(out), "--resume", "--json")
+    assert code == 0, err
+    cells = {c["id"]: c for c in result["cells"]}
+    assert cells["poacher--direct-llm--down--seed-11"]["status"] == "done"
+    rows = {r["cell"]: r["summary"] for r in result["results"]}
+    assert rows["poacher--direct-llm--down--seed-11"]["episodes"] == 4

@@ -290,3 +290,13 @@ def test_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path):
             " direct-llm, game-llm, game-rollout, oracle)"
         ]
         assert not (tmp_path / "o").exists()
+
+
+def test_a_file_wide_episode_count_leaves_a_task_whose_options_fix_its_count_alone(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "seed: 0\nepisodes: 64\ntasks: {transport: {options: {generated: 3}}}\n"
+        "grid: {tasks: [transport, poacher], planners: [heuristic]}\n"
+    )
+    counts = {t: s.episodes for t, s in load_sweep(path).tasks.items()}
+    assert counts == {"transport": 3, "poacher": 64}

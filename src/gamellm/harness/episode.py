@@ -4,7 +4,8 @@ While agents remain, the planner sees the team's observation (or, for a privileg
 planner, the full state) and every live agent's legal actions, and returns one action each; the
 environment runs to the next decision. An action that is not legal is the planner's bug and ends
 the episode as `error`; it is never replaced by another. A planner that cannot decide raises a
-`GameLLMError` (also `error`); a spent `--max-calls` budget and user mistakes stop the whole run.
+`GameLLMError` (also `error`); a spent `--max-calls` budget, a model server that cannot be
+reached and user mistakes stop the whole run (no episode is scored for them).
 """
 
 from __future__ import annotations

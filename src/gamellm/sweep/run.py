@@ -1,12 +1,13 @@
 """Running a sweep: every cell into its run folder, on an engine, resumably; then the results.
 
-Cells that sweep.json marks done are not run again; every other cell runs with `resume`, so an
-episode already in its episodes.jsonl is kept as it is and only the missing ones run (a
-tuning run continues from its last round). Transcript lines of episodes that have no record
-(cut short by a kill) are dropped before a cell resumes, as their decisions are, so each
-finished episode's lines appear once. A cell whose model's budget is spent stops (`budget`)
-and the others go on; a model that never answers validly marks its episodes `error`, counted
-in the tables. The budget counts the calls of the episodes already recorded.
+Cells that sweep.json marks done, and whose folders hold all they should, are not run again;
+every other cell runs with `resume`, so an episode already in its episodes.jsonl is kept as it
+is and only the missing ones run (a tuning run continues from its last round). Transcript lines
+of episodes that have no record (cut short by a kill) are dropped before a cell resumes, as
+their decisions are, so each finished episode's lines appear once. A cell whose model's budget
+is spent stops (`budget`) and the others go on; a model that never answers validly marks its
+episodes `error`, counted in the tables; a model server that cannot be reached fails the cell
+(`failed`, no episode scored), and a resume runs it again.
 """
 
 from __future__ import annotations
@@ -135,7 +136,7 @@ class _Sweep:
         folder = self.folder.cell_dir(cell)
         if cell.kind == EPISODES:
             return len(_finished_keys(folder)) >= units(cell, self._task(cell))
-        return tuning_row(folder)["status"] != "missing"
+        return tuning_row(folder)["status"] in FINISHED
 
     def _task(self, cell: Cell) -> Any:
         return get_task(str(cell.params["task"])) if cell.kind == EPISODES else None
@@ -176,10 +177,11 @@ class _Sweep:
                         row["status"], count=Usage.from_dict(row["llm"]).calls - before
                     )
                 status, message = DONE, f"{row['status']}: {row.get('message', '')}"
-                if row["status"] not in FINISHED:
+                if row["status"] == "failed":  # the model failed it; a resume continues it
+                    spent = model is not None and self.engine.exhausted(model.name)
+                    status = BUDGET if spent else FAILED
+                elif row["status"] not in FINISHED:
                     status = FAILED
-                elif row["status"] == "failed" and model and self.engine.exhausted(model.name):
-                    status = BUDGET
         except SweepStopped:
             return
         except CallBudgetExceeded as exc:

@@ -18,8 +18,10 @@ from gamellm.games.trajectory import load_scenario
 from gamellm.llm import Usage
 from gamellm.runfolder import RUN_FILE
 
-#: a tuning run that ended one of these ways is finished (a resume would not change it)
-FINISHED = ("met", "accepted", "stopped", "exhausted", "failed")
+#: a tuning run that ended one of these ways is finished (a resume would not change it); one
+#: that "failed" (the model gave no usable answer, its server could not be reached, its budget
+#: ran out) is continued by a resume, as `gamellm tune --resume` does
+FINISHED = ("met", "accepted", "stopped", "exhausted")
 
 
 def run_tuning(params: Mapping[str, Any], out_dir: Path, client: Any = None) -> dict[str, Any]:

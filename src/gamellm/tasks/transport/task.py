@@ -106,6 +106,12 @@ class TransportTask(Task):
         return TransportOptions()
 
     def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
+        episodes = getattr(args, "episodes", None)  # a sweep's task options have no count
+        if args.generated is not None and episodes is not None and episodes != args.generated:
+            raise InputError(
+                f"--episodes {episodes} with --generated {args.generated}: the generated houses "
+                "are the episodes; give one of the two"
+            )
         return TransportOptions(generated=args.generated)
 
     def fingerprint(self, options: TransportOptions) -> dict[str, Any]:
@@ -117,11 +123,6 @@ class TransportTask(Task):
 
     def episode_count(self, options: TransportOptions, requested: int | None) -> int:
         if options.generated is not None:
-            if requested is not None and requested != options.generated:
-                raise InputError(
-                    f"--episodes {requested} with --generated {options.generated}: the generated "
-                    "houses are the episodes; give one of the two"
-                )
             return options.generated
         count = TEST_EPISODES if requested is None else requested
         if not 1 <= count <= TEST_EPISODES:
