@@ -236,3 +236,13 @@ def test_malformed_task_entries_in_the_environment_are_named_not_dropped():
     assert done.returncode == 0
     assert "'poacher-copy' is not name=module:attribute; skipped" in done.stderr
     assert "'=x' is not name=module:attribute" in done.stderr
+
+
+def test_a_resumed_run_is_running_again_until_it_ends(tmp_path):
+    from gamellm.harness.store import RunStore
+
+    store = RunStore(tmp_path / "run")
+    store.start({"task": "poacher"}, resume=False)
+    store.update(status="stopped", message="server down")
+    store.start({"task": "poacher"}, resume=True)
+    assert (store.read()["status"], store.read()["message"]) == ("running", "")

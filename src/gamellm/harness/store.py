@@ -47,6 +47,8 @@ class RunStore(RunFolder):
         stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,))
         if stored is None:
             return []
+        if stored.get("status") != "running":  # e.g. "stopped" by a server that was down
+            self.update(status="running", message="")
         records = self.records()
         self._drop_unfinished_decisions({r.key for r in records})
         return records

@@ -48,8 +48,8 @@ class DesignOptions:
         if self.concept == "zero-sum" and self.scores == "team":
             raise InputError(
                 "--concept zero-sum: a team table gives both agents the same score, so it is "
-                "constant-sum only where every cell ties; use --scores per-player (game-llm) or "
-                "another concept"
+                "constant-sum only where every cell ties; use another concept, or game-llm with "
+                "--scores per-player"
             )
         if self.prune is not None and self.prune < 1:
             raise InputError(f"--prune: K must be at least 1, got {self.prune}")

@@ -3,6 +3,7 @@ open a browser if asked, stop cleanly on Ctrl-C (uvicorn finishes the requests i
 
 from __future__ import annotations
 
+import errno
 import signal
 import socket
 import sys
@@ -28,7 +29,8 @@ def listen(host: str, port: int) -> socket.socket:
     except OSError as exc:
         sock.close()
         # a name or address that is not this machine's is the host's fault, else the port's
-        flag = "--host" if isinstance(exc, socket.gaierror) or exc.errno == 99 else "--port"
+        foreign = isinstance(exc, socket.gaierror) or exc.errno == errno.EADDRNOTAVAIL
+        flag = "--host" if foreign else "--port"
         raise InputError(
             f"{flag} {host if flag == '--host' else port}: cannot listen on {host}:{port} "
             f"({exc.strerror or exc})"

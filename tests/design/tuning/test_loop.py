@@ -644,3 +644,22 @@ def test_a_resume_under_an_edited_scenario_is_refused_even_with_the_same_name(sc
         scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=2, resume=True
     )
     assert same.rounds >= 1
+
+
+def test_the_resume_digest_ignores_what_does_not_change_the_game(scenario):
+    from dataclasses import replace
+
+    from gamellm.design.tuning.session import game_digest
+
+    base = game_digest(scenario)
+    painted = replace(
+        scenario,
+        player_specs=tuple(replace(p, color="#123456") for p in scenario.player_specs),
+        raw={**scenario.raw, "goal": "another goal", "expect": []},
+        source="elsewhere.yaml",
+    )
+    assert game_digest(painted) == base
+    assert game_digest(replace(scenario, solver={"tol": 1})) == game_digest(
+        replace(scenario, solver={"tol": 1.0})
+    )
+    assert game_digest(replace(scenario, dt=scenario.dt * 2)) != base

@@ -115,7 +115,9 @@ class SolverOptions:
                 )
             whole = isinstance(known[key], int)
             wanted = "a whole number" if whole else "a number"
-            if isinstance(value, bool) or not isinstance(value, int if whole else int | float):
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"solver.{key}: expected {wanted}, got {value!r}")
+            if whole and isinstance(value, float) and not value.is_integer():
                 raise InputError(f"solver.{key}: expected {wanted}, got {value!r}")
             allowed = OPTION_RANGES[key]
             if not whole and abs(value) > 1e300:

@@ -17,6 +17,19 @@ DEFAULT_CONTROL_BOUNDS: dict[str, tuple[float, float]] = {
 }
 
 
+def _floats(value: Any) -> Any:
+    """`value` with every number a float and tuples as lists (1 and 1.0 read alike)."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int | float):
+        return float(value)
+    if isinstance(value, dict):
+        return {str(k): _floats(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_floats(v) for v in value]
+    return value
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """A static circular obstacle."""
@@ -89,18 +102,24 @@ class Scenario:
     source: str = ""
 
     def game_fields(self) -> dict[str, Any]:
-        """Everything that decides the solved game, as plain data (not the name, the goal, the
-        expectations or where the file was)."""
-        return {
-            "dt": self.dt,
-            "horizon": self.horizon,
-            "road": asdict(self.road),
-            "players": [asdict(spec) for spec in self.player_specs],
-            "obstacles": [asdict(o) for o in self.obstacles],
-            "control_bounds": {k: list(v) for k, v in sorted(self.control_bounds.items())},
-            "dynamics": self.dynamics,
-            "solver": {k: self.solver[k] for k in sorted(self.solver)},
-        }
+        """Everything that decides the solved game, as plain data with numbers as floats (not
+        the name, the goal, the expectations, the cars' colours or where the file was)."""
+        players = [
+            {**asdict(spec), "params": _floats(spec.params), "color": None}
+            for spec in self.player_specs
+        ]
+        return _floats(
+            {
+                "dt": self.dt,
+                "horizon": self.horizon,
+                "road": asdict(self.road),
+                "players": players,
+                "obstacles": [asdict(o) for o in self.obstacles],
+                "control_bounds": {k: list(v) for k, v in sorted(self.control_bounds.items())},
+                "dynamics": self.dynamics,
+                "solver": {k: self.solver[k] for k in sorted(self.solver)},
+            }
+        )
 
     @property
     def players(self) -> list[str]:
