@@ -48,3 +48,17 @@ def test_threads_advancing_together_lose_no_count():
 
 def test_durations_read_as_people_say_them():
     assert [duration(s) for s in (5, 119.6, 600, 7300)] == ["5 s", "2 min", "10 min", "2.0 h"]
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_a_terminal_gets_the_rich_bar_with_the_counter():
+    stream = _Terminal()
+    with ProgressBar("sweep", 4, stream=stream, counter="model calls") as bar:
+        for _ in range(4):
+            bar.advance("done", count=2)
+    text = stream.getvalue()
+    assert "sweep" in text and "4/4" in text and "8 model calls" in text
