@@ -20,6 +20,7 @@ from gamellm.games.trajectory.schema import behaviour_summary_schema, params_fil
 from gamellm.llm import make_client
 from gamellm.runfolder import run_file_schema
 from gamellm.schema_parts import DRAFT
+from tuning_replies import motion_reply, params_reply
 
 ROUND = Draft202012Validator(round_record_schema())
 RUN = Draft202012Validator(run_file_schema({RUN_KIND: run_part()}))
@@ -62,21 +63,8 @@ def test_every_file_of_a_real_tuning_run_passes(baseline_run):
 
 def test_the_llm_tuners_round_records_pass(tmp_path):
     goal = "Green overtakes Red via the right lane"
-    car = {
-        "speed": 0.6,
-        "lane": "left",
-        "lane_keeping": "very reluctant",
-        "speed_keeping": "must hold",
-        "heading": "mostly",
-    }
-    motion = {"Red": car, "Green": {**car, "speed": 0.9, "lane": "right"}}
-    weights = {"w_speed": 1.0, "w_lane": 1.0, "w_heading": 0.5}
-    params = {
-        "Red": {"target_speed": 0.6, "target_lane": "left", **weights},
-        "Green": {"target_speed": 0.9, "target_lane": "right", **weights},
-    }
     scenario = load_scenario("tune_force_overtake")
-    client = make_client("scripted", replies=[json.dumps(motion), json.dumps(params)])
+    client = make_client("scripted", replies=[motion_reply("right"), params_reply("right")])
     tune(scenario, LLMTuner(client, scenario, goal), tmp_path / "run", goal=goal, rounds=1)
     (record,) = read(tmp_path / "run" / "history.json")
     assert record["description"] and record["llm"]["calls"] == 2
