@@ -108,7 +108,7 @@ class Scenario:
             {**asdict(spec), "params": _floats(spec.params), "color": None}
             for spec in self.player_specs
         ]
-        return _floats(
+        fields: dict[str, Any] = _floats(
             {
                 "dt": self.dt,
                 "horizon": self.horizon,
@@ -120,6 +120,7 @@ class Scenario:
                 "solver": {k: self.solver[k] for k in sorted(self.solver)},
             }
         )
+        return fields
 
     @property
     def players(self) -> list[str]:
