@@ -20,6 +20,10 @@ from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
 from gamellm.planners import DesignOptions, Planner, is_privileged, make_generic_planner
 
+#: errors that end the whole run rather than one episode (a spent budget, a server that cannot be
+#: reached, a user mistake); the episodes stored so far stay and --resume continues
+STOPS_THE_RUN = (CallBudgetExceeded, LLMUnavailableError, InputError)
+
 
 def build_planner(
     task: Task, name: str, options: Any, client: Any, design: DesignOptions
@@ -63,8 +67,8 @@ def play_episode(
         t0 = time.perf_counter()
         try:
             joint = planner.act(seen, legal)
-        except (CallBudgetExceeded, LLMUnavailableError, InputError):
-            raise  # the run stops: no planner could decide, so no episode is scored
+        except STOPS_THE_RUN:
+            raise  # no planner could decide, so no episode is scored
         except GameLLMError as exc:
             failures += int(isinstance(exc, LLMOutputError))
             outcome = ERROR

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import GameLLMError, InputError, RunError
-from gamellm.harness.episode import play_episode
+from gamellm.harness.episode import STOPS_THE_RUN, play_episode
 from gamellm.harness.executors import ExecutorFactory, make_executor
 from gamellm.harness.paired import compare_all
 from gamellm.harness.progress import ProgressBar
@@ -32,7 +32,7 @@ from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Su
 from gamellm.harness.registry import get_task
 from gamellm.harness.store import RunStore
 from gamellm.harness.task import Task
-from gamellm.llm import CallBudgetExceeded, LLMUnavailableError, Usage
+from gamellm.llm import Usage
 from gamellm.llm.transcript import tagged
 from gamellm.planners import DesignOptions
 
@@ -91,7 +91,7 @@ def _run_job(spec: RunSpec, client: Any, job: EpisodeJob) -> list[EpisodeRecord]
             record = play_episode(
                 task, spec.options, spec.design, job, client, spec.max_decisions, spec.plot_dir
             )
-    except (CallBudgetExceeded, LLMUnavailableError, InputError):
+    except STOPS_THE_RUN:
         raise
     except GameLLMError as exc:
         record = error_record(job, f"{type(exc).__name__}: {exc}")
@@ -108,7 +108,7 @@ def _run_chunk(spec: RunSpec, client: Any, jobs: tuple[EpisodeJob, ...]) -> list
     task = spec.task
     try:
         records = task.run_chunk(spec.options, list(jobs), spec.max_decisions)
-    except (CallBudgetExceeded, LLMUnavailableError, InputError):
+    except STOPS_THE_RUN:
         raise
     except Exception:
         records = None
