@@ -24,9 +24,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import threading
 import time
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
@@ -153,93 +151,17 @@ def engines(args: argparse.Namespace, root: Path) -> None:
     )
 
 
-class _Server:
-    """Loopback chat completions ({"a": 1} after `delay_s`); records the most in flight."""
-
-    def __init__(self, delay_s: float, bound: int) -> None:
-        self.in_flight = self.max_in_flight = self.requests = 0
-        lock = threading.Lock()
-        outer = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *a: Any) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                self.rfile.read(int(self.headers.get("Content-Length", 0)))
-                with lock:
-                    outer.requests += 1
-                    over = outer.requests > bound
-                    outer.in_flight += 1
-                    outer.max_in_flight = max(outer.max_in_flight, outer.in_flight)
-                try:
-                    time.sleep(delay_s)
-                    reply = {
-                        "id": "x",
-                        "object": "chat.completion",
-                        "created": 0,
-                        "model": "m",
-                        "choices": [
-                            {
-                                "index": 0,
-                                "finish_reason": "stop",
-                                "message": {"role": "assistant", "content": '{"a": 1}'},
-                            }
-                        ],
-                        "usage": {"prompt_tokens": 1, "completion_tokens": 1},
-                    }
-                    data = json.dumps(reply).encode()
-                    self.send_response(503 if over else 200)
-                    self.send_header("Content-Type", "application/json")
-                    self.send_header("Content-Length", str(len(data)))
-                    self.end_headers()
-                    self.wfile.write(data)
-                finally:
-                    with lock:
-                        outer.in_flight -= 1
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.httpd.daemon_threads = True
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
-        threading.Thread(target=self.httpd.serve_forever, daemon=True).start()
-
-    def close(self) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
-
-
-def _callers(url: str, limiter: Any, threads: int, calls: int) -> int:
-    """One Ray task: `threads` threads sharing a client, `calls` calls each."""
-    from gamellm.llm import make_client
-
-    client = make_client(f"openai:m@{url}", cache=False, timeout=30, max_attempts=2)
-    client.limiter = limiter
-    schema = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
-    done: list[int] = []
-
-    def work(k: int) -> None:
-        for i in range(calls):
-            client.complete([{"role": "user", "content": f"{k} {i}"}], schema=schema)
-            done.append(1)
-
-    pool = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
-    for t in pool:
-        t.start()
-    for t in pool:
-        t.join(timeout=300)
-    return len(done)
-
-
 def limiter(args: argparse.Namespace) -> None:
     import logging
 
     import ray
 
     from gamellm.llm.limits import Limits
+    from gamellm.llm.loopback import LoopbackServer, call_many
     from gamellm.sweep.ray_engine import LimiterActor, RayLimiter
 
     tasks, threads, calls = 8, 4, 8
-    server = _Server(delay_s=0.02, bound=4 * tasks * threads * calls)
+    server = LoopbackServer(delay_s=0.02, max_requests=4 * tasks * threads * calls).start()
     started = time.perf_counter()
     ray.init(
         num_cpus=args.workers,
@@ -249,7 +171,7 @@ def limiter(args: argparse.Namespace) -> None:
     )
     startup = time.perf_counter() - started
     try:
-        remote = ray.remote(num_cpus=0.25)(_callers)
+        remote = ray.remote(num_cpus=0.25)(call_many)
         t0 = time.perf_counter()
         free = sum(ray.get([remote.remote(server.url, None, threads, calls) for _ in range(tasks)]))
         free_s = time.perf_counter() - t0

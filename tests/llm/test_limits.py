@@ -1,100 +1,24 @@
 """Per-model call limits: the bookkeeping, the client hook, and the local limiter against a
-loopback server that records how many requests it serves at once."""
+loopback server that records how many requests it serves at once (`gamellm.llm.loopback`)."""
 
 from __future__ import annotations
 
-import json
-import threading
 import time
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
 
-from gamellm.llm import CallBudgetExceeded, LLMClient, make_client
+from gamellm.llm import CallBudgetExceeded, LLMClient
 from gamellm.llm.backends.scripted import ScriptedBackend
 from gamellm.llm.limits import Limits, LimitState, LocalLimiter
+from gamellm.llm.loopback import LoopbackServer, call_many
 
 SCHEMA = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
 
 
-class ConcurrencyServer:
-    """A loopback chat-completions server: answers {"a": 1} after `delay_s`, records the most
-    requests in flight at once; at most `bound` requests are answered."""
-
-    def __init__(self, delay_s: float = 0.05, bound: int = 500) -> None:
-        self.in_flight = self.max_in_flight = self.requests = 0
-        self.lock = threading.Lock()
-        outer = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args):
-                pass
-
-            def do_POST(self):
-                self.rfile.read(int(self.headers.get("Content-Length", 0)))
-                with outer.lock:
-                    outer.requests += 1
-                    over = outer.requests > bound
-                    outer.in_flight += 1
-                    outer.max_in_flight = max(outer.max_in_flight, outer.in_flight)
-                try:
-                    time.sleep(delay_s)
-                    body = {
-                        "id": "x",
-                        "object": "chat.completion",
-                        "created": 0,
-                        "model": "m",
-                        "choices": [
-                            {
-                                "index": 0,
-                                "finish_reason": "stop",
-                                "message": {"role": "assistant", "content": '{"a": 1}'},
-                            }
-                        ],
-                        "usage": {"prompt_tokens": 1, "completion_tokens": 1},
-                    }
-                    data = json.dumps(body if not over else {"error": "bound"}).encode()
-                    self.send_response(200 if not over else 503)
-                    self.send_header("Content-Type", "application/json")
-                    self.send_header("Content-Length", str(len(data)))
-                    self.end_headers()
-                    self.wfile.write(data)
-                finally:
-                    with outer.lock:
-                        outer.in_flight -= 1
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-        self.httpd.daemon_threads = True
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
-        threading.Thread(target=self.httpd.serve_forever, daemon=True).start()
-
-    def close(self):
-        self.httpd.shutdown()
-        self.httpd.server_close()
-
-
 @pytest.fixture
 def server():
-    srv = ConcurrencyServer()
-    yield srv
-    srv.close()
-
-
-def hammer(url: str, limiter, threads: int = 8, calls: int = 3) -> int:
-    client = make_client(f"openai:m@{url}", cache=False, timeout=20, max_attempts=2)
-    client.limiter = limiter
-    done = []
-
-    def work(k):
-        for i in range(calls):
-            done.append(client.complete([{"role": "user", "content": f"{k} {i}"}], schema=SCHEMA))
-
-    pool = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
-    for t in pool:
-        t.start()
-    for t in pool:
-        t.join(timeout=60)
-    return len(done)
+    with LoopbackServer() as srv:
+        yield srv
 
 
 def test_limit_state_counts_slots_a_window_and_a_budget():
@@ -141,12 +65,12 @@ def test_limits_are_validated():
 
 
 def test_the_local_limiter_bounds_concurrent_calls_to_a_server(server):
-    assert hammer(server.url, None) == 24
+    assert call_many(server.url, None, threads=8, calls=3) == 24
     unlimited = server.max_in_flight
     assert unlimited > 2  # without a limiter the threads overlap: the check below can fail
     server.max_in_flight = 0
     limiter = LocalLimiter("m", Limits(concurrency=2))
-    assert hammer(server.url, limiter) == 24
+    assert call_many(server.url, limiter, threads=8, calls=3) == 24
     assert server.max_in_flight == 2
     assert limiter.snapshot() == {"spent": 24, "in_flight": 0, "max_in_flight": 2}
 

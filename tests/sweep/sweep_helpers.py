@@ -1,6 +1,5 @@
 """Helpers of the sweep tests, importable by worker processes (Ray workers find this folder on
-PYTHONPATH): a loopback OpenAI-compatible server that answers any schema and records how many
-requests it serves at once, a task whose worker dies once mid-episode, and record comparisons.
+PYTHONPATH): a task whose worker dies once mid-episode, and record comparisons.
 """
 
 from __future__ import annotations
@@ -8,119 +7,14 @@ from __future__ import annotations
 import json
 import os
 import signal
-import threading
-import time
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
-from gamellm.llm.backends.null import NullBackend
-from gamellm.llm.types import SamplingParams
 from gamellm.tasks.poacher.task import PoacherTask
 
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parents[1] / "src"
 KILL_DIR = "GAMELLM_TEST_KILL_DIR"
-
-
-class SchemaServer:
-    """Answers every chat completion with a schema-valid `null:first` answer after `delay_s`;
-    records the most requests it ever served at once. Loopback only; `max_requests` bounds it
-    (later requests get HTTP 503)."""
-
-    def __init__(self, delay_s: float = 0.05, max_requests: int = 2000, port: int = 0) -> None:
-        self.delay_s = delay_s
-        self.max_requests = max_requests
-        self.requests = 0
-        self.in_flight = 0
-        self.max_in_flight = 0
-        self._lock = threading.Lock()
-        self._null = NullBackend("first")
-        outer = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, *args: Any) -> None:
-                pass
-
-            def do_POST(self) -> None:
-                length = int(self.headers.get("Content-Length", 0))
-                body = json.loads(self.rfile.read(length) or b"{}")
-                with outer._lock:
-                    outer.requests += 1
-                    over = outer.requests > outer.max_requests
-                    outer.in_flight += 1
-                    outer.max_in_flight = max(outer.max_in_flight, outer.in_flight)
-                try:
-                    if over:
-                        self._send(503, {"error": {"message": "request bound reached"}})
-                        return
-                    time.sleep(outer.delay_s)
-                    self._send(200, outer.completion(body))
-                finally:
-                    with outer._lock:
-                        outer.in_flight -= 1
-
-            def _send(self, status: int, payload: dict) -> None:
-                data = json.dumps(payload).encode()
-                self.send_response(status)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", port), Handler)
-        self.httpd.daemon_threads = True
-        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
-        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
-
-    def completion(self, body: dict) -> dict:
-        schema = (body.get("response_format") or {}).get("json_schema", {}).get("schema")
-        reply = self._null.generate(body.get("messages") or [], schema, SamplingParams())
-        return {
-            "id": "chatcmpl-1",
-            "object": "chat.completion",
-            "created": 0,
-            "model": body.get("model", "m"),
-            "choices": [
-                {
-                    "index": 0,
-                    "message": {"role": "assistant", "content": reply.text},
-                    "finish_reason": "stop",
-                }
-            ],
-            "usage": {"prompt_tokens": 5, "completion_tokens": 3, "total_tokens": 8},
-        }
-
-    def __enter__(self) -> SchemaServer:
-        self.thread.start()
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.httpd.shutdown()
-        self.httpd.server_close()
-
-
-def call_many(url: str, limiter: Any, threads: int, calls: int) -> int:
-    """`threads` threads, each making `calls` structured calls through one client; how many
-    answers came back. Runs in a worker process too (a Ray task of the limiter test)."""
-    from gamellm.llm import make_client
-
-    client = make_client(f"openai:fake@{url}", cache=False, timeout=20, max_attempts=2)
-    client.limiter = limiter
-    schema = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
-    answers = []
-
-    def work(k: int) -> None:
-        for i in range(calls):
-            messages = [{"role": "user", "content": f"caller {os.getpid()} {k} {i}"}]
-            answers.append(client.complete(messages, schema=schema).data)
-
-    pool = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
-    for thread in pool:
-        thread.start()
-    for thread in pool:
-        thread.join(timeout=120)
-    return len(answers)
 
 
 class KillOncePoacher(PoacherTask):

@@ -375,8 +375,7 @@ def test_ray_without_the_extra_exits_2_naming_it(tmp_path, capsys, monkeypatch):
 def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
     tmp_path, capsys, monkeypatch
 ):
-    from sweep_helpers import SchemaServer
-
+    from gamellm.llm.loopback import LoopbackServer
     from gamellm.llm.serve import free_port
 
     monkeypatch.setenv("GAMELLM_LLM_MAX_ATTEMPTS", "1")
@@ -395,7 +394,7 @@ def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
     kept = out / "cells/poacher--direct-llm--down--seed-11/episodes.jsonl"
     assert not kept.exists() or '"direct-llm"' not in kept.read_text()  # nothing scored
     # the server is back: a resume runs the failed cell again rather than keep it as a result
-    with SchemaServer(delay_s=0.0, port=port):
+    with LoopbackServer(delay_s=0.0, port=port):
         code, result, err = sweep(capsys, str(path), "--out", str(out), "--resume", "--json")
     assert code == 0, err
     cells = {c["id"]: c for c in result["cells"]}

@@ -17,9 +17,7 @@ import pytest
 import yaml
 from sweep_helpers import (
     KILL_ONCE_PATH,
-    SchemaServer,
     ask_and_report,
-    call_many,
     episode_lines,
     history_without_timing,
     summary_rows,
@@ -31,6 +29,7 @@ from test_local import SMALL
 from gamellm.cli import main
 from gamellm.harness.registry import register_path
 from gamellm.llm.limits import Limits
+from gamellm.llm.loopback import LoopbackServer, call_many
 from gamellm.sweep.procs import RUNTIME_FILE
 
 pytestmark = pytest.mark.slow
@@ -132,7 +131,7 @@ def test_the_concurrency_limit_holds_across_the_cluster(ray_runtime):
     from gamellm.sweep.ray_engine import LimiterActor, RayLimiter
 
     remote = ray.remote(num_cpus=0.25)(call_many)
-    with SchemaServer(delay_s=0.05, max_requests=200) as server:
+    with LoopbackServer(delay_s=0.05, max_requests=200) as server:
         # four tasks in several worker processes, three threads each, no limiter
         assert sum(ray.get([remote.remote(server.url, None, 3, 4) for _ in range(4)])) == 48
         assert server.max_in_flight > 2  # they do overlap: the check below can fail
@@ -147,7 +146,7 @@ def test_the_concurrency_limit_holds_across_the_cluster(ray_runtime):
 
 
 def test_a_sweep_keeps_an_api_models_limit_across_its_ray_workers(ray_runtime, tmp_path, capsys):
-    with SchemaServer(delay_s=0.05, max_requests=1500) as server:
+    with LoopbackServer(delay_s=0.05, max_requests=1500) as server:
         data = {
             "seed": 70,
             "models": {"api": {"spec": f"openai:fake@{server.url}", "cache": False}},
