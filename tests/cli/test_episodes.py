@@ -153,7 +153,11 @@ def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_fi
 
 def test_flags_that_do_not_apply_are_refused_before_anything_runs():
     done = cli("poacher", "--planner", "direct-llm", "--scores", "per-player", "--episodes", "1")
-    assert done.returncode == 2 and "--scores: only game-llm" in done.stderr
+    assert done.returncode == 2 and "--scores: only game-llm designs a game" in done.stderr
+    done = cli("transport", "--planner", "direct-llm", "--prune", "3", "--generated", "1")
+    assert done.returncode == 2 and "--prune: only game-llm" in done.stderr, done.stderr
+    done = cli("poacher", "--planner", "heuristic", "--prune", "3", "--episodes", "1")
+    assert done.returncode == 2 and "heuristic would ignore it" in done.stderr
     done = cli("transport", "--planner", "heuristic", "--generated", "2", "--episodes", "5")
     assert done.returncode == 2
     assert "--episodes 5 with --generated 2" in done.stderr and "Traceback" not in done.stderr

@@ -72,6 +72,17 @@ def test_lists_expand_to_their_product_and_axes_apply_to_llm_planners_only():
     assert cell.label() == "game-llm (scoring=expected)"
 
 
+def test_game_axes_multiply_game_llm_cells_only():
+    data = spec_of(**{"grid.tasks": ["poacher"], "grid.models": ["first"], "tasks.transport": None})
+    data["grid"]["planners"] = ["direct-llm", "game-llm"]
+    data["grid"].update(prune=[0, 4], concept=["team", "nash"], scoring=["greedy"])
+    cells = ids(data)
+    direct = [c for c in cells if "--direct-llm--" in c]
+    game = [c for c in cells if "--game-llm--" in c]
+    assert direct == ["poacher--direct-llm--first--seed-7"]  # reads neither prune nor concept
+    assert len(game) == 4 and "poacher--game-llm--first--concept-nash--prune-4--seed-7" in game
+
+
 def test_exclusions_remove_matching_cells_only():
     data = spec_of(
         exclude=[

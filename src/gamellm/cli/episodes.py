@@ -24,7 +24,7 @@ from gamellm.games import concept_names
 from gamellm.harness import Task, print_table, run_experiment
 from gamellm.harness.paired import paired_rows
 from gamellm.llm import resolve_spec
-from gamellm.planners import OPTION_ORDERS, DesignOptions
+from gamellm.planners import GAME_DESIGNERS, OPTION_ORDERS, DesignOptions
 from gamellm.runfolder import make_folder
 
 
@@ -173,8 +173,12 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     )
     if design.hints and task.hints() is None:
         raise InputError(f"--hints: {task.name} has no strategy hints")
-    if design.scores != task.default_design.scores and "game-llm" not in planners:
-        raise InputError(f"--scores: only game-llm has the model score a table, not {args.planner}")
+    if not GAME_DESIGNERS.intersection(planners):
+        for field in ("scores", "prune"):  # `concept` is also read by game-solving baselines
+            if getattr(design, field) != getattr(task.default_design, field):
+                raise InputError(
+                    f"--{field}: only game-llm designs a game, so {args.planner} would ignore it"
+                )
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)
     client = None

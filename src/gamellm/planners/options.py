@@ -9,6 +9,11 @@ from gamellm.errors import InputError
 from gamellm.games import concept_names
 
 OPTION_ORDERS = ("shuffled", "fixed")
+#: the design fields that, of the LLM planners, only game-llm reads (direct-llm ignores them;
+#: a task's own game-solving planners, such as Stop-the-Poacher's rollouts, read `concept`)
+GAME_DESIGN_FIELDS = ("concept", "scores", "prune")
+#: the planners that design a game from the model's scores
+GAME_DESIGNERS = frozenset({"game-llm"})
 
 
 @dataclass(frozen=True)

@@ -3,10 +3,11 @@
 A cell is one run folder — exactly what one `gamellm <task> --planner P ...` or `gamellm tune
 ...` command writes. Design axes and models apply to LLM planners only (a run of a planner with
 no model records neither), so a non-LLM planner gets one cell per task and seed, shared by every
-model's panel of the final table. A planner that a task does not have is skipped for that task
-(`not_applicable`). A cell's id names it after its values, those that differ from the task's
-defaults only, so adding a value to an axis keeps the ids (and folders) of the cells already
-there; `params` is the cell's fingerprint (a resume must find it unchanged).
+model's panel of the final table; the game axes (concept, scores, prune) apply to game-llm only,
+so direct-llm gets one cell for all their values. A planner that a task does not have is
+skipped for that task (`not_applicable`). A cell's id names it after its values, those that
+differ from the task's defaults only, so adding a value to an axis keeps the ids (and folders)
+of the cells already there; `params` is the cell's fingerprint (a resume must find it unchanged).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 from gamellm.errors import InputError
 from gamellm.games import concept_names
 from gamellm.harness.task import Task
-from gamellm.planners import DesignOptions
+from gamellm.planners import GAME_DESIGN_FIELDS, GAME_DESIGNERS, DesignOptions
 from gamellm.sweep.schema import DESIGN_AXES
 from gamellm.sweep.spec import SweepSpec
 
@@ -113,7 +114,8 @@ def _episode_points(spec: SweepSpec) -> Iterator[tuple[Task, bool, dict[str, Any
     """(task, uses_llm, point) per combination; point None: the task has no such planner. A
     non-LLM planner gives one point per task (models and design axes do not apply)."""
     grid = spec.grid
-    design_axes = [axis for axis in DESIGN_AXES if axis in grid]
+    all_axes = [axis for axis in DESIGN_AXES if axis in grid]
+    direct_axes = [axis for axis in all_axes if axis not in GAME_DESIGN_FIELDS]
     for task_name in grid.get("tasks", ()):
         task = spec.task(task_name)
         for planner in grid["planners"]:
@@ -123,6 +125,8 @@ def _episode_points(spec: SweepSpec) -> Iterator[tuple[Task, bool, dict[str, Any
             if planner not in task.llm_planners:
                 yield task, False, {"tasks": task_name, "planners": planner}
                 continue
+            # a planner that designs no game reads no game axis: one cell for all its values
+            design_axes = all_axes if planner in GAME_DESIGNERS else direct_axes
             for combo in itertools.product(*(grid[a] for a in design_axes)):
                 for model in grid["models"]:
                     point = {"tasks": task_name, "planners": planner, "models": model}
