@@ -212,14 +212,11 @@ def transport_block() -> str:
         f"TR, {gen_count} generated houses",
         "vs heuristic, paired TR difference (both)",
     ]
-    layouts_pairs = [
-        x for x in lines if kind(x) == "transport-paired" and x.get("split") == "layouts"
-    ]
     versus_direct = _game_vs_direct(
-        layouts_pairs,
+        list(both.values()),
         lambda x: (
-            f"TR difference {x['mean_difference']:+.3f} {ci_num(x['ci95'], True)} on the "
-            f"{x['episodes']} layouts"
+            f"TR difference {x['mean_difference']:+.3f} {ci_num(x['ci95'], True)} over "
+            f"{x['episodes']} paired episodes (layouts and houses)"
         ),
     )
     return (
