@@ -3,27 +3,26 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-GAMELLM = str(Path(sys.executable).parent / "gamellm")
+from cli_run import CliResult, run_cli
+
 LAYOUT = {"run.json", "episodes.jsonl", "summary.json", "transcript.jsonl", "decisions.jsonl"}
 
 
-def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
-    environ = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
-    environ.update(MPLBACKEND="Agg", **env)
-    return subprocess.run(
-        [GAMELLM, *args], capture_output=True, text=True, timeout=300, env=environ
-    )
+@pytest.fixture
+def cli(capfd):
+    """`gamellm ARGS` in-process, with $GAMELLM_MODEL unset unless given."""
+
+    def run(*args: str, **env: str) -> CliResult:
+        return run_cli(args, capfd, env={"GAMELLM_MODEL": None, "MPLBACKEND": "Agg", **env})
+
+    return run
 
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
-def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task, tmp_path):
+def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task, tmp_path, cli):
     out = tmp_path / task
     done = cli(
         task,
@@ -50,7 +49,7 @@ def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task
 
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
-def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path):
+def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path, cli):
     out = str(tmp_path / "run")
     args = (task, "--planner", "direct-llm", "--episodes", "1", "--out", out)
     first = cli(*args, GAMELLM_MODEL="scripted")
@@ -72,13 +71,13 @@ def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path):
         (["--concept", "zero-sum"], "a team table gives both agents the same score"),
     ],
 )
-def test_design_flags_reject_mistakes_with_one_line(args, message):
+def test_design_flags_reject_mistakes_with_one_line(args, message, cli):
     done = cli("poacher", "--planner", "game-llm", "--episodes", "1", *args)
     assert done.returncode == 2, done.stderr
     assert message in done.stderr and "Traceback" not in done.stderr
 
 
-def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path):
+def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path, cli):
     out = tmp_path / "run"
     done = cli(
         "transport",
@@ -122,7 +121,7 @@ def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path):
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
 def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_finished(
-    task, tmp_path
+    task, tmp_path, cli
 ):
     from gamellm.llm.serve import free_port
 
@@ -151,7 +150,7 @@ def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_fi
     assert {r["planner"] for r in records} & {"direct-llm", "game-llm"} == set()
 
 
-def test_flags_that_do_not_apply_are_refused_before_anything_runs():
+def test_flags_that_do_not_apply_are_refused_before_anything_runs(cli):
     done = cli("poacher", "--planner", "direct-llm", "--scores", "per-player", "--episodes", "1")
     assert done.returncode == 2 and "--scores: only game-llm designs a game" in done.stderr
     done = cli("transport", "--planner", "direct-llm", "--prune", "3", "--generated", "1")
