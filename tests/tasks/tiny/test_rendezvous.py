@@ -3,31 +3,30 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+from cli_run import CliResult, run_cli
 from gamellm.harness import run_experiment
 
 HERE = Path(__file__).resolve().parent
-GAMELLM = str(Path(sys.executable).parent / "gamellm")
 sys.path.insert(0, str(HERE))
 
 from rendezvous_task import TASK, RendezvousEnv, RendezvousOptions  # noqa: E402
 
 
-def cli(*args: str, **env: str) -> subprocess.CompletedProcess:
-    environ = dict(
-        os.environ,
-        MPLBACKEND="Agg",
-        PYTHONPATH=str(HERE),
-        GAMELLM_TASKS="rendezvous=rendezvous_task:TASK",
-        **env,
-    )
-    return subprocess.run(
-        [GAMELLM, *args], capture_output=True, text=True, timeout=120, env=environ
-    )
+@pytest.fixture
+def cli(capfd):
+    """`gamellm ARGS` in-process, the task named in $GAMELLM_TASKS (importable: HERE is on
+    sys.path, which worker processes inherit)."""
+
+    def run(*args: str, **env: str) -> CliResult:
+        tasks = "rendezvous=rendezvous_task:TASK"
+        return run_cli(args, capfd, env={"MPLBACKEND": "Agg", "GAMELLM_TASKS": tasks, **env})
+
+    return run
 
 
 def test_the_tiny_task_runs_through_the_harness(tmp_path):
@@ -47,7 +46,7 @@ def test_the_tiny_task_runs_through_the_harness(tmp_path):
     assert len(lines) == 24 and {json.loads(x)["planner"] for x in lines} == {"random", "greedy"}
 
 
-def test_the_tiny_task_is_a_command_of_the_real_cli(tmp_path):
+def test_the_tiny_task_is_a_command_of_the_real_cli(tmp_path, cli):
     done = cli(
         "rendezvous",
         "--planner",
