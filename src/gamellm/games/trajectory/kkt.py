@@ -178,10 +178,12 @@ class KKTPattern:
     # ------------------------------------------------------------------------------ Jacobian
     def linear_shift(self, ev: Evaluation, step: FloatArray, rho: float) -> FloatArray:
         """λ + ρκ(c + ∇cᵀ·step): the shifted constraints predicted by linearisation."""
-        parts = []
-        for fam, (_, grad, _) in zip(self.families, ev.cons, strict=True):
-            parts.append((grad * step[fam.deps]).sum(axis=1))
-        return ev.shifted + rho * np.concatenate(parts)
+        parts: list[FloatArray] = [
+            np.sum(grad * step[fam.deps], axis=1)
+            for fam, (_, grad, _) in zip(self.families, ev.cons, strict=True)
+        ]
+        predicted: FloatArray = np.concatenate(parts)
+        return ev.shifted + rho * predicted
 
     def penalty_force(self, ev: Evaluation, weights: FloatArray) -> FloatArray:
         """Σ_j weights_j κ∇c_j scattered into the unknown vector."""
