@@ -4,13 +4,12 @@ in the planners' design options; and the errors a broken plug-in gives."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from cli_run import CliResult, run_cli
 from gamellm.errors import InputError
 from gamellm.games import Concept, NormalFormGame, concept_names, methods, solve
 from gamellm.games.equilibria import concepts
@@ -91,13 +90,18 @@ def test_discovery_skips_a_broken_entry_and_says_why(
     assert "RuntimeError: broken plug-in" in problems[2]
 
 
-def gamellm(*args: str, **env: str) -> subprocess.CompletedProcess[str]:
-    environ = {**os.environ, "PYTHONPATH": str(HERE), **env}
-    command = [sys.executable, "-m", "gamellm", *args]
-    return subprocess.run(command, capture_output=True, text=True, timeout=120, env=environ)
+@pytest.fixture
+def gamellm(capsys: pytest.CaptureFixture[str]):
+    """`gamellm ARGS` in-process; concept discovery starts afresh each run (HERE, where the
+    plug-in lives, is on sys.path)."""
+
+    def run(*args: str, **env: str) -> CliResult:
+        return run_cli(args, capsys, env=env)
+
+    return run
 
 
-def test_the_cli_solves_with_a_concept_named_in_the_environment(tmp_path: Path):
+def test_the_cli_solves_with_a_concept_named_in_the_environment(tmp_path: Path, gamellm):
     path = tmp_path / "game.json"
     path.write_text(json.dumps(GAME.to_dict()))
     env = {"GAMELLM_CONCEPTS": "egalitarian_concept:EGALITARIAN"}
