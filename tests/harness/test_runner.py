@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from cli_run import CliResult, run_cli
 from gamellm.harness import run_experiment
 from gamellm.harness.statistics import wilson_interval
 from gamellm.llm import make_client
@@ -32,10 +33,21 @@ KEYS = [
 ]
 
 
-def cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+@pytest.fixture
+def cli(capfd):
+    """`gamellm poacher ARGS` in-process."""
+
+    def run(*args: str) -> CliResult:
+        return run_cli(["poacher", *args], capfd, env={"MPLBACKEND": "Agg"})
+
+    return run
+
+
+def poacher_process(*args: str) -> subprocess.CompletedProcess:
+    """`gamellm poacher ARGS` as a process of its own (the kill-and-resume test's runs)."""
     env = dict(os.environ, MPLBACKEND="Agg")
     return subprocess.run(
-        [*GAMELLM, "poacher", *args], capture_output=True, text=True, timeout=timeout, env=env
+        [*GAMELLM, "poacher", *args], capture_output=True, text=True, timeout=300, env=env
     )
 
 
@@ -71,7 +83,7 @@ def test_seeds_and_results_do_not_depend_on_workers():
     assert [s.to_json() for s in one.summaries] == [s.to_json() for s in two.summaries]
 
 
-def test_json_output_is_one_object_with_the_contract_keys():
+def test_json_output_is_one_object_with_the_contract_keys(cli):
     done = cli("--planner", "heuristic", "--episodes", "4", "--seed", "3", "--json")
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
@@ -81,7 +93,7 @@ def test_json_output_is_one_object_with_the_contract_keys():
     assert "SUCCESS RATE" in done.stderr and "Heuristic" in done.stderr
 
 
-def test_all_planners_same_seeds_and_errors_are_counted():
+def test_all_planners_same_seeds_and_errors_are_counted(cli):
     # The scripted model has no replies: every LLM decision fails -> outcome "error", counted.
     done = cli("--planner", "all", "--episodes", "2", "--model", "scripted", "--json")
     assert done.returncode == 0, done.stderr
@@ -114,7 +126,7 @@ def test_a_decision_that_never_validates_ends_the_episode_as_error(tmp_path):
     assert saved["summaries"][0]["errors"] == 3
 
 
-def test_existing_run_needs_resume_and_resume_needs_same_arguments(tmp_path):
+def test_existing_run_needs_resume_and_resume_needs_same_arguments(tmp_path, cli):
     out = str(tmp_path / "run")
     assert cli("--planner", "random", "--episodes", "3", "--out", out).returncode == 0
     again = cli("--planner", "random", "--episodes", "3", "--out", out)
@@ -171,6 +183,7 @@ def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
     n = 10
     args = ["--planner", "game-rollout", "--episodes", str(n), "--samples", "4", "--out", str(out)]
     env = dict(os.environ, MPLBACKEND="Agg")
+    # a process of its own: the test kills it (the resume is one too, as in sweep/test_kill.py)
     proc = subprocess.Popen(
         [*GAMELLM, "poacher", *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env
     )
@@ -190,7 +203,7 @@ def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
     # a kill during a write leaves half a line: the resume must drop it, not choke on it
     with episodes.open("a") as fh:
         fh.write('{"planner": "game-rollout", "episo')
-    done = cli(*args, "--resume", "--json")
+    done = poacher_process(*args, "--resume", "--json")
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in episodes.read_text().splitlines()]
     assert sorted(r["episode"] for r in records) == list(range(n))
@@ -205,7 +218,7 @@ def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
     )
 
 
-def test_plots_are_written_per_episode(tmp_path):
+def test_plots_are_written_per_episode(tmp_path, cli):
     out = tmp_path / "run"
     done = cli("--planner", "heuristic", "--episodes", "2", "--out", str(out), "--plot")
     assert done.returncode == 0, done.stderr
@@ -214,7 +227,7 @@ def test_plots_are_written_per_episode(tmp_path):
     assert plots[0].stat().st_size > 5000
 
 
-def test_bad_flags_are_one_line_errors(tmp_path):
+def test_bad_flags_are_one_line_errors(tmp_path, cli):
     done = cli("--planner", "heuristic", "--plot")
     assert done.returncode == 2 and "--plot needs --out" in done.stderr
     done = cli("--planner", "nope")
@@ -226,13 +239,8 @@ def test_bad_flags_are_one_line_errors(tmp_path):
     assert done.returncode == 2 and "Traceback" not in done.stderr
 
 
-def test_malformed_task_entries_in_the_environment_are_named_not_dropped():
-    done = subprocess.run(
-        [*GAMELLM, "--version"],
-        capture_output=True,
-        text=True,
-        env={**os.environ, "GAMELLM_TASKS": "poacher-copy, =x"},
-    )
+def test_malformed_task_entries_in_the_environment_are_named_not_dropped(capfd):
+    done = run_cli(["--version"], capfd, env={"GAMELLM_TASKS": "poacher-copy, =x"})
     assert done.returncode == 0
     assert "'poacher-copy' is not name=module:attribute; skipped" in done.stderr
     assert "'=x' is not name=module:attribute" in done.stderr
