@@ -85,13 +85,25 @@ def ask_and_report(handle: Any, item: int) -> tuple[int, int]:
     return os.getpid(), worker.BUILT[handle.spec]
 
 
+def worker_env_changes(**extra: str) -> dict[str, str | None]:
+    """What `worker_env` changes in this environment (None: removed); `run_cli(env=...)` takes
+    it for an in-process `gamellm` run (tests/cli_run.py)."""
+    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
+    changes: dict[str, str | None] = {"GAMELLM_MODEL": None}
+    changes.update(
+        PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
+    )
+    changes.update(extra)
+    return changes
+
+
 def worker_env(**extra: str) -> dict[str, str]:
     """The environment of a `gamellm` subprocess or a Ray worker: these sources first, the
     helpers importable, the test tasks known."""
-    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
-    env = {k: v for k, v in os.environ.items() if k != "GAMELLM_MODEL"}
-    env.update(
-        PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
-    )
-    env.update(extra)
+    env = dict(os.environ)
+    for name, value in worker_env_changes(**extra).items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
     return env

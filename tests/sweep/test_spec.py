@@ -4,19 +4,17 @@ one-line errors naming the key, the JSON Schema, and the dry run."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import jsonschema
 import pytest
 import yaml
-from sweep_helpers import worker_env
+from sweep_helpers import worker_env_changes
 
+from cli_run import run_cli
 from gamellm.errors import InputError
 from gamellm.sweep import SCHEMA, expand, load_sweep, parse_sweep
 
-GAMELLM = str(Path(sys.executable).parent / "gamellm")
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sweep_small.yaml"
 
 BASE = {
@@ -228,7 +226,7 @@ def test_the_registry_serves_the_schema_the_loader_checks():
     assert published["title"] and published["description"]
 
 
-def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path):
+def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path, capfd):
     path = tmp_path / "sweep.yaml"
     data = spec_of(
         **{
@@ -246,12 +244,10 @@ def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path):
     data.pop("tasks")
     data["tasks"] = {"poacher": {"episodes": 3}}
     path.write_text(yaml.safe_dump(data))
-    done = subprocess.run(
-        [GAMELLM, "sweep", str(path), "--dry-run", "--json", "--out", str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=worker_env(),
+    done = run_cli(
+        ["sweep", str(path), "--dry-run", "--json", "--out", str(tmp_path / "out")],
+        capfd,
+        env=worker_env_changes(),
         cwd=tmp_path,
     )
     assert done.returncode == 0, done.stderr
@@ -281,18 +277,16 @@ def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path):
+def test_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path, capfd):
     path = tmp_path / "sweep.yaml"
     path.write_text(
         yaml.safe_dump(spec_of(**{"grid.planners": ["random", "heuristic", "gme-llm"]}))
     )
     for extra in ([], ["--dry-run"]):
-        done = subprocess.run(
-            [GAMELLM, "sweep", str(path), *extra, "--out", str(tmp_path / "o")],
-            capture_output=True,
-            text=True,
-            timeout=120,
-            env=worker_env(),
+        done = run_cli(
+            ["sweep", str(path), *extra, "--out", str(tmp_path / "o")],
+            capfd,
+            env=worker_env_changes(),
         )
         assert done.returncode == 2
         assert done.stderr.strip().splitlines() == [
