@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+import cli_run
 from gamellm.cli import main
 from gamellm.games import pygambit_available
 
@@ -168,15 +169,15 @@ def test_three_player_nash_with_gambit(capsys):
     assert all(eq["max_regret"] <= 1e-6 for eq in data["equilibria"])
 
 
-def test_help_lists_methods():
-    result = subprocess.run(
-        [str(GAMELLM), "solve", "--help"], capture_output=True, text=True, check=True
-    )
+def test_help_lists_methods(capsys):
+    result = cli_run.run_cli(["solve", "--help"], capsys)
+    assert result.returncode == 0
     assert "lemke-howson" in result.stdout and "support-enumeration" in result.stdout
 
 
 def test_console_script_end_to_end():
     """The installed `gamellm` command, as the README's first command runs it."""
+    # a subprocess on purpose: this is the suite's test of the console script itself
     result = subprocess.run(
         [str(GAMELLM), "solve", str(EXAMPLES / "prisoners_dilemma.json"), "--json"],
         capture_output=True,
