@@ -4,17 +4,14 @@ serving it over HTTP to the openai backend, and the `gamellm llm check` command.
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import jsonschema
 import pytest
 
+from cli_run import run_cli
 from gamellm.llm import make_client
 
 pytestmark = pytest.mark.slow
@@ -141,16 +138,9 @@ def test_openai_backend_reads_value_probabilities_from_the_servers_logprobs(
     assert sum(dist.values()) == pytest.approx(1.0) and resp.data["pick"] in dist
 
 
-def test_cli_llm_check_with_the_embedded_model(tmp_path):
-    env = {**os.environ, "GAMELLM_CACHE_DIR": str(tmp_path)}
-    env.pop("GAMELLM_MODEL", None)
-    done = subprocess.run(
-        [str(Path(sys.executable).with_name("gamellm")), "llm", "check", "--json"],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+def test_cli_llm_check_with_the_embedded_model(tmp_path, capfd):
+    env = {"GAMELLM_CACHE_DIR": str(tmp_path), "GAMELLM_MODEL": None}
+    done = run_cli(["llm", "check", "--json"], capfd, env=env)
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout)
     assert out["ok"] and out["schema_valid"] and out["error"] is None
