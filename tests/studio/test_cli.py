@@ -19,6 +19,7 @@ from gamellm.cli import main
 
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
 def test_the_command_serves_and_stops_cleanly_on_ctrl_c(tmp_path, stop):
+    # a process of its own: the test signals it, and the server's signal handlers live in it
     env = dict(os.environ, MPLBACKEND="Agg")
     src = Path(__file__).resolve().parents[2] / "src"
     env["PYTHONPATH"] = os.pathsep.join([str(src), env.get("PYTHONPATH", "")])
