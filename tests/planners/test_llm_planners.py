@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from gamellm.design import DecisionPrompt
-from gamellm.llm import make_client
+from gamellm.llm import LLMOutputError, make_client
 from gamellm.planners import DesignOptions, DirectLLMPlanner, GameLLMPlanner
 
 OPTIONS = {"R": [f"r{i}" for i in range(6)], "D": [f"d{i}" for i in range(6)]}
@@ -61,10 +63,8 @@ def test_the_decision_log_keeps_answers_cost_and_failures():
     planner = GameLLMPlanner(client, adapter, DesignOptions(option_order="fixed"))
     planner.reset(0)
     planner.act(None, OPTIONS)
-    try:
+    with pytest.raises(LLMOutputError):  # the second decision never validates
         planner.act(None, OPTIONS)
-    except Exception as exc:  # the second decision never validates
-        assert type(exc).__name__ == "LLMOutputError"
     first, second = planner.trace
     assert first["answers"] == [good] and first["llm"]["calls"] == 1 and "error" not in first
     assert second["chosen"] == {} and second["error"]["type"] == "LLMOutputError"

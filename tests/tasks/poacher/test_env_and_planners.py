@@ -235,12 +235,39 @@ def test_hidden_samples_are_consistent_with_what_was_perceived():
     assert not np.allclose(rhino[0], rhino[1])  # genuinely sampled
 
 
+def outcome_from_positions(env: PoacherEnv) -> str:
+    """The outcome the rules give for the final positions (paper §4.2.1): the Responder on the
+    Poacher intercepts, else on the Rhino secures, else the Poacher on the Rhino poaches; an
+    episode that reached max_ticks counts as poached."""
+    where = env.state()
+    cap = env.config.capture_radius
+    responder = where.team[0]
+    if np.linalg.norm(responder - where.poacher) <= cap:
+        return "intercepted"
+    if np.linalg.norm(responder - where.rhino) <= cap:
+        return "secured"
+    if np.linalg.norm(where.poacher - where.rhino) <= cap or env.tick_count >= CFG.max_ticks:
+        return "poached"
+    return "running"
+
+
 def test_rollout_planner_plays_a_legal_episode():
     env = PoacherEnv()
     planner = RolloutPlanner(samples=4)
-    steps = play(env, planner, 9)
-    assert steps and env.outcome in {"poached", "intercepted", "secured"}
-    assert len(planner.decision_seconds) == len(steps)
+    steps = play(env, planner, 9)  # env.step raises on an illegal action
+    assert steps and not env.agents
+    # the outcome is the one the final positions give, reached after the last decision
+    assert env.outcome == outcome_from_positions(env) != "running"
+    assert env.tick_count > steps[-1][0]
+    assert [tick for tick, *_ in steps] == sorted({tick for tick, *_ in steps})
+    assert len(planner.decision_seconds) == len(steps) == len(env.history)
+    # the harness's record of the same episode (same planner, samples and seed) agrees
+    record = play_episode(
+        TASK, PoacherOptions(rollout_samples=4), DesignOptions(), EpisodeJob("game-rollout", 0, 9)
+    )
+    assert record.outcome == env.outcome and record.decisions == len(steps)
+    assert record["ticks"] == env.tick_count
+    assert record["actions"] == [list(step) for step in steps]
 
 
 # ----------------------------------------------------------------------------- batched runner

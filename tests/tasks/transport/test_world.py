@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import heapq
 import math
 from dataclasses import replace
 
@@ -228,15 +229,50 @@ def test_generated_houses_are_seeded_and_follow_placement_rules():
         assert len(box_rooms) <= 2 and len(rec["containers"]) in (2, 5)
         kinds = ("Livingroom", "Kitchen") if rec["task"] == "food" else ("Livingroom", "Office")
         assert all(t["room"] in kinds for t in rec["targets"])
-        # the doors reach every room, and a walk to another room crosses at least one
+        # the doors reach every room, a walk to another room crosses at least one, and it is
+        # the shortest walk through the doors (found here by a separate Dijkstra search)
         lay = env.layout
         for a, room_a in enumerate(lay.rooms):
             for b, room_b in enumerate(lay.rooms):
                 frames = env.travel(room_a.centre, a, room_b.centre, b)
                 straight = DEFAULT_FRAMES.frames_per_metre * math.dist(room_a.centre, room_b.centre)
-                assert straight - 1e-6 <= frames < 10 * straight + 1000
+                shortest = door_walk(lay, room_a.centre, a, room_b.centre, b, DEFAULT_FRAMES)
+                assert math.isfinite(shortest), (seed, room_a.name, room_b.name)
+                assert frames == math.ceil(shortest - 1e-9)
+                assert straight - 1e-6 <= frames
                 if a != b:
                     assert frames >= straight + DEFAULT_FRAMES.door_frames - 1
+
+
+def door_walk(layout, start, room_a: int, end, room_b: int, frames: FramesModel) -> float:
+    """Frames of the shortest walk from `start` (room index `room_a`) to `end` (`room_b`):
+    straight inside one room; else straight legs start -> door -> ... -> door -> end, where
+    consecutive doors share a region, each door crossed costing `door_frames`. Dijkstra over
+    the doors, independent of `paths.Paths` (Floyd-Warshall between doors)."""
+    fpm, cross = frames.frames_per_metre, frames.door_frames
+    if room_a == room_b:
+        return fpm * math.dist(start, end)
+    doors = layout.doors
+    region_a, region_b = layout.rooms[room_a].region, layout.rooms[room_b].region
+    best = {
+        i: fpm * math.dist(start, d.pos) + cross for i, d in enumerate(doors) if region_a in d.areas
+    }
+    queue = [(cost, i) for i, cost in best.items()]
+    heapq.heapify(queue)
+    arrive = math.inf
+    while queue:
+        cost, i = heapq.heappop(queue)
+        if cost > best[i]:
+            continue
+        if region_b in doors[i].areas:
+            arrive = min(arrive, cost + fpm * math.dist(doors[i].pos, end))
+        for j, other in enumerate(doors):
+            if j != i and set(doors[i].areas) & set(other.areas):
+                step = cost + fpm * math.dist(doors[i].pos, other.pos) + cross
+                if step < best.get(j, math.inf):
+                    best[j] = step
+                    heapq.heappush(queue, (step, j))
+    return arrive
 
 
 def test_walks_go_through_doors_not_walls():
