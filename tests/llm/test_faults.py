@@ -101,8 +101,8 @@ class FaultServer:
             body = json.dumps(completion('{"a": 1}')).encode()
             self._send(handler, 200, body[:20], "application/json", length=len(body))
             handler.close_connection = True
-        elif kind == "slow":
-            time.sleep(behaviour[1])
+        elif kind == "held":  # answer only once the test sets the event (or after a minute)
+            behaviour[1].wait(60)
             self._send(
                 handler, 200, json.dumps(completion('{"a": 7}')).encode(), "application/json"
             )
@@ -221,12 +221,18 @@ def test_answer_cut_off_at_max_tokens_says_so(serve):
 
 
 def test_slow_server_times_out_with_bounded_attempts(serve):
-    server = serve(("slow", 1.0))
+    # The server withholds every answer until the test releases it (after the call), so the
+    # only way the call can end in an error is the client's own 0.2 s timeout: a client that
+    # ignored it would get the answer and the call would succeed. No wall-clock bound, which
+    # a busy machine could break.
+    release = threading.Event()
+    server = serve(("held", release))
     client = client_for(server, max_attempts=2, timeout=0.2)
-    started = time.monotonic()
-    with pytest.raises(LLMUnavailableError, match=r"no answer within 0\.2 s"):
-        client.complete(ASK, schema=SCHEMA)
-    assert time.monotonic() - started < 1.5
+    try:
+        with pytest.raises(LLMUnavailableError, match=r"no answer within 0\.2 s"):
+            client.complete(ASK, schema=SCHEMA)
+    finally:
+        release.set()
     assert len(server.requests) == 2
 
 

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import json
 import shutil
-import threading
-import time
 
 import pytest
 from studio_helpers import SCENARIO, ScriptedModels, studio_client, write_poacher_run
 
+import gamellm.studio.runs as runs_module
 from gamellm.cli import main
 from gamellm.harness import run_experiment
 from gamellm.llm import make_client
@@ -109,7 +108,7 @@ def test_a_tuning_run_shows_its_rounds(inspector):
     assert set(motion["players"]) == {"Red", "Green"}
 
 
-def test_a_run_still_being_written_is_followed(runs, poacher_run):
+def test_a_run_still_being_written_is_followed(runs, poacher_run, monkeypatch):
     """A run without summary.json is tallied from episodes.jsonl; /wait hears each new line."""
     live = runs / "live"
     live.mkdir()
@@ -124,18 +123,25 @@ def test_a_run_still_being_written_is_followed(runs, poacher_run):
         # the studio only reads: the torn line is skipped, not repaired
         assert (live / "episodes.jsonl").read_text().endswith('{"planner": "heuris')
 
-        def finish_an_episode():
-            time.sleep(0.5)
-            (live / "episodes.jsonl").write_text(lines[0] + "\n" + lines[1] + "\n")
+        # An episode finishes while /wait is waiting, just before its third look at the folder;
+        # it must answer at that look, not at the end of its 10 s (counted in looks, not in
+        # seconds, which a busy machine could stretch).
+        looks = []
+        real_stamp = runs_module.stamp
 
-        writer = threading.Thread(target=finish_an_episode)
-        writer.start()
-        started = time.monotonic()
+        def stamp(folder):
+            looks.append(folder)
+            if len(looks) == 3:
+                (live / "episodes.jsonl").write_text(lines[0] + "\n" + lines[1] + "\n")
+            return real_stamp(folder)
+
+        monkeypatch.setattr(runs_module, "stamp", stamp)
         answer = client.get(
             "/api/run/wait", params={"path": "live", "stamp": view["stamp"], "wait": 10}
         ).json()
-        writer.join()
-        assert answer["changed"] and time.monotonic() - started < 5
+        monkeypatch.setattr(runs_module, "stamp", real_stamp)
+        assert answer["changed"] and len(looks) == 3
+        assert answer["stamp"] == real_stamp(live) != view["stamp"]
         again = client.get("/api/run", params={"path": "live"}).json()
         assert sum(r["episodes"] for r in again["live"]) == 2
         same = client.get(
