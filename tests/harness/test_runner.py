@@ -16,8 +16,8 @@ from cli_run import CliResult, run_cli
 from gamellm.harness import run_experiment
 from gamellm.harness.statistics import wilson_interval
 from gamellm.llm import make_client
-from gamellm.tasks.poacher.options import PoacherOptions
 from gamellm.tasks.poacher.task import TASK, PoacherTask
+from held_model import HeldModel
 
 GAMELLM = [str(Path(sys.executable).parent / "gamellm")]
 KEYS = [
@@ -180,42 +180,62 @@ def test_interrupted_run_resumes_without_duplicates(tmp_path):
 @pytest.mark.slow
 def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
     out = tmp_path / "run"
-    n = 10
-    args = ["--planner", "game-rollout", "--episodes", str(n), "--samples", "4", "--out", str(out)]
-    env = dict(os.environ, MPLBACKEND="Agg")
-    # a process of its own: the test kills it (the resume is one too, as in sweep/test_kill.py)
-    proc = subprocess.Popen(
-        [*GAMELLM, "poacher", *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env
-    )
     episodes = out / "episodes.jsonl"
-    deadline = time.time() + 240
-    while time.time() < deadline:
-        if episodes.exists() and len(episodes.read_text().splitlines()) >= 3:
-            break
-        if proc.poll() is not None:
-            break
-        time.sleep(0.2)
-    assert proc.poll() is None, "the run finished before it could be killed"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    lines_before = episodes.read_text().splitlines()
-    assert 3 <= len(lines_before) < n
-    # a kill during a write leaves half a line: the resume must drop it, not choke on it
-    with episodes.open("a") as fh:
-        fh.write('{"planner": "game-rollout", "episo')
-    done = poacher_process(*args, "--resume", "--json")
-    assert done.returncode == 0, done.stderr
-    records = [json.loads(line) for line in episodes.read_text().splitlines()]
-    assert sorted(r["episode"] for r in records) == list(range(n))
-    assert sorted(r["seed"] for r in records) == list(range(n))
-    assert json.loads(done.stdout)["episodes"] == n
-    assert f"resumed: {len(lines_before)} episode(s)" in done.stderr
-    # the resumed run equals an uninterrupted one
-    fresh = run_poacher(["game-rollout"], episodes=n, options=PoacherOptions(rollout_samples=4))
+    n = 10
+
+    def finished() -> int:
+        return len(episodes.read_text().splitlines()) if episodes.exists() else 0
+
+    with HeldModel() as model:
+        spec = f"openai:held@{model.url}"
+        args = ["--planner", "game-llm", "--model", spec, "--no-cache"]
+        args += ["--episodes", str(n), "--out", str(out)]
+        # Once three episodes are written the model answers no more: the run cannot finish
+        # before it is killed, however fast the machine (every episode needs the model).
+        model.hold_when(lambda: finished() >= 3)
+        env = dict(os.environ, MPLBACKEND="Agg")
+        # a process of its own: the test kills it (the resume is one too, as in sweep/test_kill.py)
+        proc = subprocess.Popen(
+            [*GAMELLM, "poacher", *args],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+        deadline = time.time() + 240
+        while time.time() < deadline and proc.poll() is None and not model.holding.is_set():
+            time.sleep(0.05)
+        assert model.holding.is_set(), f"the run never reached episode 4 (exit {proc.poll()})"
+        assert proc.poll() is None
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        model.release()
+        lines_before = episodes.read_text().splitlines()
+        assert 3 <= len(lines_before) < n
+        # a kill during a write leaves half a line: the resume must drop it, not choke on it
+        with episodes.open("a") as fh:
+            fh.write('{"planner": "game-llm", "episo')
+        done = poacher_process(*args, "--resume", "--json")
+        assert done.returncode == 0, done.stderr
+        records = [json.loads(line) for line in episodes.read_text().splitlines()]
+        assert sorted(r["episode"] for r in records) == list(range(n))
+        assert sorted(r["seed"] for r in records) == list(range(n))
+        assert json.loads(done.stdout)["episodes"] == n
+        assert f"resumed: {len(lines_before)} episode(s)" in done.stderr
+        # the resumed run equals an uninterrupted one
+        client = make_client(spec, cache=False)
+        fresh = run_poacher(["game-llm"], episodes=n, client=client, model_spec=spec)
     by_episode = {r["episode"]: r for r in records}
-    assert without_timing([by_episode[i] for i in range(n)]) == without_timing(
-        fresh.records["game-rollout"]
+    assert without_llm_timing([by_episode[i] for i in range(n)]) == without_llm_timing(
+        fresh.records["game-llm"]
     )
+
+
+def without_llm_timing(records):
+    """`without_timing`, and the seconds spent waiting for the model left out too."""
+    out = without_timing(records)
+    for data in out:
+        data["llm"] = {k: v for k, v in data["llm"].items() if k != "latency_s"}
+    return out
 
 
 def test_plots_are_written_per_episode(tmp_path, cli):
