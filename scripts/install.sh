@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# Create .venv and install gamellm in editable mode with its test extras (the studio's and Ray's
-# too, so that the studio and sweep tests run); llama-cpp-python comes from the portable wheel
-# that scripts/llama_wheel.sh builds once into .wheels/.
+# Create .venv and install gamellm in editable mode with every test dependency, exactly as
+# locked: locks/dev.lock pins the runtime, the extras test, gambit, studio, ray and anthropic,
+# and the build and lock tools, each with its hashes (scripts/lock.sh refreshes it). Nothing is
+# resolved here and nothing unlocked is downloaded: gamellm and llama-cpp-python are built
+# without build isolation, from the locked back-ends. llama-cpp-python comes from the portable
+# wheel that scripts/llama_wheel.sh builds once per machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
+LOCK=locks/dev.lock
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
-.venv/bin/python -m pip install --quiet --upgrade pip
+VPY=.venv/bin/python
 # The studio's browser tests drive Debian's Chromium through its chromedriver (no browser is
 # downloaded); as root on Debian they are installed here, elsewhere those tests are skipped.
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
@@ -17,5 +21,11 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
     echo "note: chromium and chromium-driver are not installed; the browser tests will skip" >&2
   fi
 fi
-PYTHON=.venv/bin/python bash scripts/llama_wheel.sh
-.venv/bin/python -m pip install --quiet --find-links .wheels -e ".[${GAMELLM_EXTRAS:-test,gambit,studio,ray}]"
+# shellcheck source=scripts/locked.sh
+. scripts/locked.sh
+install_lock "$VPY" "$LOCK"
+WHEEL=$(PYTHON="$VPY" bash scripts/llama_wheel.sh)
+"$VPY" -m pip install --quiet --no-deps --force-reinstall "$WHEEL"
+"$VPY" -m pip install --quiet --no-deps --no-build-isolation -e .
+# the lock is complete: every requirement of every installed package is met
+"$VPY" -m pip check >/dev/null || { "$VPY" -m pip check >&2; exit 1; }

@@ -1,0 +1,23 @@
+# Helpers for the hashed locks in locks/ (sourced by install.sh, llama_wheel.sh and
+# check_package.sh). llama-cpp-python is locked by the hash of its source release and built
+# here with portable flags, so installs take every other entry and that wheel separately.
+
+# A lock without its llama-cpp-python entry, on stdout.
+lock_without_llama() {
+  awk '/^llama-cpp-python==/{skip=1; next} skip && /^[^ ]/{skip=0} !skip' "$1"
+}
+
+# A lock's llama-cpp-python entry (the pin and its hashes), on stdout.
+lock_llama_entry() {
+  awk '/^llama-cpp-python==/{on=1} on && /^ *#/{exit} on' "$1"
+}
+
+# Install a lock, hash-checked and without resolving, into the venv of the python $1.
+install_lock() {
+  local python=$1 lock=$2 locked
+  locked=$(mktemp)
+  lock_without_llama "$lock" >"$locked"
+  "$python" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
+    -r "$locked" || { rm -f "$locked"; return 1; }
+  rm -f "$locked"
+}
