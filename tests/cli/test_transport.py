@@ -32,7 +32,12 @@ def run_json(capsys, *argv: str) -> dict:
     return json.loads(captured.out)
 
 
+@pytest.mark.regression_guard
 def test_single_and_heuristic_json_on_all_24_episodes(capsys):
+    """The JSON of the 24 test layouts' episodes. Regression guard on one figure: the frames
+    and view models were calibrated on generated houses 0–199 (benchmarks/calibrate_transport.py)
+    so that one agent transports 0.5 ± 0.1; not tuned on these 24 layouts, where it measured
+    0.52 afterwards (docs/explanation/simulators.md), and this keeps it in that band."""
     single = run_json(capsys, "--planner", "single")
     assert set(single) >= KEYS
     assert single["episodes"] == 24 and single["ei"] is None

@@ -40,7 +40,12 @@ def test_the_tiny_task_runs_through_the_harness(tmp_path):
         workers=2,
     )
     by_name = {s.planner: s.to_json() for s in result.summaries}
-    assert by_name["greedy"]["met"] >= by_name["random"]["met"]
+    # Greedy meets in every episode (so at least as often as random): the robots start at most
+    # cells - 1 apart from the meeting cell and step straight to it (then stay), within the
+    # step budget.
+    options = RendezvousOptions()
+    assert options.cells - 1 < options.steps
+    assert by_name["greedy"]["met"] == by_name["greedy"]["episodes"] == 12
     assert list(by_name["greedy"])[:5] == ["planner", "episodes", "met", "success_rate", "ci95"]
     lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
     assert len(lines) == 24 and {json.loads(x)["planner"] for x in lines} == {"random", "greedy"}

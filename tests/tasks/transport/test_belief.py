@@ -51,8 +51,14 @@ def test_observation_holds_only_what_was_seen():
     assert obs.looks == tuple(world.looks) and obs.viewpoints == tuple(world.viewpoints)
 
 
+@pytest.mark.regression_guard
 def test_a_look_around_shows_what_is_in_view_not_the_whole_room():
-    """Over the 24 layouts, the first look around a room misses some of its objects."""
+    """Over the 24 layouts, the first look around a room misses some of its objects.
+
+    Regression guard: the view model's `look_probability` (0.6, plus what is seen at stops) was
+    calibrated on generated houses 0–199 by the transport rates it gives
+    (benchmarks/calibrate_transport.py); the 0.4–0.9 band was set around the share these 24
+    layouts' first looks show (44 of 62 objects when it was written), not derived."""
     seen = total = 0
     for lay in load_layouts():
         env = explored_once(lay)

@@ -98,13 +98,23 @@ def rates(planners: list[str], houses: int, seed: int) -> dict[str, list[float]]
     return {p: [r["transport_rate"] for r in result.records[p]] for p in planners}
 
 
+@pytest.mark.regression_guard
 def test_oracle_rollout_never_below_heuristic():
-    """The omniscient pair (every object known) does at least as well as the heuristic."""
+    """The omniscient pair (every object known) does at least as well as the heuristic.
+
+    Regression guard: nothing makes the oracle win every house (it plans by rollouts, not
+    exactly); the calibration on generated houses 0–199 put it 0.26 above the heuristic on
+    average (docs/explanation/simulators.md), and on these four (seeds 100000–100003) it is at
+    or above it house by house."""
     got = rates(["heuristic", "oracle"], 4, 100_000)
     assert all(o >= h for h, o in zip(got["heuristic"], got["oracle"], strict=True))
 
 
+@pytest.mark.regression_guard
 def test_fair_rollout_at_or_above_heuristic_on_unseen_houses():
+    """Regression guard: the calibration on generated houses 0–199 put `game-rollout` about
+    0.07 above the heuristic on average; on four houses it could lose by chance, and on these
+    (seeds 100100–100103, not tuned on) it does not."""
     got = rates(["heuristic", "game-rollout"], 4, 100_100)
     assert sum(got["game-rollout"]) >= sum(got["heuristic"])
 
