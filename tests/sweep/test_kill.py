@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from sweep_helpers import episode_lines, worker_env
+from sweep_helpers import episode_lines, worker_env, worker_env_changes
 
+from cli_run import run_cli
 from gamellm.cli import main
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
@@ -41,6 +42,7 @@ def llm_lines_in(path: Path) -> int:
 
 
 def start(args: list[str], log: Path) -> subprocess.Popen:
+    # a process of its own: the tests signal and kill it
     # stderr to a file: a pipe would stay open as long as any child process lives
     with log.open("w") as sink:
         return subprocess.Popen(
@@ -111,7 +113,7 @@ def clean(tmp_path_factory):
     ],
     ids=["SIGKILL", "SIGINT", "SIGTERM"],
 )
-def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig):
+def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig, capfd):
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(SWEEP))
     out = tmp_path / "out"
@@ -131,13 +133,7 @@ def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig
         assert proc.returncode == 130, err
         assert "continue it with: gamellm sweep" in err and "Traceback" not in err
         assert json.loads((out / "sweep.json").read_text())["status"] == "interrupted"
-    done = subprocess.run(
-        [GAMELLM, "sweep", *args, "--resume", "--json"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=worker_env(),
-    )
+    done = run_cli(["sweep", *args, "--resume", "--json"], capfd, env=worker_env_changes())
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["status"] == "done"
     check_resumed_equals_clean(out, clean)
