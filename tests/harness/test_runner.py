@@ -43,14 +43,6 @@ def cli(capfd):
     return run
 
 
-def poacher_process(*args: str) -> subprocess.CompletedProcess:
-    """`gamellm poacher ARGS` as a process of its own (the kill-and-resume test's runs)."""
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run(
-        [*GAMELLM, "poacher", *args], capture_output=True, text=True, timeout=300, env=env
-    )
-
-
 def without_timing(records):
     out = []
     for record in records:
@@ -178,7 +170,7 @@ def test_interrupted_run_resumes_without_duplicates(tmp_path):
 
 
 @pytest.mark.slow
-def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
+def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path, cli):
     out = tmp_path / "run"
     episodes = out / "episodes.jsonl"
     n = 10
@@ -194,7 +186,7 @@ def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
         # before it is killed, however fast the machine (every episode needs the model).
         model.hold_when(lambda: finished() >= 3)
         env = dict(os.environ, MPLBACKEND="Agg")
-        # a process of its own: the test kills it (the resume is one too, as in sweep/test_kill.py)
+        # a process of its own: the test kills it
         proc = subprocess.Popen(
             [*GAMELLM, "poacher", *args],
             stdout=subprocess.DEVNULL,
@@ -214,7 +206,7 @@ def test_killed_run_resumes_to_exactly_n_episodes_without_duplicates(tmp_path):
         # a kill during a write leaves half a line: the resume must drop it, not choke on it
         with episodes.open("a") as fh:
             fh.write('{"planner": "game-llm", "episo')
-        done = poacher_process(*args, "--resume", "--json")
+        done = cli(*args, "--resume", "--json")
         assert done.returncode == 0, done.stderr
         records = [json.loads(line) for line in episodes.read_text().splitlines()]
         assert sorted(r["episode"] for r in records) == list(range(n))
