@@ -312,3 +312,58 @@ def test_write_happens_only_after_a_solve_without_input_errors(capsys, tmp_path)
     assert code == 2 and "exact: needs a 2-player game" in err and not target.exists()
     code, _, _ = run_cli(capsys, path, "--concept", "pure", "--write", str(target))
     assert code == 0 and target.exists()
+
+
+def _pure_choice(data: dict) -> dict[str, str]:
+    """The action each player of the selected (pure) equilibrium plays."""
+    strategies = data["equilibria"][0]["strategies"]
+    chosen = {}
+    for player, probs in strategies.items():
+        ((action, _),) = [(a, p) for a, p in probs.items() if p == 1.0]
+        chosen[player] = action
+    return chosen
+
+
+def test_select_picks_among_several_equilibria(capsys):
+    """Stag hunt: (Stag, Stag) pays (4, 4), (Hare, Hare) (3, 3). Welfare and payoff dominance
+    pick Stag; risk dominance picks Hare (deviation losses 3 x 3 = 9 against 1 x 1 = 1)."""
+    game = str(EXAMPLES / "stag_hunt.json")
+    stag = {"Hunter1": "Stag", "Hunter2": "Stag"}
+    hare = {"Hunter1": "Hare", "Hunter2": "Hare"}
+    assert _pure_choice(run_json(capsys, game)) == stag  # the default rule: welfare
+    assert _pure_choice(run_json(capsys, game, "--select", "welfare")) == stag
+    assert _pure_choice(run_json(capsys, game, "--select", "payoff-dominance")) == stag
+    risk = run_json(capsys, game, "--select", "risk-dominance", "--all")
+    assert _pure_choice(risk) == hare
+    assert risk["count"] == 3  # the rule orders the equilibria; it drops none
+    code, out, err = run_cli(capsys, game, "--select", "safest")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "select: unknown rule 'safest'" in err
+
+
+def test_weights_decide_welfare_selection_and_the_team_objective(capsys):
+    """Battle of the sexes: (Opera, Opera) pays (3, 2), (Football, Football) (2, 3). Weighting
+    Bob twice gives 7 against 8: Football; weighting Alice twice gives 8 against 7: Opera."""
+    game = str(EXAMPLES / "battle_of_the_sexes.json")
+    opera = {"Alice": "Opera", "Bob": "Opera"}
+    football = {"Alice": "Football", "Bob": "Football"}
+    for concept in ("nash", "team"):
+        by_bob = run_json(capsys, game, "--concept", concept, "--weights", "1,2")
+        by_alice = run_json(capsys, game, "--concept", concept, "--weights", "2,1")
+        assert _pure_choice(by_bob) == football, concept
+        assert _pure_choice(by_alice) == opera, concept
+    code, out, err = run_cli(capsys, game, "--weights", "1,2,3")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "expected 2 numbers (one per player), got 3" in err
+
+
+def test_ctrl_c_during_a_solve_exits_130_with_one_line(capsys, monkeypatch):
+    import gamellm.cli.solve as solve_command
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(solve_command, "solve", interrupted)
+    code, out, err = run_cli(capsys, str(EXAMPLES / "prisoners_dilemma.json"), "--json")
+    assert code == 130 and out == ""
+    assert err == "gamellm solve: interrupted\n"
