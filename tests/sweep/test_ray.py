@@ -195,6 +195,8 @@ def test_a_ray_sweep_killed_with_sigkill_resumes_and_ends_what_it_left(tmp_path)
     path = write(tmp_path, SWEEP)
     clean = tmp_path / "clean"
     args = ["sweep", str(path), "--workers", "2"]
+    # processes of their own: the test process may hold a Ray runtime (which the local engine's
+    # workers would fork, and which an in-process --ray would join), and the second run is killed
     done = subprocess.run(
         [GAMELLM, *args, "--out", str(clean)],
         capture_output=True,
