@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 import yaml
 
 from gamellm.cli import main
@@ -90,3 +91,56 @@ def test_drive_mpc_gif(capsys, tmp_path):
 def test_drive_text_output_goes_to_stderr(capsys):
     code, out, err = _run(capsys, "b3")
     assert code == 0 and out == "" and "b3: solved" in err
+
+
+def _no_solving(monkeypatch):
+    """Make any solve fail the test: a flag error must be found before the game is solved."""
+    import gamellm.games.trajectory as trajectory
+
+    def solved(*args, **kwargs):
+        raise AssertionError("the game was solved despite a bad flag")
+
+    monkeypatch.setattr(trajectory, "solve_game", solved)
+    monkeypatch.setattr(trajectory, "simulate_mpc", solved)
+
+
+@pytest.mark.parametrize("steps", ["0", "-3", "1001"])
+def test_drive_mpc_out_of_range_exit_2_one_line(capsys, monkeypatch, steps):
+    _no_solving(monkeypatch)
+    code, out, err = _run(capsys, "highway", "--mpc", steps, "--json")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert f"--mpc: expected a number of steps in [1, 1000], got {steps}" in err
+
+
+def test_drive_mpc_not_a_number_is_a_usage_error(capsys, monkeypatch):
+    _no_solving(monkeypatch)
+    with pytest.raises(SystemExit) as stop:
+        main(["drive", "highway", "--mpc", "ten"])
+    assert stop.value.code == 2 and "--mpc: invalid int value: 'ten'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["fig.jpg", "fig", "fig.png.txt", "anim.GIFF"])
+def test_drive_plot_needs_a_png_or_gif_name_exit_2_one_line(capsys, monkeypatch, tmp_path, name):
+    _no_solving(monkeypatch)
+    target = tmp_path / name
+    code, out, err = _run(capsys, "highway", "--plot", str(target), "--json")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert f"--plot: expected a .png or .gif file name, got {str(target)!r}" in err
+    assert not target.exists()
+
+
+def test_drive_plot_extension_is_read_in_any_case(capsys, tmp_path):
+    png = tmp_path / "FIG.PNG"
+    code, out, _ = _run(capsys, "highway", "--plot", str(png), "--json")
+    assert code == 0 and json.loads(out)["plot"] == str(png)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_drive_plot_that_cannot_be_written_keeps_the_solution(capsys, tmp_path):
+    taken = tmp_path / "fig.png"
+    taken.mkdir()  # a folder of that name: the figure cannot be written there
+    code, out, err = _run(capsys, "highway", "--plot", str(taken), "--json")
+    data = json.loads(out)
+    assert code == 0 and data["success"] is True and data["plot"] is None
+    assert data["plot_error"].startswith(f"cannot write {taken}")
+    assert f"gamellm drive: warning: cannot write {taken}" in err
