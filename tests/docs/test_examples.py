@@ -9,6 +9,7 @@ running them — a model behind an API key, a person at the terminal, hours of e
 from __future__ import annotations
 
 import argparse
+import ast
 import re
 import shlex
 import subprocess
@@ -107,18 +108,39 @@ def test_a_documented_command_parses(command: str, whole: bool, plugins: None) -
 def test_the_readme_python_example_runs(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The README's Python tour runs as written (with the null model standing in for the
-    embedded one, which the slow tests and the site exercise)."""
+    """The README's Python tour runs as written, with the null model standing in for the
+    embedded one (the slow tests and the site exercise that) and its 200-episode comparison cut
+    to 20 episodes: the real `run_experiment` runs, and what each line prints is checked."""
+    import gamellm.harness
+    from gamellm.harness import run_experiment
+
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", text, re.M | re.S)
     assert blocks, "the README has no Python example"
+    calls: list[dict] = []
+
+    def shorter(*args, **kwargs):
+        calls.append(dict(kwargs))
+        kwargs["episodes"] = min(kwargs.get("episodes") or 20, 20)
+        kwargs["progress"] = False
+        return run_experiment(*args, **kwargs)
+
+    monkeypatch.setattr(gamellm.harness, "run_experiment", shorter)
     monkeypatch.setenv("GAMELLM_MODEL", "null:random")
-    monkeypatch.setenv("GAMELLM_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.chdir(tmp_path)
     for block in blocks:
         exec(compile(block, "README.md", "exec"), {"__name__": "readme"})
-    printed = capsys.readouterr().out
-    assert "True" in printed and "mcnemar_p" in printed
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 3, lines
+    joint = ast.literal_eval(lines[0])  # the team optimum: one option per agent
+    assert joint["Responder"] in ("explore N", "go to Rhino") and len(joint) == 2
+    assert joint["Drone"] in ("explore S", "explore E")
+    solved, solve_ms = lines[1].split()
+    assert solved == "True" and float(solve_ms) > 0
+    assert len(calls) == 1 and calls[0]["episodes"] == 200 and calls[0]["seed"] == 200000
+    rates, paired = lines[2].split("] ", 1)
+    assert all(0 <= float(r) <= 1 for r in rates.strip("[").split(", ")) and rates.count(",") == 1
+    assert "mcnemar_p" in paired
 
 
 def test_the_readme_figures_are_the_recorded_ones() -> None:
