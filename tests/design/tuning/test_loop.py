@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from pathlib import Path
 
 import jsonschema
 import pytest
@@ -391,7 +392,12 @@ def test_one_round_with_the_real_embedded_model(tmp_path):
     assert check_params(record.params, sc) == record.params
     assert record.description and "[NUM" not in record.description
     assert record.summary and record.summary_text
-    assert record.check is not None and record.decision in ("accept", "retry")
+    # --feedback auto: the decision and its text are the check's, whatever the model proposed
+    assert record.check is not None
+    assert record.decision == ("accept" if record.check["ok"] else "retry")
+    assert record.feedback == record.check["feedback"]
+    assert record.expectation_met == bool(record.check["ok"])
+    assert result.status == ("met" if record.check["ok"] else "exhausted")
     folder = tmp_path / "run" / "round_01"
     for name in (
         "params.json",
@@ -500,8 +506,14 @@ def test_both_stages_of_a_round_share_the_system_message_and_the_history(scenari
 def test_the_history_is_append_only_up_to_eight_rounds(scenario):
     from gamellm.design.tuning.llm_tuner import FULL_HISTORY_ROUNDS
 
-    assert FULL_HISTORY_ROUNDS == 8
     _, tuner = _tuner(scenario, [])
+    # Eight earlier rounds are all told in full; a ninth condenses the oldest to one line each.
+    for n in range(1, 9):
+        text = tuner.history_text(_history(n))
+        assert text.count("What happened:") == n and "(did not reach the goal)" not in text
+    ninth = tuner.history_text(_history(9))
+    assert ninth.count("(did not reach the goal)") > 0
+    assert ninth.count("What happened:") + ninth.count("(did not reach the goal)") == 9
     history = _history(FULL_HISTORY_ROUNDS)
     for k in range(FULL_HISTORY_ROUNDS):
         block = tuner.history_text(history[:k])
@@ -635,15 +647,35 @@ def test_a_repeated_round_is_told_by_reference_and_the_history_stays_append_only
 def test_a_resume_under_an_edited_scenario_is_refused_even_with_the_same_name(scenario, tmp_path):
     from dataclasses import replace
 
+    def again(record):  # never satisfied: every round leaves the run open for another
+        return Feedback(RETRY, "again")
+
     run = tmp_path / "run"
-    tune(scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=1)
+    first = tune(
+        scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=1, feedback=again
+    )
+    assert first.status == "exhausted" and first.rounds == 1
     edited = replace(scenario, horizon=scenario.horizon + 5)
     with pytest.raises(InputError, match="game: was"):
         tune(edited, BaselineTuner(edited, seed=0), run, goal=GOAL_WORDS, rounds=2, resume=True)
+    assert len(json.loads((run / "history.json").read_text())) == 1  # the refusal wrote nothing
+    played = []
     same = tune(
-        scenario, BaselineTuner(scenario, seed=0), run, goal=GOAL_WORDS, rounds=2, resume=True
+        scenario,
+        BaselineTuner(scenario, seed=0),
+        run,
+        goal=GOAL_WORDS,
+        rounds=2,
+        resume=True,
+        feedback=again,
+        on_round=played.append,
     )
-    assert same.rounds >= 1
+    # resumed: round 1 read back as it was, exactly one new round played up to the cap of 2
+    assert same.rounds == 2 and same.status == "exhausted"
+    assert [r.round for r in played] == [2]
+    assert same.records[0].params == first.records[0].params
+    assert [r.round for r in same.records] == [1, 2]
+    assert (run / "round_02" / "params.json").is_file()
 
 
 def test_the_resume_digest_ignores_what_does_not_change_the_game(scenario):
@@ -663,3 +695,47 @@ def test_the_resume_digest_ignores_what_does_not_change_the_game(scenario):
         replace(scenario, solver={"tol": 1.0})
     )
     assert game_digest(replace(scenario, dt=scenario.dt * 2)) != base
+
+
+def test_cli_goal_reaches_the_run_folder_and_every_prompt(scenario, tmp_path, monkeypatch, capsys):
+    goal = "Green stays behind Red in the left lane"
+    assert goal != scenario.raw["goal"]
+    client = make_client("scripted", replies=[motion_reply("left"), params_reply("left")])
+    monkeypatch.setattr("gamellm.cli.tune.client_from_args", lambda args, run_dir=None: client)
+    out = tmp_path / "run"
+    argv = ["tune", SCENARIO, "--goal", goal, "--feedback", "auto", "--rounds", "1"]
+    assert main([*argv, "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    assert json.loads((out / "run.json").read_text())["arguments"]["goal"] == goal
+    received = client.backend.received
+    assert len(received) == 2  # both stages were told the goal given, not the scenario's
+    for messages in received:
+        assert goal in messages[0]["content"]
+        assert scenario.raw["goal"] not in messages[0]["content"]
+
+
+def test_cli_goal_is_part_of_what_a_resume_must_repeat(tmp_path, capsys):
+    out = str(tmp_path / "run")
+    argv = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--out", out]
+    assert main([*argv, "--rounds", "1", "--goal", "Green waits behind Red"]) == 0
+    stored = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert stored["arguments"]["goal"] == "Green waits behind Red"
+    capsys.readouterr()
+    assert main([*argv, "--rounds", "2", "--goal", "another goal", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "goal: was 'Green waits behind Red', now 'another goal'" in err
+
+
+def test_cli_without_out_writes_a_stamped_folder_under_runs(tmp_path, monkeypatch, capsys):
+    import re
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    (folder,) = (tmp_path / "runs").iterdir()
+    assert list(tmp_path.iterdir()) == [tmp_path / "runs"]  # nothing else in the working folder
+    assert re.fullmatch(rf"tune-{SCENARIO}-\d{{8}}-\d{{6}}", folder.name), folder.name
+    assert (folder / "run.json").is_file() and (folder / "round_01" / "params.json").is_file()
+    assert f"files in {Path('runs') / folder.name / 'round_01'}" in err
