@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import threading
-import time
 from collections.abc import Iterator
 
 import jsonschema
@@ -64,16 +63,23 @@ def _isolated(tmp_path, monkeypatch):
     monkeypatch.delenv("GAMELLM_MODEL", raising=False)
 
 
-def test_embedded_model_returns_a_schema_valid_payoff_table(tmp_path):
+def test_embedded_model_returns_a_schema_valid_payoff_table(tmp_path, monkeypatch):
     client = make_client(cache=True, transcript_path=str(tmp_path / "t.jsonl"))
     assert client.backend.name == "local"
     resp = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
     jsonschema.validate(resp.data, PAYOFF_TABLE)
     assert resp.completion_tokens > 0 and resp.prompt_tokens > 0 and not resp.cached
-    started = time.perf_counter()
+
+    # The repeat comes from the cache, not the model: the model may not even be asked (this
+    # replaces a wall-clock bound, which a busy machine could break).
+    def no_model(*args, **kwargs):
+        raise AssertionError("the cached answer went to the model")
+
+    monkeypatch.setattr(client.backend, "generate", no_model)
     again = client.complete(PROMPT, schema=PAYOFF_TABLE, max_tokens=200)
     assert again.cached and again.data == resp.data
-    assert time.perf_counter() - started < 0.5
+    assert again.prompt_tokens == resp.prompt_tokens and again.retries == 0
+    assert client.stats.as_dict()["cached"] == 1
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     assert [r["cached"] for r in records] == [False, True]
 

@@ -7,12 +7,14 @@ model: schema-constrained tables parse, games are solved, actions are executed, 
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
 from gamellm.llm import make_client
 from gamellm.llm.backends.local import LocalBackend
 from gamellm.planners import DesignOptions, DirectLLMPlanner, GameLLMPlanner
+from gamellm.tasks.poacher.config import PoacherConfig
 from gamellm.tasks.poacher.env import PoacherEnv
 from gamellm.tasks.poacher.task import TASK
 
@@ -22,6 +24,10 @@ pytestmark = pytest.mark.slow
 
 # A short episode: the Poacher starts 8 m from the Rhino, far from the team (one decision).
 SHORT = {"rhino": (150.0, 30.0), "poacher": (150.0, 22.0)}
+# Whatever the model picks, the team (at the centre, 120 m away, 4 m a tick) cannot get there
+# first: the Poacher, walking straight at the Rhino, poaches it after this many ticks.
+CFG = PoacherConfig()
+SHORT_TICKS = math.ceil((8.0 - CFG.capture_radius) / CFG.poacher_speed)
 
 
 def run(planner, env: PoacherEnv, seed: int = 0, **where) -> int:
@@ -42,7 +48,8 @@ def test_game_llm_episode_completes_with_the_embedded_model():
     env = PoacherEnv()
     planner = GameLLMPlanner(client, poacher_prompt)
     decisions = run(planner, env, **SHORT)
-    assert env.outcome in {"poached", "intercepted", "secured"}
+    assert not env.agents and env.outcome == "poached" and env.tick_count == SHORT_TICKS
+    assert len(env.history) == decisions
     stats = client.stats.as_dict()
     assert decisions >= 1 and stats["calls"] == decisions and stats["failures"] == 0
     game = planner.last_game
