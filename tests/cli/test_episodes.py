@@ -160,3 +160,45 @@ def test_flags_that_do_not_apply_are_refused_before_anything_runs(cli):
     done = cli("transport", "--planner", "heuristic", "--generated", "2", "--episodes", "5")
     assert done.returncode == 2
     assert "--episodes 5 with --generated 2" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_episodes(tmp_path, cli, monkeypatch):
+    from gamellm.tasks.poacher.task import PoacherTask
+
+    real_make_env = PoacherTask.make_env
+
+    def make_env(self, options, episode, seed, planner=""):
+        if episode == 2:  # as if Ctrl-C came while the third episode starts
+            raise KeyboardInterrupt
+        return real_make_env(self, options, episode, seed, planner)
+
+    monkeypatch.setattr(PoacherTask, "make_env", make_env)
+    out = tmp_path / "run"
+    args = ["poacher", "--planner", "game-rollout", "--samples", "1", "--episodes", "4"]
+    done = cli(*args, "--out", str(out), "--json")
+    assert done.returncode == 130 and done.stdout == ""
+    # after the progress lines, one line says so (no traceback)
+    assert done.stderr.endswith("\ngamellm poacher: interrupted\n")
+    assert done.stderr.count("interrupted") == 1 and "Traceback" not in done.stderr
+    kept = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert [r["episode"] for r in kept] == [0, 1]
+    monkeypatch.setattr(PoacherTask, "make_env", real_make_env)
+    again = cli(*args, "--out", str(out), "--resume", "--json")
+    assert again.returncode == 0 and json.loads(again.stdout)["episodes"] == 4
+    assert "resumed: 2 episode(s)" in again.stderr
+
+
+def test_without_out_nothing_is_written(tmp_path, cli, monkeypatch):
+    """No --out: the table and the JSON only; the working folder stays empty (no run folder,
+    no transcript, no plots)."""
+    monkeypatch.setenv("GAMELLM_CACHE_DIR", str(tmp_path / "cache"))
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    done = cli(
+        "poacher", "--planner", "all", "--episodes", "2", "--json", GAMELLM_MODEL="null:first"
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["episodes"] == 2
+    assert list(work.iterdir()) == []
+    assert "run folder:" not in done.stderr
