@@ -52,7 +52,10 @@ def test_single_and_heuristic_json_on_all_24_episodes(capsys):
 
 def test_all_prints_table_and_counts_llm_errors(capsys):
     # the scripted double has no replies: every LLM decision fails, and that is shown
-    out = run_json(capsys, "--planner", "all", "--episodes", "2", "--model", "scripted")
+    # (four rollout samples: the rollout row's quality is not what this test is about)
+    out = run_json(
+        capsys, "--planner", "all", "--episodes", "2", "--model", "scripted", "--samples", "4"
+    )
     rows = {r["planner"]: r for r in out["planners"]}
     assert list(rows) == ["single", "heuristic", "direct-llm", "game-llm", "game-rollout"]
     assert rows["direct-llm"]["errors"] == 2 and rows["game-llm"]["errors"] == 2
@@ -87,24 +90,57 @@ def test_resume_finishes_without_duplicates_and_refuses_other_arguments(tmp_path
 
 def test_generated_houses_and_plots(tmp_path, capsys):
     out = run_json(
-        capsys,
-        "--planner",
-        "game-rollout",
-        "--generated",
-        "3",
-        "--seed",
-        "5",
-        "--out",
-        str(tmp_path),
-        "--plot",
+        capsys, "--planner", "heuristic", "--generated", "3", "--seed", "5", "--out", str(tmp_path)
     )
     assert out["episodes"] == 3
+    assert (
+        main(
+            [
+                "transport",
+                "--planner",
+                "heuristic",
+                "--generated",
+                "3",
+                "--seed",
+                "5",
+                "--out",
+                str(tmp_path),
+                "--resume",
+                "--plot",
+            ]
+        )
+        == 0
+    )
+    capsys.readouterr()
     assert (tmp_path / "plots" / "episode_000.png").stat().st_size > 0
     assert (tmp_path / "plots" / "transport_rate.png").exists()
-    again = run_json(
-        capsys, "--planner", "game-rollout", "--generated", "3", "--seed", "5", "--workers", "2"
-    )
-    assert again["transport_rate"] == out["transport_rate"]  # same houses, any worker count
+
+
+def test_the_rollout_planner_gives_the_same_houses_the_same_rates_with_any_worker_count(capsys):
+    argv = ("--planner", "game-rollout", "--generated", "2", "--seed", "5", "--samples", "4")
+    one = run_json(capsys, *argv)
+    two = run_json(capsys, *argv, "--workers", "2")
+    assert one["episodes"] == two["episodes"] == 2
+    assert two["transport_rate"] == one["transport_rate"]
+    assert one["errors"] == two["errors"] == 0
+
+
+def test_samples_reach_the_rollout_planners_and_the_run_fingerprint(tmp_path, capsys):
+    from gamellm.planners import DesignOptions
+    from gamellm.tasks.transport.task import TransportOptions, TransportTask
+
+    options = TransportOptions(rollout_samples=3)
+    for name in ("game-rollout", "oracle"):
+        assert TransportTask().make_planner(name, options, None, DesignOptions()).samples == 3
+    argv = ["--planner", "game-rollout", "--generated", "1", "--seed", "5", "--max-decisions", "1"]
+    run_json(capsys, *argv, "--samples", "3", "--out", str(tmp_path))
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["arguments"]["options"]["rollout_samples"] == 3
+    code = main(["transport", *argv, "--samples", "4", "--out", str(tmp_path), "--resume"])
+    assert code == 2 and "different arguments" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:
+        main(["transport", *argv, "--samples", "0"])
+    assert refused.value.code == 2 and "--samples: must be at least 1" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

@@ -70,12 +70,15 @@ def candidate_actions(env: TransportWorld, k: int, preferred: Action, width: int
     return [preferred, *rest[: max(0, width - 1)]]
 
 
+DEFAULT_SAMPLES = 32  # sampled houses per decision: `gamellm transport --samples`
+
+
 class TransportRolloutPlanner:
     """Team optimum of a rollout-scored joint-action table over sampled houses (deterministic)."""
 
     name = "game-rollout"
 
-    def __init__(self, width: int = 6, samples: int = 32, margin: float = 0.0) -> None:
+    def __init__(self, width: int = 6, samples: int = DEFAULT_SAMPLES, margin: float = 0.0) -> None:
         if samples < 1:
             raise ValueError(f"samples: expected at least 1, got {samples}")
         self.width = width

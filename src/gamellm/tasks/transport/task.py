@@ -29,7 +29,11 @@ from gamellm.tasks.transport.layouts import Layout, load_layouts
 from gamellm.tasks.transport.metrics import transport_summary
 from gamellm.tasks.transport.observation import TransportObservation
 from gamellm.tasks.transport.perception import describe, objective_text
-from gamellm.tasks.transport.rollout import OracleRolloutPlanner, TransportRolloutPlanner
+from gamellm.tasks.transport.rollout import (
+    DEFAULT_SAMPLES,
+    OracleRolloutPlanner,
+    TransportRolloutPlanner,
+)
 from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 from gamellm.templates import template_text
 
@@ -51,10 +55,13 @@ class TransportOptions:
     generated: int | None = None
     frames: FramesModel = field(default_factory=lambda: DEFAULT_FRAMES)
     view: ViewModel = field(default_factory=lambda: DEFAULT_VIEW)
+    rollout_samples: int = DEFAULT_SAMPLES
 
     def __post_init__(self) -> None:
         if self.generated is not None and self.generated < 1:
             raise InputError(f"--generated: expected at least 1 house, got {self.generated}")
+        if self.rollout_samples < 1:
+            raise InputError(f"--samples: expected at least 1, got {self.rollout_samples}")
 
 
 def agents_for(planner: str) -> int:
@@ -101,6 +108,13 @@ class TransportTask(Task):
             default=None,
             help="run N generated houses instead of the test layouts (house i from seed S + i)",
         )
+        parser.add_argument(
+            "--samples",
+            type=int_at_least(1, "samples"),
+            metavar="N",
+            default=DEFAULT_SAMPLES,
+            help=f"game-rollout / oracle: sampled houses per decision (default {DEFAULT_SAMPLES})",
+        )
 
     def default_options(self) -> TransportOptions:
         return TransportOptions()
@@ -112,13 +126,14 @@ class TransportTask(Task):
                 f"--episodes {episodes} with --generated {args.generated}: the generated houses "
                 "are the episodes; give one of the two"
             )
-        return TransportOptions(generated=args.generated)
+        return TransportOptions(generated=args.generated, rollout_samples=args.samples)
 
     def fingerprint(self, options: TransportOptions) -> dict[str, Any]:
         return {
             "generated": options.generated,
             "frames": asdict(options.frames),
             "view": asdict(options.view),
+            "rollout_samples": options.rollout_samples,
         }
 
     def episode_count(self, options: TransportOptions, requested: int | None) -> int:
@@ -164,9 +179,9 @@ class TransportTask(Task):
         if name in ("single", "heuristic"):
             return TransportHeuristicPlanner(name)
         if name == "game-rollout":
-            return TransportRolloutPlanner()
+            return TransportRolloutPlanner(samples=options.rollout_samples)
         if name == "oracle":
-            return OracleRolloutPlanner()
+            return OracleRolloutPlanner(samples=options.rollout_samples)
         return None
 
     def episode_figures(self, env: TransportEnv) -> dict[str, Any]:
