@@ -17,9 +17,10 @@ from sweep_helpers import episode_lines, worker_env, worker_env_changes
 
 from cli_run import run_cli
 from gamellm.cli import main
+from held_model import HeldModel
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
-# the cell killed mid-way: long enough (about 10 s here) that the kill lands inside it
+# the cell killed mid-way (here its model holds its answers once a few episodes are written)
 LLM_CELL = "poacher--game-llm--rand--seed-900"
 LLM_EPISODES = 300
 SWEEP = {
@@ -32,6 +33,27 @@ SWEEP = {
         "models": ["rand"],
     },
 }
+
+
+# The killed cell's LLM episodes here: the model's hold, not their number, makes the kill land
+# mid-cell, so a few suffice (SWEEP keeps 300 for the Ray test, whose model is not held).
+HELD_EPISODES = 40
+
+
+def held_sweep(model: HeldModel) -> dict:
+    """SWEEP with its model `rand` served by `model` (null:first answers over HTTP, no cache:
+    every call reaches the server, which can hold it), and fewer episodes."""
+    return {
+        **SWEEP,
+        "models": {"rand": {"spec": f"openai:held@{model.url}", "cache": False}},
+        "tasks": {"transport": {"episodes": 4}, "poacher": {"episodes": HELD_EPISODES}},
+    }
+
+
+@pytest.fixture(scope="module")
+def model():
+    with HeldModel() as server:
+        yield server
 
 
 def llm_lines_in(path: Path) -> int:
@@ -60,18 +82,25 @@ def _default_interrupt() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def kill_mid_cell(proc: subprocess.Popen, episodes: Path, sig: int, at_least: int = 4) -> None:
+def kill_mid_cell(
+    proc: subprocess.Popen, model: HeldModel, episodes: Path, sig: int, at_least: int = 4
+) -> None:
+    """Signal `proc` once `at_least` of the cell's LLM episodes are written, while the model
+    holds every later answer: the cell cannot finish before the signal, however fast the
+    machine (a wait for the work to be slow failed on a fast one). The answers come again
+    right after the signal, so that a Ctrl-C or SIGTERM can let the episodes under way end."""
+    model.hold_when(lambda: llm_lines_in(episodes) >= at_least)
     deadline = time.time() + 240
-    while time.time() < deadline and proc.poll() is None:
-        if llm_lines_in(episodes) >= at_least:
-            break
+    while time.time() < deadline and proc.poll() is None and not model.holding.is_set():
         time.sleep(0.05)
-    assert proc.poll() is None, "the sweep finished before it could be killed"
+    assert model.holding.is_set(), f"the sweep never reached the held model (exit {proc.poll()})"
+    assert proc.poll() is None
     proc.send_signal(sig)
+    model.release()
     proc.wait(timeout=120)
 
 
-def check_resumed_equals_clean(out: Path, clean: Path) -> None:
+def check_resumed_equals_clean(out: Path, clean: Path, episodes: int = LLM_EPISODES) -> None:
     stored = json.loads((out / "sweep.json").read_text())
     assert stored["status"] == "done"
     for cell in stored["cells"]:
@@ -92,14 +121,14 @@ def check_resumed_equals_clean(out: Path, clean: Path) -> None:
     }
     played = [r for r in episode_lines(folder) if r["planner"] == "game-llm"]
     # each finished episode's calls, once
-    assert len(played) == LLM_EPISODES and per_episode == calls
+    assert len(played) == episodes and per_episode == calls
 
 
 @pytest.fixture(scope="module")
-def clean(tmp_path_factory):
+def clean(tmp_path_factory, model):
     root = tmp_path_factory.mktemp("clean")
     path = root / "sweep.yaml"
-    path.write_text(yaml.safe_dump(SWEEP))
+    path.write_text(yaml.safe_dump(held_sweep(model)))
     assert main(["sweep", str(path), "--out", str(root / "out"), "--workers", "2"]) == 0
     return root / "out"
 
@@ -113,17 +142,17 @@ def clean(tmp_path_factory):
     ],
     ids=["SIGKILL", "SIGINT", "SIGTERM"],
 )
-def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig, capfd):
+def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, model, sig, capfd):
     path = tmp_path / "sweep.yaml"
-    path.write_text(yaml.safe_dump(SWEEP))
+    path.write_text(yaml.safe_dump(held_sweep(model)))
     out = tmp_path / "out"
     args = [str(path), "--out", str(out), "--workers", "2"]
     log = tmp_path / "stderr.txt"
     proc = start(args, log)
-    kill_mid_cell(proc, out / "cells" / LLM_CELL / "episodes.jsonl", sig)
+    kill_mid_cell(proc, model, out / "cells" / LLM_CELL / "episodes.jsonl", sig)
     err = log.read_text()
     kept = [r for r in episode_lines(out / "cells" / LLM_CELL) if r["planner"] == "game-llm"]
-    assert 4 <= len(kept) < LLM_EPISODES
+    assert 4 <= len(kept) < HELD_EPISODES
     if sig == signal.SIGKILL:
         assert proc.returncode == -signal.SIGKILL
         # a kill during a write leaves half a line: the resume drops it
@@ -136,6 +165,6 @@ def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, sig
     done = run_cli(["sweep", *args, "--resume", "--json"], capfd, env=worker_env_changes())
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["status"] == "done"
-    check_resumed_equals_clean(out, clean)
+    check_resumed_equals_clean(out, clean, HELD_EPISODES)
     by_key = {(r["planner"], r["episode"]): r for r in episode_lines(out / "cells" / LLM_CELL)}
     assert all(by_key[(r["planner"], r["episode"])] == r for r in kept)
