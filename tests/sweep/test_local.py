@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 import yaml
 from sweep_helpers import (
     KILL_DIR,
@@ -401,3 +402,88 @@ def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
     assert cells["poacher--direct-llm--down--seed-11"]["status"] == "done"
     rows = {r["cell"]: r["summary"] for r in result["results"]}
     assert rows["poacher--direct-llm--down--seed-11"]["episodes"] == 4
+
+
+def test_without_out_the_sweep_writes_a_stamped_folder_under_runs(tmp_path, capsys, monkeypatch):
+    import re
+
+    path = write(tmp_path, {**POACHER_ONLY, "name": "mine"})
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    code, result, err = sweep(capsys, str(path), "--json")
+    assert code == 0, err
+    (folder,) = (work / "runs").iterdir()
+    assert list(work.iterdir()) == [work / "runs"]
+    assert re.fullmatch(r"sweep-mine-\d{8}-\d{6}", folder.name), folder.name
+    assert result["out"] == str(Path("runs") / folder.name)
+    assert (folder / "sweep.json").is_file() and (folder / "summary.json").is_file()
+    assert {c["status"] for c in json.loads((folder / "sweep.json").read_text())["cells"]} == {
+        "done"
+    }
+
+
+def test_ctrl_c_stops_the_sweep_with_exit_130_and_a_resume_finishes_it(
+    tmp_path, capsys, monkeypatch
+):
+    from gamellm.sweep.run import _Sweep
+
+    real_run_cell = _Sweep.run_cell
+    started = []
+
+    def run_cell(self, cell):
+        started.append(cell.id)
+        if len(started) == 2:  # as if Ctrl-C came during the second cell
+            raise KeyboardInterrupt
+        return real_run_cell(self, cell)
+
+    monkeypatch.setattr(_Sweep, "run_cell", run_cell)
+    path = write(tmp_path, POACHER_ONLY)
+    out = tmp_path / "s"
+    code, result, err = sweep(capsys, str(path), "--out", str(out), "--json")
+    assert code == 130 and result is None
+    assert err.splitlines()[-2:] == [
+        f"sweep stopped; continue it with: gamellm sweep {path} --out {out} --resume",
+        "gamellm sweep: interrupted",
+    ]
+    assert "Traceback" not in err
+    stored = json.loads((out / "sweep.json").read_text())
+    assert stored["status"] == "interrupted"
+    statuses = {c["id"]: c["status"] for c in stored["cells"]}
+    assert statuses[started[0]] == "done" and statuses[started[1]] != "done"
+    monkeypatch.setattr(_Sweep, "run_cell", real_run_cell)
+    code, result, err = sweep(capsys, str(path), "--out", str(out), "--resume", "--json")
+    assert code == 0, err
+    assert result["status"] == "done"
+
+
+def test_ray_address_is_the_cluster_joined(tmp_path, capsys, monkeypatch):
+    """--ray ADDRESS joins that cluster: ray.init gets the address (no CPUs of its own: the
+    cluster's), and the GAMELLM_* variables of this shell travel with the job."""
+    ray = pytest.importorskip("ray")
+    calls = []
+
+    def init(**options):
+        calls.append(options)
+        raise ConnectionError("no cluster here")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", init)
+    monkeypatch.setenv("GAMELLM_TEST_MARK", "travels")
+    path = write(tmp_path, POACHER_ONLY)
+    args = ["--out", str(tmp_path / "s"), "--ray", "10.1.2.3:6379"]
+    code, result, err = sweep(capsys, str(path), *args)
+    assert code == 2 and result is None
+    assert err.strip() == (
+        "gamellm sweep: error: --ray 10.1.2.3:6379: cannot start or join Ray (no cluster here)"
+    )
+    (options,) = calls
+    assert options["address"] == "10.1.2.3:6379" and "num_cpus" not in options
+    assert options["runtime_env"]["env_vars"]["GAMELLM_TEST_MARK"] == "travels"
+    assert all(k.startswith("GAMELLM_") for k in options["runtime_env"]["env_vars"])
+    # plain --ray starts a runtime of its own on this machine instead
+    calls.clear()
+    code, _, err = sweep(capsys, str(path), "--out", str(tmp_path / "t"), "--ray", "--workers", "3")
+    assert code == 2 and "--ray local: cannot start or join Ray" in err
+    (options,) = calls
+    assert "address" not in options and options["num_cpus"] == 3
