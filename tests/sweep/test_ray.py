@@ -240,3 +240,75 @@ def test_a_ray_sweep_killed_with_sigkill_resumes_and_ends_what_it_left(tmp_path)
         if stat.exists():
             fields = stat.read_text().rsplit(")", 1)[1].split()
             assert int(fields[19]) != start or fields[0] == "Z", pid
+
+
+def test_ray_address_joins_a_running_cluster(tmp_path, capsys):
+    """`ray start --head` on a free loopback port, then `gamellm sweep --ray 127.0.0.1:PORT`:
+    the sweep runs on that cluster (the 3 CPUs it declares, not this machine's), with the
+    results of the local engine."""
+    import secrets
+    import shutil
+    import socket
+    import tempfile
+
+    from test_local import POACHER_ONLY
+
+    from gamellm.llm.serve import free_port
+
+    port = free_port()
+    ray_bin = str(Path(sys.executable).parent / "ray")
+    # a short folder of its own (Ray's socket paths must stay short); removed at the end
+    scratch = Path(tempfile.mkdtemp(prefix="ray-", dir="/tmp"))
+    # Ray's token authentication: the cluster's token, in a file both sides are pointed to
+    token = scratch / "auth_token"
+    token.write_text(secrets.token_hex(32))
+    env = worker_env(RAY_USAGE_STATS_ENABLED="0", RAY_AUTH_TOKEN_PATH=str(token))
+    head = [ray_bin, "start", "--head", "--block", f"--port={port}", "--num-cpus=3"]
+    head += ["--node-ip-address=127.0.0.1", "--include-dashboard=false"]
+    head += [f"--temp-dir={scratch}", "--disable-usage-stats"]
+    # --block: the head's processes live as long as this one, which the test ends by its pid
+    # (SIGTERM: it stops what it started); `ray stop` would stop every Ray on the machine
+    log = tmp_path / "head.log"
+    with log.open("w") as sink:
+        cluster = subprocess.Popen(head, stdout=sink, stderr=subprocess.STDOUT, env=env)
+    try:
+        path = write(tmp_path, POACHER_ONLY)
+        local = tmp_path / "local"
+        code, _, err = run(capsys, str(path), "--out", str(local))
+        assert code == 0, err
+        deadline = time.time() + 90
+        while time.time() < deadline and cluster.poll() is None:
+            if "Ray runtime started" in log.read_text():
+                break
+            time.sleep(0.5)
+        assert cluster.poll() is None and "Ray runtime started" in log.read_text(), log.read_text()
+        with socket.create_connection(("127.0.0.1", port), timeout=10):
+            pass  # the head's GCS listens on the port given
+        # a process of its own: this test process may hold the session's Ray runtime, which
+        # an in-process --ray would use instead of joining the cluster
+        argv = [GAMELLM, "sweep", str(path), "--out", str(tmp_path / "ray"), "--json"]
+        joined = subprocess.run(
+            [*argv, "--ray", f"127.0.0.1:{port}"],
+            capture_output=True,
+            text=True,
+            timeout=240,
+            env=env,
+        )
+        assert joined.returncode == 0, joined.stderr
+        result = json.loads(joined.stdout.strip().splitlines()[-1])
+    finally:
+        cluster.terminate()
+        try:
+            cluster.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            cluster.kill()
+            cluster.wait()
+        shutil.rmtree(scratch, ignore_errors=True)
+    assert result["status"] == "done"
+    assert result["engine"]["name"] == "ray"
+    assert result["engine"]["address"] == f"127.0.0.1:{port}" and result["engine"]["cpus"] == 3
+    assert f"ray: 127.0.0.1:{port}, 3 CPU(s)" in joined.stderr
+    for cell in result["cells"]:
+        assert episode_lines(tmp_path / "ray" / cell["dir"]) == episode_lines(
+            local / cell["dir"]
+        ), cell["id"]
