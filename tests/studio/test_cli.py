@@ -143,3 +143,91 @@ def test_an_address_that_is_not_this_machines_blames_the_host(tmp_path, capsys):
     code = main(["studio", "--runs", str(tmp_path), "--host", "999.1.1.1", "--token", "t" * 12])
     err = capsys.readouterr().err
     assert code == 2 and "--host 999.1.1.1: cannot listen" in err and "Traceback" not in err
+
+
+_REAL_SERVE = server.serve
+
+
+class _NoServing:
+    """uvicorn.Server that serves nothing: `run` returns once the browser was asked to open the
+    page (or at once when `--open` was not given), closing the socket it was handed."""
+
+    started = True
+    ran: dict = {}  # noqa: RUF012
+
+    def __init__(self, config):
+        pass
+
+    def run(self, sockets):
+        _NoServing.ran["port"] = sockets[0].getsockname()[1]
+        if _NoServing.ran.get("expect_open"):
+            _NoServing.ran["opened"].wait(10)
+        sockets[0].close()
+
+
+def _studio_without_serving(monkeypatch, argv, expect_open: bool) -> tuple[int, list[str], str]:
+    """Run `gamellm studio ARGV` with nothing served; (exit code, URLs opened, the URL line
+    printed)."""
+    import threading
+    from io import StringIO
+
+    opened: list[str] = []
+    printed = StringIO()
+
+    def serve(config, open_browser=False):
+        _REAL_SERVE(config, open_browser=open_browser, out=printed)
+
+    monkeypatch.setattr(server, "serve", serve)
+    event = threading.Event()
+
+    def open_page(url):
+        opened.append(url)
+        event.set()
+        return True
+
+    _NoServing.ran = {"expect_open": expect_open, "opened": event}
+    monkeypatch.setattr(server.uvicorn, "Server", _NoServing)
+    monkeypatch.setattr(server.webbrowser, "open", open_page)
+    previous = signal.getsignal(signal.SIGTERM)  # serve() installs its own in the main thread
+    try:
+        code = main(["studio", *argv])
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return code, opened, printed.getvalue()
+
+
+def test_open_points_the_browser_at_the_url_printed(monkeypatch, tmp_path):
+    code, opened, printed = _studio_without_serving(
+        monkeypatch, ["--runs", str(tmp_path / "r"), "--port", "0", "--open"], expect_open=True
+    )
+    url = f"http://127.0.0.1:{_NoServing.ran['port']}/"
+    assert code == 0 and opened == [url] and printed == f"gamellm studio: {url}\n"
+
+
+def test_open_carries_the_token_in_the_url(monkeypatch, tmp_path, capsys):
+    argv = ["--runs", str(tmp_path / "r"), "--host", "0.0.0.0", "--port", "0", "--open"]
+    code, opened, printed = _studio_without_serving(monkeypatch, argv, expect_open=True)
+    err = capsys.readouterr().err
+    token = err.split("must carry the token ")[1].split()[0]
+    url = f"http://0.0.0.0:{_NoServing.ran['port']}/?token={token}"
+    assert code == 0 and opened == [url] and printed == f"gamellm studio: {url}\n"
+    argv = [*argv, "--token", "abcdefgh12"]
+    code, opened, _ = _studio_without_serving(monkeypatch, argv, expect_open=True)
+    assert code == 0 and opened == [f"http://0.0.0.0:{_NoServing.ran['port']}/?token=abcdefgh12"]
+
+
+def test_without_open_no_browser_is_started(monkeypatch, tmp_path, capsys):
+    code, opened, _ = _studio_without_serving(
+        monkeypatch, ["--runs", str(tmp_path / "r"), "--port", "0"], expect_open=False
+    )
+    assert code == 0 and opened == []
+    assert "gamellm studio: stopped" in capsys.readouterr().err
+
+
+def test_runs_default_to_runs_in_the_working_folder(monkeypatch, tmp_path, capsys):
+    seen = {}
+    monkeypatch.setattr(server, "serve", lambda config, open_browser=False: seen.update(c=config))
+    monkeypatch.chdir(tmp_path)
+    assert main(["studio"]) == 0
+    assert seen["c"].runs == Path("runs") and (tmp_path / "runs").is_dir()
+    assert list(tmp_path.iterdir()) == [tmp_path / "runs"]
