@@ -45,6 +45,35 @@ FLAGS = (
     "--window-size=1400,1500",
 )
 WAIT_S = 30
+# The page's clock and animation frames under the test's control: performance.now() reads
+# window.__clock, requestAnimationFrame queues its callback until ADVANCE_CLOCK runs it.
+FAKE_CLOCK = """
+window.__clock = 1000;
+window.__frames = new Map();
+window.__nextFrame = 1;
+window.__realFrame = window.requestAnimationFrame;
+window.__realCancel = window.cancelAnimationFrame;
+performance.now = () => window.__clock;
+window.requestAnimationFrame = (callback) => {
+  const id = window.__nextFrame++;
+  window.__frames.set(id, callback);
+  return id;
+};
+window.cancelAnimationFrame = (id) => window.__frames.delete(id);
+"""
+# Move the clock on by arguments[0] ms and run the frames that were due; how many there were.
+ADVANCE_CLOCK = """
+window.__clock += arguments[0];
+const due = [...window.__frames.values()];
+window.__frames.clear();
+for (const callback of due) callback(window.__clock);
+return due.length;
+"""
+REAL_CLOCK = """
+delete performance.now;
+window.requestAnimationFrame = window.__realFrame;
+window.cancelAnimationFrame = window.__realCancel;
+"""
 
 
 @pytest.fixture(scope="module")
@@ -206,14 +235,31 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     end = {p: car_x(browser, p) for p in ("Red", "Green")}
     assert start["Green"] < middle["Green"] < end["Green"] and start["Red"] < end["Red"]
     assert one(browser, "#time-label").text == "t = 4.90 s"
-    # play from the start: time advances by itself
+    # play from the start: time advances by itself, as fast as the clock. The page's clock and
+    # animation frames are the test's here (FAKE_CLOCK): a real clock made this depend on how
+    # long the sleep and the browser's round trips took on a busy machine.
     slider.send_keys(Keys.HOME)
-    one(browser, "#play").click()
-    time.sleep(0.6)
-    playing_t = float(one(browser, "#road").get_attribute("data-t"))
-    assert 0.2 < playing_t < 4.9 and one(browser, "#play").text == "Pause"
-    one(browser, "#play").click()
-    assert car_x(browser, "Green") > 0.0
+    browser.execute_script(FAKE_CLOCK)
+    try:
+        one(browser, "#play").click()
+        assert one(browser, "#play").text == "Pause"
+        assert browser.execute_script(ADVANCE_CLOCK, 600) == 1  # 0.6 s later: one frame due
+        assert one(browser, "#road").get_attribute("data-t") == "0.600"
+        assert browser.execute_script(ADVANCE_CLOCK, 400) == 1
+        assert one(browser, "#road").get_attribute("data-t") == "1.000"
+        one(browser, "#play").click()  # paused: no frame is asked for, the time stands
+        assert one(browser, "#play").text == "Play"
+        assert browser.execute_script(ADVANCE_CLOCK, 1000) == 0
+        assert one(browser, "#road").get_attribute("data-t") == "1.000"
+        assert 0.0 < car_x(browser, "Green") < end["Green"]
+        # played on past the end, it stops there by itself
+        one(browser, "#play").click()
+        assert browser.execute_script(ADVANCE_CLOCK, 10_000) == 1
+        assert one(browser, "#road").get_attribute("data-t") == "4.900"
+        assert one(browser, "#play").text == "Play"
+        assert browser.execute_script(ADVANCE_CLOCK, 1000) == 0
+    finally:
+        browser.execute_script(REAL_CLOCK)
     shot(browser, tmp_path, "round1")
 
     # a person's correction: out of range first (shown at the cell), then a valid value
@@ -384,14 +430,17 @@ def test_a_poacher_run_in_the_inspector_with_a_heatmap(browser, studio, poacher_
     assert '"scores"' in one(browser, "pre.answer").text
     assert "call(s)" in one(browser, "#decision-cost").text
     assert one(browser, "img.episode-plot").get_attribute("naturalWidth") != "0"
+    # one entry per decision the run stored for this episode (null:random: several of them)
     decisions = by_css(browser, "#decision-list .decision")
-    if len(decisions) > 1:
-        decisions[1].click()
-        wait_for(
-            browser,
-            lambda d: one(d, "#decision-detail").get_attribute("data-decision") == "1",
-            "decision 1",
-        )
+    lines = (poacher_run / "decisions.jsonl").read_text().splitlines()
+    stored = [d for d in map(json.loads, lines) if (d["planner"], d["episode"]) == ("game-llm", 0)]
+    assert len(decisions) == len(stored) > 1
+    decisions[1].click()
+    wait_for(
+        browser,
+        lambda d: one(d, "#decision-detail").get_attribute("data-decision") == "1",
+        "decision 1",
+    )
     shot(browser, tmp_path, "inspector", readme="studio-inspector.png", height=1900)
     assert severe_console_errors(browser) == []
 
