@@ -72,6 +72,8 @@ ROUND_DESCRIPTIONS: dict[str, str] = {
     "timing": "Seconds: round_s the whole round, cpu_s its CPU time, solve_and_write_s the "
     "solve and files.",
     "edit": "A person's correction of the proposed values (only in rounds someone edited).",
+    "flags": "What in the tuner's answer does not hold together (empty: nothing); also in the "
+    "round's flags.json.",
 }
 
 
@@ -182,6 +184,30 @@ def round_record_schema() -> dict[str, Any]:
                 ),
             },
             "additionalProperties": False,
+        },
+        "flags": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["kind", "player", "field", "text"],
+                "properties": {
+                    "kind": described(
+                        "kind",
+                        "contradiction: the parameters do not match a lane or speed the motion "
+                        "description stated; unchanged: the previous round's parameters again "
+                        "although its feedback asked for a change.",
+                        {"type": "string", "enum": ["contradiction", "unchanged"]},
+                    ),
+                    "player": described(
+                        "player", "The car (null: the whole round).", {"type": ["string", "null"]}
+                    ),
+                    "field": described(
+                        "field", "The parameter (null: all of them).", {"type": ["string", "null"]}
+                    ),
+                    "text": described("text", "The flag in a sentence.", {"type": "string"}),
+                },
+                "additionalProperties": False,
+            },
         },
     }
     properties = dataclass_properties(

@@ -12,6 +12,8 @@ the start and resume rules are `gamellm.runfolder.RunFolder`'s, shared with ever
     OUT/round_NN/params.json     the parameters solved with (a valid --params file for `drive`)
     OUT/round_NN/result.json     the solver result, trajectories included
     OUT/round_NN/summary.json    behaviour summary (+ summary.txt), check.json, feedback.txt
+    OUT/round_NN/flags.json      what in the tuner's answer does not hold together (if any):
+                                 stage 2 against stage 1, parameters unchanged after feedback
     OUT/round_NN/trajectories.png
 """
 
@@ -27,6 +29,7 @@ from gamellm.runfolder import RunFolder, write_json, write_text
 
 RUN_KIND = "tuning"
 HISTORY_FILE = "history.json"
+FLAGS_FILE = "flags.json"
 
 
 @dataclass
@@ -47,6 +50,8 @@ class RoundRecord:
     timing: dict[str, Any] = field(default_factory=dict)  # seconds: whole round, solve + files
     # A person's correction of the proposed values: {by, proposed, changes}; None if unedited.
     edit: dict[str, Any] | None = None
+    # What in the tuner's answer does not hold together (`flags.round_flags`); empty if nothing.
+    flags: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def expectation_met(self) -> bool:
@@ -119,6 +124,10 @@ class RunDir(RunFolder):
             write_text(folder / "description.txt", record.description)
         if record.check is not None:
             write_json(folder / "check.json", record.check)
+        if record.flags:
+            write_json(folder / FLAGS_FILE, record.flags)
+        else:  # a replayed round whose new values hold together leaves no stale flags
+            (folder / FLAGS_FILE).unlink(missing_ok=True)
         return folder
 
     def write_feedback(self, record: RoundRecord) -> None:

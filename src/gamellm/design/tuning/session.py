@@ -24,6 +24,7 @@ from collections.abc import Mapping
 from typing import Any, Protocol
 
 from gamellm.design.tuning.expectations import Condition, check_expectation, parse_expectation
+from gamellm.design.tuning.flags import round_flags
 from gamellm.design.tuning.llm_tuner import Proposal
 from gamellm.design.tuning.plots import plot_param_evolution, plot_round
 from gamellm.design.tuning.result import ACCEPT, RETRY, STOP, Feedback, TuneResult
@@ -213,7 +214,7 @@ class TuningSession:
             return record
         started, cpu = time.perf_counter(), time.process_time()
         proposal = Proposal(checked, record.description, record.description_slots, record.llm)
-        replay, motion = self._solve(record.round, proposal)
+        replay, motion = self._solve(record.round, proposal, proposed=proposed)
         replay.edit = {"by": by, "proposed": proposed, "changes": _changes(proposed, checked)}
         replay.timing["round_s"] = round(time.perf_counter() - started, 4)
         replay.timing["cpu_s"] = round(time.process_time() - cpu, 4)
@@ -290,8 +291,11 @@ class TuningSession:
             return f"round {pending.round} waits for feedback first"
         return f"the round cap ({self.rounds}) is reached; raise it to go on"
 
-    def _solve(self, number: int, proposal: Proposal) -> tuple[RoundRecord, Any]:
-        """Solve with the proposal, summarise, check and write the round's files."""
+    def _solve(
+        self, number: int, proposal: Proposal, proposed: Mapping[str, Any] | None = None
+    ) -> tuple[RoundRecord, Any]:
+        """Solve with the proposal, summarise, check, flag and write the round's files
+        (`proposed`: what the tuner proposed, when a person's correction is solved)."""
         started = time.perf_counter()
         if self._game is None:
             self._game = TrajectoryGame(self.scenario)
@@ -319,6 +323,12 @@ class TuningSession:
             description_slots=proposal.description_slots,
             llm=dict(proposal.llm),
         )
+        previous = self.records[number - 2].as_dict() if number >= 2 else None
+        answer = {
+            "params": proposed if proposed is not None else proposal.params,
+            "description_slots": proposal.description_slots,
+        }
+        record.flags = round_flags(answer, previous)
         self.run.write_round(record, result.as_dict() if hasattr(result, "as_dict") else {})
         record.timing["solve_and_write_s"] = round(time.perf_counter() - started, 4)
         if solved:
