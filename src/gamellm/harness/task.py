@@ -17,7 +17,8 @@ A task provides:
 - `episode_figures(env)`: the task's own fields of the episode record;
 - `summarise(planner, records, reference)`: the task's figures of one planner's row, and
   `summary_order` / `table_columns` / `table_title` for the JSON and the table;
-- optionally `reference_planner` (run beside the others when a summary needs it, e.g. the
+- optionally `paper_figures` / `paper_source` (the paper's own figures, for comparison),
+  `reference_planner` (run beside the others when a summary needs it, e.g. the
   single agent of transport's EI), `run_chunk` (a batched path for cheap planners),
   `plot_episode` and `plot_run`, and `add_arguments` / `options_from_args` for its own flags.
 """
@@ -53,6 +54,10 @@ class Task:
     summary_order: ClassVar[tuple[str, ...]] = ()
     default_episodes: ClassVar[int] = 64
     default_design: ClassVar[DesignOptions] = DesignOptions()
+    #: the paper's own figures, shown beside a run's as reference marks: {figure: {planner:
+    #: value}} with figures named as in the summary ("success_rate"); empty when it has none
+    paper_figures: ClassVar[Mapping[str, Mapping[str, float]]] = {}
+    paper_source: ClassVar[str] = ""  # where they come from, e.g. "paper Table 1 (GPT-4)"
 
     # --- configuration ------------------------------------------------------------------
 

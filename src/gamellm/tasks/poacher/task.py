@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from gamellm.argtypes import int_at_least
@@ -56,6 +57,17 @@ class PoacherTask(Task):
         "llm",
     )
     default_episodes = 64
+    paper_figures = MappingProxyType(  # the paper's GPT-4 rows
+        {
+            "success_rate": {
+                "random": 0.14,
+                "heuristic": 0.8125,
+                "direct-llm": 0.687,
+                "game-llm": 0.8594,
+            }
+        }
+    )
+    paper_source = "paper Table 1 (GPT-4, N = 64)"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument(

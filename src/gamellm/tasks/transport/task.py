@@ -12,6 +12,7 @@ import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from gamellm.argtypes import int_at_least
@@ -98,6 +99,13 @@ class TransportTask(Task):
         "ei_ci95",
     )
     default_episodes = TEST_EPISODES
+    paper_figures = MappingProxyType(  # the paper's GPT-4 rows
+        {
+            "transport_rate": {"direct-llm": 0.64, "game-llm": 0.67},
+            "ei": {"direct-llm": 0.19, "game-llm": 0.22},
+        }
+    )
+    paper_source = "paper Table 2 (GPT-4, 24 episodes)"
     default_design = DesignOptions(prune=5)
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
