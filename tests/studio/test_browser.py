@@ -207,9 +207,10 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     assert len(by_css(browser, "#road polyline.road-edge")) == 2
     assert len(by_css(browser, "#road g.car")) == 2
     Select(one(browser, "#tuner")).select_by_value("llm")
-    model = one(browser, "#model")
-    model.clear()
-    model.send_keys("scripted")
+    # the models are the server's (--model scripted here, and the null models): a choice
+    model = Select(one(browser, "#model"))
+    assert [o.text for o in model.options] == ["scripted", "null:first", "null:random"]
+    model.select_by_value("scripted")
 
     one(browser, "#design").click()
     wait_for(browser, lambda d: one(d, "#road").get_attribute("data-round") == "1", "round 1")

@@ -141,7 +141,6 @@ def test_oversized_bodies_are_refused(runs):
         ("/api/tuning", {"scenario": SCENARIO, "tuner": "magic"}, "tuner", "llm"),
         ("/api/tuning", {"scenario": "../../etc/passwd"}, "scenario", "no shipped scenario"),
         ("/api/tuning", {}, "scenario", "shipped scenario name or YAML"),
-        ("/api/tuning", {"scenario": SCENARIO, "model": "gpt"}, "model", "unknown backend"),
         ("/api/tuning", {"scenario": "highway"}, "goal", "goal"),
         ("/api/scenarios/check", {}, "yaml", "required"),
         ("/api/scenarios/check", [1, 2], "body", "valid dictionary"),

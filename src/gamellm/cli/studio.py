@@ -4,7 +4,8 @@ Serves the studio (needs the `studio` extra) on 127.0.0.1 by default and prints 
 stops it. A non-loopback --host needs a --token (one is generated and printed when none is
 given): every request without it is refused. Tuning runs are written to, and runs are read from,
 --runs (default runs/); a run started here resumes with `gamellm tune --resume` and the other
-way round.
+way round. The page may use only the models named by --model (repeatable; none: the default
+model), the null models and the baseline tuner: a request naming any other spec is refused.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ Serves the studio (needs the studio extra) on 127.0.0.1 by default and prints it
 stops it. A non-loopback --host needs a --token (one is generated and printed when none is
 given): every request without it is refused. Tuning runs are written to, and runs are read from,
 --runs (default runs/); a run started here resumes with gamellm tune --resume and the other
-way round."""
+way round. The page may use only the models named by --model (repeatable; none: the default
+model), the null models and the baseline tuner: a request naming any other spec is refused."""
 
 
 def register(subparsers: Any) -> None:
@@ -52,7 +54,14 @@ def register(subparsers: Any) -> None:
         default=8765,
         help="port to listen on (8765; 0 picks a free one)",
     )
-    parser.add_argument("--model", metavar="SPEC", default=None, help=SPEC_HELP)
+    parser.add_argument(
+        "--model",
+        metavar="SPEC",
+        action="append",
+        default=None,
+        help="a model the page may use (repeat for more; the first is preselected; "
+        "null:first and null:random are always offered). " + SPEC_HELP,
+    )
     parser.add_argument(
         "--token",
         metavar="TOKEN",
@@ -74,11 +83,12 @@ def handle(args: argparse.Namespace) -> int:
     from gamellm.studio.config import StudioConfig, is_loopback
     from gamellm.studio.server import serve
 
-    if args.model is not None:
-        try:
-            resolve_spec(args.model)
-        except LLMConfigError as exc:
-            raise InputError(str(exc)) from None
+    models = tuple(args.model or ())
+    try:
+        for spec in models or (None,):
+            resolve_spec(spec)
+    except LLMConfigError as exc:
+        raise InputError(str(exc)) from None
     runs = Path(args.runs)
     if runs.exists() and not runs.is_dir():
         raise InputError(f"--runs {runs}: not a folder")
@@ -93,7 +103,7 @@ def handle(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     make_folder(runs, "--runs")
-    config = StudioConfig(runs=runs, host=args.host, port=args.port, token=token, model=args.model)
+    config = StudioConfig(runs=runs, host=args.host, port=args.port, token=token, models=models)
     serve(config, open_browser=args.open)
     print("gamellm studio: stopped", file=sys.stderr)
     return 0

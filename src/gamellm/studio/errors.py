@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import re
+from collections.abc import Callable
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -60,23 +61,23 @@ def _validation_message(exc: RequestValidationError) -> tuple[str, str | None]:
     return f"{field}: {text[0].lower() + text[1:] if text else text}", field
 
 
-def install(app: FastAPI) -> None:
-    """Register the handlers on `app`."""
+def install(app: FastAPI, redact: Callable[[str], str] = lambda text: text) -> None:
+    """Register the handlers on `app`; `redact` takes server paths out of the messages."""
 
     @app.exception_handler(StudioError)
     async def _studio(request: Request, exc: StudioError) -> JSONResponse:
-        body = error_body(exc.message, exc.field, **exc.extra)
+        body = error_body(redact(exc.message), exc.field, **exc.extra)
         return JSONResponse(body, status_code=exc.status)
 
     @app.exception_handler(InputError)
     async def _input(request: Request, exc: InputError) -> JSONResponse:
-        message = " ".join(str(exc).split())
+        message = redact(" ".join(str(exc).split()))
         return JSONResponse(error_body(message, field_of(message)), status_code=422)
 
     @app.exception_handler(RequestValidationError)
     async def _body(request: Request, exc: RequestValidationError) -> JSONResponse:
         message, field = _validation_message(exc)
-        return JSONResponse(error_body(message, field), status_code=422)
+        return JSONResponse(error_body(redact(message), field), status_code=422)
 
     @app.exception_handler(Exception)
     async def _bug(request: Request, exc: Exception) -> JSONResponse:

@@ -26,9 +26,10 @@ from gamellm.design.tuning.session import TuningSession
 from gamellm.games.trajectory.scenario import Scenario
 from gamellm.runfolder import json_safe
 from gamellm.studio.errors import StudioError
+from gamellm.studio.files import RunsTree
 from gamellm.studio.progress import Progress, ProgressClient
 from gamellm.studio.runs import round_motion
-from gamellm.studio.scenarios import UPLOAD_NAME, scene_view
+from gamellm.studio.scenarios import scene_view
 
 log = logging.getLogger("gamellm.studio")
 DELIVERY_WAIT_S = 0.3  # at most this long a job waits for a page to take a new round
@@ -45,6 +46,8 @@ class LiveRun:
     session: TuningSession
     client: ProgressClient | None
     settings: dict[str, Any]
+    tree: RunsTree  # the runs folder, which the round files are read from
+    yaml_text: str | None = None  # an uploaded scenario's text (None for a shipped one)
     version: int = 0
     progress: Progress | None = None
     error: str | None = None
@@ -52,16 +55,12 @@ class LiveRun:
     _records: list[dict[str, Any]] = field(default_factory=list)
     _motion: dict[str, Any] | None = None  # the last round's trajectories
     _scene: dict[str, Any] = field(default_factory=dict)
-    _yaml: str | None = None  # an uploaded scenario's text (None for a shipped one)
     _waiters: set[tuple[asyncio.AbstractEventLoop, asyncio.Event]] = field(default_factory=set)
     _published: int = 0  # the version that carried the last round
     _delivered: threading.Event = field(default_factory=threading.Event)
 
     def __post_init__(self) -> None:
         self._scene = scene_view(self.scenario)
-        copy = self.folder / UPLOAD_NAME
-        if copy.is_file():
-            self._yaml = copy.read_text(encoding="utf-8")
         self.publish()
 
     # --- jobs ----------------------------------------------------------------------------
@@ -122,7 +121,7 @@ class LiveRun:
         last = records[-1] if records else None
         motion = self._motion
         if last is not None and (motion is None or motion.get("key") != _key(last)):
-            motion = round_motion(self.folder, last["round"])
+            motion = self.motion_of(last["round"])
             if motion is not None:
                 motion["key"] = _key(last)
         with self.lock:
@@ -131,6 +130,10 @@ class LiveRun:
                 self._published = self.version + 1  # the version `bump` is about to make
             self._records, self._motion = records, motion if last is not None else None
         self.bump()
+
+    def motion_of(self, number: int) -> dict[str, Any] | None:
+        """Round `number`'s trajectories, read from its folder (None if it has none)."""
+        return round_motion(self.tree, self.path, number)
 
     def view(self, known: int | None = None) -> dict[str, Any]:
         """What the tuning page shows: scenario, settings, rounds, state, progress. A reader
@@ -148,7 +151,7 @@ class LiveRun:
                 "id": self.id,
                 "path": self.path,
                 "scenario": None if same else self._scene,
-                "scenario_yaml": self._yaml,
+                "scenario_yaml": self.yaml_text,
                 "goal": session.goal,
                 **self.settings,
                 "rounds": session.rounds,

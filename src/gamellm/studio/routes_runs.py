@@ -1,38 +1,40 @@
-"""The run inspector's API: run folders below --runs, read as data (see `runs`)."""
+"""The run inspector's API: run folders below --runs, read as data (see `runs`), every file
+through `files.RunsTree` (no link followed), every name relative to the runs folder."""
 
 from __future__ import annotations
 
 import asyncio
 import time
-from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, Query
-from fastapi.responses import FileResponse
+from fastapi.responses import Response
 
 from gamellm.studio import runs
 from gamellm.studio.errors import not_found
+from gamellm.studio.files import RunsTree
 from gamellm.studio.paths import run_dir, run_file
 
 MAX_WAIT_S = 20.0
 POLL_S = 0.25
+MAX_IMAGE_BYTES = 64 * 1024 * 1024
+MEDIA_TYPES = {".png": "image/png", ".gif": "image/gif"}
 
 
-def router(root: Path) -> APIRouter:
+def router(tree: RunsTree) -> APIRouter:
     """The routes under /api for the run inspector."""
     api = APIRouter(prefix="/api")
 
     @api.get("/runs")
     def listing() -> dict[str, Any]:
-        return {"root": str(root), "runs": runs.list_runs(root)}
+        return {"root": tree.given.name or ".", "runs": runs.list_runs(tree)}
 
     @api.get("/run")
     def run(path: str = Query(max_length=1000)) -> dict[str, Any]:
-        folder = run_dir(root, path)
-        entry = runs.entry(root, folder)
-        if entry["kind"] == "tuning":
-            return runs.tuning_view(root, folder)
-        return runs.episodes_view(root, folder)
+        name = run_dir(tree, path)
+        if runs.entry(tree, name)["kind"] == "tuning":
+            return runs.tuning_view(tree, name)
+        return runs.episodes_view(tree, name)
 
     @api.get("/run/wait")
     async def wait(
@@ -40,7 +42,7 @@ def router(root: Path) -> APIRouter:
         stamp: str = Query(default="", max_length=64),
         wait: float = Query(default=10.0, ge=0.0, le=MAX_WAIT_S),
     ) -> dict[str, Any]:
-        folder = run_dir(root, path)
+        folder = tree.path(run_dir(tree, path))
         deadline = time.monotonic() + wait
         current = runs.stamp(folder)
         while current == stamp and time.monotonic() < deadline:
@@ -54,19 +56,27 @@ def router(root: Path) -> APIRouter:
         planner: str = Query(max_length=200),
         episode: int = Query(ge=0),
     ) -> dict[str, Any]:
-        folder = run_dir(root, path)
-        return {"decisions": runs.decisions(folder, planner, episode)}
+        name = run_dir(tree, path)
+        return {
+            "decisions": runs.decisions(tree, name, planner, episode),
+            "trace": runs.trace(tree, name, planner, episode),
+        }
 
     @api.get("/run/round")
     def round_motion(path: str = Query(max_length=1000), number: int = Query(ge=1)) -> Any:
-        data = runs.round_motion(run_dir(root, path), number)
+        data = runs.round_motion(tree, run_dir(tree, path), number)
         if data is None:
             raise not_found(f"round {number}")
         return data
 
     @api.get("/run/file")
     def file(path: str = Query(max_length=1000), name: str = Query(max_length=300)) -> Any:
-        target = run_file(run_dir(root, path), name, runs.IMAGE_SUFFIXES)
-        return FileResponse(target, headers={"Cache-Control": "no-cache"})
+        target = run_file(tree, run_dir(tree, path), name, runs.IMAGE_SUFFIXES)
+        try:
+            content = tree.read_bytes(target, MAX_IMAGE_BYTES)
+        except OSError:
+            raise not_found(f"file {name!r}") from None
+        media = MEDIA_TYPES.get(target[target.rfind(".") :].lower(), "application/octet-stream")
+        return Response(content, media_type=media, headers={"Cache-Control": "no-cache"})
 
     return api

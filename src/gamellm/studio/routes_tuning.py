@@ -8,9 +8,8 @@ from fastapi import APIRouter, Query
 
 from gamellm.errors import InputError
 from gamellm.studio import jobs
-from gamellm.studio.errors import StudioError, not_found
+from gamellm.studio.errors import not_found
 from gamellm.studio.models import Design, Edit, NewTuning, OpenRun, ScenarioText, Verdict
-from gamellm.studio.runs import round_motion
 from gamellm.studio.scenarios import parse_text, scene_view, shipped, shipped_text
 from gamellm.studio.sessions import Sessions, scenario_error
 
@@ -23,12 +22,13 @@ def router(sessions: Sessions) -> APIRouter:
 
     @api.get("/config")
     def config() -> dict[str, Any]:
-        model: str | None
-        try:
-            model = sessions.model_spec(None)
-        except StudioError:
-            model = sessions.config.model
-        return {"model": model, "tuners": ["llm", "baseline"], "runs": str(sessions.root)}
+        offered = sessions.config.offered
+        return {
+            "model": offered[0],
+            "models": list(offered),
+            "tuners": ["llm", "baseline"],
+            "runs": sessions.tree.given.name or ".",
+        }
 
     @api.get("/scenarios")
     def scenarios() -> dict[str, Any]:
@@ -98,7 +98,7 @@ def router(sessions: Sessions) -> APIRouter:
     @api.get("/tuning/{ident}/rounds/{number}")
     def motion(ident: str, number: int) -> dict[str, Any]:
         live = sessions.get(ident)
-        data = round_motion(live.folder, number) if number >= 1 else None
+        data = live.motion_of(number) if number >= 1 else None
         if data is None:
             raise not_found(f"round {number}")
         return data

@@ -1,8 +1,10 @@
-"""Run folders read as data for the inspector: the list, one run, its decisions, a change stamp.
+"""Run folders read as data for the inspector: the list, one run, its episodes, a change stamp.
 
 Only files are read (run.json, summary.json, episodes.jsonl, decisions.jsonl, history.json,
-plots/): no task code is imported, so a run of any task opens. Nothing is written: a torn last
-line of a run still being written is skipped, not repaired. A run still running has no
+round_NN/, plots/), every one through `files.RunsTree` (no symbolic link is followed, nothing
+outside the runs folder is read). No task code is needed, so a run of any task opens; the
+paper's reference figures come from the task when it is installed. Nothing is written: a torn
+last line of a run still being written is skipped, not repaired. A run still running has no
 summary.json yet; its per-planner counts are then tallied from episodes.jsonl as they come.
 """
 
@@ -10,32 +12,36 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import stat
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
+from gamellm.design.tuning.flags import history_flags
 from gamellm.design.tuning.rundir import HISTORY_FILE
 from gamellm.harness.store import DECISIONS_FILE, EPISODES_FILE, PLOTS_DIR, SUMMARY_FILE
 from gamellm.runfolder import RUN_FILE
-from gamellm.studio.paths import relative_name
+from gamellm.studio.files import RunsTree
 
 MAX_DEPTH = 3  # run folders are listed this deep below --runs (sweeps keep cells in subfolders)
 WATCHED = (RUN_FILE, SUMMARY_FILE, EPISODES_FILE, DECISIONS_FILE, HISTORY_FILE)
 IMAGE_SUFFIXES = (".png", ".gif")
+EVOLUTION_PLOT = "params_evolution.png"
 
 
-def read_json(path: Path) -> Any:
-    """A JSON file's content, or None when it is missing or unreadable."""
+def read_json(tree: RunsTree, name: str) -> Any:
+    """A JSON file's content, or None when it is missing, refused or unreadable."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        return json.loads(tree.read_text(name))
     except (OSError, ValueError):
         return None
 
 
-def read_lines(path: Path) -> list[dict[str, Any]]:
+def read_lines(tree: RunsTree, name: str) -> list[dict[str, Any]]:
     """The whole JSON-object lines of a JSON-lines file (torn or odd lines skipped)."""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = tree.read_text(name)
     except OSError:
         return []
     out = []
@@ -50,53 +56,64 @@ def read_lines(path: Path) -> list[dict[str, Any]]:
 
 
 def stamp(folder: Path) -> str:
-    """Changes whenever one of the run's files changes (size or modification time)."""
+    """Changes whenever one of the run's files changes (size or modification time); a link
+    counts as missing (lstat only: nothing is followed)."""
     parts = []
     for name in WATCHED:
         try:
-            info = (folder / name).stat()
+            info = os.stat(folder / name, follow_symlinks=False)
         except OSError:
+            info = None
+        if info is None or not stat.S_ISREG(info.st_mode):
             parts.append(f"{name}:-")
             continue
         parts.append(f"{name}:{info.st_size}:{info.st_mtime_ns}")
     return hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
 
 
-def _run_folders(root: Path) -> list[Path]:
-    found: list[Path] = []
+def run_folders(tree: RunsTree) -> list[str]:
+    """Every run folder below the root by name: folders holding a regular run.json, reached
+    without following a link, at most MAX_DEPTH deep."""
+    found: list[str] = []
 
-    def visit(folder: Path, depth: int) -> None:
+    def visit(name: str, depth: int) -> None:
         try:
-            children = sorted(folder.iterdir())
+            children = [e for e in tree.entries(name) if e.kind == "dir"]
         except OSError:
             return
         for child in children:
-            if child.is_symlink() or not child.is_dir():
+            inner = f"{name}/{child.name}" if name else child.name
+            try:
+                files = {e.name for e in tree.entries(inner) if e.kind == "file"}
+            except OSError:
                 continue
-            if (child / RUN_FILE).is_file():
-                found.append(child)
+            if RUN_FILE in files:
+                found.append(inner)
             elif depth < MAX_DEPTH:
-                visit(child, depth + 1)
+                visit(inner, depth + 1)
 
-    if root.is_dir():
-        visit(root, 1)
+    visit("", 1)
     return found
 
 
-def list_runs(root: Path) -> list[dict[str, Any]]:
-    """Every run folder below `root`, newest first, with what the list shows."""
-    out = [entry(root, folder) for folder in _run_folders(root)]
+def list_runs(tree: RunsTree) -> list[dict[str, Any]]:
+    """Every run folder below the root, newest first, with what the list shows."""
+    out = [entry(tree, run) for run in run_folders(tree)]
     return sorted(out, key=lambda e: (e["created"] or "", e["path"]), reverse=True)
 
 
-def entry(root: Path, folder: Path) -> dict[str, Any]:
+def _planners(stored: dict[str, Any]) -> list[str]:
+    planners = _mapping(stored.get("arguments")).get("planners")
+    return [str(p) for p in planners] if isinstance(planners, list) else []
+
+
+def entry(tree: RunsTree, run: str) -> dict[str, Any]:
     """One line of the list: kind, task, planners, episodes, model, date, status."""
-    stored = read_json(folder / RUN_FILE)
-    stored = stored if isinstance(stored, dict) else {}
+    stored = _mapping(read_json(tree, f"{run}/{RUN_FILE}"))
     arguments = _mapping(stored.get("arguments"))
     kind = stored.get("kind")
     line: dict[str, Any] = {
-        "path": relative_name(root, folder),
+        "path": run,
         "kind": kind if isinstance(kind, str) else "unknown",
         "created": stored.get("created") if isinstance(stored.get("created"), str) else None,
         "status": stored.get("status"),
@@ -104,7 +121,7 @@ def entry(root: Path, folder: Path) -> dict[str, Any]:
         "model": arguments.get("model"),
     }
     if kind == "tuning":
-        history = read_json(folder / HISTORY_FILE)
+        history = read_json(tree, f"{run}/{HISTORY_FILE}")
         line.update(
             task="tune",
             scenario=arguments.get("scenario"),
@@ -113,27 +130,35 @@ def entry(root: Path, folder: Path) -> dict[str, Any]:
             episodes_label="rounds",
         )
     else:
-        planners = arguments.get("planners")
-        planners = planners if isinstance(planners, list) else []
+        planners = _planners(stored)
         count = arguments.get("episodes")
-        finished = [r for r in read_lines(folder / EPISODES_FILE) if r.get("planner") in planners]
+        records = read_lines(tree, f"{run}/{EPISODES_FILE}")
+        finished = [r for r in records if not planners or r.get("planner") in planners]
         line.update(
             task=arguments.get("task"),
             planners=planners,
             episodes=len(finished),
             episodes_planned=count * len(planners) if isinstance(count, int) else None,
+            reference_episodes=len(records) - len(finished),
             episodes_label="episodes",
         )
     return line
 
 
-def _tally(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def _tally(records: list[dict[str, Any]], planners: list[str]) -> list[dict[str, Any]]:
     """Per planner: episodes finished, outcome counts and model totals (a running run)."""
     rows: dict[str, dict[str, Any]] = {}
     for record in records:
         planner = str(record.get("planner"))
         row = rows.setdefault(
-            planner, {"planner": planner, "episodes": 0, "outcomes": Counter(), "llm": Counter()}
+            planner,
+            {
+                "planner": planner,
+                "reference": bool(planners) and planner not in planners,
+                "episodes": 0,
+                "outcomes": Counter(),
+                "llm": Counter(),
+            },
         )
         row["episodes"] += 1
         row["outcomes"][str(record.get("outcome"))] += 1
@@ -145,22 +170,55 @@ def _tally(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     ]
 
 
-def episodes_view(root: Path, folder: Path) -> dict[str, Any]:
+def _plot_of(record: dict[str, Any], run: str, plots: set[str]) -> str | None:
+    """An episode's plot, by its name inside the run folder: the one the record names, the
+    planner's own (plots/PLANNER-episodeNNNN.png), or the episode's (plots/episode_NNN.png)."""
+    planner, number = str(record.get("planner")), record.get("episode")
+    named = record.get("plot")
+    candidates = []
+    if isinstance(named, str) and named:
+        tail = named.replace("\\", "/").rpartition(f"/{PLOTS_DIR}/")[2]
+        candidates.append(f"{PLOTS_DIR}/{tail}")
+    if isinstance(number, int) and not isinstance(number, bool):
+        candidates += [
+            f"{PLOTS_DIR}/{planner}-episode{number:04d}.png",
+            f"{PLOTS_DIR}/episode_{number:03d}.png",
+        ]
+    return next((c for c in candidates if c in plots), None)
+
+
+def episodes_view(tree: RunsTree, run: str) -> dict[str, Any]:
     """An episodes run: what it is, its summary (or live tallies), its episodes and plots."""
-    stored = read_json(folder / RUN_FILE) or {}
-    summary = read_json(folder / SUMMARY_FILE)
-    records = read_lines(folder / EPISODES_FILE)
+    stored = _mapping(read_json(tree, f"{run}/{RUN_FILE}"))
+    planners = _planners(stored)
+    summary = read_json(tree, f"{run}/{SUMMARY_FILE}")
+    summary = summary if isinstance(summary, dict) else None
+    records = read_lines(tree, f"{run}/{EPISODES_FILE}")
     counts = Counter(
-        (str(d.get("planner")), d.get("episode")) for d in read_lines(folder / DECISIONS_FILE)
+        (str(d.get("planner")), d.get("episode"))
+        for d in read_lines(tree, f"{run}/{DECISIONS_FILE}")
     )
-    plots = _images(folder)
-    episodes = []
-    for record in sorted(records, key=lambda r: (str(r.get("planner")), r.get("episode", 0))):
+    plots = set(_images(tree, run))
+    order = {p: i for i, p in enumerate(planners)}
+    episodes, attached = [], set()
+    for record in sorted(
+        records,
+        key=lambda r: (
+            str(r.get("planner")) in order,  # the reference rows first, as the run played them
+            order.get(str(r.get("planner")), -1),
+            str(r.get("planner")),
+            r.get("episode", 0) if isinstance(r.get("episode"), int) else 0,
+        ),
+    ):
         planner, number = str(record.get("planner")), record.get("episode")
-        plot = f"{PLOTS_DIR}/{planner}-episode{number:04d}.png" if isinstance(number, int) else ""
+        plot = _plot_of(record, run, plots)
+        if plot is not None:
+            attached.add(plot)
+        trace = record.get("trace")
         episodes.append(
             {
                 "planner": planner,
+                "reference": bool(planners) and planner not in planners,
                 "episode": number,
                 "seed": record.get("seed"),
                 "outcome": record.get("outcome"),
@@ -168,55 +226,102 @@ def episodes_view(root: Path, folder: Path) -> dict[str, Any]:
                 "message": record.get("message"),
                 "llm": record.get("llm"),
                 "logged_decisions": counts.get((planner, number), 0),
-                "plot": plot if plot in plots else None,
+                "trace_steps": len(trace) if isinstance(trace, list) else 0,
+                "plot": plot,
             }
         )
+    reference = summary.get("reference") if summary else None
     return {
-        **entry(root, folder),
+        **entry(tree, run),
         "run": stored,
-        "summaries": summary.get("summaries") if isinstance(summary, dict) else None,
-        "paired": summary.get("paired") if isinstance(summary, dict) else None,
-        "reference": summary.get("reference") if isinstance(summary, dict) else None,
-        "live": _tally(records),
+        "summaries": summary.get("summaries") if summary else None,
+        "paired": summary.get("paired") if summary else None,
+        "reference": reference,
+        "reference_planners": sorted({e["planner"] for e in episodes if e["reference"]}),
+        "paper": paper_figures(_mapping(stored.get("arguments")).get("task")),
+        "live": _tally(records, planners),
         "episodes_list": episodes,
-        "plots": [p for p in plots if "-episode" not in p],
-        "stamp": stamp(folder),
+        "plots": sorted(plots - attached),  # the run's own figures (one per episode: attached)
+        "stamp": stamp(tree.path(run)),
     }
 
 
-def _images(folder: Path) -> list[str]:
-    plots = folder / PLOTS_DIR
-    if not plots.is_dir() or plots.is_symlink():
+def paper_figures(task_name: Any) -> dict[str, Any] | None:
+    """The paper's figures for the task's runs ({source, figures: {figure: {planner: value}}}),
+    or None: an unknown task, one that cannot be imported, or one without them."""
+    if not isinstance(task_name, str) or not task_name:
+        return None
+    from gamellm.harness.registry import get_task
+
+    try:
+        task = get_task(task_name)
+    except Exception:  # a plug-in task that is missing or broken: the run opens all the same
+        return None
+    figures = getattr(task, "paper_figures", None)
+    if not figures:
+        return None
+    return {
+        "source": str(getattr(task, "paper_source", "") or "the paper"),
+        "figures": {str(k): {str(p): float(v) for p, v in m.items()} for k, m in figures.items()},
+    }
+
+
+def _images(tree: RunsTree, run: str) -> list[str]:
+    try:
+        found = tree.entries(f"{run}/{PLOTS_DIR}")
+    except OSError:
         return []
     return sorted(
-        f"{PLOTS_DIR}/{p.name}"
-        for p in plots.iterdir()
-        if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file() and not p.is_symlink()
+        f"{PLOTS_DIR}/{e.name}"
+        for e in found
+        if e.kind == "file" and e.name.lower().endswith(IMAGE_SUFFIXES)
     )
 
 
-def tuning_view(root: Path, folder: Path) -> dict[str, Any]:
-    """A tuning run: what it is and its rounds (history.json)."""
-    history = read_json(folder / HISTORY_FILE)
+def tuning_view(tree: RunsTree, run: str) -> dict[str, Any]:
+    """A tuning run: what it is, its rounds (history.json) with their flags, and the scene the
+    page draws the rounds on (None when the run's scenario cannot be read here)."""
+    from gamellm.studio.scenarios import scenario_of_run, scene_view
+
+    history = read_json(tree, f"{run}/{HISTORY_FILE}")
+    history = [r for r in history if isinstance(r, dict)] if isinstance(history, list) else []
+    stored = _mapping(read_json(tree, f"{run}/{RUN_FILE}"))
+    scene, scene_error = None, None
+    try:
+        scene = scene_view(scenario_of_run(tree, run, stored))
+    except Exception as exc:  # shown on the page, the rounds' table still opens
+        scene_error = " ".join(str(exc).split()) or type(exc).__name__
+    for record, flags in zip(history, history_flags(history), strict=True):
+        record["flags"] = flags
     return {
-        **entry(root, folder),
-        "run": read_json(folder / RUN_FILE) or {},
-        "history": history if isinstance(history, list) else [],
-        "evolution_plot": "params_evolution.png"
-        if (folder / "params_evolution.png").is_file()
-        else None,
-        "stamp": stamp(folder),
+        **entry(tree, run),
+        "run": stored,
+        "history": history,
+        "scene": scene,
+        "scene_error": scene_error,
+        "evolution_plot": EVOLUTION_PLOT if tree.is_file(f"{run}/{EVOLUTION_PLOT}") else None,
+        "stamp": stamp(tree.path(run)),
     }
 
 
-def decisions(folder: Path, planner: str, episode: int) -> list[dict[str, Any]]:
+def decisions(tree: RunsTree, run: str, planner: str, episode: int) -> list[dict[str, Any]]:
     """The logged decisions of one episode, in order, each with its chosen cell located."""
     out = []
-    for line in read_lines(folder / DECISIONS_FILE):
+    for line in read_lines(tree, f"{run}/{DECISIONS_FILE}"):
         if str(line.get("planner")) != planner or line.get("episode") != episode:
             continue
         out.append({**line, "chosen_index": _chosen_index(line)})
     return sorted(out, key=_decision_number)
+
+
+def trace(tree: RunsTree, run: str, planner: str, episode: int) -> list[dict[str, Any]]:
+    """The decision trace an episode record keeps (every joint action and when it was taken;
+    tasks such as transport record it for every planner, model or not)."""
+    for record in read_lines(tree, f"{run}/{EPISODES_FILE}"):
+        if str(record.get("planner")) == planner and record.get("episode") == episode:
+            steps = record.get("trace")
+            return [s for s in steps if isinstance(s, dict)] if isinstance(steps, list) else []
+    return []
 
 
 def _decision_number(line: dict[str, Any]) -> int:
@@ -241,9 +346,9 @@ def _chosen_index(line: dict[str, Any]) -> dict[str, int] | None:
     return out
 
 
-def round_motion(folder: Path, number: int) -> dict[str, Any] | None:
+def round_motion(tree: RunsTree, run: str, number: int) -> dict[str, Any] | None:
     """A tuning round's trajectories from round_NN/result.json: times and states per car."""
-    result = read_json(folder / f"round_{number:02d}" / "result.json")
+    result = read_json(tree, f"{run}/round_{number:02d}/result.json")
     if not isinstance(result, dict):
         return None
     players = {}

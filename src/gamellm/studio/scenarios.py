@@ -25,8 +25,10 @@ from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.plot import player_colors
 from gamellm.games.trajectory.scenario import Scenario
 from gamellm.readers import UniqueKeyLoader, load_yaml
+from gamellm.studio.files import RunsTree
 
 UPLOAD_NAME = "scenario.yaml"  # an uploaded scenario's copy inside its run folder
+MAX_SCENARIO_BYTES = 1024 * 1024
 MAX_PLAYERS = 6
 _STEP = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
@@ -152,31 +154,32 @@ def scene_view(scenario: Scenario) -> dict[str, Any]:
     }
 
 
-def scenario_of_run(run: Path, stored: dict[str, Any], runs_root: Path) -> Scenario:
+def scenario_of_run(tree: RunsTree, run: str, stored: dict[str, Any]) -> Scenario:
     """The scenario a tuning run was started with, read only from places the studio may read:
-    the run's own scenario.yaml, a shipped scenario, or a file below the runs folder."""
+    the run's own scenario.yaml, a file below the runs folder (both through `tree`, no link
+    followed), or a shipped scenario. InputError, naming no server path, otherwise."""
     arguments = stored.get("arguments") or {}
     name = arguments.get("scenario")
     source = stored.get("scenario_source")
-    copy = run / UPLOAD_NAME
-    if copy.is_file() and not copy.is_symlink():
-        return load_scenario(copy)
+    copy = f"{run}/{UPLOAD_NAME}"
+    if tree.is_file(copy):
+        return parse_text(tree.read_text(copy, MAX_SCENARIO_BYTES), str(tree.path(copy)))
     if isinstance(source, str) and source:
-        path = Path(source)
-        if not path.is_absolute():
-            path = Path.cwd() / path
-        shipped_file = (
-            isinstance(name, str) and path.resolve() == (shipped_dir() / f"{name}.yaml").resolve()
-        )
-        if shipped_file or (isinstance(name, str) and not path.exists()):
-            if name in list_scenarios():
-                return load_scenario(name)
-        elif path.resolve().is_relative_to(runs_root.resolve()) and path.is_file():
-            return load_scenario(path)
-        else:
+        below = tree.name_below(source)
+        if below is not None:
+            try:
+                text = tree.read_text(below, MAX_SCENARIO_BYTES)
+            except OSError:
+                raise InputError(
+                    f"scenario: cannot read {below} (missing, or a link the studio does not follow)"
+                ) from None
+            return parse_text(text, str(tree.path(below)))
+        file_name = source.replace("\\", "/").rpartition("/")[2]
+        shipped_name = isinstance(name, str) and name in list_scenarios()
+        if not (shipped_name and file_name == f"{name}.yaml"):
             raise InputError(
-                f"scenario: {source} lies outside the runs folder; copy it into the run folder "
-                f"as {UPLOAD_NAME} to open the run here"
+                f"scenario: the run's scenario file {file_name} lies outside the runs folder; "
+                f"copy it into the run folder as {UPLOAD_NAME} to open the run here"
             )
     if isinstance(name, str) and name in list_scenarios():
         return load_scenario(name)

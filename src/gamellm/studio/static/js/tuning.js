@@ -122,7 +122,7 @@ function formSettings() {
   const body = {
     goal: el('goal').value,
     tuner: el('tuner').value,
-    model: el('model').value.trim() || null,
+    model: el('model').value || null,
     rounds: Number(el('rounds').value) || 8,
   };
   if (usingCustom()) body.yaml = el('yaml-text').value;
@@ -530,7 +530,13 @@ function renderControls() {
 export async function initTuning() {
   road = new RoadView(el('road'), { slider: el('time'), label: el('time-label'), button: el('play') });
   const config = await api('/api/config');
-  el('model').value = config.model || '';
+  // The models are the server's choice (gamellm studio --model): the page picks among them.
+  const models = el('model');
+  for (const spec of config.models || []) {
+    const hint = spec.startsWith('null:') ? 'answers from the schema alone; contacts no model' : 'started with --model';
+    models.appendChild(h('option', { value: spec, title: hint }, spec));
+  }
+  models.value = config.model || '';
   const { scenarios } = await api('/api/scenarios');
   const select = el('scenario-select');
   for (const sc of scenarios) select.appendChild(h('option', { value: sc.name, title: sc.goal || '' }, sc.name));
