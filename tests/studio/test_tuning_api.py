@@ -199,3 +199,37 @@ def test_scenarios_and_the_scene_drawn(client):
     assert scene["edges"]["upper"] == [[0.0, 0.2]]  # a straight wall: one point
     assert scene["bounds"]["w_lane"] == [0.001, 1000.0] and "target_lane" in scene["fields"]
     assert client.get("/api/scenarios/nope").status_code == 404
+
+
+def test_config_tells_the_page_the_models_the_tuners_and_the_runs_folder(runs, monkeypatch):
+    from starlette.testclient import TestClient
+    from studio_helpers import BASE_URL, ScriptedModels
+
+    from gamellm.studio import StudioConfig, create_app
+    from gamellm.studio.sessions import TUNERS
+
+    def config(**settings):
+        settings = {"model": "scripted", "client_factory": ScriptedModels(), **settings}
+        app = create_app(StudioConfig(runs=runs, **settings))
+        with TestClient(app, base_url=BASE_URL) as client:
+            answer = client.get("/api/config")
+        assert answer.status_code == 200
+        return answer.json()
+
+    monkeypatch.delenv("GAMELLM_MODEL", raising=False)
+    body = config()  # the test studio's --model scripted
+    assert body == {
+        "model": "scripted",
+        "models": ["scripted", "null:first", "null:random"],  # the null models are always there
+        "tuners": list(TUNERS),
+        "runs": runs.name,
+    }
+    assert str(runs.parent) not in json.dumps(body)  # the folder by its name, not its path
+    # several --model flags: the first is preselected, each offered once
+    body = config(model=None, models=("null:random", "scripted"))
+    assert body["model"] == "null:random"
+    assert body["models"] == ["null:random", "scripted", "null:first"]
+    # no --model: the model gamellm tune would use ($GAMELLM_MODEL, else the embedded one)
+    assert config(model=None)["models"] == ["local", "null:first", "null:random"]
+    monkeypatch.setenv("GAMELLM_MODEL", "null:first")
+    assert config(model=None)["models"] == ["null:first", "null:random"]
