@@ -1,14 +1,14 @@
 // The studio's one page: two views, chosen by the address's #fragment:
 //   #/tune            the tuner          #/tune/RUN    a tuning run reopened in the tuner
 //   #/runs            the run list       #/runs/RUN    one run in the inspector
+// RUN is the run's path below --runs, each component percent-encoded (links.js).
 
+import { parseHash } from './links.js';
 import { initTuning, tuneRoute } from './tuning.js';
 import { showList, showRun } from './runs.js';
 
 function route() {
-  const hash = decodeURIComponent(window.location.hash.replace(/^#\/?/, ''));
-  const [page, ...rest] = hash.split('/');
-  const path = rest.join('/');
+  const { page, path } = parseHash(window.location.hash);
   const runs = page === 'runs';
   document.getElementById('page-tune').hidden = runs;
   document.getElementById('page-runs').hidden = !runs;

@@ -6,6 +6,7 @@
 import { api, ApiError, withQuery } from './api.js';
 import { evolutionChart, heatmap } from './charts.js';
 import { clear, h, num, pct, setText, show } from './dom.js';
+import { runHash } from './links.js';
 
 const state = { path: null, view: null, episode: null, decisions: [], decision: null, watch: 0 };
 
@@ -44,7 +45,7 @@ export async function showList() {
       h(
         'tr',
         { 'data-path': run.path, class: `status-${run.status}` },
-        h('td', {}, h('a', { href: `#/runs/${run.path}` }, run.path)),
+        h('td', {}, h('a', { href: runHash('runs', run.path) }, run.path)),
         h('td', {}, run.kind === 'tuning' ? `tune ${run.scenario || ''}` : run.task || run.kind),
         h('td', {}, (run.planners || []).join(', ')),
         h('td', {}, episodes),
@@ -349,7 +350,7 @@ function decisionView(d) {
 
 function renderTuning(body, v) {
   body.appendChild(
-    h('p', {}, h('a', { href: `#/tune/${v.path}`, id: 'open-in-tuner', class: 'button-link' }, 'Open in the tuner'), ' (continues the run, as gamellm tune --resume would)'),
+    h('p', {}, h('a', { href: runHash('tune', v.path), id: 'open-in-tuner', class: 'button-link' }, 'Open in the tuner'), ' (continues the run, as gamellm tune --resume would)'),
   );
   const rows = v.history.map((r) => ({ ...r, attrs: { 'data-round': r.round } }));
   body.appendChild(

@@ -5,6 +5,7 @@
 import { api, ApiError, withQuery } from './api.js';
 import { evolutionChart } from './charts.js';
 import { clear, h, num, setText, show } from './dom.js';
+import { runHash } from './links.js';
 import { RoadView } from './road.js';
 
 const WAIT_S = 15;
@@ -166,7 +167,7 @@ async function design(fresh = false) {
       state.motions.clear();
       state.shownRound = null;
       setLive(live);
-      history.replaceState(null, '', `#/tune/${live.path}`);
+      history.replaceState(null, '', runHash('tune', live.path));
     }
     const view = await api(`/api/tuning/${live.id}/design`, { method: 'POST', body: { rounds: form.rounds } });
     setLive(view);
