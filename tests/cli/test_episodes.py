@@ -30,6 +30,8 @@ def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task
         "all",
         "--episodes",
         "2",
+        "--samples",  # the rollout rows' quality is not what this test is about
+        "2",
         "--json",
         "--out",
         str(out),
@@ -196,7 +198,15 @@ def test_without_out_nothing_is_written(tmp_path, cli, monkeypatch):
     work.mkdir()
     monkeypatch.chdir(work)
     done = cli(
-        "poacher", "--planner", "all", "--episodes", "2", "--json", GAMELLM_MODEL="null:first"
+        "poacher",
+        "--planner",
+        "all",
+        "--episodes",
+        "2",
+        "--samples",
+        "2",
+        "--json",
+        GAMELLM_MODEL="null:first",
     )
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["episodes"] == 2
