@@ -1,22 +1,55 @@
 """Shared pytest configuration: slow tests run only with --slow (CI passes it); helper modules
-at the top of tests/ (tuning_replies) import by name from every test folder."""
+at the top of tests/ (tuning_replies) import by name from every test folder; each test process
+has an answer cache of its own; the longest tests start first, so that pytest-xdist's workers
+do not finish on one long test while the others wait."""
 
 from __future__ import annotations
 
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+# The longest single tests (minutes each): started before everything else.
+LONGEST = ("tests/docs/test_site.py",)
+
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--slow", action="store_true", default=False, help="also run slow tests")
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    # A model answer cached by one run must not answer the next one (nor the user's cache be
+    # written): every test process, each xdist worker included, gets an empty cache folder.
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    folder = tempfile.mkdtemp(prefix=f"gamellm-test-cache-{worker}-")
+    config.stash[CACHE_KEY] = folder
+    os.environ["GAMELLM_CACHE_DIR"] = folder
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    folder = config.stash.get(CACHE_KEY, None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+CACHE_KEY = pytest.StashKey[str]()
+
+
+def _start_order(item: pytest.Item) -> int:
+    if item.nodeid.startswith(LONGEST):
+        return 0
+    return 1 if "slow" in item.keywords else 2
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     if config.getoption("--slow"):
+        items.sort(key=_start_order)  # stable: the file order holds within each group
         return
     skip_slow = pytest.mark.skip(reason="slow test: run with --slow")
     for item in items:

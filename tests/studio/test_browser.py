@@ -30,7 +30,8 @@ from studio_helpers import (
 from gamellm.studio import StudioConfig, create_app
 from gamellm.studio.server import listen
 
-pytestmark = pytest.mark.slow
+# one Chromium and one served studio (module fixtures), on one xdist worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]
 
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 FLAGS = (

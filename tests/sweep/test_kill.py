@@ -19,6 +19,9 @@ from cli_run import run_cli
 from gamellm.cli import main
 from held_model import HeldModel
 
+# one held model server and one clean sweep (module fixtures) for every kill, on one xdist worker
+pytestmark = pytest.mark.xdist_group("kill")
+
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
 # the cell killed mid-way (here its model holds its answers once a few episodes are written)
 LLM_CELL = "poacher--game-llm--rand--seed-900"

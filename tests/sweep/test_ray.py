@@ -32,7 +32,8 @@ from gamellm.llm.limits import Limits
 from gamellm.llm.loopback import LoopbackServer, call_many
 from gamellm.sweep.procs import RUNTIME_FILE
 
-pytestmark = pytest.mark.slow
+# one Ray runtime (the session fixture) serves every test of the group, on one xdist worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("ray")]
 pytest.importorskip("ray", reason="the Ray tests need the extra gamellm[ray]")
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
 

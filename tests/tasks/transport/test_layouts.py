@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -11,10 +12,14 @@ import pytest
 from gamellm.tasks.transport.layouts import convert_shared, load_layouts, load_records
 from gamellm.tasks.transport.world import TransportWorld
 
-# The shared folder lies beside the repository (where the session and CI put it).
-SHARED = Path(__file__).resolve().parents[4] / "shared" / "tdwmat"
+# The shared folder lies beside the repository (where the sessions and CI put it);
+# GAMELLM_TDWMAT names the extract's folder for a clone that lives elsewhere.
+SHARED = Path(
+    os.environ.get("GAMELLM_TDWMAT") or Path(__file__).resolve().parents[4] / "shared" / "tdwmat"
+)
 needs_shared = pytest.mark.skipif(
-    not (SHARED / "episodes.json").exists(), reason="shared TDW-MAT extract not on this machine"
+    not (SHARED / "episodes.json").exists(),
+    reason="the shared TDW-MAT extract is not beside this clone (set GAMELLM_TDWMAT)",
 )
 
 
@@ -101,7 +106,7 @@ def test_5a_regions_sit_on_tdw_floor_sections_and_agree_with_the_derived_hints()
     of their type, which agrees with the region hints derived independently in the extract
     (regions 0 and 3 are two Livingrooms in every layout: the hints leave them open)."""
     if not (SHARED / "derived_room_hints.json").exists():
-        pytest.skip("shared TDW-MAT extract not on this machine")
+        pytest.skip("the shared TDW-MAT extract is not beside this clone (set GAMELLM_TDWMAT)")
     hints = json.loads((SHARED / "derived_room_hints.json").read_text())
     for lay, rec in zip(load_layouts(), load_records()["episodes"], strict=True):
         if rec["scene"] != "5a":
