@@ -1,22 +1,26 @@
 #!/usr/bin/env bash
-# Build the sdist and, from it, the wheel; install the wheel into a fresh venv and run one smoke
+# Build the sdist and, from it, the wheel; install the wheel into a fresh venv over the locked
+# runtime (locks/runtime.lock, hash-checked) and the portable llama-cpp-python wheel built
+# earlier, check that the lock meets every requirement the wheel declares, and run one smoke
 # command per sub-command from outside the source tree, so that a file missing from the package
 # (prompts, templates, scenarios, layouts, the studio's files) fails here and not for a user.
+# Everything it makes lives in a temporary folder: the checkout is left as it was found.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 PY=${PYTHON:-python3}
-bash scripts/llama_wheel.sh
-rm -rf dist
-LOG=$(mktemp)
-.venv/bin/python -m build --outdir dist . >"$LOG" 2>&1 || { cat "$LOG" >&2; exit 1; }
-rm -f "$LOG"
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
+LLAMA=$(bash scripts/llama_wheel.sh)
+# shellcheck source=scripts/locked.sh
+. scripts/locked.sh
+.venv/bin/python -m build --no-isolation --outdir "$WORK/dist" . >"$WORK/build.log" 2>&1 ||
+  { cat "$WORK/build.log" >&2; exit 1; }
 "$PY" -m venv "$WORK/venv"
-"$WORK/venv/bin/python" -m pip install --quiet --upgrade pip
-WHEEL=$(ls "$ROOT"/dist/gamellm-*.whl)
-"$WORK/venv/bin/python" -m pip install --quiet --find-links "$ROOT/.wheels" "$WHEEL[studio]"
+install_lock "$WORK/venv/bin/python" locks/runtime.lock
+WHEEL=$(ls "$WORK"/dist/gamellm-*.whl)
+"$WORK/venv/bin/python" -m pip install --quiet --no-deps "$ROOT/$LLAMA" "$WHEEL"
+"$WORK/venv/bin/python" -m pip check >&2
 # every file of the source package (prompts, templates, scenarios, layouts, the studio's page)
 # is in the installed one
 (cd "$ROOT" && git ls-files src/gamellm) >"$WORK/tracked.txt"
@@ -85,4 +89,4 @@ urllib.request.urlopen(base + "/api/config", timeout=5).read()
 urllib.request.urlopen(base + "/api/runs", timeout=5).read()
 PY
 kill -INT "$STUDIO"; wait "$STUDIO" || true
-echo "package check: sdist, wheel and $(ls "$ROOT"/dist | wc -l) files; every smoke command passed" >&2
+echo "package check: sdist and wheel built ($(ls "$WORK"/dist | wc -l) files); every smoke command passed" >&2
