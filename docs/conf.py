@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
+# scripts/build_docs.sh builds from a copy of docs/ and says where the repository is
+REPO = Path(os.environ.get("GAMELLM_REPO_ROOT", HERE.parent)).resolve()
 
 import gamellm  # noqa: E402
 
@@ -73,5 +76,5 @@ html_title = f"gamellm {release}"
 doctest_global_setup = f"""
 import os
 os.environ.setdefault("MPLBACKEND", "Agg")
-ROOT = {str(HERE.parent)!r}  # the repository root, for examples that live in the test suite
+ROOT = {str(REPO)!r}  # the repository root, for examples that live in the test suite
 """

@@ -1,11 +1,22 @@
 #!/usr/bin/env bash
-# Build the documentation site into OUT (default docs/_build): the doctests, then the HTML.
+# Build the documentation site into OUT (default docs/_build): the HTML, then the doctests.
 # Warnings are errors: a broken cross-reference, a command or file format without its reference
 # page, a failing example or an example command with an unexpected exit status fails the build.
+# Sphinx reads a copy of docs/ (autosummary writes its API pages beside the sources) beside
+# links to the rest of the checkout (pages include files from src/, tests/ and examples/), so
+# the checkout is left as it was found. The two builders share one environment (OUT/doctrees):
+# the sources are read, and the example commands run, once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-OUT=${1:-docs/_build}
-export MPLBACKEND=Agg
-.venv/bin/sphinx-build -E -n -W --keep-going -q -b doctest docs "$OUT/doctest"
-.venv/bin/sphinx-build -E -n -W --keep-going -q -b html docs "$OUT/html"
+OUT=$(mkdir -p "${1:-docs/_build}" && cd "${1:-docs/_build}" && pwd)
+TREE=$(mktemp -d)
+trap 'rm -rf "$TREE"' EXIT
+for entry in * .[!.]*; do
+  case "$entry" in docs | .git | .venv) ;; *) ln -s "$PWD/$entry" "$TREE/$entry" ;; esac
+done
+mkdir "$TREE/docs"
+tar -C docs --exclude=./_build --exclude=./reference/generated -cf - . | tar -C "$TREE/docs" -xf -
+export MPLBACKEND=Agg GAMELLM_REPO_ROOT=$PWD
+.venv/bin/sphinx-build -E -n -W --keep-going -q -d "$OUT/doctrees" -b html "$TREE/docs" "$OUT/html"
+.venv/bin/sphinx-build -n -W --keep-going -q -d "$OUT/doctrees" -b doctest "$TREE/docs" "$OUT/doctest"
 echo "docs: $OUT/html/index.html" >&2

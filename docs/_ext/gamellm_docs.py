@@ -16,6 +16,7 @@ The site is built with warnings as errors, so each of these checks fails the bui
 from __future__ import annotations
 
 import argparse
+import base64
 import json
 import os
 import shlex
@@ -23,6 +24,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -32,7 +34,8 @@ from sphinx.application import Sphinx
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 
-ROOT = Path(__file__).resolve().parents[2]
+# the repository: scripts/build_docs.sh builds from a copy of docs/ and says where it is
+ROOT = Path(os.environ.get("GAMELLM_REPO_ROOT", Path(__file__).resolve().parents[2])).resolve()
 RESULTS = ROOT / "benchmarks" / "results"
 logger = logging.getLogger(__name__)
 
@@ -253,6 +256,15 @@ class BenchmarksDirective(SphinxDirective):
 # Executed command examples
 
 
+def _log_time(docname: str, command: str, seconds: float) -> None:
+    """One JSON line per example command in $GAMELLM_DOCS_TIMES, to see what the build spends."""
+    path = os.environ.get("GAMELLM_DOCS_TIMES")
+    if path:
+        with open(path, "a", encoding="utf-8") as out:
+            row = {"doc": docname, "command": command, "s": round(seconds, 2)}
+            out.write(json.dumps(row) + "\n")
+
+
 def _scratch(app: Sphinx) -> Path:
     folder = getattr(app, "gamellm_scratch", None)
     if folder is None:
@@ -329,6 +341,7 @@ class RunDirective(SphinxDirective):
             if argv[0] != "gamellm":
                 raise self.error(f"gamellm-run: only gamellm commands are run, got {command!r}")
             argv = [sys.executable, "-m", "gamellm", *argv[1:]]
+            started = time.monotonic()
             try:
                 done = subprocess.run(
                     argv,
@@ -341,6 +354,7 @@ class RunDirective(SphinxDirective):
                 )
             except subprocess.TimeoutExpired:
                 raise self.error(f"gamellm-run: {command!r} did not finish in time") from None
+            _log_time(self.env.docname, command, time.monotonic() - started)
             output = (done.stdout + done.stderr).rstrip().splitlines()
             if done.returncode != expected:
                 logger.warning(
@@ -359,14 +373,16 @@ class RunDirective(SphinxDirective):
         return shown
 
     def _image(self, made: Path) -> nodes.Node:
-        """A figure the commands wrote, copied into the source tree's generated folder."""
+        """A figure the commands wrote, embedded in the page as a data URI: the build writes
+        nothing into the source tree, and the figure needs no file beside the page."""
         if not made.exists():
             raise self.error(f"gamellm-run: the commands wrote no {made.name}")
-        target = Path(self.env.srcdir) / "_generated" / self.env.docname.replace("/", "-")
-        target.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(made, target / made.name)
-        uri = f"/_generated/{target.name}/{made.name}"
-        return nodes.image(uri=uri, alt=self.options.get("alt", made.name))
+        kinds = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg"}
+        kind = kinds.get(made.suffix.lower())
+        if kind is None:
+            raise self.error(f"gamellm-run: cannot show {made.name} (png, svg or jpg)")
+        data = base64.b64encode(made.read_bytes()).decode("ascii")
+        return nodes.image(uri=f"data:{kind};base64,{data}", alt=self.options.get("alt", made.name))
 
 
 # ---------------------------------------------------------------------------------------------
