@@ -291,3 +291,25 @@ def test_nothing_crashes_the_server(client):
         assert 400 <= answer.status_code < 500, (url, answer.status_code, answer.text)
         assert "Traceback" not in answer.text
         assert client.get("/api/config").status_code == 200
+
+
+def test_every_error_has_the_one_shape(client):
+    """Bodies the parser cannot even read, unknown addresses and methods: one line, one shape."""
+    cases = [
+        ("post", "/api/tuning", {"content": b"\xff\xfe\x00"}, 400, "body"),
+        (
+            "post",
+            "/api/tuning",
+            {"content": b'{"a": ' + b"[" * 5000 + b"]" * 5000 + b"}"},
+            400,
+            "body",
+        ),
+        ("get", "/api/nope", {}, 404, None),
+        ("put", "/api/tuning", {"json": {}}, 405, None),
+    ]
+    for method, url, options, status, field in cases:
+        headers = {"Content-Type": "application/json"} if "content" in options else {}
+        answer = getattr(client, method)(url, headers=headers, **options)
+        assert answer.status_code == status, (url, answer.text)
+        detail = answer.json()["detail"]
+        assert detail["field"] == field and "\n" not in detail["message"], detail

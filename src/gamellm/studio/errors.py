@@ -1,8 +1,10 @@
 """The studio's error answers: one JSON shape, {"detail": {"message", "field"}}, never a trace.
 
 `StudioError` carries an HTTP status; `InputError` (a bad scenario, parameter or model spec)
-becomes 422 naming its field; a malformed request body becomes 422 naming the body field;
-anything unexpected becomes 500 with one line, the traceback going to the server's log only.
+becomes 422 naming its field; a malformed request body becomes 422 naming the body field (400
+for a body that is not even text, or nested too deep to parse); an unknown address 404 and a
+method it does not take 405, in the same shape; anything unexpected becomes 500 with one
+line, the traceback going to the server's log only.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from typing import Any
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException
 
 from gamellm.errors import InputError
 
@@ -73,6 +76,20 @@ def install(app: FastAPI, redact: Callable[[str], str] = lambda text: text) -> N
     async def _input(request: Request, exc: InputError) -> JSONResponse:
         message = redact(" ".join(str(exc).split()))
         return JSONResponse(error_body(message, field_of(message)), status_code=422)
+
+    @app.exception_handler(HTTPException)
+    async def _http(request: Request, exc: HTTPException) -> JSONResponse:
+        if exc.status_code == 400:
+            message, field = "body: not valid JSON (not UTF-8 text, or nested too deep)", "body"
+        elif exc.status_code == 404:
+            message, field = f"{request.url.path}: not found", None
+        elif exc.status_code == 405:
+            message, field = f"{request.method} {request.url.path}: method not allowed", None
+        else:
+            message, field = " ".join(str(exc.detail).split()), None
+        return JSONResponse(
+            error_body(redact(message), field), status_code=exc.status_code, headers=exc.headers
+        )
 
     @app.exception_handler(RequestValidationError)
     async def _body(request: Request, exc: RequestValidationError) -> JSONResponse:
