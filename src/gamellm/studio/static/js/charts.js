@@ -1,5 +1,6 @@
-// Two charts in SVG: the cost weights over tuning rounds (grouped bars, log scale: the paper's
-// Figure 3, right) and a designed score table as a heatmap with the chosen joint action marked.
+// Charts in SVG: the cost weights over tuning rounds (grouped bars, log scale: the paper's
+// Figure 3, right), a designed score table as a heatmap with the chosen joint action marked, and
+// a run's summary (each planner's rate with its interval, the paper's figure as a mark).
 
 import { clear, h, num, s } from './dom.js';
 
@@ -158,4 +159,71 @@ export function heatmap({ title, rowPlayer, colPlayer, rows, cols, matrix, chose
   }
   const legend = h('ol', { class: 'col-legend', type: 'A' }, cols.map((label, j) => h('li', { class: chosen && chosen.col === j ? 'chosen-label' : null }, label)));
   return h('figure', { class: 'heatmap-figure' }, h('figcaption', {}, title), svg, h('div', { class: 'small-text muted' }, `columns: ${colPlayer}'s options`), legend);
+}
+
+// One figure of a run's summary: a bar per planner with its 95 % interval as a whisker, and the
+// paper's figure for that planner, where the task has one, as a dashed reference mark.
+// rows: [{planner, value, interval: [lo, hi] | null, reference}]; paper: {planner: value} | null.
+export function summaryChart({ key, title, rows, paper, source, percent }) {
+  const W = 1000;
+  const H = 250;
+  const left = 60;
+  const right = 16;
+  const top = 16;
+  const bottom = 46;
+  const shown = (value) => (percent ? `${(100 * value).toFixed(1)} %` : num(value, 3));
+  const marks = paper ? rows.filter((r) => typeof paper[r.planner] === 'number') : [];
+  const values = rows.flatMap((r) => [r.value, ...(r.interval || [])]).concat(marks.map((r) => paper[r.planner]));
+  const lo = Math.min(0, ...values);
+  const hi = Math.max(1, ...values);
+  const y = (v) => top + ((hi - v) / (hi - lo)) * (H - top - bottom);
+  const svg = s('svg', { class: 'summary-chart', 'data-figure': key, viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': title });
+  const step = (hi - lo) / 4;
+  for (let i = 0; i <= 4; i += 1) {
+    const v = lo + i * step;
+    svg.appendChild(s('line', { class: 'grid', x1: left, x2: W - right, y1: y(v), y2: y(v) }));
+    svg.appendChild(s('text', { class: 'axis-label', x: left - 6, y: y(v) + 4, 'text-anchor': 'end' }, shown(v)));
+  }
+  const slot = (W - left - right) / Math.max(rows.length, 1);
+  const barW = Math.min(90, slot * 0.5);
+  rows.forEach((row, i) => {
+    const cx = left + (i + 0.5) * slot;
+    const base = y(Math.max(lo, Math.min(0, hi)));
+    const top0 = y(row.value);
+    const bar = s('rect', {
+      class: row.reference ? 'summary-bar reference' : 'summary-bar',
+      'data-planner': row.planner,
+      'data-value': row.value,
+      x: cx - barW / 2,
+      y: Math.min(top0, base),
+      width: barW,
+      height: Math.max(0.5, Math.abs(base - top0)),
+    });
+    bar.appendChild(s('title', {}, `${row.planner}: ${shown(row.value)}${row.interval ? `, 95 % interval ${shown(row.interval[0])} to ${shown(row.interval[1])}` : ''}`));
+    svg.appendChild(bar);
+    if (row.interval) {
+      const [a, b] = row.interval;
+      const g = s('g', { class: 'interval', 'data-planner': row.planner, 'data-lo': a, 'data-hi': b });
+      g.appendChild(s('line', { x1: cx, x2: cx, y1: y(a), y2: y(b) }));
+      g.appendChild(s('line', { x1: cx - 9, x2: cx + 9, y1: y(a), y2: y(a) }));
+      g.appendChild(s('line', { x1: cx - 9, x2: cx + 9, y1: y(b), y2: y(b) }));
+      svg.appendChild(g);
+    }
+    svg.appendChild(s('text', { class: 'value-label', x: cx + barW / 2 + 4, y: Math.max(top + 10, top0 + 4) }, shown(row.value)));
+    if (paper && typeof paper[row.planner] === 'number') {
+      const py = y(paper[row.planner]);
+      const mark = s('g', { class: 'paper-mark', 'data-planner': row.planner, 'data-value': paper[row.planner] });
+      mark.appendChild(s('line', { x1: cx - barW / 2 - 10, x2: cx + barW / 2 + 10, y1: py, y2: py }));
+      mark.appendChild(s('polygon', { points: `${cx - barW / 2 - 16},${py - 5} ${cx - barW / 2 - 8},${py} ${cx - barW / 2 - 16},${py + 5}` }));
+      mark.appendChild(s('title', {}, `${source}: ${shown(paper[row.planner])}`));
+      svg.appendChild(mark);
+      svg.appendChild(s('text', { class: 'paper-label', x: cx - barW / 2 - 18, y: py - 4, 'text-anchor': 'end' }, `paper ${shown(paper[row.planner])}`));
+    }
+    svg.appendChild(s('text', { class: 'axis-label', x: cx, y: H - bottom + 16, 'text-anchor': 'middle' }, row.planner));
+    if (row.reference) svg.appendChild(s('text', { class: 'axis-label muted-label', x: cx, y: H - bottom + 30, 'text-anchor': 'middle' }, '(reference)'));
+  });
+  const legend = [`bars: this run · whiskers: 95 % intervals`];
+  if (marks.length) legend.push(`dashed marks: ${source}`);
+  else if (paper) legend.push(`${source}: none of these planners`);
+  return h('figure', { class: 'summary-figure' }, h('figcaption', {}, title), svg, h('div', { class: 'small-text muted chart-legend' }, legend.join(' · ')));
 }

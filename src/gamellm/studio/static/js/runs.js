@@ -1,14 +1,70 @@
-// The run inspector: the run folders under --runs, one run's summary table with intervals and
-// paired comparisons, its episodes and plots, and every logged LLM decision: scene, options,
-// the designed score table as a heatmap with the chosen joint action, the raw answer, the cost.
-// A run still being written is followed (long poll on its files) and redrawn as it grows.
+// The run inspector: the run folders under --runs; one run's summary as a chart (every
+// planner's rate with its 95 % interval, the paper's figures as reference marks) and as a table
+// with paired comparisons; its episodes, each opening under its own row with its plot, its
+// decision trace and every logged LLM decision: scene, options, the designed score table as a
+// heatmap with the chosen joint action, the raw answer, the cost. A tuning run draws its rounds
+// on the road (runs_tuning.js). A run still being written is followed (long poll on its files)
+// and redrawn as it grows.
 
 import { api, ApiError, withQuery } from './api.js';
-import { evolutionChart, heatmap } from './charts.js';
+import { heatmap, summaryChart } from './charts.js';
 import { clear, h, num, pct, setText, show } from './dom.js';
 import { runHash } from './links.js';
+import { renderTuning } from './runs_tuning.js';
 
-const state = { path: null, view: null, episode: null, decisions: [], decision: null, watch: 0 };
+const state = { path: null, view: null, episode: null, decisions: [], trace: [], decision: null, watch: 0, round: null };
+
+// Column headers in words (the files' field names are for programs).
+const LABELS = {
+  planner: 'planner',
+  episodes: 'episodes',
+  poaches: 'poached',
+  interceptions: 'intercepted',
+  secured: 'secured',
+  errors: 'errors',
+  success_rate: 'success rate',
+  ci95: '95 % interval',
+  capped: 'capped (decision limit)',
+  transport_rate: 'transport rate (TR)',
+  ei: 'efficiency improvement (EI)',
+  ei_excluded: 'episodes left out of EI',
+  ei_ci95: 'EI 95 % interval',
+  frames_mean: 'mean frames',
+  tables: 'designed tables',
+  tied_cell_fraction: 'tied cells',
+  a: 'planner A',
+  b: 'planner B',
+  won_only_by_a: 'won by A only',
+  won_only_by_b: 'won by B only',
+  difference: 'difference (A − B)',
+  mean_difference: 'mean difference (A − B)',
+  mcnemar_p: 'McNemar p',
+  metric: 'compared on',
+};
+
+// The figures a summary chart draws, when the summary has them: the rate and its interval.
+const FIGURES = [
+  { key: 'success_rate', interval: 'ci95', title: 'Success rate', percent: true },
+  { key: 'transport_rate', interval: 'ci95', title: 'Transport rate (TR)', percent: false },
+  { key: 'ei', interval: 'ei_ci95', title: 'Efficiency improvement (EI) over the single agent', percent: true },
+];
+
+export function label(key) {
+  if (LABELS[key]) return LABELS[key];
+  return key.replace(/ci95$/, '95 % interval').replace(/_/g, ' ');
+}
+
+// The episode count as the list and the run's page both show it: finished/planned, plus the
+// reference planner's episodes (e.g. transport's single agent, run beside the others for EI).
+export function episodeCount(run) {
+  if (run.episodes_label === 'rounds') return `${run.episodes} rounds`;
+  const done = run.episodes_planned ? `${run.episodes}/${run.episodes_planned}` : `${run.episodes}`;
+  return run.reference_episodes ? `${done} + ${run.reference_episodes} reference` : done;
+}
+
+function referenceBadge() {
+  return h('span', { class: 'badge reference', title: 'run beside the planners as a reference (not one of them)' }, 'reference');
+}
 
 function el(id) {
   return document.getElementById(id);
@@ -40,7 +96,7 @@ export async function showList() {
   setText(el('runs-root'), data.root);
   show(el('runs-empty'), data.runs.length === 0);
   for (const run of data.runs) {
-    const episodes = run.episodes_planned ? `${run.episodes}/${run.episodes_planned}` : `${run.episodes} ${run.episodes_label === 'rounds' ? 'rounds' : ''}`;
+    const episodes = episodeCount(run);
     body.appendChild(
       h(
         'tr',
@@ -48,7 +104,7 @@ export async function showList() {
         h('td', {}, h('a', { href: runHash('runs', run.path) }, run.path)),
         h('td', {}, run.kind === 'tuning' ? `tune ${run.scenario || ''}` : run.task || run.kind),
         h('td', {}, (run.planners || []).join(', ')),
-        h('td', {}, episodes),
+        h('td', { class: 'episode-count' }, episodes),
         h('td', {}, run.model || '—'),
         h('td', {}, run.created ? run.created.replace('T', ' ').replace('Z', ' UTC') : '—'),
         h('td', { title: run.message || '' }, run.status || '—'),
@@ -66,6 +122,8 @@ export async function showRun(path) {
     state.episode = null;
     state.decision = null;
     state.decisions = [];
+    state.trace = [];
+    state.round = null;
   }
   show(el('runs-list'), false);
   show(el('run-detail'), true);
@@ -112,7 +170,7 @@ function render() {
   const what = v.kind === 'tuning' ? `tuning ${v.scenario} with ${v.planners.join(', ')}` : `${v.task}: ${v.planners.join(', ')}`;
   setText(el('run-meta'), `${what}${model} · ${when} · ${v.status}${v.message ? ` (${v.message})` : ''}`);
   const body = clear(el('run-body'));
-  if (v.kind === 'tuning') renderTuning(body, v);
+  if (v.kind === 'tuning') renderTuning(body, v, state);
   else renderEpisodes(body, v);
 }
 
@@ -135,29 +193,53 @@ function formatCell(key, value) {
     const rate = /ci95$/.test(key) && value.every((x) => x >= 0 && x <= 1);
     return rate ? `[${(100 * value[0]).toFixed(1)}, ${(100 * value[1]).toFixed(1)}] %` : `[${num(value[0])}, ${num(value[1])}]`;
   }
-  if (typeof value === 'number' && /rate$/.test(key)) return pct(value);
+  if (typeof value === 'number' && /(rate|fraction)$/.test(key)) return pct(value);
   if (typeof value === 'object') return JSON.stringify(value);
   return num(value);
 }
 
-function summaryTable(summaries) {
+function plannerCell(planner, reference) {
+  return reference ? [planner, ' ', referenceBadge()] : planner;
+}
+
+function summaryTable(summaries, v) {
   const keys = [];
   for (const row of summaries) for (const key of Object.keys(row)) if (key !== 'llm' && !keys.includes(key)) keys.push(key);
-  const columns = keys.map((key) => ({ label: key.replace(/_/g, ' '), value: (row) => formatCell(key, row[key]) }));
+  const references = v.reference_planners || [];
+  const columns = keys.map((key) => ({
+    label: label(key),
+    value: (row) => (key === 'planner' ? plannerCell(row.planner, references.includes(row.planner)) : formatCell(key, row[key])),
+  }));
   columns.push({ label: 'LLM calls', value: (row) => num((row.llm || {}).calls) });
   columns.push({ label: 'tokens', value: (row) => num(((row.llm || {}).prompt_tokens || 0) + ((row.llm || {}).completion_tokens || 0)) });
   return table(summaries, columns, { id: 'summary-table' });
 }
 
+function summaryCharts(v) {
+  const paper = v.paper || { figures: {} };
+  const references = v.reference_planners || [];
+  const out = [];
+  for (const figure of FIGURES) {
+    const rows = v.summaries
+      .filter((row) => typeof row[figure.key] === 'number')
+      .map((row) => ({ planner: row.planner, value: row[figure.key], interval: isInterval(row[figure.interval]) ? row[figure.interval] : null, reference: references.includes(row.planner) }));
+    if (!rows.length) continue;
+    out.push(summaryChart({ ...figure, rows, paper: paper.figures[figure.key] || null, source: paper.source || '' }));
+  }
+  return out;
+}
+
 function renderEpisodes(body, v) {
-  if (v.summaries) {
-    body.appendChild(h('h3', {}, 'Summary (95 % intervals)'));
-    body.appendChild(summaryTable(v.summaries));
+  if (v.summaries && v.summaries.length) {
+    body.appendChild(h('h3', {}, 'Summary'));
+    const charts = summaryCharts(v);
+    if (charts.length) body.appendChild(h('div', { class: 'summary-charts', id: 'summary-charts' }, charts));
+    body.appendChild(h('div', { class: 'table-scroll' }, summaryTable(v.summaries, v)));
   }
   if (v.paired && v.paired.length) {
     body.appendChild(h('h3', {}, 'Paired comparisons (same seeds)'));
     const keys = Object.keys(v.paired[0]);
-    body.appendChild(table(v.paired, keys.map((key) => ({ label: key.replace(/_/g, ' '), value: (row) => formatCell(key, row[key]) })), { id: 'paired-table' }));
+    body.appendChild(table(v.paired, keys.map((key) => ({ label: label(key), value: (row) => formatCell(key, row[key]) })), { id: 'paired-table' }));
   }
   if (!v.summaries || v.status === 'running') {
     body.appendChild(h('h3', {}, v.summaries ? 'Episodes so far' : 'Episodes so far (the run is still being written)'));
@@ -165,7 +247,7 @@ function renderEpisodes(body, v) {
       table(
         v.live,
         [
-          { label: 'planner', value: (r) => r.planner },
+          { label: 'planner', value: (r) => plannerCell(r.planner, r.reference) },
           { label: 'episodes', value: (r) => num(r.episodes) },
           { label: 'outcomes', value: (r) => Object.entries(r.outcomes).map(([k, n]) => `${k} ${n}`).join(', ') },
           { label: 'LLM calls', value: (r) => num(r.llm.calls || 0) },
@@ -174,56 +256,85 @@ function renderEpisodes(body, v) {
       ),
     );
   }
-  for (const plot of v.plots) body.appendChild(h('img', { class: 'run-plot', src: fileUrl(v.path, plot), alt: plot }));
-  body.appendChild(h('h3', {}, `Episodes (${v.episodes_list.length})`));
-  const rows = v.episodes_list.map((e) => ({
-    ...e,
-    attrs: {
-      'data-planner': e.planner,
-      'data-episode': e.episode,
-      class: state.episode && state.episode.planner === e.planner && state.episode.episode === e.episode ? 'selected clickable' : 'clickable',
-      onclick: () => selectEpisode(e),
-    },
-  }));
+  if (v.plots.length) {
+    body.appendChild(h('h3', {}, 'Figures of the run'));
+    for (const plot of v.plots) body.appendChild(h('img', { class: 'run-plot', src: fileUrl(v.path, plot), alt: plot }));
+  }
+  body.appendChild(h('h3', { id: 'episodes-title' }, `Episodes (${episodeCount(v)})`, h('span', { class: 'muted small-text' }, ' · click one for its plot, its trace and its decisions')));
+  const columns = [
+    { label: 'planner', value: (e) => plannerCell(e.planner, e.reference) },
+    { label: 'episode', value: (e) => num(e.episode) },
+    { label: 'seed', value: (e) => num(e.seed) },
+    { label: 'outcome', value: (e) => e.outcome },
+    { label: 'decisions', value: (e) => num(e.decisions) },
+    { label: 'logged', value: (e) => (e.logged_decisions ? num(e.logged_decisions) : '—') },
+    { label: 'plot', value: (e) => (e.plot ? '▣' : '') },
+    { label: 'tokens', value: (e) => num(((e.llm || {}).prompt_tokens || 0) + ((e.llm || {}).completion_tokens || 0)) },
+    { label: 'message', value: (e) => e.message || '' },
+  ];
+  const tbody = h('tbody');
+  for (const e of v.episodes_list) {
+    const selected = isSelected(e);
+    tbody.appendChild(
+      h(
+        'tr',
+        {
+          'data-planner': e.planner,
+          'data-episode': e.episode,
+          class: `clickable${selected ? ' selected' : ''}${e.reference ? ' reference' : ''}`,
+          onclick: (event) => selectEpisode(e, event.currentTarget),
+        },
+        columns.map((c) => h('td', {}, c.value(e))),
+      ),
+    );
+    if (selected) tbody.appendChild(detailRow(columns.length));
+  }
   body.appendChild(
     h(
       'div',
-      { class: 'table-scroll tall' },
-      table(
-        rows,
-        [
-          { label: 'planner', value: (e) => e.planner },
-          { label: 'episode', value: (e) => num(e.episode) },
-          { label: 'seed', value: (e) => num(e.seed) },
-          { label: 'outcome', value: (e) => e.outcome },
-          { label: 'decisions', value: (e) => num(e.decisions) },
-          { label: 'logged', value: (e) => (e.logged_decisions ? num(e.logged_decisions) : '—') },
-          { label: 'tokens', value: (e) => num(((e.llm || {}).prompt_tokens || 0) + ((e.llm || {}).completion_tokens || 0)) },
-          { label: 'message', value: (e) => e.message || '' },
-        ],
-        { id: 'episodes-table' },
-      ),
+      { class: 'table-scroll tall', id: 'episodes-scroll' },
+      h('table', { id: 'episodes-table', class: 'grid-table' }, h('thead', {}, h('tr', {}, columns.map((c) => h('th', {}, c.label)))), tbody),
     ),
   );
-  body.appendChild(h('div', { id: 'episode-detail' }));
   if (state.episode) renderEpisode();
 }
 
-function selectEpisode(e) {
+function isSelected(e) {
+  return Boolean(state.episode && state.episode.planner === e.planner && state.episode.episode === e.episode);
+}
+
+// The selected episode opens in a row of its own, right under its row.
+function detailRow(span) {
+  return h('tr', { class: 'episode-detail-row', id: 'episode-detail-row' }, h('td', { colspan: span }, h('div', { id: 'episode-detail' })));
+}
+
+function selectEpisode(e, row) {
+  const old = document.getElementById('episode-detail-row');
+  if (old) old.remove();
+  for (const other of document.querySelectorAll('#episodes-table tbody tr.selected')) other.classList.remove('selected');
+  if (isSelected(e)) {
+    state.episode = null; // a second click closes it
+    return;
+  }
   state.episode = { planner: e.planner, episode: e.episode };
   state.decision = null;
-  for (const row of document.querySelectorAll('#episodes-table tbody tr')) {
-    row.classList.toggle('selected', row.dataset.planner === e.planner && Number(row.dataset.episode) === e.episode);
-  }
+  state.decisions = [];
+  state.trace = [];
+  row.classList.add('selected');
+  row.after(detailRow(row.children.length));
+  renderEpisode();
   loadDecisions(state.episode, true);
 }
 
 async function loadDecisions(which, pickFirst) {
   try {
     const data = await api(withQuery('/api/run/decisions', { path: state.path, planner: which.planner, episode: which.episode }));
+    if (!state.episode || state.episode.planner !== which.planner || state.episode.episode !== which.episode) return;
     state.decisions = data.decisions;
+    state.trace = data.trace || [];
   } catch (error) {
     state.decisions = [];
+    state.trace = [];
   }
   if (pickFirst && state.decisions.length) state.decision = 0;
   renderEpisode();
@@ -235,12 +346,20 @@ function renderEpisode() {
   clear(node);
   const { planner, episode } = state.episode;
   const record = state.view.episodes_list.find((e) => e.planner === planner && e.episode === episode);
-  node.appendChild(h('h3', {}, `${planner}, episode ${episode}${record ? `: ${record.outcome}` : ''}`));
-  if (record && record.plot) node.appendChild(h('img', { class: 'episode-plot', src: fileUrl(state.path, record.plot), alt: record.plot }));
+  node.appendChild(h('h3', {}, `${planner}, episode ${episode}${record ? `: ${record.outcome}` : ''}`, record && record.reference ? [' ', referenceBadge()] : null));
+  const top = h('div', { class: 'episode-top' });
+  if (record && record.plot) top.appendChild(h('img', { class: 'episode-plot', src: fileUrl(state.path, record.plot), alt: `the plot of ${planner}, episode ${episode}` }));
+  if (state.trace.length) top.appendChild(traceTable(state.trace));
+  else if (record && record.trace_steps) top.appendChild(h('p', { class: 'muted' }, 'Loading the decision trace…'));
+  node.appendChild(top);
   if (!state.decisions.length) {
-    node.appendChild(h('p', { class: 'muted' }, 'No logged decisions (only the LLM planners log theirs).'));
+    const why = state.trace.length
+      ? `No logged model decisions: ${planner} decides without a model (its trace is above).`
+      : 'No logged decisions (only the LLM planners log theirs, and this run kept no trace).';
+    node.appendChild(h('p', { class: 'muted', id: 'no-decisions' }, why));
     return;
   }
+  node.appendChild(h('h4', {}, `Logged model decisions (${state.decisions.length})`));
   const list = h('div', { class: 'decision-list', id: 'decision-list' });
   state.decisions.forEach((d, i) => {
     const chosen = d.chosen ? Object.values(d.chosen).join(' / ') : d.error ? 'error' : '—';
@@ -262,6 +381,23 @@ function renderEpisode() {
   });
   node.appendChild(list);
   if (state.decision !== null && state.decisions[state.decision]) node.appendChild(decisionView(state.decisions[state.decision]));
+}
+
+// The joint action at every decision, as the episode record kept it (frame or tick, if given).
+function traceTable(trace) {
+  const agents = [];
+  for (const step of trace) for (const agent of Object.keys(step.joint || {})) if (!agents.includes(agent)) agents.push(agent);
+  const when = trace.some((step) => step.frame !== undefined) ? 'frame' : trace.some((step) => step.tick !== undefined) ? 'tick' : null;
+  const rows = trace.map((step, i) => ({ ...step, index: i + 1 }));
+  const columns = [{ label: '#', value: (r) => String(r.index) }];
+  if (when) columns.push({ label: when, value: (r) => num(r[when]) });
+  for (const agent of agents) columns.push({ label: agent, value: (r) => ((r.joint || {})[agent] === undefined ? '' : String(r.joint[agent])) });
+  return h(
+    'div',
+    { class: 'trace' },
+    h('h4', {}, `Decision trace (${trace.length} step${trace.length === 1 ? '' : 's'})`),
+    h('div', { class: 'table-scroll trace-scroll' }, table(rows, columns, { id: 'trace-table', className: 'grid-table compact' })),
+  );
 }
 
 function sameTables(tables) {
@@ -344,35 +480,4 @@ function decisionView(d) {
   right.appendChild(h('h4', {}, `The model's answer${(d.answers || []).length === 1 ? '' : 's'} (raw text)`));
   for (const answer of d.answers || []) right.appendChild(h('pre', { class: 'answer' }, answer));
   return box;
-}
-
-// ---------------------------------------------------------------- a tuning run
-
-function renderTuning(body, v) {
-  body.appendChild(
-    h('p', {}, h('a', { href: runHash('tune', v.path), id: 'open-in-tuner', class: 'button-link' }, 'Open in the tuner'), ' (continues the run, as gamellm tune --resume would)'),
-  );
-  const rows = v.history.map((r) => ({ ...r, attrs: { 'data-round': r.round } }));
-  body.appendChild(
-    table(
-      rows,
-      [
-        { label: 'round', value: (r) => num(r.round) },
-        { label: 'solved', value: (r) => (r.solve && r.solve.success ? 'yes' : `no (${(r.solve || {}).status})`) },
-        { label: 'expectation', value: (r) => (r.check ? (r.check.ok ? 'met' : 'not met') : '—') },
-        { label: 'decision', value: (r) => r.decision || 'waiting' },
-        { label: 'feedback', value: (r) => r.feedback || '' },
-        { label: 'edited', value: (r) => (r.edit ? r.edit.changes.map((c) => `${c.player}.${c.field}`).join(', ') : '') },
-        { label: 'tokens', value: (r) => num(((r.llm || {}).prompt_tokens || 0) + ((r.llm || {}).completion_tokens || 0)) },
-      ],
-      { id: 'tuning-history' },
-    ),
-  );
-  const players = [];
-  for (const r of v.history) for (const p of Object.keys(r.params || {})) if (!players.includes(p)) players.push(p);
-  const chart = document.createElementNS('http://www.w3.org/2000/svg', 'svg');
-  chart.setAttribute('class', 'evolution');
-  evolutionChart(chart, players, v.history.map((r) => r.params || {}));
-  body.appendChild(h('h3', {}, 'Parameters over rounds (log scale)'));
-  body.appendChild(chart);
 }

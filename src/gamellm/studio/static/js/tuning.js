@@ -304,14 +304,15 @@ function renderRun() {
   const strip = clear(el('round-strip'));
   for (const record of live.records) {
     const met = record.check ? record.check.ok : record.solve.success;
+    const flags = record.flags || [];
     strip.appendChild(
       h(
         'button',
         {
           type: 'button',
-          class: `round-chip${met ? ' met' : ''}${record.round === state.shownRound ? ' current' : ''}`,
+          class: `round-chip${met ? ' met' : ''}${flags.length ? ' flagged' : ''}${record.round === state.shownRound ? ' current' : ''}`,
           'data-round': record.round,
-          title: record.summary_text,
+          title: flags.length ? flags.map((f) => f.text).join('\n') : record.summary_text,
           onclick: () => {
             state.shownRound = record.round;
             renderRound();
@@ -321,6 +322,7 @@ function renderRun() {
         },
         String(record.round),
         record.edit ? '✎' : '',
+        flags.length ? ' ⚠' : '',
       ),
     );
   }
@@ -353,6 +355,7 @@ async function renderRound() {
   setText(el('behaviour'), record.summary_text);
   el('behaviour').classList.remove('muted');
   renderCheck(record);
+  renderFlags(record);
   renderParams(record);
   const key = `${record.round}:${JSON.stringify(record.params)}:${s.solve_ms}`;
   const sent = live.motion; // the server sends the last round's trajectories with the view
@@ -389,9 +392,21 @@ function clearRoundDetails() {
     el(id).className = id === 'solve-status' ? 'muted' : 'text-block muted';
   }
   clear(el('check'));
+  renderFlags(null);
   clear(el('params'));
   setText(el('edit-note'), '');
   if (state.scene) previewScene(state.scene);
+}
+
+// What in the tuner's answer does not hold together (stage 2 against stage 1, parameters
+// unchanged after feedback): the server flags it, the round shows it above the road.
+function renderFlags(record) {
+  const list = clear(el('round-flags'));
+  const flags = (record && record.flags) || [];
+  for (const flag of flags) {
+    list.appendChild(h('li', { class: `flag ${flag.kind}`, 'data-kind': flag.kind, 'data-player': flag.player || '' }, `⚠ ${flag.text}`));
+  }
+  show(list, flags.length > 0);
 }
 
 function renderCheck(record) {
