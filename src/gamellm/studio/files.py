@@ -6,9 +6,10 @@ descriptor with O_DIRECTORY and O_NOFOLLOW relative to the one above, and opens 
 component with O_NOFOLLOW and O_NONBLOCK; a link at any component, anything that is not a
 regular file (a folder, a FIFO, a device), a file with a second name (a hard link, which could
 be a file outside), a file larger than the limit, or a file whose resolved path is not below
-the root raises `Refused`. `entries` lists a folder reached the same
-way without following its links, `info` is an lstat. `Refused` is an OSError, so a caller that
-treats a missing file as absent treats a refused one alike: nothing from outside is ever read.
+the root raises `Refused`. `entries` lists a folder reached the same way without following its
+links; `is_file` and `is_dir` look without following one either. `Refused` is an OSError, so a
+caller that treats a missing file as absent treats a refused one alike: nothing from outside is
+ever read.
 `Redactor` takes the server's absolute paths out of what the page is sent.
 """
 
@@ -129,7 +130,7 @@ class RunsTree:
                     out.append(Entry(item.name, "file"))
         return sorted(out, key=lambda e: e.name)
 
-    def info(self, name: str) -> os.stat_result | None:
+    def _info(self, name: str) -> os.stat_result | None:
         """lstat of `name` when it is a regular file or a folder reached without links."""
         try:
             parts = split(name)
@@ -145,11 +146,11 @@ class RunsTree:
         return info if stat.S_ISREG(info.st_mode) or stat.S_ISDIR(info.st_mode) else None
 
     def is_file(self, name: str) -> bool:
-        info = self.info(name)
+        info = self._info(name)
         return info is not None and stat.S_ISREG(info.st_mode)
 
     def is_dir(self, name: str) -> bool:
-        info = self.info(name)
+        info = self._info(name)
         return info is not None and stat.S_ISDIR(info.st_mode)
 
     def links_in(self, name: str, depth: int = 2) -> str | None:
