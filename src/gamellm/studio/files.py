@@ -39,7 +39,13 @@ _FILE_FLAGS = (
 )
 # Descriptor-relative opens need dir_fd support (Linux, macOS, the BSDs); elsewhere the same
 # rules hold through an lstat of every component and a resolved-path check.
-_DIR_FD = os.open in os.supports_dir_fd and bool(_O_NOFOLLOW) and bool(_O_DIRECTORY)
+_DIR_FD = (
+    os.open in os.supports_dir_fd
+    and os.stat in os.supports_dir_fd
+    and os.scandir in os.supports_fd
+    and bool(_O_NOFOLLOW)
+    and bool(_O_DIRECTORY)
+)
 
 
 class Refused(OSError):
