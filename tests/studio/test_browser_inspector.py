@@ -39,7 +39,7 @@ from gamellm.llm import make_client
 from gamellm.tasks.poacher.task import TASK as POACHER
 from gamellm.tasks.transport.task import TASK as TRANSPORT
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]  # with the other browser tests, on one worker
 
 
 @pytest.fixture
