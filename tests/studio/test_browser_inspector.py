@@ -39,7 +39,8 @@ from gamellm.llm import make_client
 from gamellm.tasks.poacher.task import TASK as POACHER
 from gamellm.tasks.transport.task import TASK as TRANSPORT
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]  # with the other browser tests, on one worker
+# with the other browser tests, on one xdist worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]
 
 
 @pytest.fixture

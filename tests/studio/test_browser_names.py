@@ -21,7 +21,8 @@ from test_browser import (  # noqa: F401 - the browser fixture is used by name
 
 from gamellm.cli import main
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]  # with the other browser tests, on one worker
+# with the other browser tests, on one xdist worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]
 
 NAMES = [
     "rate 50%",
