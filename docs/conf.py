@@ -60,6 +60,7 @@ nitpick_ignore_regex = [
     (r"py:.*", r"(Sequence|MutableMapping|TextIO|Path|Fraction|Decimal|Lock|Random|Generator)"),
     (r"py:.*", r"(collections\.abc|typing|pathlib|fractions|decimal|threading|random)\..*"),
     (r"py:.*", r"(argparse|concurrent|sqlite3|json|datetime|dataclasses|enum|abc)\..*"),
+    (r"py:.*", r"(os|stat|io)\..*"),
     (r"py:class", r"(np\.\w+|numpy\.\w+)"),
     # type aliases and private helpers that have no page of their own
     (r"py:class", r"([\w.]+\.)?(FloatArray|IntArray|IntMatrix|PromptAdapter|Reply|T)"),

@@ -79,19 +79,26 @@ def _options(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
     return [o for a in parser._actions for o in a.option_strings]
 
 
+def _check_names(parser: argparse.ArgumentParser, argv: list[str], command: str) -> None:
+    """A fragment or a pattern: its command (unless a placeholder stands for it) and every
+    flag it names exist."""
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    if argv and PLACEHOLDER.search(argv[0]):  # `gamellm TASK ...`: a flag of some command
+        known = [o for sub in commands.choices.values() for o in _options(sub, [])]
+    else:
+        assert not argv or argv[0].startswith("-") or argv[0] in commands.choices, command
+        known = _options(parser, argv)
+    unknown = [a for a in argv if a.startswith("--") and a.split("=")[0] not in known]
+    assert not unknown, f"{command}: no such option {unknown}"
+
+
 @pytest.mark.parametrize(("command", "whole"), CASES)
 def test_a_documented_command_parses(command: str, whole: bool, plugins: None) -> None:
     argv = shlex.split(command, comments=True)[1:]
-    if any(PLACEHOLDER.search(a) for a in argv):
-        pytest.skip(f"a pattern with placeholders, not a command: {command}")
     argv = [a for a in argv if "$PORT" not in a] if "$PORT" in command else argv
     parser = build_parser()
-    if not whole:  # a fragment in a sentence: its command and flags must exist
-        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        assert not argv or argv[0].startswith("-") or argv[0] in commands.choices, command
-        known = _options(parser, argv)
-        unknown = [a for a in argv if a.startswith("--") and a.split("=")[0] not in known]
-        assert not unknown, f"{command}: no such option {unknown}"
+    if not whole or any(PLACEHOLDER.search(a) for a in argv):
+        _check_names(parser, argv, command)  # a fragment in a sentence, or a pattern
         return
     try:
         args = parser.parse_args(argv)
@@ -100,8 +107,8 @@ def test_a_documented_command_parses(command: str, whole: bool, plugins: None) -
             pytest.fail(f"does not parse: {command}")
         return
     model = getattr(args, "model", None)
-    if model:
-        parse_spec(model)
+    for spec in model if isinstance(model, list) else [model] if model else []:
+        parse_spec(spec)
 
 
 @pytest.mark.slow

@@ -54,8 +54,8 @@ class Task:
     summary_order: ClassVar[tuple[str, ...]] = ()
     default_episodes: ClassVar[int] = 64
     default_design: ClassVar[DesignOptions] = DesignOptions()
-    #: The paper's own figures as ``{figure: {planner: value}}``, figures named as in the
-    #: summary (``"success_rate"``), shown beside a run's as reference marks (empty: none).
+    #: The paper's own figures, figure name (as in the summary, e.g. ``success_rate``) to
+    #: planner to value, shown beside a run's as reference marks (empty when there are none).
     paper_figures: ClassVar[Mapping[str, Mapping[str, float]]] = {}
     paper_source: ClassVar[str] = ""  # where they come from, e.g. "paper Table 1 (GPT-4)"
 
