@@ -6,6 +6,9 @@
 # arguments pass through). Not part of CI: a failure here is news about tomorrow's fresh
 # machine, to be fixed in the code, or by bounding a range, before the lock is refreshed.
 set -euo pipefail
+# a fresh venv sees only what is installed in it: not the caller's PYTHONPATH (a test process
+# holding a Ray runtime exports one that names src/, and pip then takes gamellm as installed)
+unset PYTHONPATH PYTHONHOME PYTHONSTARTUP
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 PY=${PYTHON:-python3}

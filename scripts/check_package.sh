@@ -6,6 +6,9 @@
 # (prompts, templates, scenarios, layouts, the studio's files) fails here and not for a user.
 # Everything it makes lives in a temporary folder: the checkout is left as it was found.
 set -euo pipefail
+# a fresh venv sees only what is installed in it: not the caller's PYTHONPATH (a test process
+# holding a Ray runtime exports one that names src/, and pip then takes gamellm as installed)
+unset PYTHONPATH PYTHONHOME PYTHONSTARTUP
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 PY=${PYTHON:-python3}
