@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -10,7 +11,11 @@ import pytest
 
 from gamellm.llm import LLMConfigError, LLMUnavailableError, make_client
 
-pytest.importorskip("anthropic")
+# the package is found, not imported, at collection: importing it takes seconds, and the backend
+# imports it when a test makes a client
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec("anthropic") is None, reason="the extra gamellm[anthropic]"
+)
 
 SCHEMA = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
 ASK = [{"role": "system", "content": "Be brief."}, {"role": "user", "content": "Give a."}]

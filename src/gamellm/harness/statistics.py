@@ -10,13 +10,22 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import Counter
 from collections.abc import Iterable, Sequence
-
-from scipy import stats
+from types import ModuleType
 
 CONFIDENCE = 0.95
+
+
+@functools.cache
+def _stats() -> ModuleType:
+    """`scipy.stats`, imported on first use: it takes over half a second, and every `gamellm`
+    command imports this module whether or not it reports an interval."""
+    from scipy import stats
+
+    return stats
 
 
 def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
@@ -25,7 +34,7 @@ def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> t
         raise ValueError(f"need 0 <= successes <= n, got {successes} of {n}")
     if n == 0:
         return 0.0, 1.0
-    ci = stats.binomtest(int(successes), int(n)).proportion_ci(
+    ci = _stats().binomtest(int(successes), int(n)).proportion_ci(
         confidence_level=confidence, method="wilson"
     )
     return max(0.0, float(ci.low)), min(1.0, float(ci.high))
@@ -40,7 +49,7 @@ def mean_interval(
         return None
     mean = sum(values) / n
     var = sum((v - mean) ** 2 for v in values) / (n - 1)
-    half = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) * math.sqrt(var / n)
+    half = float(_stats().t.ppf(0.5 + confidence / 2, n - 1)) * math.sqrt(var / n)
     return mean - half, mean + half
 
 
@@ -52,7 +61,7 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
     discordant = only_a + only_b
     if discordant == 0:
         return 1.0
-    return float(stats.binomtest(only_a, discordant, 0.5).pvalue)
+    return float(_stats().binomtest(only_a, discordant, 0.5).pvalue)
 
 
 def paired_difference(

@@ -110,6 +110,7 @@ def test_oracle_rollout_never_below_heuristic():
     assert all(o >= h for h, o in zip(got["heuristic"], got["oracle"], strict=True))
 
 
+@pytest.mark.slow  # 32-sample rollouts on four houses: the shipped planner, 14 s
 @pytest.mark.regression_guard
 def test_fair_rollout_at_or_above_heuristic_on_unseen_houses():
     """Regression guard: the calibration on generated houses 0–199 put `game-rollout` about
