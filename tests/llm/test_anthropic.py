@@ -63,7 +63,9 @@ class MessagesServer:
 
         self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
         self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}"
-        threading.Thread(target=self.httpd.serve_forever, daemon=True).start()
+        threading.Thread(
+            target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        ).start()  # a 0.05 s poll: shutdown() returns at once, not after the default 0.5 s
 
     def close(self) -> None:
         self.httpd.shutdown()

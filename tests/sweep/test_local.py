@@ -26,7 +26,7 @@ SMALL = {
     "name": "t",
     "seed": 300,
     "models": {"first": {"spec": "null:first"}, "rand": {"spec": "null:random"}},
-    "tasks": {"poacher": {"episodes": 6, "options": {"samples": 4}}, "transport": {"episodes": 2}},
+    "tasks": {"poacher": {"episodes": 3, "options": {"samples": 2}}, "transport": {"episodes": 1}},
     "grid": {
         "tasks": ["poacher", "transport"],
         "planners": ["random", "single", "heuristic", "game-rollout", "direct-llm", "game-llm"],

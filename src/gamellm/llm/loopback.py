@@ -37,7 +37,10 @@ class LoopbackServer:
         self._httpd = ThreadingHTTPServer(("127.0.0.1", port), self._handler())
         self._httpd.daemon_threads = True
         self.url = f"http://127.0.0.1:{self._httpd.server_address[1]}/v1"
-        self._thread = threading.Thread(target=self._httpd.serve_forever, daemon=True)
+        # a 0.05 s poll: close() returns at once, not after serve_forever's default 0.5 s
+        self._thread = threading.Thread(
+            target=self._httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        )
         self._started = False
 
     def _handler(self) -> type[BaseHTTPRequestHandler]:
