@@ -17,6 +17,7 @@ import gamellm.studio.server as server
 from gamellm.cli import main
 
 
+@pytest.mark.slow  # a studio process started and signalled: about 3 s each
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
 def test_the_command_serves_and_stops_cleanly_on_ctrl_c(tmp_path, stop):
     # a process of its own: the test signals it, and the server's signal handlers live in it

@@ -136,14 +136,9 @@ def clean(tmp_path_factory, model):
     return root / "out"
 
 
+@pytest.mark.slow  # a sweep process killed and resumed, after a clean sweep: 14 s for SIGKILL
 @pytest.mark.parametrize(
-    "sig",
-    [
-        signal.SIGKILL,
-        pytest.param(signal.SIGINT, marks=pytest.mark.slow),
-        pytest.param(signal.SIGTERM, marks=pytest.mark.slow),
-    ],
-    ids=["SIGKILL", "SIGINT", "SIGTERM"],
+    "sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM], ids=["SIGKILL", "SIGINT", "SIGTERM"]
 )
 def test_killed_sweep_resumes_to_every_episode_exactly_once(tmp_path, clean, model, sig, capfd):
     path = tmp_path / "sweep.yaml"
