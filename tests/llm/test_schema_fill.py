@@ -227,6 +227,23 @@ def test_number_rule_prefixes():
     assert not ints.prefix_ok("1.")
 
 
+def test_a_prefix_whose_range_only_touches_a_bound_is_refused():
+    """Found by the property test: in floats 4.998 + 0.001 lies above 4.999, which let "-4.998"
+    pass as a prefix of a number in [-4.999, -4.999] and left the filler with no digit to add."""
+    point = NumberRule(-4.999, -4.999, integer=False)
+    assert not point.prefix_ok("-4.998") and point.prefix_ok("-4.999") and point.complete("-4.999")
+    assert not NumberRule(4.999, 4.999, integer=False).prefix_ok("4.998")
+    assert NumberRule(0.3, 0.3, integer=False).prefix_ok("0.3")  # 0.1 + 0.2 > 0.3 in floats
+    for seed in range(20):
+        schema = {
+            "type": "object",
+            "properties": {"w": {"type": "number", "minimum": -4.999, "maximum": -4.999}},
+            "required": ["w"],
+        }
+        text, _, _ = fill(schema, seed, 1.0)
+        assert json.loads(text) == {"w": -4.999}
+
+
 @pytest.mark.parametrize(
     "schema",
     [

@@ -22,6 +22,7 @@ import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from decimal import Decimal
 from typing import Any, Protocol
 
 import numpy as np
@@ -237,14 +238,15 @@ class NumberRule:
             return MAX_INTEGER_DIGITS
         return max(1, len(str(int(biggest))))
 
-    def _reachable(self, start: float, width: float, sign: float) -> bool:
-        """Whether digits appended to a prefix, whose magnitudes fill [start, start + width)
-        (just `start` when width is 0), can land inside [low, high]."""
-        if width == 0.0:
+    def _reachable(self, start: float, end: float | None, sign: float) -> bool:
+        """Whether digits appended to a prefix, whose magnitudes fill [start, end) (just
+        `start` when end is None), can land inside [low, high]. `end` is computed exactly by
+        the caller (4.998 + 0.001 in floats is above 4.999, and would admit -4.998 for -4.999)."""
+        if end is None:
             return self.low <= sign * start <= self.high
         if sign > 0:
-            return start <= self.high and start + width > self.low
-        return -start >= self.low and -(start + width) < self.high
+            return start <= self.high and end > self.low
+        return -start >= self.low and -end < self.high
 
     def prefix_ok(self, text: str) -> bool:
         """`text` is the start of at least one number inside the bounds."""
@@ -261,9 +263,9 @@ class NumberRule:
                 return False
             if (len(whole) > 1 and whole[0] == "0") or len(frac) > MAX_FRACTION_DIGITS:
                 return False
-            base = float(f"{whole}.{frac or '0'}")
-            width = 0.0 if len(frac) == MAX_FRACTION_DIGITS else 10.0 ** -len(frac)
-            return self._reachable(base, width, sign)
+            base = Decimal(f"{whole}.{frac or '0'}")
+            end = None if len(frac) == MAX_FRACTION_DIGITS else base + Decimal(1).scaleb(-len(frac))
+            return self._reachable(float(base), None if end is None else float(end), sign)
         if not body:
             return True
         if not body.isdigit() or (len(body) > 1 and body[0] == "0"):
@@ -272,14 +274,14 @@ class NumberRule:
             return False
         value = int(body)
         if body == "0":
-            return self._reachable(0.0, 0.0 if self.integer else 1.0, sign)
+            return self._reachable(0.0, None if self.integer else 1.0, sign)
         for extra in range(self.max_int_digits - len(body) + 1):
             scale = 10**extra
             if self.integer:
                 # the integers value*scale .. (value+1)*scale - 1, as a half-open range
-                if self._reachable(float(value * scale), float(scale) - 0.5, sign):
+                if self._reachable(float(value * scale), (value + 1) * scale - 0.5, sign):
                     return True
-            elif self._reachable(float(value * scale), float(scale), sign):
+            elif self._reachable(float(value * scale), float((value + 1) * scale), sign):
                 return True
         return False
 
