@@ -10,6 +10,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -17,6 +18,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 # The longest single tests (minutes each): started before everything else.
 LONGEST = ("tests/docs/test_site.py",)
+
+
+def _hypothesis_profiles() -> None:
+    """Under CI (CI=true) the property tests draw the same examples on every run, so a green
+    run is the same run on every machine; elsewhere each run explores new ones."""
+    try:
+        from hypothesis import settings
+    except ImportError:  # pragma: no cover - hypothesis is a test dependency
+        return
+    settings.register_profile("ci", derandomize=True, print_blob=True)
+    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+        settings.load_profile("ci")
+
+
+_hypothesis_profiles()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -39,6 +55,17 @@ def pytest_unconfigure(config: pytest.Config) -> None:
 
 
 CACHE_KEY = pytest.StashKey[str]()
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
+    """The fast suite is spread by work stealing (its groups all hold slow tests, and stealing
+    balances a thousand short tests better); with --slow, or another --dist, as configured."""
+    if config.getoption("--slow") or config.getoption("dist") != "loadgroup":
+        return None
+    from xdist.scheduler import WorkStealingScheduling
+
+    return WorkStealingScheduling(config, log)
 
 
 def _start_order(item: pytest.Item) -> int:

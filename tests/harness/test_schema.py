@@ -45,7 +45,18 @@ RUNS = {
         "2",
     ],
     # every planner: game-llm's tables, paired comparisons by success and by a figure
-    "poacher-all": ["poacher", "--planner", "all", "--model", "null:random", "--episodes", "2"],
+    # (2 rollout samples: the records' shape, not the rollout rows' quality, is under test)
+    "poacher-all": [
+        "poacher",
+        "--planner",
+        "all",
+        "--model",
+        "null:random",
+        "--episodes",
+        "2",
+        "--samples",
+        "2",
+    ],
     "transport-all": [
         "transport",
         "--planner",
@@ -55,6 +66,8 @@ RUNS = {
         "--episodes",
         "2",
         "--max-decisions",
+        "2",
+        "--samples",
         "2",
     ],
 }
