@@ -7,6 +7,9 @@
 # the checkout is left as it was found. The two builders share one environment (OUT/doctrees):
 # the sources are read, and the example commands run, once.
 set -euo pipefail
+# the pages' commands see only what a reader's shell would: no plug-in tasks or concepts, model
+# or module path of the caller (a test process may have exported some for its own runs)
+unset GAMELLM_TASKS GAMELLM_CONCEPTS GAMELLM_MODEL PYTHONPATH
 cd "$(dirname "$0")/.."
 OUT=$(mkdir -p "${1:-docs/_build}" && cd "${1:-docs/_build}" && pwd)
 TREE=$(mktemp -d)

@@ -8,7 +8,7 @@
 set -euo pipefail
 # a fresh venv sees only what is installed in it: not the caller's PYTHONPATH (a test process
 # holding a Ray runtime exports one that names src/, and pip then takes gamellm as installed)
-unset PYTHONPATH PYTHONHOME PYTHONSTARTUP
+unset PYTHONPATH PYTHONHOME PYTHONSTARTUP GAMELLM_TASKS GAMELLM_CONCEPTS GAMELLM_MODEL
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 PY=${PYTHON:-python3}
