@@ -82,3 +82,32 @@ def load_json(text: str, where: str) -> Any:
         raise InputError(f"{where}: not valid JSON ({exc})") from None
     except RecursionError:
         raise InputError(f"{where}: not valid JSON (nested too deeply)") from None
+
+
+def _record_positions(node: yaml.Node, path: tuple[str | int, ...], out: dict[Any, Any]) -> None:
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            if key_node.tag in _MERGE_TAGS or not isinstance(key_node, yaml.ScalarNode):
+                continue
+            here = (*path, key_node.value)
+            out.setdefault(here, (key_node.start_mark.line + 1, key_node.start_mark.column + 1))
+            _record_positions(value_node, here, out)
+    elif isinstance(node, yaml.SequenceNode):
+        for index, item in enumerate(node.value):
+            here = (*path, index)
+            out.setdefault(here, (item.start_mark.line + 1, item.start_mark.column + 1))
+            _record_positions(item, here, out)
+
+
+def positions_of(text: str) -> dict[tuple[str | int, ...], tuple[int, int]]:
+    """Where each key and list item of YAML or JSON `text` starts: its key path to (line,
+    column), 1-based, for error messages. Empty when the text does not compose (the loader
+    reports that itself)."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except (yaml.YAMLError, ValueError, RecursionError):
+        return {}
+    out: dict[tuple[str | int, ...], tuple[int, int]] = {}
+    if root is not None:
+        _record_positions(root, (), out)
+    return out

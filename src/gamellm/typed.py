@@ -1,0 +1,259 @@
+"""The base of every typed file format: strict pydantic models and one error wording for them.
+
+Every format gamellm reads or writes (game file, scenario, sweep file, run folder records, ...)
+is one `Strict` model beside the code that owns it. Its JSON Schema, its reader's checks and its
+writer's shape all come from that model, so they cannot disagree. `parse` turns a validation
+failure into one `InputError` line that names the file, the key path, the problem, and the line
+and column where the YAML reader recorded them; an unknown key is named with the closest known
+one ("unknown key 'horizn' (did you mean 'horizon'?)"); data that fits another registered format
+better is named as that kind of file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import types
+import typing
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any, TypeVar
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from gamellm.errors import InputError
+
+DRAFT = "https://json-schema.org/draft/2020-12/schema"
+ID_PREFIX = "gamellm:"
+
+Path = tuple[str | int, ...]
+Positions = Mapping[Path, tuple[int, int]]
+"""Where each key (or list item) of a read file sits: its path to (line, column), 1-based."""
+
+M = TypeVar("M", bound=BaseModel)
+
+
+class Strict(BaseModel):
+    """A file format's model: unknown keys are errors, values are not coerced across kinds."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=False, validate_default=False)
+
+
+class Format(typing.NamedTuple):
+    """One registered file format: its model, its kind in words, and its `gamellm schema`
+    summary."""
+
+    name: str
+    model: type[BaseModel]
+    kind: str
+    summary: str
+
+
+_FORMATS: dict[str, Format] = {}
+
+
+def register_format(name: str, model: type[BaseModel], kind: str, summary: str) -> None:
+    """Make `model` the format `name` ("a game file" is its `kind`): `gamellm schema NAME`
+    shows it, and `parse` can say that data of this kind was given where another was
+    expected. Registering the same name twice with another model is a programming error."""
+    known = _FORMATS.get(name)
+    if known is not None and known.model is not model:
+        raise ValueError(f"format {name!r} is already registered to {known.model.__name__}")
+    _FORMATS[name] = Format(name, model, kind, summary)
+
+
+def formats() -> dict[str, Format]:
+    """Every registered format by name, in registration order."""
+    return dict(_FORMATS)
+
+
+def json_schema(model: type[BaseModel], name: str, title: str, description: str) -> dict[str, Any]:
+    """The published JSON Schema (draft 2020-12) of `model`: `$schema`, `$id` `gamellm:<name>`,
+    title and description in front of what pydantic generates."""
+    body = model.model_json_schema(mode="validation")
+    body.pop("title", None)
+    body.pop("description", None)
+    head = {"$schema": DRAFT, "$id": ID_PREFIX + name, "title": title, "description": description}
+    return {**head, **body}
+
+
+def parse(
+    model: type[M],
+    data: Any,
+    where: str,
+    *,
+    positions: Positions | None = None,
+    kind: str | None = None,
+) -> M:
+    """`data` as a `model`, or an InputError that says where and what is wrong.
+
+    `where` names the file (or the flag) the data came from; `positions` (from
+    `readers.load_yaml_located`) adds the line and column; `kind` ("a scenario") lets the
+    error name a file of another registered kind given in its place.
+    """
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(explain(exc, model, data, where, positions=positions, kind=kind)) from None
+
+
+def explain(
+    exc: ValidationError,
+    model: type[BaseModel],
+    data: Any,
+    where: str,
+    *,
+    positions: Positions | None = None,
+    kind: str | None = None,
+) -> str:
+    """The one-line message for `exc`: the first problem (unknown keys before the rest, since
+    a misspelt key usually causes the missing one), and how many more there are."""
+    errors = exc.errors(include_url=False)
+    other = _other_kind(model, data, kind) if kind is not None else None
+    if other is not None:
+        return f"{where}: this is {other}, not {kind}"
+    errors.sort(key=lambda e: (e["type"] != "extra_forbidden", len(e["loc"])))
+    first = errors[0]
+    message = f"{where}: {_problem(first, model, data)}"
+    at = _position(tuple(first["loc"]), positions)
+    if at is not None:
+        message += f" (line {at[0]}, column {at[1]})"
+    if len(errors) > 1:
+        message += f"; and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}"
+    return message
+
+
+def dotted(loc: Sequence[str | int]) -> str:
+    """A key path as people write it: `players[0].radius`."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _problem(error: Mapping[str, Any], model: type[BaseModel], data: Any) -> str:
+    loc = [p for p in error["loc"] if isinstance(p, str | int)]
+    kind = error["type"]
+    if kind == "extra_forbidden" and loc:
+        key = loc[-1]
+        parent = dotted(loc[:-1])
+        known = sorted(known_keys(model, loc[:-1], data))
+        close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        inside = f" in {parent}" if parent else ""
+        listed = f"; known keys: {', '.join(known)}" if not close and known else ""
+        return f"unknown key {key!r}{inside}{hint}{listed}"
+    if kind == "missing" and loc:
+        parent = dotted(loc[:-1])
+        inside = f" in {parent}" if parent else ""
+        return f"missing key {loc[-1]!r}{inside}"
+    text = str(error["msg"])
+    if text.startswith("Value error, "):
+        text = text[len("Value error, ") :]
+    if kind in ("model_type", "dict_type") and not loc:
+        return f"expected a mapping of keys to values, got {_kind_of(error.get('input'))}"
+    got = "" if kind.startswith("value_error") else _got(error.get("input"))
+    return f"{dotted(loc)}: {text}{got}" if loc else f"{text}{got}"
+
+
+def _got(value: Any) -> str:
+    if isinstance(value, dict | list):
+        return f", got {_kind_of(value)}"
+    text = repr(value)
+    return f", got {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+def _kind_of(value: Any) -> str:
+    names = {dict: "a mapping", list: "a list", str: "text", bool: "true/false", type(None): "null"}
+    for cls, word in names.items():
+        if isinstance(value, cls):
+            return word
+    return "a number" if isinstance(value, int | float) else type(value).__name__
+
+
+def _position(loc: Path, positions: Positions | None) -> tuple[int, int] | None:
+    if not positions:
+        return None
+    path = tuple(p for p in loc if isinstance(p, str | int))
+    while path:
+        if path in positions:
+            return positions[path]
+        path = path[:-1]
+    return None
+
+
+def _models_in(hint: Any) -> Iterator[type[BaseModel]]:
+    """The models a type hint can hold directly (through unions and Annotated)."""
+    if isinstance(hint, type) and issubclass(hint, BaseModel):
+        yield hint
+        return
+    origin = typing.get_origin(hint)
+    if origin is typing.Annotated:
+        yield from _models_in(typing.get_args(hint)[0])
+    elif origin in (typing.Union, types.UnionType):
+        for arg in typing.get_args(hint):
+            yield from _models_in(arg)
+
+
+def _step(hint: Any, part: str | int) -> list[Any]:
+    """The type hints one level below `hint` at key or index `part`."""
+    found: list[Any] = []
+    for candidate in _flatten(hint):
+        if isinstance(candidate, type) and issubclass(candidate, BaseModel):
+            if isinstance(part, str):
+                for name, field in candidate.model_fields.items():
+                    if part in (name, field.alias):
+                        found.append(field.annotation)
+            continue
+        origin = typing.get_origin(candidate)
+        args = typing.get_args(candidate)
+        if origin in (list, tuple, Sequence) and args:
+            if origin is tuple and len(args) > 1 and args[1] is not Ellipsis:
+                if isinstance(part, int) and part < len(args):
+                    found.append(args[part])
+            else:
+                found.append(args[0])
+        elif origin in (dict, Mapping) and len(args) == 2:
+            found.append(args[1])
+    return found
+
+
+def _flatten(hint: Any) -> list[Any]:
+    origin = typing.get_origin(hint)
+    if origin is typing.Annotated:
+        return _flatten(typing.get_args(hint)[0])
+    if origin in (typing.Union, types.UnionType):
+        return [h for arg in typing.get_args(hint) for h in _flatten(arg)]
+    return [hint]
+
+
+def known_keys(model: type[BaseModel], loc: Sequence[str | int], data: Any = None) -> set[str]:
+    """The keys the models reachable at `loc` below `model` accept (for "did you mean")."""
+    hints: list[Any] = [model]
+    for part in loc:
+        hints = [h for hint in hints for h in _step(hint, part)]
+    keys: set[str] = set()
+    for hint in hints:
+        for sub in (m for h in _flatten(hint) for m in _models_in(h)):
+            keys.update(field.alias or name for name, field in sub.model_fields.items())
+    return keys
+
+
+def _required_keys(model: type[BaseModel]) -> set[str]:
+    return {field.alias or name for name, field in model.model_fields.items() if field.is_required()}
+
+
+def _other_kind(model: type[BaseModel], data: Any, kind: str) -> str | None:
+    """The kind of another registered format that `data` fits at the top level (every key
+    known, every required key there) when it does not fit `model` there."""
+    if not isinstance(data, Mapping) or not data:
+        return None
+    mine = known_keys(model, ())
+    if all(key in mine for key in data) and _required_keys(model) <= set(data):
+        return None
+    for fmt in _FORMATS.values():
+        if fmt.model is model or fmt.kind == kind:
+            continue
+        if all(key in known_keys(fmt.model, ()) for key in data) and _required_keys(
+            fmt.model
+        ) <= set(data):
+            return fmt.kind
+    return None
