@@ -69,7 +69,7 @@ def test_resume_under_another_model_is_refused_with_one_line(task, tmp_path, cli
     "args, message",
     [
         (["--votes", "3"], "--votes above 1 needs --temperature above 0"),
-        (["--option-order", "sideways"], "invalid choice"),
+        (["--option-order", "sideways"], "--option-order: unknown value 'sideways'"),
         (["--concept", "zero-sum"], "a team table gives both agents the same score"),
     ],
 )

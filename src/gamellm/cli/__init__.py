@@ -4,7 +4,7 @@ Each module in `COMMANDS` exposes `register(subparsers)`, which adds its parser 
 `func(args) -> int` as the handler; every task known to the registry (the built-in ones,
 package entry points, $GAMELLM_TASKS) gets the one episodes command (`cli.episodes`).
 Exit codes: 0 done, 1 the run could not reach its result, 2 a user mistake (one line on stderr,
-no traceback).
+no traceback; a flag mistake too, by `cli._parser.Parser`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import sys
 from collections.abc import Sequence
 
 from gamellm import __version__
+from gamellm.cli._parser import Parser
 from gamellm.cli.episodes import register_task_command
 from gamellm.errors import InputError, RunError
 from gamellm.games.equilibria.concepts import discovery_problems
@@ -27,7 +28,7 @@ COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "schema", "studio"
 
 def build_parser() -> argparse.ArgumentParser:
     """Assemble the top-level parser: the command modules, then one episodes command per task."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="gamellm",
         description="LLMs design game-theoretic objectives; solvers play the games.",
     )
