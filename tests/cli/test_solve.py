@@ -98,11 +98,18 @@ def test_team_and_method_choice(capsys):
     assert data["method"] == "lemke-howson" and len(data["equilibria"]) == 1
 
 
-def test_table_output_by_default(capsys):
-    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--all")
+def test_the_report_goes_to_stderr_and_stdout_stays_empty(capsys):
+    code, out, err = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--all")
+    assert code == 0 and out == ""
+    assert "stag_hunt: 2 players, 2x2 actions" in err
+    assert "#3" in err and "Stag 0.75, Hare 0.25" in err
+
+
+def test_with_json_stdout_holds_the_object_and_the_report_stays_on_stderr(capsys):
+    code, out, err = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--json")
     assert code == 0
-    assert "stag_hunt: 2 players, 2x2 actions" in out
-    assert "#3" in out and "Stag 0.75, Hare 0.25" in out
+    assert json.loads(out)["concept"] == "nash" and out.count("\n") == 1
+    assert "stag_hunt: 2 players" not in out and "stag_hunt: 2 players" in err
 
 
 @pytest.mark.parametrize(
@@ -243,10 +250,10 @@ def test_exact_flag_gives_fractions(capsys):
 
 
 def test_table_says_whether_the_list_is_complete(capsys):
-    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"))
-    assert code == 0 and "complete: every extreme equilibrium (3), exact fractions" in out
-    code, out, _ = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--method", "lemke-howson")
-    assert code == 0 and "not complete: lemke-howson finds one equilibrium, not all" in out
+    code, _, err = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"))
+    assert code == 0 and "complete: every extreme equilibrium (3), exact fractions" in err
+    code, _, err = run_cli(capsys, str(EXAMPLES / "stag_hunt.json"), "--method", "lemke-howson")
+    assert code == 0 and "not complete: lemke-howson finds one equilibrium, not all" in err
 
 
 @pytest.mark.skipif(not pygambit_available(), reason="pygambit not installed")
@@ -255,8 +262,8 @@ def test_three_players_say_plainly_the_list_is_not_complete(capsys):
     data = run_json(capsys, path, "--all")
     assert data["complete"] is False and data["count"] == 4
     assert "some equilibria, not all" in data["note"]
-    code, out, _ = run_cli(capsys, path, "--all")
-    assert code == 0 and "not complete: 3-player game: the mixed equilibria come from" in out
+    code, _, err = run_cli(capsys, path, "--all")
+    assert code == 0 and "not complete: 3-player game: the mixed equilibria come from" in err
     pure = run_json(capsys, path, "--concept", "pure", "--all")
     assert pure["complete"] is True and pure["note"] == ""
 

@@ -1,10 +1,10 @@
 """`gamellm solve GAME`: solve a normal-form game file and print its equilibria.
 
-A thin layer over `gamellm.games.solve`: a readable table by default, one JSON object with
-`--json`. Game files are JSON, YAML or Gambit `.nfg`; `--write OUT` saves the game in the format
-of OUT's extension. Exit 0 when the method ran to completion (also when the game has no
-equilibrium of the asked kind: `"equilibria": []`), 1 when a method found nothing although one
-may exist, 2 for bad input.
+A thin layer over `gamellm.games.solve`: a readable report on stderr, and with `--json` one
+JSON object on stdout (nothing else goes there). Game files are JSON, YAML or Gambit `.nfg`;
+`--write OUT` saves the game in the format of OUT's extension. Exit 0 when the method ran to
+completion (also when the game has no equilibrium of the asked kind: `"equilibria": []`), 1 when
+a method found nothing although one may exist, 2 for bad input.
 """
 
 from __future__ import annotations
@@ -118,10 +118,9 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.write is not None:
         write_game(game, args.write)
+    note(render_table(result, all_equilibria=args.all))
     if args.json:
         emit_json(result.to_dict(all_equilibria=args.all))
-    else:
-        print(render_table(result, all_equilibria=args.all))
     if result.status in (NOT_FOUND, INACCURATE):
         note(f"gamellm solve: failed: {result.message}")
         return 1
