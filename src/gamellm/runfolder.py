@@ -28,6 +28,8 @@ from gamellm.errors import InputError
 from gamellm.schema_parts import described, document
 
 RUN_FILE = "run.json"
+#: every model call of a run, one JSON line each (written by the LLM layer)
+TRANSCRIPT_FILE = "transcript.jsonl"
 RUN_FORMAT = "gamellm.run/1"
 CREATED_FORMAT = "%Y-%m-%dT%H:%M:%SZ"  # UTC, for time.strftime
 

@@ -9,16 +9,7 @@ from typing import Any
 
 from gamellm.argtypes import int_at_least
 from gamellm.llm import SPEC_HELP, LLMClient, make_client
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
+from gamellm.runfolder import TRANSCRIPT_FILE
 
 
 def add_llm_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,7 +36,7 @@ def add_llm_arguments(parser: argparse.ArgumentParser) -> None:
 
 def client_from_args(args: argparse.Namespace, run_dir: str | Path | None = None) -> LLMClient:
     """The client the flags describe; its transcript goes to RUN_DIR/transcript.jsonl if given."""
-    transcript = str(Path(run_dir) / "transcript.jsonl") if run_dir is not None else None
+    transcript = str(Path(run_dir) / TRANSCRIPT_FILE) if run_dir is not None else None
     return make_client(
         spec=getattr(args, "model", None),
         cache=False if getattr(args, "no_cache", False) else None,

@@ -27,7 +27,6 @@ RUN_KIND = "episodes"
 EPISODES_FILE = "episodes.jsonl"
 SUMMARY_FILE = "summary.json"
 DECISIONS_FILE = "decisions.jsonl"
-TRANSCRIPT_FILE = "transcript.jsonl"
 PLOTS_DIR = "plots"
 
 

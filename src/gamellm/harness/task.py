@@ -33,8 +33,9 @@ from typing import Any, ClassVar
 
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
+from gamellm.harness.statistics import wilson_interval
 from gamellm.harness.tables import Column
-from gamellm.planners import DesignOptions, Planner
+from gamellm.planners import LLM_PLANNERS, DesignOptions, Planner
 
 
 class Task:
@@ -45,7 +46,7 @@ class Task:
     help: ClassVar[str] = ""
     planners: ClassVar[tuple[str, ...]] = ()
     extra_planners: ClassVar[tuple[str, ...]] = ()
-    llm_planners: ClassVar[frozenset[str]] = frozenset({"direct-llm", "game-llm"})
+    llm_planners: ClassVar[frozenset[str]] = LLM_PLANNERS
     reference_planner: ClassVar[str | None] = None
     batch_planners: ClassVar[frozenset[str]] = frozenset()
     success_outcomes: ClassVar[tuple[str, ...]] = ()
@@ -143,8 +144,15 @@ class Task:
         records: Sequence[EpisodeRecord],
         reference: Sequence[EpisodeRecord] | None = None,
     ) -> dict[str, Any]:
-        """The task's figures of one planner (default: the success rate, if outcomes say)."""
-        return {}
+        """The task's figures of one planner. The default, for a task with `success_outcomes`:
+        `success_rate` (errors count as failures) and its 95 % Wilson interval `ci95`; a task
+        without them has no figures of its own."""
+        if not self.success_outcomes:
+            return {}
+        n = len(records)
+        wins = sum(1 for r in records if r.outcome in self.success_outcomes)
+        lo, hi = wilson_interval(wins, n)
+        return {"success_rate": wins / n if n else 0.0, "ci95": [lo, hi]}
 
     def table_columns(self) -> list[Column]:
         """The columns of the task's table."""

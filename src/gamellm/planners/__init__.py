@@ -16,7 +16,7 @@ from gamellm.planners.base import (
 )
 from gamellm.planners.deciding import DecisionLog
 from gamellm.planners.direct_llm import DirectLLMPlanner
-from gamellm.planners.factory import GENERIC_PLANNERS, LLM_PLANNERS, make_generic_planner
+from gamellm.planners.factory import LLM_PLANNERS, make_generic_planner
 from gamellm.planners.game_llm import GameLLMPlanner
 from gamellm.planners.options import (
     GAME_DESIGN_FIELDS,
@@ -29,7 +29,6 @@ from gamellm.planners.random_planner import RandomPlanner
 __all__ = [
     "GAME_DESIGNERS",
     "GAME_DESIGN_FIELDS",
-    "GENERIC_PLANNERS",
     "LLM_PLANNERS",
     "OPTION_ORDERS",
     "DecisionLog",

@@ -11,8 +11,8 @@ from gamellm.planners.game_llm import GameLLMPlanner
 from gamellm.planners.options import DesignOptions
 from gamellm.planners.random_planner import RandomPlanner
 
-GENERIC_PLANNERS = ("random", "direct-llm", "game-llm")
-LLM_PLANNERS = frozenset({"direct-llm", "game-llm"})
+#: the planners that need a model client (every task offers them; `Task.llm_planners`)
+LLM_PLANNERS: frozenset[str] = frozenset({"direct-llm", "game-llm"})
 
 
 def make_generic_planner(

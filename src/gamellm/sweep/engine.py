@@ -17,11 +17,10 @@ from typing import Any, Protocol
 from gamellm.harness.executors import ExecutorFactory
 from gamellm.llm import make_client
 from gamellm.llm.limits import LocalLimiter
+from gamellm.runfolder import TRANSCRIPT_FILE
 from gamellm.sweep.cells import Cell
 from gamellm.sweep.spec import ModelEntry
 from gamellm.sweep.tuning import run_tuning
-
-TRANSCRIPT_FILE = "transcript.jsonl"
 
 
 class SweepStopped(Exception):

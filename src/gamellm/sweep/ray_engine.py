@@ -34,8 +34,9 @@ from gamellm.harness.executors import Executor, ExecutorFactory
 from gamellm.llm.errors import CallBudgetExceeded
 from gamellm.llm.limits import Limits, LimitState
 from gamellm.llm.transcript import append_lines
+from gamellm.runfolder import TRANSCRIPT_FILE
 from gamellm.sweep.cells import Cell
-from gamellm.sweep.engine import TRANSCRIPT_FILE, SweepStopped
+from gamellm.sweep.engine import SweepStopped
 from gamellm.sweep.procs import RUNTIME_FILE, record_runtime
 from gamellm.sweep.spec import ModelEntry
 from gamellm.sweep.tuning import run_tuning

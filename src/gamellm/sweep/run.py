@@ -29,9 +29,9 @@ from gamellm.harness.runner import run_experiment
 from gamellm.harness.store import RunStore
 from gamellm.llm import CallBudgetExceeded, Usage
 from gamellm.planners import DesignOptions
-from gamellm.runfolder import read_jsonl, write_json, write_text
+from gamellm.runfolder import TRANSCRIPT_FILE, read_jsonl, write_json, write_text
 from gamellm.sweep.cells import EPISODES, Cell, expand, units
-from gamellm.sweep.engine import TRANSCRIPT_FILE, Engine, SweepStopped
+from gamellm.sweep.engine import Engine, SweepStopped
 from gamellm.sweep.folder import BUDGET, DONE, FAILED, PENDING, RUNNING, SweepFolder
 from gamellm.sweep.plots import PLOTS_DIR, plot_results
 from gamellm.sweep.procs import RUNTIME_FILE, end_leftovers

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.runfolder import RunFolder, write_json, write_text
+from gamellm.runfolder import TRANSCRIPT_FILE, RunFolder, write_json, write_text
 
 RUN_KIND = "tuning"
 HISTORY_FILE = "history.json"
@@ -83,7 +83,7 @@ class RunDir(RunFolder):
 
     @property
     def transcript(self) -> Path:
-        return self.root / "transcript.jsonl"
+        return self.root / TRANSCRIPT_FILE
 
     def round_dir(self, number: int) -> Path:
         path = self.root / f"round_{number:02d}"
