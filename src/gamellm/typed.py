@@ -238,7 +238,9 @@ def known_keys(model: type[BaseModel], loc: Sequence[str | int], data: Any = Non
 
 
 def _required_keys(model: type[BaseModel]) -> set[str]:
-    return {field.alias or name for name, field in model.model_fields.items() if field.is_required()}
+    return {
+        field.alias or name for name, field in model.model_fields.items() if field.is_required()
+    }
 
 
 def _other_kind(model: type[BaseModel], data: Any, kind: str) -> str | None:
