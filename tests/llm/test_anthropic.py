@@ -122,7 +122,7 @@ def test_overloaded_then_ok_and_auth_failure(server_with):
 def test_persistent_500_is_bounded(server_with):
     boom = {"type": "error", "error": {"type": "api_error", "message": "boom"}}
     server = server_with((500, {}, boom))
-    with pytest.raises(LLMUnavailableError, match="gave up after 3 attempts"):
+    with pytest.raises(LLMUnavailableError, match="sent the request 3 times"):
         client(max_attempts=3, sleep=lambda s: None).complete(ASK, schema=SCHEMA)
     assert len(server.requests) == 3
 

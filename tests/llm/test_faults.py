@@ -177,7 +177,7 @@ def test_500s_back_off_exponentially_and_stay_bounded(serve):
     server = serve(("status", 500))
     sleeps: list[float] = []
     client = client_for(server, sleeps, max_attempts=4, base_delay=0.1)
-    with pytest.raises(LLMUnavailableError, match=r"HTTP 500.*gave up after 4 attempts"):
+    with pytest.raises(LLMUnavailableError, match=r"HTTP 500.*sent the request 4 times"):
         client.complete(ASK, schema=SCHEMA)
     assert len(server.requests) == 4 and len(sleeps) == 3
     for k, delay in enumerate(sleeps):  # jitter in [0.5, 1] x 0.1 * 2^k
@@ -248,6 +248,71 @@ def test_refused_connection_is_clear(serve):
     )
     with pytest.raises(LLMUnavailableError, match="cannot connect"):
         client.complete(ASK, schema=SCHEMA)
+
+
+def test_a_host_name_that_does_not_resolve_is_not_retried(monkeypatch):
+    import socket
+
+    looked_up: list[str] = []
+
+    def no_such_host(host, *args, **kwargs):
+        looked_up.append(host)
+        raise socket.gaierror(socket.EAI_NONAME, "Name or service not known")
+
+    monkeypatch.setattr(socket, "getaddrinfo", no_such_host)
+    sleeps: list[float] = []
+    client = make_client(
+        "openai:m@http://no-such-host.invalid:8000/v1",
+        cache=False,
+        max_attempts=4,
+        sleep=sleeps.append,
+    )
+    with pytest.raises(LLMUnavailableError, match="the host name does not resolve") as info:
+        client.complete(ASK, schema=SCHEMA)
+    assert "sent the request" not in str(info.value)
+    assert looked_up == ["no-such-host.invalid"] and sleeps == []
+
+
+def test_a_resolver_that_may_answer_later_is_retried(monkeypatch):
+    import socket
+
+    looked_up: list[str] = []
+
+    def resolver_down(host, *args, **kwargs):
+        looked_up.append(host)
+        raise socket.gaierror(socket.EAI_AGAIN, "Temporary failure in name resolution")
+
+    monkeypatch.setattr(socket, "getaddrinfo", resolver_down)
+    client = make_client(
+        "openai:m@http://example.invalid:8000/v1", cache=False, max_attempts=3, sleep=lambda s: 0
+    )
+    with pytest.raises(LLMUnavailableError, match="sent the request 3 times"):
+        client.complete(ASK, schema=SCHEMA)
+    assert len(looked_up) == 3
+
+
+def test_the_totals_line_and_the_error_count_the_same_things(serve, capsys, monkeypatch):
+    from cli_run import run_cli
+
+    server = serve(("ok", "{}"))
+    url = server.url
+    server.__exit__()  # a refused connection: resent, never answered
+    done = run_cli(
+        ["llm", "check", "--model", f"openai:m@{url}"],
+        capsys,
+        env={"GAMELLM_LLM_MAX_ATTEMPTS": "2"},
+    )
+    assert done.returncode == 1
+    assert "cannot connect" in done.stderr and "(sent the request 2 times;" in done.stderr
+    episodes = run_cli(
+        ["poacher", "--planner", "direct-llm", "--episodes", "1", "--model", f"openai:m@{url}"],
+        capsys,
+        env={"GAMELLM_LLM_MAX_ATTEMPTS": "2", "MPLBACKEND": "Agg"},
+    )
+    assert episodes.returncode == 1
+    totals = next(line for line in episodes.stderr.splitlines() if line.startswith("llm "))
+    assert "1 call(s) (0 cached), 0 re-prompt(s) after an invalid answer, 1 failure(s)" in totals
+    assert "(sent the request 2 times;" in episodes.stderr
 
 
 def test_auth_error_fails_fast_naming_the_variable_and_hiding_the_key(serve):

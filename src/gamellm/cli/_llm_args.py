@@ -57,7 +57,7 @@ def report_llm(client: LLMClient) -> None:
     hits = client.stats.cached
     print(
         f"llm {client.spec}: {s['calls']} call(s) ({hits} cached), "
-        f"{s['retries']} retr{'y' if s['retries'] == 1 else 'ies'}, {s['failures']} failure(s), "
+        f"{s['retries']} re-prompt(s) after an invalid answer, {s['failures']} failure(s), "
         f"{s['prompt_tokens']}+{s['completion_tokens']} tokens, {s['latency_s']:.2f} s",
         file=sys.stderr,
     )

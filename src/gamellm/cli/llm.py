@@ -125,6 +125,6 @@ def _report(result: dict[str, Any], load_s: float | None) -> None:
     note(
         f"model {result['model']}: schema-valid answer in {latency:.2f} s "
         f"({result['completion_tokens']} tokens, {rate:.1f} tokens/s, "
-        f"{result['retries']} retries)"
+        f"{result['retries']} re-prompt(s) after an invalid answer)"
         + (f"; model loaded in {load_s:.2f} s" if load_s is not None else "")
     )

@@ -26,6 +26,7 @@ from gamellm.llm.backends.retry import (
     default_attempts,
     default_timeout,
     retry_after_seconds,
+    unresolved_host,
 )
 from gamellm.llm.decoding.grammar import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
@@ -226,6 +227,12 @@ class OpenAIBackend:
         except oa.APITimeoutError:
             raise TransientBackendError(f"no answer within {self.timeout:g} s") from None
         except oa.APIConnectionError as exc:
+            unresolved = unresolved_host(exc)
+            if unresolved is not None:
+                raise LLMUnavailableError(
+                    f"{self.where}: the host name does not resolve ({unresolved.strerror}): "
+                    "check the address in --model / GAMELLM_MODEL"
+                ) from None
             raise TransientBackendError(
                 f"cannot connect ({self._scrub(str(exc.__cause__ or exc))})"
             ) from None

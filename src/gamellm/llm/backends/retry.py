@@ -1,11 +1,13 @@
 """Bounded retry policy shared by the HTTP backends: exponential backoff with jitter, honouring a
-server's Retry-After, a fixed number of attempts, then one clear error."""
+server's Retry-After, a fixed number of attempts, then one clear error. A host name that does not
+resolve is not a transient failure (`unresolved_host`): the backends report it at once."""
 
 from __future__ import annotations
 
 import email.utils
 import os
 import random
+import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -66,6 +68,29 @@ def retry_after_seconds(headers: Any) -> float | None:
     return max(0.0, when.timestamp() - time.time())
 
 
+#: getaddrinfo's answers that mean "no such host" (retrying cannot help), as opposed to
+#: EAI_AGAIN, a resolver that may answer later
+_NO_SUCH_HOST = frozenset(
+    code
+    for code in (getattr(socket, "EAI_NONAME", None), getattr(socket, "EAI_NODATA", None))
+    if code is not None
+)
+
+
+def unresolved_host(exc: BaseException) -> socket.gaierror | None:
+    """The "no such host" resolver error behind a connection failure, if that is its cause.
+
+    The SDKs wrap it (httpx, httpcore) in their own connection errors; walk the chain."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        seen.add(id(current))
+        if isinstance(current, socket.gaierror) and current.errno in _NO_SUCH_HOST:
+            return current
+        current = current.__cause__ or current.__context__
+    return None
+
+
 @dataclass
 class RetryPolicy:
     """How often and how patiently to retry transient failures."""
@@ -93,7 +118,8 @@ class RetryPolicy:
                 return attempt_once()
             except TransientBackendError as exc:
                 last = exc
+        tries = "once" if self.max_attempts == 1 else f"{self.max_attempts} times"
         raise LLMUnavailableError(
-            f"{where}: {last} (gave up after {self.max_attempts} attempts; "
+            f"{where}: {last} (sent the request {tries}; "
             "GAMELLM_LLM_MAX_ATTEMPTS / GAMELLM_LLM_TIMEOUT adjust this)"
         )
