@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from gamellm.design import CallPlan, DecisionPrompt, choose_directly, design_game, prune_options
-from gamellm.errors import InputError
 from gamellm.llm import make_client
 from gamellm.llm.types import BackendReply
 
@@ -43,11 +42,6 @@ def test_expected_scoring_uses_the_model_probabilities_of_each_cell():
     assert game.payoffs[0][0][0] == pytest.approx(3.0)  # E = 0.5·2 + 0.5·4
     assert game.payoffs[0][1][2] == pytest.approx(9.75)
     assert game.payoffs[0][0][1] == 3.0  # no distribution for that cell: its answer stands
-
-
-def test_votes_at_temperature_zero_are_a_user_mistake():
-    with pytest.raises(InputError, match="--temperature"):
-        CallPlan(votes=3)
 
 
 def test_direct_choice_by_majority_and_ties_by_the_seeded_order():

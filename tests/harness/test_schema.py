@@ -143,7 +143,7 @@ def test_the_record_schema_follows_the_dataclasses():
     assert episode_record_schema()["required"] == list(COMMON_KEYS)
     assert set(props["llm"]["properties"]) == set(Usage().as_dict())
     design = design_schema()
-    assert design["required"] == list(DesignOptions.__dataclass_fields__)
+    assert design["required"] == list(DesignOptions.model_fields)
     written = EpisodeRecord("random", 0, 0, "poached", figures={"ticks": 3}).to_json()
     assert not errors(EPISODE, written)
 

@@ -138,8 +138,8 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
             'grid.scoring[1]: expected one of greedy, expected, got "best"',
         ),
         ({"grid.votes": [0]}, "grid.votes[0]: must be at least 1, got 0"),
-        ({"grid.votes": [1, 3]}, "is not a valid design: --votes above 1 needs --temperature"),
-        ({"grid.concept": ["foo"]}, "grid.concept: 'foo' is not valid (--concept: expected one"),
+        ({"grid.votes": [1, 3]}, "is not a valid design: votes above 1 needs temperature above 0"),
+        ({"grid.concept": ["foo"]}, "grid.concept 'foo': expected one of nash, pure, team"),
         (
             {"models.first.calls_per_minute": float("nan")},
             "models.first.calls_per_minute: expected a finite number, got nan",

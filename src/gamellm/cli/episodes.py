@@ -15,22 +15,20 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from gamellm.argtypes import int_at_least, temperature
+from gamellm.argtypes import int_at_least
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
-from gamellm.design import SCORE_MODES, SCORINGS
 from gamellm.errors import InputError, RunError
-from gamellm.games import concept_names
 from gamellm.harness import Task, print_table, run_experiment
 from gamellm.harness.paired import paired_rows
+from gamellm.knobs import add_flags, changed_flags, from_flags, knob_fields
 from gamellm.llm import resolve_spec
-from gamellm.planners import GAME_DESIGNERS, OPTION_ORDERS, DesignOptions
+from gamellm.planners import GAME_DESIGNERS, DesignOptions
 from gamellm.runfolder import make_folder
 
 
 def register_task_command(subparsers: Any, task: Task) -> None:
     """Add the episodes command of `task` (named after it)."""
-    design = task.default_design
     parser = subparsers.add_parser(
         task.name,
         help=task.help or f"{task.title or task.name} episodes",
@@ -69,61 +67,7 @@ def register_task_command(subparsers: Any, task: Task) -> None:
         metavar="K",
         help="parallel episodes (processes; threads sharing the model for LLM planners)",
     )
-    group = parser.add_argument_group("game design (LLM planners)")
-    group.add_argument(
-        "--concept",
-        choices=concept_names(),
-        default=design.concept,
-        help=f"solution concept of the designed game (default {design.concept})",
-    )
-    group.add_argument(
-        "--scores",
-        choices=SCORE_MODES,
-        default=design.scores,
-        help="game-llm: one team score per pair, or one score per player",
-    )
-    group.add_argument(
-        "--prune",
-        type=int_at_least(0, "prune"),
-        default=design.prune or 0,
-        metavar="K",
-        help="game-llm: a first call keeps the K most sensible actions per agent "
-        f"(0 = off; default {design.prune or 0})",
-    )
-    group.add_argument(
-        "--option-order",
-        choices=OPTION_ORDERS,
-        default=design.option_order,
-        help="shuffled (default): each decision's options in a seeded random order and seeded "
-        "tie-breaks; fixed: the task's order and the earlier option on ties",
-    )
-    group.add_argument(
-        "--scoring",
-        choices=SCORINGS,
-        default=design.scoring,
-        help="greedy (default): the model's one score per cell; expected: each cell's expected "
-        "score from the model's probabilities (direct-llm: the most probable letter)",
-    )
-    group.add_argument(
-        "--votes",
-        type=int_at_least(1, "votes"),
-        default=design.votes,
-        metavar="K",
-        help="K answers per call (needs --temperature above 0): tables averaged, letters by "
-        "majority; K calls per decision (2K with --prune)",
-    )
-    group.add_argument(
-        "--temperature",
-        type=temperature,
-        default=design.temperature,
-        metavar="T",
-        help="sampling temperature of the LLM planners (default 0)",
-    )
-    group.add_argument(
-        "--hints",
-        action="store_true",
-        help="add the task's strategy hints to the objective (a variant: its rows are its own)",
-    )
+    add_flags(parser.add_argument_group("game design (LLM planners)"), task.default_design)
     parser.add_argument(
         "--max-decisions",
         type=int_at_least(1, "max-decisions"),
@@ -161,23 +105,16 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
         raise InputError("--plot needs --out DIR (plots go to DIR/plots/)")
     if args.resume and args.out is None:
         raise InputError("--resume needs --out DIR (the folder of the run to continue)")
-    design = DesignOptions(
-        concept=args.concept,
-        scores=args.scores,
-        prune=args.prune or None,
-        option_order=args.option_order,
-        scoring=args.scoring,
-        votes=args.votes,
-        temperature=args.temperature,
-        hints=args.hints,
-    )
+    design = from_flags(task.default_design, args)
     if design.hints and task.hints() is None:
         raise InputError(f"--hints: {task.name} has no strategy hints")
     if not GAME_DESIGNERS.intersection(planners):
-        for field in ("scores", "prune"):  # `concept` is also read by game-solving baselines
-            if getattr(design, field) != getattr(task.default_design, field):
+        knobs = knob_fields(DesignOptions)
+        for name in changed_flags(task.default_design, design):
+            knob = knobs[name][1]
+            if knob.game and not knob.solvers:  # a task's game-solving planners read the rest
                 raise InputError(
-                    f"--{field}: only game-llm designs a game, so {args.planner} would ignore it"
+                    f"{knob.flag}: only game-llm designs a game, so {args.planner} would ignore it"
                 )
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)

@@ -28,7 +28,8 @@ SCORINGS = ("greedy", "expected")
 
 @dataclass
 class CallPlan:
-    """How the model calls of one decision are made (see the module docstring)."""
+    """How the model calls of one decision are made (see the module docstring). Its values
+    are checked where users choose them (`gamellm.planners.DesignOptions`)."""
 
     scoring: str = "greedy"
     votes: int = 1
@@ -38,19 +39,6 @@ class CallPlan:
     usage: Usage | None = None
     #: every raw answer text, in call order (for the decision log)
     answers: list[str] = field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        if self.scoring not in SCORINGS:
-            raise InputError(f"--scoring: expected one of {', '.join(SCORINGS)}")
-        if self.votes < 1:
-            raise InputError(f"--votes: expected at least 1, got {self.votes}")
-        if not 0.0 <= self.temperature <= 2.0:
-            raise InputError(f"--temperature: expected 0..2, got {self.temperature}")
-        if self.votes > 1 and self.temperature == 0.0:
-            raise InputError(
-                "--votes above 1 needs --temperature above 0: at temperature 0 every vote is "
-                "the same answer"
-            )
 
     def order(self, n: int) -> list[int]:
         """Tie-break ranks of n options: a seeded random order, or 0..n-1 without a generator."""

@@ -19,7 +19,7 @@ import functools
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -218,7 +218,7 @@ def run_experiment(
         "seed": seed,
         "model": model if uses_llm else None,
         "max_decisions": max_decisions,
-        "design": asdict(design) if uses_llm else None,
+        "design": design.fingerprint() if uses_llm else None,
         "options": task.fingerprint(options),
     }
     started = time.perf_counter()

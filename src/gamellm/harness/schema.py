@@ -4,7 +4,7 @@ of decisions.jsonl, summary.json, and what run.json holds for this kind of run.
 Derived from the code where the code has a model: the shared fields of an episode record
 (`COMMON_KEYS`, typed by the `EpisodeRecord` dataclass), what a model call costs (the `Usage`
 dataclass), a planner's summary row (the `Summary` dataclass) and the design options of the LLM
-planners (the `DesignOptions` dataclass and its choices). The decision log, the paired
+planners (the `DesignOptions` model). The decision log, the paired
 comparisons and the run's arguments are dicts built in place; their schemas are written here
 and forbid other keys, so the tests over real run folders catch a key added without a word.
 A task's own figures (episode records and summary rows) are declared nowhere: they are open.
@@ -14,12 +14,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from gamellm.design import SCORE_MODES, SCORINGS
-from gamellm.games import CONCEPTS
 from gamellm.harness.records import COMMON_KEYS, SHARED_OUTCOMES, EpisodeRecord, Summary
 from gamellm.harness.store import DECISIONS_FILE, EPISODES_FILE, RUN_KIND, SUMMARY_FILE
 from gamellm.llm.usage import usage_schema
-from gamellm.planners import OPTION_ORDERS, DesignOptions
+from gamellm.planners import DesignOptions
 from gamellm.schema_parts import (
     dataclass_properties,
     described,
@@ -216,43 +214,16 @@ def decision_record_schema() -> dict[str, Any]:
 
 # --- run.json and summary.json ----------------------------------------------------------------
 
-DESIGN_DESCRIPTIONS: dict[str, str] = {
-    "concept": "The solution concept of game-llm's designed game (team: the cooperative optimum).",
-    "scores": "team: one team score per joint action; per-player: one score per player.",
-    "prune": "Options of each agent a first call keeps (null: all are scored).",
-    "option_order": "shuffled: options in a seeded random order, ties broken by the same "
-    "generator; fixed: the task's order and the earlier option on ties.",
-    "scoring": "greedy: the model's answer per cell; expected: the expected score from the "
-    "model's probabilities of the allowed values.",
-    "votes": "Answers per call (self-consistency), sampled at temperature.",
-    "temperature": "Sampling temperature of the LLM planners.",
-    "hints": "Whether the task's strategy hints were added to the objective.",
-}
-
 
 def design_schema() -> dict[str, Any]:
-    """The `design` object: the fields of `DesignOptions` with their choices and defaults."""
-    choices: dict[str, dict[str, Any]] = {
-        "concept": {"type": "string", "enum": list(CONCEPTS)},
-        "scores": {"type": "string", "enum": list(SCORE_MODES)},
-        "option_order": {"type": "string", "enum": list(OPTION_ORDERS)},
-        "scoring": {"type": "string", "enum": list(SCORINGS)},
-        "prune": {"type": ["integer", "null"], "minimum": 1},
-        "votes": {"type": "integer", "minimum": 1},
-        "temperature": {"type": "number", "minimum": 0, "maximum": 2},
-    }
-    properties = dataclass_properties(DesignOptions, DESIGN_DESCRIPTIONS, schemas=choices)
+    """The `design` object: the JSON Schema of `DesignOptions`, or null."""
+    body = DesignOptions.model_json_schema(mode="serialization")
+    body.pop("title", None)
+    body.pop("description", None)
     return described(
         "design",
         "How the LLM planners asked and decided (null when the run has no LLM planner).",
-        nullable(
-            {
-                "type": "object",
-                "required": list(properties),
-                "properties": properties,
-                "additionalProperties": False,
-            }
-        ),
+        nullable(body),
     )
 
 

@@ -1,77 +1,139 @@
-"""The design knobs of the LLM planners, shared by every task's command (`--concept`, ...)."""
+"""The design knobs of the LLM planners, shared by every task's command (`--concept`, ...).
+
+Each field of `DesignOptions` is the one definition of its knob: its flag, help, range and
+whether a sweep grid may list it come from the field (`gamellm.knobs`), so the episodes
+command, the sweep file, the run fingerprint and the JSON Schema follow it without an edit.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import Annotated, Any
+
+from pydantic import Field, model_validator
 
 from gamellm.design import SCORE_MODES, SCORINGS
-from gamellm.errors import InputError
 from gamellm.games import concept_names
+from gamellm.knobs import Knob, KnobError, Knobs, knob_fields
 
 OPTION_ORDERS = ("shuffled", "fixed")
-#: the design fields that, of the LLM planners, only game-llm reads (direct-llm ignores them;
-#: a task's own game-solving planners, such as Stop-the-Poacher's rollouts, read `concept`)
-GAME_DESIGN_FIELDS = ("concept", "scores", "prune")
 #: the planners that design a game from the model's scores
 GAME_DESIGNERS = frozenset({"game-llm"})
 
 
-@dataclass(frozen=True)
-class DesignOptions:
-    """How the LLM planners ask and decide (every field is part of a run's fingerprint).
+class DesignOptions(Knobs):
+    """How the LLM planners ask and decide (every field is part of a run's fingerprint)."""
 
-    - `concept`: the solution concept of game-llm's designed game (team = the cooperative
-      optimum); `scores`: one team score per joint action, or one score per player;
-    - `prune`: a first call keeps the K most sensible options of each agent (None: score all);
-    - `option_order`: "shuffled" presents each agent's options in a seeded random order at
-      every decision and breaks ties (between team optima, equally good equilibria, equally
-      rated options, equally voted letters) with the same seeded generator, so that no action
-      wins for its position; "fixed" keeps the task's order and deterministic tie-breaks (the
-      earlier option), which is how position bias is measured;
-    - `scoring`: "greedy" takes the model's one answer per cell; "expected" takes each cell's
-      expected score (direct-llm: the most probable letter) from the model's probabilities of
-      the allowed values;
-    - `votes` answers per call (self-consistency), sampled at `temperature` (votes above 1 need
-      a temperature above 0): tables are averaged before solving, letters go by majority;
-    - `hints`: add the task's strategy hints to the objective (a variant with its own rows).
-    """
+    concept: Annotated[
+        str,
+        Knob(
+            "--concept",
+            "solution concept of the designed game (default %(default)s; team = the "
+            "cooperative optimum)",
+            choices=concept_names,
+            game=True,
+            solvers=True,
+        ),
+    ] = "team"
+    scores: Annotated[
+        str,
+        Knob(
+            "--scores",
+            "game-llm: one team score per pair, or one score per player",
+            choices=SCORE_MODES,
+            game=True,
+        ),
+    ] = "team"
+    prune: Annotated[
+        int | None,
+        Field(ge=1),
+        Knob(
+            "--prune",
+            "game-llm: a first call keeps the K most sensible actions per agent "
+            "(0 = off; default %(default)s)",
+            metavar="K",
+            off=0,
+            game=True,
+        ),
+    ] = None
+    option_order: Annotated[
+        str,
+        Knob(
+            "--option-order",
+            "shuffled (default): each decision's options in a seeded random order and seeded "
+            "tie-breaks (no action wins for its position); fixed: the task's order and the "
+            "earlier option on ties (how position bias is measured)",
+            choices=OPTION_ORDERS,
+        ),
+    ] = "shuffled"
+    scoring: Annotated[
+        str,
+        Knob(
+            "--scoring",
+            "greedy (default): the model's one score per cell; expected: each cell's expected "
+            "score from the model's probabilities (direct-llm: the most probable letter)",
+            choices=SCORINGS,
+        ),
+    ] = "greedy"
+    votes: Annotated[
+        int,
+        Field(ge=1),
+        Knob(
+            "--votes",
+            "K answers per call (needs --temperature above 0): tables averaged, letters by "
+            "majority; K calls per decision (2K with --prune)",
+            metavar="K",
+        ),
+    ] = 1
+    temperature: Annotated[
+        float,
+        Field(ge=0.0, le=2.0),
+        Knob(
+            "--temperature",
+            "sampling temperature of the LLM planners (default %(default)s)",
+            metavar="T",
+        ),
+    ] = 0.0
+    hints: Annotated[
+        bool,
+        Knob(
+            "--hints",
+            "add the task's strategy hints to the objective (a variant: its rows are its own)",
+        ),
+    ] = False
 
-    concept: str = "team"
-    scores: str = "team"
-    prune: int | None = None
-    option_order: str = "shuffled"
-    scoring: str = "greedy"
-    votes: int = 1
-    temperature: float = 0.0
-    hints: bool = False
-
-    def __post_init__(self) -> None:
-        if self.concept not in concept_names():
-            raise InputError(f"--concept: expected one of {', '.join(concept_names())}")
-        if self.scores not in SCORE_MODES:
-            raise InputError(f"--scores: expected one of {', '.join(SCORE_MODES)}")
+    @model_validator(mode="after")
+    def _consistent(self) -> DesignOptions:
         if self.concept == "zero-sum" and self.scores == "team":
-            raise InputError(
-                "--concept zero-sum: a team table gives both agents the same score, so it is "
+            raise KnobError(
+                "{concept} zero-sum: a team table gives both agents the same score, so it is "
                 "constant-sum only where every cell ties; use another concept, or game-llm with "
-                "--scores per-player"
+                "{scores} per-player",
+                ("concept", "scores"),
             )
-        if self.prune is not None and self.prune < 1:
-            raise InputError(f"--prune: K must be at least 1, got {self.prune}")
-        if self.option_order not in OPTION_ORDERS:
-            raise InputError(f"--option-order: expected one of {', '.join(OPTION_ORDERS)}")
-        if self.scoring not in SCORINGS:
-            raise InputError(f"--scoring: expected one of {', '.join(SCORINGS)}")
-        if self.votes < 1:
-            raise InputError(f"--votes: expected at least 1, got {self.votes}")
-        if not 0.0 <= self.temperature <= 2.0:
-            raise InputError(f"--temperature: expected a number in [0, 2], got {self.temperature}")
         if self.votes > 1 and self.temperature == 0.0:
-            raise InputError(
-                "--votes above 1 needs --temperature above 0: at temperature 0 every vote is "
-                "the same answer"
+            raise KnobError(
+                "{votes} above 1 needs {temperature} above 0: at temperature 0 every vote is "
+                "the same answer",
+                ("votes", "temperature"),
             )
+        return self
 
     @property
     def shuffled(self) -> bool:
+        """Whether options are shown (and ties broken) in a seeded random order."""
         return self.option_order == "shuffled"
+
+
+def game_design_fields() -> tuple[str, ...]:
+    """The design fields that, of the LLM planners, only the game designers read (direct-llm
+    ignores them; a task's own game-solving planners may read some, such as `concept`)."""
+    return tuple(name for name, (_, knob) in knob_fields(DesignOptions).items() if knob.game)
+
+
+#: the fields only game-llm reads (`Knob.game`), by name
+GAME_DESIGN_FIELDS = game_design_fields()
+
+
+def design_schema() -> dict[str, Any]:
+    """The JSON Schema of a recorded `design` object (run.json, summary.json)."""
+    return DesignOptions.model_json_schema(mode="serialization")

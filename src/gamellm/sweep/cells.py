@@ -15,12 +15,12 @@ from __future__ import annotations
 import itertools
 import re
 from collections.abc import Iterator, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.games import concept_names
 from gamellm.harness.task import Task
+from gamellm.knobs import KnobError, field_value, knob_fields
 from gamellm.planners import GAME_DESIGN_FIELDS, GAME_DESIGNERS, DesignOptions
 from gamellm.sweep.schema import DESIGN_AXES
 from gamellm.sweep.spec import SweepSpec
@@ -69,23 +69,21 @@ def _safe(text: str) -> str:
 
 
 def _value_text(axis: str, value: Any) -> str:
-    if axis == "prune" and value is None:
-        return "prune-off"
+    if value is None:
+        return f"{axis}-off"
     if isinstance(value, bool):
         return axis if value else f"no-{axis}"
     return f"{axis.replace('_', '-')}-{value}"
 
 
 def _design(task: Task, values: Mapping[str, Any], where: str) -> DesignOptions:
-    base = asdict(task.default_design)
-    for axis, value in values.items():
-        base[axis] = (value or None) if axis == "prune" else value
+    knobs = knob_fields(DesignOptions)
+    changes = {axis: field_value(knobs[axis][1], value) for axis, value in values.items()}
     try:
-        return DesignOptions(**base)
-    except InputError as exc:
-        concept = values.get("concept")
-        if concept is not None and concept not in concept_names():  # wrong whatever else
-            raise InputError(f"grid.concept: {concept!r} is not valid ({exc})") from None
+        return task.default_design.replace(**changes)
+    except KnobError as exc:
+        if len(exc.fields) == 1:  # wrong whatever the other axes hold
+            raise InputError(exc.render(lambda f: f"grid.{f} {values.get(f)!r}")) from None
         shown = ", ".join(f"{k} {v!r}" for k, v in values.items())
         raise InputError(
             f"grid: {where} ({shown}) is not a valid design: {exc}; exclude it (exclude:)"
@@ -94,14 +92,14 @@ def _design(task: Task, values: Mapping[str, Any], where: str) -> DesignOptions:
 
 def _variant(task: Task, design: DesignOptions) -> tuple[str, list[str]]:
     """'scoring=expected, votes=3' and the id parts, for the values off the task's default."""
-    default = asdict(task.default_design)
-    chosen = asdict(design)
-    changed = [axis for axis in DESIGN_AXES if chosen[axis] != default[axis]]
-    words = [
-        f"{axis}={'off' if axis == 'prune' and chosen[axis] is None else chosen[axis]}"
-        for axis in changed
-    ]
-    return ", ".join(words), [_value_text(axis, chosen[axis]) for axis in changed]
+    default = task.default_design
+    changed = [axis for axis in DESIGN_AXES if getattr(design, axis) != getattr(default, axis)]
+    words = [f"{axis}={_shown(getattr(design, axis))}" for axis in changed]
+    return ", ".join(words), [_value_text(axis, getattr(design, axis)) for axis in changed]
+
+
+def _shown(value: Any) -> Any:
+    return "off" if value is None else value
 
 
 def _matches(point: Mapping[str, Any], exclusion: Mapping[str, tuple[Any, ...]]) -> bool:
@@ -174,7 +172,7 @@ def _episode_cell(
         where = f"{task.name} {planner} with {model.name}"
         options = _design(task, chosen, where)
         variant, words = _variant(task, options)
-        design = asdict(options)
+        design = options.fingerprint()
         parts += [model.name, *words]
     parts.append(f"seed-{seed}")
     params = {

@@ -16,21 +16,13 @@ from typing import Any
 import jsonschema
 
 from gamellm.design import SCORE_MODES, SCORINGS
-from gamellm.planners import OPTION_ORDERS
+from gamellm.knobs import axis_fields
+from gamellm.planners import OPTION_ORDERS, DesignOptions
 
 NAME_PATTERN = "^[A-Za-z0-9_.-]+$"
-#: the design axes of LLM planners, by their sweep-file names (`option_order` is
-#: `--option-order`); each takes one value or a list of values
-DESIGN_AXES: tuple[str, ...] = (
-    "concept",
-    "scores",
-    "prune",
-    "option_order",
-    "scoring",
-    "votes",
-    "temperature",
-    "hints",
-)
+#: the design axes of LLM planners, by their sweep-file names (the knobs of `DesignOptions`);
+#: each takes one value or a list of values
+DESIGN_AXES: tuple[str, ...] = axis_fields(DesignOptions)
 GRID_AXES: tuple[str, ...] = ("tasks", "planners", "models", *DESIGN_AXES)
 TUNERS = ("llm", "baseline")
 

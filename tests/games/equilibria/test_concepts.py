@@ -52,7 +52,7 @@ def test_planner_design_options_accept_a_registered_concept(registered):
 
     assert DesignOptions(concept="egalitarian").concept == "egalitarian"
     concepts._registered.clear()
-    with pytest.raises(InputError, match="--concept"):
+    with pytest.raises(InputError, match=r"^concept: expected one of"):
         DesignOptions(concept="egalitarian")
 
 
