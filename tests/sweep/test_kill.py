@@ -23,33 +23,25 @@ from held_model import HeldModel
 pytestmark = pytest.mark.xdist_group("kill")
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
-# the cell killed mid-way (here its model holds its answers once a few episodes are written)
+# the cell killed mid-way (its model holds its answers once a few episodes are written)
 LLM_CELL = "poacher--game-llm--rand--seed-900"
-LLM_EPISODES = 300
-SWEEP = {
-    "seed": 900,
-    "models": {"rand": {"spec": "null:random"}},
-    "tasks": {"transport": {"episodes": 12}, "poacher": {"episodes": LLM_EPISODES}},
-    "grid": {
-        "tasks": ["transport", "poacher"],
-        "planners": ["game-llm", "heuristic"],
-        "models": ["rand"],
-    },
-}
-
-
-# The killed cell's LLM episodes here: the model's hold, not their number, makes the kill land
-# mid-cell, so a few suffice (SWEEP keeps 300 for the Ray test, whose model is not held).
+# The killed cell's LLM episodes: the model's hold, not their number, makes the kill land
+# mid-cell, so a few suffice.
 HELD_EPISODES = 40
 
 
 def held_sweep(model: HeldModel) -> dict:
-    """SWEEP with its model `rand` served by `model` (null:first answers over HTTP, no cache:
-    every call reaches the server, which can hold it), and fewer episodes."""
+    """The killed sweep, its model `rand` served by `model` (null:first answers over HTTP, no
+    cache: every call reaches the server, which can hold it)."""
     return {
-        **SWEEP,
+        "seed": 900,
         "models": {"rand": {"spec": f"openai:held@{model.url}", "cache": False}},
         "tasks": {"transport": {"episodes": 4}, "poacher": {"episodes": HELD_EPISODES}},
+        "grid": {
+            "tasks": ["transport", "poacher"],
+            "planners": ["game-llm", "heuristic"],
+            "models": ["rand"],
+        },
     }
 
 
@@ -103,7 +95,7 @@ def kill_mid_cell(
     proc.wait(timeout=120)
 
 
-def check_resumed_equals_clean(out: Path, clean: Path, episodes: int = LLM_EPISODES) -> None:
+def check_resumed_equals_clean(out: Path, clean: Path, episodes: int = HELD_EPISODES) -> None:
     stored = json.loads((out / "sweep.json").read_text())
     assert stored["status"] == "done"
     for cell in stored["cells"]:

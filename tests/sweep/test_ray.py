@@ -23,7 +23,13 @@ from sweep_helpers import (
     summary_rows,
     worker_env,
 )
-from test_kill import LLM_CELL, SWEEP, check_resumed_equals_clean, llm_lines_in
+from test_kill import (
+    HELD_EPISODES,
+    LLM_CELL,
+    check_resumed_equals_clean,
+    held_sweep,
+    llm_lines_in,
+)
 from test_local import SMALL
 
 from gamellm.cli import main
@@ -31,6 +37,7 @@ from gamellm.harness.registry import register_path
 from gamellm.llm.limits import Limits
 from gamellm.llm.loopback import LoopbackServer, call_many
 from gamellm.sweep.procs import RUNTIME_FILE
+from held_model import HeldModel
 
 # one Ray runtime (the session fixture) serves every test of the group, on one xdist worker
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("ray")]
@@ -193,48 +200,55 @@ def test_the_model_is_built_once_per_worker_process(ray_runtime, tmp_path):
 
 
 def test_a_ray_sweep_killed_with_sigkill_resumes_and_ends_what_it_left(tmp_path):
-    path = write(tmp_path, SWEEP)
-    clean = tmp_path / "clean"
-    args = ["sweep", str(path), "--workers", "2"]
-    # processes of their own: the test process may hold a Ray runtime (which the local engine's
-    # workers would fork, and which an in-process --ray would join), and the second run is killed
-    done = subprocess.run(
-        [GAMELLM, *args, "--out", str(clean)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=worker_env(),
-    )
-    assert done.returncode == 0, done.stderr
-    out = tmp_path / "out"
-    with (tmp_path / "stderr.txt").open("w") as sink:
-        proc = subprocess.Popen(
-            [GAMELLM, *args, "--out", str(out), "--ray"],
-            stdout=subprocess.DEVNULL,
-            stderr=sink,
+    """The sweep's model holds its answers once a few of the cell's episodes are written, so
+    the SIGKILL lands mid-cell however fast the machine; the resume ends every episode once
+    and stops what the killed runtime started."""
+    with HeldModel() as model:
+        path = write(tmp_path, held_sweep(model))
+        clean = tmp_path / "clean"
+        args = ["sweep", str(path), "--workers", "2"]
+        # processes of their own: the test process may hold a Ray runtime (which the local
+        # engine's workers would fork, and which an in-process --ray would join), and the
+        # second run is killed
+        done = subprocess.run(
+            [GAMELLM, *args, "--out", str(clean)],
+            capture_output=True,
+            text=True,
+            timeout=300,
             env=worker_env(),
         )
-    episodes = out / "cells" / LLM_CELL / "episodes.jsonl"
-    deadline = time.time() + 240
-    while time.time() < deadline and proc.poll() is None and llm_lines_in(episodes) < 4:
-        time.sleep(0.05)
-    assert proc.poll() is None, "the sweep finished before it could be killed"
-    recorded = json.loads((out / RUNTIME_FILE).read_text())["processes"]
-    assert recorded  # the local runtime's processes, written at start
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=60)
-    assert 4 <= llm_lines_in(episodes) < 24
-    time.sleep(2)
-    done = subprocess.run(
-        [GAMELLM, *args, "--out", str(out), "--ray", "--resume", "--json"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=worker_env(),
-    )
+        assert done.returncode == 0, done.stderr
+        out = tmp_path / "out"
+        episodes = out / "cells" / LLM_CELL / "episodes.jsonl"
+        model.hold_when(lambda: llm_lines_in(episodes) >= 4)
+        with (tmp_path / "stderr.txt").open("w") as sink:
+            proc = subprocess.Popen(
+                [GAMELLM, *args, "--out", str(out), "--ray"],
+                stdout=subprocess.DEVNULL,
+                stderr=sink,
+                env=worker_env(),
+            )
+        deadline = time.time() + 240
+        while time.time() < deadline and proc.poll() is None and not model.holding.is_set():
+            time.sleep(0.05)
+        assert model.holding.is_set(), f"the sweep never reached the held model ({proc.poll()})"
+        recorded = json.loads((out / RUNTIME_FILE).read_text())["processes"]
+        assert recorded  # the local runtime's processes, written at start
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=60)
+        model.release()
+        assert 4 <= llm_lines_in(episodes) < HELD_EPISODES
+        time.sleep(2)
+        done = subprocess.run(
+            [GAMELLM, *args, "--out", str(out), "--ray", "--resume", "--json"],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env=worker_env(),
+        )
     assert done.returncode == 0, done.stderr
     assert len(done.stdout.splitlines()) == 1 and json.loads(done.stdout)["status"] == "done"
-    check_resumed_equals_clean(out, clean)
+    check_resumed_equals_clean(out, clean, HELD_EPISODES)
     assert not (out / RUNTIME_FILE).exists()
     for pid, start in recorded:  # nothing the killed runtime left behind still runs
         stat = Path(f"/proc/{pid}/stat")
