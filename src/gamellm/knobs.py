@@ -66,6 +66,11 @@ class Knob:
     solvers: bool = False
     omit_default: bool = False
 
+    @property
+    def dest(self) -> str:
+        """The flag's name in parsed arguments and in a sweep's task options ("option_order")."""
+        return self.flag.lstrip("-").replace("-", "_")
+
     def allowed(self) -> tuple[str, ...] | None:
         """The allowed values now (None: any value of the field's type)."""
         if self.choices is None:
@@ -316,7 +321,7 @@ def add_flags(
     for name, (field, knob) in knob_fields(type(defaults)).items():
         default = flag_value(knob, getattr(defaults, name))
         text = knob.help
-        dest = name
+        dest = knob.dest
         if _base_type(field) is bool:
             action = argparse.BooleanOptionalAction if default else "store_true"
             parser.add_argument(knob.flag, dest=dest, action=action, default=default, help=text)
@@ -340,9 +345,9 @@ def from_flags(defaults: K, args: argparse.Namespace) -> K:
     an InputError naming the flags."""
     model = type(defaults)
     changes = {
-        name: field_value(knob, getattr(args, name))
+        name: field_value(knob, getattr(args, knob.dest))
         for name, (_, knob) in knob_fields(model).items()
-        if hasattr(args, name)
+        if hasattr(args, knob.dest)
     }
     flags = flag_names(model)
     try:

@@ -20,7 +20,8 @@ A task provides:
 - optionally `paper_figures` / `paper_source` (the paper's own figures, for comparison),
   `reference_planner` (run beside the others when a summary needs it, e.g. the
   single agent of transport's EI), `run_chunk` (a batched path for cheap planners),
-  `plot_episode` and `plot_run`, and `add_arguments` / `options_from_args` for its own flags.
+  `plot_episode` and `plot_run`; its own options (`default_options`) as a `gamellm.knobs`
+  model give its own flags, or `add_arguments` / `options_from_args` write them by hand.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
 from gamellm.harness.statistics import wilson_interval
 from gamellm.harness.tables import Column
+from gamellm.knobs import Knobs, add_flags, from_flags
 from gamellm.planners import LLM_PLANNERS, DesignOptions, Planner
 
 
@@ -63,23 +65,37 @@ class Task:
     # --- configuration ------------------------------------------------------------------
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        """Add the task's own flags to its command (default: none)."""
+        """Add the task's own flags to its command: one per knob of its options model (see
+        `gamellm.knobs`; default: none)."""
+        defaults = self.default_options()
+        if isinstance(defaults, Knobs):
+            add_flags(parser, defaults)
 
     def default_options(self) -> Any:
-        """The task's options when none are given (a frozen, picklable dataclass, or None)."""
+        """The task's options when none are given (a `Knobs` model, a frozen picklable
+        dataclass, or None)."""
         return None
 
     def options_from_args(self, args: argparse.Namespace) -> Any:
-        """The task's options from its parsed flags (default: the defaults)."""
-        return self.default_options()
+        """The task's options from its parsed flags (default: the defaults, with the flags of
+        a `Knobs` model's knobs applied)."""
+        defaults = self.default_options()
+        if isinstance(defaults, Knobs):
+            return from_flags(defaults, args)
+        return defaults
 
     def fingerprint(self, options: Any) -> dict[str, Any]:
         """Everything in `options` that changes results (a resume must match it)."""
         if options is None:
             return {}
+        if isinstance(options, Knobs):
+            return options.fingerprint()
         if is_dataclass(options) and not isinstance(options, type):
             return asdict(options)
-        raise TypeError(f"{self.name}: options must be a dataclass, got {type(options).__name__}")
+        raise TypeError(
+            f"{self.name}: options must be a Knobs model or a dataclass, got "
+            f"{type(options).__name__}"
+        )
 
     def episode_count(self, options: Any, requested: int | None) -> int:
         """How many episodes a run has (`--episodes`, or a task-specific rule)."""

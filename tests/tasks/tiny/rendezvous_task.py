@@ -3,33 +3,36 @@
 Two robots stand on a corridor of CELLS cells and must meet on the marked cell within STEPS
 steps; each step each moves left, right or stays. It uses the real harness and the real CLI
 (`GAMELLM_TASKS=rendezvous=rendezvous_task:TASK gamellm rendezvous --planner all`), with the
-task-neutral planners (random, direct-llm, game-llm) and one planner of its own (greedy).
+task-neutral planners (random, direct-llm, game-llm), one planner of its own (greedy) and two
+flags of its own (`--cells`, `--steps`, from its options model).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from gymnasium import spaces
+from pydantic import Field
 
 from gamellm.design import DecisionPrompt
 from gamellm.harness import Column, EpisodeRecord, Task, wilson_interval
 from gamellm.harness.spaces import TypedSpace, action_mask
 from gamellm.harness.tables import interval, percent
+from gamellm.knobs import Knob, Knobs
 
 AGENTS = ("Left", "Right")
 MOVES = ("move left", "stay", "move right")
 
 
-@dataclass(frozen=True)
-class RendezvousOptions:
-    """The corridor's length and the step budget (what changes results)."""
+class RendezvousOptions(Knobs):
+    """The corridor's length and the step budget (what changes results): each field with a
+    `Knob` is a flag of `gamellm rendezvous` and part of the run's fingerprint."""
 
-    cells: int = 7
-    steps: int = 8
+    cells: Annotated[int, Field(ge=2), Knob("--cells", "corridor length", metavar="N")] = 7
+    steps: Annotated[int, Field(ge=1), Knob("--steps", "steps per episode", metavar="N")] = 8
 
 
 @dataclass(frozen=True)

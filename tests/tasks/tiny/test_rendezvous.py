@@ -83,3 +83,17 @@ def test_the_tiny_env_follows_the_pettingzoo_parallel_api():
     from pettingzoo.test import parallel_api_test
 
     parallel_api_test(RendezvousEnv(RendezvousOptions()), num_cycles=50)
+
+
+def test_the_options_models_knobs_are_the_tasks_flags(tmp_path, cli):
+    out = tmp_path / "run"
+    args = ("rendezvous", "--planner", "greedy", "--episodes", "2", "--cells", "3")
+    done = cli(*args, "--steps", "5", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    run = json.loads((out / "run.json").read_text())
+    assert run["arguments"]["options"] == {"cells": 3, "steps": 5}
+    refused = cli(*args, "--steps", "0")
+    assert refused.returncode == 2 and "--steps: must be at least 1, got 0" in refused.stderr
+    assert "Traceback" not in refused.stderr
+    again = cli(*args, "--steps", "6", "--out", str(out), "--resume")
+    assert again.returncode == 2 and "options.steps: was 5, now 6" in again.stderr

@@ -2,19 +2,24 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from typing import Annotated
 
-from gamellm.errors import InputError
+from pydantic import Field
+
+from gamellm.knobs import Knob, Knobs
 from gamellm.tasks.poacher.config import PoacherConfig
 
 
-@dataclass(frozen=True)
-class PoacherOptions:
+class PoacherOptions(Knobs):
     """Everything task-specific that changes a run's results (part of its fingerprint)."""
 
-    config: PoacherConfig = field(default_factory=PoacherConfig)
-    rollout_samples: int = 16
-
-    def __post_init__(self) -> None:
-        if self.rollout_samples < 1:
-            raise InputError(f"--samples: expected at least 1, got {self.rollout_samples}")
+    config: PoacherConfig = Field(default_factory=PoacherConfig)
+    rollout_samples: Annotated[
+        int,
+        Field(ge=1),
+        Knob(
+            "--samples",
+            "game-rollout / oracle: hidden-position samples per decision (default %(default)s)",
+            metavar="N",
+        ),
+    ] = 16

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from gamellm.argtypes import int_at_least
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
 from gamellm.harness.statistics import count_outcomes, wilson_interval
@@ -69,20 +67,8 @@ class PoacherTask(Task):
     )
     paper_source = "paper Table 1 (GPT-4, N = 64)"
 
-    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument(
-            "--samples",
-            type=int_at_least(1, "samples"),
-            metavar="N",
-            default=16,
-            help="game-rollout / oracle: hidden-position samples per decision (default 16)",
-        )
-
     def default_options(self) -> PoacherOptions:
         return PoacherOptions()
-
-    def options_from_args(self, args: argparse.Namespace) -> PoacherOptions:
-        return PoacherOptions(rollout_samples=args.samples)
 
     def make_env(
         self, options: PoacherOptions, episode: int, seed: int, planner: str = ""

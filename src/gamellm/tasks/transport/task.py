@@ -10,17 +10,18 @@ from __future__ import annotations
 import argparse
 import functools
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Annotated, Any
 
-from gamellm.argtypes import int_at_least
+from pydantic import Field
+
 from gamellm.design import DecisionPrompt
 from gamellm.errors import InputError
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.tables import Column, interval
 from gamellm.harness.task import Task
+from gamellm.knobs import Knob, Knobs
 from gamellm.planners import DesignOptions, LegalActions, Planner
 from gamellm.tasks.transport.env import TransportEnv
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
@@ -48,21 +49,30 @@ def test_layouts() -> tuple[Layout, ...]:
     return tuple(load_layouts())
 
 
-@dataclass(frozen=True)
-class TransportOptions:
+class TransportOptions(Knobs):
     """Which houses a run uses, how long actions take and what a look around sees (part of
     the run's fingerprint)."""
 
-    generated: int | None = None
-    frames: FramesModel = field(default_factory=lambda: DEFAULT_FRAMES)
-    view: ViewModel = field(default_factory=lambda: DEFAULT_VIEW)
-    rollout_samples: int = DEFAULT_SAMPLES
-
-    def __post_init__(self) -> None:
-        if self.generated is not None and self.generated < 1:
-            raise InputError(f"--generated: expected at least 1 house, got {self.generated}")
-        if self.rollout_samples < 1:
-            raise InputError(f"--samples: expected at least 1, got {self.rollout_samples}")
+    generated: Annotated[
+        int | None,
+        Field(ge=1),
+        Knob(
+            "--generated",
+            "run N generated houses instead of the test layouts (house i from seed S + i)",
+            metavar="N",
+        ),
+    ] = None
+    frames: FramesModel = DEFAULT_FRAMES
+    view: ViewModel = DEFAULT_VIEW
+    rollout_samples: Annotated[
+        int,
+        Field(ge=1),
+        Knob(
+            "--samples",
+            "game-rollout / oracle: sampled houses per decision (default %(default)s)",
+            metavar="N",
+        ),
+    ] = DEFAULT_SAMPLES
 
 
 def agents_for(planner: str) -> int:
@@ -108,22 +118,6 @@ class TransportTask(Task):
     paper_source = "paper Table 2 (GPT-4, 24 episodes)"
     default_design = DesignOptions(prune=5)
 
-    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument(
-            "--generated",
-            type=int_at_least(1, "generated"),
-            metavar="N",
-            default=None,
-            help="run N generated houses instead of the test layouts (house i from seed S + i)",
-        )
-        parser.add_argument(
-            "--samples",
-            type=int_at_least(1, "samples"),
-            metavar="N",
-            default=DEFAULT_SAMPLES,
-            help=f"game-rollout / oracle: sampled houses per decision (default {DEFAULT_SAMPLES})",
-        )
-
     def default_options(self) -> TransportOptions:
         return TransportOptions()
 
@@ -134,15 +128,8 @@ class TransportTask(Task):
                 f"--episodes {episodes} with --generated {args.generated}: the generated houses "
                 "are the episodes; give one of the two"
             )
-        return TransportOptions(generated=args.generated, rollout_samples=args.samples)
-
-    def fingerprint(self, options: TransportOptions) -> dict[str, Any]:
-        return {
-            "generated": options.generated,
-            "frames": asdict(options.frames),
-            "view": asdict(options.view),
-            "rollout_samples": options.rollout_samples,
-        }
+        options: TransportOptions = super().options_from_args(args)
+        return options
 
     def episode_count(self, options: TransportOptions, requested: int | None) -> int:
         if options.generated is not None:
