@@ -65,7 +65,7 @@ def plugins(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.syspath_prepend(str(ROOT / "tests" / "tasks" / "tiny"))
     monkeypatch.syspath_prepend(str(ROOT / "tests" / "games" / "equilibria"))
     monkeypatch.setenv("GAMELLM_TASKS", "rendezvous=rendezvous_task:TASK")
-    monkeypatch.setenv("GAMELLM_CONCEPTS", "egalitarian_concept:EGALITARIAN")
+    monkeypatch.setenv("GAMELLM_CONCEPTS", "egalitarian=egalitarian_concept:EGALITARIAN")
     monkeypatch.setattr(concepts, "_registered", {})
     monkeypatch.setattr(concepts, "_problems", [])
     monkeypatch.setattr(concepts, "_discovered", False)

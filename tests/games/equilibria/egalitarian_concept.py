@@ -2,7 +2,7 @@
 
 The example of the documentation's how-to "Add a solution concept": every joint action whose
 worst-off player is as well off as possible. Register it with `register_concept(EGALITARIAN)`,
-or without code through `GAMELLM_CONCEPTS=egalitarian_concept:EGALITARIAN`.
+or without code through `GAMELLM_CONCEPTS=egalitarian=egalitarian_concept:EGALITARIAN`.
 """
 
 from __future__ import annotations

@@ -7,7 +7,13 @@ from gamellm.games.equilibria.bimatrix import (
     support_enumeration,
     vertex_enumeration,
 )
-from gamellm.games.equilibria.concepts import Concept, concept_names, register_concept
+from gamellm.games.equilibria.concepts import (
+    Attempt,
+    Concept,
+    Method,
+    concept_names,
+    register_concept,
+)
 from gamellm.games.equilibria.dispatch import CONCEPTS, methods, solve
 from gamellm.games.equilibria.lp import correlated_equilibrium, zero_sum
 from gamellm.games.equilibria.pure import pure_equilibria_at, pure_nash, team_optimum
@@ -29,8 +35,10 @@ __all__ = [
     "NONE_EXISTS",
     "NOT_FOUND",
     "SELECTION_RULES",
+    "Attempt",
     "Concept",
     "Equilibrium",
+    "Method",
     "SolveResult",
     "concept_names",
     "correlated_equilibrium",

@@ -1,61 +1,41 @@
-"""Solution concepts beyond the built-in five, added by a program or a package.
+"""Which solution concepts exist: one registry of `Concept` objects, built-in and plug-in alike.
 
-A concept is a name and a function from a game (and optional player weights) to the list of
-its solutions as `Equilibrium` objects. Once registered, `solve(game, concept=name)` runs it,
-selects among its solutions like any other concept, and `gamellm solve --concept NAME` and the
-planners' `--concept NAME` accept it. Packages declare concepts under the entry-point group
-`gamellm.concepts` (`egalitarian = "mypkg.concepts:EGALITARIAN"`, an attribute holding a
-`Concept`); `GAMELLM_CONCEPTS` adds `module:attribute` entries (comma-separated) without
-installing anything; `register_concept` adds one in-process.
+Once registered, `solve(game, concept=name)` runs a concept, selects among its solutions like any
+other, and `gamellm solve --concept NAME` and the planners' `--concept NAME` accept it. The
+built-in five (`builtin`) are registered first. Plug-ins are declared the way every plug-in is
+(`gamellm.plugins`): an entry point of the group `gamellm.concepts`
+(`egalitarian = "mypkg.concepts:EGALITARIAN"`, an attribute holding a `Concept`), or an entry
+`name=module:attribute` of $GAMELLM_CONCEPTS (comma-separated) without installing anything;
+`register_concept` adds one in-process. The declared name must be the concept's own.
 """
 
 from __future__ import annotations
 
-import importlib
-import os
-import re
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from importlib.metadata import entry_points
-
 from gamellm.errors import InputError
-from gamellm.games.equilibria.result import Equilibrium
-from gamellm.games.normal_form import NormalFormGame
+from gamellm.games.equilibria.builtin import BUILTIN
+from gamellm.games.equilibria.concept import Attempt, Concept, ConceptFunction, Method
+from gamellm.plugins import PluginKind, import_object
 
-BUILTIN_CONCEPTS: tuple[str, ...] = ("nash", "pure", "team", "zero-sum", "correlated")
-ENTRY_POINT_GROUP = "gamellm.concepts"
-ENV_VAR = "GAMELLM_CONCEPTS"
+__all__ = [
+    "BUILTIN_CONCEPTS",
+    "ENTRY_POINT_GROUP",
+    "ENV_VAR",
+    "Attempt",
+    "Concept",
+    "ConceptFunction",
+    "Method",
+    "check_concept",
+    "concept_names",
+    "discovery_problems",
+    "get_concept",
+    "register_concept",
+    "registered_concepts",
+]
 
-ConceptFunction = Callable[[NormalFormGame, Sequence[float] | None], list[Equilibrium]]
-
-
-@dataclass(frozen=True)
-class Concept:
-    """A solution concept: `function(game, weights)` returns its solutions.
-
-    `method` names the algorithm in results (`SolveResult.method`); `complete` says whether the
-    list is every solution of the concept (as for "pure" and "team"); `equilibrium` says the
-    solutions are equilibria, so that `solve` verifies each one's regrets and drops any that
-    fails (leave it False for concepts such as a welfare optimum, whose solutions may have
-    positive regret by design).
-    """
-
-    name: str
-    function: ConceptFunction
-    description: str
-    method: str = "custom"
-    complete: bool = True
-    equilibrium: bool = False
-
-    def __post_init__(self) -> None:
-        if not re.fullmatch(r"[a-z][a-z0-9-]*", self.name):
-            raise InputError(
-                f"concept name {self.name!r}: use lower-case letters, digits and '-' "
-                "(it becomes a --concept value)"
-            )
-        if self.method == "auto" or not re.fullmatch(r"[a-z][a-z0-9-]*", self.method):
-            raise InputError(f"concept {self.name}: method name {self.method!r} is not usable")
-
+BUILTIN_CONCEPTS: tuple[str, ...] = tuple(c.name for c in BUILTIN)
+KIND = PluginKind("concept", group="gamellm.concepts", env_var="GAMELLM_CONCEPTS")
+ENTRY_POINT_GROUP = KIND.group
+ENV_VAR = KIND.env_var
 
 _registered: dict[str, Concept] = {}
 _problems: list[str] = []
@@ -69,37 +49,33 @@ def register_concept(concept: Concept) -> None:
     _registered[concept.name] = concept
 
 
-def _load(path: str, origin: str) -> Concept:
-    module_name, sep, attribute = path.partition(":")
-    if not sep or not module_name or not attribute:
-        raise InputError(f"{origin}: expected module:attribute, got {path!r}")
-    try:
-        value = getattr(importlib.import_module(module_name), attribute)
-    except Exception as exc:  # a plug-in's import can fail in any way; name it, do not crash
-        raise InputError(f"{origin}: cannot import {path} ({type(exc).__name__}: {exc})") from None
-    if not isinstance(value, Concept):
-        raise InputError(f"{origin}: {path} is a {type(value).__name__}, not a Concept")
-    return value
-
-
 def _discover() -> None:
-    """Load the concepts named by $GAMELLM_CONCEPTS and by installed packages, once."""
+    """Register the built-in concepts, then the declared ones, once."""
     global _discovered
     if _discovered:
         return
     _discovered = True
-    found = [(p.strip(), ENV_VAR) for p in os.environ.get(ENV_VAR, "").split(",") if p.strip()]
-    found += [(e.value, f"entry point {e.name}") for e in entry_points(group=ENTRY_POINT_GROUP)]
-    for path, origin in found:
+    for concept in BUILTIN:
+        _registered.setdefault(concept.name, concept)
+    _problems.extend(KIND.problems())
+    for name, path in KIND.declared().items():
+        origin = KIND.origin(name)
         try:
-            concept = _load(path, origin)
+            concept = import_object(path, origin)
         except InputError as exc:  # one broken plug-in must not take the others down
             _problems.append(str(exc))
             continue
-        if concept.name in BUILTIN_CONCEPTS:
+        if not isinstance(concept, Concept):
+            _problems.append(f"{origin}: {path} is a {type(concept).__name__}, not a Concept")
+        elif concept.name in BUILTIN_CONCEPTS:
             _problems.append(f"{origin}: {concept.name!r} is a built-in concept; not replaced")
-            continue
-        _registered.setdefault(concept.name, concept)
+        elif concept.name != name:
+            _problems.append(
+                f"{origin}: {path} is the concept {concept.name!r}; declare it as "
+                f"{concept.name}={path}"
+            )
+        else:
+            _registered.setdefault(name, concept)
 
 
 def discovery_problems() -> list[str]:
@@ -109,14 +85,16 @@ def discovery_problems() -> list[str]:
 
 
 def registered_concepts() -> dict[str, Concept]:
-    """The concepts added to the built-in five, by name."""
+    """Every known concept by name, the built-in ones first."""
     _discover()
-    return dict(_registered)
+    return {name: _registered[name] for name in concept_names()}
 
 
 def concept_names() -> tuple[str, ...]:
     """Every concept `solve` accepts: the built-in ones first, then the registered ones."""
-    return BUILTIN_CONCEPTS + tuple(sorted(registered_concepts()))
+    _discover()
+    builtin = tuple(n for n in BUILTIN_CONCEPTS if n in _registered)
+    return builtin + tuple(sorted(n for n in _registered if n not in BUILTIN_CONCEPTS))
 
 
 def check_concept(concept: str, flag: str = "concept") -> None:
@@ -124,3 +102,9 @@ def check_concept(concept: str, flag: str = "concept") -> None:
     known = concept_names()
     if concept not in known:
         raise InputError(f"{flag}: unknown concept {concept!r} (choose from {', '.join(known)})")
+
+
+def get_concept(concept: str) -> Concept:
+    """The concept called `concept` (InputError naming the known ones otherwise)."""
+    check_concept(concept)
+    return _registered[concept]

@@ -2,7 +2,8 @@
 
 pygambit is GPL-2.0 and therefore only an optional extra; it is imported lazily. It is the one
 source of mixed equilibria for games of three or more players, where methods can come back
-empty-handed: `N_PLAYER_CHAIN` is the order "auto" tries them in.
+empty-handed: `N_PLAYER_CHAIN` is the order "auto" tries them in. Which concept offers which
+method is said by the concepts (`builtin`).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ N_PLAYER_CHAIN: list[str] = [
     "gambit-liap",
 ]
 
-_DESCRIPTIONS = {
+DESCRIPTIONS = {
     "gambit-enumpure": "pygambit enumpure: all pure equilibria",
     "gambit-enummixed": "pygambit enummixed: all extreme equilibria (2 players)",
     "gambit-lcp": "pygambit lcp: Lemke–Howson-type LCP (2 players)",
@@ -41,27 +42,6 @@ _DESCRIPTIONS = {
 
 # True where the method enumerates every solution of its kind (an empty answer then proves none).
 _EXHAUSTIVE = {"gambit-enumpure", "gambit-enummixed", "gambit-lp"}
-
-
-def gambit_methods(concept: str, n_players: int) -> dict[str, str]:
-    """pygambit methods offered for a concept and number of players."""
-    if concept == "pure":
-        names = ["gambit-enumpure"]
-    elif concept == "zero-sum":
-        names = ["gambit-lp"] if n_players == 2 else []
-    elif concept == "nash":
-        names = ["gambit-lcp", "gambit-enummixed"] if n_players == 2 else []
-        names += [
-            "gambit-logit",
-            "gambit-gnm",
-            "gambit-ipa",
-            "gambit-simpdiv",
-            "gambit-liap",
-            "gambit-enumpoly",
-        ]
-    else:
-        names = []
-    return {name: _DESCRIPTIONS[name] for name in names}
 
 
 def _profiles(result: Any) -> list[Any]:
@@ -107,7 +87,7 @@ def _solvers(gbt: Any) -> dict[str, Callable[[Any], Any]]:
 
 def run(game: NormalFormGame, method: str) -> tuple[list[Equilibrium], bool, str]:
     """Run one pygambit method; returns (equilibria, exhaustive, message) for `solve`."""
-    if method not in _DESCRIPTIONS:
+    if method not in DESCRIPTIONS:
         raise InputError(f"method: unknown method {method!r}")
     gbt = import_pygambit(f"method {method}")
     gbt_game = game.to_pygambit()
