@@ -29,6 +29,7 @@ def cli_model(monkeypatch):
         original = tune_cli.human_feedback
         monkeypatch.setattr(tune_cli, "client_from_args", client_from_args)
         monkeypatch.setattr(tune_cli, "human_feedback", lambda: original(typed, io.StringIO()))
+        monkeypatch.setattr(tune_cli, "person_can_answer", lambda stream: True)
 
     return setup
 
@@ -107,7 +108,7 @@ def test_a_cli_run_opens_and_continues_in_the_studio(client, models, runs, cli_m
     out = runs / "from-cli"
     cli_model(round_replies("left"), [FEEDBACK])
     args = ["tune", SCENARIO, "--model", "scripted", "--out", str(out), "--rounds", "1"]
-    assert main(args) == 0
+    assert main(args) == 1  # the goal was not met within the one round
     assert json.loads((out / "run.json").read_text())["status"] == "exhausted"
 
     models.queue(round_replies("right"))
@@ -182,7 +183,7 @@ def test_a_run_whose_scenario_file_lies_outside_the_runs_folder_is_refused(
     outside.write_text(text.replace("name: tune_force_overtake", "name: elsewhere"))
     out = runs / "outside"
     args = ["tune", str(outside), "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # not met in one round; the run is written
     answer = client.post("/api/tuning/open", json={"path": "outside"})
     assert answer.status_code == 422
     assert "outside the runs folder" in answer.json()["detail"]["message"]

@@ -2,8 +2,10 @@
 
 Feedback comes from a person at the terminal (`--feedback human`, the default: an empty line or
 `ok` accepts, `quit` stops, anything else goes to the model) or from the scenario's `expect:`
-block (`--feedback auto`). Every round is written to the run folder (`--out`) as it finishes;
-`--resume` continues an interrupted run. `--json` prints one object on stdout.
+block (`--feedback auto`); without a terminal nobody can answer, so `--feedback human` is
+refused there. Every round is written to the run folder (`--out`) as it finishes, and its line
+on stderr names the conditions that failed; `--resume` continues an interrupted run. `--json`
+prints one object on stdout. Exit 1 when the goal was not met within the rounds.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from gamellm.design.tuning.loop import (
     RETRY,
     STOP,
     Feedback,
+    TuneResult,
     auto_feedback,
     scenario_goal,
     tune,
@@ -39,8 +42,10 @@ An LLM designs every car's cost parameters, round after round.
 
 Feedback comes from a person at the terminal (--feedback human, the default: an empty line or
 "ok" accepts, "quit" stops, anything else goes to the model) or from the scenario's expect:
-block (--feedback auto). Every round is written to the run folder (--out) as it finishes;
---resume continues an interrupted run."""
+block (--feedback auto); without a terminal no person can answer, so use --feedback auto there.
+Every round is written to the run folder (--out) as it finishes; --resume continues an
+interrupted run (with a higher --rounds, one that ran out of rounds). Exit 1 when the goal was
+not met within the rounds."""
 
 
 def register(subparsers: Any) -> None:
@@ -128,13 +133,38 @@ def human_feedback(stdin: TextIO = sys.stdin, stderr: TextIO = sys.stderr) -> An
     return ask
 
 
+NO_PERSON = (
+    "--feedback human: no person can answer here (standard input is not a terminal); run it "
+    "automatically with --feedback auto (the scenario's expect: block judges each round)"
+)
+
+
+def failed_conditions(record: RoundRecord) -> list[str]:
+    """The names of the conditions of the scenario's expectation that `record` missed."""
+    conditions = (record.check or {}).get("conditions") or []
+    return [str(c.get("name")) for c in conditions if not c.get("ok")]
+
+
+def round_line(record: RoundRecord) -> str:
+    """One round for people: solved or not, and which conditions failed."""
+    if record.expectation_met:
+        state = "goal met"
+    else:
+        state = "solved" if record.solve.get("success") else "not solved"
+        failed = failed_conditions(record)
+        if failed:
+            state += "; failed: " + ", ".join(failed)
+    return f"round {record.round}: {state}"
+
+
 def _default_out(scenario_name: str) -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
     return Path("runs") / f"tune-{scenario_name}-{stamp}"
 
 
 def handle(args: argparse.Namespace) -> int:
-    """Run the tuning loop as the flags say; exit 0 when it ends normally, 1 when it failed."""
+    """Run the tuning loop as the flags say: exit 0 when the goal was met or a person accepted
+    a round (or stopped the run), 1 when the model failed or the rounds ran out first."""
     if args.resume and args.out is None:
         raise InputError("--resume: needs --out DIR naming the run to continue")
     scenario = load_scenario(args.scenario)
@@ -143,6 +173,8 @@ def handle(args: argparse.Namespace) -> int:
     client = None
     if args.tuner != "llm" and args.temperature != 0.0:
         raise InputError("--temperature: the baseline tuner does not sample; it is for --tuner llm")
+    if args.feedback == "human" and not person_can_answer(sys.stdin):
+        raise InputError(NO_PERSON)
     if args.tuner == "llm":
         make_folder(out, "--out")
         client = client_from_args(args, run_dir=out)
@@ -152,12 +184,7 @@ def handle(args: argparse.Namespace) -> int:
     feedback = auto_feedback if args.feedback == "auto" else human_feedback()
 
     def progress(record: RoundRecord) -> None:
-        state = (
-            "met"
-            if record.expectation_met
-            else ("solved" if record.solve.get("success") else "unsolved")
-        )
-        note(f"round {record.round}: {state}; files in {out / f'round_{record.round:02d}'}")
+        note(f"{round_line(record)}; files in {out / f'round_{record.round:02d}'}")
 
     settings = {
         "model": resolve_spec(args.model) if client is not None else None,
@@ -180,13 +207,44 @@ def handle(args: argparse.Namespace) -> int:
         report_llm(client)
     note(
         f"tune {scenario.name}: {result.status} after {result.rounds} round(s); "
-        f"success={result.success}; {result.message}"
+        + _outcome(result, out)
     )
     if args.json:
         payload = result.as_dict()
         payload["llm"] = llm_totals(client) if client is not None else None
         emit_json(payload)
-    return 1 if result.status == "failed" else 0
+    return 1 if result.status in ("failed", "exhausted") else 0
 
 
-__all__ = ["ACCEPT", "RETRY", "STOP", "handle", "human_feedback", "register"]
+def _outcome(result: TuneResult, out: Path) -> str:
+    """How the run ended, for the last line; a run out of rounds says what failed and how to go
+    on."""
+    if result.status != "exhausted" or not result.records:
+        return f"success={result.success}; {result.message}"
+    last = result.records[-1]
+    failed = ", ".join(failed_conditions(last)) or "the game did not solve"
+    return (
+        f"the goal was not met (round {last.round} failed: {failed}); "
+        f"--resume --out {out} --rounds N with N above {result.rounds} goes on"
+    )
+
+
+def person_can_answer(stream: TextIO) -> bool:
+    """Whether `stream` is a terminal a person types into (a closed or missing stream: no)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
+
+
+__all__ = [
+    "ACCEPT",
+    "RETRY",
+    "STOP",
+    "failed_conditions",
+    "handle",
+    "human_feedback",
+    "person_can_answer",
+    "register",
+    "round_line",
+]

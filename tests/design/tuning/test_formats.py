@@ -41,7 +41,7 @@ def read(path: Path) -> Any:
 def baseline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("tune") / "run"
     argv = ["tune", "tune_force_overtake", "--tuner", "baseline", "--feedback", "auto"]
-    assert main([*argv, "--rounds", "2", "--out", str(out)]) == 0
+    assert main([*argv, "--rounds", "2", "--out", str(out)]) == 1  # not met within 2 rounds
     return out
 
 

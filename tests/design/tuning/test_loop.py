@@ -331,7 +331,7 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
     # --resume on a folder that holds no run starts one (the rule of every run folder)
     empty = tmp_path / "none"
     args = ["tune", SCENARIO, "--resume", "--out", str(empty), "--tuner", "baseline"]
-    assert main([*args, "--feedback", "auto", "--rounds", "1"]) == 0
+    assert main([*args, "--feedback", "auto", "--rounds", "1"]) == 1  # goal not met in 1 round
     assert (empty / "run.json").exists()
 
 
@@ -704,7 +704,7 @@ def test_cli_goal_reaches_the_run_folder_and_every_prompt(scenario, tmp_path, mo
     monkeypatch.setattr("gamellm.cli.tune.client_from_args", lambda args, run_dir=None: client)
     out = tmp_path / "run"
     argv = ["tune", SCENARIO, "--goal", goal, "--feedback", "auto", "--rounds", "1"]
-    assert main([*argv, "--out", str(out), "--json"]) == 0
+    assert main([*argv, "--out", str(out), "--json"]) == 1  # the expect: block is not met
     capsys.readouterr()
     assert json.loads((out / "run.json").read_text())["arguments"]["goal"] == goal
     received = client.backend.received
@@ -717,7 +717,7 @@ def test_cli_goal_reaches_the_run_folder_and_every_prompt(scenario, tmp_path, mo
 def test_cli_goal_is_part_of_what_a_resume_must_repeat(tmp_path, capsys):
     out = str(tmp_path / "run")
     argv = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--out", out]
-    assert main([*argv, "--rounds", "1", "--goal", "Green waits behind Red"]) == 0
+    assert main([*argv, "--rounds", "1", "--goal", "Green waits behind Red"]) == 1
     stored = json.loads((tmp_path / "run" / "run.json").read_text())
     assert stored["arguments"]["goal"] == "Green waits behind Red"
     capsys.readouterr()
@@ -732,7 +732,7 @@ def test_cli_without_out_writes_a_stamped_folder_under_runs(tmp_path, monkeypatc
 
     monkeypatch.chdir(tmp_path)
     argv = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main(argv) == 0
+    assert main(argv) == 1  # the goal is not met in one round; the folder is written all the same
     err = capsys.readouterr().err
     (folder,) = (tmp_path / "runs").iterdir()
     assert list(tmp_path.iterdir()) == [tmp_path / "runs"]  # nothing else in the working folder
