@@ -1,11 +1,13 @@
 """One episode of any task: the paper's decision loop over the PettingZoo parallel API.
 
-While agents remain, the planner sees the team's observation (or, for a privileged reference
-planner, the full state) and every live agent's legal actions, and returns one action each; the
-environment runs to the next decision. An action that is not legal is the planner's bug and ends
-the episode as `error`; it is never replaced by another. A planner that cannot decide raises a
-`GameLLMError` (also `error`); a spent `--max-calls` budget, a model server that cannot be
-reached and user mistakes stop the whole run (no episode is scored for them).
+While agents remain, the planner sees the team's observation and every live agent's legal
+actions, and returns one action each; the environment runs to the next decision. A privileged
+reference planner (`oracle`) plays in an environment that gives full information
+(`Task.episode_options`); no planner sees the simulator itself. An action that is not legal
+is the planner's bug and ends the episode as `error`; it is never replaced by another. A
+planner that cannot decide raises a `GameLLMError` (also `error`); a spent `--max-calls`
+budget, a model server that cannot be reached and user mistakes stop the whole run (no episode
+is scored for them).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
 from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
-from gamellm.planners import DesignOptions, Planner, is_privileged, make_generic_planner
+from gamellm.planners import DesignOptions, Planner, make_generic_planner
 
 #: errors that end the whole run rather than one episode (a spent budget, a server that cannot be
 #: reached, a user mistake); the episodes stored so far stay and --resume continues
@@ -51,11 +53,10 @@ def play_episode(
 ) -> EpisodeRecord:
     """Play episode `job` to its end and return its record."""
     started = time.perf_counter()
-    env = task.make_env(options, job.episode, job.seed, job.planner)
     planner = build_planner(task, job.planner, options, client, design)
+    env = task.make_env(task.episode_options(options, planner), job.episode, job.seed, job.planner)
     planner.reset(job.seed)
     observations, infos = env.reset(seed=job.seed)
-    privileged = is_privileged(planner)
     decisions, think_s = 0, 0.0
     outcome, message, failures = "", "", 0
     while env.agents:
@@ -63,7 +64,7 @@ def play_episode(
             outcome, message = CAPPED, f"stopped after --max-decisions {max_decisions}"
             break
         legal = {agent: list(infos[agent]["legal_actions"]) for agent in env.agents}
-        seen = env.state() if privileged else observations[env.agents[0]]
+        seen = observations[env.agents[0]]
         t0 = time.perf_counter()
         try:
             joint = planner.act(seen, legal)

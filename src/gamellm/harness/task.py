@@ -37,7 +37,7 @@ from gamellm.harness.records import EpisodeJob, EpisodeRecord
 from gamellm.harness.statistics import wilson_interval
 from gamellm.harness.tables import Column
 from gamellm.knobs import Knobs, add_flags, from_flags
-from gamellm.planners import LLM_PLANNERS, DesignOptions, Planner
+from gamellm.planners import LLM_PLANNERS, DesignOptions, Planner, is_privileged
 
 
 class Task:
@@ -109,8 +109,22 @@ class Task:
 
     def make_env(self, options: Any, episode: int, seed: int, planner: str = "") -> Any:
         """The environment of episode `episode` for `planner` (PettingZoo parallel API; it has
-        `outcome`, the episode's task outcome once it is over)."""
+        `outcome`, the episode's task outcome once it is over). What it lets the team see comes
+        from `options` (`full_information`, see `episode_options`), never from the name."""
         raise NotImplementedError
+
+    def episode_options(self, options: Any, planner: Planner) -> Any:
+        """The options of one episode of `planner`: the run's, with `full_information` turned on
+        for a privileged planner (a reference such as `oracle`, given what the team cannot
+        see). A task whose planners include a privileged one has that boolean option."""
+        if not is_privileged(planner) or getattr(options, "full_information", False):
+            return options
+        if not isinstance(options, Knobs) or "full_information" not in type(options).model_fields:
+            raise TypeError(
+                f"{self.name}: planner {planner.name!r} is privileged, but the task's options "
+                "have no full_information field"
+            )
+        return options.replace(full_information=True)
 
     def prompt(
         self, observation: Any, legal_actions: Mapping[str, Sequence[str]]

@@ -6,8 +6,9 @@ that call a model count what they spent in `usage` (a `gamellm.llm.Usage`); a pl
 reach a decision raises a `GameLLMError` (the harness records the episode as outcome `error`).
 
 A planner whose `privileged` attribute is true is a *reference*, not a competitor: the harness
-gives it the environment's full state (`env.state()`) instead of the observation. Such planners
-carry names that say so (e.g. `oracle`).
+runs its episodes with full information (the task's `full_information` option), so that its
+observation holds what the team could not know. Such planners carry names that say so (e.g.
+`oracle`).
 """
 
 from __future__ import annotations
@@ -38,5 +39,5 @@ class Planner(Protocol):
 
 
 def is_privileged(planner: Any) -> bool:
-    """True for a reference planner that is given the full state instead of the observation."""
+    """True for a reference planner whose episodes give full information."""
     return bool(getattr(planner, "privileged", False))

@@ -186,3 +186,4 @@ class OracleRolloutPlanner(RolloutPlanner):
     what any planner could reach in this simulator, not a competitor."""
 
     name = "oracle"
+    privileged = True  # its episodes give full information (`Task.episode_options`)

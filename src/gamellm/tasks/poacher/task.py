@@ -73,7 +73,7 @@ class PoacherTask(Task):
     def make_env(
         self, options: PoacherOptions, episode: int, seed: int, planner: str = ""
     ) -> PoacherEnv:
-        return PoacherEnv(options.config, full_information=planner == "oracle")
+        return PoacherEnv(options.config, full_information=options.full_information)
 
     def prompt(
         self, observation: PoacherObservation, legal_actions: LegalActions

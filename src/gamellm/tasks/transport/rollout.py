@@ -143,6 +143,7 @@ class OracleRolloutPlanner(TransportRolloutPlanner):
     every object, so its single rollout world is the true house. A reference, not a competitor."""
 
     name = "oracle"
+    privileged = True  # its episodes give full information (`Task.episode_options`)
 
 
 def _labels(

@@ -73,6 +73,10 @@ class TransportOptions(Knobs):
             metavar="N",
         ),
     ] = DEFAULT_SAMPLES
+    #: what the environment gives: everything from the first tick (an omniscient team) when
+    #: True. The harness turns it on for the episodes of a privileged planner (`oracle`, whose
+    #: row is a reference); it is not part of the fingerprint, which the planner names.
+    full_information: Annotated[bool, Field(exclude=True)] = False
 
 
 def agents_for(planner: str) -> int:
@@ -153,7 +157,7 @@ class TransportTask(Task):
             agents_for(planner),
             options.frames,
             options.view,
-            full_information=planner == "oracle",  # the omniscient pair: a reference row
+            full_information=options.full_information,
         )
 
     def prompt(
