@@ -212,3 +212,44 @@ def test_without_out_nothing_is_written(tmp_path, cli, monkeypatch):
     assert json.loads(done.stdout)["episodes"] == 2
     assert list(work.iterdir()) == []
     assert "run folder:" not in done.stderr
+
+
+def test_the_table_is_headed_in_words_and_names_planners_by_their_ids(cli):
+    done = cli("poacher", "--planner", "all", "--episodes", "2", "--model", "null:first")
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    header = next(line for line in lines if line.startswith("planner "))
+    assert "success rate" in header and "95 % interval" in header and "tied cells" in header
+    assert header == header.lower()  # words, not field names in capitals
+    rows = [line.split("|")[0].strip() for line in lines[lines.index(header) + 2 :]][:5]
+    assert rows == ["random", "heuristic", "direct-llm", "game-llm", "game-rollout"]
+    game = next(line for line in lines if line.startswith("game-llm "))
+    assert game.rstrip().endswith("%")  # its tied-cell fraction; the other rows leave it blank
+    assert not next(line for line in lines if line.startswith("heuristic ")).rstrip().endswith("%")
+    assert "direct-llm, game-llm: null:first answers from the answer format alone" in done.stderr
+    pair = next(line for line in lines if line.startswith("pair (A vs B)"))
+    assert "won only by A" in pair and "McNemar's exact p" in pair
+
+
+def test_transport_pairs_are_compared_by_the_mean_difference_in_transport_rate(cli):
+    done = cli("transport", "--planner", "all", "--episodes", "1", "--model", "null:first")
+    assert done.returncode == 0, done.stderr
+    assert "| mean difference in transport rate |" in done.stderr
+
+
+def test_the_embedded_models_rows_say_they_are_a_pipeline_check(cli, monkeypatch):
+    # The spec is the embedded model's; the answers come from a null model, so the run is fast.
+    from gamellm.cli import episodes
+    from gamellm.llm import make_client
+
+    monkeypatch.setattr(
+        episodes, "client_from_args", lambda args, run_dir=None: make_client("null:first")
+    )
+    done = cli("poacher", "--planner", "game-llm", "--episodes", "1", "--model", "local")
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    row = next(i for i, line in enumerate(lines) if line.startswith("game-llm "))
+    assert lines[row + 1].startswith("game-llm: the embedded SmolLM2-135M proves that the pipeline")
+    assert "a pipeline check" in lines[row + 1] and "point --model at a real LLM" in lines[row + 1]
+    other = cli("poacher", "--planner", "heuristic", "--episodes", "1", "--model", "local")
+    assert "pipeline check" not in other.stderr  # no model rows, no note

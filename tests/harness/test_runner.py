@@ -82,7 +82,7 @@ def test_json_output_is_one_object_with_the_contract_keys(cli):
     assert list(data)[: len(KEYS)] == KEYS
     assert data["episodes"] == 4 and data["poaches"] + data["interceptions"] + data["secured"] == 4
     assert 0 <= data["ci95"][0] <= data["success_rate"] <= data["ci95"][1] <= 1
-    assert "SUCCESS RATE" in done.stderr and "Heuristic" in done.stderr
+    assert "success rate" in done.stderr and "heuristic" in done.stderr
 
 
 def test_all_planners_same_seeds_and_errors_are_counted(cli):
@@ -103,7 +103,7 @@ def test_all_planners_same_seeds_and_errors_are_counted(cli):
     assert by_name["game-llm"]["errors"] == 2 and by_name["direct-llm"]["errors"] == 2
     assert by_name["game-llm"]["success_rate"] == 0.0
     assert by_name["heuristic"]["errors"] == 0
-    assert "ERRORS" in done.stderr and "Game LLM" in done.stderr
+    assert "errors" in done.stderr and "game-llm" in done.stderr
 
 
 def test_a_decision_that_never_validates_ends_the_episode_as_error(tmp_path):

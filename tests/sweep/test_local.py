@@ -161,8 +161,8 @@ def test_a_small_sweep_equals_its_cells_run_one_by_one_with_the_task_commands(tm
         "tuning.png",
     ]
     table = (out / "table.txt").read_text()
-    assert "game-llm (scoring=expected)" in table and "McNEMAR p" in table
-    assert "MEAN TRANSPORT_RATE DIFF" in table and "ROUNDS TO SUCCESS" in table
+    assert "game-llm (scoring=expected)" in table and "McNemar's exact p" in table
+    assert "mean difference in transport rate" in table and "rounds to success" in table
     summary = json.loads((out / "summary.json").read_text())
     assert summary["tuning"][0]["runs"] == 2 and summary["tuning"][0]["successes"] == 2
     pairs = {(p["panel"], p["a"], p["b"]) for p in summary["paired"] if p["task"] == "poacher"}

@@ -21,8 +21,9 @@ from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError, RunError
 from gamellm.harness import Task, print_table, run_experiment
 from gamellm.harness.paired import paired_rows
+from gamellm.harness.tables import Column, percent
 from gamellm.knobs import add_flags, changed_flags, from_flags, knob_fields
-from gamellm.llm import resolve_spec
+from gamellm.llm import parse_spec, resolve_spec
 from gamellm.planners import GAME_DESIGNERS, DesignOptions
 from gamellm.runfolder import make_folder
 
@@ -98,6 +99,38 @@ def register_task_command(subparsers: Any, task: Task) -> None:
     parser.set_defaults(func=lambda args: run_episodes_command(task, args))
 
 
+def table_columns(task: Task, rows: list[dict[str, Any]]) -> list[Column]:
+    """The task's columns, and "tied cells" when a row designed tables (game-llm): the share of
+    cells tied with their table's best, which says how much the choice was left to tie-breaks."""
+    columns = list(task.table_columns())
+    if any(row.get("tied_cell_fraction") is not None for row in rows):
+        columns.append(
+            Column("tied cells", "tied_cell_fraction", lambda v: "" if v is None else percent(v))
+        )
+    return columns
+
+
+def model_notes(model_spec: str | None, llm_planners: list[str]) -> list[str]:
+    """What the model rows mean, under the table: the embedded model's rows are a pipeline
+    check, a null model's a control with no judgement."""
+    if model_spec is None or not llm_planners:
+        return []
+    rows = ", ".join(llm_planners)
+    parsed = parse_spec(model_spec)
+    if parsed.kind == "local" and not parsed.model:
+        return [
+            f"{rows}: the embedded SmolLM2-135M proves that the pipeline runs, not how well an "
+            "LLM plans (a pipeline check); for rows that measure that, point --model at a real "
+            "LLM: openai:MODEL, openai:MODEL@http://HOST:PORT/v1 or anthropic:MODEL"
+        ]
+    if parsed.kind == "null":
+        return [
+            f"{rows}: {model_spec} answers from the answer format alone, a control with no "
+            "judgement"
+        ]
+    return []
+
+
 def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     """Run the episodes the flags describe; print the table (stderr) and the JSON (stdout)."""
     planners = list(task.planners) if args.planner == "all" else [args.planner]
@@ -153,7 +186,9 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
             report_llm(client)
     episodes = result.arguments["episodes"]
     rows = [s.to_json() for s in result.summaries]
-    print_table(rows, task.table_columns(), task.table_title(episodes, args.seed))
+    print_table(rows, table_columns(task, rows), task.table_title(episodes, args.seed))
+    for line in model_notes(model_spec, [p for p in planners if p in task.llm_planners]):
+        note(line)
     if result.paired:
         pair_rows, pair_columns = paired_rows(task, result.paired)
         print_table(pair_rows, pair_columns, "Paired on the same seeds (A vs B)")

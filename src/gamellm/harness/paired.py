@@ -65,6 +65,39 @@ def compare_all(
     return out
 
 
+def figure_words(task: Task, key: str) -> str:
+    """The words a table uses for one of the task's figures: the header of the task's own column
+    that shows it, else the key in words ("transport_rate" -> "transport rate")."""
+    for column in task.table_columns():
+        if column.key == key:
+            return column.header
+    return key.replace("_", " ")
+
+
+def paired_columns(task: Task) -> list[Any]:
+    """The columns of a paired table after its "pair" column, headed in words."""
+    from gamellm.harness.tables import Column
+
+    columns = [Column("episodes", "episodes")]
+    if task.paired_metric is not None:
+        words = figure_words(task, task.paired_metric)
+        return [
+            *columns,
+            Column(f"mean difference in {words}", "mean_difference", lambda v: f"{v:+.3f}"),
+            Column(
+                "95 % interval",
+                "ci95",
+                lambda ci: "-" if not ci else f"[{ci[0]:+.3f}, {ci[1]:+.3f}]",
+            ),
+        ]
+    return [
+        *columns,
+        Column("won only by A", "won_only_by_a"),
+        Column("won only by B", "won_only_by_b"),
+        Column("McNemar's exact p", "mcnemar_p", lambda v: f"{v:.3g}"),
+    ]
+
+
 def paired_rows(
     task: Task, pairs: Sequence[Mapping[str, Any]]
 ) -> tuple[list[dict[str, Any]], list[Any]]:
@@ -72,21 +105,4 @@ def paired_rows(
     from gamellm.harness.tables import Column
 
     rows = [{**p, "pair": f"{p['a']} vs {p['b']}"} for p in pairs]
-    if task.paired_metric is not None:
-        columns = [
-            Column("PAIR", "pair", left=True),
-            Column("EPISODES", "episodes"),
-            Column(
-                f"MEAN {task.paired_metric.upper()} DIFF", "mean_difference", lambda v: f"{v:+.3f}"
-            ),
-            Column("95% CI", "ci95", lambda ci: "-" if not ci else f"[{ci[0]:+.3f}, {ci[1]:+.3f}]"),
-        ]
-    else:
-        columns = [
-            Column("PAIR", "pair", left=True),
-            Column("EPISODES", "episodes"),
-            Column("WON ONLY BY A", "won_only_by_a"),
-            Column("WON ONLY BY B", "won_only_by_b"),
-            Column("McNEMAR p", "mcnemar_p", lambda v: f"{v:.3g}"),
-        ]
-    return rows, columns
+    return rows, [Column("pair (A vs B)", "pair", left=True), *paired_columns(task)]

@@ -16,7 +16,7 @@ from itertools import combinations
 from pathlib import Path
 from typing import Any
 
-from gamellm.harness.paired import compare
+from gamellm.harness.paired import compare, figure_words, paired_columns
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.registry import get_task
 from gamellm.harness.runner import records_by_planner, summarise
@@ -33,11 +33,12 @@ TABLE_FILE = "table.txt"
 
 
 def metric_of(task: Task) -> tuple[str | None, str]:
-    """The figure a task's cells are compared by and its header: TR, success, or none."""
+    """The figure a task's cells are compared by and its header in words: the task's paired
+    metric (transport rate), the success rate, or none."""
     if task.paired_metric is not None:
-        return task.paired_metric, task.paired_metric.replace("_", " ").upper()
+        return task.paired_metric, figure_words(task, task.paired_metric)
     if task.success_outcomes:
-        return "success_rate", "SUCCESS"
+        return "success_rate", "success rate"
     return None, ""
 
 
@@ -238,11 +239,11 @@ def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Colum
                 }
             )
         columns = [
-            Column("MODEL", "model", left=True),
-            Column("PLANNER", "label", left=True),
-            Column("EPISODES", "episodes"),
-            Column("ERRORS", "errors"),
-            Column("CAPPED", "capped"),
+            Column("model", "model", left=True),
+            Column("planner", "label", left=True),
+            Column("episodes", "episodes"),
+            Column("errors", "errors"),
+            Column("capped", "capped"),
         ]
         if metric:
             digits = 1 if metric == "success_rate" else 3
@@ -251,10 +252,10 @@ def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Colum
             def ci_text(ci: Any, scale: float = scale, digits: int = digits) -> str:
                 return interval(ci, scale, digits)
 
-            columns += [Column(header, "metric", fmt), Column("95% CI", "ci95", ci_text)]
+            columns += [Column(header, "metric", fmt), Column("95 % interval", "ci95", ci_text)]
         columns += [
-            Column("LLM CALLS", "calls", lambda v: str(v or "")),
-            Column("STATUS", "status", left=True),
+            Column("model calls", "calls", lambda v: str(v or "")),
+            Column("status", "status", left=True),
         ]
         title = f"{task.title or task.name}, seed {seed}: one row per cell"
         out.append((title, shown, columns))
@@ -264,18 +265,18 @@ def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Colum
     if results.tuning:
         rows = [{**r, "model": r["model"] or "-"} for r in results.tuning]
         columns = [
-            Column("SCENARIO", "scenario", left=True),
-            Column("TUNER", "tuner", left=True),
-            Column("MODEL", "model", left=True),
-            Column("RUNS", "runs"),
-            Column("MET", "successes"),
-            Column("SUCCESS", "success_rate", percent),
-            Column("95% CI", "ci95", interval),
+            Column("scenario", "scenario", left=True),
+            Column("tuner", "tuner", left=True),
+            Column("model", "model", left=True),
+            Column("runs", "runs"),
+            Column("goal met", "successes"),
+            Column("success rate", "success_rate", percent),
+            Column("95 % interval", "ci95", interval),
             Column(
-                "ROUNDS TO SUCCESS", "rounds_to_success", lambda v: "-" if v is None else f"{v:.2f}"
+                "rounds to success", "rounds_to_success", lambda v: "-" if v is None else f"{v:.2f}"
             ),
-            Column("95% CI ", "rounds_ci95", lambda ci: interval(ci, 1.0, 2)),
-            Column("FAILED", "failed"),
+            Column("its 95 % interval", "rounds_ci95", lambda ci: interval(ci, 1.0, 2)),
+            Column("failed", "failed"),
         ]
         out.append(("Cost tuning, runs summed over seeds", rows, columns))
     return out
@@ -286,23 +287,10 @@ def _paired_table(
 ) -> tuple[str, list[dict[str, Any]], list[Column]]:
     rows = [{**p, "panel": p["panel"] or "-", "pair": f"{p['a']} vs {p['b']}"} for p in pairs]
     columns = [
-        Column("PANEL", "panel", left=True),
-        Column("PAIR", "pair", left=True),
-        Column("EPISODES", "episodes"),
+        Column("panel", "panel", left=True),
+        Column("pair (A vs B)", "pair", left=True),
+        *paired_columns(task),
     ]
-    if task.paired_metric is not None:
-        columns += [
-            Column(
-                f"MEAN {task.paired_metric.upper()} DIFF", "mean_difference", lambda v: f"{v:+.3f}"
-            ),
-            Column("95% CI", "ci95", lambda ci: "-" if not ci else f"[{ci[0]:+.3f}, {ci[1]:+.3f}]"),
-        ]
-    else:
-        columns += [
-            Column("WON ONLY BY A", "won_only_by_a"),
-            Column("WON ONLY BY B", "won_only_by_b"),
-            Column("McNEMAR p", "mcnemar_p", lambda v: f"{v:.3g}"),
-        ]
     return (
         f"{task.title or task.name}, seed {seed}: paired on the same seeds (A vs B)",
         rows,

@@ -23,15 +23,6 @@ from gamellm.tasks.poacher.perception import describe, objective_text
 from gamellm.tasks.poacher.rollout import OracleRolloutPlanner, RolloutPlanner
 from gamellm.templates import template_text
 
-TABLE_NAMES = {
-    "random": "Random action",
-    "heuristic": "Heuristic",
-    "direct-llm": "Direct LLM",
-    "game-llm": "Game LLM",
-    "game-rollout": "Game rollout",
-    "oracle": "Oracle (full information)",
-}
-
 
 class PoacherTask(Task):
     """Responder + Drone protect a Rhino from a Poacher; success = intercepted or secured."""
@@ -130,14 +121,14 @@ class PoacherTask(Task):
 
     def table_columns(self) -> list[Column]:
         return [
-            Column("ALGORITHM", "planner", lambda p: TABLE_NAMES.get(p, p), left=True),
-            Column("POACHES", "poaches"),
-            Column("INTERCEPTIONS", "interceptions"),
-            Column("SECURED", "secured"),
-            Column("ERRORS", "errors"),
-            Column("SUCCESS RATE", "success_rate", percent),
-            Column("95% CI", "ci95", interval),
-            Column("LLM CALLS", "llm", lambda u: str(u["calls"] or "")),
+            Column("planner", "planner", left=True),
+            Column("poached", "poaches"),
+            Column("intercepted", "interceptions"),
+            Column("secured", "secured"),
+            Column("errors", "errors"),
+            Column("success rate", "success_rate", percent),
+            Column("95 % interval", "ci95", interval),
+            Column("model calls", "llm", lambda u: str(u["calls"] or "")),
         ]
 
     def plot_episode(self, env: PoacherEnv, record: EpisodeRecord, path: Path) -> None:

@@ -218,17 +218,20 @@ class TransportTask(Task):
     def table_columns(self) -> list[Column]:
         return [
             Column("planner", "planner", left=True),
-            Column("TR", "transport_rate", _fmt),
-            Column("TR 95% CI", "ci95", lambda ci: interval(ci, scale=1.0, digits=3)),
-            Column("EI", "ei", lambda v: _fmt(v, pct=True)),
-            Column("EI 95% CI", "ei_ci95", interval),
-            Column("EI excl", "ei_excluded"),
+            Column("transport rate", "transport_rate", _fmt),
+            Column("95 % interval", "ci95", lambda ci: interval(ci, scale=1.0, digits=3)),
+            Column("efficiency gain", "ei", lambda v: _fmt(v, pct=True)),
+            Column("its 95 % interval", "ei_ci95", interval),
+            Column("nothing delivered", "ei_excluded"),
             Column("frames", "frames_mean", lambda v: f"{v:.0f}"),
             Column("errors", "errors"),
         ]
 
     def table_title(self, episodes: int, seed: int) -> str:
-        return f"Household transport, {episodes} episodes (TR, EI over the single agent)"
+        return (
+            f"Household transport, {episodes} episodes (efficiency gain: over the single agent, "
+            "on the episodes where the planner delivered something)"
+        )
 
     def plot_run(self, records: Mapping[str, Sequence[EpisodeRecord]], out_dir: Path) -> list[Path]:
         from gamellm.tasks.transport.plots import plot_run
