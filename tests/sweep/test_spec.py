@@ -135,24 +135,24 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
         ({"grid.models": None}, "grid.models: needed by the LLM planner(s) game-llm, direct-llm"),
         (
             {"grid.scoring": ["greedy", "best"]},
-            'grid.scoring[1]: expected one of greedy, expected, got "best"',
+            "grid.scoring[1]: expected one of greedy, expected",
         ),
-        ({"grid.votes": [0]}, "grid.votes[0]: must be at least 1, got 0"),
+        ({"grid.votes": [0]}, "grid.votes[0]: Input should be greater than or equal to 1, got 0"),
         ({"grid.votes": [1, 3]}, "is not a valid design: votes above 1 needs temperature above 0"),
-        ({"grid.concept": ["foo"]}, "grid.concept 'foo': expected one of nash, pure, team"),
+        ({"grid.concept": ["foo"]}, "grid.concept[0]: expected one of nash, pure, team"),
         (
             {"models.first.calls_per_minute": float("nan")},
-            "models.first.calls_per_minute: expected a finite number, got nan",
+            "models.first.calls_per_minute: Input should be a finite number, got nan",
         ),
-        ({"grid.temperature": [float("inf")]}, "grid.temperature[0]: expected a finite number"),
+        ({"grid.temperature": [float("inf")]}, "grid.temperature[0]: Input should be a finite"),
         ({"grid.planners": ["random", "random"]}, "grid.planners[1]: 'random' is listed twice"),
-        ({"grid.colour": ["red"]}, "grid.colour: unknown key (known: concept, hints, models"),
+        ({"grid.colour": ["red"]}, "unknown key 'colour' in grid; known keys: concept, hints"),
         ({"grid": None}, "the file needs a grid: section, a tuning: section, or both"),
-        ({"episodes": "many"}, 'episodes: expected integer, got "many"'),
+        ({"episodes": "many"}, "episodes: Input should be a valid integer, got 'many'"),
         ({"models.first.spec": "nonsense:x"}, "models.first.spec:"),
-        ({"models.first.concurrency": 0}, "models.first.concurrency: must be at least 1, got 0"),
-        ({"models.first.budget": -1}, "models.first.budget: must be at least 0"),
-        ({"models.first.rate": 5}, "models.first.rate: unknown key"),
+        ({"models.first.concurrency": 0}, "models.first.concurrency: Input should be greater"),
+        ({"models.first.budget": -1}, "models.first.budget: Input should be greater than or equal"),
+        ({"models.first.rate": 5}, "unknown key 'rate' in models.first; known keys: budget"),
         ({"tasks.transport.episodes": 30}, "tasks.transport.episodes: expected 1..24, got 30"),
         (
             {"tasks.poacher.options": {"samples": 0}},
@@ -180,7 +180,7 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
         ({"tuning": {"scenarios": ["tune_merge"]}}, "tuning.models: needed by the llm tuner"),
         (
             {"tuning": {"scenarios": ["tune_merge"], "tuners": ["baseline"], "rounds": 0}},
-            "tuning.rounds: must be at least 1, got 0",
+            "tuning.rounds: Input should be greater than or equal to 1, got 0",
         ),
         ({"tuning": {"scenarios": ["nowhere"], "tuners": ["baseline"]}}, "tuning.scenarios[0]:"),
     ],
@@ -305,3 +305,22 @@ def test_a_file_wide_episode_count_leaves_a_task_whose_options_fix_its_count_alo
     )
     counts = {t: s.episodes for t, s in load_sweep(path).tasks.items()}
     assert counts == {"transport": 3, "poacher": 64}
+
+
+def test_a_misspelt_key_in_a_file_is_named_with_its_line_and_the_closest_key(tmp_path):
+    path = tmp_path / "typo.yaml"
+    path.write_text("seed: 7\ngrid:\n  tasks: poacher\n  planners: [random]\n  scorng: [greedy]\n")
+    with pytest.raises(InputError) as caught:
+        load_sweep(path)
+    text = str(caught.value)
+    assert text.startswith(f"{path}: unknown key 'scorng' in grid (did you mean 'scoring'?)")
+    assert "(line 5, column 3)" in text
+
+
+def test_an_exclusion_must_name_a_value_and_null_means_the_default():
+    with pytest.raises(InputError, match=r"exclude\[0\]: must name at least one axis value"):
+        parse_sweep(spec_of(exclude=[{}]))
+    plain = ids(spec_of())
+    assert ids(spec_of(episodes=None, **{"tasks.poacher.max_decisions": None})) == plain
+    spec = parse_sweep({**spec_of(), "max_decisions": None})
+    assert all(t.max_decisions is None for t in spec.tasks.values())

@@ -22,8 +22,9 @@ from gamellm.harness.registry import get_task, task_names
 from gamellm.harness.task import Task
 from gamellm.llm import resolve_spec
 from gamellm.llm.limits import Limits
-from gamellm.readers import load_yaml
-from gamellm.sweep.schema import DESIGN_AXES, GRID_AXES, key_path, structural_error
+from gamellm.readers import load_yaml, positions_of
+from gamellm.sweep.schema import DESIGN_AXES, GRID_AXES, SweepFile
+from gamellm.typed import Positions, dotted, parse
 
 
 @dataclass(frozen=True)
@@ -114,7 +115,10 @@ def _no_repeats(values: Sequence[Any], where: str) -> None:
 
 def read_file(path: str | Path) -> dict[str, Any]:
     """The YAML (or JSON) mapping of a sweep file (InputError naming the problem)."""
-    source = Path(path)
+    return _read(Path(path))[0]
+
+
+def _read(source: Path) -> tuple[dict[str, Any], Positions]:
     try:
         text = source.read_text(encoding="utf-8")
     except OSError as exc:
@@ -122,19 +126,24 @@ def read_file(path: str | Path) -> dict[str, Any]:
     data = load_yaml(text, str(source))
     if not isinstance(data, dict):
         raise InputError(f"{source}: a sweep file is a mapping of keys (grid:, tuning:, ...)")
-    return data
+    return data, positions_of(text)
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
     """Load and validate the sweep file at `path` (see the module docstring)."""
-    return parse_sweep(read_file(path), source=Path(path))
+    data, positions = _read(Path(path))
+    return parse_sweep(data, source=Path(path), positions=positions)
 
 
-def parse_sweep(data: Mapping[str, Any], source: Path | None = None) -> SweepSpec:
-    """Validate a sweep mapping; `source` names the file (relative scenario paths start there)."""
-    problem = structural_error(data)
-    if problem is not None:
-        raise InputError(problem)
+def parse_sweep(
+    data: Mapping[str, Any], source: Path | None = None, positions: Positions | None = None
+) -> SweepSpec:
+    """Validate a sweep mapping; `source` names the file (relative scenario paths start there),
+    `positions` where its keys sit (for the line and column of a mistake)."""
+    where = str(source) if source is not None else "sweep"
+    parse(SweepFile, data, where, positions=positions, kind="a sweep file")
+    raw = data
+    data = _without_nulls(data)  # a key written as null means its default
     base = source.parent if source is not None else Path.cwd()
     models = _models(data.get("models") or {})
     seeds = _as_tuple(data.get("seed", 0))
@@ -152,7 +161,7 @@ def parse_sweep(data: Mapping[str, Any], source: Path | None = None) -> SweepSpe
     return SweepSpec(
         name=str(name),
         source=str(source) if source is not None else "",
-        raw=dict(data),
+        raw=dict(raw),
         seeds=tuple(int(s) for s in seeds),
         models=models,
         tasks=tasks,
@@ -160,6 +169,14 @@ def parse_sweep(data: Mapping[str, Any], source: Path | None = None) -> SweepSpe
         exclude=exclude,
         tuning=tuning,
     )
+
+
+def _without_nulls(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _without_nulls(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list):
+        return [_without_nulls(v) for v in value]
+    return value
 
 
 def _models(raw: Mapping[str, Any]) -> dict[str, ModelEntry]:
@@ -287,7 +304,7 @@ def _tuning(raw: Mapping[str, Any], models: Mapping[str, ModelEntry], base: Path
     loaded: list[tuple[str, str, str]] = []
     for i, given in enumerate(scenarios):
         where = (
-            key_path(["tuning", "scenarios", i])
+            dotted(["tuning", "scenarios", i])
             if isinstance(raw["scenarios"], list)
             else ("tuning.scenarios")
         )
