@@ -324,3 +324,15 @@ def test_an_exclusion_must_name_a_value_and_null_means_the_default():
     assert ids(spec_of(episodes=None, **{"tasks.poacher.max_decisions": None})) == plain
     spec = parse_sweep({**spec_of(), "max_decisions": None})
     assert all(t.max_decisions is None for t in spec.tasks.values())
+
+
+def test_ids_spell_values_as_the_file_wrote_them():
+    data = spec_of(**{"grid.tasks": ["poacher"], "grid.scoring": None, "tasks.transport": None})
+    data["grid"].update(planners=["game-llm"], models=["first"], votes=2, temperature=[1, 0.5])
+    data["grid"]["prune"] = [0, 2]
+    assert ids(data) == [
+        "poacher--game-llm--first--votes-2--temperature-1--seed-7",
+        "poacher--game-llm--first--votes-2--temperature-0.5--seed-7",
+        "poacher--game-llm--first--prune-2--votes-2--temperature-1--seed-7",
+        "poacher--game-llm--first--prune-2--votes-2--temperature-0.5--seed-7",
+    ]

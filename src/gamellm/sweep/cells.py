@@ -90,12 +90,18 @@ def _design(task: Task, values: Mapping[str, Any], where: str) -> DesignOptions:
         ) from None
 
 
-def _variant(task: Task, design: DesignOptions) -> tuple[str, list[str]]:
-    """'scoring=expected, votes=3' and the id parts, for the values off the task's default."""
+def _variant(task: Task, design: DesignOptions, given: Mapping[str, Any]) -> tuple[str, list[str]]:
+    """'scoring=expected, votes=3' and the id parts, for the values off the task's default;
+    each value as the file wrote it (`temperature: 1` stays `temperature-1`)."""
     default = task.default_design
+    knobs = knob_fields(DesignOptions)
     changed = [axis for axis in DESIGN_AXES if getattr(design, axis) != getattr(default, axis)]
-    words = [f"{axis}={_shown(getattr(design, axis))}" for axis in changed]
-    return ", ".join(words), [_value_text(axis, getattr(design, axis)) for axis in changed]
+    written = {
+        axis: field_value(knobs[axis][1], given[axis]) if axis in given else getattr(design, axis)
+        for axis in changed
+    }
+    words = [f"{axis}={_shown(written[axis])}" for axis in changed]
+    return ", ".join(words), [_value_text(axis, written[axis]) for axis in changed]
 
 
 def _shown(value: Any) -> Any:
@@ -171,7 +177,7 @@ def _episode_cell(
         chosen = {a: point[a] for a in DESIGN_AXES if a in point}
         where = f"{task.name} {planner} with {model.name}"
         options = _design(task, chosen, where)
-        variant, words = _variant(task, options)
+        variant, words = _variant(task, options, chosen)
         design = options.fingerprint()
         parts += [model.name, *words]
     parts.append(f"seed-{seed}")
