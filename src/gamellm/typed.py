@@ -15,9 +15,18 @@ import difflib
 import types
 import typing
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any, TypeVar
+from typing import Annotated, Any, Self, TypeVar
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    RootModel,
+    ValidationError,
+    model_validator,
+)
+from pydantic.json_schema import GenerateJsonSchema, SkipJsonSchema
 
 from gamellm.errors import InputError
 
@@ -32,9 +41,67 @@ M = TypeVar("M", bound=BaseModel)
 
 
 class Strict(BaseModel):
-    """A file format's model: unknown keys are errors, values are not coerced across kinds."""
+    """A file format's model: unknown keys are errors, values are not coerced across kinds
+    (use the types below), and each field's docstring is its description in the schema."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=False, validate_default=False)
+    model_config = ConfigDict(
+        extra="forbid",
+        populate_by_name=False,
+        validate_default=False,
+        use_attribute_docstrings=True,
+    )
+
+    @model_validator(mode="after")
+    def _no_null_where_omitted(self) -> Self:
+        for name in self.model_fields_set:
+            field = type(self).model_fields[name]
+            if getattr(self, name) is None and _omitted_in(field.annotation):
+                raise Problem((name,), "expected a value, got null (leave the key out instead)")
+        return self
+
+
+Omitted = SkipJsonSchema[None]
+"""`X | Omitted = None`: a key that may be left out but not written as null (the published
+schema has no null either)."""
+
+
+def _omitted_in(hint: Any) -> bool:
+    for arg in typing.get_args(hint):
+        if typing.get_origin(arg) is typing.Annotated and any(
+            isinstance(m, typing.cast(type, SkipJsonSchema))
+            for m in getattr(arg, "__metadata__", ())
+        ):
+            return True
+    return False
+
+
+def _whole(value: Any) -> Any:
+    """A float that is a whole number (`3.0`) as that integer; anything else as it is."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+"""A finite number as a file writes it: an integer or a decimal, never text or true/false."""
+Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+"""A finite number above 0."""
+Whole = Annotated[int, BeforeValidator(_whole), Field(strict=True)]
+"""An integer (a decimal with nothing after the point, `3.0`, counts), never true/false."""
+Text = Annotated[str, Field(strict=True)]
+"""A string, never a number read as its text."""
+Name = Annotated[str, Field(strict=True, pattern=r"\S")]
+"""A string with at least one non-blank character."""
+
+
+class Problem(ValueError):
+    """A model validator's finding at `path` below the value it checks (so the error names
+    `players[1].name`, with its line and column, not just the model it was raised in)."""
+
+    def __init__(self, path: Sequence[str | int], text: str) -> None:
+        super().__init__(text)
+        self.path = tuple(path)
+        self.text = text
 
 
 class Format(typing.NamedTuple):
@@ -65,14 +132,31 @@ def formats() -> dict[str, Format]:
     return dict(_FORMATS)
 
 
+class _Titled(GenerateJsonSchema):
+    """Pydantic's schema generator with a title on every field, a field of a model type
+    included (pydantic leaves those out, and the format pages list fields by title)."""
+
+    def field_title_should_be_set(self, schema: Any) -> bool:
+        return True
+
+
 def json_schema(model: type[BaseModel], name: str, title: str, description: str) -> dict[str, Any]:
     """The published JSON Schema (draft 2020-12) of `model`: `$schema`, `$id` `gamellm:<name>`,
     title and description in front of what pydantic generates."""
-    body = model.model_json_schema(mode="validation")
+    body = model.model_json_schema(mode="validation", schema_generator=_Titled)
     body.pop("title", None)
     body.pop("description", None)
     head = {"$schema": DRAFT, "$id": ID_PREFIX + name, "title": title, "description": description}
     return {**head, **body}
+
+
+def schema_of(name: str) -> dict[str, Any]:
+    """The published schema of the registered format `name`: its model's title (the model's
+    `title` setting, else the class name) and docstring head the document."""
+    model = _FORMATS[name].model
+    body = model.model_json_schema(mode="validation", schema_generator=_Titled)
+    title = str(model.model_config.get("title") or body.get("title") or model.__name__)
+    return json_schema(model, name, title, str(body.get("description", "")))
 
 
 def parse(
@@ -110,15 +194,64 @@ def explain(
     other = _other_kind(model, data, kind) if kind is not None else None
     if other is not None:
         return f"{where}: this is {other}, not {kind}"
+    errors = _past_union_branches([_with_problem_path(_in_data(e, data)) for e in errors])
     errors.sort(key=lambda e: (e["type"] != "extra_forbidden", len(e["loc"])))
     first = errors[0]
     message = f"{where}: {_problem(first, model, data)}"
     at = _position(tuple(first["loc"]), positions)
     if at is not None:
         message += f" (line {at[0]}, column {at[1]})"
-    if len(errors) > 1:
-        message += f"; and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''}"
+    more = len({tuple(e["loc"]) for e in errors}) - 1  # the branches of a union count once
+    if more > 0:
+        message += f"; and {more} more problem{'s' if more > 1 else ''}"
     return message
+
+
+_WRONG_CONTAINER = frozenset(
+    {"dict_type", "list_type", "model_type", "tuple_type", "none_required"}
+)
+
+
+def _past_union_branches(errors: list[Any]) -> list[Any]:
+    """`errors` without "not a mapping" (or list) at a path where another error shows that the
+    value matched another branch of a union: that error is the real problem."""
+    kept = []
+    for error in errors:
+        loc = tuple(error["loc"])
+        deeper = any(
+            tuple(other["loc"][: len(loc)]) == loc
+            and (len(other["loc"]) > len(loc) or other["type"] not in _WRONG_CONTAINER)
+            for other in errors
+        )
+        if not (error["type"] in _WRONG_CONTAINER and deeper):
+            kept.append(error)
+    return kept or errors
+
+
+def _in_data(error: Any, data: Any) -> Any:
+    """`error` with its path as keys and indices of `data`: the names pydantic gives the
+    branches of a union (`list[str]`, `function-after[...]`) are left out; a missing key, the
+    last part, stays."""
+    loc = list(error["loc"])
+    kept: list[Any] = []
+    here = data
+    for k, part in enumerate(loc):
+        keyed = isinstance(here, Mapping) and part in here
+        listed = isinstance(here, list | tuple) and isinstance(part, int) and 0 <= part < len(here)
+        if keyed or listed:
+            here = here[part]
+        elif not (k == len(loc) - 1 and error["type"] == "missing"):
+            continue
+        kept.append(part)
+    return {**error, "loc": tuple(kept)}
+
+
+def _with_problem_path(error: Any) -> Any:
+    """`error` with the path and text of a `Problem` it was raised with folded in."""
+    found = (error.get("ctx") or {}).get("error")
+    if not isinstance(found, Problem):
+        return error
+    return {**error, "loc": (*error["loc"], *found.path), "msg": found.text, "type": "problem"}
 
 
 def dotted(loc: Sequence[str | int]) -> str:
@@ -141,16 +274,30 @@ def _problem(error: Mapping[str, Any], model: type[BaseModel], data: Any) -> str
         inside = f" in {parent}" if parent else ""
         listed = f"; known keys: {', '.join(known)}" if not close and known else ""
         return f"unknown key {key!r}{inside}{hint}{listed}"
+    if kind == "missing" and loc and isinstance(loc[-1], int):
+        have = error.get("input")
+        count = f" (got {len(have)})" if isinstance(have, list | tuple) else ""
+        return f"{dotted(loc[:-1])}: too few items, item {loc[-1]} is missing{count}"
     if kind == "missing" and loc:
         parent = dotted(loc[:-1])
         inside = f" in {parent}" if parent else ""
         return f"missing key {loc[-1]!r}{inside}"
+    ctx = error.get("ctx") or {}
+    if kind in ("too_short", "too_long") and "actual_length" in ctx:
+        bound = ctx.get("min_length") if kind == "too_short" else ctx.get("max_length")
+        wanted = f"expected at {'least' if kind == 'too_short' else 'most'} {bound} item"
+        wanted += f"{'s' if bound != 1 else ''}, got {ctx['actual_length']}"
+        return f"{dotted(loc)}: {wanted}" if loc else wanted
     text = str(error["msg"])
     if text.startswith("Value error, "):
         text = text[len("Value error, ") :]
-    if kind in ("model_type", "dict_type") and not loc:
-        return f"expected a mapping of keys to values, got {_kind_of(error.get('input'))}"
-    got = "" if kind.startswith("value_error") else _got(error.get("input"))
+    if text.startswith("Input should"):
+        text = text[len("Input ") :]
+    if kind in ("model_type", "dict_type"):
+        wanted = f"expected a mapping of keys to values, got {_kind_of(error.get('input'))}"
+        return f"{dotted(loc)}: {wanted}" if loc else wanted
+    quiet = kind.startswith("value_error") or kind in ("problem", "too_short", "too_long")
+    got = "" if quiet else _got(error.get("input"))
     return f"{dotted(loc)}: {text}{got}" if loc else f"{text}{got}"
 
 
@@ -182,6 +329,9 @@ def _position(loc: Path, positions: Positions | None) -> tuple[int, int] | None:
 
 def _models_in(hint: Any) -> Iterator[type[BaseModel]]:
     """The models a type hint can hold directly (through unions and Annotated)."""
+    if isinstance(hint, type) and issubclass(hint, RootModel):
+        yield from _models_in(hint.model_fields["root"].annotation)
+        return
     if isinstance(hint, type) and issubclass(hint, BaseModel):
         yield hint
         return
@@ -197,6 +347,9 @@ def _step(hint: Any, part: str | int) -> list[Any]:
     """The type hints one level below `hint` at key or index `part`."""
     found: list[Any] = []
     for candidate in _flatten(hint):
+        if isinstance(candidate, type) and issubclass(candidate, RootModel):
+            found.extend(_step(candidate.model_fields["root"].annotation, part))
+            continue
         if isinstance(candidate, type) and issubclass(candidate, BaseModel):
             if isinstance(part, str):
                 for name, field in candidate.model_fields.items():
