@@ -112,11 +112,11 @@ class CliDirective(SphinxDirective):
 
 def _schemas() -> dict[str, Any]:
     try:
-        from gamellm.schemas import SCHEMAS
+        from gamellm.schemas import formats
     except ImportError as exc:
         logger.warning("the file formats cannot be documented: %s", exc)
         return {}
-    return SCHEMAS
+    return formats()
 
 
 def _type_of(prop: dict[str, Any]) -> str:

@@ -1,23 +1,28 @@
-"""Every file format's JSON Schema by name: the registry behind `gamellm schema` and the docs.
+"""Every file format's JSON Schema by name: the list behind `gamellm schema` and the docs.
 
-Each schema is built where its format is read or written (games, harness, tuning, run folders)
-from that code's own models; this module only names them and composes the parts that cross
-layers: the scenario's `expect:` block comes from the tuning package, and run.json gets the
-arguments of each kind of run from the command that owns it. It sits above the tasks in the
-import layers, so that it may import every part and `gamellm.cli` may import it.
+The list is the format registry (`gamellm.typed.formats()`): each format is a pydantic model
+registered beside the code that reads or writes it, and its schema is that model's
+`model_json_schema()`. This module imports the packages that register them, composes what
+crosses layers (the scenario's `expect:` block is the tuning package's model, which the games
+layer cannot import), and keeps the formats whose model is still a hand-built schema
+(`UNCONVERTED`) in the same list. It sits above the tasks in the import layers, so that it may
+import every part and `gamellm.cli` may import it.
 """
 
 from __future__ import annotations
 
 import copy
+import inspect
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
+import gamellm.games.normal_form.io
+import gamellm.games.trajectory.loading
+import gamellm.games.trajectory.params  # noqa: F401  (these register the game, scenario, params)
+from gamellm import typed
 from gamellm.design.tuning import formats as tuning_formats
-from gamellm.design.tuning.expectations import expect_block_schema
+from gamellm.design.tuning.expectations import ExpectBlock
 from gamellm.design.tuning.rundir import RUN_KIND as TUNING_KIND
-from gamellm.games.normal_form.schema import game_file_schema
-from gamellm.games.trajectory.schema import params_file_schema, scenario_file_schema
 from gamellm.harness import schema as harness_schema
 from gamellm.harness.store import RUN_KIND as EPISODES_KIND
 from gamellm.runfolder import run_file_schema
@@ -31,20 +36,15 @@ class Format(NamedTuple):
     build: Callable[[], dict[str, Any]]
 
 
-def _scenario() -> dict[str, Any]:
-    return scenario_file_schema(expect=expect_block_schema())
-
-
 def _run() -> dict[str, Any]:
     return run_file_schema(
         {EPISODES_KIND: harness_schema.run_part(), TUNING_KIND: tuning_formats.run_part()}
     )
 
 
-SCHEMAS: dict[str, Format] = {
-    "game": Format("a normal-form game file (.json, .yaml)", game_file_schema),
-    "scenario": Format("a driving scenario (.yaml)", _scenario),
-    "params": Format("a parameter file for a scenario's cars (.json)", params_file_schema),
+#: Formats whose schema is still built by hand, until their code registers a model; a
+#: registered model of the same name takes their place.
+UNCONVERTED: dict[str, Format] = {
     "run": Format("run.json of a run folder (episodes and tuning runs)", _run),
     "episode-record": Format("one line of episodes.jsonl", harness_schema.episode_record_schema),
     "decision-record": Format("one line of decisions.jsonl", harness_schema.decision_record_schema),
@@ -55,7 +55,46 @@ SCHEMAS: dict[str, Format] = {
     "sweep": Format("a sweep file (.yaml, .json)", lambda: copy.deepcopy(SWEEP_SCHEMA)),
 }
 
+#: The order `gamellm schema` lists the formats in; formats registered later follow.
+ORDER = (
+    "game",
+    "scenario",
+    "params",
+    "run",
+    "episode-record",
+    "decision-record",
+    "summary",
+    "tuning-round",
+    "sweep",
+)
+
+
+def _scenario() -> dict[str, Any]:
+    """The scenario's schema with the tuning package's `expect:` block in place."""
+    out = typed.schema_of("scenario")
+    text = inspect.cleandoc(ExpectBlock.__doc__ or "")
+    expect = typed.json_schema(ExpectBlock, "expect", "expect", text)
+    out.setdefault("$defs", {}).update(expect.pop("$defs", {}))
+    out["properties"]["expect"] = {k: v for k, v in expect.items() if k not in ("$schema", "$id")}
+    return out
+
+
+_COMPOSED: dict[str, Callable[[], dict[str, Any]]] = {"scenario": _scenario}
+
+
+def _registered(name: str) -> Callable[[], dict[str, Any]]:
+    return _COMPOSED.get(name) or (lambda: typed.schema_of(name))
+
+
+def formats() -> dict[str, Format]:
+    """Every format by name: those of `ORDER` in that order, then any registered later."""
+    found = dict(UNCONVERTED)
+    for name, fmt in typed.formats().items():
+        found[name] = Format(fmt.summary, _registered(name))
+    ordered = {name: found.pop(name) for name in ORDER if name in found}
+    return {**ordered, **found}
+
 
 def schema(name: str) -> dict[str, Any]:
     """The schema of format `name` (KeyError for an unknown name)."""
-    return SCHEMAS[name].build()
+    return formats()[name].build()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 import yaml
@@ -56,14 +57,17 @@ def test_drive_bad_params_exit_2_one_line(capsys, tmp_path):
     params.write_text(json.dumps({"Green": {"w_lane": 1e9}}))
     code, out, err = _run(capsys, "highway", "--params", str(params), "--json")
     assert code == 2 and out == ""
-    assert err.count("\n") == 1 and "params.Green.w_lane" in err
+    assert err.count("\n") == 1 and "Green.w_lane" in err
 
 
 def test_drive_bad_scenario_exit_2(capsys, tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text("name: x\ndt: 0.1\nhorizon: 10\nroad: {lanes: {a: 0}}\nplayers: []\n")
+    path.write_text(
+        "name: x\ndt: 0.1\nhorizon: 10\nroad: {lanes: {a: 0}}\n"
+        "players: [{name: A, x0: [0, 0, 0, 0.5]}]\n"
+    )
     code, out, err = _run(capsys, str(path), "--json")
-    assert code == 2 and out == "" and "road.walls" in err
+    assert code == 2 and out == "" and "missing key 'walls' in road" in err
 
 
 def test_drive_unsolvable_exit_1(capsys, tmp_path):
@@ -144,3 +148,39 @@ def test_drive_plot_that_cannot_be_written_keeps_the_solution(capsys, tmp_path):
     assert code == 0 and data["success"] is True and data["plot"] is None
     assert data["plot_error"].startswith(f"cannot write {taken}")
     assert f"gamellm drive: warning: cannot write {taken}" in err
+
+
+GOOD = """name: t
+dt: 0.1
+horizon: 10
+road: {lanes: {left: 0.1, right: -0.1}, walls: [-0.2, 0.2]}
+players:
+  - {name: A, x0: [0, 0.1, 0, 0.5], radius: 0.08}
+"""
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "needle"),
+    [
+        ("name: t", "name: t\nobstacle: []", "unknown key 'obstacle' (did you mean 'obstacles'?)"),
+        ("radius: 0.08", "raduis: 0.08", "unknown key 'raduis' in players[0]"),
+        ("name: t", "name: t\nwals: 3", "unknown key 'wals'"),
+        ("horizon: 10", "horizn: 40", "unknown key 'horizn' (did you mean 'horizon'?) (line 3"),
+    ],
+)
+def test_drive_names_an_unknown_key_exit_2_one_line(capsys, tmp_path, old, new, needle):
+    path = tmp_path / "s.yaml"
+    path.write_text(GOOD.replace(old, new))
+    code, out, err = _run(capsys, str(path), "--json")
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and needle in err and "Traceback" not in err
+
+
+def test_drive_given_a_game_file_says_so(capsys):
+    game = Path(__file__).resolve().parents[2] / "examples" / "prisoners_dilemma.json"
+    code, out, err = _run(capsys, str(game))
+    assert code == 2 and out == ""
+    assert (
+        err.count("\n") == 1
+        and "prisoners_dilemma.json: this is a game file, not a scenario" in err
+    )

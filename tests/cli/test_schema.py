@@ -11,7 +11,7 @@ from jsonschema import Draft202012Validator
 
 from gamellm.cli import main
 from gamellm.schema_parts import DRAFT, walk
-from gamellm.schemas import SCHEMAS, schema
+from gamellm.schemas import formats, schema
 
 NAMES = [
     "game",
@@ -27,7 +27,7 @@ NAMES = [
 
 
 def test_every_format_is_registered():
-    assert list(SCHEMAS) == NAMES
+    assert list(formats()) == NAMES
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -47,8 +47,9 @@ def test_each_schema_is_valid_and_described_throughout(name):
 
 
 def test_the_scenario_schema_refines_expect_with_the_tuning_conditions():
-    expect = schema("scenario")["properties"]["expect"]
-    valid = Draft202012Validator({"$schema": DRAFT, **expect})
+    scenario = schema("scenario")
+    expect = scenario["properties"]["expect"]
+    valid = Draft202012Validator({"$schema": DRAFT, "$defs": scenario["$defs"], **expect})
     assert valid.is_valid({"overtake": {"who": "Green", "whom": "Red"}})
     assert not valid.is_valid({"overtake": {"who": "Green"}})
 

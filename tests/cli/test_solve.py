@@ -135,11 +135,11 @@ def test_bad_input_exits_2_with_one_line(capsys, args, fragment):
     [
         (
             '{"players": ["A", "B"], "actions": [["x"], []], "payoffs": [[[1]], [[1]]]}',
-            "actions[1] (B): empty action list",
+            "actions[1]: expected at least 1 item, got 0 (line 1, column 44)",
         ),
         (
             HEAD + '"actions": [["x"], ["y"]], "payoffs": {"A": [[1]], "C": [[1]]}}',
-            "payoffs: unknown player 'C'",
+            "payoffs.C: unknown player",
         ),
         (
             HEAD + '"actions": [["x", "z"], ["y"]], "payoffs": {"A": [[1]], "B": [[1]]}}',
@@ -150,6 +150,10 @@ def test_bad_input_exits_2_with_one_line(capsys, args, fragment):
             "payoffs.A[0][0]: not a finite number",
         ),
         ('{"players": ["A", "B"], "actions": [["x"], ["y"]]', "not valid JSON"),
+        (
+            HEAD + '"actoins": [["x"], ["y"]], "payoffs": [[[1]], [[1]]]}',
+            "game.json: unknown key 'actoins' (did you mean 'actions'?) (line 1, column 25)",
+        ),
     ],
 )
 def test_bad_game_files_exit_2(capsys, tmp_path, content, fragment):
@@ -374,3 +378,15 @@ def test_ctrl_c_during_a_solve_exits_130_with_one_line(capsys, monkeypatch):
     code, out, err = run_cli(capsys, str(EXAMPLES / "prisoners_dilemma.json"), "--json")
     assert code == 130 and out == ""
     assert err == "gamellm solve: interrupted\n"
+
+
+def test_solve_given_a_scenario_says_so(capsys, tmp_path):
+    path = tmp_path / "road.yaml"
+    path.write_text(
+        "dt: 0.1\nhorizon: 10\nroad: {lanes: {a: 0}, walls: [-1, 1]}\n"
+        "players: [{name: A, x0: [0, 0, 0, 0.5]}]\n"
+    )
+    code, out, err = run_cli(capsys, str(path))
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "road.yaml: this is a scenario, not a game file" in err
+    assert "Traceback" not in err

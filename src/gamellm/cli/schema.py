@@ -1,5 +1,5 @@
 """`gamellm schema [NAME] [--out DIR]`: the JSON Schema of each file format gamellm reads or
-writes, built from the code's own models (see `gamellm.schemas`).
+writes, from each format's pydantic model (see `gamellm.schemas`).
 
 Without NAME it lists the formats; with NAME it prints that schema; `--out DIR` writes
 DIR/NAME.schema.json for NAME, or for every format. An unknown NAME is exit 2.
@@ -14,7 +14,7 @@ from typing import Any
 
 from gamellm.cli._output import note
 from gamellm.errors import InputError
-from gamellm.schemas import SCHEMAS, schema
+from gamellm.schemas import formats, schema
 
 SUFFIX = ".schema.json"
 
@@ -43,9 +43,10 @@ def _dump(data: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of `gamellm schema`."""
-    if args.name is not None and args.name not in SCHEMAS:
-        raise InputError(f"unknown format {args.name!r} (known: {', '.join(SCHEMAS)})")
-    names = [args.name] if args.name is not None else list(SCHEMAS)
+    known = formats()
+    if args.name is not None and args.name not in known:
+        raise InputError(f"unknown format {args.name!r} (known: {', '.join(known)})")
+    names = [args.name] if args.name is not None else list(known)
     if args.out is not None:
         out = Path(args.out)
         try:
@@ -59,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if args.name is not None:
         print(_dump(schema(args.name)), end="")
         return 0
-    width = max(len(name) for name in SCHEMAS)
-    for name, fmt in SCHEMAS.items():
+    width = max(len(name) for name in known)
+    for name, fmt in known.items():
         print(f"{name:<{width}}  {fmt.summary}")
     return 0

@@ -24,7 +24,7 @@ from gamellm.games.trajectory import PARAM_FIELDS, list_scenarios, load_scenario
 from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.plot import player_colors
 from gamellm.games.trajectory.scenario import Scenario
-from gamellm.readers import UniqueKeyLoader, load_yaml
+from gamellm.readers import UniqueKeyLoader, load_yaml, positions_of
 from gamellm.studio.files import RunsTree
 
 UPLOAD_NAME = "scenario.yaml"  # an uploaded scenario's copy inside its run folder
@@ -84,7 +84,7 @@ def shipped_text(name: str) -> str:
 def parse_text(text: str, source: str = UPLOAD_NAME) -> Scenario:
     """Validate YAML text as a scenario, as `load_scenario` would a file (InputError)."""
     data = load_yaml(text, f"scenario file {Path(source).name}", loader=_NoAliasLoader)
-    scenario = scenario_from_dict(data, source=source)
+    scenario = scenario_from_dict(data, source=source, positions=positions_of(text))
     if len(scenario.players) > MAX_PLAYERS:
         raise InputError(f"players: at most {MAX_PLAYERS} cars in the studio")
     scenario_expectation(scenario)  # a bad `expect:` block fails now, naming its field

@@ -48,13 +48,22 @@ from gamellm.studio.scenarios import (
 TUNERS = ("llm", "baseline")
 
 
+_SOURCE = re.compile(r"^[^\s:]+\.ya?ml: ")
+_AT = re.compile(r"\(line (\d+), column \d+\)")
+
+
 def scenario_error(exc: InputError, text: str | None) -> StudioError:
-    """422 naming the scenario field (and its line in the YAML text, when there is one)."""
-    message = " ".join(str(exc).split())
+    """422 naming the scenario field (and its line in the YAML text, when there is one); the
+    file name in front of the message is left out, the page shows the text itself."""
+    message = _SOURCE.sub("", " ".join(str(exc).split()), count=1)
     field = field_of(message)
     if text is None:
         return StudioError(422, message, "scenario")
-    return StudioError(422, message, "yaml", line=locate(text, field), yaml_field=field)
+    line = locate(text, field)
+    at = _AT.search(message)
+    if line is None and at is not None:
+        line = int(at.group(1))
+    return StudioError(422, message, "yaml", line=line, yaml_field=field)
 
 
 def _safe_name(name: str) -> str:

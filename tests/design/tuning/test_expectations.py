@@ -11,14 +11,14 @@ from jsonschema import Draft202012Validator
 from gamellm.design.tuning.expectations import (
     CONDITION_NAMES,
     SIDES,
+    ExpectBlock,
     Motion,
     check_expectation,
-    expect_block_schema,
     parse_expectation,
 )
 from gamellm.errors import InputError
 from gamellm.games.trajectory import list_scenarios, load_scenario
-from gamellm.schema_parts import DRAFT
+from gamellm.typed import DRAFT
 
 LANES = {"left": 0.1, "right": -0.1}
 PLAYERS = ["Red", "Green"]
@@ -103,29 +103,38 @@ def test_unsolved_game_fails_with_the_solver_message():
     ("block", "field"),
     [
         ({"overtake": {"who": "Blue", "whom": "Red"}}, "expect.overtake.who"),
-        ({"overtake": {"who": "Green"}}, "expect.overtake.whom"),
-        ({"overtake": {"who": "Green", "whom": "Red", "side": "up"}}, "expect.overtake.side"),
+        ({"overtake": {"who": "Green"}}, "expect: missing key 'whom' in overtake"),
+        (
+            {"overtake": {"who": "Green", "whom": "Red", "side": "up"}},
+            "expect: overtake.side: should be 'left' or 'right'",
+        ),
         ({"lane_at_end": {"who": "Green", "lane": "middle"}}, "expect.lane_at_end.lane"),
-        ({"fly": {"who": "Green"}}, "expect.fly"),
-        ({"slows_down": {"who": "Green", "by": float("nan")}}, "expect.slows_down.by"),
+        ({"fly": {"who": "Green"}}, "expect: unknown key 'fly'"),
+        ({"overtak": {"who": "Green"}}, "unknown key 'overtak' (did you mean 'overtake'?)"),
+        (
+            {"slows_down": {"who": "Green", "by": float("nan")}},
+            "expect: slows_down.by: should be a finite number",
+        ),
         ({"ahead_at_end": {"who": "Green", "of": "Green"}}, "expect.ahead_at_end.of"),
-        ([{"slows_down": {"who": "Green"}, "x": 1}], "expect[0]"),
+        ([{"slows_down": {"who": "Green"}, "x": 1}], "unknown key 'x' in [0]"),
     ],
 )
 def test_bad_expect_blocks_name_the_field(block, field):
-    with pytest.raises(InputError, match=field.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(InputError) as err:
         parse_expectation(block, PLAYERS, LANES)
+    assert field in str(err.value)
 
 
-EXPECT = Draft202012Validator({"$schema": DRAFT, **expect_block_schema()})
+EXPECT_SCHEMA = {"$schema": DRAFT, **ExpectBlock.model_json_schema()}
+EXPECT = Draft202012Validator(EXPECT_SCHEMA)
 
 
-def test_the_expect_schema_is_built_from_the_parser():
-    Draft202012Validator.check_schema({"$schema": DRAFT, **expect_block_schema()})
-    conditions = expect_block_schema()["anyOf"][0]["properties"]
-    assert tuple(conditions) == CONDITION_NAMES
-    assert conditions["overtake"]["required"] == ["who", "whom"]
-    assert conditions["overtake"]["properties"]["side"]["enum"] == list(SIDES)
+def test_the_expect_schema_is_the_parsers_model():
+    Draft202012Validator.check_schema(EXPECT_SCHEMA)
+    defs = EXPECT_SCHEMA["$defs"]
+    assert tuple(defs["Conditions"]["properties"]) == CONDITION_NAMES
+    assert defs["Pass"]["required"] == ["who", "whom"]
+    assert defs["Pass"]["properties"]["side"]["enum"] == list(SIDES)
 
 
 @pytest.mark.parametrize("name", [n for n in list_scenarios() if n.startswith("tune_")])

@@ -16,15 +16,16 @@ from gamellm.design.tuning.llm_tuner import LLMTuner
 from gamellm.design.tuning.loop import tune
 from gamellm.design.tuning.rundir import RUN_KIND, RoundRecord
 from gamellm.games.trajectory import load_scenario
-from gamellm.games.trajectory.schema import behaviour_summary_schema, params_file_schema
+from gamellm.games.trajectory.schema import behaviour_summary_schema
 from gamellm.llm import make_client
 from gamellm.runfolder import run_file_schema
 from gamellm.schema_parts import DRAFT
+from gamellm.typed import schema_of
 from tuning_replies import motion_reply, params_reply
 
 ROUND = Draft202012Validator(round_record_schema())
 RUN = Draft202012Validator(run_file_schema({RUN_KIND: run_part()}))
-PARAMS = Draft202012Validator(params_file_schema())
+PARAMS = Draft202012Validator(schema_of("params"))
 CHECK = Draft202012Validator({"$schema": DRAFT, **check_schema()})
 BEHAVIOUR = Draft202012Validator({"$schema": DRAFT, **behaviour_summary_schema()})
 

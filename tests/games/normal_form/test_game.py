@@ -67,15 +67,15 @@ def test_every_example_file_loads():
         ),
         (
             {"payoffs": {"Row": [[3, 0], [5, 1]], "Col": [[3, 5], [0, 1]], "Eve": [[0]]}},
-            "payoffs: unknown player 'Eve'",
+            "payoffs.Eve: unknown player",
         ),
-        ({"payoffs": {"Row": [[3, 0], [5, 1]]}}, "payoffs: no payoffs for player 'Col'"),
-        ({"actions": [["A", "B"], []]}, "actions[1] (Col): empty action list"),
+        ({"payoffs": {"Row": [[3, 0], [5, 1]]}}, "payoffs: no payoff array for player 'Col'"),
+        ({"actions": [["A", "B"], []]}, "actions[1]: expected at least 1 item, got 0"),
         ({"actions": [["A", "A"], ["X", "Y"]]}, "duplicate label 'A'"),
-        ({"players": ["Row", "Row"]}, "players: duplicate label 'Row'"),
-        ({"players": ["Solo"], "actions": [["A"]]}, "at least 2 players"),
+        ({"players": ["Row", "Row"]}, "players[1]: duplicate label 'Row'"),
+        ({"players": ["Solo"], "actions": [["A"]]}, "players: expected at least 2 items, got 1"),
         ({"payoffs": {"Row": [[3, "x"], [5, 1]], "Col": [[3, 5], [0, 1]]}}, "payoffs.Row"),
-        ({"actions": [["A", "B"]]}, "actions: expected 2 action lists"),
+        ({"actions": [["A", "B"]]}, "actions: expected at least 2 items, got 1"),
     ],
 )
 def test_validation_errors_name_the_field(change, fragment):
@@ -86,7 +86,7 @@ def test_validation_errors_name_the_field(change, fragment):
 
 
 def test_missing_field_and_bad_files(tmp_path):
-    with pytest.raises(InputError, match="payoffs: missing field"):
+    with pytest.raises(InputError, match="missing key 'payoffs'"):
         NormalFormGame.from_dict({"players": ["a", "b"], "actions": [["x"], ["y"]]})
     bad = tmp_path / "bad.json"
     bad.write_text('{"players": ["a", "b"],')

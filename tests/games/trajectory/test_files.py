@@ -46,15 +46,15 @@ def test_validate_params_merges_and_keeps_scenario_values():
 @pytest.mark.parametrize(
     "overrides,needle",
     [
-        ({"Blue": {}}, "params.Blue"),
-        ({"Green": {"w_fun": 1.0}}, "params.Green.w_fun"),
-        ({"Green": {"target_lane": "middle"}}, "params.Green.target_lane"),
-        ({"Green": {"w_lane": float("nan")}}, "params.Green.w_lane"),
-        ({"Green": {"w_lane": 5000}}, "params.Green.w_lane"),
-        ({"Green": {"w_lane": True}}, "params.Green.w_lane"),
-        ({"Green": {"target_speed": 3.0}}, "params.Green.target_speed"),
-        ({"Green": {"w_speed": "high"}}, "params.Green.w_speed"),
-        ({"Green": 3}, "params.Green"),
+        ({"Blue": {}}, "params: Blue: unknown player"),
+        ({"Green": {"w_fun": 1.0}}, "unknown key 'w_fun' in Green"),
+        ({"Green": {"target_lane": "middle"}}, "Green.target_lane: unknown lane"),
+        ({"Green": {"w_lane": float("nan")}}, "Green.w_lane: should be a finite"),
+        ({"Green": {"w_lane": 5000}}, "Green.w_lane: should be less than"),
+        ({"Green": {"w_lane": True}}, "Green.w_lane: should be a valid number"),
+        ({"Green": {"target_speed": 3.0}}, "Green.target_speed: 3 is outside"),
+        ({"Green": {"w_speed": "high"}}, "Green.w_speed"),
+        ({"Green": 3}, "params: Green: expected a mapping"),
         ([1, 2], "params"),
     ],
 )
@@ -100,12 +100,16 @@ players:
         ("left: 0.1", "left: 0.5", "road.lanes.left"),
         ("speed_limits: [0.0, 1.5]", "speed_limits: nope", "road.speed_limits"),
         ("name: A,", "name: '',", "players[0].name"),
-        ("radius: 0.08}", "radius: 0.08, params: {w_lane: -1}}", "players.A.params.w_lane"),
+        ("radius: 0.08}", "radius: 0.08, params: {w_lane: -1}}", "players[0].params.w_lane"),
         ("name: t", "name: t\ncontrol_bounds: {steer: [1, -1]}", "control_bounds.steer"),
-        ("name: t", "name: t\nobstacles: [{x: 1, y: 0}]", "obstacles[0].radius"),
+        ("name: t", "name: t\nobstacles: [{x: 1, y: 0}]", "missing key 'radius' in obstacles[0]"),
         ("name: t", "name: t\nsolver: {tol: -1}", "solver.tol"),
-        ("name: t", "name: t\nsolver: {armijo: 5}", "solver.armijo: must be in (0, 1), got 5"),
-        ("name: t", "name: t\nsolver: {max_outer: 2.5}", "solver.max_outer: expected a whole"),
+        ("name: t", "name: t\nsolver: {armijo: 5}", "solver.armijo: should be less than 1, got 5"),
+        (
+            "name: t",
+            "name: t\nsolver: {max_outer: 2.5}",
+            "solver.max_outer: should be a valid integer",
+        ),
         ("name: t", "name: t\nsolver: {tol: 1e999}", "solver.tol"),
         ("x0: [0, 0.1, 0, 0.5]", "x0: [0, 0.1, 0, " + "9" * 400 + "]", "players[0].x0"),
         ("horizon: 10", "horizon: 10\nhorizon: 40", "the key 'horizon' is written twice"),
@@ -134,3 +138,51 @@ def test_unreadable_and_unknown_scenarios(tmp_path):
     dup.write_text(GOOD + "  - {name: A, x0: [1, 0.1, 0, 0.5]}\n")
     with pytest.raises(InputError, match=r"players\[1\].name"):
         load_scenario(dup)
+
+
+# The mistakes a new user makes, each named with the key, the line and the column.
+MISTAKES = [
+    (
+        "name: t",
+        "name: t\nobstacle: [{x: 1, y: 0, radius: 0.1}]",
+        "s.yaml: unknown key 'obstacle' (did you mean 'obstacles'?) (line 3, column 1)",
+    ),
+    (
+        "radius: 0.08}",
+        "raduis: 0.08}",
+        "s.yaml: unknown key 'raduis' in players[0] (did you mean 'radius'?) (line 7, column 37)",
+    ),
+    ("name: t", "name: t\nextra: 3", "s.yaml: unknown key 'extra'; known keys: control_bounds,"),
+    (
+        "horizon: 10",
+        "horizn: 40",
+        "s.yaml: unknown key 'horizn' (did you mean 'horizon'?) (line 4, column 1)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "line"), MISTAKES)
+def test_a_misspelt_or_unknown_key_is_named_where_it_is(tmp_path, old, new, line):
+    path = tmp_path / "s.yaml"
+    path.write_text(GOOD.replace(old, new))
+    with pytest.raises(InputError) as err:
+        load_scenario(path)
+    assert str(err.value).startswith(line), str(err.value)
+
+
+def test_a_game_file_is_named_as_such(tmp_path):
+    path = tmp_path / "pd.yaml"
+    path.write_text("players: [A, B]\nactions: [[C, D], [C, D]]\npayoffs: [[[1, 0], [0, 1]]]\n")
+    with pytest.raises(InputError, match=r"^pd.yaml: this is a game file, not a scenario$"):
+        load_scenario(path)
+
+
+def test_a_params_file_key_is_named_with_its_line(tmp_path):
+    path = tmp_path / "p.json"
+    path.write_text('{\n  "Green": {"w_lan": 2.0}\n}\n')
+    with pytest.raises(InputError) as err:
+        load_params(path, load_scenario("highway"))
+    assert str(err.value) == (
+        "params file p.json: unknown key 'w_lan' in Green (did you mean 'w_lane'?) "
+        "(line 2, column 13)"
+    )

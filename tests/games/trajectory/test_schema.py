@@ -1,4 +1,5 @@
-"""The scenario and parameter-file schemas agree with the loaders, both ways."""
+"""The published scenario and parameter-file schemas (the loaders' models) agree with the
+loaders, both ways."""
 
 from __future__ import annotations
 
@@ -20,7 +21,16 @@ from gamellm.games.trajectory import (
     validate_params,
 )
 from gamellm.games.trajectory.dynamics import DYNAMICS
-from gamellm.games.trajectory.schema import params_file_schema, scenario_file_schema
+from gamellm.typed import schema_of
+
+
+def scenario_file_schema():
+    return schema_of("scenario")
+
+
+def params_file_schema():
+    return schema_of("params")
+
 
 SCENARIO_DIR = (
     Path(__file__).resolve().parents[3] / "src" / "gamellm" / "games" / "trajectory" / "scenarios"
@@ -41,9 +51,9 @@ def test_the_schemas_are_valid_draft_2020_12_schemas():
 def test_the_schemas_are_built_from_the_code():
     props = scenario_file_schema()["properties"]
     assert props["dynamics"]["enum"] == list(DYNAMICS)
-    solver = props["solver"]["properties"]
+    solver = scenario_file_schema()["$defs"]["SolverFile"]["properties"]
     assert {k: v["default"] for k, v in solver.items()} == SolverOptions.scenario_fields()
-    player = params_file_schema()["$defs"]["player_params"]
+    player = params_file_schema()["$defs"]["PlayerParamsFile"]
     assert list(player["properties"]) == list(PARAM_FIELDS)
 
 

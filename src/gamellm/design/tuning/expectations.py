@@ -25,18 +25,22 @@ Every expectation implicitly also requires a successful solve and no collision.
 from __future__ import annotations
 
 import math
+import typing
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import ConfigDict, Field, RootModel, model_validator
 
 from gamellm.errors import InputError
-from gamellm.games.trajectory.behaviour import Pass, relative_pass
-from gamellm.schema_parts import check_described
+from gamellm.games.trajectory.behaviour import Pass as RelativePass
+from gamellm.games.trajectory.behaviour import relative_pass
+from gamellm.typed import Omitted, Strict, Text, parse
 
 COLLISION_TOLERANCE = 1e-3
-SIDES = ("left", "right")
+Side = Literal["left", "right"]
+SIDES: tuple[str, ...] = typing.get_args(Side)
 IMPLICIT_CONDITIONS = ("solved", "no_collision")
 
 
@@ -57,7 +61,7 @@ class Motion:
     lanes: Mapping[str, float]  # lane name -> centre y
     dt: float = 1.0  # seconds per knot interval
 
-    def relative_pass(self, a: str, b: str) -> Pass:
+    def relative_pass(self, a: str, b: str) -> RelativePass:
         """How A moved relative to B (the shared overtake definition)."""
         radius_sum = float(self.radii[a]) + float(self.radii[b])
         return relative_pass(
@@ -160,18 +164,119 @@ class Condition:
 # Parsing `expect:` blocks
 
 
-_FIELDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    # name: (required fields, optional fields)
-    "overtake": (("who", "whom"), ("side",)),
-    "no_overtake": (("who", "whom"), ("side",)),
-    "ahead_at_end": (("who", "of"), ()),
-    "behind_at_end": (("who", "of"), ()),
-    "lane_at_end": (("who", "lane"), ()),
-    "stays_in_lane": (("who",), ("lane",)),
-    "slows_down": (("who",), ("by",)),
-    "keeps_speed": (("who",), ("tol",)),
-}
-CONDITION_NAMES: tuple[str, ...] = tuple(_FIELDS)
+Amount = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)]
+
+
+class Pass(Strict):
+    """Holds when who overtakes (or does not overtake) whom, on the side if given."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    whom: Text
+    """The other player (a player of the scenario, not who)."""
+    side: Side | Omitted = None
+    """The side of the pass: left (larger y) or right; left out, either side."""
+
+
+class EndOrder(Strict):
+    """Holds when who ends ahead of (or behind) the other player."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    of: Text
+    """The other player (a player of the scenario, not who)."""
+
+
+class LaneAtEnd(Strict):
+    """Holds when who ends in the lane."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    lane: Text
+    """A lane of the scenario."""
+
+
+class StaysInLane(Strict):
+    """Holds when who stays in the lane throughout."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    lane: Text | Omitted = None
+    """A lane of the scenario (default: the lane who starts in)."""
+
+
+class SlowsDown(Strict):
+    """Holds when who's lowest speed falls at least `by` below its start."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    by: Amount = 0.05
+    """How far, in m/s, the lowest speed falls below the start at least."""
+
+
+class KeepsSpeed(Strict):
+    """Holds when who's speed never leaves its start by more than `tol`."""
+
+    who: Text
+    """The player the condition is about (a player of the scenario)."""
+    tol: Amount = 0.1
+    """How far, in m/s, the speed may leave its start."""
+
+
+class Conditions(Strict):
+    """Condition name -> its fields; other names are refused."""
+
+    model_config = ConfigDict(title="conditions")
+
+    overtake: Pass | Omitted = None
+    """who overtakes whom (on side, if given)."""
+    no_overtake: Pass | Omitted = None
+    """who does not overtake whom (on side, if given)."""
+    ahead_at_end: EndOrder | Omitted = None
+    """who ends ahead of of."""
+    behind_at_end: EndOrder | Omitted = None
+    """who ends behind of."""
+    lane_at_end: LaneAtEnd | Omitted = None
+    """who ends in lane."""
+    stays_in_lane: StaysInLane | Omitted = None
+    """who stays in lane (or its own lane) throughout."""
+    slows_down: SlowsDown | Omitted = None
+    """who slows down by at least by."""
+    keeps_speed: KeepsSpeed | Omitted = None
+    """who keeps its speed within tol."""
+
+    def given(self) -> list[tuple[str, dict[str, Any]]]:
+        """The conditions written, in order, with the fields written."""
+        return [
+            (name, getattr(self, name).model_dump(exclude_unset=True))
+            for name in self.model_fields_set
+            if getattr(self, name) is not None
+        ]
+
+
+class OneCondition(Conditions):
+    """Exactly one condition (the list form, to name a condition twice)."""
+
+    model_config = ConfigDict(
+        title="one condition", json_schema_extra={"minProperties": 1, "maxProperties": 1}
+    )
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> OneCondition:
+        if len(self.model_fields_set) != 1:
+            raise ValueError("must be a mapping with exactly one condition")
+        return self
+
+
+class ExpectBlock(RootModel[Conditions | list[OneCondition] | None]):
+    """Conditions on the solved motion that gamellm tune --feedback auto checks, besides a
+    successful solve and no collision: a mapping condition -> fields, or a list of
+    one-condition mappings (to name a condition twice)."""
+
+    model_config = ConfigDict(title="expect")
+
+
+CONDITION_NAMES: tuple[str, ...] = tuple(Conditions.model_fields)
 
 
 def parse_expectation(
@@ -181,65 +286,38 @@ def parse_expectation(
 
     Raises InputError naming the field on an unknown condition, player, lane, side or number.
     """
-    if block is None:
+    root = parse(ExpectBlock, block, where).root
+    if root is None:
         return []
-    items: list[tuple[str, Any, str]] = []
-    if isinstance(block, Mapping):
-        items = [(str(k), v, f"{where}.{k}") for k, v in block.items()]
-    elif isinstance(block, list):
-        for i, entry in enumerate(block):
-            if not isinstance(entry, Mapping) or len(entry) != 1:
-                raise InputError(f"{where}[{i}]: must be a mapping with exactly one condition")
-            ((key, value),) = entry.items()
-            items.append((str(key), value, f"{where}[{i}].{key}"))
+    if isinstance(root, Conditions):
+        # in the order written (model_fields_set is a set)
+        order = list(block) if isinstance(block, Mapping) else []
+        items = sorted(root.given(), key=lambda item: order.index(item[0]))
+        found = [(name, args, f"{where}.{name}") for name, args in items]
     else:
-        raise InputError(f"{where}: must be a mapping of conditions or a list of them")
-    return [_parse_condition(name, value, players, lanes, path) for name, value, path in items]
+        found = [
+            (name, args, f"{where}[{i}].{name}")
+            for i, entry in enumerate(root)
+            for name, args in entry.given()
+        ]
+    return [_in_scenario(name, args, players, lanes, path) for name, args, path in found]
 
 
-def _parse_condition(
-    name: str, value: Any, players: Sequence[str], lanes: Mapping[str, float], path: str
+def _in_scenario(
+    name: str, args: dict[str, Any], players: Sequence[str], lanes: Mapping[str, float], path: str
 ) -> Condition:
-    if name not in _FIELDS:
-        raise InputError(f"{path}: unknown condition (known: {', '.join(CONDITION_NAMES)})")
-    if not isinstance(value, Mapping):
-        raise InputError(f"{path}: must be a mapping of fields")
-    required, optional = _FIELDS[name]
-    for key in value:
-        if key not in required + optional:
+    """What the block's shape cannot say: the players and lanes are the scenario's."""
+    for key in ("who", "whom", "of"):
+        if key in args and args[key] not in players:
             raise InputError(
-                f"{path}.{key}: unknown field (allowed: {', '.join(required + optional)})"
+                f"{path}.{key}: unknown player {args[key]!r} (players: {', '.join(players)})"
             )
-    args: dict[str, Any] = {}
-    for key in required:
-        if key not in value:
-            raise InputError(f"{path}.{key}: missing")
-    for key, raw in value.items():
-        args[key] = _parse_field(key, raw, players, lanes, f"{path}.{key}")
+    if "lane" in args and args["lane"] not in lanes:
+        raise InputError(f"{path}.lane: unknown lane {args['lane']!r} (lanes: {', '.join(lanes)})")
     for a, b in (("who", "whom"), ("who", "of")):
         if a in args and b in args and args[a] == args[b]:
             raise InputError(f"{path}.{b}: must be a different player from {a}")
     return Condition(name, args)
-
-
-def _parse_field(
-    key: str, raw: Any, players: Sequence[str], lanes: Mapping[str, float], path: str
-) -> Any:
-    if key in ("who", "whom", "of"):
-        if raw not in players:
-            raise InputError(f"{path}: unknown player {raw!r} (players: {', '.join(players)})")
-        return str(raw)
-    if key == "lane":
-        if raw not in lanes:
-            raise InputError(f"{path}: unknown lane {raw!r} (lanes: {', '.join(lanes)})")
-        return str(raw)
-    if key == "side":
-        if raw not in SIDES:
-            raise InputError(f"{path}: must be left or right")
-        return str(raw)
-    if isinstance(raw, bool) or not isinstance(raw, int | float) or not _finite(raw) or raw < 0:
-        raise InputError(f"{path}: must be a finite non-negative number")
-    return float(raw)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -471,73 +549,3 @@ _DESCRIBE: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "slows_down": lambda a: f"{a['who']} slows down",
     "keeps_speed": lambda a: f"{a['who']} keeps its speed",
 }
-
-
-# ---------------------------------------------------------------------------------------------
-# The JSON Schema of `expect:` blocks (composed into the scenario schema by `gamellm.schemas`)
-
-_FIELD_DESCRIPTIONS: dict[str, str] = {
-    "who": "The player the condition is about (a player of the scenario).",
-    "whom": "The other player (a player of the scenario, not who).",
-    "of": "The other player (a player of the scenario, not who).",
-    "lane": "A lane of the scenario (stays_in_lane: default the lane who starts in).",
-    "side": "The side of the pass: left (larger y) or right; left out, either side.",
-    "by": "How far, in m/s, the lowest speed falls below the start at least (default 0.05).",
-    "tol": "How far, in m/s, the speed may leave its start (default 0.1).",
-}
-
-
-def _field_schema(key: str) -> dict[str, Any]:
-    if key in ("who", "whom", "of", "lane"):
-        schema: dict[str, Any] = {"type": "string"}
-    elif key == "side":
-        schema = {"type": "string", "enum": list(SIDES)}
-    else:
-        schema = {"type": "number", "minimum": 0}
-    return {"title": key, "description": _FIELD_DESCRIPTIONS[key], **schema}
-
-
-def condition_schemas() -> dict[str, dict[str, Any]]:
-    """Each condition's schema, from the parser's fields (`_FIELDS`) and descriptions."""
-    keys = {k for required, optional in _FIELDS.values() for k in (*required, *optional)}
-    check_described(keys, _FIELD_DESCRIPTIONS, "expect condition fields")
-    out: dict[str, dict[str, Any]] = {}
-    for name, (required, optional) in _FIELDS.items():
-        example = Condition(name, {k: k.upper() for k in required}).describe()
-        out[name] = {
-            "title": name,
-            "description": f"Holds when {example}.",
-            "type": "object",
-            "required": list(required),
-            "properties": {k: _field_schema(k) for k in (*required, *optional)},
-            "additionalProperties": False,
-        }
-    return out
-
-
-def expect_block_schema() -> dict[str, Any]:
-    """The schema of a scenario's `expect:` block: a mapping or a list of one-key mappings."""
-    conditions = condition_schemas()
-    one_each = {
-        "title": "conditions",
-        "description": "Condition name -> its fields; other names are refused.",
-        "type": "object",
-        "properties": conditions,
-        "additionalProperties": False,
-    }
-    return {
-        "title": "expect",
-        "description": "Conditions on the solved motion that gamellm tune --feedback auto "
-        "checks, besides a successful solve and no collision: a mapping condition -> fields, "
-        "or a list of one-condition mappings (to name a condition twice).",
-        "anyOf": [
-            one_each,
-            {
-                "title": "condition list",
-                "description": "Conditions one by one, each a mapping with exactly one key.",
-                "type": "array",
-                "items": {**one_each, "minProperties": 1, "maxProperties": 1},
-            },
-            {"type": "null"},
-        ],
-    }

@@ -7,22 +7,33 @@ The format follows the file's extension: `.yaml`/`.yml` YAML, `.nfg` Gambit, any
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import (
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    WithJsonSchema,
+    field_validator,
+    model_validator,
+)
+from typing_extensions import TypeAliasType
 
 from gamellm.errors import InputError
 from gamellm.games.normal_form.nfg import parse_nfg
 from gamellm.games.normal_form.parts import GameParts
-from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
-from gamellm.readers import load_json, load_yaml
+from gamellm.games.normal_form.validation import first_bad_index, float_array
+from gamellm.readers import load_json, load_yaml, positions_of
+from gamellm.typed import Name, Number, Positions, Problem, Strict, Text, parse, register_format
 
 __all__ = [
     "MIN_PLAYERS",
     "REQUIRED_FIELDS",
+    "GameFile",
     "GameParts",
     "game_dict",
     "parse_game_text",
@@ -35,85 +46,152 @@ REQUIRED_FIELDS: tuple[str, ...] = ("players", "actions", "payoffs")
 MIN_PLAYERS = 2
 
 
-def _action_lists(actions: Any, players: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
-    if isinstance(actions, Mapping):  # {player: [actions]} is accepted as well
-        unknown = [p for p in actions if str(p) not in players]
-        if unknown:
-            raise InputError(f"actions: unknown player {unknown[0]!r}")
-        missing = [p for p in players if p not in actions]
-        if missing:
-            raise InputError(f"actions: no action list for player {missing[0]!r}")
-        actions = [actions[p] for p in players]
-    if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
-        raise InputError("actions: expected one list of action labels per player")
-    if len(actions) != len(players):
-        raise InputError(
-            f"actions: expected {len(players)} action lists (one per player), got {len(actions)}"
-        )
-    out = []
-    for i, acts in enumerate(actions):
-        labels = label_list(f"actions[{i}] ({players[i]})", acts)
-        if not labels:
-            raise InputError(f"actions[{i}] ({players[i]}): empty action list")
-        out.append(labels)
-    return tuple(out)
+def _label_text(label: Any) -> Any:
+    """A number label as its text, a string label without its outer blanks."""
+    if isinstance(label, int | float) and not isinstance(label, bool):
+        return str(label)
+    return label.strip() if isinstance(label, str) else label
 
 
-def parts_from_dict(data: Any) -> GameParts:
-    """Validate the game-file structure: players, actions, payoffs (by player or in order)."""
-    if not isinstance(data, Mapping):
-        raise InputError(
-            f"game: expected an object with players/actions/payoffs, got {type(data).__name__}"
-        )
-    for key in REQUIRED_FIELDS:
-        if key not in data:
-            raise InputError(f"{key}: missing field")
-    players = label_list("players", data["players"])
-    if len(players) < MIN_PLAYERS:
-        raise InputError(
-            f"players: a game needs at least {MIN_PLAYERS} players, got {len(players)}"
-        )
-    actions = _action_lists(data["actions"], players)
-    raw = data["payoffs"]
-    if isinstance(raw, Mapping):
-        unknown = [p for p in raw if str(p) not in players]
-        if unknown:
-            raise InputError(
-                f"payoffs: unknown player {unknown[0]!r} (players: {', '.join(players)})"
-            )
-        missing = [p for p in players if p not in raw]
-        if missing:
-            raise InputError(f"payoffs: no payoffs for player {missing[0]!r}")
-        per_player = [raw[p] for p in players]
-    elif isinstance(raw, Sequence) and not isinstance(raw, str | bytes):
-        if len(raw) != len(players):
-            raise InputError(
-                f"payoffs: expected one array per player ({len(players)}), got {len(raw)}"
-            )
-        per_player = list(raw)
-    else:
-        raise InputError("payoffs: expected {player: nested list} or a list in player order")
-    shape = tuple(len(a) for a in actions)
-    arrays = []
-    for p, value in zip(players, per_player, strict=True):
-        arr = float_array(f"payoffs.{p}", value)
-        if arr.shape != shape:
-            raise InputError(f"payoffs.{p}: expected shape {shape} from actions, got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            idx = first_bad_index(arr)
-            raise InputError(
-                f"payoffs.{p}[{']['.join(map(str, idx))}]: not a finite number ({arr[idx]})"
-            )
-        arrays.append(arr)
-    name = data.get("name", "")
-    comment = data.get("comment", "")
-    return GameParts(
-        players,
-        actions,
-        np.stack(arrays),
-        str(name) if name is not None else "",
-        comment=str(comment) if comment is not None else "",
+Label = Annotated[
+    Name,
+    BeforeValidator(_label_text),
+    WithJsonSchema(
+        {
+            "title": "label",
+            "description": "A player or action name: a string with a non-blank character, or a "
+            "number (read as its text). Labels of one list are unique.",
+            "anyOf": [{"type": "string", "pattern": r"\S"}, {"type": "number"}],
+        }
+    ),
+]
+ActionList = Annotated[list[Label], Field(min_length=1, json_schema_extra={"uniqueItems": True})]
+if TYPE_CHECKING:
+    PayoffArray = Any
+else:
+    PayoffArray = TypeAliasType(
+        "PayoffArray",
+        Annotated[
+            Number | list["PayoffArray"],
+            Field(
+                title="payoff array",
+                description="One player's payoffs: a number per joint action, nested one list "
+                "level per player (rows are the first player's actions). Its shape must be the "
+                "players' action counts and every entry finite.",
+            ),
+        ],
     )
+
+T = TypeVar("T")
+EachPlayer = (
+    Annotated[list[T], Field(min_length=MIN_PLAYERS)]
+    | Annotated[dict[str, T], Field(json_schema_extra={"minProperties": MIN_PLAYERS})]
+)
+"""One value per player: a list in player order, or a mapping keyed by player."""
+
+
+def _in_order(value: Any, players: tuple[str, ...], what: str) -> list[Any]:
+    """`value` (a list in player order, or a mapping keyed by player) as a list in order."""
+    if isinstance(value, dict):
+        unknown = [p for p in value if p not in players]
+        if unknown:
+            raise Problem((unknown[0],), f"unknown player (players: {', '.join(players)})")
+        missing = [p for p in players if p not in value]
+        if missing:
+            raise Problem((), f"no {what} for player {missing[0]!r}")
+        return [value[p] for p in players]
+    if len(value) != len(players):
+        raise Problem((), f"expected one {what} per player ({len(players)}), got {len(value)}")
+    return list(value)
+
+
+def _unique(labels: list[str], path: tuple[str | int, ...]) -> None:
+    for k, label in enumerate(labels):
+        if label in labels[:k]:
+            raise Problem((*path, k), f"duplicate label {label!r}")
+
+
+class GameFile(Strict):
+    """A finite game in strategic form as JSON (.json or any other extension) or YAML (.yaml,
+    .yml): players, their actions and one payoff array per player. Gambit's .nfg files are read
+    too; they are Gambit's own text format, not JSON, and have no schema here."""
+
+    model_config = ConfigDict(title="Normal-form game file")
+
+    name: Text | None = None
+    """The game's name (default: the file's name without its extension)."""
+    comment: Text | None = None
+    """Free text kept with the game (Gambit's comment when written as .nfg)."""
+    players: Annotated[
+        list[Label], Field(min_length=MIN_PLAYERS, json_schema_extra={"uniqueItems": True})
+    ]
+    """The players' names, in order; at least two."""
+    actions: EachPlayer[ActionList]
+    """Each player's actions: a list of action lists in player order, or an object keyed by
+    player name (every player once)."""
+    payoffs: EachPlayer[PayoffArray]
+    """Each player's payoff array: a list in player order, or an object keyed by player name
+    (every player once)."""
+
+    @field_validator("payoffs", mode="before")
+    @classmethod
+    def _numbers(cls, value: Any) -> Any:
+        """Each array rectangular and of numbers, said once per array (not per union branch)."""
+        items = value.items() if isinstance(value, dict) else enumerate(value or ())
+        if isinstance(value, dict | list):
+            for key, array in items:
+                try:
+                    arr = float_array("", array)
+                except InputError as exc:
+                    raise Problem((key,), str(exc).removeprefix(": ")) from None
+                if not np.all(np.isfinite(arr)):
+                    idx = first_bad_index(arr)
+                    raise Problem((key, *idx), f"not a finite number ({arr[idx]})")
+        return value
+
+    @model_validator(mode="after")
+    def _shapes(self) -> GameFile:
+        players = tuple(self.players)
+        _unique(list(players), ("players",))
+        try:
+            actions = _in_order(self.actions, players, "action list")
+        except Problem as exc:
+            raise Problem(("actions", *exc.path), exc.text) from None
+        for i, acts in enumerate(actions):
+            key: str | int = players[i] if isinstance(self.actions, dict) else i
+            _unique(acts, ("actions", key))
+        try:
+            arrays = _in_order(self.payoffs, players, "payoff array")
+        except Problem as exc:
+            raise Problem(("payoffs", *exc.path), exc.text) from None
+        shape = tuple(len(a) for a in actions)
+        for i, value in enumerate(arrays):
+            key = players[i] if isinstance(self.payoffs, dict) else i
+            arr = np.asarray(value, dtype=float)
+            if arr.shape != shape:
+                raise Problem(
+                    ("payoffs", key), f"expected shape {shape} from actions, got {arr.shape}"
+                )
+        return self
+
+    def parts(self) -> GameParts:
+        """The game's labels and payoff array (n, A1, ..., An)."""
+        players = tuple(self.players)
+        actions = tuple(tuple(a) for a in _in_order(self.actions, players, "action list"))
+        arrays = _in_order(self.payoffs, players, "payoff array")
+        payoffs = np.stack([np.asarray(a, dtype=float) for a in arrays])
+        return GameParts(players, actions, payoffs, self.name or "", comment=self.comment or "")
+
+
+register_format("game", GameFile, "a game file", "a normal-form game file (.json, .yaml)")
+
+
+def parts_from_dict(
+    data: Any, where: str = "game", *, positions: Positions | None = None
+) -> GameParts:
+    """Validate the game-file structure (players, actions, payoffs by player or in order);
+    `where` names the source in an error, `positions` adds the line and column."""
+    return parse(GameFile, data, where, positions=positions, kind="a game file").parts()
 
 
 def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
@@ -124,7 +202,7 @@ def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
         data = load_yaml(text, f"game file {source!r}")
     else:
         data = load_json(text, f"game file {source!r}")
-    return parts_from_dict(data)
+    return parts_from_dict(data, Path(source).name, positions=positions_of(text))
 
 
 def read_game_file(path: str | Path) -> GameParts:

@@ -2,21 +2,24 @@
 
 A scenario is either the name of a file shipped in ``gamellm/games/trajectory/scenarios``
 (``highway``, ``b1``, ``b3``, ``tune_*``) or a path. Each problem is reported naming the field
-(``players[1].x0: expected 4 numbers``) so that the CLI can print one line and exit 2.
+(``players[1].x0: ...``), with its line and column, so that the CLI can print one line and
+exit 2. The file's shape is `ScenarioFile`; what depends on the scenario (lanes and speed limits
+of the cars' parameters) is checked against the built `Scenario`.
 """
 
 from __future__ import annotations
 
-import math
 from importlib import resources
 from itertools import pairwise
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
+
+from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from gamellm.errors import InputError
 from gamellm.games.trajectory.dynamics import DYNAMICS
-from gamellm.games.trajectory.options import SolverOptions
-from gamellm.games.trajectory.params import validate_params
+from gamellm.games.trajectory.options import SolverFile
+from gamellm.games.trajectory.params import PlayerParamsFile, validate_params
 from gamellm.games.trajectory.scenario import (
     DEFAULT_CONTROL_BOUNDS,
     Obstacle,
@@ -24,7 +27,18 @@ from gamellm.games.trajectory.scenario import (
     Road,
     Scenario,
 )
-from gamellm.readers import load_yaml
+from gamellm.readers import load_yaml, positions_of
+from gamellm.typed import (
+    Name,
+    Number,
+    Positions,
+    Positive,
+    Problem,
+    Strict,
+    Text,
+    parse,
+    register_format,
+)
 
 #: What a scenario may leave out, and the range of its horizon (knots).
 DEFAULT_DYNAMICS = "unicycle"
@@ -42,171 +56,187 @@ def list_scenarios() -> list[str]:
     return sorted(p.stem for p in _scenario_dir().glob("*.yaml"))
 
 
-def _number(value: Any, where: str, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where}: expected a number, got {value!r}")
-    try:
-        out = float(value)
-    except OverflowError:
-        out = math.inf
-    if not math.isfinite(out):
-        raise InputError(f"{where}: expected a finite number, got {value!r}")
-    if positive and out <= 0:
-        raise InputError(f"{where}: must be > 0, got {value!r}")
-    return out
+def _increasing(pair: tuple[float, float]) -> tuple[float, float]:
+    if pair[0] >= pair[1]:
+        raise ValueError(f"lower bound {pair[0]:g} must be below upper bound {pair[1]:g}")
+    return pair
 
 
-def _pair(value: Any, where: str) -> tuple[float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise InputError(f"{where}: expected a list of 2 numbers, got {value!r}")
-    lo, hi = (_number(v, f"{where}[{i}]") for i, v in enumerate(value))
-    if lo >= hi:
-        raise InputError(f"{where}: lower bound {lo} must be below upper bound {hi}")
-    return lo, hi
+Pair = Annotated[tuple[Number, Number], AfterValidator(_increasing)]
+"""Two numbers [low, high], low below high."""
+Point = tuple[Number, Number]
 
 
-def _edge(value: Any, where: str) -> tuple[tuple[float, float], ...]:
-    if value is None:
-        return ()
-    if not isinstance(value, list) or len(value) < 2:
-        raise InputError(f"{where}: expected a list of at least 2 [x, y] points")
-    points: list[tuple[float, float]] = []
-    for i, point in enumerate(value):
-        if not isinstance(point, list | tuple) or len(point) != 2:
-            raise InputError(f"{where}[{i}]: expected [x, y], got {point!r}")
-        points.append(
-            (_number(point[0], f"{where}[{i}][0]"), _number(point[1], f"{where}[{i}][1]"))
+def _edge(points: list[Point] | None) -> list[Point] | None:
+    if points is not None and any(b[0] <= a[0] for a, b in pairwise(points)):
+        raise ValueError("x coordinates must increase strictly")
+    return points
+
+
+Edge = Annotated[list[Point] | None, Field(min_length=2), AfterValidator(_edge)]
+
+
+class RoadFile(Strict):
+    """A straight road along +x (left is +y): lanes, walls and speed limits."""
+
+    lanes: Annotated[dict[str, Number], Field(min_length=1)]
+    """Lane name to the y of its centre; every centre lies between the walls."""
+    walls: Pair
+    """The y of the right and the left road edge: [low, high], low below high."""
+    speed_limits: Pair = DEFAULT_SPEED_LIMITS
+    """Lowest and highest speed, in m/s; they also bound target_speed."""
+    lower_edge: Edge = None
+    """The right edge as a polyline of [x, y] points, x strictly increasing, held constant
+    outside its x range (default: the straight wall walls[0])."""
+    upper_edge: Edge = None
+    """The left edge as a polyline of [x, y] points, x strictly increasing, held constant
+    outside its x range (default: the straight wall walls[1])."""
+
+    @model_validator(mode="after")
+    def _lanes_inside_walls(self) -> RoadFile:
+        low, high = self.walls
+        for name, y in self.lanes.items():
+            if not low < y < high:
+                raise Problem(
+                    ("lanes", name), f"centre {y:g} lies outside walls [{low:g}, {high:g}]"
+                )
+        return self
+
+    def road(self) -> Road:
+        """The road as the solver sees it."""
+        return Road(
+            lanes=dict(self.lanes),
+            walls=self.walls,
+            speed_limits=self.speed_limits,
+            lower_edge=tuple(self.lower_edge or ()),
+            upper_edge=tuple(self.upper_edge or ()),
         )
-    xs = [p[0] for p in points]
-    if any(b <= a for a, b in pairwise(xs)):
-        raise InputError(f"{where}: x coordinates must increase strictly")
-    return tuple(points)
 
 
-def _road(data: Any) -> Road:
-    if not isinstance(data, dict):
-        raise InputError("road: expected a mapping with lanes, walls, speed_limits")
-    lanes_raw = data.get("lanes")
-    if not isinstance(lanes_raw, dict) or not lanes_raw:
-        raise InputError("road.lanes: expected a mapping lane name -> centre y")
-    lanes = {str(k): _number(v, f"road.lanes.{k}") for k, v in lanes_raw.items()}
-    if "walls" not in data:
-        raise InputError("road.walls: missing (expected [y_low, y_high])")
-    walls = _pair(data["walls"], "road.walls")
-    speed_limits = _pair(data.get("speed_limits", list(DEFAULT_SPEED_LIMITS)), "road.speed_limits")
-    for name, y in lanes.items():
-        if not walls[0] < y < walls[1]:
-            raise InputError(f"road.lanes.{name}: centre {y} lies outside road.walls {list(walls)}")
-    return Road(
-        lanes=lanes,
-        walls=walls,
-        speed_limits=speed_limits,
-        lower_edge=_edge(data.get("lower_edge"), "road.lower_edge"),
-        upper_edge=_edge(data.get("upper_edge"), "road.upper_edge"),
-    )
+class PlayerFile(Strict):
+    """One car: its name, initial state, size, colour and cost parameters."""
+
+    name: Name
+    """The car's name, unique in the scenario."""
+    x0: tuple[Number, Number, Number, Number]
+    """Initial state [px, py, heading, speed] (m, m, rad, m/s)."""
+    radius: Positive = DEFAULT_RADIUS
+    """Radius of the disc the car occupies, in m; positive."""
+    color: Text | None = None
+    """A matplotlib colour name for plots."""
+    params: PlayerParamsFile | None = None
+    """The car's cost parameters (a --params file overrides them field by field)."""
 
 
-def _players(data: Any, road: Road) -> tuple[PlayerSpec, ...]:
-    if not isinstance(data, list) or not data:
-        raise InputError("players: expected a non-empty list of players")
-    specs: list[PlayerSpec] = []
-    seen: set[str] = set()
-    for i, item in enumerate(data):
-        where = f"players[{i}]"
-        if not isinstance(item, dict):
-            raise InputError(f"{where}: expected a mapping with name, x0, radius")
-        name = item.get("name")
-        if not isinstance(name, str) or not name.strip():
-            raise InputError(f"{where}.name: expected a non-empty string")
-        if name in seen:
-            raise InputError(f"{where}.name: duplicate player name {name!r}")
-        seen.add(name)
-        x0 = item.get("x0")
-        if not isinstance(x0, list | tuple) or len(x0) != 4:
-            raise InputError(f"{where}.x0: expected 4 numbers [px, py, heading, speed], got {x0!r}")
-        x0_vals = tuple(_number(v, f"{where}.x0[{j}]") for j, v in enumerate(x0))
-        radius = _number(item.get("radius", DEFAULT_RADIUS), f"{where}.radius", positive=True)
-        params = item.get("params", {}) or {}
-        if not isinstance(params, dict):
-            raise InputError(f"{where}.params: expected a mapping of parameter -> value")
-        color = item.get("color")
-        if color is not None and not isinstance(color, str):
-            raise InputError(f"{where}.color: expected a colour name string")
-        specs.append(PlayerSpec(name, x0_vals, radius, dict(params), color))  # type: ignore[arg-type]
-    return tuple(specs)
+class ObstacleFile(Strict):
+    """A static disc the cars must avoid."""
+
+    x: Number
+    """Centre x, in m."""
+    y: Number
+    """Centre y, in m."""
+    radius: Positive
+    """Radius, in m; positive."""
 
 
-def _obstacles(data: Any) -> tuple[Obstacle, ...]:
-    if data is None:
-        return ()
-    if not isinstance(data, list):
-        raise InputError("obstacles: expected a list of {x, y, radius}")
-    out = []
-    for i, item in enumerate(data):
-        if not isinstance(item, dict):
-            raise InputError(f"obstacles[{i}]: expected a mapping with x, y, radius")
-        out.append(
-            Obstacle(
-                _number(item.get("x"), f"obstacles[{i}].x"),
-                _number(item.get("y"), f"obstacles[{i}].y"),
-                _number(item.get("radius"), f"obstacles[{i}].radius", positive=True),
-            )
-        )
-    return tuple(out)
+class ControlBoundsFile(Strict):
+    """Bounds of each control; a control left out keeps its default."""
+
+    steer: Pair = DEFAULT_CONTROL_BOUNDS["steer"]
+    """Bounds of the steering (turn) rate, in rad/s."""
+    accel: Pair = DEFAULT_CONTROL_BOUNDS["accel"]
+    """Bounds of the acceleration, in m/s²."""
 
 
-def _control_bounds(data: Any) -> dict[str, tuple[float, float]]:
-    bounds = dict(DEFAULT_CONTROL_BOUNDS)
-    if data is None:
-        return bounds
-    if not isinstance(data, dict):
-        raise InputError("control_bounds: expected a mapping {steer: [lo, hi], accel: [lo, hi]}")
-    for key, value in data.items():
-        if key not in bounds:
-            raise InputError(f"control_bounds.{key}: unknown control (known: steer, accel)")
-        bounds[key] = _pair(value, f"control_bounds.{key}")
-    return bounds
+def _known_dynamics(name: str) -> str:
+    if name not in DYNAMICS:
+        raise ValueError(f"unknown model {name!r} (known: {', '.join(DYNAMICS)})")
+    return name
 
 
-def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
-    """Validate a scenario mapping (as read from YAML) and build a `Scenario`."""
-    if not isinstance(data, dict):
-        raise InputError(f"{source}: expected a YAML mapping at the top level")
-    name = data.get("name", Path(source).stem)
-    if not isinstance(name, str):
-        raise InputError("name: expected a string")
-    dt = _number(data.get("dt"), "dt", positive=True)
-    horizon = data.get("horizon")
-    lo, hi = HORIZON_RANGE
-    if isinstance(horizon, bool) or not isinstance(horizon, int) or not lo <= horizon <= hi:
-        raise InputError(
-            f"horizon: expected an integer number of knots in [{lo}, {hi}], got {horizon!r}"
-        )
-    dynamics = data.get("dynamics", DEFAULT_DYNAMICS)
+class ScenarioFile(Strict):
+    """A generalized Nash trajectory game as YAML: the road, the cars with their initial
+    states and cost parameters, obstacles, control bounds and solver options; shipped ones are
+    named by their file name (gamellm drive highway)."""
 
-    if dynamics not in DYNAMICS:
-        raise InputError(f"dynamics: unknown model {dynamics!r} (known: {', '.join(DYNAMICS)})")
-    road = _road(data.get("road"))
-    players = _players(data.get("players"), road)
-    solver = data.get("solver", {}) or {}
-    if not isinstance(solver, dict):
-        raise InputError("solver: expected a mapping of solver options")
+    model_config = ConfigDict(title="Driving scenario")
+
+    name: Text | None = None
+    """The scenario's name (default: the file's name without its extension)."""
+    description: Text | None = None
+    """A sentence for people; gamellm does not read it."""
+    goal: Text | None = None
+    """The wanted behaviour in words: what gamellm tune asks the model for when no --goal is
+    given."""
+    expect: dict[str, Any] | list[dict[str, Any]] | None = None
+    """Conditions on the solved motion that the tuning loop checks (gamellm tune --feedback
+    auto): a mapping of conditions, or a list of one-condition mappings."""
+    dt: Positive
+    """Seconds between two knots; positive."""
+    horizon: Annotated[int, Field(strict=True, ge=HORIZON_RANGE[0], le=HORIZON_RANGE[1])]
+    """Number of knots (states x_0 .. x_N-1)."""
+    dynamics: Annotated[
+        Text,
+        AfterValidator(_known_dynamics),
+        WithJsonSchema({"type": "string", "enum": list(DYNAMICS)}),
+    ] = DEFAULT_DYNAMICS
+    """The vehicle model of every car."""
+    road: RoadFile
+    """The road: lanes, walls, speed limits, edges."""
+    players: Annotated[list[PlayerFile], Field(min_length=1)]
+    """The cars, in order; at least one."""
+    obstacles: list[ObstacleFile] | None = None
+    """Static circular obstacles (default: none)."""
+    control_bounds: ControlBoundsFile | None = None
+    """Bounds of each control; a control left out keeps its default."""
+    solver: SolverFile | None = None  # type: ignore[valid-type]
+    """Options of the trajectory-game solver; an option left out keeps its default."""
+
+    @model_validator(mode="after")
+    def _names_unique(self) -> ScenarioFile:
+        seen: set[str] = set()
+        for i, player in enumerate(self.players):
+            if player.name in seen:
+                raise Problem(("players", i, "name"), f"duplicate player name {player.name!r}")
+            seen.add(player.name)
+        return self
+
+
+register_format("scenario", ScenarioFile, "a scenario", "a driving scenario (.yaml)")
+
+
+def scenario_from_dict(
+    data: Any, source: str = "<dict>", *, positions: Positions | None = None
+) -> Scenario:
+    """Validate a scenario mapping (as read from YAML) and build a `Scenario`; `positions`
+    (from `readers.positions_of`) adds the line and column to an error."""
+    where = Path(source).name if source != "<dict>" else "scenario"
+    model = parse(ScenarioFile, data, where, positions=positions, kind="a scenario")
+    bounds = model.control_bounds or ControlBoundsFile()
     scenario = Scenario(
-        name=name,
-        dt=dt,
-        horizon=horizon,
-        road=road,
-        player_specs=players,
-        obstacles=_obstacles(data.get("obstacles")),
-        control_bounds=_control_bounds(data.get("control_bounds")),
-        dynamics=dynamics,
-        solver=dict(solver),
+        name=model.name if model.name is not None else Path(source).stem,
+        dt=model.dt,
+        horizon=model.horizon,
+        road=model.road.road(),
+        player_specs=tuple(
+            PlayerSpec(
+                p.name,
+                p.x0,
+                p.radius,
+                p.params.model_dump(exclude_unset=True) if p.params else {},
+                p.color,
+            )
+            for p in model.players
+        ),
+        obstacles=tuple(Obstacle(o.x, o.y, o.radius) for o in model.obstacles or ()),
+        control_bounds={"steer": bounds.steer, "accel": bounds.accel},
+        dynamics=model.dynamics,
+        solver=model.solver.model_dump(exclude_unset=True) if model.solver else {},
         raw=data,
         source=source,
     )
-    # the players' own parameters must pass the same checks as a --params file
+    # what depends on the scenario itself: lanes and speed limits of the cars' own parameters
     validate_params({}, scenario)
-    SolverOptions.from_mapping(scenario.solver)  # unknown or nonsense options fail on load
     return scenario
 
 
@@ -230,4 +260,4 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     except OSError as exc:
         raise InputError(f"scenario: cannot read {path}: {exc.strerror or exc}") from None
     data = load_yaml(text, f"scenario file {path.name}")
-    return scenario_from_dict(data, source=str(path))
+    return scenario_from_dict(data, source=str(path), positions=positions_of(text))

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any
 
-from gamellm.errors import InputError
+from pydantic import Field, create_model
+
+from gamellm.typed import Number, Strict, Whole, parse
 
 
 @dataclass(frozen=True)
@@ -102,30 +105,53 @@ class SolverOptions:
         }
 
     @classmethod
-    def from_mapping(cls, data: dict[str, Any] | None) -> SolverOptions:
+    def from_mapping(cls, data: Mapping[str, Any] | None) -> SolverOptions:
         """Options from a scenario's ``solver`` section (unknown keys are an InputError)."""
         if not data:
             return cls()
-        defaults = cls()
-        known = cls.scenario_fields()
-        for key, value in data.items():
-            if key not in known:
-                raise InputError(
-                    f"solver.{key}: unknown solver option (known: {', '.join(sorted(known))})"
-                )
-            whole = isinstance(known[key], int)
-            wanted = "a whole number" if whole else "a number"
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"solver.{key}: expected {wanted}, got {value!r}")
-            if whole and isinstance(value, float) and not value.is_integer():
-                raise InputError(f"solver.{key}: expected {wanted}, got {value!r}")
-            allowed = OPTION_RANGES[key]
-            if not whole and abs(value) > 1e300:
-                raise InputError(f"solver.{key}: too large for a float")
-            if not allowed.holds(value):
-                raise InputError(f"solver.{key}: must be in {allowed.words()}, got {value!r}")
-        typed = {
-            k: (int(v) if isinstance(getattr(defaults, k), int) else float(v))
-            for k, v in data.items()
-        }
-        return cls(**cast(dict[str, Any], typed))
+        chosen = parse(SolverFile, dict(data), "solver").model_dump(exclude_unset=True)
+        return cls(**chosen)
+
+
+SOLVER_DESCRIPTIONS: dict[str, str] = {
+    "tol": "Tolerance on the dynamics, constraint and optimality residuals.",
+    "max_outer": "Most outer (augmented Lagrangian) iterations.",
+    "max_inner": "Most Newton steps per outer iteration.",
+    "rho0": "Penalty weight at the first outer iteration.",
+    "rho_growth": "Factor the penalty weight grows by at each outer iteration.",
+    "reg0": "Regularisation of the Newton system at the first inner step.",
+    "reg_growth": "Factor the regularisation grows by at each inner step.",
+    "max_backtracks": "Most line-search halvings of a Newton step.",
+    "active_predictions": "Re-solves of the Newton system with the constraints a full step "
+    "would switch on (0, the default, turns this off).",
+    "smoothing0": "Smoothing of the penalty switch at the first outer iteration (0, the "
+    "default: none).",
+    "smoothing_decay": "Factor the smoothing shrinks by at each outer iteration.",
+    "armijo": "Sufficient-decrease constant of the line search.",
+    "stall_window": "Newton steps over which the inner loop looks for progress.",
+    "stall_decrease": "Relative merit decrease below which the inner loop counts as stalled.",
+    "inner_tol0": "Inner-loop residual tolerance at the first outer iteration (times 0.1 per "
+    "outer iteration, never below tol).",
+    "between_knot_substeps": "Points per step of the fine re-integration that checks for "
+    "overlaps between knots.",
+    "between_knot_tol": "Metres of overlap tolerated between knots.",
+}
+
+
+def _option_field(name: str, default: int | float) -> Any:
+    allowed = OPTION_RANGES[name]
+    limits: dict[str, float] = {("ge" if allowed.low_closed else "gt"): allowed.low}
+    if math.isfinite(allowed.high):
+        limits["le" if allowed.high_closed else "lt"] = allowed.high
+    kind = Whole if isinstance(default, int) else Number
+    text = f"{SOLVER_DESCRIPTIONS[name]} In {allowed.words()}."
+    return (kind, Field(default=default, description=text, **limits))  # type: ignore[call-overload]
+
+
+SolverFile: type[Strict] = create_model(
+    "SolverFile",
+    __base__=Strict,
+    __doc__="Options of the trajectory-game solver; an option left out keeps its default.",
+    **{name: _option_field(name, value) for name, value in SolverOptions.scenario_fields().items()},
+)
+"""The ``solver:`` section of a scenario: the numeric `SolverOptions`, each in its range."""

@@ -1,4 +1,5 @@
-"""The game-file schema agrees with the reader: shipped games pass both, bad ones fail both."""
+"""The published game-file schema (the reader's model) agrees with the reader: shipped games
+pass both, bad ones fail both."""
 
 from __future__ import annotations
 
@@ -10,7 +11,12 @@ from jsonschema import Draft202012Validator
 
 from gamellm.errors import InputError
 from gamellm.games.normal_form.io import game_dict, parts_from_dict
-from gamellm.games.normal_form.schema import game_file_schema
+from gamellm.typed import schema_of
+
+
+def game_file_schema():
+    return schema_of("game")
+
 
 ROOT = Path(__file__).resolve().parents[3]
 GAME_FILES = sorted(
@@ -58,7 +64,6 @@ def test_what_the_writer_writes_passes_and_names_every_field():
         {"payoffs": [[[3, 0], [5, 1]], [[3, 5], [0, 1]]]},  # in player order
         {"players": [1, 2], "payoffs": [[[3, 0], [5, 1]], [[3, 5], [0, 1]]]},  # number labels
         {"name": None, "comment": "text"},
-        {"something": "else"},  # other keys are ignored
     ],
 )
 def test_accepted_variants_pass_both(change):
@@ -84,6 +89,7 @@ def test_accepted_variants_pass_both(change):
         {"payoffs": "none"},
         {"payoffs": {"Row": [[3, 0], [5, "x"]], "Column": [[3, 5], [0, 1]]}},
         {"payoffs": [[[3, 0], [5, 1]]]},
+        {"something": "else"},  # an unknown key
     ],
 )
 def test_structurally_bad_games_fail_both(change):
