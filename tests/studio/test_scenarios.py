@@ -52,7 +52,9 @@ def test_errors_are_worded_as_the_cli_words_them_and_located(
     path.write_text(text)
     command = "tune" if field.startswith("expect") else "drive"
     args = (
-        [command, str(path), "--tuner", "baseline"] if command == "tune" else ["drive", str(path)]
+        [command, str(path), "--tuner", "baseline", "--feedback", "auto"]
+        if command == "tune"
+        else ["drive", str(path)]
     )
     assert main(args) == 2
     assert capsys.readouterr().err.strip().endswith(detail["message"])
