@@ -291,8 +291,6 @@ def _problem(error: Mapping[str, Any], model: type[BaseModel], data: Any) -> str
     text = str(error["msg"])
     if text.startswith("Value error, "):
         text = text[len("Value error, ") :]
-    if text.startswith("Input should"):
-        text = text[len("Input ") :]
     if kind in ("model_type", "dict_type"):
         wanted = f"expected a mapping of keys to values, got {_kind_of(error.get('input'))}"
         return f"{dotted(loc)}: {wanted}" if loc else wanted

@@ -106,14 +106,14 @@ def test_unsolved_game_fails_with_the_solver_message():
         ({"overtake": {"who": "Green"}}, "expect: missing key 'whom' in overtake"),
         (
             {"overtake": {"who": "Green", "whom": "Red", "side": "up"}},
-            "expect: overtake.side: should be 'left' or 'right'",
+            "expect: overtake.side: Input should be 'left' or 'right'",
         ),
         ({"lane_at_end": {"who": "Green", "lane": "middle"}}, "expect.lane_at_end.lane"),
         ({"fly": {"who": "Green"}}, "expect: unknown key 'fly'"),
         ({"overtak": {"who": "Green"}}, "unknown key 'overtak' (did you mean 'overtake'?)"),
         (
             {"slows_down": {"who": "Green", "by": float("nan")}},
-            "expect: slows_down.by: should be a finite number",
+            "expect: slows_down.by: Input should be a finite number",
         ),
         ({"ahead_at_end": {"who": "Green", "of": "Green"}}, "expect.ahead_at_end.of"),
         ([{"slows_down": {"who": "Green"}, "x": 1}], "unknown key 'x' in [0]"),
