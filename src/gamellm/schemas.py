@@ -18,7 +18,8 @@ from typing import Any, NamedTuple
 
 import gamellm.games.normal_form.io
 import gamellm.games.trajectory.loading
-import gamellm.games.trajectory.params  # noqa: F401  (these register the game, scenario, params)
+import gamellm.games.trajectory.params
+import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, params, sweep)
 from gamellm import typed
 from gamellm.design.tuning import formats as tuning_formats
 from gamellm.design.tuning.expectations import ExpectBlock
@@ -52,7 +53,6 @@ UNCONVERTED: dict[str, Format] = {
     "tuning-round": Format(
         "one round record of a tuning run's history.json", tuning_formats.round_record_schema
     ),
-    "sweep": Format("a sweep file (.yaml, .json)", lambda: copy.deepcopy(SWEEP_SCHEMA)),
 }
 
 #: The order `gamellm schema` lists the formats in; formats registered later follow.
@@ -79,7 +79,11 @@ def _scenario() -> dict[str, Any]:
     return out
 
 
-_COMPOSED: dict[str, Callable[[], dict[str, Any]]] = {"scenario": _scenario}
+#: Registered formats whose published schema is built by their own code, not `schema_of`.
+_COMPOSED: dict[str, Callable[[], dict[str, Any]]] = {
+    "scenario": _scenario,
+    "sweep": lambda: copy.deepcopy(SWEEP_SCHEMA),
+}
 
 
 def _registered(name: str) -> Callable[[], dict[str, Any]]:
