@@ -5,8 +5,9 @@
                                        sweep on the local engine, the sweep on local Ray
                                        (start-up reported apart); the records must be identical
   python benchmarks/sweep.py limiter   the cross-cluster limiter: Ray tasks with several threads
-                                       each call a loopback server; its measured maximum of
-                                       requests in flight, with and without a limit
+                                       each call a loopback server (the repository's
+                                       devtools.loopback); its measured maximum of requests in
+                                       flight, with and without a limit
   python benchmarks/sweep.py all       both
 
 Stop-the-Poacher has four planners without a model (random, heuristic, game-rollout, oracle),
@@ -29,6 +30,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
 
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
 PLANNERS = ("random", "heuristic", "game-rollout", "oracle")
@@ -156,8 +159,15 @@ def limiter(args: argparse.Namespace) -> None:
 
     import ray
 
+    # the loopback server is a development tool of the repository, not part of gamellm: the
+    # root goes on the path here and in the Ray workers (which import `call_many` by name)
+    sys.path.insert(0, str(ROOT))
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p
+    )
+    from devtools.loopback import LoopbackServer, call_many
+
     from gamellm.llm.limits import Limits
-    from gamellm.llm.loopback import LoopbackServer, call_many
     from gamellm.sweep.ray_engine import LimiterActor, RayLimiter
 
     tasks, threads, calls = 8, 4, 8

@@ -1,5 +1,6 @@
 """Shared pytest configuration: slow tests run only with --slow (CI passes it); helper modules
-at the top of tests/ (tuning_replies) import by name from every test folder; each test process
+at the top of tests/ (tuning_replies) import by name from every test folder, and the test
+servers of the repository's `devtools` package as `devtools.*`; each test process
 has an answer cache of its own; the longest tests start first, so that pytest-xdist's workers
 do not finish on one long test while the others wait."""
 
@@ -15,6 +16,7 @@ from typing import Any
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(1, str(Path(__file__).resolve().parents[1]))  # the repository root: devtools
 
 # The longest single tests (minutes each): started before everything else.
 LONGEST = ("tests/docs/test_site.py",)

@@ -1,6 +1,6 @@
 """A model that stops answering at a point the test chooses: for the kill-and-resume tests.
 
-`HeldModel` is the loopback chat server (`gamellm.llm.loopback`: `null:first` answers to the
+`HeldModel` is the loopback chat server (`devtools.loopback`: `null:first` answers to the
 request's schema, over HTTP, so a `gamellm` process of its own can use it as
 `--model openai:held@URL`). Once `hold_when(condition)` is given, every request that arrives
 while `condition()` is true waits, unanswered, until `release()` (or `HOLD_S`): the run calling it
@@ -16,7 +16,7 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from gamellm.llm.loopback import LoopbackServer
+from devtools.loopback import LoopbackServer
 
 #: the longest a request is held (a test that forgets to release must not hang for ever)
 HOLD_S = 120.0

@@ -313,7 +313,9 @@ class RunDirective(SphinxDirective):
                 raise self.error(f"gamellm-run: :env: expects NAME=VALUE, got {item!r}")
             env[name] = value.replace("{root}", str(ROOT))
         if "server" in self.options:
-            from gamellm.llm.serve import EmbeddedServer
+            if str(ROOT) not in sys.path:  # the repository's devtools (not part of gamellm)
+                sys.path.insert(0, str(ROOT))
+            from devtools.serve import EmbeddedServer
 
             env["OPENAI_API_KEY"] = "dummy"
             server = EmbeddedServer(n_ctx=4096)

@@ -125,7 +125,7 @@ def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path, cli)
 def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_finished(
     task, tmp_path, cli
 ):
-    from gamellm.llm.serve import free_port
+    from devtools.serve import free_port
 
     out = tmp_path / "run"
     url = f"http://127.0.0.1:{free_port()}"  # nothing listens there

@@ -1,16 +1,16 @@
 """Per-model call limits: the bookkeeping, the client hook, and the local limiter against a
-loopback server that records how many requests it serves at once (`gamellm.llm.loopback`)."""
+loopback server that records how many requests it serves at once (`devtools.loopback`)."""
 
 from __future__ import annotations
 
 import time
 
 import pytest
+from devtools.loopback import LoopbackServer, call_many
 
 from gamellm.llm import CallBudgetExceeded, LLMClient
 from gamellm.llm.backends.scripted import ScriptedBackend
 from gamellm.llm.limits import Limits, LimitState, LocalLimiter
-from gamellm.llm.loopback import LoopbackServer, call_many
 
 SCHEMA = {"type": "object", "properties": {"a": {"type": "integer"}}, "required": ["a"]}
 

@@ -110,7 +110,7 @@ def test_embedded_model_is_shared_safely_between_threads():
 @pytest.fixture
 def llama_server(tmp_path) -> Iterator[str]:
     """`python -m llama_cpp.server` with the embedded model on a free loopback port."""
-    from gamellm.llm.serve import EmbeddedServer
+    from devtools.serve import EmbeddedServer
 
     with EmbeddedServer(log=tmp_path / "server.log", start_timeout_s=90) as url:
         yield url

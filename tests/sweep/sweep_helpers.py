@@ -88,7 +88,8 @@ def ask_and_report(handle: Any, item: int) -> tuple[int, int]:
 def worker_env_changes(**extra: str) -> dict[str, str | None]:
     """What `worker_env` changes in this environment (None: removed); `run_cli(env=...)` takes
     it for an in-process `gamellm` run (tests/cli_run.py)."""
-    path = os.pathsep.join(p for p in (str(SRC), str(HERE), os.environ.get("PYTHONPATH")) if p)
+    parts = (str(SRC), str(HERE), str(SRC.parent), os.environ.get("PYTHONPATH"))  # + devtools
+    path = os.pathsep.join(p for p in parts if p)
     changes: dict[str, str | None] = {"GAMELLM_MODEL": None}
     changes.update(
         PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"

@@ -376,8 +376,8 @@ def test_ray_without_the_extra_exits_2_naming_it(tmp_path, capsys, monkeypatch):
 def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
     tmp_path, capsys, monkeypatch
 ):
-    from gamellm.llm.loopback import LoopbackServer
-    from gamellm.llm.serve import free_port
+    from devtools.loopback import LoopbackServer
+    from devtools.serve import free_port
 
     monkeypatch.setenv("GAMELLM_LLM_MAX_ATTEMPTS", "1")
     port = free_port()

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from devtools.loopback import LoopbackServer, call_many
 from sweep_helpers import (
     KILL_ONCE_PATH,
     ask_and_report,
@@ -35,7 +36,6 @@ from test_local import SMALL
 from gamellm.cli import main
 from gamellm.harness.registry import register_path
 from gamellm.llm.limits import Limits
-from gamellm.llm.loopback import LoopbackServer, call_many
 from gamellm.sweep.procs import RUNTIME_FILE
 from held_model import HeldModel
 
@@ -266,9 +266,8 @@ def test_ray_address_joins_a_running_cluster(tmp_path, capsys):
     import socket
     import tempfile
 
+    from devtools.serve import free_port
     from test_local import POACHER_ONLY
-
-    from gamellm.llm.serve import free_port
 
     port = free_port()
     ray_bin = str(Path(sys.executable).parent / "ray")

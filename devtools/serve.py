@@ -1,8 +1,8 @@
 """The embedded model behind llama.cpp's OpenAI-compatible HTTP server, on a loopback port.
 
-For tests and documentation that exercise the `openai:MODEL@URL` path end to end without a
-remote service: `with EmbeddedServer() as url: make_client(f"openai:smollm2@{url}")`. The server
-is llama-cpp-python's own (`python -m llama_cpp.server`, the `[server]` extra).
+For the tests and the documentation build, which exercise the `openai:MODEL@URL` path end to end
+without a remote service: `with EmbeddedServer() as url: make_client(f"openai:smollm2@{url}")`.
+The server is llama-cpp-python's own (`python -m llama_cpp.server`, the `[server]` extra).
 """
 
 from __future__ import annotations
