@@ -38,12 +38,21 @@ def int_between(low: int, high: int, name: str = "integer") -> Callable[[str], i
     return parse
 
 
-def temperature(text: str) -> float:
-    """An argparse `type=` for a sampling temperature in [0, 2]."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0.0 <= value <= 2.0:
-        raise argparse.ArgumentTypeError(f"must be within [0, 2], got {value}")
-    return value
+def float_between(low: float, high: float, name: str = "number") -> Callable[[str], float]:
+    """An argparse `type=` that accepts finite numbers within [low, high]."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not low <= value <= high:  # NaN fails this too
+            raise argparse.ArgumentTypeError(f"must be within [{low:g}, {high:g}], got {value}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
+#: a sampling temperature in [0, 2]
+temperature = float_between(0.0, 2.0, "temperature")

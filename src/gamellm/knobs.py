@@ -35,6 +35,7 @@ from pydantic.fields import FieldInfo
 from pydantic.json_schema import JsonSchemaValue
 from pydantic_core import CoreSchema, core_schema
 
+from gamellm.argtypes import float_between, int_at_least, int_between
 from gamellm.errors import InputError
 
 Choices = Sequence[str] | Callable[[], Sequence[str]]
@@ -267,35 +268,18 @@ def _base_type(field: FieldInfo) -> type:
 
 
 def value_type(field: FieldInfo, name: str, off: Any = None) -> Callable[[str], Any]:
-    """An argparse `type=` for the field: its kind of number within its bounds (`off` too), a
-    one-line error otherwise."""
+    """An argparse `type=` for the field: its kind of number within its bounds, `off` too (the
+    shared `argtypes` parsers, so every flag words a bad value alike)."""
     base = _base_type(field)
     low = _bound(field, annotated_types.Ge, "ge")
     high = _bound(field, annotated_types.Le, "le")
-    above = _bound(field, annotated_types.Gt, "gt")
-    # the lowest value the flag takes: `off` (0 for "--prune 0") when it is below the bound
-    floor = off if isinstance(off, int | float) and low is not None and off < low else low
-
-    def parse(text: str) -> Any:
-        try:
-            value = base(text)
-        except ValueError:
-            word = "a whole number" if base is int else "a number"
-            raise argparse.ArgumentTypeError(f"expected {word}, got {text!r}") from None
-        if off is not None and value == off:
-            return value
-        if low is not None and high is not None and not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be within [{low:g}, {high:g}], got {value}")
-        if low is not None and value < low:
-            raise argparse.ArgumentTypeError(f"must be at least {floor:g}, got {value}")
-        if above is not None and value <= above:
-            raise argparse.ArgumentTypeError(f"must be above {above:g}, got {value}")
-        if high is not None and value > high:
-            raise argparse.ArgumentTypeError(f"must be at most {high:g}, got {value}")
-        return value
-
-    parse.__name__ = name  # argparse names the type in its "invalid ... value" message
-    return parse
+    if isinstance(off, int | float) and low is not None and off < low:
+        low = off  # "--prune 0" is no pruning: the flag takes it, the field holds None
+    if base is int and low is not None:
+        return int_at_least(low, name) if high is None else int_between(low, high, name)
+    if base is float and low is not None and high is not None:
+        return float_between(low, high, name)
+    return base
 
 
 # --- command-line flags --------------------------------------------------------------------

@@ -121,7 +121,7 @@ Exclusion = create_model(  # type: ignore[call-overload]
 )
 
 
-class ModelEntry(Part):
+class SweepModel(Part):
     """A model by name, with its limits over the whole sweep."""
 
     spec: Text = Field(description="The model spec (--model): local, openai:MODEL@URL, ...")
@@ -139,7 +139,7 @@ class ModelEntry(Part):
     cache_dir: Text | None = Field(None, description="The answer cache's folder.")
 
 
-class TaskEntry(Part):
+class SweepTask(Part):
     """A task's settings in this sweep."""
 
     episodes: Annotated[int, Field(ge=1)] | None = Field(
@@ -192,11 +192,11 @@ class SweepFile(Part):
     max_decisions: Annotated[int, Field(ge=1)] | None = Field(
         None, description="End an episode as capped after this many decisions (null: no cap)."
     )
-    models: dict[Name, ModelEntry] = Field(
+    models: dict[Name, SweepModel] = Field(
         default_factory=dict,
         description="The models by name, each with its limits over the whole sweep.",
     )
-    tasks: dict[Name, TaskEntry] = Field(
+    tasks: dict[Name, SweepTask] = Field(
         default_factory=dict,
         description="Per-task settings: episodes, max_decisions, the task's own flags.",
     )
