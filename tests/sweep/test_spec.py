@@ -317,12 +317,16 @@ def test_a_misspelt_key_in_a_file_is_named_with_its_line_and_the_closest_key(tmp
     assert "(line 5, column 3)" in text
 
 
-def test_an_exclusion_must_name_a_value_and_null_means_the_default():
+def test_an_exclusion_must_name_a_value_and_only_max_decisions_may_be_null():
     with pytest.raises(InputError, match=r"exclude\[0\]: must name at least one axis value"):
         parse_sweep(spec_of(exclude=[{}]))
-    plain = ids(spec_of())
-    assert ids(spec_of(episodes=None, **{"tasks.poacher.max_decisions": None})) == plain
-    spec = parse_sweep({**spec_of(), "max_decisions": None})
+    with pytest.raises(InputError, match="episodes: expected a value, got null"):
+        parse_sweep({**spec_of(), "episodes": None})
+    data = spec_of()
+    data["grid"]["votes"] = None
+    with pytest.raises(InputError, match=r"grid.votes: expected a value, got null"):
+        parse_sweep(data)
+    spec = parse_sweep({**spec_of(), "max_decisions": None})  # null: no cap
     assert all(t.max_decisions is None for t in spec.tasks.values())
 
 

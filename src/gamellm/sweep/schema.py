@@ -17,7 +17,7 @@ from pydantic.fields import FieldInfo
 
 from gamellm.knobs import Knob, axis_fields, flag_value, knob_fields
 from gamellm.planners import DesignOptions
-from gamellm.typed import Strict, json_schema, register_format
+from gamellm.typed import Omitted, Strict, json_schema, register_format
 
 NAME_PATTERN = "^[A-Za-z0-9_.-]+$"
 #: the design axes of LLM planners, by their sweep-file names (the knobs of `DesignOptions`);
@@ -76,7 +76,7 @@ def _design_axes(kind: str) -> dict[str, Any]:
         default = flag_value(knob, field.default)
         meaning = knob.help % {"default": default}
         described = Field(None, description=f"{meaning} ({knob.flag}). {kind}")
-        out[name] = (one_or_many(_axis_item(field, knob)) | None, described)
+        out[name] = (one_or_many(_axis_item(field, knob)) | Omitted, described)
     return out
 
 
@@ -99,7 +99,7 @@ Grid = create_model(
         Field(description="The planners; one a task does not have is skipped for that task."),
     ),
     models=(
-        one_or_many(Name) | None,
+        one_or_many(Name) | Omitted,
         Field(None, description="The models (names from the models key) the LLM planners ask."),
     ),
     **_design_axes("An axis of the grid."),
@@ -112,7 +112,7 @@ Exclusion = create_model(  # type: ignore[call-overload]
     __validators__={"not_empty": after_model(mode="after")(_not_empty)},
     **{
         axis: (
-            one_or_many(Name) | None,
+            one_or_many(Name) | Omitted,
             Field(None, description=f"Values of {axis} a left-out cell has."),
         )
         for axis in ("tasks", "planners", "models")
@@ -125,24 +125,26 @@ class SweepModel(Part):
     """A model by name, with its limits over the whole sweep."""
 
     spec: Text = Field(description="The model spec (--model): local, openai:MODEL@URL, ...")
-    concurrency: Annotated[int, Field(ge=1)] | None = Field(
+    concurrency: Annotated[int, Field(ge=1)] | Omitted = Field(
         None, description="At most this many calls in flight at once, over the whole sweep."
     )
-    calls_per_minute: Annotated[float, Field(gt=0)] | None = Field(
+    calls_per_minute: Annotated[float, Field(gt=0)] | Omitted = Field(
         None, description="At most this many calls started per minute, over the whole sweep."
     )
-    budget: Annotated[int, Field(ge=0)] | None = Field(
+    budget: Annotated[int, Field(ge=0)] | Omitted = Field(
         None,
         description="At most this many model requests in all (re-asks included; across resumes).",
     )
-    cache: bool | None = Field(None, description="Read and write the answer cache (default true).")
-    cache_dir: Text | None = Field(None, description="The answer cache's folder.")
+    cache: bool | Omitted = Field(
+        None, description="Read and write the answer cache (default true)."
+    )
+    cache_dir: Text | Omitted = Field(None, description="The answer cache's folder.")
 
 
 class SweepTask(Part):
     """A task's settings in this sweep."""
 
-    episodes: Annotated[int, Field(ge=1)] | None = Field(
+    episodes: Annotated[int, Field(ge=1)] | Omitted = Field(
         None, description="Episodes per cell of this task."
     )
     max_decisions: Annotated[int, Field(ge=1)] | None = Field(
@@ -163,7 +165,7 @@ class Tuning(Part):
     tuners: one_or_many(Literal[TUNERS]) = Field(  # type: ignore[valid-type]
         ["llm"], description="The LLM tuner, the baseline, or both."
     )
-    models: one_or_many(Name) | None = Field(  # type: ignore[valid-type]
+    models: one_or_many(Name) | Omitted = Field(  # type: ignore[valid-type]
         None, description="The models the LLM tuner asks."
     )
     seeds: one_or_many(Seed) = Field([0], description="The sampling seeds.")  # type: ignore[valid-type]
@@ -182,11 +184,11 @@ class SweepFile(Part):
         json_schema_extra={"anyOf": [{"required": ["grid"]}, {"required": ["tuning"]}]}
     )
 
-    name: Name | None = Field(None, description="The sweep's name (default: the file's stem).")
+    name: Name | Omitted = Field(None, description="The sweep's name (default: the file's stem).")
     seed: one_or_many(Seed) = Field(  # type: ignore[valid-type]
         [0], description="Seed of episode 0 (episode i uses seed + i); a list is an axis."
     )
-    episodes: Annotated[int, Field(ge=1)] | None = Field(
+    episodes: Annotated[int, Field(ge=1)] | Omitted = Field(
         None, description="Episodes per cell (default: each task's)."
     )
     max_decisions: Annotated[int, Field(ge=1)] | None = Field(
@@ -200,8 +202,7 @@ class SweepFile(Part):
         default_factory=dict,
         description="Per-task settings: episodes, max_decisions, the task's own flags.",
     )
-    # absent, not null: the schema's anyOf below says which of the two a file needs
-    grid: Grid = Field(  # type: ignore[valid-type]
+    grid: Grid | Omitted = Field(  # type: ignore[valid-type]
         None, description="The episodes cells: every combination of the grid's axes."
     )
     exclude: list[Exclusion] = Field(  # type: ignore[valid-type]
@@ -209,7 +210,7 @@ class SweepFile(Part):
         description="Combinations to leave out: each item matches the cells that have all its "
         "values.",
     )
-    tuning: Tuning = Field(  # type: ignore[assignment]
+    tuning: Tuning | Omitted = Field(
         None, description="The tuning cells: scenarios x tuners x models."
     )
 

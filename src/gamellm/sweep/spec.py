@@ -142,8 +142,6 @@ def parse_sweep(
     `positions` where its keys sit (for the line and column of a mistake)."""
     where = str(source) if source is not None else "sweep"
     parse(SweepFile, data, where, positions=positions, kind="a sweep file")
-    raw = data
-    data = _without_nulls(data)  # a key written as null means its default
     base = source.parent if source is not None else Path.cwd()
     models = _models(data.get("models") or {})
     seeds = _as_tuple(data.get("seed", 0))
@@ -161,7 +159,7 @@ def parse_sweep(
     return SweepSpec(
         name=str(name),
         source=str(source) if source is not None else "",
-        raw=dict(raw),
+        raw=dict(data),
         seeds=tuple(int(s) for s in seeds),
         models=models,
         tasks=tasks,
@@ -169,14 +167,6 @@ def parse_sweep(
         exclude=exclude,
         tuning=tuning,
     )
-
-
-def _without_nulls(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _without_nulls(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list):
-        return [_without_nulls(v) for v in value]
-    return value
 
 
 def _models(raw: Mapping[str, Any]) -> dict[str, ModelEntry]:
