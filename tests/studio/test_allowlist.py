@@ -171,7 +171,7 @@ def test_no_spec_means_the_first_offered_and_the_null_models_always_work(runs, r
 def test_a_run_tuned_with_a_model_not_offered_is_not_reopened(runs, listener, recorded):
     out = runs / "cli-run"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # goal not met: exit 1
     stored = json.loads((out / "run.json").read_text())
     for spec in (f"openai:gpt-4o@{listener.url}", "local:/etc/passwd", None, 7):
         stored["arguments"].update(tuner="llm", model=spec)

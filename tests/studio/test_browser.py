@@ -345,7 +345,7 @@ def test_a_cli_run_opens_from_the_inspector_in_the_tuner(browser, studio, models
 
     out = studio.runs / "cli-run"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # goal not met: exit 1
     open_page(browser, studio.url + "#/runs/cli-run")
     wait_for(browser, lambda d: by_css(d, "#tuning-history tbody tr"), "the rounds")
     assert len(by_css(browser, "#run-body svg.evolution rect.bar")) > 0

@@ -283,7 +283,7 @@ def test_the_summary_chart_has_interval_bars_and_the_papers_marks(
 def test_a_cli_tuning_run_without_rounds_or_scene_still_opens(browser, studio):  # noqa: F811
     out = studio.runs / "cli"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # goal not met: exit 1
     stored = json.loads((out / "run.json").read_text())
     stored["arguments"]["scenario"] = "no-such-scenario"
     stored["scenario_source"] = "/elsewhere/no-such-scenario.yaml"

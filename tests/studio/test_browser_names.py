@@ -98,7 +98,7 @@ def test_a_hand_typed_address_that_does_not_decode_is_not_a_crash(browser, studi
 def test_a_tuning_run_with_an_odd_name_opens_in_the_tuner(browser, studio):  # noqa: F811
     name = "tune 50% #1 ?ü"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(studio.runs / name)]) == 0
+    assert main([*args, "--out", str(studio.runs / name)]) == 1  # goal not met: exit 1
     open_page(browser, studio.url + "#/runs")
     wait_for(browser, lambda d: row_link(d, name) is not None, "the tuning run's row")
     row_link(browser, name).click()

@@ -88,7 +88,7 @@ def test_a_run_of_an_unknown_task_opens_without_paper_figures(runs, transport_ru
 def test_a_tuning_run_comes_with_its_scene_and_its_rounds_flags(runs):
     out = runs / "fo"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "2"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # goal not met: exit 1
     history = json.loads((out / "history.json").read_text())
     for record in history:  # a run written before rounds were flagged
         record.pop("flags")

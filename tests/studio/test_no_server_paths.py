@@ -29,7 +29,7 @@ def populated(runs, tmp_path):
     """A studio over a runs folder with a CLI tuning run, an episodes run whose records name
     their plots by absolute path, and room for the studio's own runs."""
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(runs / "cli" / "fo")]) == 0
+    assert main([*args, "--out", str(runs / "cli" / "fo")]) == 1  # goal not met: exit 1
     run = runs / "table"
     (run / "plots").mkdir(parents=True)
     stored = {

@@ -38,7 +38,7 @@ def inspector(runs, poacher_run):
                 str(runs / "tunes" / "fo"),
             ]
         )
-        == 0
+        == 1  # the goal is not met within the 2 rounds; the run is written all the same
     )
     with studio_client(runs, ScriptedModels()) as client:
         yield client

@@ -51,7 +51,7 @@ def tuning_run(tmp_path_factory) -> Path:
     """A real one-round baseline tuning run (round_01/ with result.json, history.json)."""
     out = tmp_path_factory.mktemp("tuning") / "tune"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]
-    assert main([*args, "--out", str(out)]) == 0
+    assert main([*args, "--out", str(out)]) == 1  # goal not met: exit 1
     return out
 
 

@@ -28,6 +28,7 @@ from gamellm.design.tuning.loop import (
     Feedback,
     TuneResult,
     auto_feedback,
+    scenario_expectation,
     scenario_goal,
     tune,
 )
@@ -174,6 +175,7 @@ def handle(args: argparse.Namespace) -> int:
     if args.tuner != "llm" and args.temperature != 0.0:
         raise InputError("--temperature: the baseline tuner does not sample; it is for --tuner llm")
     if args.feedback == "human" and not person_can_answer(sys.stdin):
+        scenario_expectation(scenario)  # a mistake in the file is named first
         raise InputError(NO_PERSON)
     if args.tuner == "llm":
         make_folder(out, "--out")
