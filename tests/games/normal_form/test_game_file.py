@@ -3,6 +3,8 @@ pass both, bad ones fail both."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +13,7 @@ from jsonschema import Draft202012Validator
 
 from gamellm.errors import InputError
 from gamellm.games.normal_form.io import game_dict, parts_from_dict
+from gamellm.games.normal_form.io import read_game_file as parts_from_path
 from gamellm.typed import schema_of
 
 
@@ -98,3 +101,39 @@ def test_structurally_bad_games_fail_both(change):
     with pytest.raises(InputError):
         parts_from_dict(data)
     assert not VALIDATOR.is_valid(data)
+
+
+def test_a_scenario_read_as_a_game_is_named_as_such_from_python(tmp_path):
+    # a fresh interpreter: the driving formats are not imported by a game alone
+    scenario = ROOT / "src" / "gamellm" / "games" / "trajectory" / "scenarios" / "highway.yaml"
+    code = (
+        "import sys\nfrom gamellm import InputError, NormalFormGame\n"
+        "try:\n    NormalFormGame.from_file(sys.argv[1])\n"
+        "except InputError as exc:\n    print(exc)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(scenario)], capture_output=True, text=True, check=True
+    )
+    assert done.stdout.strip() == "highway.yaml: this is a scenario, not a game file"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "players: [A, B]\nactoins: [[x], [y]]\npayoffs: [[[1]], [[1]]]\n",
+            "g.yaml: unknown key 'actoins' (did you mean 'actions'?) (line 2, column 1); "
+            "and 1 more problem",
+        ),
+        (
+            "players: [A, B]\nactions: {A: [x], C: [y]}\npayoffs: [[[1]], [[1]]]\n",
+            "g.yaml: actions.C: unknown player (players: A, B) (line 2, column 19)",
+        ),
+    ],
+)
+def test_a_game_file_mistake_is_named_where_it_is(tmp_path, text, message):
+    path = tmp_path / "g.yaml"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        parts_from_path(path)
+    assert str(err.value) == message

@@ -191,7 +191,15 @@ def parts_from_dict(
 ) -> GameParts:
     """Validate the game-file structure (players, actions, payoffs by player or in order);
     `where` names the source in an error, `positions` adds the line and column."""
-    return parse(GameFile, data, where, positions=positions, kind="a game file").parts()
+    try:
+        return parse(GameFile, data, where, positions=positions, kind="a game file").parts()
+    except InputError:
+        # the driving formats register when their package is imported, which a game alone
+        # does not need: import them on this error path only, so that a scenario given here
+        # is named as one
+        import gamellm.games.trajectory.loading  # noqa: F401
+
+        return parse(GameFile, data, where, positions=positions, kind="a game file").parts()
 
 
 def parse_game_text(text: str, source: str, suffix: str = ".json") -> GameParts:
