@@ -112,6 +112,7 @@ class CliDirective(SphinxDirective):
 
 def _schemas() -> dict[str, Any]:
     try:
+        import gamellm.cli.schema  # noqa: F401  (registers every format the command lists)
         from gamellm.schemas import formats
     except ImportError as exc:
         logger.warning("the file formats cannot be documented: %s", exc)

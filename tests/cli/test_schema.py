@@ -5,13 +5,15 @@ document, every field and every definition."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 from jsonschema import Draft202012Validator
 
 from gamellm.cli import main
+from gamellm.cli.schema import formats, schema  # the command registers every format
 from gamellm.schema_parts import DRAFT, walk
-from gamellm.schemas import formats, schema
 
 NAMES = [
     "game",
@@ -23,6 +25,12 @@ NAMES = [
     "summary",
     "tuning-round",
     "sweep",
+    "studio-check",
+    "studio-tuning",
+    "studio-open",
+    "studio-design",
+    "studio-edit",
+    "studio-feedback",
 ]
 
 
@@ -43,7 +51,7 @@ def test_each_schema_is_valid_and_described_throughout(name):
         if path == "#" or (len(parts) > 2 and parts[-2] in ("properties", "$defs")):
             assert sub.get("title") and sub.get("description"), f"{name}: {path}"
             named += 1
-    assert named > 3
+    assert named >= 1 + len(built.get("properties", {}))  # the document and each field
 
 
 def test_the_scenario_schema_refines_expect_with_the_tuning_conditions():
@@ -86,3 +94,13 @@ def test_an_unknown_name_is_exit_2_with_one_line(capsys):
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and captured.out == ""
     assert "'games'" in lines[0] and all(name in lines[0] for name in NAMES)
+
+
+def test_the_studio_request_formats_need_no_studio_extra():
+    code = (
+        "import sys\nsys.modules['fastapi'] = None\nsys.modules['uvicorn'] = None\n"
+        "from gamellm.cli import main\nsys.exit(main(['schema', 'studio-tuning']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["$id"] == "gamellm:studio-tuning"

@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import gamellm.studio.models  # noqa: F401  (registers the studio's request formats)
 from gamellm.cli._output import note
 from gamellm.errors import InputError
 from gamellm.schemas import formats, schema
