@@ -18,3 +18,8 @@ class InputError(GameLLMError, ValueError):
 
 class RunError(GameLLMError, RuntimeError):
     """A run could not reach its result; the message says why."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised by the CLI where the program is (as Ctrl-C raises KeyboardInterrupt), so
+    that a run can record that it was interrupted before the process ends."""

@@ -7,7 +7,11 @@ one folder through `RunFolder`:
 - `--resume` on a folder that holds no run starts one, so a command with `--resume` can simply
   be repeated;
 - `--resume` on a run started with other arguments (the *fingerprint*: everything that changes
-  the results, the resolved model spec included) is refused with one line naming each difference.
+  the results, the resolved model spec included) is refused with one line naming each difference;
+  the arguments a command lets grow (`grows`, e.g. the number of episodes) may be raised, which
+  extends the run, never lowered;
+- run.json names its `owner` (process id and host) while it runs: a run that stopped without
+  saying so (SIGKILL, a power cut) reads as `interrupted` (`effective_status`), not `running`.
 
 Files are written atomically (temporary file, then rename) and JSON-lines files are appended one
 flushed line at a time, so an interrupted run leaves whole files and at most one torn last line,
@@ -19,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import socket
 import time
 from collections.abc import Callable, Hashable, Mapping, Sequence
 from pathlib import Path
@@ -32,6 +37,57 @@ RUN_FILE = "run.json"
 TRANSCRIPT_FILE = "transcript.jsonl"
 RUN_FORMAT = "gamellm.run/1"
 CREATED_FORMAT = "%Y-%m-%dT%H:%M:%SZ"  # UTC, for time.strftime
+RUNNING, INTERRUPTED = "running", "interrupted"
+
+
+def owner_now() -> dict[str, Any]:
+    """The process that writes a run now: its id and host (run.json's `owner`)."""
+    return {"pid": os.getpid(), "host": socket.gethostname()}
+
+
+def _alive(pid: int) -> bool:
+    """Whether process `pid` exists on this machine (unknown counts as alive)."""
+    if os.name == "nt":  # os.kill(pid, 0) is no probe there
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def effective_status(stored: Mapping[str, Any]) -> str:
+    """A run.json's status as a reader should report it: "running" only while its owner lives.
+
+    A run killed with SIGKILL cannot say that it stopped; when its owner ran on this host and is
+    gone, the run is "interrupted" (`--resume` continues it). An owner on another host, or none
+    recorded, leaves the stored status as it is."""
+    status = str(stored.get("status") or "")
+    owner = stored.get("owner")
+    if status != RUNNING or not isinstance(owner, Mapping):
+        return status
+    pid, host = owner.get("pid"), owner.get("host")
+    if isinstance(pid, int) and host == socket.gethostname() and not _alive(pid):
+        return INTERRUPTED
+    return status
+
+
+def _split_growing(
+    arguments: Mapping[str, Any], grows: Sequence[str]
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """`arguments` without the dotted paths `grows`, and those paths' values."""
+    rest = json.loads(json.dumps(arguments))
+    values: dict[str, Any] = {}
+    for path in grows:
+        *parents, leaf = path.split(".")
+        node: Any = rest
+        for part in parents:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and leaf in node:
+            values[path] = node.pop(leaf)
+    return rest, values
 
 
 def json_safe(value: Any) -> Any:
@@ -151,11 +207,14 @@ class RunFolder:
         *,
         also: Sequence[str] = (),
         extra: Mapping[str, Any] | None = None,
+        grows: Sequence[str] = (),
     ) -> dict[str, Any] | None:
         """Start a run (returns None) or reopen one for `--resume` (returns its run.json).
 
         `arguments` is the fingerprint; `also` names files whose presence means a run is here
         even without run.json; `extra` is written into a fresh run.json beside the arguments.
+        `grows` names (dotted paths) the numbers of the fingerprint a resume may raise, to
+        extend the run; run.json then records the new values. The owner is this process.
         """
         arguments = json.loads(json.dumps(json_safe(arguments)))  # tuples -> lists etc.
         if not self.holds_run(also):
@@ -167,8 +226,9 @@ class RunFolder:
                     "kind": kind,
                     "arguments": arguments,
                     "created": time.strftime(CREATED_FORMAT, time.gmtime()),
-                    "status": "running",
+                    "status": RUNNING,
                     "message": "",
+                    "owner": owner_now(),
                     **(extra or {}),
                 },
             )
@@ -184,12 +244,24 @@ class RunFolder:
                 f"--resume: {self.root} holds no {kind} run of this gamellm version "
                 f"({RUN_FILE} says {stored.get('kind')!r}); choose another --out"
             )
-        if stored.get("arguments") != arguments:
+        before = stored.get("arguments") or {}
+        old_rest, old_grown = _split_growing(before, grows)
+        new_rest, new_grown = _split_growing(arguments, grows)
+        if old_rest != new_rest or set(old_grown) != set(new_grown):
             raise InputError(
                 f"--resume: {self.root} was started with different arguments "
-                f"({describe_difference(stored.get('arguments') or {}, arguments)}); repeat the "
+                f"({describe_difference(before, arguments)}); repeat the "
                 "original arguments or choose another --out"
             )
+        for path, was in old_grown.items():
+            now = new_grown[path]
+            if was != now and not (isinstance(was, int) and isinstance(now, int) and now > was):
+                raise InputError(
+                    f"--resume: {self.root} has {path} {was!r}; a resume can raise it to extend "
+                    f"the run, not change it to {now!r} (repeat {was!r} or give more)"
+                )
+        stored = {**stored, "arguments": arguments, "owner": owner_now()}
+        write_json(self.run_file, stored)
         return stored
 
     def read(self) -> dict[str, Any]:
@@ -240,7 +312,21 @@ def run_file_schema(kinds: Mapping[str, Mapping[str, Any]] | None = None) -> dic
                 {"type": "string", "pattern": r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z$"},
             ),
             "status": described(
-                "status", "running while the run goes on, then how it ended.", {"type": "string"}
+                "status",
+                "running while the run goes on, then how it ended (interrupted: by Ctrl-C or "
+                "a signal; a reader reports a running run whose owner is gone as interrupted).",
+                {"type": "string"},
+            ),
+            "owner": described(
+                "owner",
+                "The process that writes the run: its id and host.",
+                {
+                    "type": "object",
+                    "properties": {
+                        "pid": described("pid", "Its process id.", {"type": "integer"}),
+                        "host": described("host", "Its host name.", {"type": "string"}),
+                    },
+                },
             ),
             "message": described(
                 "message", "How it ended, in words (empty while running).", {"type": "string"}

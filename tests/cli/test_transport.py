@@ -61,7 +61,7 @@ def test_all_prints_table_and_counts_llm_errors(capsys):
     assert rows["direct-llm"]["errors"] == 2 and rows["game-llm"]["errors"] == 2
     assert out["episodes"] == 2 and all(r["episodes"] == 2 for r in rows.values())
     err = STDERR[-1]
-    assert "EI 95% CI" in err and "game-rollout" in err
+    assert "efficiency gain" in err and "game-rollout" in err
     assert "ended in an error" in err
 
 
@@ -85,7 +85,7 @@ def test_resume_finishes_without_duplicates_and_refuses_other_arguments(tmp_path
     code = main(
         ["transport", "--planner", "heuristic", "--episodes", "3", "--out", str(out), "--resume"]
     )
-    assert code == 2 and "different arguments" in capsys.readouterr().err
+    assert code == 2 and "a resume can raise it to extend the run" in capsys.readouterr().err
 
 
 def test_generated_houses_and_plots(tmp_path, capsys):

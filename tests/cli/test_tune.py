@@ -45,3 +45,22 @@ def test_without_a_terminal_a_person_is_not_asked_and_auto_is_named(tmp_path, ca
     [line] = done.stderr.splitlines()
     assert "no person can answer here" in line and "--feedback auto" in line
     assert not out.exists()
+
+
+def test_ctrl_c_at_the_feedback_prompt_leaves_the_run_interrupted(tmp_path, capsys, monkeypatch):
+    from gamellm.cli import tune as tune_cli
+
+    def person_presses_ctrl_c():
+        def ask(record):
+            raise KeyboardInterrupt
+
+        return ask
+
+    monkeypatch.setattr(tune_cli, "person_can_answer", lambda stream: True)
+    monkeypatch.setattr(tune_cli, "human_feedback", person_presses_ctrl_c)
+    out = tmp_path / "run"
+    done = run_cli(["tune", SCENARIO, "--tuner", "baseline", "--out", out], capsys)
+    assert done.returncode == 130
+    stored = json.loads((out / "run.json").read_text())
+    assert stored["status"] == "interrupted" and "--resume continues" in stored["message"]
+    assert (out / "round_01" / "params.json").is_file()  # the round played is kept

@@ -123,9 +123,9 @@ def test_existing_run_needs_resume_and_resume_needs_same_arguments(tmp_path, cli
     assert cli("--planner", "random", "--episodes", "3", "--out", out).returncode == 0
     again = cli("--planner", "random", "--episodes", "3", "--out", out)
     assert again.returncode == 2 and "--resume" in again.stderr
-    other = cli("--planner", "random", "--episodes", "5", "--out", out, "--resume")
+    other = cli("--planner", "random", "--episodes", "3", "--seed", "1", "--out", out, "--resume")
     assert other.returncode == 2
-    assert "different arguments" in other.stderr and "episodes" in other.stderr
+    assert "different arguments" in other.stderr and "seed: was 0, now 1" in other.stderr
     assert "Traceback" not in other.stderr
     same = cli("--planner", "random", "--episodes", "3", "--out", out, "--resume", "--json")
     assert same.returncode == 0 and json.loads(same.stdout)["episodes"] == 3

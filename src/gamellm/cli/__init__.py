@@ -4,20 +4,25 @@ Each module in `COMMANDS` exposes `register(subparsers)`, which adds its parser 
 `func(args) -> int` as the handler; every task known to the registry (the built-in ones,
 package entry points, $GAMELLM_TASKS) gets the one episodes command (`cli.episodes`).
 Exit codes: 0 done, 1 the run could not reach its result, 2 a user mistake (one line on stderr,
-no traceback; a flag mistake too, by `cli._parser.Parser`).
+no traceback; a flag mistake too, by `cli._parser.Parser`); 130 after Ctrl-C or SIGTERM, which
+a run folder records as "interrupted".
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from types import FrameType
 
 from gamellm import __version__
 from gamellm.cli._parser import Parser
 from gamellm.cli.episodes import register_task_command
-from gamellm.errors import InputError, RunError
+from gamellm.errors import InputError, RunError, Terminated
 from gamellm.games.equilibria.concepts import discovery_problems
 from gamellm.harness.registry import env_problems as task_env_problems
 from gamellm.harness.registry import get_task, register_path, task_names
@@ -70,6 +75,24 @@ def command_parsers() -> dict[str, argparse.ArgumentParser]:
     return out
 
 
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise Terminated("terminated (SIGTERM)")
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While a command runs, SIGTERM raises `Terminated` (as Ctrl-C raises KeyboardInterrupt),
+    so that the run folder records the interruption; the previous handler comes back after."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit code."""
     parser = build_parser()
@@ -78,13 +101,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_raises():
+            return int(args.func(args) or 0)
     except InputError as exc:
         print(f"gamellm {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except RunError as exc:
         print(f"gamellm {args.command}: failed: {exc}", file=sys.stderr)
         return 1
+    except Terminated as exc:  # as Ctrl-C, and as `gamellm sweep` treats SIGTERM
+        print(f"gamellm {args.command}: {exc}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
         print(f"gamellm {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -86,7 +86,8 @@ def register_task_command(subparsers: Any, task: Task) -> None:
     parser.add_argument(
         "--resume",
         action="store_true",
-        help="continue the interrupted run in --out (same arguments); starts it if there is none",
+        help="continue the interrupted run in --out (same arguments; more --episodes extend "
+        "it); starts it if there is none",
     )
     parser.add_argument("--plot", action="store_true", help="write figures to OUT/plots/")
     parser.add_argument(

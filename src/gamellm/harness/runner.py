@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from gamellm.errors import GameLLMError, InputError, RunError
+from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.episode import STOPS_THE_RUN, play_episode
 from gamellm.harness.executors import ExecutorFactory, make_executor
 from gamellm.harness.paired import compare_all
@@ -35,6 +35,7 @@ from gamellm.harness.task import Task
 from gamellm.llm import Usage
 from gamellm.llm.transcript import tagged
 from gamellm.planners import DesignOptions
+from gamellm.runfolder import INTERRUPTED
 
 ClientFactory = Callable[[str], Any]
 
@@ -223,7 +224,8 @@ def run_experiment(
     }
     started = time.perf_counter()
     store = RunStore(out_dir) if out_dir is not None else None
-    previous = store.start(arguments, resume) if store is not None else []
+    grows = ("episodes", *(f"options.{name}" for name in task.growing_options))
+    previous = store.start(arguments, resume, grows) if store is not None else []
     plot_dir = str(store.plots_dir) if store is not None and plot else None
     spec = RunSpec(task, options, design, max_decisions, plot_dir)
 
@@ -274,9 +276,13 @@ def run_experiment(
                         bar.advance(record.outcome)
                         if on_record is not None:
                             on_record(record)
-    except RunError as exc:
+    except GameLLMError as exc:  # a server down, a spent budget, a mistake found on the way
         if store is not None:
             store.update(status="stopped", message=str(exc))
+        raise
+    except BaseException as exc:  # Ctrl-C, SIGTERM (as the CLI raises it), or a bug
+        if store is not None:
+            store.update(status=INTERRUPTED, message=interruption(exc))
         raise
 
     records = {p: [done[p][i] for i in sorted(done[p])] for p in order}
@@ -307,6 +313,15 @@ def run_experiment(
         if plot:
             result.notes.extend(str(p) for p in task.plot_run(records, store.plots_dir))
     return result
+
+
+def interruption(exc: BaseException) -> str:
+    """run.json's message for a run that an exception ended: what ended it and how to go on."""
+    if isinstance(exc, KeyboardInterrupt):
+        what = str(exc) or "interrupted (Ctrl-C)"
+    else:
+        what = f"ended by {type(exc).__name__}: {exc}"
+    return f"{what}; the finished episodes are kept and --resume continues"
 
 
 def records_by_planner(records: Sequence[EpisodeRecord]) -> Mapping[str, list[EpisodeRecord]]:

@@ -9,14 +9,15 @@
     OUT/plots/           per-episode and per-run figures, when asked for
 
 Start and resume follow `gamellm.runfolder.RunFolder`: a resume continues without duplicates
-(a line torn by a kill is dropped) and refuses a run started with other arguments.
+(a line torn by a kill is dropped), extends the run when it asks for more episodes, and refuses
+a run started with other arguments. A run that ends by Ctrl-C or a signal says so (`interrupted`).
 """
 
 from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,9 +42,12 @@ class RunStore(RunFolder):
     def plots_dir(self) -> Path:
         return self.root / PLOTS_DIR
 
-    def start(self, arguments: Mapping[str, Any], resume: bool) -> list[EpisodeRecord]:
-        """Prepare the folder; the episode records already there (resume) or []."""
-        stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,))
+    def start(
+        self, arguments: Mapping[str, Any], resume: bool, grows: Sequence[str] = ("episodes",)
+    ) -> list[EpisodeRecord]:
+        """Prepare the folder; the episode records already there (resume) or []. A resume may
+        raise the numbers `grows` names (the episode count): the run goes on to the new count."""
+        stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,), grows=grows)
         if stored is None:
             return []
         if stored.get("status") != "running":  # e.g. "stopped" by a server that was down

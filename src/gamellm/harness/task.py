@@ -56,6 +56,9 @@ class Task:
     paired_metric: ClassVar[str | None] = None
     summary_order: ClassVar[tuple[str, ...]] = ()
     default_episodes: ClassVar[int] = 64
+    #: options whose number a `--resume` may raise to extend a run (as it may `--episodes`),
+    #: e.g. transport's count of generated houses; the rest of the options must match
+    growing_options: ClassVar[tuple[str, ...]] = ()
     default_design: ClassVar[DesignOptions] = DesignOptions()
     #: The paper's own figures, figure name (as in the summary, e.g. ``success_rate``) to
     #: planner to value, shown beside a run's as reference marks (empty when there are none).

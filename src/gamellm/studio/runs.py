@@ -21,7 +21,7 @@ from typing import Any
 from gamellm.design.tuning.flags import history_flags
 from gamellm.design.tuning.rundir import HISTORY_FILE
 from gamellm.harness.store import DECISIONS_FILE, EPISODES_FILE, PLOTS_DIR, SUMMARY_FILE
-from gamellm.runfolder import RUN_FILE
+from gamellm.runfolder import RUN_FILE, effective_status
 from gamellm.studio.files import RunsTree
 
 MAX_DEPTH = 3  # run folders are listed this deep below --runs (sweeps keep cells in subfolders)
@@ -108,7 +108,8 @@ def _planners(stored: dict[str, Any]) -> list[str]:
 
 
 def entry(tree: RunsTree, run: str) -> dict[str, Any]:
-    """One line of the list: kind, task, planners, episodes, model, date, status."""
+    """One line of the list: kind, task, planners, episodes, model, date, status (a run whose
+    owner is gone without a word reads as interrupted)."""
     stored = _mapping(read_json(tree, f"{run}/{RUN_FILE}"))
     arguments = _mapping(stored.get("arguments"))
     kind = stored.get("kind")
@@ -116,7 +117,7 @@ def entry(tree: RunsTree, run: str) -> dict[str, Any]:
         "path": run,
         "kind": kind if isinstance(kind, str) else "unknown",
         "created": stored.get("created") if isinstance(stored.get("created"), str) else None,
-        "status": stored.get("status"),
+        "status": effective_status(stored) if isinstance(stored.get("status"), str) else None,
         "message": stored.get("message"),
         "model": arguments.get("model"),
     }

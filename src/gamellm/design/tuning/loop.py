@@ -19,7 +19,8 @@ from typing import Any
 from gamellm.design.tuning.result import ACCEPT, RETRY, STOP, Feedback, TuneResult
 from gamellm.design.tuning.rundir import RoundRecord
 from gamellm.design.tuning.session import SOLVE_KEYS, Tuner, TuningSession, scenario_expectation
-from gamellm.errors import InputError
+from gamellm.errors import GameLLMError, InputError
+from gamellm.runfolder import INTERRUPTED
 
 FeedbackFn = Callable[[RoundRecord], Feedback]
 
@@ -72,6 +73,28 @@ def tune(
     )
     if session.result is not None:  # a resumed run that had already ended
         return session.result
+    try:
+        return _play(session, feedback, on_round)
+    except GameLLMError as exc:  # e.g. a server that cannot be reached: resumable
+        if session.result is None:
+            session.run.update_run(status="failed", message=str(exc))
+        raise
+    except BaseException as exc:  # Ctrl-C, SIGTERM (as the CLI raises it), or a bug
+        if session.result is None:
+            what = str(exc) if isinstance(exc, KeyboardInterrupt) else type(exc).__name__
+            session.run.update_run(
+                status=INTERRUPTED,
+                message=f"{what or 'interrupted (Ctrl-C)'}; --resume continues",
+            )
+        raise
+
+
+def _play(
+    session: TuningSession,
+    feedback: FeedbackFn,
+    on_round: Callable[[RoundRecord], None] | None,
+) -> TuneResult:
+    """The rounds of an open session, until the feedback ends the run or the rounds run out."""
     # A round written but interrupted before its feedback: obtain the feedback now.
     pending = session.pending
     if pending is not None:

@@ -95,6 +95,7 @@ class TransportTask(Task):
 
     name = "transport"
     title = "Household transport"
+    growing_options = ("generated",)
     help = "household multi-agent transport on the TDW-MAT test layouts (paper Table 2)"
     planners = ("single", "heuristic", "direct-llm", "game-llm", "game-rollout")
     extra_planners = ("oracle",)
