@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import ConfigDict
 
 from gamellm.games.trajectory.layout import GameLayout
 from gamellm.games.trajectory.scenario import Scenario
@@ -68,22 +69,39 @@ def relative_pass(
 
 @dataclass
 class BehaviourSummary:
-    """Machine-readable behaviour of a solution; `text()` gives the same in sentences."""
+    """What happened in a solution: order, lane changes, overtakes, distances, speeds,
+    violations; `text()` gives the same in sentences. Its field docstrings describe a tuning
+    round's summary.json (`schema.behaviour_summary_schema`)."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid", use_attribute_docstrings=True)
 
     ahead_at_end: str
+    """The car furthest along the road at the end."""
     order_at_end: list[str]
+    """The cars front to back at the end."""
     lane_changes: list[dict[str, Any]] = field(default_factory=list)
+    """Changes of the nearest lane: who, t, from, to, side."""
     overtakes: list[dict[str, Any]] = field(default_factory=list)
-    #: passes from behind that do not end clearly ahead (who, whom, side, t, end_gap)
+    """Passes from behind that end clearly ahead: who, whom, side, t."""
     draws_level: list[dict[str, Any]] = field(default_factory=list)
+    """Passes from behind that do not end clearly ahead: who, whom, side, t, end_gap."""
     min_distance: float | None = None
+    """The smallest distance between two cars' centres, in m (null: one car)."""
     min_distance_pair: list[str] = field(default_factory=list)
+    """The two cars at that distance."""
     min_distance_t: float | None = None
+    """When, in s."""
     speeds: dict[str, dict[str, float]] = field(default_factory=dict)
+    """Per car: initial, final, min, max, mean and target speed in m/s (target null when
+    unknown)."""
     lanes_at_end: dict[str, str] = field(default_factory=dict)
+    """Per car: the lane it ends in."""
     collisions: list[dict[str, Any]] = field(default_factory=list)
+    """Overlaps of cars with each other or with obstacles: players, t, overlap."""
     wall_violations: list[dict[str, Any]] = field(default_factory=list)
+    """Crossings of a road edge: who, edge, t, overlap."""
     solved: bool = True
+    """Whether the solver converged (else this describes its last iterate)."""
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict."""
