@@ -89,7 +89,7 @@ class DesignOptions(Knobs):
         Field(ge=0.0, le=2.0),
         Knob(
             "--temperature",
-            "sampling temperature of the LLM planners (default %(default)s)",
+            "sampling temperature of the LLM planners (default %(default)g)",
             metavar="T",
         ),
     ] = 0.0
