@@ -21,7 +21,7 @@ import argparse
 import typing
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, Self, TypeVar
+from typing import Any, Self, TypeVar
 
 import annotated_types
 from pydantic import (
@@ -114,11 +114,6 @@ class KnobError(InputError):
         """The message with each field named by `name(field)`."""
         return self.template.format_map({f: name(f) for f in self.fields})
 
-    @classmethod
-    def about(cls, field: str, problem: str) -> KnobError:
-        """'field: problem'."""
-        return cls("{" + field + "}: " + _escape(problem), (field,))
-
 
 def _escape(text: str) -> str:
     return text.replace("{", "{{").replace("}", "}}")
@@ -135,8 +130,6 @@ class Knobs(BaseModel):
         allow_inf_nan=False,
         json_schema_serialization_defaults_required=True,
     )
-    #: what the model is, in the JSON Schema's description (default: the class docstring)
-    summary: ClassVar[str] = ""
 
     def __init__(self, **values: Any) -> None:
         try:
@@ -150,7 +143,7 @@ class Knobs(BaseModel):
     ) -> JsonSchemaValue:
         out = handler(schema)
         body = handler.resolve_ref_schema(out)
-        body["description"] = cls.summary or (cls.__doc__ or "").strip().split("\n\n")[0]
+        body["description"] = (cls.__doc__ or "").strip().split("\n\n")[0]
         properties = body.get("properties", {})
         for name, (field, knob) in knob_fields(cls).items():
             if name in properties:
@@ -167,7 +160,7 @@ class Knobs(BaseModel):
         out = self.model_dump(mode="python")
         for name, field in type(self).model_fields.items():
             knob = knob_of(field)
-            if knob is not None and knob.omit_default and out[name] == field.default:
+            if knob is not None and knob.omit_default and out.get(name) == field.default:
                 del out[name]
         return out
 
