@@ -172,6 +172,7 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
             workers=args.workers,
             out_dir=args.out,
             resume=args.resume,
+            progress=True,
             max_decisions=args.max_decisions,
             plot=args.plot,
         )

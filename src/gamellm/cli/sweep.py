@@ -162,7 +162,9 @@ def handle(args: argparse.Namespace) -> int:
         # stdout holds the one JSON object only: whatever a library prints during the run
         # (Ray reports a dead worker on stdout) goes to stderr
         with _terminate_as_interrupt(), contextlib.redirect_stdout(sys.stderr):
-            result = run_sweep(spec, out, engine, resume=args.resume, on_start=started)
+            result = run_sweep(
+                spec, out, engine, resume=args.resume, progress=True, on_start=started
+            )
     except KeyboardInterrupt:
         note(f"sweep stopped; continue it with: gamellm sweep {args.file} --out {out} --resume")
         raise

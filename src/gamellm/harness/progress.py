@@ -2,8 +2,11 @@
 
 Never on stdout, so `--json` output stays one object. One bar serves a run (episodes, with the
 last outcome beside it) and a whole sweep (episodes and tuning runs, with the model calls made).
-A log gets one line per tenth of the work, and with `heartbeat_s` also one at least that often;
-each line says the time elapsed and about how much is left. Safe to advance from several threads.
+The bar redraws in place at most once a second. A log gets a line at the start, then one per
+tenth of the work but at most one every `min_interval_s` (5 s), with `heartbeat_s` also one at
+least that often, and one at the end; each line says the time elapsed and about how much is
+left. The Python API asks for none unless told (`progress=True`); the commands ask. Safe to
+advance from several threads.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from collections.abc import Callable
 from types import TracebackType
 from typing import TextIO
 
@@ -24,6 +28,9 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+
+#: the shortest time between two plain progress lines (the first and the last excepted)
+MIN_INTERVAL_S = 5.0
 
 
 def duration(seconds: float) -> str:
@@ -52,18 +59,23 @@ class ProgressBar:
         unit: str = "episodes",
         counter: str | None = None,
         heartbeat_s: float | None = None,
+        min_interval_s: float = MIN_INTERVAL_S,
+        clock: Callable[[], float] = time.perf_counter,
     ) -> None:
         self.label, self.total, self.done, self.unit = label, total, done, unit
         self.counter, self.count = counter, 0
         self.heartbeat_s = heartbeat_s
+        self.min_interval_s = min_interval_s
+        self._clock = clock
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled and total > 0
-        self.started = time.perf_counter()
+        self.started = clock()
         self.start_done = done
         self.note = ""
         self._lock = threading.Lock()
         self._last_tenth = -1
         self._last_line = 0.0
+        self._written = -1  # the count the last plain line showed
         self._rich: Progress | None = None
         self._task: TaskID | None = None
         if not self.enabled:
@@ -75,7 +87,12 @@ class ProgressBar:
                 columns.append(TextColumn("{task.fields[count]} " + counter))
             columns += [TimeElapsedColumn(), TimeRemainingColumn()]
             columns.append(TextColumn("{task.fields[note]}"))
-            self._rich = Progress(*columns, console=Console(file=self.stream), transient=False)
+            self._rich = Progress(
+                *columns,
+                console=Console(file=self.stream),
+                transient=False,
+                refresh_per_second=1,
+            )
             self._rich.start()
             self._task = self._rich.add_task(label, total=total, completed=done, note="", count=0)
         else:
@@ -86,14 +103,14 @@ class ProgressBar:
         ran = self.done - self.start_done
         if ran <= 0:
             return None
-        return (time.perf_counter() - self.started) / ran * max(0, self.total - self.done)
+        return (self._clock() - self.started) / ran * max(0, self.total - self.done)
 
     def line(self) -> str:
         """The plain progress line."""
         text = f"{self.label}: {self.done}/{self.total} {self.unit}"
         if self.counter:
             text += f", {self.count} {self.counter}"
-        text += f", {duration(time.perf_counter() - self.started)} elapsed"
+        text += f", {duration(self._clock() - self.started)} elapsed"
         left = self.remaining_s()
         if left is not None and self.done < self.total:
             text += f", about {duration(left)} left"
@@ -117,22 +134,24 @@ class ProgressBar:
 
     def _log(self, force: bool = False) -> None:
         tenth = (10 * self.done) // max(self.total, 1)
-        now = time.perf_counter()
-        due = self.heartbeat_s is not None and now - self._last_line >= self.heartbeat_s
-        if not force and tenth == self._last_tenth and not due:
+        now = self._clock()
+        since = now - self._last_line
+        due = self.heartbeat_s is not None and since >= self.heartbeat_s
+        if not force and ((tenth == self._last_tenth and not due) or since < self.min_interval_s):
             return
         self._last_tenth, self._last_line = tenth, now
+        self._written = self.done
         self.stream.write(self.line() + "\n")
         self.stream.flush()
 
     def close(self) -> None:
-        """End the bar (idempotent); a log that has not yet said the work is done says it."""
+        """End the bar (idempotent); a log whose last line is behind says where the work is."""
         with self._lock:
             if self._rich is not None:
                 self._rich.stop()
                 self._rich = None
-            elif self.enabled and self._last_tenth != 10:
-                self._last_tenth = 10
+            elif self.enabled and self._written != self.done:
+                self._last_tenth, self._written = 10, self.done
                 self.stream.write(self.line() + "\n")
                 self.stream.flush()
 

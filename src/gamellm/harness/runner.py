@@ -177,7 +177,7 @@ def run_experiment(
     workers: int = 1,
     out_dir: str | Path | None = None,
     resume: bool = False,
-    progress: bool = True,
+    progress: bool = False,
     max_decisions: int | None = None,
     plot: bool = False,
     executor: ExecutorFactory | None = None,
@@ -190,6 +190,7 @@ def run_experiment(
     Without `out_dir` nothing is written and `resume` is an error. `executor(workers,
     uses_llm)` picks where items run (default: `make_executor`); `on_record(record)` is called
     once per new record, after it is stored. A record that comes back twice is stored once.
+    `progress=True` draws the progress bar on stderr (off by default: a library stays quiet).
     """
     task = get_task(task) if isinstance(task, str) else task
     if workers < 1:

@@ -260,7 +260,7 @@ def run_sweep(
     engine: Engine,
     *,
     resume: bool = False,
-    progress: bool = True,
+    progress: bool = False,
     on_start: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepResult:
     """Run the sweep `spec` into `out` on `engine` (see the module docstring)."""
