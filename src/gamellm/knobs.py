@@ -158,9 +158,8 @@ class Knobs(BaseModel):
         """The fields as recorded in run.json, which a resume must find unchanged: every field,
         less the `omit_default` knobs still at their default."""
         out = self.model_dump(mode="python")
-        for name, field in type(self).model_fields.items():
-            knob = knob_of(field)
-            if knob is not None and knob.omit_default and out.get(name) == field.default:
+        for name, (field, knob) in knob_fields(type(self)).items():
+            if knob.omit_default and name in out and out[name] == field.default:
                 del out[name]
         return out
 
