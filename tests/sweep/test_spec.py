@@ -253,6 +253,8 @@ def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path, ca
     assert done.returncode == 0, done.stderr
     plan = json.loads(done.stdout)
     assert plan["dry_run"] is True
+    header = next(line for line in done.stderr.splitlines() if line.startswith("cell "))
+    assert header.split() == "cell | kind | model | episodes | model calls expected".split()
     assert [c["id"] for c in plan["cells"]] == [
         "poacher--random--seed-7",
         "poacher--heuristic--seed-7",

@@ -120,11 +120,11 @@ def _dry_run(args: argparse.Namespace) -> int:
     spec = load_sweep(args.file)
     plan = plan_sweep(spec, expand(spec))
     columns = [
-        Column("CELL", "id", left=True),
-        Column("KIND", "kind", left=True),
-        Column("MODEL", "model", left=True),
-        Column("EPISODES", "episodes", lambda v: str(v or "")),
-        Column("MODEL CALLS", "calls"),
+        Column("cell", "id", left=True),
+        Column("kind", "kind", left=True),
+        Column("model", "model", left=True),
+        Column("episodes", "episodes", lambda v: str(v or "")),
+        Column("model calls expected", "calls"),
     ]
     print_table(plan_rows(plan), columns, f"sweep {spec.name}: {len(plan.cells)} cell(s)")
     calls = ", ".join(f"{m} ~{n}" for m, n in plan.model_calls.items()) or "none"
@@ -177,7 +177,7 @@ def handle(args: argparse.Namespace) -> int:
             )
     errors = result.results.errors()
     if errors:
-        note(f"{errors} episode(s) ended in an error (counted in ERRORS)")
+        note(f"{errors} episode(s) ended in an error (counted under errors)")
     for path in result.plots:
         note(f"plot: {path}")
     note(

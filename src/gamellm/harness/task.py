@@ -189,7 +189,7 @@ class Task:
 
     def table_columns(self) -> list[Column]:
         """The columns of the task's table."""
-        return [Column("PLANNER", "planner", left=True)]
+        return [Column("planner", "planner", left=True)]
 
     def table_title(self, episodes: int, seed: int) -> str:
         """The title line of the table."""
