@@ -42,7 +42,9 @@ class SerialExecutor:
 
 
 def die_with_parent(parent: int) -> None:
-    """In a worker process: end when process `parent` ends (Linux; elsewhere nothing)."""
+    """In a worker process: end when process `parent` ends (Linux; elsewhere nothing), and end
+    at SIGTERM, whatever handler the parent set for itself (the CLI's raises an exception)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if not sys.platform.startswith("linux"):
         return
     with contextlib.suppress(OSError, AttributeError):
