@@ -179,3 +179,32 @@ def test_structurally_bad_expect_blocks_fail_both(block):
     with pytest.raises(InputError):
         parse_expectation(block, PLAYERS, LANES)
     assert not EXPECT.is_valid(block)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            "overtake:",
+            "overtak:",
+            "s.yaml: expect: unknown key 'overtak' (did you mean 'overtake'?) (line 11, column 3)",
+        ),
+        (
+            "who: Green, whom: Red",
+            "who: Blue, whom: Red",
+            "s.yaml: expect.overtake.who: unknown player 'Blue' (players: Red, Green) "
+            "(line 11, column 14)",
+        ),
+    ],
+)
+def test_an_expect_mistake_names_the_file_line_and_column(tmp_path, old, new, message):
+    from gamellm.design.tuning import scenario_expectation
+    from gamellm.games.trajectory.loading import _scenario_dir
+
+    text = (_scenario_dir() / "tune_force_overtake.yaml").read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / "s.yaml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    with pytest.raises(InputError) as err:
+        scenario_expectation(load_scenario(path))
+    assert str(err.value) == message

@@ -36,7 +36,7 @@ from pydantic import ConfigDict, Field, RootModel, model_validator
 from gamellm.errors import InputError
 from gamellm.games.trajectory.behaviour import Pass as RelativePass
 from gamellm.games.trajectory.behaviour import relative_pass
-from gamellm.typed import Omitted, Strict, Text, parse
+from gamellm.typed import Omitted, Positions, Strict, Text, dotted, parse
 
 COLLISION_TOLERANCE = 1e-3
 Side = Literal["left", "right"]
@@ -280,43 +280,63 @@ CONDITION_NAMES: tuple[str, ...] = tuple(Conditions.model_fields)
 
 
 def parse_expectation(
-    block: Any, players: Sequence[str], lanes: Mapping[str, float], where: str = "expect"
+    block: Any,
+    players: Sequence[str],
+    lanes: Mapping[str, float],
+    where: str = "expect",
+    *,
+    positions: Positions | None = None,
 ) -> list[Condition]:
-    """Parse an `expect:` block (a mapping, or a list of one-key mappings) into conditions.
+    """Parse an `expect:` block (a mapping, or a list of one-key mappings) into conditions;
+    `positions` (of the block's keys, from its own root) adds the line and column.
 
     Raises InputError naming the field on an unknown condition, player, lane, side or number.
     """
-    root = parse(ExpectBlock, block, where).root
+    root = parse(ExpectBlock, block, where, positions=positions).root
     if root is None:
         return []
     if isinstance(root, Conditions):
         # in the order written (model_fields_set is a set)
         order = list(block) if isinstance(block, Mapping) else []
         items = sorted(root.given(), key=lambda item: order.index(item[0]))
-        found = [(name, args, f"{where}.{name}") for name, args in items]
+        found: list[tuple[str, dict[str, Any], tuple[str | int, ...]]] = [
+            (name, args, (name,)) for name, args in items
+        ]
     else:
         found = [
-            (name, args, f"{where}[{i}].{name}")
-            for i, entry in enumerate(root)
-            for name, args in entry.given()
+            (name, args, (i, name)) for i, entry in enumerate(root) for name, args in entry.given()
         ]
-    return [_in_scenario(name, args, players, lanes, path) for name, args, path in found]
+    return [
+        _in_scenario(name, args, players, lanes, where, key, positions or {})
+        for name, args, key in found
+    ]
 
 
 def _in_scenario(
-    name: str, args: dict[str, Any], players: Sequence[str], lanes: Mapping[str, float], path: str
+    name: str,
+    args: dict[str, Any],
+    players: Sequence[str],
+    lanes: Mapping[str, float],
+    where: str,
+    key: tuple[str | int, ...],
+    positions: Positions,
 ) -> Condition:
     """What the block's shape cannot say: the players and lanes are the scenario's."""
-    for key in ("who", "whom", "of"):
-        if key in args and args[key] not in players:
-            raise InputError(
-                f"{path}.{key}: unknown player {args[key]!r} (players: {', '.join(players)})"
-            )
+
+    def fail(key_name: str, text: str) -> InputError:
+        at = positions.get((*key, key_name))
+        line = f" (line {at[0]}, column {at[1]})" if at else ""
+        path = dotted((*key, key_name))
+        return InputError(f"{where}{'' if path.startswith('[') else '.'}{path}: {text}{line}")
+
+    for who in ("who", "whom", "of"):
+        if who in args and args[who] not in players:
+            raise fail(who, f"unknown player {args[who]!r} (players: {', '.join(players)})")
     if "lane" in args and args["lane"] not in lanes:
-        raise InputError(f"{path}.lane: unknown lane {args['lane']!r} (lanes: {', '.join(lanes)})")
+        raise fail("lane", f"unknown lane {args['lane']!r} (lanes: {', '.join(lanes)})")
     for a, b in (("who", "whom"), ("who", "of")):
         if a in args and b in args and args[a] == args[b]:
-            raise InputError(f"{path}.{b}: must be a different player from {a}")
+            raise fail(b, f"must be a different player from {a}")
     return Condition(name, args)
 
 

@@ -21,6 +21,7 @@ import hashlib
 import json
 import time
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any, Protocol
 
 from gamellm.design.tuning.expectations import Condition, check_expectation, parse_expectation
@@ -65,8 +66,22 @@ class Tuner(Protocol):
 
 
 def scenario_expectation(scenario: Any) -> list[Condition]:
-    """The scenario's parsed `expect:` block (empty if it has none)."""
-    return parse_expectation(scenario.raw.get("expect"), scenario.players, scenario.road.lanes)
+    """The scenario's parsed `expect:` block (empty if it has none); an error names the file
+    and, where the file was read, the line and column."""
+    source = str(getattr(scenario, "source", "") or "")
+    name = Path(source).name if source and source != "<dict>" else ""
+    below = {
+        path[1:]: at
+        for path, at in (getattr(scenario, "positions", None) or {}).items()
+        if path[:1] == ("expect",)
+    }
+    return parse_expectation(
+        scenario.raw.get("expect"),
+        scenario.players,
+        scenario.road.lanes,
+        f"{name}: expect" if name else "expect",
+        positions=below,
+    )
 
 
 class TuningSession:

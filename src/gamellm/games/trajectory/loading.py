@@ -234,6 +234,7 @@ def scenario_from_dict(
         solver=model.solver.model_dump(exclude_unset=True) if model.solver else {},
         raw=data,
         source=source,
+        positions=dict(positions or {}),
     )
     # what depends on the scenario itself: lanes and speed limits of the cars' own parameters
     validate_params({}, scenario)

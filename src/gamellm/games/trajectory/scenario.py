@@ -100,6 +100,11 @@ class Scenario:
     solver: dict[str, Any] = field(default_factory=dict)
     raw: dict[str, Any] = field(default_factory=dict)
     source: str = ""
+    #: where each key of the file sits (`readers.positions_of`), for errors found later, such
+    #: as the tuning package's in the `expect:` block
+    positions: dict[tuple[str | int, ...], tuple[int, int]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
     def game_fields(self) -> dict[str, Any]:
         """Everything that decides the solved game, as plain data with numbers as floats (not
