@@ -175,7 +175,8 @@ def build(runs: Path, outside: Path, listener: Listener) -> None:
     sink = open(os.devnull, "w")  # noqa: SIM115 - the CLI's own lines are not probes
     saved, sys.stderr = sys.stderr, sink
     try:
-        assert gamellm([*args, "--out", str(runs / "tune")]) == 0
+        # one round does not meet the goal: exit 1, the run folder written all the same
+        assert gamellm([*args, "--out", str(runs / "tune")]) == 1
     finally:
         sys.stderr = saved
         sink.close()

@@ -254,7 +254,13 @@ def test_dry_run_prints_cells_episodes_and_calls_and_writes_nothing(tmp_path, ca
     plan = json.loads(done.stdout)
     assert plan["dry_run"] is True
     header = next(line for line in done.stderr.splitlines() if line.startswith("cell "))
-    assert header.split() == "cell | kind | model | episodes | model calls expected".split()
+    assert [word.strip() for word in header.split("|")] == [
+        "cell",
+        "kind",
+        "model",
+        "episodes",
+        "model calls expected",
+    ]
     assert [c["id"] for c in plan["cells"]] == [
         "poacher--random--seed-7",
         "poacher--heuristic--seed-7",
