@@ -30,7 +30,7 @@ class Attempt:
     message: str = ""
 
 
-#: one method run: (game, weights, exact arithmetic) -> Attempt
+#: how a method runs, from the game, the weights and whether to be exact, to an Attempt
 MethodRun = Callable[[NormalFormGame, Sequence[float] | None, bool], Attempt]
 
 

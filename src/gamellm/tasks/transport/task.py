@@ -73,9 +73,9 @@ class TransportOptions(Knobs):
             metavar="N",
         ),
     ] = DEFAULT_SAMPLES
-    #: what the environment gives: everything from the first tick (an omniscient team) when
-    #: True. The harness turns it on for the episodes of a privileged planner (`oracle`, whose
-    #: row is a reference); it is not part of the fingerprint, which the planner names.
+    #: Whether the environment gives everything from the first tick (an omniscient team). The
+    #: harness turns it on for the episodes of a privileged planner (`oracle`, whose row is a
+    #: reference); it is not part of the fingerprint, which the planner names.
     full_information: Annotated[bool, Field(exclude=True)] = False
 
 
