@@ -1,37 +1,64 @@
-"""run.json as `RunFolder` writes it passes the run schema; other layouts do not."""
+"""run.json as `RunFolder` writes it is a `RunRecord`; a kind's own model narrows it; other
+layouts are refused."""
 
 from __future__ import annotations
 
 import json
+from typing import Literal
 
-from jsonschema import Draft202012Validator
+import pytest
+from pydantic import ValidationError
 
-from gamellm.runfolder import RUN_FORMAT, RunFolder, run_file_schema
+from gamellm.errors import InputError
+from gamellm.runfolder import RUN_FORMAT, RunFolder, RunRecord
+from gamellm.typed import Record
 
 
-def test_a_fresh_and_an_updated_run_json_pass(tmp_path):
-    Draft202012Validator.check_schema(run_file_schema())
-    valid = Draft202012Validator(run_file_schema())
+# a run of kind "demo" fits `RunRecord` but is no kind `gamellm schema run` publishes
+@pytest.mark.broken_run_folders
+def test_a_fresh_and_an_updated_run_json_are_run_records(tmp_path):
     folder = RunFolder(tmp_path / "run")
     folder.open("demo", {"seed": 1, "shape": (2, 3)}, resume=False, extra={"note": "kept"})
     written = json.loads(folder.run_file.read_text(encoding="utf-8"))
-    assert written["format"] == RUN_FORMAT and valid.is_valid(written)
+    assert written["format"] == RUN_FORMAT and written["arguments"]["shape"] == [2, 3]
+    RunRecord.model_validate(written)
     folder.update(status="done", message="2 episodes", episodes=2)
-    assert valid.is_valid(folder.read())
+    assert RunRecord.model_validate(folder.read()).model_extra == {"note": "kept", "episodes": 2}
     for key in ("format", "kind", "arguments", "created", "status", "message"):
-        assert not valid.is_valid({k: v for k, v in written.items() if k != key}), key
-    assert not valid.is_valid({**written, "created": "yesterday"})
+        with pytest.raises(ValidationError):
+            RunRecord.model_validate({k: v for k, v in written.items() if k != key})
+    for key, value in (("created", "yesterday"), ("format", "gamellm.run/0")):
+        with pytest.raises(ValidationError):
+            RunRecord.model_validate({**written, key: value})
 
 
-def test_kinds_name_the_runs_and_add_their_parts(tmp_path):
-    part = {"properties": {"arguments": {"required": ["seed"]}}}
-    valid = Draft202012Validator(run_file_schema({"demo": part}))
+class DemoArguments(Record):
+    """The demo's arguments."""
+
+    seed: int
+    """A seed."""
+
+
+class DemoRun(RunRecord[DemoArguments]):
+    """run.json of the demo."""
+
+    kind: Literal["demo"]
+    """The demo."""
+
+
+@pytest.mark.broken_run_folders
+def test_a_kinds_model_narrows_the_run_and_a_resume_is_read_with_it(tmp_path):
     folder = RunFolder(tmp_path / "run")
     folder.open("demo", {"seed": 1}, resume=False)
+    assert folder.parse_run(DemoRun).arguments.seed == 1
     written = folder.read()
-    assert valid.is_valid(written)
-    assert not valid.is_valid({**written, "arguments": {}})
-    assert not valid.is_valid({**written, "kind": "other"})
+    with pytest.raises(ValidationError):
+        DemoRun.model_validate({**written, "arguments": {}})
+    with pytest.raises(ValidationError):
+        DemoRun.model_validate({**written, "kind": "other"})
+    folder.update(arguments={"seed": "one"})
+    with pytest.raises(InputError, match=r"run\.json: arguments\.seed"):
+        folder.parse_run(DemoRun)
 
 
 def test_an_out_folder_that_cannot_be_created_is_one_line_exit_2(tmp_path, capsys):

@@ -15,7 +15,8 @@ one folder through `RunFolder`:
 
 Files are written atomically (temporary file, then rename) and JSON-lines files are appended one
 flushed line at a time, so an interrupted run leaves whole files and at most one torn last line,
-which `read_jsonl` drops.
+which `read_jsonl` drops. run.json is a `RunRecord`; each kind of run narrows it to a model of its
+own (its `kind` and `arguments`), which the command that owns the kind defines.
 """
 
 from __future__ import annotations
@@ -27,15 +28,17 @@ import socket
 import time
 from collections.abc import Callable, Hashable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, Literal, TypeVar
+
+from pydantic import ConfigDict, Field
 
 from gamellm.errors import InputError
-from gamellm.schema_parts import described, document
+from gamellm.typed import Record, parse
 
 RUN_FILE = "run.json"
 #: every model call of a run, one JSON line each (written by the LLM layer)
 TRANSCRIPT_FILE = "transcript.jsonl"
-RUN_FORMAT = "gamellm.run/1"
+RUN_FORMAT: Literal["gamellm.run/1"] = "gamellm.run/1"
 CREATED_FORMAT = "%Y-%m-%dT%H:%M:%SZ"  # UTC, for time.strftime
 RUNNING, INTERRUPTED = "running", "interrupted"
 
@@ -88,6 +91,45 @@ def _split_growing(
         if isinstance(node, dict) and leaf in node:
             values[path] = node.pop(leaf)
     return rest, values
+
+
+A = TypeVar("A")
+
+
+class Owner(Record):
+    """The process that writes a run: its id and host."""
+
+    pid: int
+    """Its process id."""
+    host: str
+    """Its host name."""
+
+
+class RunRecord(Record, Generic[A]):
+    """run.json, the first file of every run folder (gamellm poacher, transport, tune): what
+    the run is and how far it got. Each kind of run has a model of its own, narrowing `kind`
+    and `arguments` (`RunRecord[ItsArguments]`) and naming the keys it adds."""
+
+    model_config = ConfigDict(extra="allow")
+
+    format: Literal["gamellm.run/1"]
+    """The version of this layout; a resume refuses any other."""
+    kind: str
+    """Which command's run this is."""
+    arguments: A
+    """The run's fingerprint: everything that changes its results. A resume must repeat them."""
+    created: str = Field(pattern=r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z$")
+    """When the run started, in UTC (YYYY-MM-DDTHH:MM:SSZ)."""
+    status: str
+    """running while the run goes on, then how it ended (interrupted: by Ctrl-C or a signal; a
+    reader reports a running run whose owner is gone as interrupted)."""
+    message: str
+    """How it ended, in words (empty while running)."""
+    owner: Owner | None = None
+    """The process that writes the run (absent in runs older than the owner)."""
+
+
+R = TypeVar("R", bound=RunRecord[Any])
 
 
 def json_safe(value: Any) -> Any:
@@ -219,19 +261,17 @@ class RunFolder:
         arguments = json.loads(json.dumps(json_safe(arguments)))  # tuples -> lists etc.
         if not self.holds_run(also):
             make_folder(self.root, "--out")
-            write_json(
-                self.run_file,
-                {
-                    "format": RUN_FORMAT,
-                    "kind": kind,
-                    "arguments": arguments,
-                    "created": time.strftime(CREATED_FORMAT, time.gmtime()),
-                    "status": RUNNING,
-                    "message": "",
-                    "owner": owner_now(),
-                    **(extra or {}),
-                },
+            record = RunRecord[dict[str, Any]](
+                format=RUN_FORMAT,
+                kind=kind,
+                arguments=arguments,
+                created=time.strftime(CREATED_FORMAT, time.gmtime()),
+                status=RUNNING,
+                message="",
+                owner=owner_now(),
+                **(extra or {}),
             )
+            write_json(self.run_file, record.model_dump(mode="json"))
             return None
         if not resume:
             raise InputError(
@@ -279,69 +319,10 @@ class RunFolder:
             raise InputError(f"--resume: {self.run_file} is not a JSON object")
         return data
 
+    def parse_run(self, model: type[R]) -> R:
+        """run.json read as the kind's own `model` (InputError naming what does not fit)."""
+        return parse(model, self.read(), str(self.run_file))
+
     def update(self, **changes: Any) -> None:
         """Merge `changes` into run.json (status, message, counts ...)."""
         write_json(self.run_file, {**self.read(), **changes})
-
-
-def run_file_schema(kinds: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
-    """The JSON Schema of `run.json`; `kinds` maps each kind of run to what its run.json adds
-    (the commands that own run folders sit above this module and pass their parts in)."""
-    kind: dict[str, Any] = {"type": "string"}
-    if kinds:
-        kind["enum"] = list(kinds)
-    body: dict[str, Any] = {
-        "type": "object",
-        "required": ["format", "kind", "arguments", "created", "status", "message"],
-        "properties": {
-            "format": described(
-                "format",
-                "The version of this layout; a resume refuses any other.",
-                {"const": RUN_FORMAT},
-            ),
-            "kind": described("kind", "Which command's run this is.", kind),
-            "arguments": described(
-                "arguments",
-                "The run's fingerprint: everything that changes its results. A resume must "
-                "repeat them.",
-                {"type": "object"},
-            ),
-            "created": described(
-                "created",
-                "When the run started, in UTC (YYYY-MM-DDTHH:MM:SSZ).",
-                {"type": "string", "pattern": r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z$"},
-            ),
-            "status": described(
-                "status",
-                "running while the run goes on, then how it ended (interrupted: by Ctrl-C or "
-                "a signal; a reader reports a running run whose owner is gone as interrupted).",
-                {"type": "string"},
-            ),
-            "owner": described(
-                "owner",
-                "The process that writes the run: its id and host.",
-                {
-                    "type": "object",
-                    "properties": {
-                        "pid": described("pid", "Its process id.", {"type": "integer"}),
-                        "host": described("host", "Its host name.", {"type": "string"}),
-                    },
-                },
-            ),
-            "message": described(
-                "message", "How it ended, in words (empty while running).", {"type": "string"}
-            ),
-        },
-    }
-    if kinds:
-        body["allOf"] = [
-            {"if": {"properties": {"kind": {"const": name}}}, "then": dict(part)}
-            for name, part in kinds.items()
-        ]
-    return document(
-        "run",
-        "Run folder record (run.json)",
-        "The first file of every run folder (gamellm poacher, transport, tune): what the run "
-        "is and how far it got. Commands add their own keys beside these.",
-        body,
-    )

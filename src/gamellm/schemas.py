@@ -2,11 +2,11 @@
 
 The list is the format registry (`gamellm.typed.formats()`): each format is a pydantic model
 registered beside the code that reads or writes it, and its schema is that model's
-`model_json_schema()`. This module imports the packages that register them, composes what
-crosses layers (the scenario's `expect:` block is the tuning package's model, which the games
-layer cannot import), and keeps the formats whose model is still a hand-built schema
-(`UNCONVERTED`) in the same list. It sits above the tasks in the import layers, so that it may
-import every part and `gamellm.cli` may import it.
+`model_json_schema()`. This module imports the packages that register them and composes what
+crosses layers: the scenario's `expect:` block is the tuning package's model, which the games
+layer cannot import, and run.json is an episodes run or a tuning run (`RunFile`). It sits above
+the tasks in the import layers, so that it may import every part and `gamellm.cli` may import
+it.
 """
 
 from __future__ import annotations
@@ -14,19 +14,19 @@ from __future__ import annotations
 import copy
 import inspect
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Annotated, Any, NamedTuple
+
+from pydantic import ConfigDict, Field, RootModel
 
 import gamellm.games.normal_form.io
 import gamellm.games.trajectory.loading
 import gamellm.games.trajectory.params
-import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, params, sweep)
+import gamellm.harness.records
+import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, params, sweep, ...)
 from gamellm import typed
-from gamellm.design.tuning import formats as tuning_formats
 from gamellm.design.tuning.expectations import ExpectBlock
-from gamellm.design.tuning.rundir import RUN_KIND as TUNING_KIND
-from gamellm.harness import schema as harness_schema
-from gamellm.harness.store import RUN_KIND as EPISODES_KIND
-from gamellm.runfolder import run_file_schema
+from gamellm.design.tuning.rundir import TuningRun
+from gamellm.harness.store import EpisodesRun
 from gamellm.sweep.schema import SCHEMA as SWEEP_SCHEMA
 
 
@@ -37,23 +37,18 @@ class Format(NamedTuple):
     build: Callable[[], dict[str, Any]]
 
 
-def _run() -> dict[str, Any]:
-    return run_file_schema(
-        {EPISODES_KIND: harness_schema.run_part(), TUNING_KIND: tuning_formats.run_part()}
-    )
+class RunFile(RootModel[Annotated[EpisodesRun | TuningRun, Field(discriminator="kind")]]):
+    """run.json, the first file of every run folder: what the run is and how far it got; an
+    episodes run (gamellm poacher, transport and every other task command) or a tuning run
+    (gamellm tune), told apart by `kind`. A resume continues only with the same arguments."""
+
+    model_config = ConfigDict(title="Run folder record (run.json)")
 
 
-#: Formats whose schema is still built by hand, until their code registers a model; a
-#: registered model of the same name takes their place.
-UNCONVERTED: dict[str, Format] = {
-    "run": Format("run.json of a run folder (episodes and tuning runs)", _run),
-    "episode-record": Format("one line of episodes.jsonl", harness_schema.episode_record_schema),
-    "decision-record": Format("one line of decisions.jsonl", harness_schema.decision_record_schema),
-    "summary": Format("summary.json of an episodes run", harness_schema.summary_schema),
-    "tuning-round": Format(
-        "one round record of a tuning run's history.json", tuning_formats.round_record_schema
-    ),
-}
+typed.register_format(
+    "run", RunFile, "a run folder's run.json", "run.json of a run folder (episodes and tuning runs)"
+)
+
 
 #: The order `gamellm schema` lists the formats in; formats registered later follow.
 ORDER = (
@@ -92,7 +87,7 @@ def _registered(name: str) -> Callable[[], dict[str, Any]]:
 
 def formats() -> dict[str, Format]:
     """Every format by name: those of `ORDER` in that order, then any registered later."""
-    found = dict(UNCONVERTED)
+    found: dict[str, Format] = {}
     for name, fmt in typed.formats().items():
         found[name] = Format(fmt.summary, _registered(name))
     ordered = {name: found.pop(name) for name in ORDER if name in found}

@@ -22,11 +22,14 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    GetCoreSchemaHandler,
+    GetJsonSchemaHandler,
     RootModel,
     ValidationError,
     model_validator,
 )
-from pydantic.json_schema import GenerateJsonSchema, SkipJsonSchema
+from pydantic.json_schema import GenerateJsonSchema, JsonSchemaValue, SkipJsonSchema
+from pydantic_core import CoreSchema, core_schema
 
 from gamellm.errors import InputError
 
@@ -410,3 +413,33 @@ def _other_kind(model: type[BaseModel], data: Any, kind: str) -> str | None:
         ) <= set(data):
             return fmt.kind
     return None
+
+
+class Record(Strict):
+    """A file gamellm writes (a run folder's records): each field's schema title is its key, as
+    the format pages list it."""
+
+    model_config = ConfigDict(field_title_generator=lambda name, _info: name)
+
+
+class Shaped:
+    """`Annotated[dict[str, Any], Shaped(Model)]`: a mapping the code keeps reading and writing
+    as a plain dict, whose keys and values must fit `Model` (validated by it, and published as
+    its schema)."""
+
+    def __init__(self, model: type[BaseModel]) -> None:
+        self.model = model
+
+    def __get_pydantic_core_schema__(
+        self, source: Any, handler: GetCoreSchemaHandler
+    ) -> CoreSchema:
+        return core_schema.no_info_after_validator_function(self._fits, handler(source))
+
+    def _fits(self, value: Any) -> Any:
+        self.model.model_validate(value)
+        return value
+
+    def __get_pydantic_json_schema__(
+        self, schema: CoreSchema, handler: GetJsonSchemaHandler
+    ) -> JsonSchemaValue:
+        return handler(self.model.__pydantic_core_schema__)

@@ -7,7 +7,15 @@ import json
 import numpy as np
 import pytest
 
-from gamellm.design import CallPlan, DecisionPrompt, choose_directly, design_game, prune_options
+from gamellm.design import (
+    CallLog,
+    CallPlan,
+    DecisionPrompt,
+    choose_directly,
+    design_game,
+    prune_options,
+)
+from gamellm.errors import InputError
 from gamellm.llm import make_client
 from gamellm.llm.types import BackendReply
 
@@ -28,10 +36,10 @@ def table(rows):
 
 def test_votes_average_the_tables_before_solving():
     client = scripted(table([[0, 2, 4], [6, 8, 10]]), table([[10, 8, 6], [4, 2, 0]]))
-    plan = CallPlan(votes=2, temperature=0.7, seed=11)
-    game = design_game(PROMPT, client, plan=plan)
+    plan, log = CallPlan(votes=2, temperature=0.7, seed=11), CallLog()
+    game = design_game(PROMPT, client, plan=plan, log=log)
     assert game.payoffs[0].tolist() == [[5, 5, 5], [5, 5, 5]]
-    assert plan.usage is None and len(plan.answers) == 2
+    assert len(log.answers) == 2 and log.usage.calls == 2
     assert client.stats.as_dict()["calls"] == 2
 
 

@@ -259,10 +259,20 @@ def test_malformed_task_entries_in_the_environment_are_named_not_dropped(capfd):
 
 
 def test_a_resumed_run_is_running_again_until_it_ends(tmp_path):
-    from gamellm.harness.store import RunStore
+    from gamellm.harness.store import EpisodesArguments, RunStore
 
+    arguments = EpisodesArguments(
+        task="poacher",
+        planners=["random"],
+        episodes=1,
+        seed=0,
+        model=None,
+        max_decisions=None,
+        design=None,
+        options={},
+    )
     store = RunStore(tmp_path / "run")
-    store.start({"task": "poacher"}, resume=False)
+    store.start(arguments, resume=False)
     store.update(status="stopped", message="server down")
-    store.start({"task": "poacher"}, resume=True)
+    store.start(arguments, resume=True)
     assert (store.read()["status"], store.read()["message"]) == ("running", "")

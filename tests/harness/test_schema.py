@@ -1,5 +1,7 @@
-"""The run-folder schemas against real run folders: every line of episodes.jsonl and
-decisions.jsonl, run.json and summary.json of runs made here, and what the readers refuse."""
+"""The episodes run folder's records against real run folders and their published schemas:
+every line of episodes.jsonl and decisions.jsonl, run.json and summary.json of runs made here
+(a run with a plug-in concept among them), what the readers and the schemas refuse, and the
+run-folder check of conftest itself."""
 
 from __future__ import annotations
 
@@ -9,27 +11,23 @@ from typing import Any
 
 import pytest
 from jsonschema import Draft202012Validator
+from pydantic import ValidationError
 
+from cli_run import run_cli
 from gamellm.cli import main
 from gamellm.harness import run_experiment
 from gamellm.harness.records import COMMON_KEYS, EpisodeRecord
-from gamellm.harness.schema import (
-    decision_record_schema,
-    design_schema,
-    episode_record_schema,
-    run_part,
-    summary_schema,
-)
-from gamellm.harness.store import RUN_KIND
+from gamellm.harness.store import DecisionRecord, EpisodesRun, RunSummary
 from gamellm.llm import Usage, make_client
 from gamellm.planners import DesignOptions
-from gamellm.runfolder import run_file_schema
+from gamellm.schemas import schema
 from gamellm.tasks.poacher.task import TASK as POACHER
+from run_folders import folder_problems, problems
 
-EPISODE = Draft202012Validator(episode_record_schema())
-DECISION = Draft202012Validator(decision_record_schema())
-SUMMARY = Draft202012Validator(summary_schema())
-RUN = Draft202012Validator(run_file_schema({RUN_KIND: run_part()}))
+EPISODE = Draft202012Validator(schema("episode-record"))
+DECISION = Draft202012Validator(schema("decision-record"))
+SUMMARY = Draft202012Validator(schema("summary"))
+RUN = Draft202012Validator(schema("run"))
 
 RUNS = {
     "poacher-heuristic": ["poacher", "--planner", "heuristic", "--episodes", "3"],
@@ -72,6 +70,8 @@ RUNS = {
     ],
 }
 
+CONCEPTS = Path(__file__).resolve().parents[1] / "games" / "equilibria"
+
 
 @pytest.fixture(scope="module")
 def folders(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
@@ -92,27 +92,20 @@ def lines(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
 
 
-def test_the_schemas_are_valid_draft_2020_12_schemas():
-    for built in (episode_record_schema(), decision_record_schema(), summary_schema()):
-        Draft202012Validator.check_schema(built)
-
-
 @pytest.mark.parametrize("name", list(RUNS))
 def test_every_file_of_a_real_run_folder_passes(folders, name):
     folder = folders[name]
-    records = lines(folder / "episodes.jsonl")
-    assert records
-    for record in records:
-        assert not errors(EPISODE, record)
+    assert lines(folder / "episodes.jsonl")
     decisions = folder / "decisions.jsonl"
     if name != "poacher-heuristic":
         assert decisions.stat().st_size > 0
+    assert folder_problems(folder) == []
+    # the readers read what the writers wrote
+    EpisodesRun.model_validate_json((folder / "run.json").read_text(encoding="utf-8"))
+    RunSummary.model_validate_json((folder / "summary.json").read_text(encoding="utf-8"))
     if decisions.exists():
         for decision in lines(decisions):
-            assert not errors(DECISION, decision)
-    assert not errors(RUN, json.loads((folder / "run.json").read_text(encoding="utf-8")))
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    assert not errors(SUMMARY, summary)
+            DecisionRecord.model_validate(decision)
 
 
 def test_the_runs_cover_both_kinds_of_paired_comparison_and_designed_tables(folders):
@@ -124,6 +117,20 @@ def test_the_runs_cover_both_kinds_of_paired_comparison_and_designed_tables(fold
     assert pairs["transport-all"] and all("ci95" in p for p in pairs["transport-all"])
     tables = [d for d in lines(folders["poacher-all"] / "decisions.jsonl") if "table" in d]
     assert tables and all(d["planner"] == "game-llm" for d in tables)
+    rows = json.loads((folders["poacher-all"] / "summary.json").read_text())["summaries"]
+    game_llm = next(r for r in rows if r["planner"] == "game-llm")
+    assert game_llm["tables"] > 0 and 0 <= game_llm["tied_cell_fraction"] <= 1
+
+
+def test_a_run_with_a_plug_in_concept_fits_its_own_schema(tmp_path, capfd, monkeypatch):
+    monkeypatch.syspath_prepend(str(CONCEPTS))
+    argv = ["poacher", "--planner", "game-llm", "--concept", "egalitarian", "--model"]
+    argv += ["null:random", "--episodes", "1", "--max-decisions", "2", "--out", tmp_path]
+    done = run_cli(argv, capfd, env={"GAMELLM_CONCEPTS": "egalitarian_concept:EGALITARIAN"})
+    assert done.returncode == 0, done.stderr
+    run = json.loads((tmp_path / "run.json").read_text(encoding="utf-8"))
+    assert run["arguments"]["design"]["concept"] == "egalitarian"
+    assert problems(tmp_path) == []
 
 
 def test_a_failed_decision_is_logged_in_the_schema(tmp_path):
@@ -138,34 +145,41 @@ def test_a_failed_decision_is_logged_in_the_schema(tmp_path):
     assert not errors(DECISION, decision)
 
 
-def test_the_record_schema_follows_the_dataclasses():
-    props = episode_record_schema()["properties"]
-    assert episode_record_schema()["required"] == list(COMMON_KEYS)
-    assert set(props["llm"]["properties"]) == set(Usage().as_dict())
-    design = design_schema()
-    assert design["required"] == list(DesignOptions.model_fields)
-    written = EpisodeRecord("random", 0, 0, "poached", figures={"ticks": 3}).to_json()
-    assert not errors(EPISODE, written)
+def test_the_published_schemas_are_the_models_schemas():
+    props = schema("episode-record")["properties"]
+    assert list(props)[: len(COMMON_KEYS)] == list(COMMON_KEYS)
+    usage = schema("episode-record")["$defs"]["Usage"]["properties"]
+    assert set(usage) == set(Usage().as_dict())
+    design = schema("run")["$defs"]["DesignOptions"]
+    assert set(design["properties"]) == set(DesignOptions.model_fields)
+    # a plug-in concept is a concept like the built-in ones: no closed list to fall out of
+    assert "enum" not in design["properties"]["concept"]
+    written = EpisodeRecord(planner="random", episode=0, seed=0, outcome="poached")
+    written.add_figures({"ticks": 3})
+    assert written.to_json()["ticks"] == 3 and not errors(EPISODE, written.to_json())
 
 
 def test_what_the_readers_refuse_the_schemas_refuse(folders):
     record = lines(folders["poacher-heuristic"] / "episodes.jsonl")[0]
     for key in ("planner", "episode", "seed", "outcome"):
         broken = {k: v for k, v in record.items() if k != key}
-        with pytest.raises(KeyError):
+        with pytest.raises(ValidationError):
             EpisodeRecord.from_json(broken)
         assert errors(EPISODE, broken)
-    for key, value in (("episode", "first"), ("llm", {"calls": "many"})):
+    for key, value in (("episode", "first"), ("llm", {"calls": "many"}), ("llm", {"cost": 1})):
         broken = {**record, key: value}
-        with pytest.raises((TypeError, ValueError)):
+        with pytest.raises(ValidationError):
             EpisodeRecord.from_json(broken)
         assert errors(EPISODE, broken)
 
 
 def test_keys_the_writers_never_write_are_refused(folders):
     decision = lines(folders["transport-direct"] / "decisions.jsonl")[0]
-    assert errors(DECISION, {**decision, "thoughts": "..."})
-    assert errors(DECISION, {k: v for k, v in decision.items() if k != "chosen"})
+    unchosen = {k: v for k, v in decision.items() if k != "chosen"}
+    for broken in ({**decision, "thoughts": "..."}, unchosen):
+        assert errors(DECISION, broken)
+        with pytest.raises(ValidationError):
+            DecisionRecord.model_validate(broken)
     summary = json.loads((folders["poacher-all"] / "summary.json").read_text())
     assert errors(SUMMARY, {k: v for k, v in summary.items() if k != "paired"})
     pair = summary["paired"][0]
@@ -173,3 +187,18 @@ def test_keys_the_writers_never_write_are_refused(folders):
     run = json.loads((folders["poacher-heuristic"] / "run.json").read_text())
     assert errors(RUN, {**run, "format": "gamellm.run/0"})
     assert errors(RUN, {**run, "arguments": {**run["arguments"], "task": 1}})
+    assert errors(RUN, {**run, "verdict": "fine"})
+
+
+@pytest.mark.broken_run_folders
+def test_the_run_folder_check_names_a_record_that_breaks_its_schema(folders, tmp_path):
+    folder = tmp_path / "copy"
+    folder.mkdir()
+    for file in ("run.json", "episodes.jsonl", "summary.json"):
+        (folder / file).write_bytes((folders["poacher-heuristic"] / file).read_bytes())
+    assert problems(tmp_path) == []
+    with (folder / "episodes.jsonl").open("a", encoding="utf-8") as out:
+        out.write(json.dumps({**lines(folder / "episodes.jsonl")[0], "decisions": -1}) + "\n")
+        out.write('{"planner": "torn')  # a torn last line is what the readers drop
+    (found,) = problems(tmp_path)
+    assert found.startswith(f"{folder / 'episodes.jsonl'}:4: decisions:")

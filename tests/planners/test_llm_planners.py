@@ -36,9 +36,9 @@ def test_a_shuffled_order_maps_the_letter_back_to_a_different_option_each_time()
     chosen = picks(planner, 200_000, 6)
     assert len({c["R"] for c in chosen}) > 1
     for c, entry in zip(chosen, planner.trace, strict=True):
-        assert c["R"] == entry["options"]["R"][0]  # "A" is the first option shown
-        assert sorted(entry["options"]["R"]) == OPTIONS["R"]
-        assert entry["options"]["R"] == [OPTIONS["R"][i] for i in entry["order"]["R"]]
+        assert c["R"] == entry.options["R"][0]  # "A" is the first option shown
+        assert sorted(entry.options["R"]) == OPTIONS["R"]
+        assert entry.options["R"] == [OPTIONS["R"][i] for i in entry.order["R"]]
 
 
 def test_the_order_is_deterministic_under_the_episode_seed():
@@ -54,7 +54,7 @@ def test_game_llm_breaks_ties_of_a_flat_table_at_random_and_counts_them():
     chosen = picks(shuffled, 3, 6)
     assert len({(c["R"], c["D"]) for c in chosen}) > 1
     entry = shuffled.trace[0]
-    assert entry["tied_cells"] == 36 and len(entry["table"]["R"]) == 6
+    assert entry.tied_cells == 36 and entry.table is not None and len(entry.table["R"]) == 6
 
 
 def test_the_decision_log_keeps_answers_cost_and_failures():
@@ -65,7 +65,8 @@ def test_the_decision_log_keeps_answers_cost_and_failures():
     planner.act(None, OPTIONS)
     with pytest.raises(LLMOutputError):  # the second decision never validates
         planner.act(None, OPTIONS)
-    first, second = planner.trace
+    first, second = (d.to_json() for d in planner.trace)
     assert first["answers"] == [good] and first["llm"]["calls"] == 1 and "error" not in first
     assert second["chosen"] == {} and second["error"]["type"] == "LLMOutputError"
     assert second["error"]["last_answer"] == "junk" and len(second["error"]["problems"]) == 3
+    assert planner.usage.calls == first["llm"]["calls"] + second["llm"]["calls"]

@@ -105,9 +105,11 @@ def test_a_persons_edit_is_checked_replayed_and_recorded(scenario, tmp_path):
     # an edited round is still a valid round record of the documented format
     from jsonschema import Draft202012Validator
 
-    from gamellm.design.tuning.formats import round_record_schema
+    from gamellm.design.tuning.rundir import RoundRecord
+    from gamellm.schemas import schema
 
-    Draft202012Validator(round_record_schema()).validate(stored[0])
+    Draft202012Validator(schema("tuning-round")).validate(stored[0])
+    assert RoundRecord.from_dict(stored[0]).edit == stored[0]["edit"]
 
 
 def test_drawing_can_wait_until_the_round_is_shown(scenario, tmp_path):

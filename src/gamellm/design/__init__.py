@@ -7,7 +7,7 @@ call of `--prune K`) and `choose_directly` (the Direct-LLM baseline), all over a
 
 from __future__ import annotations
 
-from gamellm.design.decision import SCORINGS, CallPlan, DecisionPrompt, letters
+from gamellm.design.decision import SCORINGS, CallLog, CallPlan, DecisionPrompt, letters
 from gamellm.design.direct import choose_directly
 from gamellm.design.pruning import prune_options
 from gamellm.design.scores import SCORE_MAX, SCORE_MIN, SCORE_MODES, design_game, parse_scores
@@ -17,6 +17,7 @@ __all__ = [
     "SCORE_MIN",
     "SCORE_MODES",
     "SCORINGS",
+    "CallLog",
     "CallPlan",
     "DecisionPrompt",
     "choose_directly",

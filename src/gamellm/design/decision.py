@@ -6,7 +6,8 @@ legal actions, with no task-specific types. `ask` renders a prompt template (a f
 `validate` hook (a bad answer is re-asked with the problem quoted, never filled in) and counts
 what it cost. A `CallPlan` says how: greedy answers or the model's value probabilities
 (`scoring`), how many answers to combine (`votes`, sampled at `temperature` with seeds from
-`seed`), and the generator that breaks ties (None: the first option wins).
+`seed`), and the generator that breaks ties (None: the first option wins). A `CallLog` keeps
+what the calls gave back: their raw answers and their cost.
 """
 
 from __future__ import annotations
@@ -36,13 +37,23 @@ class CallPlan:
     temperature: float = 0.0
     seed: int | None = None
     rng: np.random.Generator | None = None
-    usage: Usage | None = None
-    #: every raw answer text, in call order (for the decision log)
-    answers: list[str] = field(default_factory=list)
 
     def order(self, n: int) -> list[int]:
         """Tie-break ranks of n options: a seeded random order, or 0..n-1 without a generator."""
         return list(range(n)) if self.rng is None else [int(v) for v in self.rng.permutation(n)]
+
+
+@dataclass
+class CallLog:
+    """What the model calls of one decision gave back: every raw answer text in call order,
+    and what they cost."""
+
+    usage: Usage = field(default_factory=Usage)
+    answers: list[str] = field(default_factory=list)
+
+    def add(self, response: LLMResponse) -> None:
+        self.usage.add_response(response)
+        self.answers.append(response.text)
 
 
 @dataclass(frozen=True)
@@ -101,13 +112,13 @@ def ask(
     validate: Callable[[Any], Any],
     max_tokens: int,
     plan: CallPlan,
+    log: CallLog,
     retries: int,
     **fields: Any,
 ) -> list[LLMResponse]:
     """`plan.votes` structured calls: the user template filled with the scene, objective,
     options and `fields`, the prompt's (or the default) system text, top-p 1, the plan's
-    temperature and seeds; each answer validated. Their cost goes to `plan.usage`, their texts
-    to `plan.answers`."""
+    temperature and seeds; each answer validated and kept in `log`."""
     user = render_file(
         PROMPTS,
         f"prompts/{template}",
@@ -134,20 +145,19 @@ def ask(
             retries=retries,
             value_probs=plan.scoring == "expected",
         )
-        if plan.usage is not None:
-            plan.usage.add_response(response)
-        plan.answers.append(response.text)
+        log.add(response)
         responses.append(response)
     return responses
 
 
-def plan_for(usage: Usage | None, plan: CallPlan | None) -> CallPlan:
-    """The plan to use: `plan`, else one greedy call counted in `usage`."""
-    if plan is None:
-        return CallPlan(usage=usage)
-    if usage is not None and plan.usage is None:
-        plan.usage = usage
-    return plan
+def log_for(usage: Usage | None, log: CallLog | None) -> CallLog:
+    """Where the calls are kept: `log`, else a fresh log that counts their cost in `usage`
+    (when given)."""
+    if log is not None:
+        if usage is not None:
+            raise ValueError("give the calls' usage or their log, not both")
+        return log
+    return CallLog(usage if usage is not None else Usage())
 
 
 def expected_leaf(response: LLMResponse, path: tuple[str | int, ...], given: float) -> float:

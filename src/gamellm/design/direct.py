@@ -5,7 +5,15 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from gamellm.design.decision import CallPlan, DecisionPrompt, ask, check_prompt, letters, plan_for
+from gamellm.design.decision import (
+    CallLog,
+    CallPlan,
+    DecisionPrompt,
+    ask,
+    check_prompt,
+    letters,
+    log_for,
+)
 from gamellm.llm import Usage
 
 
@@ -44,6 +52,7 @@ def choose_directly(
     usage: Usage | None = None,
     retries: int = 2,
     plan: CallPlan | None = None,
+    log: CallLog | None = None,
 ) -> dict[str, str]:
     """The Direct-LLM baseline: the model names one option letter per agent, zero-shot.
 
@@ -52,7 +61,7 @@ def choose_directly(
     Ties go by the plan's tie-break order (the earlier option without a generator).
     """
     check_prompt(prompt)
-    plan = plan_for(usage, plan)
+    plan, log = plan or CallPlan(), log_for(usage, log)
     responses = ask(
         prompt,
         client,
@@ -61,6 +70,7 @@ def choose_directly(
         validate=lambda data: _parse_choice(data, prompt),
         max_tokens=64,
         plan=plan,
+        log=log,
         retries=retries,
         agents=", ".join(prompt.agents),
     )

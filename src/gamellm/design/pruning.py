@@ -9,12 +9,13 @@ from typing import Any
 import numpy as np
 
 from gamellm.design.decision import (
+    CallLog,
     CallPlan,
     DecisionPrompt,
     ask,
     check_prompt,
     expected_leaf,
-    plan_for,
+    log_for,
 )
 from gamellm.design.scores import SCORE_MAX, SCORE_MIN, check_table
 from gamellm.errors import InputError
@@ -60,6 +61,7 @@ def prune_options(
     usage: Usage | None = None,
     retries: int = 2,
     plan: CallPlan | None = None,
+    log: CallLog | None = None,
 ) -> DecisionPrompt:
     """First call of `--prune K`: the LLM rates each option alone; the K best per agent stay.
 
@@ -68,7 +70,7 @@ def prune_options(
     with `plan.scoring == "expected"`); ties go by the plan's tie-break order (the earlier
     option without a generator). Options are kept in the order they were given.
     """
-    plan = plan_for(usage, plan)
+    plan, log = plan or CallPlan(), log_for(usage, log)
     check_prompt(prompt)
     if keep < 1:
         raise InputError(f"prune: K must be at least 1, got {keep}")
@@ -82,6 +84,7 @@ def prune_options(
         validate=lambda data: _parse_relevance(data, prompt),
         max_tokens=512,
         plan=plan,
+        log=log,
         retries=retries,
         keep=keep,
         lo=SCORE_MIN,

@@ -15,13 +15,14 @@ from typing import Any
 import numpy as np
 
 from gamellm.design.decision import (
+    CallLog,
     CallPlan,
     DecisionPrompt,
     ask,
     check_prompt,
     expected_leaf,
     letters,
-    plan_for,
+    log_for,
 )
 from gamellm.errors import InputError
 from gamellm.games import NormalFormGame
@@ -195,6 +196,7 @@ def design_game(
     max_tokens: int = 1024,
     retries: int = 2,
     plan: CallPlan | None = None,
+    log: CallLog | None = None,
 ) -> NormalFormGame:
     """The model scores every joint action; returns the validated `NormalFormGame`.
 
@@ -206,7 +208,7 @@ def design_game(
     check_prompt(prompt)
     if scores not in SCORE_MODES:
         raise InputError(f"scores: expected one of {', '.join(SCORE_MODES)}, got {scores!r}")
-    plan = plan_for(usage, plan)
+    plan, log = plan or CallPlan(), log_for(usage, log)
     agents = prompt.agents
     sizes = [len(prompt.options[a]) for a in agents]
     responses = ask(
@@ -217,6 +219,7 @@ def design_game(
         validate=lambda data: parse_scores(data, sizes, agents, scores),
         max_tokens=max_tokens,
         plan=plan,
+        log=log,
         retries=retries,
         format=_table_instructions(prompt, scores),
     )

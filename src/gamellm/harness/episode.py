@@ -102,13 +102,13 @@ def play_episode(
         message=message,
         llm=usage,
         decision_s=think_s / decisions if decisions else 0.0,
-        figures=figures,
-        decision_log=list(getattr(planner, "trace", [])),
     )
+    record.add_figures(figures)
+    record.decision_log = list(getattr(planner, "trace", []))
     if plot_dir is not None and task.plots_episodes:
         path = Path(plot_dir) / f"{job.planner}-episode{job.episode:04d}.png"
         path.parent.mkdir(parents=True, exist_ok=True)
         task.plot_episode(env, record, path)
-        record.figures["plot"] = str(path)
+        record.plot = str(path)
     record.elapsed_s = time.perf_counter() - started
     return record

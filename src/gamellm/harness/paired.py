@@ -10,11 +10,52 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from itertools import combinations
-from typing import Any
+from typing import Annotated, Any
+
+from pydantic import Field
 
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.statistics import mcnemar_exact, paired_difference
 from gamellm.harness.task import Task
+from gamellm.typed import Record
+
+
+class Pair(Record):
+    """Two planners compared on the episodes both played (same seeds)."""
+
+    a: str
+    """The first planner."""
+    b: str
+    """The second planner."""
+    episodes: int = Field(ge=1)
+    """Episodes both played (same seeds)."""
+
+
+class PairBySuccess(Pair):
+    """A comparison by success, for tasks whose episodes succeed or fail (McNemar's test)."""
+
+    won_only_by_a: int = Field(ge=0)
+    """Episodes only a won."""
+    won_only_by_b: int = Field(ge=0)
+    """Episodes only b won."""
+    difference: float
+    """a's success rate minus b's on these episodes."""
+    mcnemar_p: float = Field(ge=0, le=1)
+    """Two-sided exact McNemar p-value that both succeed equally often."""
+
+
+class PairByFigure(Pair):
+    """A comparison by a per-episode figure, for tasks that name one (mean difference)."""
+
+    metric: str
+    """The per-episode figure compared."""
+    mean_difference: float
+    """Mean of a's figure minus b's per episode."""
+    ci95: Annotated[list[float], Field(min_length=2, max_length=2)] | None
+    """95 % Student-t interval of that mean (null below two episodes)."""
+
+
+PairedComparison = PairBySuccess | PairByFigure
 
 
 def compare(
@@ -24,19 +65,27 @@ def compare(
     records_a: Sequence[EpisodeRecord],
     records_b: Sequence[EpisodeRecord],
 ) -> dict[str, Any] | None:
-    """The paired comparison of planners a and b (None if they share no episode)."""
+    """The paired comparison of planners a and b as its JSON object (None if they share no
+    episode)."""
     by_a = {r.episode: r for r in records_a}
     by_b = {r.episode: r for r in records_b}
     common = sorted(set(by_a) & set(by_b))
     if not common:
         return None
-    out: dict[str, Any] = {"a": a, "b": b, "episodes": len(common)}
+    pair: PairedComparison
     if task.paired_metric is not None:
         va = [float(by_a[e].get(task.paired_metric) or 0.0) for e in common]
         vb = [float(by_b[e].get(task.paired_metric) or 0.0) for e in common]
         mean, ci = paired_difference(va, vb)
-        out.update(metric=task.paired_metric, mean_difference=mean, ci95=list(ci) if ci else None)
-        return out
+        pair = PairByFigure(
+            a=a,
+            b=b,
+            episodes=len(common),
+            metric=task.paired_metric,
+            mean_difference=mean,
+            ci95=list(ci) if ci else None,
+        )
+        return pair.model_dump(mode="json")
     if not task.success_outcomes:
         return None
     won = set(task.success_outcomes)
@@ -44,13 +93,16 @@ def compare(
     wb = [by_b[e].outcome in won for e in common]
     only_a = sum(x and not y for x, y in zip(wa, wb, strict=True))
     only_b = sum(y and not x for x, y in zip(wa, wb, strict=True))
-    out.update(
+    pair = PairBySuccess(
+        a=a,
+        b=b,
+        episodes=len(common),
         won_only_by_a=only_a,
         won_only_by_b=only_b,
         difference=(sum(wa) - sum(wb)) / len(common),
         mcnemar_p=mcnemar_exact(only_a, only_b),
     )
-    return out
+    return pair.model_dump(mode="json")
 
 
 def compare_all(

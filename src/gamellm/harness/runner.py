@@ -30,12 +30,12 @@ from gamellm.harness.paired import compare_all
 from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
 from gamellm.harness.registry import get_task
-from gamellm.harness.store import RunStore
+from gamellm.harness.store import EpisodesArguments, RunStore, RunSummary
 from gamellm.harness.task import Task
 from gamellm.llm import Usage
 from gamellm.llm.transcript import tagged
 from gamellm.planners import DesignOptions
-from gamellm.runfolder import INTERRUPTED
+from gamellm.runfolder import INTERRUPTED, json_safe
 
 ClientFactory = Callable[[str], Any]
 
@@ -98,7 +98,7 @@ def _run_job(spec: RunSpec, client: Any, job: EpisodeJob) -> list[EpisodeRecord]
         record = error_record(job, f"{type(exc).__name__}: {exc}")
     except Exception as exc:  # a bug: keep the run going but make it loud in the record
         record = error_record(job, f"unexpected {type(exc).__name__}: {exc}")
-        record.figures["traceback"] = traceback.format_exc(limit=5)
+        record.traceback = traceback.format_exc(limit=5)
     record.elapsed_s = record.elapsed_s or time.perf_counter() - started
     return [record]
 
@@ -147,19 +147,19 @@ def summarise(
     """One planner's `Summary`: the shared counts, the task's figures, and for planners that
     design tables the share of table cells tied with their table's best."""
     figures = task.summarise(planner, records, reference)
-    cells = sum(int(r.figures.get("cells") or 0) for r in records)
+    cells = sum(r.cells or 0 for r in records)
     if cells:
-        tied = sum(int(r.figures.get("tied_cells") or 0) for r in records)
-        figures["tables"] = sum(int(r.figures.get("tables") or 0) for r in records)
+        tied = sum(r.tied_cells or 0 for r in records)
+        figures["tables"] = sum(r.tables or 0 for r in records)
         figures["tied_cell_fraction"] = tied / cells
-    return Summary(
+    return Summary.laid_out(
+        task.summary_order,
+        figures,
         planner=planner,
         episodes=len(records),
         errors=sum(1 for r in records if r.outcome == ERROR),
         capped=sum(1 for r in records if r.outcome == CAPPED),
         llm=Usage.total(r.llm for r in records),
-        figures=figures,
-        order=task.summary_order,
     )
 
 
@@ -213,20 +213,21 @@ def run_experiment(
     if uses_llm and client is None and client_factory is None:
         raise InputError(f"--planner {uses_llm[0]}: needs a language model client")
     model = model_spec or (getattr(client, "spec", None) if uses_llm else None)
-    arguments: dict[str, Any] = {
-        "task": task.name,
-        "planners": list(planners),
-        "episodes": count,
-        "seed": seed,
-        "model": model if uses_llm else None,
-        "max_decisions": max_decisions,
-        "design": design.fingerprint() if uses_llm else None,
-        "options": task.fingerprint(options),
-    }
+    fingerprint = EpisodesArguments(
+        task=task.name,
+        planners=list(planners),
+        episodes=count,
+        seed=seed,
+        model=model if uses_llm else None,
+        max_decisions=max_decisions,
+        design=design if uses_llm else None,
+        options=json_safe(task.fingerprint(options)),
+    )
+    arguments = fingerprint.model_dump(mode="json")
     started = time.perf_counter()
     store = RunStore(out_dir) if out_dir is not None else None
     grows = ("episodes", *(f"options.{name}" for name in task.growing_options))
-    previous = store.start(arguments, resume, grows) if store is not None else []
+    previous = store.start(fingerprint, resume, grows) if store is not None else []
     plot_dir = str(store.plots_dir) if store is not None and plot else None
     spec = RunSpec(task, options, design, max_decisions, plot_dir)
 
@@ -303,12 +304,14 @@ def run_experiment(
     )
     if store is not None:
         store.write_summary(
-            {
-                "arguments": arguments,
-                "summaries": [s.to_json() for s in summaries],
-                "paired": paired,
-                "reference": reference,
-            }
+            RunSummary.model_validate(
+                {
+                    "arguments": fingerprint,
+                    "summaries": summaries,
+                    "paired": paired,
+                    "reference": reference,
+                }
+            )
         )
         store.update(status="done", message=f"{count} episodes x {len(planners)} planner(s)")
         if plot:

@@ -11,24 +11,129 @@
 Start and resume follow `gamellm.runfolder.RunFolder`: a resume continues without duplicates
 (a line torn by a kill is dropped), extends the run when it asks for more episodes, and refuses
 a run started with other arguments. A run that ends by Ctrl-C or a signal says so (`interrupted`).
+Each file is one pydantic model (`EpisodesRun`, `EpisodeRecord`, `RunSummary`, `DecisionRecord`):
+the store writes what the model dumps, a resume parses with it, and `gamellm schema` publishes
+its schema.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from gamellm.harness.records import EpisodeRecord
-from gamellm.runfolder import RunFolder, append_jsonl, read_jsonl, write_json
+from pydantic import ConfigDict, Field, field_serializer
+
+from gamellm.harness.paired import PairedComparison
+from gamellm.harness.records import EpisodeRecord, Summary
+from gamellm.planners import Decision, DesignOptions
+from gamellm.runfolder import RunFolder, RunRecord, append_jsonl, read_jsonl, write_json
+from gamellm.typed import Record, register_format
 
 RUN_KIND = "episodes"
 EPISODES_FILE = "episodes.jsonl"
 SUMMARY_FILE = "summary.json"
 DECISIONS_FILE = "decisions.jsonl"
 PLOTS_DIR = "plots"
+
+
+class EpisodesArguments(Record):
+    """Everything that changes an episodes run's results; a resume must repeat them."""
+
+    task: str
+    """The task's name."""
+    planners: list[str] = Field(min_length=1)
+    """The planners asked for, in table order."""
+    episodes: int = Field(ge=1)
+    """Episodes per planner."""
+    seed: int
+    """The seed of episode 0."""
+    model: str | None
+    """The resolved model spec (null when no planner needs a model)."""
+    max_decisions: int | None = Field(ge=1)
+    """The --max-decisions cap per episode (null: none)."""
+    design: DesignOptions | None
+    """How the LLM planners asked and decided (null when the run has no LLM planner)."""
+    options: dict[str, Any]
+    """The task's own options (its fingerprint)."""
+
+    @field_serializer("design")
+    def _design_fingerprint(self, design: DesignOptions | None) -> dict[str, Any] | None:
+        """The design as its fingerprint (a knob left at a default it omits stays out)."""
+        return design.fingerprint() if design is not None else None
+
+
+class EpisodesRun(RunRecord[EpisodesArguments]):
+    """run.json of gamellm poacher, transport and every other task command."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["episodes"]
+    """Which command's run this is."""
+    arguments: EpisodesArguments
+    """The run's fingerprint: task, planners, episodes, seed, model, cap, design and the task's
+    options."""
+
+
+class RunSummary(Record):
+    """summary.json of an episodes run: its arguments, each planner's figures and the paired
+    comparisons; rewritten when the run (or a resume of it) finishes."""
+
+    model_config = ConfigDict(title="Run summary")
+
+    arguments: EpisodesArguments
+    """The run's arguments, as in run.json."""
+    summaries: list[Summary]
+    """One row per planner asked for, in table order."""
+    paired: list[PairedComparison]
+    """Every two planners compared, in table order."""
+    reference: str | None
+    """The task's reference planner, run beside the others for the summaries (null: none)."""
+
+    def to_json(self) -> dict[str, Any]:
+        out = self.model_dump(mode="json")
+        out["arguments"] = self.arguments.model_dump(mode="json")
+        out["summaries"] = [row.to_json() for row in self.summaries]
+        return out
+
+
+class DecisionRecord(Decision):
+    """One line of decisions.jsonl: one decision of an LLM planner (direct-llm, game-llm), with
+    the episode it belongs to. Written with the episode's record, so an episode cut short
+    leaves no decisions."""
+
+    model_config = ConfigDict(title="Decision record")
+
+    planner: str
+    """The planner that decided."""
+    episode: int = Field(ge=0)
+    """The episode's index in the run."""
+    seed: int
+    """The episode's seed."""
+
+    @classmethod
+    def of(cls, record: EpisodeRecord, decision: Decision) -> DecisionRecord:
+        """`decision` of the episode `record` as its line."""
+        return cls(
+            planner=record.planner,
+            episode=record.episode,
+            seed=record.seed,
+            **dict(decision),
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """The line's keys: where the decision was made, then the decision."""
+        out = super().to_json()
+        head = {key: out.pop(key) for key in ("planner", "episode", "seed")}
+        return {**head, **out}
+
+
+register_format(
+    "decision-record", DecisionRecord, "a decision record", "one line of decisions.jsonl"
+)
+register_format("summary", RunSummary, "a run summary", "summary.json of an episodes run")
 
 
 class RunStore(RunFolder):
@@ -43,13 +148,15 @@ class RunStore(RunFolder):
         return self.root / PLOTS_DIR
 
     def start(
-        self, arguments: Mapping[str, Any], resume: bool, grows: Sequence[str] = ("episodes",)
+        self, arguments: EpisodesArguments, resume: bool, grows: Sequence[str] = ("episodes",)
     ) -> list[EpisodeRecord]:
         """Prepare the folder; the episode records already there (resume) or []. A resume may
         raise the numbers `grows` names (the episode count): the run goes on to the new count."""
-        stored = self.open(RUN_KIND, arguments, resume, also=(EPISODES_FILE,), grows=grows)
+        fingerprint = arguments.model_dump(mode="json")
+        stored = self.open(RUN_KIND, fingerprint, resume, also=(EPISODES_FILE,), grows=grows)
         if stored is None:
             return []
+        self.parse_run(EpisodesRun)
         if stored.get("status") != "running":  # e.g. "stopped" by a server that was down
             self.update(status="running", message="")
         records = self.records()
@@ -70,7 +177,8 @@ class RunStore(RunFolder):
             os.replace(tmp, path)
 
     def records(self) -> list[EpisodeRecord]:
-        """Every whole, unique record in the folder (the file is repaired if needed)."""
+        """Every whole, unique record in the folder (the file is repaired if needed); a line
+        that is no episode record is skipped (its episode runs again)."""
         lines = read_jsonl(self.episodes_path, key=lambda r: (str(r["planner"]), int(r["episode"])))
         out = []
         for line in lines:
@@ -84,16 +192,9 @@ class RunStore(RunFolder):
         """Write one finished episode at once (flushed, so a kill loses nothing written): its
         decisions first, then its record (which marks the episode finished)."""
         for decision in record.decision_log:
-            append_jsonl(
-                self.root / DECISIONS_FILE,
-                {
-                    "planner": record.planner,
-                    "episode": record.episode,
-                    "seed": record.seed,
-                    **decision,
-                },
-            )
+            line = DecisionRecord.of(record, decision)
+            append_jsonl(self.root / DECISIONS_FILE, line.to_json())
         append_jsonl(self.episodes_path, record.to_json())
 
-    def write_summary(self, summary: Mapping[str, Any]) -> None:
-        write_json(self.root / SUMMARY_FILE, summary)
+    def write_summary(self, summary: RunSummary) -> None:
+        write_json(self.root / SUMMARY_FILE, summary.to_json())

@@ -10,20 +10,22 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
-from gamellm.schema_parts import dataclass_properties, described
+from pydantic import Field, PrivateAttr
 
-STATS_KEYS: tuple[str, ...] = (
+from gamellm.typed import Record
+
+USAGE_KEYS: tuple[str, ...] = (
     "calls",
     "retries",
     "failures",
     "prompt_tokens",
     "completion_tokens",
     "latency_s",
+    "cached",
 )
-USAGE_KEYS: tuple[str, ...] = (*STATS_KEYS, "cached")
+STATS_KEYS: tuple[str, ...] = USAGE_KEYS[:-1]
 
 
 class CountedResponse(Protocol):
@@ -36,17 +38,24 @@ class CountedResponse(Protocol):
     latency_s: float
 
 
-@dataclass
-class Usage:
-    """Calls, re-prompts, failures, tokens spent, wall-clock latency and cache hits."""
+class Usage(Record):
+    """What model calls cost: calls, re-prompts, failures, tokens, latency and cache hits (the
+    `llm` object of every run file and `--json` output)."""
 
-    calls: int = 0
-    retries: int = 0
-    failures: int = 0
-    prompt_tokens: int = 0
-    completion_tokens: int = 0
-    latency_s: float = 0.0
-    cached: int = 0
+    calls: int = Field(default=0, ge=0)
+    """Requests for an answer (a re-prompt is a retry, not a call; cache hits count)."""
+    retries: int = Field(default=0, ge=0)
+    """Re-prompts after an answer that did not validate."""
+    failures: int = Field(default=0, ge=0)
+    """Calls that ended without a valid answer."""
+    prompt_tokens: int = Field(default=0, ge=0)
+    """Prompt tokens spent (cache hits spend none)."""
+    completion_tokens: int = Field(default=0, ge=0)
+    """Completion tokens spent (cache hits spend none)."""
+    latency_s: float = Field(default=0.0, ge=0)
+    """Wall-clock seconds spent waiting for answers."""
+    cached: int = Field(default=0, ge=0)
+    """Calls answered from the cache (absent in records older than the cache count)."""
 
     def add_response(self, response: CountedResponse) -> None:
         """Count one answered call (a cache hit spends no tokens)."""
@@ -67,13 +76,14 @@ class Usage:
 
     def as_dict(self) -> dict[str, Any]:
         """The accounting keys every `--json` output carries under "llm" (plus "cached")."""
-        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(Usage)}
+        out: dict[str, Any] = {key: getattr(self, key) for key in USAGE_KEYS}
         out["latency_s"] = round(float(out["latency_s"]), 6)
         return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None) -> Usage:
-        """Read an `as_dict()` back (missing keys count zero; older records lack "cached")."""
+        """Add up an `as_dict()` (missing keys count zero; older records lack "cached"); see
+        `Usage.model_validate` for a checked read."""
         usage = cls()
         if data:
             usage.add(data)
@@ -89,11 +99,10 @@ class Usage:
         return out
 
 
-@dataclass
 class LLMStats(Usage):
     """A client's running totals; safe to update from several threads."""
 
-    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False, compare=False)
+    _lock: threading.Lock = PrivateAttr(default_factory=threading.Lock)
 
     def count(self, **amounts: float) -> None:
         """Add amounts to the named counters, atomically."""
@@ -108,33 +117,4 @@ class LLMStats(Usage):
     def snapshot(self) -> Usage:
         """A copy of the totals now (for differences around a piece of work)."""
         with self._lock:
-            return Usage(**{f.name: getattr(self, f.name) for f in fields(Usage)})
-
-
-USAGE_DESCRIPTIONS: dict[str, str] = {
-    "calls": "Requests for an answer (a re-prompt is a retry, not a call; cache hits count).",
-    "retries": "Re-prompts after an answer that did not validate.",
-    "failures": "Calls that ended without a valid answer.",
-    "prompt_tokens": "Prompt tokens spent (cache hits spend none).",
-    "completion_tokens": "Completion tokens spent (cache hits spend none).",
-    "latency_s": "Wall-clock seconds spent waiting for answers.",
-    "cached": "Calls answered from the cache (absent in records older than the cache count).",
-}
-
-
-def usage_schema(description: str = "What the model calls cost.") -> dict[str, Any]:
-    """JSON Schema of `Usage.as_dict()` (the `llm` object of the run files): its fields, each
-    a non-negative count; every one is written, `cached` only since it was counted."""
-    properties = dataclass_properties(Usage, USAGE_DESCRIPTIONS, defaults=False)
-    for prop in properties.values():
-        prop["minimum"] = 0
-    return described(
-        "llm",
-        description,
-        {
-            "type": "object",
-            "required": [name for name in properties if name != "cached"],
-            "properties": properties,
-            "additionalProperties": False,
-        },
-    )
+            return Usage(**{key: getattr(self, key) for key in USAGE_KEYS})

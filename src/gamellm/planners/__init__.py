@@ -14,7 +14,7 @@ from gamellm.planners.base import (
     PromptAdapter,
     is_privileged,
 )
-from gamellm.planners.deciding import DecisionLog
+from gamellm.planners.deciding import Decision, DecisionTrace, LLMPlanner
 from gamellm.planners.direct_llm import DirectLLMPlanner
 from gamellm.planners.factory import LLM_PLANNERS, make_generic_planner
 from gamellm.planners.game_llm import GameLLMPlanner
@@ -31,11 +31,13 @@ __all__ = [
     "GAME_DESIGN_FIELDS",
     "LLM_PLANNERS",
     "OPTION_ORDERS",
-    "DecisionLog",
+    "Decision",
+    "DecisionTrace",
     "DesignOptions",
     "DirectLLMPlanner",
     "GameLLMPlanner",
     "JointAction",
+    "LLMPlanner",
     "LegalActions",
     "Planner",
     "PromptAdapter",

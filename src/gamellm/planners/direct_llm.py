@@ -9,26 +9,25 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from gamellm.design import choose_directly
+from gamellm.design import CallLog, choose_directly
 from gamellm.errors import GameLLMError
-from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions
-from gamellm.planners.deciding import LoggedLLMPlanner, failure
+from gamellm.planners.deciding import LLMPlanner, plan_calls
 
 
-class DirectLLMPlanner(LoggedLLMPlanner):
+class DirectLLMPlanner(LLMPlanner):
     """Zero-shot: the model sees the scene and lettered options and names one per agent."""
 
     name = "direct-llm"
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
-        started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())
-        prompt, order = self.log.present(self.adapter(observation, legal_actions))
-        plan = self.log.plan()
+        started = time.perf_counter()
+        prompt, order = self.shown(observation, legal_actions)
+        plan, calls = plan_calls(self.design, self.next_seeds()), CallLog()
         try:
-            joint = choose_directly(prompt, self.client, plan=plan)
+            joint = choose_directly(prompt, self.client, plan=plan, log=calls)
         except GameLLMError as exc:
-            self.log.record(prompt, order, plan, before, started, {}, error=failure(exc))
+            self.decisions.add(prompt, order, calls, started, {}, error=exc)
             raise
-        self.log.record(prompt, order, plan, before, started, joint)
+        self.decisions.add(prompt, order, calls, started, joint)
         return joint

@@ -12,17 +12,15 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from gamellm.design import design_game, prune_options
+from gamellm.design import CallLog, design_game, prune_options
 from gamellm.errors import GameLLMError, RunError
 from gamellm.games import NormalFormGame, solve
-from gamellm.games.equilibria.pure import team_values
-from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
-from gamellm.planners.deciding import LoggedLLMPlanner, failure
+from gamellm.planners.deciding import LLMPlanner, plan_calls
 from gamellm.planners.options import DesignOptions
 
 
-class GameLLMPlanner(LoggedLLMPlanner):
+class GameLLMPlanner(LLMPlanner):
     """LLM-designed normal-form game per decision, solved for the design's concept."""
 
     name = "game-llm"
@@ -38,18 +36,18 @@ class GameLLMPlanner(LoggedLLMPlanner):
         self.last_game = None
 
     def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
-        started, before = time.perf_counter(), Usage.from_dict(self.usage.as_dict())
-        shown, order = self.log.present(self.adapter(observation, legal_actions))
-        prompt, plan = shown, self.log.plan()
-        kept: dict[str, Any] = {}
+        started = time.perf_counter()
+        shown, order = self.shown(observation, legal_actions)
+        plan, calls = plan_calls(self.design, self.next_seeds()), CallLog()
+        prompt, kept = shown, None
         try:
             if self.design.prune is not None:
-                prompt = prune_options(shown, self.client, self.design.prune, plan=plan)
+                prompt = prune_options(shown, self.client, self.design.prune, plan=plan, log=calls)
                 if prompt.options != shown.options:
-                    kept = {"kept": {a: list(o) for a, o in prompt.options.items()}}
-            game = design_game(prompt, self.client, scores=self.design.scores, plan=plan)
+                    kept = prompt.options
+            game = design_game(prompt, self.client, scores=self.design.scores, plan=plan, log=calls)
             self.last_game = game
-            tied = self.log.count_ties(team_values(game))
+            tied = self.ties.add(game)
             result = solve(game, concept=self.design.concept, rng=plan.rng)
             joint = result.joint_action()
             if not result.success or joint is None:
@@ -58,17 +56,10 @@ class GameLLMPlanner(LoggedLLMPlanner):
                     f"({result.message})"
                 )
         except GameLLMError as exc:
-            self.log.record(shown, order, plan, before, started, {}, error=failure(exc), **kept)
+            self.decisions.add(shown, order, calls, started, {}, error=exc, kept=kept)
             raise
-        self.log.record(
-            shown,
-            order,
-            plan,
-            before,
-            started,
-            dict(joint),
-            table={p: game.payoffs[i].tolist() for i, p in enumerate(game.players)},
-            tied_cells=tied,
-            **kept,
+        chosen = dict(joint)
+        self.decisions.add(
+            shown, order, calls, started, chosen, kept=kept, table=game, tied_cells=tied
         )
-        return dict(joint)
+        return chosen

@@ -1,5 +1,6 @@
-"""The tuning run folder's schemas against a real run of `gamellm tune` (baseline tuner, auto
-feedback: no model), and the LLM tuner's round records through the scripted model."""
+"""The tuning run folder's records against a real run of `gamellm tune` (baseline tuner, auto
+feedback: no model) and their published schemas, and the LLM tuner's round records through the
+scripted model."""
 
 from __future__ import annotations
 
@@ -9,25 +10,22 @@ from typing import Any
 
 import pytest
 from jsonschema import Draft202012Validator
+from pydantic import ValidationError
 
 from gamellm.cli import main
-from gamellm.design.tuning.formats import check_schema, round_record_schema, run_part
+from gamellm.design.tuning.formats import CheckRecord, SolveRecord
 from gamellm.design.tuning.llm_tuner import LLMTuner
 from gamellm.design.tuning.loop import tune
-from gamellm.design.tuning.rundir import RUN_KIND, RoundRecord
+from gamellm.design.tuning.rundir import RoundRecord, TuningRun
+from gamellm.design.tuning.session import SOLVE_KEYS
 from gamellm.games.trajectory import load_scenario
-from gamellm.games.trajectory.schema import behaviour_summary_schema
 from gamellm.llm import make_client
-from gamellm.runfolder import run_file_schema
-from gamellm.schema_parts import DRAFT
-from gamellm.typed import schema_of
+from gamellm.schemas import schema
+from run_folders import folder_problems
 from tuning_replies import motion_reply, params_reply
 
-ROUND = Draft202012Validator(round_record_schema())
-RUN = Draft202012Validator(run_file_schema({RUN_KIND: run_part()}))
-PARAMS = Draft202012Validator(schema_of("params"))
-CHECK = Draft202012Validator({"$schema": DRAFT, **check_schema()})
-BEHAVIOUR = Draft202012Validator({"$schema": DRAFT, **behaviour_summary_schema()})
+ROUND = Draft202012Validator(schema("tuning-round"))
+RUN = Draft202012Validator(schema("run"))
 
 
 def errors(validator: Draft202012Validator, data: Any) -> list[str]:
@@ -46,20 +44,14 @@ def baseline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_the_schema_is_a_valid_draft_2020_12_schema():
-    Draft202012Validator.check_schema(round_record_schema())
-
-
 def test_every_file_of_a_real_tuning_run_passes(baseline_run):
     history = read(baseline_run / "history.json")
     assert len(history) == 2
-    for record in history:
-        assert not errors(ROUND, record)
-    assert not errors(RUN, read(baseline_run / "run.json"))
+    assert folder_problems(baseline_run) == []
+    TuningRun.model_validate(read(baseline_run / "run.json"))
     for folder in sorted(baseline_run.glob("round_*")):
-        assert not errors(PARAMS, read(folder / "params.json"))
-        assert not errors(CHECK, read(folder / "check.json"))
-        assert not errors(BEHAVIOUR, read(folder / "summary.json"))
+        CheckRecord.model_validate(read(folder / "check.json"))
+    assert [RoundRecord.from_dict(r).as_dict() for r in history] == history
 
 
 def test_the_llm_tuners_round_records_pass(tmp_path):
@@ -72,16 +64,30 @@ def test_the_llm_tuners_round_records_pass(tmp_path):
     assert not errors(ROUND, record)
 
 
+def test_the_solve_record_names_the_keys_a_round_keeps():
+    assert list(SolveRecord.model_fields) == [*SOLVE_KEYS, "warm_started"]
+
+
 def test_the_schema_follows_round_record_and_refuses_what_it_never_writes(baseline_run):
-    schema = round_record_schema()
-    assert list(schema["properties"]) == list(RoundRecord.__dataclass_fields__)
-    # every field is written, except a person's edit, which only edited rounds carry
-    assert schema["required"] == [f for f in RoundRecord.__dataclass_fields__ if f != "edit"]
+    published = schema("tuning-round")
+    assert list(published["properties"]) == list(RoundRecord.model_fields)
+    # a fresh round has every field but its feedback; a person's edit only in edited rounds
+    assert published["required"] == ["round", "params", "solve", "summary", "summary_text"]
     record = read(baseline_run / "history.json")[0]
-    assert errors(ROUND, {**record, "verdict": "ok"})
-    assert errors(ROUND, {**record, "decision": "maybe"})
-    assert errors(ROUND, {k: v for k, v in record.items() if k != "solve"})
-    with pytest.raises(TypeError):
-        RoundRecord.from_dict({k: v for k, v in record.items() if k != "solve"})
+    solve = {k: v for k, v in record["solve"].items() if k != "status"}
+    for broken in (
+        {**record, "verdict": "ok"},
+        {**record, "decision": "maybe"},
+        {k: v for k, v in record.items() if k != "solve"},
+        {**record, "solve": solve},
+        {**record, "flags": [{"kind": "odd", "player": None, "field": None, "text": "?"}]},
+    ):
+        assert errors(ROUND, broken)
+        with pytest.raises(ValidationError):
+            RoundRecord.from_dict(broken)
+    round_record = RoundRecord.from_dict(record)
+    with pytest.raises(ValidationError):  # a field set later is checked as well
+        round_record.decision = "maybe"  # type: ignore[assignment]
     run = read(baseline_run / "run.json")
     assert errors(RUN, {**run, "arguments": {**run["arguments"], "tuner": "grid"}})
+    assert errors(RUN, {**run, "rounds": 0})

@@ -443,13 +443,23 @@ def test_a_model_that_insists_on_a_repeat_plays_it_rather_than_failing(scenario,
 def _history(n, start=1):
     from gamellm.design.tuning.rundir import RoundRecord
 
+    solved = {
+        "success": True,
+        "status": "converged",
+        "message": "",
+        "outer_iterations": 3,
+        "inner_iterations": 9,
+        "solve_ms": 1.0,
+        "max_violation": 0.0,
+        "warm_started": False,
+    }
     return [
         RoundRecord(
-            k,
-            json.loads(params_reply(w_speed=float(k))),
-            {"success": True},
-            {},
-            f"outcome {k}",
+            round=k,
+            params=json.loads(params_reply(w_speed=float(k))),
+            solve=solved,
+            summary={},
+            summary_text=f"outcome {k}",
             description_slots=json.loads(motion_reply()),
             description=f"description {k}",
             feedback=f"feedback {k}",
@@ -628,11 +638,10 @@ def test_schema_errors_are_still_re_asked_before_the_repeat_check(scenario, tmp_
 
 
 def test_a_repeated_round_is_told_by_reference_and_the_history_stays_append_only(scenario):
-    import dataclasses
 
     _, tuner = _tuner(scenario, [])
     first = _history(1)[0]
-    again = dataclasses.replace(first, round=2)  # same parameters, outcome and feedback
+    again = first.model_copy(update={"round": 2})  # same parameters, outcome and feedback
     other = _history(1, start=3)[0]
     history = [first, again, other]
     text = tuner.history_text(history)

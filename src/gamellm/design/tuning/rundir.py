@@ -20,38 +20,114 @@ the start and resume rules are `gamellm.runfolder.RunFolder`'s, shared with ever
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
+from pydantic import ConfigDict, Field
+
+from gamellm.design.tuning.formats import (
+    BehaviourSummary,
+    CheckRecord,
+    Edit,
+    Flag,
+    PlayerParams,
+    RoundUsage,
+    SolveRecord,
+)
 from gamellm.errors import InputError
-from gamellm.runfolder import TRANSCRIPT_FILE, RunFolder, write_json, write_text
+from gamellm.runfolder import TRANSCRIPT_FILE, RunFolder, RunRecord, write_json, write_text
+from gamellm.typed import Record, Shaped, register_format
 
 RUN_KIND = "tuning"
 HISTORY_FILE = "history.json"
 FLAGS_FILE = "flags.json"
 
+Verdict = Literal["accept", "retry", "stop"]
 
-@dataclass
-class RoundRecord:
-    """Everything one round produced; `feedback`/`decision` are filled once feedback is given."""
 
-    round: int
-    params: dict[str, dict[str, Any]]
-    solve: dict[str, Any]  # success, status, message, iterations, solve_ms, max_violation
-    summary: dict[str, Any]
+class TuningArguments(Record):
+    """What decides a tuning run's results: the scenario and its game, the goal, the tuner and
+    its sampling settings; a resume must repeat them."""
+
+    scenario: str
+    """The scenario's name."""
+    game: str = Field(pattern="^[0-9a-f]{16}$")
+    """A digest of what decides the scenario's solved game (road, cars, horizon, solver
+    options): a resume under an edited scenario is refused."""
+    goal: str
+    """The goal text the tuner worked towards."""
+    tuner: Literal["llm", "baseline"]
+    """Which tuner proposed the parameters."""
+    model: str | None = None
+    """The resolved model spec (null: baseline tuner)."""
+    seed: int | None = None
+    """The sampling seed (null: none)."""
+    temperature: float | None = None
+    """The sampling temperature."""
+
+
+class TuningRun(RunRecord[TuningArguments]):
+    """run.json of gamellm tune."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["tuning"]
+    """Which command's run this is."""
+    arguments: TuningArguments
+    """What decides the results: scenario and its game, goal, tuner, sampling settings."""
+    scenario_source: str
+    """The scenario file the run read."""
+    feedback: str
+    """Who judged the rounds: human or auto."""
+    rounds: int = Field(ge=1)
+    """The round cap."""
+    expect: list[str]
+    """The expectation's conditions in words."""
+    success: bool | None = None
+    """Whether the run reached the goal (the expectation held, or was accepted); absent while
+    it runs."""
+    rounds_played: int | None = Field(default=None, ge=0)
+    """Rounds played so far (absent until the run ends or stops)."""
+
+
+class RoundRecord(Record):
+    """One round of a tuning run (gamellm tune): an item of history.json, oldest first; the
+    round's folder holds the same pieces as files (params.json, summary.json, check.json,
+    feedback.txt). `feedback` and `decision` are filled once feedback is given."""
+
+    # a field set later is checked too
+    model_config = ConfigDict(validate_assignment=True, title="Tuning round record")
+
+    round: int = Field(ge=1)
+    """The round's number, from 1."""
+    params: dict[str, PlayerParams]
+    """Every player's complete parameters the round solved with."""
+    solve: Annotated[dict[str, Any], Shaped(SolveRecord)]
+    """How the solve went."""
+    summary: BehaviourSummary
+    """The solution's behaviour."""
     summary_text: str
-    check: dict[str, Any] | None = None
+    """The same in sentences."""
+    check: Annotated[dict[str, Any], Shaped(CheckRecord)] | None = None
+    """The scenario's expectation checked on the solution (null: no expect block)."""
     description: str | None = None
+    """The LLM tuner's stage-1 motion description (null: baseline tuner)."""
     description_slots: dict[str, Any] | None = None
+    """The slots of that description as the model filled them."""
     feedback: str | None = None
-    decision: str | None = None  # "accept", "retry" or "stop"
-    llm: dict[str, Any] = field(default_factory=dict)  # tokens, retries, latency of the calls
-    timing: dict[str, Any] = field(default_factory=dict)  # seconds: whole round, solve + files
-    # A person's correction of the proposed values: {by, proposed, changes}; None if unedited.
-    edit: dict[str, Any] | None = None
-    # What in the tuner's answer does not hold together (`flags.round_flags`); empty if nothing.
-    flags: list[dict[str, Any]] = field(default_factory=list)
+    """The feedback text (null until given)."""
+    decision: Verdict | None = None
+    """The verdict: accept, retry or stop (null until given)."""
+    llm: Annotated[dict[str, Any], Shaped(RoundUsage)] = Field(default_factory=dict)
+    """What the round's model calls cost (empty for the baseline tuner)."""
+    timing: dict[str, float] = Field(default_factory=dict)
+    """Seconds: round_s the whole round, cpu_s its CPU time, solve_and_write_s the solve and
+    files."""
+    edit: Annotated[dict[str, Any], Shaped(Edit)] | None = None
+    """A person's correction of the proposed values (only in rounds someone edited)."""
+    flags: list[Annotated[dict[str, Any], Shaped(Flag)]] = Field(default_factory=list)
+    """What in the tuner's answer does not hold together (empty: nothing); also in the round's
+    flags.json."""
 
     @property
     def expectation_met(self) -> bool:
@@ -59,15 +135,24 @@ class RoundRecord:
 
     def as_dict(self) -> dict[str, Any]:
         """The history.json entry (no `edit` key for a round nobody edited)."""
-        data = asdict(self)
+        data = self.model_dump()
         if data["edit"] is None:
             del data["edit"]
         return data
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> RoundRecord:
-        names = set(cls.__dataclass_fields__)
-        return cls(**{k: v for k, v in data.items() if k in names})
+    def from_dict(cls, data: Any) -> RoundRecord:
+        """A history.json entry read back (pydantic's ValidationError, a ValueError, when it is
+        not one)."""
+        return cls.model_validate(data)
+
+
+register_format(
+    "tuning-round",
+    RoundRecord,
+    "a tuning round record",
+    "one round record of a tuning run's history.json",
+)
 
 
 class RunDir(RunFolder):
@@ -99,6 +184,7 @@ class RunDir(RunFolder):
         if stored is None:
             write_json(self.history_file, [])
             return self.read()
+        self.parse_run(TuningRun)
         return stored
 
     def update_run(self, **changes: Any) -> None:

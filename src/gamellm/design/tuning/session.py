@@ -22,14 +22,14 @@ import json
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 from gamellm.design.tuning.expectations import Condition, check_expectation, parse_expectation
 from gamellm.design.tuning.flags import round_flags
 from gamellm.design.tuning.llm_tuner import Proposal
 from gamellm.design.tuning.plots import plot_param_evolution, plot_round
 from gamellm.design.tuning.result import ACCEPT, RETRY, STOP, Feedback, TuneResult
-from gamellm.design.tuning.rundir import RoundRecord, RunDir
+from gamellm.design.tuning.rundir import RoundRecord, RunDir, Verdict
 from gamellm.design.tuning.scene import motion_of
 from gamellm.design.tuning.schema import check_params
 from gamellm.errors import InputError, RunError
@@ -275,7 +275,8 @@ class TuningSession:
                 f"feedback decision must be accept, retry or stop, not {verdict.decision!r}"
             )
         self.draw()
-        record.decision, record.feedback = verdict.decision, verdict.text
+        record.decision = cast(Verdict, verdict.decision)  # checked above, and on assignment
+        record.feedback = verdict.text
         self.run.write_feedback(record)
         self.run.write_history(self.records)
         self._evolution_due = len(self.records)

@@ -79,17 +79,16 @@ def run_episodes(
     records = []
     for i, job in enumerate(jobs):
         decisions = len(history[i])
-        records.append(
-            EpisodeRecord(
-                planner=job.planner,
-                episode=job.episode,
-                seed=job.seed,
-                outcome=CAPPED if stopped[i] else OUTCOME_NAMES[int(state.outcome[i])],
-                decisions=decisions,
-                message=f"stopped after --max-decisions {max_decisions}" if stopped[i] else "",
-                llm=Usage(),
-                decision_s=float(spent[i] / decisions) if decisions else 0.0,
-                figures={"ticks": int(state.tick[i]), "actions": history[i]},
-            )
+        record = EpisodeRecord(
+            planner=job.planner,
+            episode=job.episode,
+            seed=job.seed,
+            outcome=CAPPED if stopped[i] else OUTCOME_NAMES[int(state.outcome[i])],
+            decisions=decisions,
+            message=f"stopped after --max-decisions {max_decisions}" if stopped[i] else "",
+            llm=Usage(),
+            decision_s=float(spent[i] / decisions) if decisions else 0.0,
         )
+        record.add_figures({"ticks": int(state.tick[i]), "actions": history[i]})
+        records.append(record)
     return records
