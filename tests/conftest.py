@@ -2,7 +2,10 @@
 at the top of tests/ (tuning_replies) import by name from every test folder, and the test
 servers of the repository's `devtools` package as `devtools.*`; each test process
 has an answer cache of its own; the longest tests start first, so that pytest-xdist's workers
-do not finish on one long test while the others wait."""
+do not finish on one long test while the others wait; every run folder a test writes must fit
+the published schemas (`run_folders`): checked after each test over its tmp_path, and at the
+end over the folders of module and session fixtures. A test that writes a broken run folder on
+purpose is marked `broken_run_folders`."""
 
 from __future__ import annotations
 
@@ -84,3 +87,49 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip_slow)
+
+
+RUN_FOLDERS_KEY = pytest.StashKey[set[Path]]()
+
+
+def _schema_problems(root: Path, skip: set[Path] = frozenset()) -> list[str]:
+    from run_folders import folder_problems, run_folders
+
+    found: list[str] = []
+    for folder in run_folders(root):
+        if not any(folder.is_relative_to(done) for done in skip):
+            found += folder_problems(folder)
+    return found
+
+
+def _failure(found: list[str]) -> str:
+    shown = "\n  ".join(found[:10])
+    more = f"\n  ... and {len(found) - 10} more" if len(found) > 10 else ""
+    return f"run folders that do not fit their published schemas:\n  {shown}{more}"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _fixture_run_folders_fit_their_schemas(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Any:
+    """At the end: the run folders that module and session fixtures wrote."""
+    checked: set[Path] = set()
+    request.config.stash[RUN_FOLDERS_KEY] = checked
+    yield
+    found = _schema_problems(tmp_path_factory.getbasetemp(), checked)
+    if found:
+        pytest.fail(_failure(found), pytrace=False)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item: pytest.Item) -> Any:
+    """After each test that passed with a tmp_path: the run folders it wrote there."""
+    result = yield
+    tmp_path = getattr(item, "funcargs", {}).get("tmp_path")
+    if isinstance(tmp_path, Path):
+        item.config.stash[RUN_FOLDERS_KEY].add(tmp_path)
+        if item.get_closest_marker("broken_run_folders") is None:
+            found = _schema_problems(tmp_path)
+            if found:
+                pytest.fail(_failure(found), pytrace=False)
+    return result

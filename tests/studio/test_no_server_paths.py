@@ -16,6 +16,9 @@ from studio_helpers import SCENARIO, ScriptedModels, act, round_replies, settle,
 import gamellm
 from gamellm.cli import main
 
+# Hand-made run folders whose records name server paths where no writer puts them.
+pytestmark = pytest.mark.broken_run_folders
+
 
 def server_paths(runs: Path, tmp_path: Path) -> list[str]:
     package = Path(gamellm.__file__).resolve().parent

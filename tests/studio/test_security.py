@@ -13,6 +13,9 @@ from studio_helpers import SCENARIO, ScriptedModels, act, studio_client
 from gamellm.studio import StudioConfig, create_app
 from gamellm.studio.app import static_dir
 
+# The studio must show hostile and malformed run folders safely: these tests write them.
+pytestmark = pytest.mark.broken_run_folders
+
 RUN = {"format": "gamellm.run/1", "kind": "episodes", "arguments": {}, "status": "done"}
 
 

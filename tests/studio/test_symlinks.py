@@ -19,6 +19,9 @@ import gamellm.studio.files as files
 from gamellm.cli import main
 from gamellm.studio.files import Refused, RunsTree
 
+# Links and canaries in hand-made run folders: these tests write them malformed on purpose.
+pytestmark = pytest.mark.broken_run_folders
+
 CANARY = "OUTSIDE-CANARY-5b1e"
 EPISODES_RUN = {
     "format": "gamellm.run/1",
