@@ -268,7 +268,7 @@ class RunFolder:
                 created=time.strftime(CREATED_FORMAT, time.gmtime()),
                 status=RUNNING,
                 message="",
-                owner=owner_now(),
+                owner=Owner.model_validate(owner_now()),
                 **(extra or {}),
             )
             write_json(self.run_file, record.model_dump(mode="json"))

@@ -57,8 +57,8 @@ class Strict(BaseModel):
     @model_validator(mode="after")
     def _no_null_where_omitted(self) -> Self:
         for name in self.model_fields_set:
-            field = type(self).model_fields[name]
-            if getattr(self, name) is None and _omitted_in(field.annotation):
+            field = type(self).model_fields.get(name)  # None: an extra key of an open model
+            if field is not None and getattr(self, name) is None and _omitted_in(field.annotation):
                 raise Problem((name,), "expected a value, got null (leave the key out instead)")
         return self
 

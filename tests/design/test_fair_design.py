@@ -15,7 +15,6 @@ from gamellm.design import (
     design_game,
     prune_options,
 )
-from gamellm.errors import InputError
 from gamellm.llm import make_client
 from gamellm.llm.types import BackendReply
 

@@ -126,7 +126,9 @@ def test_a_run_with_a_plug_in_concept_fits_its_own_schema(tmp_path, capfd, monke
     monkeypatch.syspath_prepend(str(CONCEPTS))
     argv = ["poacher", "--planner", "game-llm", "--concept", "egalitarian", "--model"]
     argv += ["null:random", "--episodes", "1", "--max-decisions", "2", "--out", tmp_path]
-    done = run_cli(argv, capfd, env={"GAMELLM_CONCEPTS": "egalitarian_concept:EGALITARIAN"})
+    done = run_cli(
+        argv, capfd, env={"GAMELLM_CONCEPTS": "egalitarian=egalitarian_concept:EGALITARIAN"}
+    )
     assert done.returncode == 0, done.stderr
     run = json.loads((tmp_path / "run.json").read_text(encoding="utf-8"))
     assert run["arguments"]["design"]["concept"] == "egalitarian"
