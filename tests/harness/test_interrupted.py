@@ -123,6 +123,7 @@ def test_sigterm_leaves_the_run_interrupted(tmp_path):
     assert stored["status"] == "interrupted" and "SIGTERM" in stored["message"]
 
 
+@pytest.mark.broken_run_folders  # a run of kind "demo", which no gamellm command writes
 def test_a_reader_reports_a_run_whose_owner_is_gone_as_interrupted(tmp_path):
     folder = RunFolder(tmp_path / "run")
     folder.open("demo", {"seed": 1}, resume=False)
