@@ -164,3 +164,16 @@ def test_the_studio_lists_a_killed_run_as_interrupted(tmp_path):
     proc.wait()
     assert read_run(tmp_path / "killed")["status"] == "running"  # it could not say otherwise
     assert entry(RunsTree(tmp_path), "killed")["status"] == "interrupted"
+
+
+def test_a_sweep_folder_names_its_owner_too(tmp_path):
+    from gamellm.sweep.folder import SweepFolder
+
+    folder = SweepFolder(tmp_path / "sweep")
+    folder.open("demo", "demo.yaml", {"grid": {}}, [], resume=False)
+    stored = json.loads((tmp_path / "sweep" / "sweep.json").read_text())
+    assert stored["owner"]["pid"] == os.getpid() and effective_status(stored) == "running"
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    killed = {**stored, "owner": {**stored["owner"], "pid": gone.pid}}
+    assert effective_status(killed) == "interrupted"

@@ -2,7 +2,7 @@
 for starting and resuming::
 
     OUT/sweep.json        {format, name, source, file, cells: [{id, kind, dir, params, status,
-                          message}], status, message, engine, created, updated}
+                          message}], status, message, owner, engine, created, updated}
     OUT/cells/<id>/       one normal run folder per cell (what `gamellm poacher|transport|tune`
                           writes), so every tool that reads run folders reads a cell
     OUT/summary.json      at the end: every cell's row, the paired comparisons, the tuning rows
@@ -12,7 +12,9 @@ for starting and resuming::
 A fresh start refuses a folder that holds a sweep; `--resume` on a folder with none starts one.
 A resume must find every cell of the stored sweep unchanged; cells the file adds run, a cell
 that is gone or changed (another episode count, seed, model spec ...) refuses the resume with
-one line naming what changed. The models' limits may change between runs.
+one line naming what changed. The models' limits may change between runs. `owner` is the
+process running the sweep: `runfolder.effective_status(sweep.json)` reports a sweep killed
+without a word (SIGKILL) as interrupted.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.runfolder import describe_difference, json_safe, make_folder, write_json
+from gamellm.runfolder import describe_difference, json_safe, make_folder, owner_now, write_json
 from gamellm.sweep.cells import CELLS_DIR, Cell
 
 SWEEP_FILE = "sweep.json"
@@ -90,6 +92,7 @@ class SweepFolder:
             "updated": _now(),
             "status": "running",
             "message": "",
+            "owner": owner_now(),
             "engine": None,
             "cells": [_entry(cell) for cell in cells],
         }
@@ -124,6 +127,7 @@ class SweepFolder:
             "updated": _now(),
             "status": "running",
             "message": "",
+            "owner": owner_now(),
             "cells": entries,
             "resumed": [*stored.get("resumed", []), _now()],
         }
