@@ -25,6 +25,7 @@ from pydantic import (
     GetCoreSchemaHandler,
     GetJsonSchemaHandler,
     RootModel,
+    TypeAdapter,
     ValidationError,
     model_validator,
 )
@@ -424,11 +425,11 @@ class Record(Strict):
 
 class Shaped:
     """`Annotated[dict[str, Any], Shaped(Model)]`: a mapping the code keeps reading and writing
-    as a plain dict, whose keys and values must fit `Model` (validated by it, and published as
-    its schema)."""
+    as a plain dict, whose keys and values must fit `Model` (a model or a pydantic dataclass;
+    validated by it, and published as its schema)."""
 
-    def __init__(self, model: type[BaseModel]) -> None:
-        self.model = model
+    def __init__(self, model: type[Any]) -> None:
+        self.adapter: TypeAdapter[Any] = TypeAdapter(model)
 
     def __get_pydantic_core_schema__(
         self, source: Any, handler: GetCoreSchemaHandler
@@ -436,10 +437,10 @@ class Shaped:
         return core_schema.no_info_after_validator_function(self._fits, handler(source))
 
     def _fits(self, value: Any) -> Any:
-        self.model.model_validate(value)
+        self.adapter.validate_python(value)
         return value
 
     def __get_pydantic_json_schema__(
         self, schema: CoreSchema, handler: GetJsonSchemaHandler
     ) -> JsonSchemaValue:
-        return handler(self.model.__pydantic_core_schema__)
+        return handler(self.adapter.core_schema)

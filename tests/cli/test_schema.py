@@ -7,13 +7,14 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from typing import Any
 
 import pytest
 from jsonschema import Draft202012Validator
 
 from gamellm.cli import main
 from gamellm.cli.schema import formats, schema  # the command registers every format
-from gamellm.schema_parts import DRAFT, walk
+from gamellm.typed import DRAFT
 
 NAMES = [
     "game",
@@ -32,6 +33,23 @@ NAMES = [
     "studio-edit",
     "studio-feedback",
 ]
+
+
+def walk(schema: Any, path: str = "#") -> list[tuple[str, dict[str, Any]]]:
+    """Every subschema of `schema` that is an object, with its JSON pointer-like path."""
+    found: list[tuple[str, dict[str, Any]]] = []
+    if isinstance(schema, dict):
+        found.append((path, schema))
+        for key, value in schema.items():
+            if key in ("properties", "$defs", "patternProperties"):
+                for name, sub in value.items():
+                    found.extend(walk(sub, f"{path}/{key}/{name}"))
+            elif key in ("items", "additionalProperties", "not", "if", "then", "else"):
+                found.extend(walk(value, f"{path}/{key}"))
+            elif key in ("anyOf", "oneOf", "allOf", "prefixItems"):
+                for i, sub in enumerate(value):
+                    found.extend(walk(sub, f"{path}/{key}/{i}"))
+    return found
 
 
 def test_every_format_is_registered():

@@ -3,8 +3,8 @@ solve went, the expectation's check (also each round's check.json), what the mod
 a person's edit and the flags. The round record keeps each as a plain dict (`Shaped`), which
 these models validate and publish.
 
-The parameters and the behaviour summary are the trajectory package's formats; their schemas
-come from `games.trajectory.schema`.
+The parameters and the behaviour summary are the trajectory package's models
+(`PlayerParamsFile`, `BehaviourSummary`).
 """
 
 from __future__ import annotations
@@ -12,16 +12,20 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field
-from pydantic.json_schema import WithJsonSchema
 
-from gamellm.games.trajectory.schema import behaviour_summary_schema, player_params_schema
+from gamellm.games.trajectory.behaviour import BehaviourSummary
+from gamellm.games.trajectory.params import PlayerParamsFile
 from gamellm.llm import Usage
-from gamellm.typed import Record
+from gamellm.typed import Record, Shaped
 
-PlayerParams = Annotated[dict[str, Any], WithJsonSchema(player_params_schema())]
-"""One car's cost parameters {field: value} (the trajectory package's parameter format)."""
-BehaviourSummary = Annotated[dict[str, Any], WithJsonSchema(behaviour_summary_schema())]
-"""What happened in a solution (the trajectory package's behaviour summary)."""
+PlayerParams = Annotated[dict[str, Any], Shaped(PlayerParamsFile)]
+"""One car's cost parameters {field: value} (the parameter file's model)."""
+NoBehaviour = Annotated[
+    dict[str, Any],
+    Field(max_length=0, title="no behaviour", description="No trajectories to describe."),
+]
+Behaviour = Annotated[dict[str, Any], Shaped(BehaviourSummary)] | NoBehaviour
+"""What happened in a solution (`BehaviourSummary`), or {} when there were no trajectories."""
 
 
 class SolveRecord(Record):

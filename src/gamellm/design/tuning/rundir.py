@@ -26,7 +26,7 @@ from typing import Annotated, Any, Literal
 from pydantic import ConfigDict, Field
 
 from gamellm.design.tuning.formats import (
-    BehaviourSummary,
+    Behaviour,
     CheckRecord,
     Edit,
     Flag,
@@ -104,7 +104,7 @@ class RoundRecord(Record):
     """Every player's complete parameters the round solved with."""
     solve: Annotated[dict[str, Any], Shaped(SolveRecord)]
     """How the solve went."""
-    summary: BehaviourSummary
+    summary: Behaviour
     """The solution's behaviour."""
     summary_text: str
     """The same in sentences."""

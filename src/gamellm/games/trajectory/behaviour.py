@@ -71,7 +71,7 @@ def relative_pass(
 class BehaviourSummary:
     """What happened in a solution: order, lane changes, overtakes, distances, speeds,
     violations; `text()` gives the same in sentences. Its field docstrings describe a tuning
-    round's summary.json (`schema.behaviour_summary_schema`)."""
+    round's summary.json (the round record's `summary`)."""
 
     __pydantic_config__ = ConfigDict(extra="forbid", use_attribute_docstrings=True)
 
@@ -91,7 +91,7 @@ class BehaviourSummary:
     """The two cars at that distance."""
     min_distance_t: float | None = None
     """When, in s."""
-    speeds: dict[str, dict[str, float]] = field(default_factory=dict)
+    speeds: dict[str, dict[str, float | None]] = field(default_factory=dict)
     """Per car: initial, final, min, max, mean and target speed in m/s (target null when
     unknown)."""
     lanes_at_end: dict[str, str] = field(default_factory=dict)
@@ -235,7 +235,7 @@ def summarize_behaviour(result: TrajectoryResult, scenario: Scenario) -> Behavio
             k = int(d.argmin())
             if min_d is None or d[k] < min_d:
                 min_d, pair, min_t = float(d[k]), [players[i], players[j]], float(t[k])
-    speeds: dict[str, dict[str, float]] = {}
+    speeds: dict[str, dict[str, float | None]] = {}
     for i, name in enumerate(players):
         v = X[i, :, 3]
         target = (
