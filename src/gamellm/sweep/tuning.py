@@ -7,16 +7,15 @@ it (`tuning_row`).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from gamellm.design.tuning import BaselineTuner, LLMTuner, auto_feedback, tune
-from gamellm.design.tuning.rundir import HISTORY_FILE
+from gamellm.design.tuning.rundir import RunDir, TuningRun
+from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
 from gamellm.llm import Usage
-from gamellm.runfolder import RUN_FILE
 
 #: a tuning run that ended one of these ways is finished (a resume would not change it); one
 #: that "failed" (the model gave no usable answer, its server could not be reached, its budget
@@ -58,19 +57,23 @@ def run_tuning(params: Mapping[str, Any], out_dir: Path, client: Any = None) -> 
 
 
 def tuning_row(folder: Path) -> dict[str, Any]:
-    """What a tuning run folder says: status, success, rounds played, model usage."""
+    """What a tuning run folder says: status, success, rounds played, model usage (its
+    run.json and history read through their models; a folder without them is "missing")."""
+    run_dir = RunDir(folder)
     try:
-        run = json.loads((folder / RUN_FILE).read_text(encoding="utf-8"))
-        history = json.loads((folder / HISTORY_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        if not run_dir.history_file.exists():
+            raise InputError(f"{run_dir.history_file}: missing")
+        run = run_dir.parse_run(TuningRun)
+        history = run_dir.read_history()
+    except InputError:
         return {"status": "missing", "success": False, "rounds": 0, "llm": Usage().as_dict()}
-    usage = Usage.total(r.get("llm") for r in history)
-    met = [r["round"] for r in history if (r.get("check") or {}).get("ok")]
+    usage = Usage.total(r.llm for r in history)
+    met = [r.round for r in history if r.expectation_met]
     return {
-        "status": run.get("status"),
-        "success": bool(run.get("success")),
+        "status": run.status,
+        "success": bool(run.success),
         "rounds": len(history),
         "rounds_to_success": met[0] if met else None,
-        "message": run.get("message", ""),
+        "message": run.message,
         "llm": usage.as_dict(),
     }
