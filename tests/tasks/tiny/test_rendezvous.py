@@ -10,6 +10,7 @@ import pytest
 
 from cli_run import CliResult, run_cli
 from gamellm.harness import run_experiment
+from run_folders import problems
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -49,6 +50,8 @@ def test_the_tiny_task_runs_through_the_harness(tmp_path):
     assert list(by_name["greedy"])[:5] == ["planner", "episodes", "met", "success_rate", "ci95"]
     lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
     assert len(lines) == 24 and {json.loads(x)["planner"] for x in lines} == {"random", "greedy"}
+    # a third task's folder fits the published schemas (its own figures are the open part)
+    assert problems(tmp_path) == []
 
 
 def test_the_tiny_task_is_a_command_of_the_real_cli(tmp_path, cli):
