@@ -22,7 +22,7 @@ from typing_extensions import TypeAliasType
 from gamellm.design import CallLog, CallPlan, DecisionPrompt
 from gamellm.games import NormalFormGame
 from gamellm.llm import Usage
-from gamellm.planners.base import PromptAdapter
+from gamellm.planners.base import LegalActions, PromptAdapter
 from gamellm.planners.options import DesignOptions
 from gamellm.typed import Record
 
@@ -259,18 +259,23 @@ class LLMPlanner:
         """The seeds of the decision about to be made."""
         return DecisionSeeds(self.seed, len(self.decisions.decisions))
 
-    def shown(self, observation: Any, legal_actions: Any) -> tuple[DecisionPrompt, Any]:
+    def shown(
+        self, observation: Any, legal_actions: LegalActions
+    ) -> tuple[DecisionPrompt, dict[str, list[int]]]:
         """The task's prompt for this decision, its options in the order the design shows."""
         seeds = self.next_seeds() if self.design.shuffled else None
         return show_options(self.adapter(observation, legal_actions), seeds)
 
     @property
     def usage(self) -> Usage:
+        """What this episode's model calls cost so far."""
         return self.decisions.usage
 
     @property
     def trace(self) -> list[Decision]:
+        """This episode's decision records (the harness writes them to decisions.jsonl)."""
         return self.decisions.decisions
 
     def figures(self) -> dict[str, Any]:
+        """The figures the harness adds to the episode's record (designed tables and ties)."""
         return self.ties.figures()
