@@ -11,6 +11,19 @@ PY=${PYTHON:-python3}
 LOCK=locks/dev.lock
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 VPY=.venv/bin/python
+# shellcheck source=scripts/locked.sh
+. scripts/locked.sh
+LOGS=$(mktemp -d)
+BUILD=
+trap '[ -z "$BUILD" ] || kill "$BUILD" 2>/dev/null || true; rm -rf "$LOGS"' EXIT
+# llama-cpp-python compiles (minutes of CPU) while the lock's packages download and unpack
+# (mostly I/O): its build back-end is installed first, then the build starts in the background.
+BUILD_TOOLS=$(mktemp -p "$LOGS")
+lock_entries "$LOCK" scikit-build-core packaging pathspec >"$BUILD_TOOLS"
+"$VPY" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
+  -r "$BUILD_TOOLS"
+PYTHON="$VPY" bash scripts/llama_wheel.sh >"$LOGS/wheel" 2>"$LOGS/wheel.err" &
+BUILD=$!
 # The studio's browser tests drive Debian's Chromium through its chromedriver (no browser is
 # downloaded); as root on Debian they are installed here, elsewhere those tests are skipped.
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
@@ -21,10 +34,14 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
     echo "note: chromium and chromium-driver are not installed; the browser tests will skip" >&2
   fi
 fi
-# shellcheck source=scripts/locked.sh
-. scripts/locked.sh
 install_lock "$VPY" "$LOCK"
-WHEEL=$(PYTHON="$VPY" bash scripts/llama_wheel.sh)
+if ! wait "$BUILD"; then
+  cat "$LOGS/wheel.err" >&2
+  echo "install: building llama-cpp-python failed (above)" >&2
+  exit 1
+fi
+cat "$LOGS/wheel.err" >&2
+WHEEL=$(cat "$LOGS/wheel")
 "$VPY" -m pip install --quiet --no-deps --force-reinstall "$WHEEL"
 "$VPY" -m pip install --quiet --no-deps --no-build-isolation -e .
 # the lock is complete: every requirement of every installed package is met

@@ -12,6 +12,14 @@ lock_llama_entry() {
   awk '/^llama-cpp-python==/{on=1} on && /^ *#/{exit} on' "$1"
 }
 
+# The entries (pins and hashes) of the packages named after the lock, on stdout.
+lock_entries() {
+  local lock=$1
+  shift
+  awk -v names=" $* " 'BEGIN{IGNORECASE=1} /^[^ #]/{split($1, pin, "=="); on=index(names, " " pin[1] " ")>0}
+    on && !/^ *#/' "$lock"
+}
+
 # Install a lock, hash-checked and without resolving, into the venv of the python $1.
 install_lock() {
   local python=$1 lock=$2 locked
