@@ -19,7 +19,7 @@ git clone --quiet "$ROOT" "$WORK/repo"
 [ -d "$ROOT/../shared" ] && ln -s "$ROOT/../shared" "$WORK/shared"
 cd "$WORK/repo"
 "$PY" -m venv .venv
-.venv/bin/python -m pip install --quiet --upgrade pip setuptools wheel "scikit-build-core[pyproject]"
+.venv/bin/python -m pip install --quiet --upgrade pip setuptools wheel scikit-build-core
 LLAMA=$(PYTHON=.venv/bin/python GAMELLM_LOCK="$ROOT/locks/dev.lock" bash scripts/llama_wheel.sh)
 .venv/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager "$LLAMA" \
   -e ".[test,gambit,studio,ray,anthropic]"
