@@ -220,6 +220,4 @@ class Summary(Record):
         return self.to_json()[key]
 
 
-register_format(
-    "episode-record", EpisodeRecord, "an episode record", "one line of episodes.jsonl"
-)
+register_format("episode-record", EpisodeRecord, "an episode record", "one line of episodes.jsonl")

@@ -34,8 +34,10 @@ def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> t
         raise ValueError(f"need 0 <= successes <= n, got {successes} of {n}")
     if n == 0:
         return 0.0, 1.0
-    ci = _stats().binomtest(int(successes), int(n)).proportion_ci(
-        confidence_level=confidence, method="wilson"
+    ci = (
+        _stats()
+        .binomtest(int(successes), int(n))
+        .proportion_ci(confidence_level=confidence, method="wilson")
     )
     return max(0.0, float(ci.low)), min(1.0, float(ci.high))
 
