@@ -64,12 +64,20 @@ nitpick_ignore_regex = [
     (r"py:class", r"(np\.\w+|numpy\.\w+)"),
     # type aliases and private helpers that have no page of their own
     (r"py:class", r"([\w.]+\.)?(FloatArray|IntArray|IntMatrix|PromptAdapter|Reply|T)"),
+    (r"py:class", r"([\w.]+\.)?(one_or_many|Seed|HORIZON_RANGE|Edge|Amount|Side|Label)"),
+    (r"py:class", r"([\w.]+\.)?(ActionList|PairedComparison)"),
     (r"py:class", r"_thread\.allocate_lock"),
     (r"py:class", r"(collections\.Counter|.*\._\w+)"),
     # the web and cluster libraries, and pydantic's field constraints as autodoc renders them
     (r"py:.*", r"(fastapi|starlette|uvicorn|annotated_types|asyncio|socket|types|ray)\..*"),
     (r"py:class", r"ASGIApp|(max_length|min_length|le|ge|lt|gt)=.*"),
+    # pydantic's bases, type variables, and generic models as parametrized (no page of their own)
+    (r"py:.*", r"(pydantic_core\.[\w.]+|BaseModel|RootModel\w*|Field|FieldInfo)"),
+    (r"py:(class|obj)", r"([\w.]+\.)?[A-Z]"),
+    (r"py:(class|obj)", r"[\w.]+\[.*\]"),
 ]
+# an attribute named `type` (two classes have one) is not what a `type[...]` hint means
+suppress_warnings = ["ref.python"]
 
 html_theme = "furo"
 html_title = f"gamellm {release}"

@@ -25,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import typing
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -413,7 +414,82 @@ def _cleanup(app: Sphinx, exception: Exception | None) -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
+def _first_argument(text: str) -> str:
+    """`T` of the annotation text `Annotated[T, ...]`."""
+    depth = 0
+    start = len("Annotated[")
+    for index in range(start, len(text)):
+        char = text[index]
+        if char in "([{":
+            depth += 1
+        elif char in ")]}":
+            depth -= 1
+        elif char == "," and depth == 0:
+            return text[start:index].strip()
+    return text
+
+
+def _without_metadata(render: Any) -> Any:
+    def plain(annotation: Any, *args: Any, **kwargs: Any) -> Any:
+        if typing.get_origin(annotation) is typing.Annotated:
+            annotation = typing.get_args(annotation)[0]
+        elif isinstance(annotation, str) and annotation.startswith("Annotated["):
+            annotation = _first_argument(annotation)
+        return render(annotation, *args, **kwargs)
+
+    return plain
+
+
+def _render_annotated_as_their_type() -> None:
+    """Show `Annotated[T, ...]` as `T` in the API pages. The metadata of a format's or a
+    knob's field (pydantic's FieldInfo, its constraints, a Knob) is rendered by its repr, which
+    the page would read as type names; the ranges and flags are on the formats and CLI pages."""
+    import sphinx.util.typing as sphinx_typing
+
+    originals = [sphinx_typing.stringify_annotation, sphinx_typing.restify]
+    replacements = {id(f): _without_metadata(f) for f in originals}
+    for module in list(sys.modules.values()):
+        if not getattr(module, "__name__", "").startswith("sphinx"):
+            continue
+        for name in ("stringify_annotation", "restify"):
+            found = getattr(module, name, None)
+            if found is not None and id(found) in replacements:
+                setattr(module, name, replacements[id(found)])
+
+
+def _napoleon_leaves_attributes_alone(app: Sphinx) -> None:
+    """Napoleon reads an attribute docstring's first line "A: B" as type A, description B. The
+    fields' docstrings are sentences ("When the run started: ..."), never inline types, and
+    their types come from the annotations; so napoleon's handler skips attributes and data."""
+    listeners = app.events.listeners.get("autodoc-process-docstring", [])
+    for index, listener in enumerate(listeners):
+        handler = listener.handler
+        if getattr(handler, "__module__", "") != "sphinx.ext.napoleon":
+            continue
+
+        def skipping(app: Sphinx, what: str, *args: Any, _inner: Any = handler) -> None:
+            if what not in ("attribute", "data", "property"):
+                _inner(app, what, *args)
+
+        listeners[index] = listener._replace(handler=skipping)
+
+
+def _skip_parametrized_models(
+    app: Sphinx, what: str, name: str, obj: Any, skip: bool, options: Any
+) -> bool | None:
+    """A module-level alias of a parametrized generic model (`RunRecord[Any]`, `RootModel[...]`)
+    is the generic class again under another name: documented once, where it is defined."""
+    metadata = getattr(obj, "__pydantic_generic_metadata__", None)
+    if isinstance(obj, type) and metadata and metadata.get("origin") is not None:
+        return True
+    return None
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
+    _render_annotated_as_their_type()
+    app.connect("builder-inited", lambda app: _render_annotated_as_their_type())
+    app.connect("builder-inited", _napoleon_leaves_attributes_alone)
+    app.connect("autodoc-skip-member", _skip_parametrized_models)
     app.add_directive("gamellm-cli", CliDirective)
     app.add_directive("gamellm-schema", SchemaDirective)
     app.add_directive("gamellm-benchmarks", BenchmarksDirective)
