@@ -11,7 +11,11 @@ better is named as that kind of file.
 
 from __future__ import annotations
 
+import ast
 import difflib
+import functools
+import inspect
+import sys
 import types
 import typing
 from collections.abc import Iterator, Mapping, Sequence
@@ -44,6 +48,52 @@ Positions = Mapping[Path, tuple[int, int]]
 M = TypeVar("M", bound=BaseModel)
 
 
+@functools.cache
+def _attribute_docstrings(filename: str) -> dict[str, dict[str, str]]:
+    """For each class of a source file (by qualified name), the docstring under each annotated
+    attribute, read once per file (pydantic's own `use_attribute_docstrings` walks the import
+    frames for every class, at every import of the package)."""
+    try:
+        with open(filename, encoding="utf-8") as handle:
+            tree = ast.parse(handle.read())
+    except (OSError, SyntaxError, ValueError):
+        return {}
+    found: dict[str, dict[str, str]] = {}
+
+    def visit(body: list[ast.stmt], prefix: str) -> None:
+        for node in body:
+            if not isinstance(node, ast.ClassDef):
+                continue
+            name = prefix + node.name
+            docs: dict[str, str] = {}
+            for first, second in zip(node.body, node.body[1:], strict=False):
+                if (
+                    isinstance(first, ast.AnnAssign)
+                    and isinstance(first.target, ast.Name)
+                    and isinstance(second, ast.Expr)
+                    and isinstance(second.value, ast.Constant)
+                    and isinstance(second.value.value, str)
+                ):
+                    docs[first.target.id] = inspect.cleandoc(second.value.value)
+            found[name] = docs
+            visit(node.body, name + ".")
+
+    visit(tree.body, "")
+    return found
+
+
+def describe_fields(model: type[BaseModel]) -> None:
+    """Give each field of `model` without a description the docstring written under it."""
+    module = sys.modules.get(model.__module__)
+    filename = getattr(module, "__file__", None)
+    if not filename or "<" in model.__qualname__:
+        return
+    docs = _attribute_docstrings(filename).get(model.__qualname__, {})
+    for name, field in model.model_fields.items():
+        if field.description is None and name in docs:
+            field.description = docs[name]
+
+
 class Strict(BaseModel):
     """A file format's model: unknown keys are errors, values are not coerced across kinds
     (use the types below), and each field's docstring is its description in the schema."""
@@ -52,8 +102,16 @@ class Strict(BaseModel):
         extra="forbid",
         populate_by_name=False,
         validate_default=False,
-        use_attribute_docstrings=True,
+        # built on first use, after `__pydantic_init_subclass__` has described the fields
+        defer_build=True,
     )
+
+    @classmethod
+    def __pydantic_init_subclass__(cls, **kwargs: Any) -> None:
+        super().__pydantic_init_subclass__(**kwargs)
+        describe_fields(cls)
+        if not cls.model_config.get("defer_build"):  # built already: again, with descriptions
+            cls.model_rebuild(force=True)
 
     @model_validator(mode="after")
     def _no_null_where_omitted(self) -> Self:

@@ -19,7 +19,7 @@ MAX_YAML = 200_000
 class ScenarioText(Strict):
     """POST /api/scenarios/check: a scenario's YAML text to validate and draw."""
 
-    model_config = ConfigDict(title="Studio: check a scenario")
+    model_config = ConfigDict(defer_build=False, title="Studio: check a scenario")
 
     yaml: str = Field(max_length=MAX_YAML)
     """The scenario file's text."""
@@ -28,7 +28,7 @@ class ScenarioText(Strict):
 class NewTuning(Strict):
     """POST /api/tuning: start a tuning session on a shipped scenario or on YAML text."""
 
-    model_config = ConfigDict(title="Studio: start a tuning session")
+    model_config = ConfigDict(defer_build=False, title="Studio: start a tuning session")
 
     scenario: str | None = Field(default=None, max_length=200)
     """A shipped scenario's name (when no yaml is given)."""
@@ -51,7 +51,7 @@ class NewTuning(Strict):
 class OpenRun(Strict):
     """POST /api/tuning/open: reopen a tuning run folder below the runs folder."""
 
-    model_config = ConfigDict(title="Studio: reopen a tuning run")
+    model_config = ConfigDict(defer_build=False, title="Studio: reopen a tuning run")
 
     path: str = Field(max_length=1000)
     """The run folder, relative to the runs folder."""
@@ -60,7 +60,7 @@ class OpenRun(Strict):
 class Design(Strict):
     """POST /api/tuning/{id}/design: let the tuner propose the next round."""
 
-    model_config = ConfigDict(title="Studio: design the next round")
+    model_config = ConfigDict(defer_build=False, title="Studio: design the next round")
 
     rounds: int | None = Field(default=None, ge=1, le=100)
     """A new round cap for the session (default: keep it)."""
@@ -69,7 +69,7 @@ class Design(Strict):
 class Edit(Strict):
     """POST /api/tuning/{id}/edit: a person's correction of the proposed parameters."""
 
-    model_config = ConfigDict(title="Studio: edit the parameters")
+    model_config = ConfigDict(defer_build=False, title="Studio: edit the parameters")
 
     params: dict[str, Any]
     """Player name to the parameters to change (as in a parameter file)."""
@@ -78,7 +78,7 @@ class Edit(Strict):
 class Verdict(Strict):
     """POST /api/tuning/{id}/feedback: a person's verdict on the last round."""
 
-    model_config = ConfigDict(title="Studio: give feedback")
+    model_config = ConfigDict(defer_build=False, title="Studio: give feedback")
 
     decision: Literal["accept", "retry", "stop"]
     """Accept the round, retry with the feedback, or stop the session."""
