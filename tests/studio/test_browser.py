@@ -400,7 +400,7 @@ def test_a_yaml_error_is_shown_at_its_line(browser, studio, tmp_path):
     message = one(browser, "#yaml-error").text
     line = text.splitlines().index("    x0: [0.0, 0.1]") + 1
     expected = "players[1].x0: expected 4 numbers [px, py, heading, speed], got [0.0, 0.1]"
-    assert message == f"line {line}: {expected}"
+    assert message == f"{expected} (line {line}, column 5)"
     assert one(browser, "#yaml-lines .bad").text == str(line)
     shot(browser, tmp_path, "yaml-error")
 
@@ -447,6 +447,7 @@ def test_a_poacher_run_in_the_inspector_with_a_heatmap(browser, studio, poacher_
     assert severe_console_errors(browser) == []
 
 
+@pytest.mark.broken_run_folders  # a hand-written run folder carrying markup in its fields
 def test_markup_from_a_model_or_a_file_is_shown_as_text(browser, studio, tmp_path):
     folder = studio.runs / "canary"
     folder.mkdir()

@@ -22,7 +22,12 @@ from test_browser import (  # noqa: F401 - the browser fixture is used by name
 from gamellm.cli import main
 
 # with the other browser tests, on one xdist worker
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("browser")]
+# the run folders here are minimal hand-written ones (a name to show, not a full record)
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.xdist_group("browser"),
+    pytest.mark.broken_run_folders,
+]
 
 NAMES = [
     "rate 50%",

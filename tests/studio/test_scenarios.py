@@ -28,7 +28,7 @@ def test_a_valid_scenario_comes_back_as_the_scene_to_draw(client, shipped_yaml):
 @pytest.mark.parametrize(
     ("old", "new", "field", "words"),
     [
-        ("x0: [0.0, 0.1, 0.0, 0.9]", "x0: [0.0, 0.1, 0.9]", "players[1].x0", "too few items"),
+        ("x0: [0.0, 0.1, 0.0, 0.9]", "x0: [0.0, 0.1, 0.9]", "players[1].x0", "expected 4 numbers"),
         ("radius: 0.08\n", "radius: -1\n", "players[0].radius", "greater than 0"),
         ("walls: [-0.2, 0.2]", "walls: [0.2, -0.2]", "road.walls", "lower bound"),
         ("horizon: 50", "horizon: 5000", "horizon", "less than or equal to 400"),

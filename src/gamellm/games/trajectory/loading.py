@@ -14,7 +14,14 @@ from itertools import pairwise
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_validator
+from pydantic import (
+    AfterValidator,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    WithJsonSchema,
+    model_validator,
+)
 
 from gamellm.errors import InputError
 from gamellm.games.trajectory.dynamics import DYNAMICS
@@ -113,12 +120,19 @@ class RoadFile(Strict):
         )
 
 
+def _four_numbers(value: Any) -> Any:
+    """An initial state of the wrong length is named as what it should be, in one line."""
+    if isinstance(value, list | tuple) and len(value) != 4:
+        raise ValueError(f"expected 4 numbers [px, py, heading, speed], got {list(value)}")
+    return value
+
+
 class PlayerFile(Strict):
     """One car: its name, initial state, size, colour and cost parameters."""
 
     name: Name
     """The car's name, unique in the scenario."""
-    x0: tuple[Number, Number, Number, Number]
+    x0: Annotated[tuple[Number, Number, Number, Number], BeforeValidator(_four_numbers)]
     """Initial state [px, py, heading, speed] (m, m, rad, m/s)."""
     radius: Positive = DEFAULT_RADIUS
     """Radius of the disc the car occupies, in m; positive."""

@@ -69,7 +69,9 @@ function yamlError(error) {
     return;
   }
   const line = error.detail && error.detail.line;
-  fieldError('yaml-error', line ? `line ${line}: ${error.message}` : error.message);
+  // a scenario's message names its own line and column, as the command line prints it
+  const located = /\(line \d+, column \d+\)/.test(error.message);
+  fieldError('yaml-error', line && !located ? `line ${line}: ${error.message}` : error.message);
   markYamlLine(line);
   show(el('yaml-panel'), true);
 }
