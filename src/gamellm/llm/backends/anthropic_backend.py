@@ -15,10 +15,10 @@ from typing import Any
 
 from gamellm.llm.backends.retry import (
     RetryPolicy,
+    connection_error,
     default_attempts,
     default_timeout,
     retry_after_seconds,
-    unresolved_host,
 )
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
 from gamellm.llm.structured import schema_instruction
@@ -127,15 +127,7 @@ class AnthropicBackend:
         except sdk.APITimeoutError:
             raise TransientBackendError(f"no answer within {self.timeout:g} s") from None
         except sdk.APIConnectionError as exc:
-            unresolved = unresolved_host(exc)
-            if unresolved is not None:
-                raise LLMUnavailableError(
-                    f"{self.where}: the host name does not resolve ({unresolved.strerror}): "
-                    "check the address in --model / GAMELLM_MODEL"
-                ) from None
-            raise TransientBackendError(
-                f"cannot connect ({self._scrub(str(exc.__cause__ or exc))})"
-            ) from None
+            raise connection_error(self.where, exc, self._scrub) from None
         except sdk.APIStatusError as exc:
             status = exc.status_code
             text = self._scrub(str(getattr(exc, "message", exc)))

@@ -23,10 +23,10 @@ from typing import Any
 from gamellm.llm import value_probs
 from gamellm.llm.backends.retry import (
     RetryPolicy,
+    connection_error,
     default_attempts,
     default_timeout,
     retry_after_seconds,
-    unresolved_host,
 )
 from gamellm.llm.decoding.grammar import grammar_friendly
 from gamellm.llm.errors import LLMConfigError, LLMUnavailableError, TransientBackendError
@@ -227,15 +227,7 @@ class OpenAIBackend:
         except oa.APITimeoutError:
             raise TransientBackendError(f"no answer within {self.timeout:g} s") from None
         except oa.APIConnectionError as exc:
-            unresolved = unresolved_host(exc)
-            if unresolved is not None:
-                raise LLMUnavailableError(
-                    f"{self.where}: the host name does not resolve ({unresolved.strerror}): "
-                    "check the address in --model / GAMELLM_MODEL"
-                ) from None
-            raise TransientBackendError(
-                f"cannot connect ({self._scrub(str(exc.__cause__ or exc))})"
-            ) from None
+            raise connection_error(self.where, exc, self._scrub) from None
         except oa.APIStatusError as exc:
             status = exc.status_code
             message = self._scrub(_status_message(exc))

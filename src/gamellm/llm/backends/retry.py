@@ -91,6 +91,20 @@ def unresolved_host(exc: BaseException) -> socket.gaierror | None:
     return None
 
 
+def connection_error(
+    where: str, exc: BaseException, scrub: Callable[[str], str]
+) -> LLMUnavailableError | TransientBackendError:
+    """What a failed connection to `where` is: final when its host name does not resolve
+    (asking again cannot help), transient otherwise; `scrub` removes secrets from the text."""
+    unresolved = unresolved_host(exc)
+    if unresolved is not None:
+        return LLMUnavailableError(
+            f"{where}: the host name does not resolve ({unresolved.strerror}): "
+            "check the address in --model / GAMELLM_MODEL"
+        )
+    return TransientBackendError(f"cannot connect ({scrub(str(exc.__cause__ or exc))})")
+
+
 @dataclass
 class RetryPolicy:
     """How often and how patiently to retry transient failures."""
