@@ -232,7 +232,7 @@ def parse(
     """`data` as a `model`, or an InputError that says where and what is wrong.
 
     `where` names the file (or the flag) the data came from; `positions` (from
-    `readers.load_yaml_located`) adds the line and column; `kind` ("a scenario") lets the
+    `readers.positions_of`) adds the line and column; `kind` ("a scenario") lets the
     error name a file of another registered kind given in its place.
     """
     try:
