@@ -21,7 +21,11 @@ A task provides:
   `reference_planner` (run beside the others when a summary needs it, e.g. the
   single agent of transport's EI), `run_chunk` (a batched path for cheap planners),
   `plot_episode` and `plot_run`; its own options (`default_options`) as a `gamellm.knobs`
-  model give its own flags, or `add_arguments` / `options_from_args` write them by hand.
+  model give its own flags, or `add_arguments` / `options_from_args` write them by hand;
+- optionally, for decision banks, the probe and the graded designer (`game-noisy`):
+  `reference_table` (every joint action's value from belief rollouts), `full_information_table`
+  (the same on the true hidden state), `observation_type` (its observation dataclass, stored
+  by `gamellm.harness.codec`), `bank_planners`, `reference_samples` and `default_bank`.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from typing import Any, ClassVar
 
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
+from gamellm.harness.reference import ReferenceTable
 from gamellm.harness.statistics import wilson_interval
 from gamellm.harness.tables import Column
 from gamellm.knobs import Knobs, add_flags, from_flags
@@ -168,6 +173,45 @@ class Task:
     ) -> list[EpisodeRecord] | None:
         """Records of several episodes of `batch_planners` at once (None: not supported)."""
         return None
+
+    # --- reference values: decision banks, the probe and the graded designer ------------
+
+    #: the planners whose episodes a decision bank's states come from (good and bad play)
+    bank_planners: ClassVar[tuple[str, ...]] = ()
+    #: rollouts per reference value (R), enough to keep every standard error under 0.02
+    reference_samples: ClassVar[int] = 0
+    #: the observation's dataclass, which a bank stores field by field (`harness.codec`)
+    observation_type: ClassVar[type | None] = None
+    #: the shipped bank, as (package, resource) (None: the task ships none)
+    default_bank: ClassVar[tuple[str, str] | None] = None
+
+    @property
+    def has_reference(self) -> bool:
+        """Whether the task computes reference values (banks, the probe, `game-noisy`)."""
+        return type(self).reference_table is not Task.reference_table
+
+    def reference_table(
+        self,
+        observation: Any,
+        legal_actions: Mapping[str, Sequence[str]],
+        samples: int,
+        seed: Sequence[int],
+    ) -> ReferenceTable:
+        """Every joint action's reference value: the mean outcome (0..1) of `samples` rollouts
+        from belief samples of `observation` (seeded by `seed`), the joint action first and the
+        task's continuation policy after, with no bonus for any action."""
+        raise NotImplementedError(f"{self.name}: the task computes no reference values")
+
+    def full_information_table(
+        self,
+        env: Any,
+        legal_actions: Mapping[str, Sequence[str]],
+        samples: int,
+        seed: Sequence[int],
+    ) -> ReferenceTable:
+        """The same table on the true hidden state of `env` (what a team that saw everything
+        would know); random only where the simulator itself is."""
+        raise NotImplementedError(f"{self.name}: the task computes no reference values")
 
     # --- results ------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
+from gamellm.harness.reference import mean_and_stderr
 from gamellm.planners.base import JointAction, LegalActions
 from gamellm.tasks.poacher.belief import sample_hidden
 from gamellm.tasks.poacher.config import (
@@ -69,14 +70,16 @@ def continuation_actions(
     return actions
 
 
-def rollout_values(
+def rollout_outcomes(
     obs: PoacherObservation,
     codes: Sequence[int],
     rhino: np.ndarray,
     poacher: np.ndarray,
     smart_continuation: bool = True,
+    time_penalty: float = TIME_PENALTY,
 ) -> np.ndarray:
-    """(len(codes), len(codes)) mean payoff of each (Responder, Drone) first action pair."""
+    """(len(codes), len(codes), k) payoff of each (Responder, Drone) first action pair on each
+    of the k samples: 1 for a success (less `time_penalty` per tick it took), 0 for a poach."""
     cfg = obs.config
     geo = geometry(cfg)
     n_codes, k = len(codes), rhino.shape[0]
@@ -113,10 +116,48 @@ def rollout_values(
             if ended.any():
                 win = state.outcome[ended] != POACHED
                 elapsed = state.tick[ended] - obs.tick
-                payoff[index[ended]] = win * (1.0 - TIME_PENALTY * elapsed)
+                payoff[index[ended]] = win * (1.0 - time_penalty * elapsed)
                 keep = ~ended
                 state, index = state.take(keep), index[keep]
-    return payoff.reshape(n_codes, n_codes, k).mean(axis=2)
+    return payoff.reshape(n_codes, n_codes, k)
+
+
+def rollout_values(
+    obs: PoacherObservation,
+    codes: Sequence[int],
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    smart_continuation: bool = True,
+) -> np.ndarray:
+    """(len(codes), len(codes)) mean payoff of each (Responder, Drone) first action pair."""
+    return rollout_outcomes(obs, codes, rhino, poacher, smart_continuation).mean(axis=2)
+
+
+def belief_samples(
+    obs: PoacherObservation, rng: np.random.Generator, want: int, tries: int = 16
+) -> tuple[np.ndarray, np.ndarray]:
+    """`want` hidden (rhino, poacher) positions from the belief, fewer only where the belief
+    is all but ruled out (one exact sample when both animals are known)."""
+    rhinos, poachers = [], []
+    for _ in range(tries):
+        rhino, poacher = sample_hidden(obs, rng, want)
+        if obs.rhino is not None and obs.poacher is not None:
+            return rhino, poacher
+        rhinos.append(rhino)
+        poachers.append(poacher)
+        if sum(r.shape[0] for r in rhinos) >= want:
+            break
+    return np.concatenate(rhinos)[:want], np.concatenate(poachers)[:want]
+
+
+def reference_outcomes(
+    obs: PoacherObservation, labels: Sequence[str], rhino: np.ndarray, poacher: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean success and its standard error of every (Responder, Drone) pair of `labels` over
+    the given hidden positions, with the rollouts' continuation and no bonus or time term."""
+    codes = [ACTION_LABELS.index(label) for label in labels]
+    outcomes = rollout_outcomes(obs, codes, rhino, poacher, time_penalty=0.0)
+    return mean_and_stderr(outcomes)
 
 
 class RolloutPlanner:

@@ -7,8 +7,11 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
+
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
+from gamellm.harness.reference import ReferenceTable
 from gamellm.harness.statistics import count_outcomes, wilson_interval
 from gamellm.harness.tables import Column, interval, percent
 from gamellm.harness.task import Task
@@ -20,7 +23,12 @@ from gamellm.tasks.poacher.heuristic import HeuristicPlanner
 from gamellm.tasks.poacher.observation import PoacherObservation
 from gamellm.tasks.poacher.options import PoacherOptions
 from gamellm.tasks.poacher.perception import describe, objective_text
-from gamellm.tasks.poacher.rollout import OracleRolloutPlanner, RolloutPlanner
+from gamellm.tasks.poacher.rollout import (
+    OracleRolloutPlanner,
+    RolloutPlanner,
+    belief_samples,
+    reference_outcomes,
+)
 from gamellm.templates import template_text
 
 
@@ -58,6 +66,11 @@ class PoacherTask(Task):
     )
     paper_source = "paper Table 1 (GPT-4, N = 64)"
 
+    bank_planners = ("random", "heuristic", "game-rollout")
+    reference_samples = 640  # binary outcomes: 0.5 / sqrt(640) < 0.02 at worst
+    observation_type = PoacherObservation
+    default_bank = ("gamellm.tasks.poacher", "data/bank.json.gz")
+
     def default_options(self) -> PoacherOptions:
         return PoacherOptions()
 
@@ -88,6 +101,43 @@ class PoacherTask(Task):
         if name == "oracle":
             return OracleRolloutPlanner(samples=options.rollout_samples, concept=design.concept)
         return None
+
+    def reference_table(
+        self,
+        observation: PoacherObservation,
+        legal_actions: LegalActions,
+        samples: int,
+        seed: Sequence[int],
+    ) -> ReferenceTable:
+        """Success frequency of every joint action over `samples` hidden positions drawn from
+        the belief (`belief.sample_hidden`), each rolled out with game-rollout's continuation."""
+        rng = np.random.default_rng([*seed, 0xBA4C])
+        rhino, poacher = belief_samples(observation, rng, samples)
+        if rhino.shape[0] == 0:
+            raise ValueError("no hidden positions fit this observation")
+        return self._table(observation, legal_actions, rhino, poacher)
+
+    def full_information_table(
+        self, env: PoacherEnv, legal_actions: LegalActions, samples: int, seed: Sequence[int]
+    ) -> ReferenceTable:
+        """The same on the true positions: one exact rollout per joint action."""
+        state = env.state()
+        return self._table(state, legal_actions, state.rhino[None], state.poacher[None])
+
+    @staticmethod
+    def _table(
+        observation: PoacherObservation,
+        legal_actions: LegalActions,
+        rhino: np.ndarray,
+        poacher: np.ndarray,
+    ) -> ReferenceTable:
+        labels = list(legal_actions[AGENTS[0]])
+        if any(list(legal_actions[a]) != labels for a in AGENTS):
+            raise ValueError("reference values assume both agents share one action list")
+        value, stderr = reference_outcomes(observation, labels, rhino, poacher)
+        return ReferenceTable(
+            AGENTS, {a: labels for a in AGENTS}, value, stderr, samples=int(rhino.shape[0])
+        )
 
     def episode_figures(self, env: PoacherEnv) -> dict[str, Any]:
         return {
