@@ -2,7 +2,8 @@
 
 `problems(root)` finds each run folder under `root` (a folder with a run.json) and validates its
 files with the schema each is published under: run.json ("run"), every line of episodes.jsonl
-("episode-record") and decisions.jsonl ("decision-record"), summary.json ("summary"), every
+("episode-record") and decisions.jsonl ("decision-record"), summary.json ("summary"; a probe's
+"probe-summary", and its answers.jsonl "probe-answer"), every
 round of history.json ("tuning-round") and each round's params.json ("params"). A line torn by a
 kill is not a record (the readers drop it) and is skipped. conftest runs it after every test
 over the folders the test wrote, and once at the end over the folders module and session
@@ -26,6 +27,8 @@ from gamellm.schemas import schema
 RECORD_FILES = {RUN_FILE: "run", "summary.json": "summary"}
 #: files that hold one record per line
 LINE_FILES = {"episodes.jsonl": "episode-record", "decisions.jsonl": "decision-record"}
+#: where a kind of run (run.json's `kind`) publishes a file under another format
+BY_KIND = {"probe": {"summary.json": "probe-summary", "answers.jsonl": "probe-answer"}}
 #: files that hold a list of records
 LIST_FILES = {"history.json": "tuning-round"}
 #: files of each round's folder of a tuning run
@@ -63,12 +66,16 @@ def _json(path: Path) -> tuple[bool, Any]:
 def folder_problems(folder: Path) -> list[str]:
     """What in run folder `folder` does not fit its published schema."""
     found: list[str] = []
-    for file, name in RECORD_FILES.items():
+    ok, run = _json(folder / RUN_FILE)
+    own = BY_KIND.get(run.get("kind"), {}) if ok and isinstance(run, dict) else {}
+    records = {**RECORD_FILES, **{f: n for f, n in own.items() if f in RECORD_FILES}}
+    lines = {**LINE_FILES, **{f: n for f, n in own.items() if f.endswith(".jsonl")}}
+    for file, name in records.items():
         path = folder / file
         if path.is_file():
             ok, data = _json(path)
             found += _errors(name, data, str(path)) if ok else [f"{path}: not JSON"]
-    for file, name in LINE_FILES.items():
+    for file, name in lines.items():
         path = folder / file
         if not path.is_file():
             continue

@@ -21,11 +21,13 @@ from pydantic import ConfigDict, Field, RootModel
 import gamellm.games.normal_form.io
 import gamellm.games.trajectory.loading
 import gamellm.games.trajectory.params
+import gamellm.harness.bank
 import gamellm.harness.records
 import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, params, sweep, ...)
 from gamellm import typed
 from gamellm.design.tuning.expectations import ExpectBlock
 from gamellm.design.tuning.rundir import TuningRun
+from gamellm.harness.probe import ProbeRun
 from gamellm.harness.store import EpisodesRun
 from gamellm.sweep.schema import SCHEMA as SWEEP_SCHEMA
 
@@ -37,7 +39,9 @@ class Format(NamedTuple):
     build: Callable[[], dict[str, Any]]
 
 
-class RunFile(RootModel[Annotated[EpisodesRun | TuningRun, Field(discriminator="kind")]]):
+class RunFile(
+    RootModel[Annotated[EpisodesRun | TuningRun | ProbeRun, Field(discriminator="kind")]]
+):
     """run.json, the first file of every run folder: what the run is and how far it got; an
     episodes run (gamellm poacher, transport and every other task command) or a tuning run
     (gamellm tune), told apart by `kind`. A resume continues only with the same arguments."""
@@ -61,6 +65,9 @@ ORDER = (
     "summary",
     "tuning-round",
     "sweep",
+    "bank",
+    "probe-answer",
+    "probe-summary",
 )
 
 

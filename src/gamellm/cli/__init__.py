@@ -28,7 +28,16 @@ from gamellm.harness.registry import env_problems as task_env_problems
 from gamellm.harness.registry import get_task, register_path, task_names
 from gamellm.tasks import BUILTIN_TASKS
 
-COMMANDS: tuple[str, ...] = ("solve", "llm", "drive", "tune", "schema", "studio", "sweep")
+COMMANDS: tuple[str, ...] = (
+    "solve",
+    "llm",
+    "drive",
+    "tune",
+    "schema",
+    "studio",
+    "sweep",
+    "probe",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -24,7 +24,8 @@ from gamellm.harness.paired import paired_rows
 from gamellm.harness.tables import Column, percent
 from gamellm.knobs import add_flags, changed_flags, from_flags, knob_fields
 from gamellm.llm import parse_spec, resolve_spec
-from gamellm.planners import GAME_DESIGNERS, DesignOptions
+from gamellm.planners import GAME_DESIGNERS, GRADED_FIELDS, DesignOptions
+from gamellm.planners.graded import GRADED
 from gamellm.runfolder import make_folder
 
 
@@ -42,8 +43,8 @@ def register_task_command(subparsers: Any, task: Task) -> None:
         choices=[*task.all_planners(), "all"],
         help=f"'all' runs {', '.join(task.planners)} on the same seeds"
         + (
-            f"; {', '.join(task.extra_planners)} only by name (reference rows)"
-            if task.extra_planners
+            f"; {', '.join(task.reference_planners())} only by name (reference rows)"
+            if task.reference_planners()
             else ""
         ),
     )
@@ -111,6 +112,16 @@ def table_columns(task: Task, rows: list[dict[str, Any]]) -> list[Column]:
     return columns
 
 
+def reference_label(task: Task, planner: str, design: DesignOptions) -> str:
+    """A planner's name in a table: reference rows say so (and the graded designer its noise)."""
+    if planner not in task.reference_planners():
+        return planner
+    if planner == GRADED:
+        bias = f", bias {design.position_bias:g}" if design.position_bias else ""
+        return f"{planner} (reference, noise {design.noise:g}{bias})"
+    return f"{planner} (reference)"
+
+
 def model_notes(model_spec: str | None, llm_planners: list[str]) -> list[str]:
     """What the model rows mean, under the table: the embedded model's rows are a pipeline
     check, a null model's a control with no judgement."""
@@ -150,6 +161,15 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
                 raise InputError(
                     f"{knob.flag}: only game-llm designs a game, so {args.planner} would ignore it"
                 )
+    graded_flags = [
+        knob_fields(DesignOptions)[name][1].flag
+        for name in changed_flags(task.default_design, design)
+        if name in GRADED_FIELDS
+    ]
+    if graded_flags and GRADED not in planners:
+        raise InputError(f"{graded_flags[0]}: only {GRADED} reads it ({args.planner} would not)")
+    if GRADED in planners and design.noise is None:
+        raise InputError(f"--planner {GRADED}: needs --noise SIGMA (0: no noise)")
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)
     client = None
@@ -188,7 +208,8 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
             report_llm(client)
     episodes = result.arguments["episodes"]
     rows = [s.to_json() for s in result.summaries]
-    print_table(rows, table_columns(task, rows), task.table_title(episodes, args.seed))
+    shown = [{**row, "planner": reference_label(task, str(row["planner"]), design)} for row in rows]
+    print_table(shown, table_columns(task, rows), task.table_title(episodes, args.seed))
     for line in model_notes(model_spec, [p for p in planners if p in task.llm_planners]):
         note(line)
     if result.paired:

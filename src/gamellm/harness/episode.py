@@ -13,18 +13,46 @@ is scored for them).
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
+from gamellm.harness.reference import ReferenceTable, observation_key, observation_seed
 from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
-from gamellm.planners import DesignOptions, Planner, make_generic_planner
+from gamellm.planners import DesignOptions, LegalActions, Planner, make_generic_planner
+from gamellm.planners.deciding import DecisionSeeds
+from gamellm.planners.graded import GRADED, GradedPlanner, ValueSource
 
 #: errors that end the whole run rather than one episode (a spent budget, a server that cannot be
 #: reached, a user mistake); the episodes stored so far stay and --resume continues
 STOPS_THE_RUN = (CallBudgetExceeded, LLMUnavailableError, InputError)
+
+
+#: reference tables already computed in this process, by task and observation key (a decision
+#: state that recurs, such as the first decision of every Stop-the-Poacher episode, is costly)
+_REFERENCE_CACHE: OrderedDict[tuple[str, str], ReferenceTable] = OrderedDict()
+_REFERENCE_CACHE_SIZE = 4096
+
+
+def online_values(task: Task) -> ValueSource:
+    """The graded designer's values in an episode: the task's reference table with its R
+    rollouts, seeded by the decision state itself (`observation_seed`), as a bank stores it."""
+
+    def values(observation: Any, legal: LegalActions, seeds: DecisionSeeds) -> ReferenceTable:
+        key = (task.name, observation_key(observation, legal))
+        table = _REFERENCE_CACHE.get(key)
+        if table is None:
+            seed = observation_seed(key[1])
+            table = task.reference_table(observation, legal, task.reference_samples, seed)
+            _REFERENCE_CACHE[key] = table
+            if len(_REFERENCE_CACHE) > _REFERENCE_CACHE_SIZE:
+                _REFERENCE_CACHE.popitem(last=False)
+        return table
+
+    return values
 
 
 def build_planner(
@@ -36,6 +64,8 @@ def build_planner(
         raise InputError(
             f"--planner: unknown planner {name!r} for {task.name} (choose from {known})"
         )
+    if name == GRADED and task.has_reference:
+        return GradedPlanner(online_values(task), task.adapter(design), design)
     planner = task.make_planner(name, options, client, design)
     if planner is None:
         planner = make_generic_planner(name, client, task.adapter(design), design)

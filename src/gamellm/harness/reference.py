@@ -10,10 +10,15 @@ designed tables against them, and the graded designer (`game-noisy`) plays from 
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from gamellm.harness.codec import to_data
 
 #: the largest standard error a reference value may have (the task's outcome scale is 0..1)
 MAX_STDERR = 0.02
@@ -71,3 +76,20 @@ def mean_and_stderr(outcomes: np.ndarray, axis: int = -1) -> tuple[np.ndarray, n
     if n < 2:
         return mean, np.zeros_like(mean)
     return mean, outcomes.std(axis=axis, ddof=1) / np.sqrt(n)
+
+
+def observation_key(observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> str:
+    """sha256 of an observation and its legal options as stored (`codec.to_data`): the same
+    decision state gives the same key in every episode, run and process."""
+    text = json.dumps(
+        [to_data(observation), {a: list(o) for a, o in legal_actions.items()}],
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def observation_seed(key: str) -> tuple[int, int]:
+    """The rollout seed of a decision state, from its `observation_key`: reference values are
+    a function of the state alone (so they can be shared and cached)."""
+    return int(key[:8], 16), int(key[8:16], 16)

@@ -34,7 +34,7 @@ from gamellm.harness.store import EpisodesArguments, RunStore, RunSummary
 from gamellm.harness.task import Task
 from gamellm.llm import Usage
 from gamellm.llm.transcript import tagged
-from gamellm.planners import DesignOptions
+from gamellm.planners import GAME_DESIGNERS, DesignOptions
 from gamellm.runfolder import INTERRUPTED, json_safe
 
 ClientFactory = Callable[[str], Any]
@@ -220,7 +220,7 @@ def run_experiment(
         seed=seed,
         model=model if uses_llm else None,
         max_decisions=max_decisions,
-        design=design if uses_llm else None,
+        design=design if uses_llm or GAME_DESIGNERS.intersection(planners) else None,
         options=json_safe(task.fingerprint(options)),
     )
     arguments = fingerprint.model_dump(mode="json")

@@ -110,8 +110,14 @@ class Task:
         return requested if requested is not None else self.default_episodes
 
     def all_planners(self) -> tuple[str, ...]:
-        """Every planner a command accepts by name."""
-        return (*self.planners, *self.extra_planners)
+        """Every planner a command accepts by name (the graded designer where the task has
+        reference values)."""
+        return (*self.planners, *self.reference_planners())
+
+    def reference_planners(self) -> tuple[str, ...]:
+        """The planners that are reference rows, selectable by name only (never in `all`)."""
+        graded = ("game-noisy",) if self.has_reference else ()
+        return (*self.extra_planners, *graded)
 
     # --- episodes -----------------------------------------------------------------------
 
@@ -184,6 +190,13 @@ class Task:
     observation_type: ClassVar[type | None] = None
     #: the shipped bank, as (package, resource) (None: the task ships none)
     default_bank: ClassVar[tuple[str, str] | None] = None
+    #: the version of the task's banks: raise it when a change to the simulator, the belief or
+    #: the continuation policy changes reference values (older banks are then refused)
+    bank_version: ClassVar[int] = 1
+
+    def bank_options(self) -> Any:
+        """The options of the episodes a bank's states come from (default: the defaults)."""
+        return self.default_options()
 
     @property
     def has_reference(self) -> bool:

@@ -21,6 +21,7 @@ from gamellm.planners.game_llm import GameLLMPlanner
 from gamellm.planners.options import (
     GAME_DESIGN_FIELDS,
     GAME_DESIGNERS,
+    GRADED_FIELDS,
     OPTION_ORDERS,
     DesignOptions,
 )
@@ -29,6 +30,7 @@ from gamellm.planners.random_planner import RandomPlanner
 __all__ = [
     "GAME_DESIGNERS",
     "GAME_DESIGN_FIELDS",
+    "GRADED_FIELDS",
     "LLM_PLANNERS",
     "OPTION_ORDERS",
     "Decision",

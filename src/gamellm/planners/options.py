@@ -16,8 +16,10 @@ from gamellm.games import concept_names
 from gamellm.knobs import Knob, KnobError, Knobs, knob_fields
 
 OPTION_ORDERS = ("shuffled", "fixed")
-#: the planners that design a game from the model's scores
-GAME_DESIGNERS = frozenset({"game-llm"})
+#: the planners that design a game: from the model's scores, or graded from reference values
+GAME_DESIGNERS = frozenset({"game-llm", "game-noisy"})
+#: the design knobs only the graded designer (`game-noisy`) reads
+GRADED_FIELDS = ("noise", "position_bias")
 
 
 class DesignOptions(Knobs):
@@ -91,6 +93,29 @@ class DesignOptions(Knobs):
             "--temperature",
             "sampling temperature of the LLM planners (default %(default)g)",
             metavar="T",
+        ),
+    ] = 0.0
+    noise: Annotated[
+        float | None,
+        Field(ge=0.0),
+        Knob(
+            "--noise",
+            "game-noisy: standard deviation, in score units (0..10), of the Gaussian noise "
+            "added to the reference values (0: the noise-free rollout designer)",
+            metavar="SIGMA",
+            game=True,
+            omit_default=True,
+        ),
+    ] = None
+    position_bias: Annotated[
+        float,
+        Knob(
+            "--position-bias",
+            "game-noisy: add B x each cell's shown position (0, 1, ... in the order shown) to "
+            "its score (default %(default)g)",
+            metavar="B",
+            game=True,
+            omit_default=True,
         ),
     ] = 0.0
     hints: Annotated[

@@ -1,0 +1,383 @@
+"""From a probe score to episode success: the graded designers as the benchmarks' positive control.
+
+  python benchmarks/probe.py calibrate --task poacher|transport [--noise 0,0.5,1,2,4,1000]
+      [--episodes 200] [--seed 200000] [--generated 48] [--decisions N] [--models LIST]
+      [--model-decisions 50] [--workers 1] [--out DIR]
+
+Each noise level of the graded designer (`game-noisy --noise SIGMA`) is probed on the task's
+shipped bank and played in episodes: Stop-the-Poacher on seeds 200000.. (200 by default), the
+household task on its 24 test layouts and 48 houses generated from seeds 200000... The heuristic
+and `game-rollout` play the same seeds. Printed as JSON lines (`kind` says which):
+
+- `level`: a noise level's probe ρ and regret and its episode success (or transport rate),
+  each with its 95 % interval;
+- `reference`: the heuristic's and game-rollout's episode figures;
+- `paired`: every level against the heuristic and against game-rollout, on the same seeds
+  (McNemar, or the paired mean difference of the transport rate);
+- `fit` and `held_out`: a monotone (isotonic) fit of success on probe ρ, and for each level
+  the fit on the other levels evaluated at its ρ, inside its measured interval or not;
+- `threshold`: the probe ρ a designer needs for the fit to pass the heuristic;
+- `probe_only`: models probed on the bank (null controls and the embedded model), placed on
+  the figure but never played;
+- `power`: the discordant rate (McNemar) or the difference's standard deviation (paired t) of
+  the graded designers' pairs, the input of `gamellm.harness.power`.
+
+Every run (probe and episodes) keeps its folder under OUT and resumes, so an interrupted
+calibration loses nothing. The figure goes to OUT/calibration-TASK.png and everything to
+OUT/calibration-TASK.json. The embedded 135M model's probe rows prove the pipeline, not
+judgement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gamellm.harness import run_experiment
+from gamellm.harness.bank import load_bank
+from gamellm.harness.paired import compare
+from gamellm.harness.probe import run_probe
+from gamellm.harness.records import EpisodeRecord
+from gamellm.harness.registry import get_task
+from gamellm.harness.statistics import mean_interval, wilson_interval
+from gamellm.harness.task import Task
+from gamellm.llm import make_client
+
+NOISE_LEVELS = (0.0, 0.5, 1.0, 2.0, 4.0, 1000.0)
+CALIBRATION_SEED = 200000
+MODELS = ("null:first", "null:random", "local", "local@expected")
+
+
+def emit(**fields: Any) -> None:
+    print(json.dumps(fields), flush=True)
+
+
+def _outcomes(task: Task, records: list[EpisodeRecord]) -> list[float]:
+    """Each episode's figure: 1/0 success, or the transport rate."""
+    if task.paired_metric is not None:
+        return [float(r.get(task.paired_metric) or 0.0) for r in records]
+    won = set(task.success_outcomes)
+    return [float(r.outcome in won) for r in records]
+
+
+def _figure(task: Task, values: list[float]) -> dict[str, Any]:
+    n = len(values)
+    mean = sum(values) / n
+    if task.paired_metric is None:
+        low, high = wilson_interval(round(sum(values)), n)
+    else:
+        low, high = mean_interval(values) or (mean, mean)
+    return {"value": mean, "ci95": [low, high], "episodes": n}
+
+
+def _episode_sets(task: Task, args: argparse.Namespace) -> list[tuple[str, Any, int, int]]:
+    """(name, options, episodes, seed) of each set of episodes a planner plays."""
+    if task.name == "transport":
+        options = task.default_options()
+        return [
+            ("test-layouts", options, 24, 0),
+            ("generated", options.replace(generated=args.generated), args.generated, args.seed),
+        ]
+    return [("seeds", task.default_options(), args.episodes, args.seed)]
+
+
+def _play(task: Task, planner: str, design: Any, args: argparse.Namespace, tag: str) -> list:
+    """Every episode of `planner` over the task's episode sets (each resumed from its folder)."""
+    records: list[EpisodeRecord] = []
+    for name, options, episodes, seed in _episode_sets(task, args):
+        out = Path(args.out) / task.name / f"{tag}-{name}"
+        result = run_experiment(
+            task,
+            [planner],
+            episodes=episodes,
+            seed=seed,
+            options=options,
+            design=design,
+            out_dir=out,
+            resume=True,
+            workers=args.workers,
+        )
+        # keep the sets apart in the pairing: episode numbers of the second set follow the first
+        offset = len(records)
+        for record in result.records[planner]:
+            records.append(record.model_copy(update={"episode": record.episode + offset}))
+    return records
+
+
+def _probe(
+    task: Task,
+    design: Any,
+    client: Any,
+    spec: str | None,
+    args: argparse.Namespace,
+    tag: str,
+    decisions: int | None,
+) -> dict[str, Any]:
+    bank, source = load_bank(task, args.bank)
+    result = run_probe(
+        task,
+        bank,
+        bank_source=source,
+        decisions=decisions,
+        client=client,
+        model_spec=spec,
+        design=design,
+        out_dir=Path(args.out) / task.name / f"probe-{tag}",
+        resume=True,
+    )
+    return result.summary.model_dump(mode="json")
+
+
+def isotonic(x: list[float], y: list[float], w: list[float] | None = None):
+    """The monotone (non-decreasing) least-squares fit of y on x, as a function of x."""
+    from scipy.optimize import isotonic_regression
+
+    order = np.argsort(x)
+    xs, ys = np.asarray(x, float)[order], np.asarray(y, float)[order]
+    weights = None if w is None else np.asarray(w, float)[order]
+    fitted = isotonic_regression(ys, weights=weights, increasing=True).x
+
+    def predict(value: float) -> float:
+        return float(np.interp(value, xs, fitted))
+
+    return predict, xs.tolist(), fitted.tolist()
+
+
+def _power_input(task: Task, pairs: list[dict[str, Any]]) -> dict[str, Any]:
+    if task.paired_metric is None:
+        rates = [(p["won_only_by_a"] + p["won_only_by_b"]) / p["episodes"] for p in pairs]
+        return {"discordant_rate": float(np.mean(rates)), "pairs": len(pairs)}
+    return {"difference_sd": float(np.mean([p["sd"] for p in pairs])), "pairs": len(pairs)}
+
+
+def _pair(task: Task, a: str, b: str, ra: list, rb: list) -> dict[str, Any]:
+    out = compare(task, a, b, ra, rb) or {}
+    if task.paired_metric is not None:
+        va, vb = _outcomes(task, ra), _outcomes(task, rb)
+        out["sd"] = float(np.std(np.subtract(va, vb), ddof=1))
+    return out
+
+
+def calibrate(args: argparse.Namespace) -> None:
+    task = get_task(args.task)
+    levels = [float(v) for v in args.noise.split(",")]
+    base = task.default_design
+    played: dict[str, list] = {}
+    for planner in ("heuristic", "game-rollout"):
+        played[planner] = _play(task, planner, base, args, planner)
+        emit(
+            kind="reference",
+            task=task.name,
+            planner=planner,
+            **_figure(task, _outcomes(task, played[planner])),
+        )
+    rows = []
+    for noise in levels:
+        design = base.replace(noise=noise)
+        probe = _probe(task, design, None, None, args, f"noise-{noise:g}", args.decisions)
+        name = f"game-noisy@{noise:g}"
+        played[name] = _play(task, "game-noisy", design, args, f"noise-{noise:g}")
+        figure = _figure(task, _outcomes(task, played[name]))
+        row = {
+            "noise": noise,
+            "rank_agreement": probe["rank_agreement"],
+            "game_regret": probe["game_regret"],
+            "tied_fraction": probe["tied_fraction"],
+            "success": figure,
+        }
+        rows.append(row)
+        emit(kind="level", task=task.name, **row)
+    pairs = []
+    for row in rows:
+        name = f"game-noisy@{row['noise']:g}"
+        for other in ("heuristic", "game-rollout"):
+            pair = _pair(task, name, other, played[name], played[other])
+            pairs.append(pair)
+            emit(kind="paired", task=task.name, **pair)
+    rho = [r["rank_agreement"]["value"] for r in rows]
+    success = [r["success"]["value"] for r in rows]
+    predict, xs, fitted = isotonic(rho, success)
+    emit(kind="fit", task=task.name, x=xs, fitted=fitted, on="rank_agreement")
+    inside = 0
+    for i, row in enumerate(rows):
+        rest = [j for j in range(len(rows)) if j != i]
+        held, _, _ = isotonic([rho[j] for j in rest], [success[j] for j in rest])
+        guess = held(rho[i])
+        low, high = row["success"]["ci95"]
+        ok = low <= guess <= high
+        inside += ok
+        emit(
+            kind="held_out",
+            task=task.name,
+            noise=row["noise"],
+            rank_agreement=rho[i],
+            predicted=guess,
+            measured=row["success"]["value"],
+            ci95=[low, high],
+            inside=ok,
+        )
+    heuristic = _figure(task, _outcomes(task, played["heuristic"]))
+    grid = np.linspace(min(rho), max(rho), 401)
+    passing = [g for g in grid if predict(g) > heuristic["value"]]
+    passing_high = [g for g in grid if predict(g) > heuristic["ci95"][1]]
+    passing_low = [g for g in grid if predict(g) > heuristic["ci95"][0]]
+    threshold = {
+        "rank_agreement": passing[0] if passing else None,
+        "interval": [
+            passing_low[0] if passing_low else None,
+            passing_high[0] if passing_high else None,
+        ],
+        "heuristic": heuristic,
+        "verdict": (
+            "even the noise-free graded designer does not pass the heuristic's figure"
+            if not passing
+            else "a designer above this rank agreement passes the heuristic's figure in the fit"
+        ),
+    }
+    emit(kind="threshold", task=task.name, **threshold)
+    emit(kind="held_out_summary", task=task.name, inside=inside, levels=len(rows))
+    graded_pairs = [
+        _pair(
+            task,
+            f"game-noisy@{a['noise']:g}",
+            f"game-noisy@{b['noise']:g}",
+            played[f"game-noisy@{a['noise']:g}"],
+            played[f"game-noisy@{b['noise']:g}"],
+        )
+        for k, a in enumerate(rows)
+        for b in rows[k + 1 :]
+    ]
+    power = _power_input(task, graded_pairs)
+    power["source"] = (
+        f"python benchmarks/probe.py calibrate --task {task.name} --noise {args.noise} "
+        + (
+            f"--episodes {args.episodes} "
+            if task.name == "poacher"
+            else f"--generated {args.generated} "
+        )
+        + f"--seed {args.seed}"
+    )
+    emit(kind="power", task=task.name, **power)
+    only = []
+    for spec in [m for m in args.models.split(",") if m]:
+        model, _, scoring = spec.partition("@")
+        design = base.replace(scoring=scoring or "greedy")
+        client = make_client(model, cache_dir=str(Path(args.out) / "cache"))
+        probe = _probe(
+            task, design, client, model, args, spec.replace(":", "-"), args.model_decisions
+        )
+        row = {
+            "model": model,
+            "scoring": design.scoring,
+            "rank_agreement": probe["rank_agreement"],
+            "game_regret": probe["game_regret"],
+            "direct_regret": probe["direct_regret"],
+            "seconds": probe["seconds"],
+            "calls_per_decision": probe["calls_per_decision"],
+            "tokens_per_decision": probe["tokens_per_decision"],
+            "decisions": probe["decisions"],
+        }
+        only.append(row)
+        emit(kind="probe_only", task=task.name, **row)
+    result = {
+        "task": task.name,
+        "levels": rows,
+        "fit": {"x": xs, "fitted": fitted},
+        "threshold": threshold,
+        "held_out": {"inside": inside, "levels": len(rows)},
+        "power": power,
+        "probe_only": only,
+        "references": {
+            p: _figure(task, _outcomes(task, played[p])) for p in ("heuristic", "game-rollout")
+        },
+    }
+    out = Path(args.out) / f"calibration-{task.name}.json"
+    out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    draw(result, Path(args.out) / f"calibration-{task.name}.png")
+
+
+def draw(result: dict[str, Any], path: Path) -> None:
+    """Episode success against probe ρ and probe regret, with both intervals and the fit."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = result["levels"]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    label = "success rate" if result["task"] == "poacher" else "transport rate"
+    for ax, key, words in (
+        (axes[0], "rank_agreement", "probe rank agreement ρ"),
+        (axes[1], "game_regret", "probe game regret"),
+    ):
+        for row in rows:
+            x, y = row[key]["value"], row["success"]["value"]
+            xerr = [[x - row[key]["ci95"][0]], [row[key]["ci95"][1] - x]]
+            yerr = [[y - row["success"]["ci95"][0]], [row["success"]["ci95"][1] - y]]
+            ax.errorbar(x, y, xerr=xerr, yerr=yerr, fmt="o", color="tab:blue", capsize=3)
+            ax.annotate(
+                f"σ={row['noise']:g}", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8
+            )
+        if key == "rank_agreement":
+            ax.plot(
+                result["fit"]["x"],
+                result["fit"]["fitted"],
+                "-",
+                color="tab:blue",
+                alpha=0.6,
+                label="isotonic fit",
+            )
+        for name, colour in (("heuristic", "tab:red"), ("game-rollout", "tab:green")):
+            ref = result["references"][name]
+            ax.axhline(ref["value"], color=colour, lw=1, label=name)
+            ax.axhspan(*ref["ci95"], color=colour, alpha=0.1)
+        for row in result["probe_only"]:
+            if row[key] is not None:
+                ax.axvline(row[key]["value"], color="grey", ls=":", lw=1)
+                ax.annotate(
+                    f"{row['model']} {row['scoring']}",
+                    (row[key]["value"], 0.02),
+                    xycoords=("data", "axes fraction"),
+                    rotation=90,
+                    fontsize=7,
+                )
+        ax.set_xlabel(words)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"episode {label}")
+    axes[0].legend(fontsize=8, loc="lower right")
+    fig.suptitle(f"{result['task']}: graded designers (game-noisy), probe score vs episodes")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("what", choices=["calibrate"])
+    parser.add_argument("--task", choices=["poacher", "transport"], default="poacher")
+    parser.add_argument("--noise", default=",".join(f"{v:g}" for v in NOISE_LEVELS))
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--generated", type=int, default=48)
+    parser.add_argument("--seed", type=int, default=CALIBRATION_SEED)
+    parser.add_argument("--bank", default=None)
+    parser.add_argument("--decisions", type=int, default=None)
+    parser.add_argument("--models", default=",".join(MODELS))
+    parser.add_argument("--model-decisions", type=int, default=50)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--out", default="benchmarks/results/probe")
+    args = parser.parse_args(argv)
+    if len(args.noise.split(",")) < 2:
+        parser.error("--noise: give at least two levels")
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    calibrate(args)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,113 @@
+"""`game-noisy`: the graded designer, a designer of known quality (the probe's positive control).
+
+Its table is the decision's reference values (`Task.reference_table`: belief rollouts, no bonus)
+mapped linearly onto the score scale the LLM answers on (the worst joint action to SCORE_MIN,
+the best to SCORE_MAX), plus Gaussian noise of standard deviation `noise` in score units, plus
+`position_bias` × each cell's shown position, rounded and clipped to the scale. Everything else
+is game-llm's path: the options in the seeded order shown, the table as a `NormalFormGame`,
+`gamellm.games.solve` with the seeded tie-breaks, and the same decision records. At noise 0 it
+is the unbiased rollout designer; as the noise grows it carries less and less information. A
+reference row like `oracle`: never part of `--planner all`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from gamellm.design import SCORE_MAX, SCORE_MIN, CallLog, DecisionPrompt
+from gamellm.errors import RunError
+from gamellm.games import NormalFormGame, solve
+from gamellm.harness.reference import ReferenceTable
+from gamellm.planners.base import JointAction, LegalActions
+from gamellm.planners.deciding import DecisionSeeds, LLMPlanner, plan_calls
+from gamellm.planners.options import DesignOptions
+
+#: the planner's name, and the random stream of its noise within a decision's seeds
+GRADED = "game-noisy"
+_NOISE_STREAM = 3
+
+#: (observation, legal actions, the decision's seeds) -> its reference table
+ValueSource = Callable[[Any, LegalActions, DecisionSeeds], ReferenceTable]
+
+
+def graded_scores(
+    reference: ReferenceTable,
+    shown: Mapping[str, Sequence[str]],
+    noise: float,
+    position_bias: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """The graded table over the options as `shown` (one axis per agent, in that order)."""
+    agents = reference.agents
+    index = [[list(reference.options[a]).index(label) for label in shown[a]] for a in agents]
+    values = reference.value[np.ix_(*index)]
+    low, high = float(values.min()), float(values.max())
+    if high - low > 1e-12:
+        scores = SCORE_MIN + (values - low) / (high - low) * (SCORE_MAX - SCORE_MIN)
+    else:  # every joint action is worth the same: the middle of the scale
+        scores = np.full(values.shape, (SCORE_MIN + SCORE_MAX) / 2.0)
+    if noise > 0:
+        scores = scores + rng.normal(0.0, noise, size=scores.shape)
+    if position_bias:
+        scores = scores + position_bias * np.arange(scores.size).reshape(scores.shape)
+    return np.clip(np.rint(scores), SCORE_MIN, SCORE_MAX)
+
+
+class GradedPlanner(LLMPlanner):
+    """The reference values plus controlled noise, solved like a designed game."""
+
+    name = GRADED
+
+    def __init__(
+        self, values: ValueSource, adapter: Any, design: DesignOptions | None = None
+    ) -> None:
+        super().__init__(None, adapter, design)
+        if self.design.noise is None:
+            raise RunError(f"{GRADED}: needs --noise SIGMA (0 for the noise-free designer)")
+        self.values = values
+        self.last_game: NormalFormGame | None = None
+
+    def act(self, observation: Any, legal_actions: LegalActions) -> JointAction:
+        started = time.perf_counter()
+        seeds = self.next_seeds()
+        shown, order = self.shown(observation, legal_actions)
+        plan = plan_calls(self.design, seeds)
+        reference = self.values(observation, legal_actions, seeds)
+        scores = graded_scores(
+            reference,
+            shown.options,
+            float(self.design.noise or 0.0),
+            self.design.position_bias,
+            seeds.generator(_NOISE_STREAM),
+        )
+        agents = list(reference.agents)
+        game = NormalFormGame(
+            agents,
+            [list(shown.options[a]) for a in agents],
+            np.stack([scores] * len(agents)),
+            name=GRADED,
+        )
+        self.last_game = game
+        tied = self.ties.add(game)
+        result = solve(game, concept=self.design.concept, rng=plan.rng)
+        joint = result.joint_action()
+        if not result.success or joint is None:
+            raise RunError(
+                f"{GRADED}: no {self.design.concept} solution of the graded table "
+                f"({result.message})"
+            )
+        chosen = dict(joint)
+        self.decisions.add(
+            DecisionPrompt(shown.scene, shown.objective, shown.options, shown.system),
+            order,
+            CallLog(),
+            started,
+            chosen,
+            table=game,
+            tied_cells=tied,
+        )
+        return chosen
