@@ -114,7 +114,7 @@ def test_bytes_that_are_no_bank_are_refused(poacher, data):
 
 
 def test_the_shipped_poacher_bank_is_big_enough_small_enough_and_precise(poacher):
-    bank, where = load_bank(poacher)
+    bank, _ = load_bank(poacher)
     assert len(bank.states) >= 200
     assert bank.max_stderr < 0.02 + 1e-9
     assert bank.build.samples == poacher.reference_samples

@@ -106,7 +106,7 @@ def test_resume_extends_and_refuses_another_model_or_bank(probe, tmp_path, capfd
     lines = (out / "answers.jsonl").read_text().splitlines()
     assert [json.loads(line)["state"] for line in lines] == list(range(8))
     other = probe("--model", "null:first", "--decisions", "8", "--out", out, "--resume")
-    assert other.returncode == 2 and "model" in other.stderr and "\n" == other.stderr[-1]
+    assert other.returncode == 2 and "model" in other.stderr and other.stderr.count("\n") == 1
     other_bank = build_bank(get_task("poacher"), 8, BANK_SEED + 1, 8)
     path = write_bank(other_bank, tmp_path / "other.json")
     argv = [

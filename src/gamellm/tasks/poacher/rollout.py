@@ -25,7 +25,6 @@ import numpy as np
 
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
-from gamellm.harness.reference import mean_and_stderr
 from gamellm.planners.base import JointAction, LegalActions
 from gamellm.tasks.poacher.belief import sample_hidden
 from gamellm.tasks.poacher.config import (
@@ -80,10 +79,23 @@ def rollout_outcomes(
 ) -> np.ndarray:
     """(len(codes), len(codes), k) payoff of each (Responder, Drone) first action pair on each
     of the k samples: 1 for a success (less `time_penalty` per tick it took), 0 for a poach."""
+    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)  # (P, 2)
+    out = pair_outcomes(obs, pairs, rhino, poacher, smart_continuation, time_penalty)
+    return out.reshape(len(codes), len(codes), rhino.shape[0])
+
+
+def pair_outcomes(
+    obs: PoacherObservation,
+    pairs: np.ndarray,
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    smart_continuation: bool = True,
+    time_penalty: float = TIME_PENALTY,
+) -> np.ndarray:
+    """(P, k) payoff of each first action pair of `pairs` (P, 2) on each of the k samples."""
     cfg = obs.config
     geo = geometry(cfg)
-    n_codes, k = len(codes), rhino.shape[0]
-    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)  # (P, 2)
+    k = rhino.shape[0]
     n = pairs.shape[0] * k
     state = BatchState(
         team=np.repeat(obs.team[None], n, axis=0),
@@ -119,7 +131,7 @@ def rollout_outcomes(
                 payoff[index[ended]] = win * (1.0 - time_penalty * elapsed)
                 keep = ~ended
                 state, index = state.take(keep), index[keep]
-    return payoff.reshape(n_codes, n_codes, k)
+    return payoff.reshape(pairs.shape[0], k)
 
 
 def rollout_values(
@@ -150,14 +162,53 @@ def belief_samples(
     return np.concatenate(rhinos)[:want], np.concatenate(poachers)[:want]
 
 
+#: the belief samples a reference value is first estimated on, then grown to where its standard
+#: error is still above STOP_STDERR (binary outcomes near 0 or 1 settle early, those near 1/2
+#: take every sample)
+REFERENCE_STAGES = (160, 320)
+STOP_STDERR = 0.018
+
+
 def reference_outcomes(
     obs: PoacherObservation, labels: Sequence[str], rhino: np.ndarray, poacher: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Mean success and its standard error of every (Responder, Drone) pair of `labels` over
-    the given hidden positions, with the rollouts' continuation and no bonus or time term."""
+    the given hidden positions, with the rollouts' continuation and no bonus or time term.
+
+    Every pair is rolled out on the first samples (the same ones: common random numbers); a
+    pair whose standard error is still above `STOP_STDERR` gets the next samples, up to all.
+    """
     codes = [ACTION_LABELS.index(label) for label in labels]
-    outcomes = rollout_outcomes(obs, codes, rhino, poacher, time_penalty=0.0)
-    return mean_and_stderr(outcomes)
+    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)
+    k = rhino.shape[0]
+    total, squares, count = np.zeros(len(pairs)), np.zeros(len(pairs)), np.zeros(len(pairs))
+    active = np.arange(len(pairs))
+    start = 0
+    for stop in (*(s for s in REFERENCE_STAGES if s < k), k):
+        outcomes = pair_outcomes(
+            obs, pairs[active], rhino[start:stop], poacher[start:stop], time_penalty=0.0
+        )
+        total[active] += outcomes.sum(axis=1)
+        squares[active] += (outcomes * outcomes).sum(axis=1)
+        count[active] += stop - start
+        start = stop
+        mean, stderr = _mean_and_stderr(total, squares, count)
+        active = active[stderr[active] > STOP_STDERR]
+        if not active.size:
+            break
+    mean, stderr = _mean_and_stderr(total, squares, count)
+    size = len(codes)
+    return mean.reshape(size, size), stderr.reshape(size, size)
+
+
+def _mean_and_stderr(
+    total: np.ndarray, squares: np.ndarray, count: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    mean = total / count
+    if count.min() < 2:
+        return mean, np.zeros_like(mean)
+    variance = np.maximum(squares - count * mean * mean, 0.0) / (count - 1)
+    return mean, np.sqrt(variance / count)
 
 
 class RolloutPlanner:
