@@ -299,8 +299,8 @@ def test_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path, capfd):
         assert done.returncode == 2
         assert done.stderr.strip().splitlines() == [
             "gamellm sweep: error: grid.planners[2]: unknown planner 'gme-llm' (poacher: random,"
-            " heuristic, direct-llm, game-llm, game-rollout, oracle; transport: single, heuristic,"
-            " direct-llm, game-llm, game-rollout, oracle)"
+            " heuristic, direct-llm, game-llm, game-rollout, oracle, game-noisy; transport: single,"
+            " heuristic, direct-llm, game-llm, game-rollout, oracle, game-noisy)"
         ]
         assert not (tmp_path / "o").exists()
 
