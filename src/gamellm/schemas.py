@@ -22,6 +22,7 @@ import gamellm.games.normal_form.io
 import gamellm.games.trajectory.loading
 import gamellm.games.trajectory.params
 import gamellm.harness.bank
+import gamellm.harness.power
 import gamellm.harness.records
 import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, params, sweep, ...)
 from gamellm import typed
@@ -63,6 +64,7 @@ ORDER = (
     "episode-record",
     "decision-record",
     "summary",
+    "power",
     "tuning-round",
     "sweep",
     "bank",

@@ -24,6 +24,7 @@ NAMES = [
     "episode-record",
     "decision-record",
     "summary",
+    "power",
     "tuning-round",
     "sweep",
     "bank",
