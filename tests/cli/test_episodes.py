@@ -39,7 +39,7 @@ def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task
     )
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
-    assert list(data) == ["planner", "episodes", "planners", "paired"]
+    assert list(data) == ["planner", "episodes", "planners", "paired", "detectable_difference"]
     assert data["planner"] == "all" and data["episodes"] == 2
     assert all({"planner", "episodes", "errors", "llm", "ci95"} <= set(p) for p in data["planners"])
     assert {p.name for p in out.iterdir()} == LAYOUT

@@ -13,10 +13,13 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
+from cli_run import run_cli
 from gamellm.errors import InputError
+from gamellm.harness import run_experiment
 from gamellm.harness.power import (
     MCNEMAR,
     PAIRED_T,
+    DetectableDifference,
     comparison_of,
     detectable_difference,
     mcnemar_difference,
@@ -27,10 +30,12 @@ from gamellm.harness.power import (
     paired_t_power,
     parse_inputs,
     read_inputs,
+    sentence,
 )
 from gamellm.harness.statistics import mcnemar_exact
 from gamellm.tasks.poacher.task import TASK as POACHER
 from gamellm.tasks.transport.task import TASK as TRANSPORT
+from gamellm.tasks.transport.task import TransportOptions
 
 Z_ALPHA = stats.norm.ppf(0.975)
 Z_POWER = stats.norm.ppf(0.8)
@@ -225,3 +230,84 @@ def test_a_task_with_no_input_or_another_test_has_no_detectable_difference():
     assert detectable_difference(POACHER, 64, inputs.model_copy(update={"tasks": {}})) is None
     swapped = {"poacher": inputs.tasks["transport"], "transport": inputs.tasks["poacher"]}
     assert detectable_difference(POACHER, 64, inputs.model_copy(update={"tasks": swapped})) is None
+
+
+# --- in runs ----------------------------------------------------------------------------------
+
+
+def test_the_figure_of_a_task_and_an_episode_count():
+    psi = read_inputs().tasks["poacher"].discordant_rate
+    found = detectable_difference(POACHER, 64)
+    assert isinstance(found, DetectableDifference)
+    data = found.model_dump(mode="json")
+    assert data["test"] == "mcnemar" and data["episodes"] == 64
+    assert (data["alpha"], data["power"]) == (0.05, 0.8)
+    assert data["difference"] == pytest.approx(mcnemar_difference(64, psi), abs=1e-6)
+    assert data["approximate_difference"] == pytest.approx(
+        mcnemar_difference_approx(64, psi), abs=1e-6
+    )
+    assert data["input"]["discordant_rate"] == psi
+    line = sentence(data, "success rate")
+    assert line.startswith(
+        f"These paired comparisons detect a difference of {100 * data['difference']:.1f} "
+        "points in success rate at 80 % power (McNemar, 64 episodes, α = 0.05"
+    )
+    sd = read_inputs().tasks["transport"].difference_sd
+    moved = detectable_difference(TRANSPORT, 72).model_dump(mode="json")
+    assert moved["test"] == "paired-t" and moved["approximate_difference"] is None
+    assert moved["difference"] == pytest.approx(paired_t_difference(72, sd), abs=1e-6)
+    assert detectable_difference(TRANSPORT, 1).difference is None  # no t-test on one pair
+
+
+def test_a_run_of_two_planners_stores_the_figure_for_its_episodes(tmp_path):
+    result = run_experiment(
+        POACHER, ["random", "heuristic"], episodes=64, seed=200_000, out_dir=tmp_path
+    )
+    expected = detectable_difference(POACHER, 64).model_dump(mode="json")
+    assert result.detectable_difference == expected
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["detectable_difference"] == expected
+    assert result.to_json(as_all=True)["detectable_difference"] == expected
+
+
+def test_a_transport_run_stores_the_paired_t_figure():
+    result = run_experiment(
+        TRANSPORT, ["single", "heuristic"], options=TransportOptions(generated=3), seed=200_000
+    )
+    found = result.detectable_difference
+    assert found is not None and found["test"] == "paired-t" and found["episodes"] == 3
+    assert found["difference"] == pytest.approx(
+        paired_t_difference(3, read_inputs().tasks["transport"].difference_sd), abs=1e-6
+    )
+
+
+def test_a_run_of_one_planner_has_none(tmp_path):
+    result = run_experiment(POACHER, ["heuristic"], episodes=3, out_dir=tmp_path)
+    assert result.detectable_difference is None
+    assert json.loads((tmp_path / "summary.json").read_text())["detectable_difference"] is None
+
+
+def test_the_episodes_command_prints_the_line_and_writes_the_key(tmp_path, capfd):
+    out = tmp_path / "run"
+    done = run_cli(
+        [
+            *("poacher", "--planner", "all", "--model", "null:random", "--episodes", "3"),
+            *("--samples", "2", "--json", "--out", str(out)),
+        ],
+        capfd,
+        env={"GAMELLM_MODEL": None},
+    )
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    found = summary["detectable_difference"]
+    assert found == detectable_difference(POACHER, 3).model_dump(mode="json")
+    assert found["test"] == "mcnemar" and found["episodes"] == 3
+    assert found["difference"] is None  # 3 episodes detect nothing
+    assert json.loads(done.stdout)["detectable_difference"] == found
+    lines = done.stderr.splitlines()
+    table = lines.index("Paired on the same seeds (A vs B)")
+    footer = next(line for line in lines[table:] if line.startswith("These paired"))
+    assert footer.startswith(
+        "These paired comparisons detect no difference in success rate at 80 % power "
+        "(McNemar, 3 episodes, α = 0.05"
+    )

@@ -6,7 +6,8 @@
 
 Episode i uses seed S + i. The task's table, progress and model totals go to stderr; with
 `--json` stdout holds exactly one object: one planner's summary, or for `--planner all`
-`{"planner": "all", "episodes": N, "planners": [one summary per planner]}`.
+`{"planner": "all", "episodes": N, "planners": [one summary per planner], "paired": [...],
+"detectable_difference": {...}}`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_ll
 from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError, RunError
 from gamellm.harness import Task, print_table, run_experiment
-from gamellm.harness.paired import paired_rows
+from gamellm.harness.paired import paired_footer, paired_rows
 from gamellm.harness.tables import Column, percent
 from gamellm.knobs import add_flags, changed_flags, from_flags, knob_fields
 from gamellm.llm import parse_spec, resolve_spec
@@ -214,7 +215,12 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
         note(line)
     if result.paired:
         pair_rows, pair_columns = paired_rows(task, result.paired)
-        print_table(pair_rows, pair_columns, "Paired on the same seeds (A vs B)")
+        print_table(
+            pair_rows,
+            pair_columns,
+            "Paired on the same seeds (A vs B)",
+            footer=paired_footer(task, result.detectable_difference),
+        )
     if result.resumed_episodes:
         note(f"resumed: {result.resumed_episodes} episode(s) were already in {args.out}")
     failed = [r for rs in result.records.values() for r in rs if r.outcome == "error"]

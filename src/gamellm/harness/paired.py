@@ -3,7 +3,8 @@
 A task whose episodes succeed or fail (`Task.success_outcomes`) is compared by McNemar's exact
 test: the episodes won only by each planner, and the p-value that both succeed equally often.
 A task with a rate per episode (`Task.paired_metric`, e.g. the transport rate) is compared by
-the mean per-episode difference and its 95 % Student-t interval.
+the mean per-episode difference and its 95 % Student-t interval. Under the printed table,
+`paired_footer` says how small a difference these comparisons detect (`gamellm.harness.power`).
 """
 
 from __future__ import annotations
@@ -158,3 +159,14 @@ def paired_rows(
 
     rows = [{**p, "pair": f"{p['a']} vs {p['b']}"} for p in pairs]
     return rows, [Column("pair (A vs B)", "pair", left=True), *paired_columns(task)]
+
+
+def paired_footer(task: Task, detectable: Mapping[str, Any] | None) -> str:
+    """The line printed under a paired table: the smallest difference its comparisons detect
+    (`gamellm.harness.power`; empty without one)."""
+    if detectable is None:
+        return ""
+    from gamellm.harness.power import sentence
+
+    words = figure_words(task, task.paired_metric) if task.paired_metric else "success rate"
+    return sentence(detectable, words)

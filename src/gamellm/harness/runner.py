@@ -27,6 +27,7 @@ from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.episode import STOPS_THE_RUN, play_episode
 from gamellm.harness.executors import ExecutorFactory, make_executor
 from gamellm.harness.paired import compare_all
+from gamellm.harness.power import for_pairs
 from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
 from gamellm.harness.registry import get_task
@@ -66,6 +67,8 @@ class ExperimentResult:
     elapsed_s: float = 0.0
     notes: list[str] = field(default_factory=list)
     paired: list[dict[str, Any]] = field(default_factory=list)
+    #: the smallest difference the paired comparisons detect (`harness.power`); None without
+    detectable_difference: dict[str, Any] | None = None
 
     def summary_json(self, planner: str) -> dict[str, Any]:
         """One planner's JSON summary."""
@@ -80,6 +83,7 @@ class ExperimentResult:
             "episodes": self.arguments["episodes"],
             "planners": [s.to_json() for s in self.summaries],
             "paired": self.paired,
+            "detectable_difference": self.detectable_difference,
         }
 
 
@@ -291,6 +295,7 @@ def run_experiment(
     ref_records = records.get(reference) if reference else None
     summaries = [summarise(task, p, records[p], ref_records) for p in planners]
     paired = compare_all(task, records, planners)
+    detectable = for_pairs(task, paired)
     result = ExperimentResult(
         task=task.name,
         records={p: records[p] for p in planners},
@@ -301,6 +306,7 @@ def run_experiment(
         resumed_episodes=resumed,
         elapsed_s=time.perf_counter() - started,
         paired=paired,
+        detectable_difference=detectable,
     )
     if store is not None:
         store.write_summary(
@@ -309,6 +315,7 @@ def run_experiment(
                     "arguments": fingerprint,
                     "summaries": summaries,
                     "paired": paired,
+                    "detectable_difference": detectable,
                     "reference": reference,
                 }
             )

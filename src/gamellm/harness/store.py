@@ -27,6 +27,7 @@ from typing import Any, Literal
 from pydantic import ConfigDict, Field, field_serializer
 
 from gamellm.harness.paired import PairedComparison
+from gamellm.harness.power import DetectableDifference
 from gamellm.harness.records import EpisodeRecord, Summary
 from gamellm.planners import Decision, DesignOptions
 from gamellm.runfolder import RunFolder, RunRecord, append_jsonl, read_jsonl, write_json
@@ -89,6 +90,10 @@ class RunSummary(Record):
     """One row per planner asked for, in table order."""
     paired: list[PairedComparison]
     """Every two planners compared, in table order."""
+    detectable_difference: DetectableDifference | None = None
+    """The smallest difference these paired comparisons detect at 80 % power and two-sided
+    α = 0.05, for the episodes the pairs share (`gamellm.harness.power`); null for a run of one
+    planner or a task without paired comparisons (written by every run since it was added)."""
     reference: str | None
     """The task's reference planner, run beside the others for the summaries (null: none)."""
 

@@ -45,8 +45,10 @@ def render_table(
     columns: Sequence[Column],
     title: str = "",
     stream: TextIO | None = None,
+    footer: str = "",
 ) -> str:
-    """The table as text, framed when `stream` (default stderr) is a terminal."""
+    """The table as text, framed when `stream` (default stderr) is a terminal; `footer` is a
+    line under it (e.g. what a paired table's comparisons can detect)."""
     target = stream if stream is not None else sys.stderr
     terminal = bool(getattr(target, "isatty", lambda: False)())
     table = Table(
@@ -62,11 +64,15 @@ def render_table(
         table.add_row(*(column.fmt(row.get(column.key)) for column in columns))
     buffer = io.StringIO()
     Console(file=buffer, force_terminal=terminal, width=200, color_system=None).print(table)
-    return "\n".join(line.rstrip() for line in buffer.getvalue().splitlines()).strip("\n")
+    text = "\n".join(line.rstrip() for line in buffer.getvalue().splitlines()).strip("\n")
+    return f"{text}\n{footer}" if footer else text
 
 
 def print_table(
-    rows: Sequence[Mapping[str, Any]], columns: Sequence[Column], title: str = ""
+    rows: Sequence[Mapping[str, Any]],
+    columns: Sequence[Column],
+    title: str = "",
+    footer: str = "",
 ) -> None:
-    """Print a table to stderr."""
-    print(render_table(rows, columns, title), file=sys.stderr)
+    """Print a table (and the line `footer` under it) to stderr."""
+    print(render_table(rows, columns, title, footer=footer), file=sys.stderr)
