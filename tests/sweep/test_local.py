@@ -169,6 +169,13 @@ def test_a_small_sweep_equals_its_cells_run_one_by_one_with_the_task_commands(tm
     assert (None, "random", "heuristic") in pairs
     assert ("first", "heuristic", "game-llm (scoring=expected)") in pairs
     assert not any(p[0] is None and "llm" in p[1] + p[2] for p in pairs)
+    # and per task and seed, the smallest difference those comparisons detect, under the table
+    found = {(d["task"], d["seed"]): d for d in summary["detectable_difference"]}
+    assert {key[0]: found[key]["test"] for key in found} == {
+        "poacher": "mcnemar",
+        "transport": "paired-t",
+    }
+    assert table.count("These paired comparisons detect") == len(found)
 
 
 POACHER_ONLY = {

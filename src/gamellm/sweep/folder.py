@@ -5,7 +5,8 @@ for starting and resuming::
                           message}], status, message, owner, engine, created, updated}
     OUT/cells/<id>/       one normal run folder per cell (what `gamellm poacher|transport|tune`
                           writes), so every tool that reads run folders reads a cell
-    OUT/summary.json      at the end: every cell's row, the paired comparisons, the tuning rows
+    OUT/summary.json      at the end: every cell's row, the paired comparisons and what they
+                          detect (detectable_difference), the tuning rows
     OUT/table.txt         the same tables as printed
     OUT/plots/            success (or TR) per planner, one panel per model, interval bars
 

@@ -5,7 +5,9 @@ same seeds, and the tuning runs summed per scenario, tuner and model.
 Rows are grouped by task and seed; within a group each model is a panel: that model's LLM
 cells beside every non-LLM cell (which use no model). Paired comparisons are made within a
 panel (McNemar or the paired t-interval, `gamellm.harness.paired`); two non-LLM cells are
-compared once, outside any model's panel.
+compared once, outside any model's panel. Each task and seed's paired table ends with the
+smallest difference its comparisons detect (`gamellm.harness.power`, for the fewest episodes
+a pair shares), which summary.json keeps as `detectable_difference`, one entry per task and seed.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ from itertools import combinations
 from pathlib import Path
 from typing import Any
 
-from gamellm.harness.paired import compare, figure_words, paired_columns
+from gamellm.harness.paired import compare, figure_words, paired_columns, paired_footer
+from gamellm.harness.power import for_pairs
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.registry import get_task
 from gamellm.harness.runner import records_by_planner, summarise
@@ -88,6 +91,8 @@ class Results:
 
     episodes: list[dict[str, Any]] = field(default_factory=list)
     paired: list[dict[str, Any]] = field(default_factory=list)
+    #: per task and seed with paired comparisons: the smallest difference they detect
+    detectable: list[dict[str, Any]] = field(default_factory=list)
     tuning_runs: list[dict[str, Any]] = field(default_factory=list)
     tuning: list[dict[str, Any]] = field(default_factory=list)
 
@@ -105,6 +110,7 @@ class Results:
         return {
             "episodes": self.episodes,
             "paired": self.paired,
+            "detectable_difference": self.detectable,
             "tuning": self.tuning,
             "tuning_runs": self.tuning_runs,
             "errors": self.errors(),
@@ -137,15 +143,16 @@ def _pairs(cells: Sequence[Cell]) -> list[tuple[str | None, Cell, Cell]]:
 def collect(cells: Sequence[Cell], folder_of: Any, statuses: Mapping[str, str]) -> Results:
     """Read every cell back (`folder_of(cell)` is its folder) into `Results`."""
     results = Results()
-    for (task_name, _seed), group in _groups(cells).items():
+    for (task_name, seed), group in _groups(cells).items():
         task = get_task(task_name)
         data = {c.id: read_cell(c, folder_of(c)) for c in group}
         for cell in group:
             results.episodes.append(episode_row(task, data[cell.id], statuses.get(cell.id, "")))
+        pairs = []
         for panel, a, b in _pairs(group):
             row = compare(task, a.label(), b.label(), data[a.id].own, data[b.id].own)
             if row is not None:
-                results.paired.append(
+                pairs.append(
                     {
                         "task": task_name,
                         "seed": a.params["seed"],
@@ -155,6 +162,10 @@ def collect(cells: Sequence[Cell], folder_of: Any, statuses: Mapping[str, str]) 
                         **row,
                     }
                 )
+        results.paired.extend(pairs)
+        found = for_pairs(task, pairs)
+        if found is not None:
+            results.detectable.append({"task": task_name, "seed": seed, **found})
     for cell in cells:
         if cell.kind == TUNING:
             row = tuning_row(folder_of(cell))
@@ -213,9 +224,12 @@ def _fmt_metric(metric: str | None) -> Any:
     return rate
 
 
-def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Column]]]:
-    """(title, rows, columns) of every table, in order."""
-    out: list[tuple[str, list[dict[str, Any]], list[Column]]] = []
+Table = tuple[str, list[dict[str, Any]], list[Column], str]
+
+
+def tables(results: Results) -> list[Table]:
+    """(title, rows, columns, the line under it) of every table, in order."""
+    out: list[Table] = []
     groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
     for row in results.episodes:
         groups.setdefault((row["task"], row["seed"]), []).append(row)
@@ -258,10 +272,14 @@ def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Colum
             Column("status", "status", left=True),
         ]
         title = f"{task.title or task.name}, seed {seed}: one row per cell"
-        out.append((title, shown, columns))
+        out.append((title, shown, columns, ""))
         pairs = [p for p in results.paired if p["task"] == task_name and p["seed"] == seed]
         if pairs:
-            out.append(_paired_table(task, seed, pairs))
+            found = next(
+                (d for d in results.detectable if (d["task"], d["seed"]) == (task_name, seed)),
+                None,
+            )
+            out.append(_paired_table(task, seed, pairs, paired_footer(task, found)))
     if results.tuning:
         rows = [{**r, "model": r["model"] or "-"} for r in results.tuning]
         columns = [
@@ -278,13 +296,11 @@ def tables(results: Results) -> list[tuple[str, list[dict[str, Any]], list[Colum
             Column("its 95 % interval", "rounds_ci95", lambda ci: interval(ci, 1.0, 2)),
             Column("failed", "failed"),
         ]
-        out.append(("Cost tuning, runs summed over seeds", rows, columns))
+        out.append(("Cost tuning, runs summed over seeds", rows, columns, ""))
     return out
 
 
-def _paired_table(
-    task: Task, seed: int, pairs: Sequence[Mapping[str, Any]]
-) -> tuple[str, list[dict[str, Any]], list[Column]]:
+def _paired_table(task: Task, seed: int, pairs: Sequence[Mapping[str, Any]], footer: str) -> Table:
     rows = [{**p, "panel": p["panel"] or "-", "pair": f"{p['a']} vs {p['b']}"} for p in pairs]
     columns = [
         Column("panel", "panel", left=True),
@@ -295,10 +311,14 @@ def _paired_table(
         f"{task.title or task.name}, seed {seed}: paired on the same seeds (A vs B)",
         rows,
         columns,
+        footer,
     )
 
 
 def render(results: Results, stream: Any = None) -> str:
     """Every table as text (framed on a terminal `stream`, plain ASCII otherwise)."""
-    parts = [render_table(rows, columns, title, stream) for title, rows, columns in tables(results)]
+    parts = [
+        render_table(rows, columns, title, stream, footer)
+        for title, rows, columns, footer in tables(results)
+    ]
     return "\n\n".join(parts)

@@ -73,6 +73,7 @@ class SweepResult:
             "limits": self.limits,
             "results": results["episodes"],
             "paired": results["paired"],
+            "detectable_difference": results["detectable_difference"],
             "tuning": results["tuning"],
         }
 
