@@ -23,10 +23,10 @@ measured once per task on other episodes and shipped in `harness/data/power.json
   exact power for δ with `scipy.optimize.brentq`; `mcnemar_difference_approx` solves Connor's
   formula (its `approximate_difference`). The exact figure is the headline because it is the
   power of the test the tables print, with no approximation beyond the model of independent
-  pairs at rate ψ; the exact test is conservative, so it is the larger of the two (by a point
-  or two at 64 episodes). A difference can never exceed ψ: where even δ = ψ (every discordant
-  episode won by the same planner) is not detected at 80 % power, no difference is, and both
-  give None.
+  pairs at rate ψ; the exact test is conservative, so it is mostly the larger of the two (by
+  about half a point at 64 episodes and ψ = 0.26). A difference can never exceed ψ: where
+  even δ = ψ (every discordant episode won by the same planner) is not detected at 80 %
+  power, no difference is, and both give None.
 - **Paired t-test** (tasks compared by a figure per episode, transport's rate): the standard
   deviation σ of the per-episode difference. The test of the mean difference δ on n episodes
   rejects with probability P(|T| > t_{1−α/2, n−1}), T noncentral t with n − 1 degrees of
