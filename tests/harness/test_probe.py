@@ -9,9 +9,9 @@ import pytest
 
 from cli_run import run_cli
 from gamellm.harness.bank import BANK_SEED, build_bank, write_bank
-from gamellm.harness.reference import ReferenceTable, regret
 from gamellm.harness.registry import get_task
 from gamellm.planners.graded import graded_scores
+from gamellm.planners.reference import ReferenceTable, regret
 
 ESTIMATES = (
     "rank_agreement",

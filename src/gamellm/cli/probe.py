@@ -273,8 +273,8 @@ def _probe(task: Task, args: argparse.Namespace) -> int:
             on_answer=progress,
             note=_model_note(model_spec) if model_spec else "",
         )
-    finally:
-        if client is not None:
+    finally:  # the totals line, unless the run was refused before any call
+        if client is not None and client.stats.as_dict()["calls"]:
             report_llm(client)
     print_summary(result.summary)
     if result.resumed:

@@ -32,8 +32,9 @@ from pydantic import Field
 from gamellm.errors import InputError
 from gamellm.harness.codec import from_data, to_data
 from gamellm.harness.episode import build_planner
-from gamellm.harness.reference import ReferenceTable, observation_key, observation_seed
+from gamellm.harness.reference import observation_key, observation_seed
 from gamellm.harness.task import Task
+from gamellm.planners.reference import ReferenceTable
 from gamellm.readers import load_json
 from gamellm.typed import Record, parse, register_format
 

@@ -84,7 +84,7 @@ def from_data(cls: Any, data: Any, where: str = "observation") -> Any:
             if name in data
         }
         try:
-            return cls(**values)
+            return typing.cast(Any, cls)(**values)
         except TypeError as exc:
             raise ValueError(f"{where}: {exc}") from None
     if origin is tuple:

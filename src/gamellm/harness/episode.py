@@ -19,12 +19,13 @@ from typing import Any
 
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
-from gamellm.harness.reference import ReferenceTable, observation_key, observation_seed
+from gamellm.harness.reference import observation_key, observation_seed
 from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
 from gamellm.planners import DesignOptions, LegalActions, Planner, make_generic_planner
 from gamellm.planners.deciding import DecisionSeeds
 from gamellm.planners.graded import GRADED, GradedPlanner, ValueSource
+from gamellm.planners.reference import ReferenceTable
 
 #: errors that end the whole run rather than one episode (a spent budget, a server that cannot be
 #: reached, a user mistake); the episodes stored so far stay and --resume continues

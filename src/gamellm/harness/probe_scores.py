@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from gamellm.harness.reference import ReferenceTable, regret
+from gamellm.planners.reference import ReferenceTable, regret
 from gamellm.typed import Record
 
 BOOTSTRAP_RESAMPLES = 2000
@@ -120,7 +120,7 @@ class Estimate(Record):
     """Decisions it covers."""
 
 
-def estimate(values: Sequence[float], seed: int = 0) -> Estimate | None:
+def estimate(values: Sequence[float | None], seed: int = 0) -> Estimate | None:
     """Mean of `values` with its bootstrap interval (None for no values)."""
     data = np.asarray([v for v in values if v is not None], dtype=float)
     if data.size == 0:

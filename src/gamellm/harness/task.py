@@ -38,11 +38,11 @@ from typing import Any, ClassVar
 
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
-from gamellm.harness.reference import ReferenceTable
 from gamellm.harness.statistics import wilson_interval
 from gamellm.harness.tables import Column
 from gamellm.knobs import Knobs, add_flags, from_flags
 from gamellm.planners import LLM_PLANNERS, DesignOptions, Planner, is_privileged
+from gamellm.planners.reference import ReferenceTable
 
 
 class Task:

@@ -21,10 +21,10 @@ import numpy as np
 from gamellm.design import SCORE_MAX, SCORE_MIN, CallLog, DecisionPrompt
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
-from gamellm.harness.reference import ReferenceTable
 from gamellm.planners.base import JointAction, LegalActions
 from gamellm.planners.deciding import DecisionSeeds, LLMPlanner, plan_calls
 from gamellm.planners.options import DesignOptions
+from gamellm.planners.reference import ReferenceTable
 
 #: the planner's name, and the random stream of its noise within a decision's seeds
 GRADED = "game-noisy"

@@ -11,11 +11,11 @@ import numpy as np
 
 from gamellm.design import DecisionPrompt
 from gamellm.harness.records import EpisodeJob, EpisodeRecord
-from gamellm.harness.reference import ReferenceTable
 from gamellm.harness.statistics import count_outcomes, wilson_interval
 from gamellm.harness.tables import Column, interval, percent
 from gamellm.harness.task import Task
 from gamellm.planners import DesignOptions, LegalActions, Planner
+from gamellm.planners.reference import ReferenceTable
 from gamellm.tasks.poacher.batch import BATCH_PLANNERS, run_episodes
 from gamellm.tasks.poacher.config import AGENTS, SUCCESS_OUTCOMES
 from gamellm.tasks.poacher.env import PoacherEnv
@@ -122,6 +122,8 @@ class PoacherTask(Task):
     ) -> ReferenceTable:
         """The same on the true positions: one exact rollout per joint action."""
         state = env.state()
+        if state.rhino is None or state.poacher is None:  # pragma: no cover - state() knows both
+            raise ValueError("the full-information state lacks an animal")
         return self._table(state, legal_actions, state.rhino[None], state.poacher[None])
 
     @staticmethod
