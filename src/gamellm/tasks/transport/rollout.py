@@ -15,6 +15,12 @@ is executed; exact ties, and gains below `margin`, go to the heuristic's own joi
 stay under the per-decision budget each idle agent's options are pruned to the `width` most
 promising ones (the heuristic's choice always among them).
 
+The reference values of the decision banks, the probe and `game-noisy`
+(`TransportTask.reference_table`, `reference_values`) use the same belief samples and the same
+rollouts, but score every joint action of the legal labels (no pruning, no margin, nothing tied
+to the heuristic's choice) by the transport rate at the end (delivered / targets, 0..1, no time
+term); when nothing that matters is unseen (`nothing_unseen`) the one known world is exact.
+
 `OracleRolloutPlanner` (`oracle`) is the same planner in the episode of an omniscient pair
 (`TransportEnv(full_information=True)`: every object is known from the start, so its one
 rollout world is the true house): a reference for what two agents could reach in this
@@ -29,19 +35,34 @@ import random
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from gamellm.planners.base import JointAction, LegalActions
+from gamellm.planners.reference import ReferenceTable, mean_and_stderr
 from gamellm.tasks.transport.belief import object_rooms, sample_world
 from gamellm.tasks.transport.heuristic import CONTINUE_ACTION, heuristic_actions, run_heuristic
 from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.world import Action, TransportWorld
 
 
-def rollout_value(env: TransportWorld, joint: Sequence[Action]) -> float:
-    """Team payoff of playing `joint` now and the heuristic afterwards on `env` as it is."""
+def play_out(env: TransportWorld, joint: Sequence[Action]) -> TransportWorld:
+    """A copy of `env` after playing `joint` now and the heuristic to the end."""
     sim = env.clone()
     sim.step_actions(joint)
     run_heuristic(sim)
+    return sim
+
+
+def rollout_value(env: TransportWorld, joint: Sequence[Action]) -> float:
+    """Team payoff of playing `joint` now and the heuristic afterwards on `env` as it is."""
+    sim = play_out(env, joint)
     return sim.delivered - sim.finish_frame / (10.0 * sim.frames_model.max_frames)
+
+
+def rollout_rate(env: TransportWorld, joint: Sequence[Action]) -> float:
+    """Transport rate (delivered / targets, 0..1) at the end of the same rollout: the outcome
+    of a reference value, with no time term."""
+    return play_out(env, joint).transport_rate
 
 
 def expected_value(worlds: Sequence[TransportWorld], joint: Sequence[Action]) -> float:
@@ -73,6 +94,93 @@ def candidate_actions(env: TransportWorld, k: int, preferred: Action, width: int
 DEFAULT_SAMPLES = 32  # sampled houses per decision: `gamellm transport --samples`
 
 
+def nothing_unseen(obs: TransportObservation) -> bool:
+    """Whether nothing that matters is left to sample: an omniscient team, every target seen,
+    or no room where an unseen target could lie (the known world is then the only one)."""
+    unseen = obs.house.n_targets - sum(1 for it in obs.items if it.target)
+    return obs.full_information or not unseen or not object_rooms(obs, containers=False)
+
+
+def belief_worlds(
+    obs: TransportObservation, samples: int, rng: random.Random
+) -> list[TransportWorld]:
+    """`samples` houses drawn from the belief (`sample_world`), or the one known world when
+    nothing that matters is unseen (`nothing_unseen`)."""
+    if nothing_unseen(obs):
+        return [known_world(obs)]
+    return [sample_world(obs, rng) for _ in range(samples)]
+
+
+def joint_options(
+    world: TransportWorld, legal_actions: LegalActions
+) -> tuple[tuple[str, ...], list[list[Action]]]:
+    """The deciding agents (in the world's order) and, for every agent of the world, the internal
+    actions of the given labels in their order; an agent without labels (not deciding now) must
+    be busy and continues."""
+    unknown = sorted(set(legal_actions) - set(world.possible_agents))
+    if unknown:
+        raise ValueError(f"legal actions for {unknown[0]!r}, who is not in this house")
+    agents = tuple(name for name in world.possible_agents if name in legal_actions)
+    per_agent: list[list[Action]] = []
+    for k, name in enumerate(world.possible_agents):
+        if name not in legal_actions:
+            if world.idle(k):
+                raise ValueError(f"{name} is idle but has no legal actions")
+            per_agent.append([CONTINUE_ACTION])
+            continue
+        by_label = {world.label(act): act for act in world.legal(k)}
+        missing = [label for label in legal_actions[name] if label not in by_label]
+        if missing:
+            raise ValueError(f"{name}: {missing[0]!r} is not legal now")
+        per_agent.append([by_label[label] for label in legal_actions[name]])
+    return agents, per_agent
+
+
+def joint_rates(
+    worlds: Sequence[TransportWorld], per_agent: Sequence[Sequence[Action]]
+) -> np.ndarray:
+    """(options of agent 0, options of agent 1, ..., len(worlds)) transport rates: every joint
+    action of `per_agent` played then the heuristic, on every world (common random numbers).
+    Agents with one option (busy) keep their axis of size 1."""
+    shape = tuple(len(options) for options in per_agent)
+    out = np.empty((*shape, len(worlds)))
+    for cell in itertools.product(*(range(n) for n in shape)):
+        joint = [per_agent[k][i] for k, i in enumerate(cell)]
+        out[cell] = [rollout_rate(w, joint) for w in worlds]
+    return out
+
+
+def reference_rng(seed: int | Sequence[int]) -> random.Random:
+    """The belief sampler of a reference table, from its seed (deterministic)."""
+    key = "/".join(str(int(s)) for s in np.ravel(seed).tolist())
+    return random.Random(f"reference/{key}")
+
+
+def omniscient(world: TransportWorld) -> TransportWorld:
+    """A copy of `world` whose team knows every object and counts every room as explored: the
+    house of the `oracle`'s episodes (`TransportWorld(full_information=True)`), mid-episode."""
+    sim = world.clone()
+    sim.full_information = True
+    sim.known = [True] * len(sim.items)
+    sim.explored = [True] * len(sim.layout.rooms)
+    return sim
+
+
+def reference_values(
+    world: TransportWorld, worlds: Sequence[TransportWorld], legal_actions: LegalActions
+) -> ReferenceTable:
+    """Every joint action of the labels in `legal_actions` (read in `world`) scored on each of
+    `worlds` by the transport rate of game-rollout's rollout (the joint action, then the
+    heuristic to the end): no pruning, no bonus, no time term. Mean and standard error over the
+    worlds; stderr 0 for a single world (exact)."""
+    agents, per_agent = joint_options(world, legal_actions)
+    shape = tuple(len(legal_actions[a]) for a in agents)
+    rates = joint_rates(worlds, per_agent).reshape(*shape, len(worlds))
+    value, stderr = mean_and_stderr(rates)
+    options = {a: list(legal_actions[a]) for a in agents}
+    return ReferenceTable(agents, options, value, stderr, samples=len(worlds))
+
+
 class TransportRolloutPlanner:
     """Team optimum of a rollout-scored joint-action table over sampled houses (deterministic)."""
 
@@ -94,11 +202,8 @@ class TransportRolloutPlanner:
 
     def worlds(self, obs: TransportObservation) -> list[TransportWorld]:
         """The houses this decision's rollouts run on."""
-        unseen = obs.house.n_targets - sum(1 for it in obs.items if it.target)
-        if obs.full_information or not unseen or not object_rooms(obs, containers=False):
-            return [known_world(obs)]  # nothing (that matters) left to sample
         rng = random.Random(f"game-rollout/{self.seed}/{self.decisions}")
-        return [sample_world(obs, rng) for _ in range(self.samples)]
+        return belief_worlds(obs, self.samples, rng)
 
     def choose_in(self, world: TransportWorld, worlds: Sequence[TransportWorld]) -> list[Action]:
         """The executed joint action (internal form), chosen in `world` and scored on `worlds`."""
