@@ -3,6 +3,11 @@
 Episodes are the 24 TDW-MAT test layouts (episode i = test episode i) or generated houses
 (house i built from seed S + i). The `single` planner (one heuristic agent) is the reference run
 beside every other planner, so that EI is computed on the same episodes.
+
+Reference values (decision banks, the probe, `game-noisy`): `reference_table` scores every joint
+action of a decision by its mean transport rate over `reference_samples` houses drawn from the
+belief, with game-rollout's rollouts (`rollout.reference_values`); `full_information_table` plays
+the true house with every object known. `random` (by name only) gives the banks bad play.
 """
 
 from __future__ import annotations
@@ -23,18 +28,23 @@ from gamellm.harness.tables import Column, interval
 from gamellm.harness.task import Task
 from gamellm.knobs import Knob, Knobs
 from gamellm.planners import DesignOptions, LegalActions, Planner
+from gamellm.planners.reference import ReferenceTable
 from gamellm.tasks.transport.env import TransportEnv
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
 from gamellm.tasks.transport.heuristic import TransportHeuristicPlanner
 from gamellm.tasks.transport.houses import generate_layout
 from gamellm.tasks.transport.layouts import Layout, load_layouts
 from gamellm.tasks.transport.metrics import transport_summary
-from gamellm.tasks.transport.observation import TransportObservation
+from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.perception import describe, objective_text
 from gamellm.tasks.transport.rollout import (
     DEFAULT_SAMPLES,
     OracleRolloutPlanner,
     TransportRolloutPlanner,
+    belief_worlds,
+    omniscient,
+    reference_rng,
+    reference_values,
 )
 from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 from gamellm.templates import template_text
@@ -123,8 +133,20 @@ class TransportTask(Task):
     paper_source = "paper Table 2 (GPT-4, 24 episodes)"
     default_design = DesignOptions(prune=5)
 
+    bank_planners = ("random", "heuristic", "game-rollout")
+    #: R: the largest stderr over a decision's joint actions is under 0.02 at 99 % of decisions
+    #: (benchmarks/transport_reference.py; 0.5 / sqrt(R) would need 625 for a sure bound)
+    reference_samples = 64
+    observation_type = TransportObservation
+    default_bank = ("gamellm.tasks.transport", "data/bank.json.gz")
+
     def default_options(self) -> TransportOptions:
         return TransportOptions()
+
+    def all_planners(self) -> tuple[str, ...]:
+        """The harness's planners and `random` (by name only: not in `all`, and not a reference
+        row; the decision banks' bad play, as in Stop-the-Poacher's `all`)."""
+        return (*super().all_planners(), "random")
 
     def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
         episodes = getattr(args, "episodes", None)  # a sweep's task options have no count
@@ -183,6 +205,35 @@ class TransportTask(Task):
         if name == "oracle":
             return OracleRolloutPlanner(samples=options.rollout_samples)
         return None
+
+    def reference_table(
+        self,
+        observation: TransportObservation,
+        legal_actions: LegalActions,
+        samples: int,
+        seed: int | Sequence[int],
+    ) -> ReferenceTable:
+        """Transport rate (0..1) of every joint action of the labels, averaged over `samples`
+        houses drawn from the belief (`belief.sample_world`, seeded by `seed`), each rolled out
+        as game-rollout does (the joint action now, then the heuristic to the end); the same
+        houses for every joint action. When nothing that matters is unseen
+        (`rollout.nothing_unseen`) the one known world is exact: one sample, stderr 0."""
+        if samples < 1:
+            raise ValueError(f"samples: expected at least 1, got {samples}")
+        worlds = belief_worlds(observation, samples, reference_rng(seed))
+        return reference_values(known_world(observation), worlds, legal_actions)
+
+    def full_information_table(
+        self,
+        env: TransportEnv,
+        legal_actions: LegalActions,
+        samples: int,
+        seed: int | Sequence[int],
+    ) -> ReferenceTable:
+        """The same on the true house with every object known to the team (the `oracle`'s
+        knowledge, `rollout.omniscient`): one rollout per joint action, exact."""
+        world = omniscient(env.state())
+        return reference_values(world, [world], legal_actions)
 
     def episode_figures(self, env: TransportEnv) -> dict[str, Any]:
         world = env.world
