@@ -134,8 +134,9 @@ class TransportTask(Task):
     default_design = DesignOptions(prune=5)
 
     bank_planners = ("random", "heuristic", "game-rollout")
-    #: R: the largest stderr over a decision's joint actions is under 0.02 at 99 % of decisions
-    #: (benchmarks/transport_reference.py; 0.5 / sqrt(R) would need 625 for a sure bound)
+    #: R: the largest stderr over a decision's joint actions was under 0.02 at 230 of 233
+    #: decisions (max 0.0202; R = 32: 62 %), benchmarks/transport_reference.py; a sure bound,
+    #: 0.5 / sqrt(R) < 0.02, would need R = 625
     reference_samples = 64
     observation_type = TransportObservation
     default_bank = ("gamellm.tasks.transport", "data/bank.json.gz")
