@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from gamellm.harness.bank import build_bank
 from gamellm.harness.codec import from_data, to_data
 from gamellm.harness.episode import build_planner
 from gamellm.planners import DesignOptions
@@ -185,3 +186,13 @@ def test_bank_planners_are_the_tasks_own_and_build():
     # random is selectable by name: neither in --planner all nor a reference row
     assert "random" in TASK.all_planners()
     assert "random" not in TASK.planners and "random" not in TASK.reference_planners()
+
+
+def test_a_small_bank_is_built_from_generated_houses_and_repeats():
+    assert TASK.bank_options().generated is not None
+    one = build_bank(TASK, 4, seed=300000, samples=2)
+    two = build_bank(TASK, 4, seed=300000, samples=2)
+    assert one.content_hash == two.content_hash
+    assert [s.planner for s in one.states] and one.states[0].planner == TASK.bank_planners[0]
+    layout = generate_layout(one.states[0].seed)
+    assert one.states[0].observation["house"]["name"] == layout.name

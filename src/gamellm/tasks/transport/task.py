@@ -144,6 +144,11 @@ class TransportTask(Task):
     def default_options(self) -> TransportOptions:
         return TransportOptions()
 
+    def bank_options(self) -> TransportOptions:
+        """A bank's episodes play generated houses, each built from its episode's seed (300000
+        up: houses no tuning and no comparison has used; the 24 test layouts would run out)."""
+        return self.default_options().replace(generated=1)
+
     def all_planners(self) -> tuple[str, ...]:
         """The harness's planners and `random` (by name only: not in `all`, and not a reference
         row; the decision banks' bad play, as in Stop-the-Poacher's `all`)."""
