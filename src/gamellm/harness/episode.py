@@ -13,13 +13,12 @@ is scored for them).
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
 from gamellm.errors import GameLLMError, InputError
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord
-from gamellm.harness.reference import observation_key, observation_seed
+from gamellm.harness.reference import cached_table, observation_key, observation_seed
 from gamellm.harness.task import Task
 from gamellm.llm import CallBudgetExceeded, LLMOutputError, LLMUnavailableError, Usage
 from gamellm.planners import DesignOptions, LegalActions, Planner, make_generic_planner
@@ -32,26 +31,19 @@ from gamellm.planners.reference import ReferenceTable
 STOPS_THE_RUN = (CallBudgetExceeded, LLMUnavailableError, InputError)
 
 
-#: reference tables already computed in this process, by task and observation key (a decision
-#: state that recurs, such as the first decision of every Stop-the-Poacher episode, is costly)
-_REFERENCE_CACHE: OrderedDict[tuple[str, str], ReferenceTable] = OrderedDict()
-_REFERENCE_CACHE_SIZE = 4096
-
-
 def online_values(task: Task) -> ValueSource:
     """The graded designer's values in an episode: the task's reference table with its R
     rollouts, seeded by the decision state itself (`observation_seed`), as a bank stores it."""
 
+    samples = task.reference_samples
+    filed_as = f"{task.name}-v{task.bank_version}-r{samples}"
+
     def values(observation: Any, legal: LegalActions, seeds: DecisionSeeds) -> ReferenceTable:
-        key = (task.name, observation_key(observation, legal))
-        table = _REFERENCE_CACHE.get(key)
-        if table is None:
-            seed = observation_seed(key[1])
-            table = task.reference_table(observation, legal, task.reference_samples, seed)
-            _REFERENCE_CACHE[key] = table
-            if len(_REFERENCE_CACHE) > _REFERENCE_CACHE_SIZE:
-                _REFERENCE_CACHE.popitem(last=False)
-        return table
+        key = observation_key(observation, legal)
+        seed = observation_seed(key)
+        return cached_table(
+            filed_as, key, lambda: task.reference_table(observation, legal, samples, seed)
+        )
 
     return values
 
