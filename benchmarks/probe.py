@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,7 @@ from gamellm.harness.bank import load_bank
 from gamellm.harness.paired import compare
 from gamellm.harness.probe import run_probe
 from gamellm.harness.records import EpisodeRecord
+from gamellm.harness.reference import CACHE_VARIABLE
 from gamellm.harness.registry import get_task
 from gamellm.harness.statistics import mean_interval, wilson_interval
 from gamellm.harness.task import Task
@@ -148,10 +150,25 @@ def isotonic(x: list[float], y: list[float], w: list[float] | None = None):
 
 
 def _power_input(task: Task, pairs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The entry of `gamellm/harness/data/power.json` the graded designers' pairs with the
+    heuristic give: their mean discordant rate (McNemar) or the mean standard deviation of
+    their per-episode difference (paired t), over `pairs` episodes per pair."""
+    episodes = int(min(p["episodes"] for p in pairs))
+    planners = ["game-noisy (each noise level)", "heuristic"]
     if task.paired_metric is None:
         rates = [(p["won_only_by_a"] + p["won_only_by_b"]) / p["episodes"] for p in pairs]
-        return {"discordant_rate": float(np.mean(rates)), "pairs": len(pairs)}
-    return {"difference_sd": float(np.mean([p["sd"] for p in pairs])), "pairs": len(pairs)}
+        return {
+            "test": "mcnemar",
+            "discordant_rate": float(np.mean(rates)),
+            "pairs": episodes,
+            "planners": planners,
+        }
+    return {
+        "test": "paired-t",
+        "difference_sd": float(np.mean([p["sd"] for p in pairs])),
+        "pairs": episodes,
+        "planners": planners,
+    }
 
 
 def _pair(task: Task, a: str, b: str, ra: list, rb: list) -> dict[str, Any]:
@@ -375,6 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     if len(args.noise.split(",")) < 2:
         parser.error("--noise: give at least two levels")
     Path(args.out).mkdir(parents=True, exist_ok=True)
+    # the levels share many decision states: their reference tables are computed once
+    os.environ.setdefault(CACHE_VARIABLE, str(Path(args.out) / "reference-cache"))
     calibrate(args)
     return 0
 

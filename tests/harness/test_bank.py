@@ -113,23 +113,28 @@ def test_bytes_that_are_no_bank_are_refused(poacher, data):
     assert "\n" not in str(caught.value)
 
 
-def test_the_shipped_poacher_bank_is_big_enough_small_enough_and_precise(poacher):
-    bank, _ = load_bank(poacher)
+@pytest.mark.parametrize("name", ["poacher", "transport"])
+def test_the_shipped_banks_are_big_enough_small_enough_and_precise(name):
+    task = get_task(name)
+    bank, _ = load_bank(task)
     assert len(bank.states) >= 200
-    assert bank.max_stderr < 0.02 + 1e-9
-    assert bank.build.samples == poacher.reference_samples
-    assert "gamellm probe build --task poacher" in bank.build.command
+    assert bank.max_stderr < 0.02
+    assert bank.build.samples == task.reference_samples
+    assert bank.build.seed >= BANK_SEED
+    assert bank.build.command.startswith(f"gamellm probe build --task {name} --decisions 200")
     from importlib import resources
 
-    package, name = poacher.default_bank
-    assert resources.files(package).joinpath(name).read_bytes().__len__() <= 2_000_000
+    package, resource = task.default_bank
+    assert len(resources.files(package).joinpath(resource).read_bytes()) <= 2_000_000
 
 
 @pytest.mark.slow
-def test_the_shipped_poacher_bank_rebuilds_from_its_recorded_seed(poacher):
-    bank, _ = load_bank(poacher)
+@pytest.mark.parametrize("name", ["poacher", "transport"])
+def test_the_shipped_banks_rebuild_from_their_recorded_seed(name):
+    task = get_task(name)
+    bank, _ = load_bank(task)
     first = 3
-    again = build_bank(poacher, first, bank.build.seed, bank.build.samples)
+    again = build_bank(task, first, bank.build.seed, bank.build.samples)
     assert [s.model_dump() for s in again.states] == [s.model_dump() for s in bank.states[:first]]
 
 

@@ -154,14 +154,6 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     design = from_flags(task.default_design, args)
     if design.hints and task.hints() is None:
         raise InputError(f"--hints: {task.name} has no strategy hints")
-    if not GAME_DESIGNERS.intersection(planners):
-        knobs = knob_fields(DesignOptions)
-        for name in changed_flags(task.default_design, design):
-            knob = knobs[name][1]
-            if knob.game and not knob.solvers:  # a task's game-solving planners read the rest
-                raise InputError(
-                    f"{knob.flag}: only game-llm designs a game, so {args.planner} would ignore it"
-                )
     graded_flags = [
         knob_fields(DesignOptions)[name][1].flag
         for name in changed_flags(task.default_design, design)
@@ -171,6 +163,20 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
         raise InputError(f"{graded_flags[0]}: only {GRADED} reads it ({args.planner} would not)")
     if GRADED in planners and design.noise is None:
         raise InputError(f"--planner {GRADED}: needs --noise SIGMA (0: no noise)")
+    if planners == [GRADED]:  # it reads the values, the noise, the concept and the order only
+        model_knobs = ("scores", "prune", "scoring", "votes", "temperature", "hints")
+        for name in changed_flags(task.default_design, design):
+            if name in model_knobs:
+                flag = knob_fields(DesignOptions)[name][1].flag
+                raise InputError(f"{flag}: {GRADED} asks no model, so it would ignore it")
+    if not GAME_DESIGNERS.intersection(planners):
+        knobs = knob_fields(DesignOptions)
+        for name in changed_flags(task.default_design, design):
+            knob = knobs[name][1]
+            if knob.game and not knob.solvers:  # a task's game-solving planners read the rest
+                raise InputError(
+                    f"{knob.flag}: only game-llm designs a game, so {args.planner} would ignore it"
+                )
     options = task.options_from_args(args)
     uses_llm = any(p in task.llm_planners for p in planners)
     client = None
