@@ -7,7 +7,7 @@
 Each noise level of the graded designer (`game-noisy --noise SIGMA`) is probed on the task's
 shipped bank and played in episodes: Stop-the-Poacher on seeds 200000.. (200 by default), the
 household task on its 24 test layouts and 48 houses generated from seeds 200000... The heuristic
-and `game-rollout` play the same seeds. Printed as JSON lines (`kind` says which):
+and `game-rollout` play the same seeds. Printed as JSON lines (`benchmark` says which):
 
 - `level`: a noise level's probe ρ and regret and its episode success (or transport rate),
   each with its 95 % interval;
@@ -54,8 +54,9 @@ CALIBRATION_SEED = 200000
 MODELS = ("null:first", "null:random", "local", "local@expected")
 
 
-def emit(**fields: Any) -> None:
-    print(json.dumps(fields), flush=True)
+def emit(kind: str, **fields: Any) -> None:
+    """One JSON line; `benchmark` names its kind (the docs' tables group by it)."""
+    print(json.dumps({"benchmark": kind, **fields}), flush=True)
 
 
 def _outcomes(task: Task, records: list[EpisodeRecord]) -> list[float]:

@@ -184,8 +184,10 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
     r2 = config.perception_radius**2
     dx = geo.axis[None, None, :] - state.team[:, :, 0, None]  # (B, agent, column)
     dy = geo.axis[None, None, :] - state.team[:, :, 1, None]  # (B, agent, row)
-    within = (dy[:, :, :, None] ** 2 + dx[:, :, None, :] ** 2 <= r2).any(axis=1)
-    state.covered |= within.reshape(state.size, -1)
+    dx2, dy2 = dx * dx, dy * dy
+    for agent in range(dx.shape[1]):  # one agent at a time: no (B, agent, row, column) array
+        within = dy2[:, agent, :, None] + dx2[:, agent, None, :] <= r2
+        state.covered |= within.reshape(state.size, -1)
     in_view = np.stack(  # (B, agent, animal)
         [
             _norm(state.team - state.rhino[:, None, :]) ** 2 <= r2,
@@ -204,14 +206,16 @@ def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
     acts = state.actions
     regions = np.where(acts < len(REGIONS), acts, 0)
     cells = geo.region_cells[regions]  # (B, 2, K)
-    covered = state.covered[np.arange(state.size)[:, None, None], cells]
-    centres = geo.centres[cells]  # (B, 2, K, 2)
-    dx = centres[..., 0] - state.team[:, :, None, 0]
-    dy = centres[..., 1] - state.team[:, :, None, 1]
+    covered = np.take_along_axis(state.covered, cells.reshape(state.size, -1), axis=1)
+    covered = covered.reshape(cells.shape)
+    cx, cy = geo.centres[:, 0][cells], geo.centres[:, 1][cells]  # (B, 2, K) each
+    dx = cx - state.team[:, :, None, 0]
+    dy = cy - state.team[:, :, None, 1]
     d2 = np.where(covered, np.inf, dx * dx + dy * dy)
-    nearest = d2.argmin(axis=2)
-    b, a = np.indices(nearest.shape)
-    target = centres[b, a, nearest]
+    nearest = d2.argmin(axis=2)[..., None]
+    target = np.concatenate(
+        [np.take_along_axis(cx, nearest, axis=2), np.take_along_axis(cy, nearest, axis=2)], axis=2
+    )
     searched = covered.all(axis=2)  # exploring a searched region: go to its centre
     target = np.where(searched[..., None], geo.region_centres[regions], target)
     target = np.where((acts == GO_RHINO)[..., None], state.rhino[:, None, :], target)
