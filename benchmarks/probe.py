@@ -22,6 +22,9 @@ and `game-rollout` play the same seeds. Printed as JSON lines (`benchmark` says 
 - `power`: the discordant rate (McNemar) or the difference's standard deviation (paired t) of
   the graded designers' pairs, the input of `gamellm.harness.power`.
 
+  python benchmarks/probe.py probe --task T [--noise ...] [--models LIST]
+      the same probes (graded levels and models) on the bank only: no episodes, no fit.
+
 Every run (probe and episodes) keeps its folder under OUT and resumes, so an interrupted
 calibration loses nothing. The figure goes to OUT/calibration-TASK.png and everything to
 OUT/calibration-TASK.json. The embedded 135M model's probe rows prove the pipeline, not
@@ -180,6 +183,57 @@ def _pair(task: Task, a: str, b: str, ra: list, rb: list) -> dict[str, Any]:
     return out
 
 
+def probe_models(task: Task, base: Any, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The probe-only rows: each model of --models (SPEC or SPEC@expected) on the bank."""
+    only = []
+    for spec in [m for m in args.models.split(",") if m]:
+        model, _, scoring = spec.partition("@")
+        design = base.replace(scoring=scoring or "greedy")
+        client = make_client(model, cache_dir=str(Path(args.out) / "cache"))
+        decisions = None if model.startswith("null") else args.model_decisions
+        probe = _probe(task, design, client, model, args, spec.replace(":", "-"), decisions)
+        row = {
+            key: probe[key]
+            for key in (
+                "rank_agreement",
+                "game_regret",
+                "direct_regret",
+                "game_minus_direct",
+                "tied_fraction",
+                "invalid_fraction",
+                "calls_per_decision",
+                "tokens_per_decision",
+                "decisions",
+                "seconds",
+                "seconds_per_decision",
+            )
+        }
+        row = {"model": model, "scoring": design.scoring, **row}
+        only.append(row)
+        emit(kind="probe_only", task=task.name, **row)
+    return only
+
+
+def probe_levels(args: argparse.Namespace) -> None:
+    """The graded designers and the models on the bank only: no episodes, no fit."""
+    task = get_task(args.task)
+    base = task.default_design
+    rows = []
+    for noise in [float(v) for v in args.noise.split(",")]:
+        probe = _probe(
+            task, base.replace(noise=noise), None, None, args, f"noise-{noise:g}", args.decisions
+        )
+        row = {key: probe[key] for key in ("rank_agreement", "game_regret", "tied_fraction")}
+        rows.append({"noise": noise, **row})
+        emit(kind="level_probe", task=task.name, noise=noise, **row)
+    only = probe_models(task, base, args)
+    out = Path(args.out) / f"probe-{task.name}.json"
+    out.write_text(
+        json.dumps({"task": task.name, "levels": rows, "probe_only": only}, indent=1) + "\n",
+        encoding="utf-8",
+    )
+
+
 def calibrate(args: argparse.Namespace) -> None:
     task = get_task(args.task)
     levels = [float(v) for v in args.noise.split(",")]
@@ -280,27 +334,7 @@ def calibrate(args: argparse.Namespace) -> None:
         + f"--seed {args.seed}"
     )
     emit(kind="power", task=task.name, **power)
-    only = []
-    for spec in [m for m in args.models.split(",") if m]:
-        model, _, scoring = spec.partition("@")
-        design = base.replace(scoring=scoring or "greedy")
-        client = make_client(model, cache_dir=str(Path(args.out) / "cache"))
-        probe = _probe(
-            task, design, client, model, args, spec.replace(":", "-"), args.model_decisions
-        )
-        row = {
-            "model": model,
-            "scoring": design.scoring,
-            "rank_agreement": probe["rank_agreement"],
-            "game_regret": probe["game_regret"],
-            "direct_regret": probe["direct_regret"],
-            "seconds": probe["seconds"],
-            "calls_per_decision": probe["calls_per_decision"],
-            "tokens_per_decision": probe["tokens_per_decision"],
-            "decisions": probe["decisions"],
-        }
-        only.append(row)
-        emit(kind="probe_only", task=task.name, **row)
+    only = probe_models(task, base, args)
     result = {
         "task": task.name,
         "levels": rows,
@@ -377,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("what", choices=["calibrate"])
+    parser.add_argument("what", choices=["calibrate", "probe"])
     parser.add_argument("--task", choices=["poacher", "transport"], default="poacher")
     parser.add_argument("--noise", default=",".join(f"{v:g}" for v in NOISE_LEVELS))
     parser.add_argument("--episodes", type=int, default=200)
@@ -395,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
     Path(args.out).mkdir(parents=True, exist_ok=True)
     # the levels share many decision states: their reference tables are computed once
     os.environ.setdefault(CACHE_VARIABLE, str(Path(args.out) / "reference-cache"))
-    calibrate(args)
+    (probe_levels if args.what == "probe" else calibrate)(args)
     return 0
 
 

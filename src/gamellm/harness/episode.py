@@ -51,8 +51,9 @@ def online_values(task: Task) -> ValueSource:
 def build_planner(
     task: Task, name: str, options: Any, client: Any, design: DesignOptions
 ) -> Planner:
-    """The task's planner `name`, else the task-neutral one (with the task's prompt adapter)."""
-    if name not in task.all_planners():
+    """The task's planner `name`, else the task-neutral one (with the task's prompt adapter);
+    the task's bank planners are built too (a bank's mix may hold one its command does not)."""
+    if name not in task.all_planners() and name not in task.bank_planners:
         known = ", ".join(task.all_planners())
         raise InputError(
             f"--planner: unknown planner {name!r} for {task.name} (choose from {known})"

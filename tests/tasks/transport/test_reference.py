@@ -183,9 +183,8 @@ def test_bank_planners_are_the_tasks_own_and_build():
     assert TASK.reference_samples >= 16
     for name in TASK.bank_planners:
         assert build_planner(TASK, name, OPTIONS, None, DesignOptions()).name == name
-    # random is selectable by name: neither in --planner all nor a reference row
-    assert "random" in TASK.all_planners()
-    assert "random" not in TASK.planners and "random" not in TASK.reference_planners()
+    # random plays in banks only: the command does not offer it
+    assert "random" in TASK.bank_planners and "random" not in TASK.all_planners()
 
 
 def test_a_small_bank_is_built_from_generated_houses_and_repeats():

@@ -7,7 +7,8 @@ beside every other planner, so that EI is computed on the same episodes.
 Reference values (decision banks, the probe, `game-noisy`): `reference_table` scores every joint
 action of a decision by its mean transport rate over `reference_samples` houses drawn from the
 belief, with game-rollout's rollouts (`rollout.reference_values`); `full_information_table` plays
-the true house with every object known. `random` (by name only) gives the banks bad play.
+the true house with every object known. The task-neutral `random` planner gives the banks
+bad play (a bank planner, not one of the command's).
 """
 
 from __future__ import annotations
@@ -148,11 +149,6 @@ class TransportTask(Task):
         """A bank's episodes play generated houses, each built from its episode's seed (300000
         up: houses no tuning and no comparison has used; the 24 test layouts would run out)."""
         return self.default_options().replace(generated=1)
-
-    def all_planners(self) -> tuple[str, ...]:
-        """The harness's planners and `random` (by name only: not in `all`, and not a reference
-        row; the decision banks' bad play, as in Stop-the-Poacher's `all`)."""
-        return (*super().all_planners(), "random")
 
     def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
         episodes = getattr(args, "episodes", None)  # a sweep's task options have no count
