@@ -419,7 +419,127 @@ HEADLINES: list[tuple[str, Callable[[], str], str]] = [
     ),
 ]
 
-BLOCKS: dict[str, Callable[[], str]] = {"comparison": comparison, "headline": headline}
+
+# ---------------------------------------------------------------------------------------------
+# The probe: graded designers (calibration) and models on the decision banks
+
+
+def _est(value: dict[str, Any] | None, percent: bool = False) -> str:
+    if not value:
+        return "–"
+    if percent:
+        return f"{pct(value['value'])} {ci_pct(value['ci95'])}"
+    return f"{value['value']:.3f} {ci_num(value['ci95'])}"
+
+
+def _probe_rows(lines: Lines, task: str) -> list[list[str]]:
+    rows = []
+    for line in (x for x in lines if kind(x) == "probe_only" and x["task"] == task):
+        name = f"`{line['model']}`, {line['scoring']}"
+        if line["model"] == "local":
+            name += " (135M: a pipeline check)"
+        rows.append(
+            [
+                name,
+                _est(line["rank_agreement"]),
+                _est(line["game_regret"]),
+                _est(line["direct_regret"]),
+                _est(line["game_minus_direct"]),
+                f"{line['calls_per_decision']['value']:.1f}",
+                f"{line['seconds_per_decision']:.2f} s",
+                str(line["decisions"]),
+            ]
+        )
+    return rows
+
+
+PROBE_HEADER = [
+    "model",
+    "rank agreement ρ",
+    "Game regret",
+    "Direct regret",
+    "Game − Direct",
+    "calls / decision",
+    "time / decision",
+    "decisions",
+]
+
+
+def probe_block() -> str:
+    stamp, lines = load("probe-poacher")
+    success = "success"
+    refs = {x["planner"]: x for x in lines if kind(x) == "reference"}
+    level_rows = []
+    for line in (x for x in lines if kind(x) == "level"):
+        level_rows.append(
+            [
+                f"`game-noisy --noise {line['noise']:g}`",
+                _est(line["rank_agreement"]),
+                _est(line["game_regret"]),
+                _est(line[success], percent=True),
+            ]
+        )
+    for name in ("heuristic", "game-rollout"):
+        if name in refs:
+            ref = refs[name]
+            level_rows.append(
+                [ROW_LABELS[name], "–", "–", f"{pct(ref['value'])} {ci_pct(ref['ci95'])}"]
+            )
+    held = [x for x in lines if kind(x) == "held_out"]
+    inside = sum(1 for x in held if x["inside"])
+    threshold = next((x for x in lines if kind(x) == "threshold"), None)
+    episodes = next((x[success]["episodes"] for x in lines if kind(x) == "level"), 0)
+    first = next((x for x in lines if kind(x) == "level"), None)
+    parts = [
+        f"**Stop-the-Poacher, graded designers**, probed on the shipped bank (200 states) and "
+        f"played on {episodes} episodes from seed 200000 ({stamp_note(stamp)}):",
+        table(["designer", "probe ρ", "probe Game regret", "episode success"], level_rows),
+    ]
+    if first is not None:
+        cut = threshold or {}
+        need = cut.get("rank_agreement")
+        parts.append(
+            f"Held-out check: the monotone fit on the other levels predicts a level's success "
+            f"inside its measured interval for **{inside} of {len(held)}** levels. "
+            + (
+                f"A designer needs a probe ρ of about {need:.2f} for the fit to pass the "
+                f"heuristic's {pct(cut['heuristic']['value'])}."
+                if need is not None
+                else "Even the noise-free graded designer does not pass the heuristic in the "
+                "fit: on this task no designer can be shown to beat the heuristic."
+            )
+        )
+    clean = [x for x in lines if kind(x) == "paired" and x.get("a") == "game-noisy@0"]
+    if clean:
+        said = "; ".join(
+            f"against {x['b']} {x['won_only_by_a']} / {x['won_only_by_b']} episodes won only by "
+            f"each (McNemar p = {x['mcnemar_p']:.2g})"
+            for x in clean
+        )
+        parts.append(f"The noise-free graded designer on the same seeds: {said}.")
+    probe_rows = _probe_rows(lines, "poacher")
+    if probe_rows:
+        parts += ["Models, probed only (the same bank):", table(PROBE_HEADER, probe_rows)]
+    t_stamp, t_lines = load("probe-transport")
+    t_levels = [
+        [f"`game-noisy --noise {x['noise']:g}`", _est(x["rank_agreement"]), _est(x["game_regret"])]
+        for x in t_lines
+        if kind(x) == "level_probe"
+    ]
+    parts += [
+        f"**Household transport**, probed only on the shipped bank (200 states; "
+        f"{stamp_note(t_stamp)}):",
+        table(["designer", "probe ρ", "probe Game regret"], t_levels),
+        table(PROBE_HEADER, _probe_rows(t_lines, "transport")),
+    ]
+    return "\n\n".join(parts)
+
+
+BLOCKS: dict[str, Callable[[], str]] = {
+    "comparison": comparison,
+    "probe": probe_block,
+    "headline": headline,
+}
 
 
 def render(text: str) -> str:

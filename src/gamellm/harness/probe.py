@@ -142,6 +142,10 @@ class ProbeSummary(Record):
     """Model calls per state."""
     tokens_per_decision: Estimate | None
     """Prompt plus completion tokens per state."""
+    prompt_tokens_per_decision: Estimate | None
+    """Prompt tokens per state."""
+    completion_tokens_per_decision: Estimate | None
+    """Completion tokens per state."""
     no_spread: int = Field(ge=0)
     """States left out of ρ and the regrets: every joint action is worth the same there."""
     invalid: dict[str, int]
@@ -282,6 +286,10 @@ def summarise_probe(
         calls_per_decision=estimate([float(a.calls) for a in answers], seed=8),
         tokens_per_decision=estimate(
             [float(a.prompt_tokens + a.completion_tokens) for a in answers], seed=9
+        ),
+        prompt_tokens_per_decision=estimate([float(a.prompt_tokens) for a in answers], seed=10),
+        completion_tokens_per_decision=estimate(
+            [float(a.completion_tokens) for a in answers], seed=11
         ),
         no_spread=no_spread,
         invalid={"game": invalid_game, "direct": invalid_direct},
