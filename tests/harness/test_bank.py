@@ -171,3 +171,22 @@ def test_probe_build_writes_the_bank_it_reports(capfd, tmp_path):
     bank, _ = load_bank(get_task("poacher"), out)
     assert report["content_hash"] == bank.content_hash and report["states"] == 2
     assert bank.build.command.startswith("gamellm probe build --task poacher --decisions 2")
+
+
+def test_a_bad_bank_file_is_exit_2_and_one_line(capfd, tmp_path, small_bank):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json", encoding="utf-8")
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps(_raw(small_bank)), encoding="utf-8")  # a poacher bank
+    for path, words in (
+        (bad, "not valid JSON"),
+        (other, "a bank of task 'poacher', not 'transport'"),
+    ):
+        done = run_cli(["probe", "--task", "transport", "--noise", "0", "--bank", path], capfd)
+        assert done.returncode == 2
+        assert done.stderr.count("\n") == 1, done.stderr
+        assert words in done.stderr, done.stderr
+    missing = run_cli(
+        ["probe", "--task", "poacher", "--noise", "0", "--bank", tmp_path / "x"], capfd
+    )
+    assert missing.returncode == 2 and "cannot read it" in missing.stderr
