@@ -26,7 +26,10 @@ def test_the_graded_designer_is_a_reference_row_never_in_all(name):
     assert "game-noisy" not in task.planners
 
 
-def test_an_episode_of_the_graded_designer_is_labelled_and_recorded(cli, tmp_path):
+def test_an_episode_of_the_graded_designer_is_labelled_and_recorded(cli, tmp_path, monkeypatch):
+    from gamellm.tasks.poacher.task import PoacherTask
+
+    monkeypatch.setattr(PoacherTask, "reference_samples", 32)  # R is not what this is about
     out = tmp_path / "run"
     done = cli(
         "poacher",
