@@ -22,6 +22,8 @@ and `game-rollout` play the same seeds. Printed as JSON lines (`benchmark` says 
 - `power`: the discordant rate (McNemar) or the difference's standard deviation (paired t) of
   the graded designers' pairs, the input of `gamellm.harness.power`.
 
+  python benchmarks/probe.py draw --task T [--out DIR]
+      the figure again from OUT/calibration-TASK.json.
   python benchmarks/probe.py probe --task T [--noise ...] [--models LIST]
       the same probes (graded levels and models) on the bank only: no episodes, no fit.
 
@@ -383,17 +385,23 @@ def draw(result: dict[str, Any], path: Path) -> None:
                 alpha=0.6,
                 label="isotonic fit",
             )
-        for name, colour in (("heuristic", "tab:red"), ("game-rollout", "tab:green")):
-            ref = result["references"][name]
-            ax.axhline(ref["value"], color=colour, lw=1, label=name)
+        refs = result["references"]
+        same = refs["heuristic"]["value"] == refs["game-rollout"]["value"]
+        drawn = [("heuristic", "tab:red")] + ([] if same else [("game-rollout", "tab:green")])
+        for name, colour in drawn:
+            ref = refs[name]
+            text = "heuristic and game-rollout (equal)" if same else name
+            ax.axhline(ref["value"], color=colour, lw=1, label=text)
             ax.axhspan(*ref["ci95"], color=colour, alpha=0.1)
-        for row in result["probe_only"]:
+        for index, row in enumerate(result["probe_only"]):
             if row[key] is not None:
                 ax.axvline(row[key]["value"], color="grey", ls=":", lw=1)
                 ax.annotate(
                     f"{row['model']} {row['scoring']}",
-                    (row[key]["value"], 0.02),
+                    (row[key]["value"], 0.03 + 0.22 * index),
                     xycoords=("data", "axes fraction"),
+                    xytext=(3, 0),
+                    textcoords="offset points",
                     rotation=90,
                     fontsize=7,
                 )
@@ -407,11 +415,17 @@ def draw(result: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
+def redraw(args: argparse.Namespace) -> None:
+    """The figure again from OUT/calibration-TASK.json."""
+    path = Path(args.out) / f"calibration-{args.task}.json"
+    draw(json.loads(path.read_text(encoding="utf-8")), path.with_suffix(".png"))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("what", choices=["calibrate", "probe"])
+    parser.add_argument("what", choices=["calibrate", "probe", "draw"])
     parser.add_argument("--task", choices=["poacher", "transport"], default="poacher")
     parser.add_argument("--noise", default=",".join(f"{v:g}" for v in NOISE_LEVELS))
     parser.add_argument("--episodes", type=int, default=200)
@@ -429,7 +443,7 @@ def main(argv: list[str] | None = None) -> int:
     Path(args.out).mkdir(parents=True, exist_ok=True)
     # the levels share many decision states: their reference tables are computed once
     os.environ.setdefault(CACHE_VARIABLE, str(Path(args.out) / "reference-cache"))
-    (probe_levels if args.what == "probe" else calibrate)(args)
+    {"probe": probe_levels, "draw": redraw, "calibrate": calibrate}[args.what](args)
     return 0
 
 
