@@ -186,7 +186,8 @@ def test_the_shipped_inputs_are_read_strictly_and_fit_the_shipped_tasks():
     assert 0 < poacher.discordant_rate <= 1 and poacher.pairs >= 200
     assert 0 < transport.difference_sd < 1 and transport.pairs == 72
     for given in (poacher, transport):
-        assert "benchmarks/power.py measure" in given.source and "--seed 200000" in given.source
+        assert "benchmarks/" in given.source and "--seed 200000" in given.source  # its command
+    assert "benchmarks/probe.py calibrate" in poacher.source  # the graded designers' pairs
 
 
 def shipped_text() -> str:
