@@ -191,7 +191,7 @@ def probe_models(task: Task, base: Any, args: argparse.Namespace) -> list[dict[s
     for spec in [m for m in args.models.split(",") if m]:
         model, _, scoring = spec.partition("@")
         design = base.replace(scoring=scoring or "greedy")
-        client = make_client(model, cache_dir=str(Path(args.out) / "cache"))
+        client = make_client(model)  # the answer cache a `gamellm probe` of the same states shares
         decisions = None if model.startswith("null") else args.model_decisions
         probe = _probe(task, design, client, model, args, spec.replace(":", "-"), decisions)
         row = {
