@@ -1,4 +1,4 @@
-"""`gamellm probe`: how good a model is as a game designer, from a decision bank, in minutes.
+"""`gamellm probe`: how good a model is as a game designer, from a decision bank, in minutes::
 
     gamellm probe --task poacher|transport --model SPEC [--bank FILE] [--decisions N]
         [--scoring greedy|expected] [--votes K --temperature T] [--scores team|per-player]

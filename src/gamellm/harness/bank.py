@@ -24,7 +24,7 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -42,16 +42,14 @@ BANK_FORMAT: Literal["gamellm.bank/1"] = "gamellm.bank/1"
 #: the first seed of the episodes a bank is built from (no tuning has touched seeds this high)
 BANK_SEED = 300000
 
-Values = Annotated[list[Any], Field(description="one nested list level per agent")]
-
 
 class ReferenceValues(Record):
     """Every joint action's value at a state, one nested list level per agent (the options in
     the task's order)."""
 
-    value: Values
+    value: list[Any]
     """Mean outcome (0..1) of each joint action."""
-    stderr: Values
+    stderr: list[Any]
     """Its standard error over the rollouts (0 where they are exact)."""
     samples: int = Field(ge=1)
     """Rollouts per joint action (belief samples; 1 where nothing that matters is unseen)."""

@@ -24,12 +24,12 @@ measured once per task on other episodes and shipped in `harness/data/power.json
   formula (its `approximate_difference`). The exact figure is the headline because it is the
   power of the test the tables print, with no approximation beyond the model of independent
   pairs at rate ψ; the exact test is conservative, so it is mostly the larger of the two (by
-  about half a point at 64 episodes and ψ = 0.26, 0.3 at the shipped 0.183). A difference can never exceed ψ: where
-  even δ = ψ (every discordant episode won by the same planner) is not detected at 80 %
-  power, no difference is, and both give None.
+  about half a point at 64 episodes and ψ = 0.26, 0.3 at the shipped 0.183). A difference can
+  never exceed ψ: where even δ = ψ (every discordant episode won by the same planner) is not
+  detected at 80 % power, no difference is, and both give None.
 - **Paired t-test** (tasks compared by a figure per episode, transport's rate): the standard
   deviation σ of the per-episode difference. The test of the mean difference δ on n episodes
-  rejects with probability P(|T| > t_{1−α/2, n−1}), T noncentral t with n − 1 degrees of
+  rejects with probability P(abs(T) > t_{1−α/2, n−1}), T noncentral t with n − 1 degrees of
   freedom and noncentrality δ √n / σ (`scipy.stats.nct`); `paired_t_difference` solves it for
   δ with `brentq`. It is exact for normal differences.
 
@@ -264,9 +264,9 @@ def mcnemar_power_approx(
 def mcnemar_difference(
     episodes: int, discordant_rate: float, alpha: float = ALPHA, power: float = POWER
 ) -> float | None:
-    """The headline: the smallest |p_A − p_B| that `mcnemar_exact` detects with probability
-    `power` on `episodes` pairs of discordant rate ψ (exact power, solved by brentq); None when
-    no difference is (not even δ = ψ)."""
+    """The headline: the smallest difference abs(p_A − p_B) that `mcnemar_exact` detects with
+    probability `power` on `episodes` pairs of discordant rate ψ (exact power, solved by
+    brentq); None when no difference is (not even δ = ψ)."""
     _check_mcnemar(episodes, discordant_rate)
     _check_levels(alpha, power)
     if mcnemar_power(episodes, discordant_rate, discordant_rate, alpha) < power:
