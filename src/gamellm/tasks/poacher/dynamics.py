@@ -216,7 +216,7 @@ def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
     target = np.concatenate(
         [np.take_along_axis(cx, nearest, axis=2), np.take_along_axis(cy, nearest, axis=2)], axis=2
     )
-    searched = covered.all(axis=2)  # exploring a searched region: go to its centre
+    searched = np.asarray(covered.all(axis=2))  # exploring a searched region: go to its centre
     target = np.where(searched[..., None], geo.region_centres[regions], target)
     target = np.where((acts == GO_RHINO)[..., None], state.rhino[:, None, :], target)
     return np.where((acts == GO_POACHER)[..., None], state.poacher[:, None, :], target)
