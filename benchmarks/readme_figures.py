@@ -519,7 +519,11 @@ def probe_block() -> str:
         parts.append(f"The noise-free graded designer on the same seeds: {said}.")
     probe_rows = _probe_rows(lines, "poacher")
     if probe_rows:
-        parts += ["Models, probed only (the same bank):", table(PROBE_HEADER, probe_rows)]
+        parts += [
+            "Models, probed only (the same bank; wall time per decision on the 2 cores the "
+            "recording shared with the other probes, cached answers included):",
+            table(PROBE_HEADER, probe_rows),
+        ]
     t_stamp, t_lines = load("probe-transport")
     t_levels = [
         [f"`game-noisy --noise {x['noise']:g}`", _est(x["rank_agreement"]), _est(x["game_regret"])]
