@@ -20,9 +20,10 @@ from pydantic import Field
 from typing_extensions import TypeAliasType
 
 from gamellm.design import CallLog, CallPlan, DecisionPrompt
-from gamellm.games import NormalFormGame
+from gamellm.errors import RunError
+from gamellm.games import NormalFormGame, solve
 from gamellm.llm import Usage
-from gamellm.planners.base import LegalActions, PromptAdapter
+from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
 from gamellm.planners.options import DesignOptions
 from gamellm.typed import Record
 
@@ -254,6 +255,21 @@ class LLMPlanner:
         self.seed = seed
         self.decisions = DecisionTrace()
         self.ties = TieCount()
+
+    def play(
+        self, game: NormalFormGame, rng: np.random.Generator | None
+    ) -> tuple[JointAction, int]:
+        """The joint action of `game`'s selected `design.concept` solution (seeded tie-breaks
+        `rng`) and the table's tied cells, counted; RunError when the solver finds none."""
+        tied = self.ties.add(game)
+        result = solve(game, concept=self.design.concept, rng=rng)
+        joint = result.joint_action()
+        if not result.success or joint is None:
+            raise RunError(
+                f"{getattr(self, 'name', 'planner')}: no {self.design.concept} solution of its "
+                f"table ({result.message})"
+            )
+        return dict(joint), tied
 
     def next_seeds(self) -> DecisionSeeds:
         """The seeds of the decision about to be made."""

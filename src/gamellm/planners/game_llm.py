@@ -13,8 +13,8 @@ import time
 from typing import Any
 
 from gamellm.design import CallLog, design_game, prune_options
-from gamellm.errors import GameLLMError, RunError
-from gamellm.games import NormalFormGame, solve
+from gamellm.errors import GameLLMError
+from gamellm.games import NormalFormGame
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
 from gamellm.planners.deciding import LLMPlanner, plan_calls
 from gamellm.planners.options import DesignOptions
@@ -47,18 +47,10 @@ class GameLLMPlanner(LLMPlanner):
                     kept = prompt.options
             game = design_game(prompt, self.client, scores=self.design.scores, plan=plan, log=calls)
             self.last_game = game
-            tied = self.ties.add(game)
-            result = solve(game, concept=self.design.concept, rng=plan.rng)
-            joint = result.joint_action()
-            if not result.success or joint is None:
-                raise RunError(
-                    f"game-llm: no {self.design.concept} solution of the designed game "
-                    f"({result.message})"
-                )
+            chosen, tied = self.play(game, plan.rng)
         except GameLLMError as exc:
             self.decisions.add(shown, order, calls, started, {}, error=exc, kept=kept)
             raise
-        chosen = dict(joint)
         self.decisions.add(
             shown, order, calls, started, chosen, kept=kept, table=game, tied_cells=tied
         )

@@ -20,7 +20,7 @@ import numpy as np
 
 from gamellm.design import SCORE_MAX, SCORE_MIN, CallLog, DecisionPrompt
 from gamellm.errors import RunError
-from gamellm.games import NormalFormGame, solve
+from gamellm.games import NormalFormGame
 from gamellm.planners.base import JointAction, LegalActions
 from gamellm.planners.deciding import DecisionSeeds, LLMPlanner, plan_calls
 from gamellm.planners.options import DesignOptions
@@ -92,15 +92,7 @@ class GradedPlanner(LLMPlanner):
             name=GRADED,
         )
         self.last_game = game
-        tied = self.ties.add(game)
-        result = solve(game, concept=self.design.concept, rng=plan.rng)
-        joint = result.joint_action()
-        if not result.success or joint is None:
-            raise RunError(
-                f"{GRADED}: no {self.design.concept} solution of the graded table "
-                f"({result.message})"
-            )
-        chosen = dict(joint)
+        chosen, tied = self.play(game, plan.rng)
         self.decisions.add(
             DecisionPrompt(shown.scene, shown.objective, shown.options, shown.system),
             order,
