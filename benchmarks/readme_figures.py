@@ -524,6 +524,24 @@ def probe_block() -> str:
             "recording shared with the other probes, cached answers included):",
             table(PROBE_HEADER, probe_rows),
         ]
+    c_stamp, c_lines = load("probe-cost")
+    cost = c_lines[0]
+    _, rows = load("poacher-comparison")
+    episodes_calls = sum(
+        x.get("llm_calls", 0)
+        for x in rows
+        if x.get("model") == "local"
+        and x.get("planner") in ("game-llm", "direct-llm")
+        and x.get("scoring") == "expected"
+    )
+    parts.append(
+        f"What a probe costs: the embedded model (greedy) probed {cost['decisions']} "
+        f"Stop-the-Poacher decisions in {cost['seconds'] / 60:.1f} min on 2 cores with no cached "
+        f"answer ({cost['calls_per_decision']['value']:.0f} calls and "
+        f"{cost['tokens_per_decision']['value']:.0f} tokens a decision; {stamp_note(c_stamp)}); "
+        f"the 200-episode comparison of its Game-LLM and Direct-LLM rows (expected scoring) made "
+        f"{episodes_calls} calls."
+    )
     t_stamp, t_lines = load("probe-transport")
     t_levels = [
         [f"`game-noisy --noise {x['noise']:g}`", _est(x["rank_agreement"]), _est(x["game_regret"])]
