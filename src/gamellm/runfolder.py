@@ -323,6 +323,17 @@ class RunFolder:
         """run.json read as the kind's own `model` (InputError naming what does not fit)."""
         return parse(model, self.read(), str(self.run_file))
 
+    def keep_lines(self, name: str, keep: Callable[[dict[str, Any]], bool]) -> None:
+        """Rewrite the JSON-lines file `name` with only the records `keep` accepts (atomically;
+        nothing is written when all are kept)."""
+        path = self.root / name
+        lines = read_jsonl(path)
+        kept = [record for record in lines if keep(record)]
+        if len(kept) != len(lines):
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_text("".join(json.dumps(d) + "\n" for d in kept), encoding="utf-8")
+            os.replace(tmp, path)
+
     def update(self, **changes: Any) -> None:
         """Merge `changes` into run.json (status, message, counts ...)."""
         write_json(self.run_file, {**self.read(), **changes})

@@ -32,7 +32,7 @@ from pydantic import Field
 from gamellm.errors import InputError
 from gamellm.harness.codec import from_data, to_data
 from gamellm.harness.episode import build_planner
-from gamellm.harness.reference import observation_key, observation_seed
+from gamellm.harness.reference import observation_seed, stored_key
 from gamellm.harness.task import Task
 from gamellm.planners.reference import ReferenceTable
 from gamellm.readers import load_json
@@ -188,7 +188,7 @@ def _states(
             legal = {agent: list(infos[agent]["legal_actions"]) for agent in env.agents}
             seen = observations[env.agents[0]]
             stored = to_data(seen)
-            key = observation_key(seen, legal)
+            key = stored_key(stored, legal)
             if math.prod(len(v) for v in legal.values()) >= 2 and key not in seen_keys:
                 seen_keys.add(key)
                 rebuilt = from_data(task.observation_type, stored)

@@ -14,7 +14,6 @@ A run folder keeps run.json (kind "probe"), every decision as in an episodes run
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -322,11 +321,7 @@ class ProbeStore(RunFolder):
             except ValueError:
                 continue
         done = {a.state for a in answers}
-        decisions = read_jsonl(self.path(DECISIONS_FILE))
-        kept = [d for d in decisions if int(d.get("episode", -1)) in done]
-        if len(kept) != len(decisions):
-            text = "".join(json.dumps(d) + "\n" for d in kept)
-            self.path(DECISIONS_FILE).write_text(text, encoding="utf-8")
+        self.keep_lines(DECISIONS_FILE, lambda d: int(d.get("episode", -1)) in done)
         return answers
 
     def append(
@@ -381,10 +376,9 @@ def run_probe(
     previous = store.start(arguments, resume) if store is not None else []
     by_state = {a.state: a for a in previous if a.state < count}
     adapter = task.adapter(design)
-    tables = {s.state.state: s.reference for s in states}
-    current = [0]  # the state being probed: the graded designer's values are its table
+    tables = {id(s.observation): s.reference for s in states}  # the state probed: its values
     if graded:
-        game: Any = GradedPlanner(lambda _obs, _legal, seeds: tables[current[0]], adapter, design)
+        game: Any = GradedPlanner(lambda obs, _legal, _seeds: tables[id(obs)], adapter, design)
         direct = None
     else:
         game = GameLLMPlanner(client, adapter, design)
@@ -394,7 +388,6 @@ def run_probe(
             index = state.state.state
             if index in by_state:
                 continue
-            current[0] = index
             answer, made = probe_state(state, game, direct)
             by_state[index] = answer
             if store is not None:

@@ -35,8 +35,13 @@ _MEMORY_SIZE = 4096
 def observation_key(observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> str:
     """sha256 of an observation and its legal options as stored (`codec.to_data`): the same
     decision state gives the same key in every episode, run and process."""
+    return stored_key(to_data(observation), legal_actions)
+
+
+def stored_key(stored: Any, legal_actions: Mapping[str, Sequence[str]]) -> str:
+    """`observation_key` of an observation already stored by `codec.to_data`."""
     text = json.dumps(
-        [to_data(observation), {a: list(o) for a, o in legal_actions.items()}],
+        [stored, {a: list(o) for a, o in legal_actions.items()}],
         sort_keys=True,
         separators=(",", ":"),
     )

@@ -18,8 +18,6 @@ its schema.
 
 from __future__ import annotations
 
-import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
@@ -171,15 +169,10 @@ class RunStore(RunFolder):
     def _drop_unfinished_decisions(self, finished: set[tuple[str, int]]) -> None:
         """Keep the decisions of finished episodes only: an episode cut short runs again and
         writes its decisions again."""
-        path = self.root / DECISIONS_FILE
-        if not path.exists():
-            return
-        lines = read_jsonl(path)
-        kept = [d for d in lines if (str(d.get("planner")), int(d.get("episode", -1))) in finished]
-        if len(kept) != len(lines):
-            tmp = path.with_name(path.name + ".tmp")
-            tmp.write_text("".join(json.dumps(d) + "\n" for d in kept), encoding="utf-8")
-            os.replace(tmp, path)
+        self.keep_lines(
+            DECISIONS_FILE,
+            lambda d: (str(d.get("planner")), int(d.get("episode", -1))) in finished,
+        )
 
     def records(self) -> list[EpisodeRecord]:
         """Every whole, unique record in the folder (the file is repaired if needed); a line
