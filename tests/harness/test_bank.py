@@ -105,7 +105,9 @@ def test_a_bad_bank_is_refused_in_one_line(poacher, small_bank, change, words):
 
 
 @pytest.mark.parametrize(
-    "data", [b"{not json", gzip.compress(b"[1, 2]"), b"\x1f\x8b\x08broken", b"\xff\xfe\x00"]
+    "data",
+    [b"{not json", gzip.compress(b"[1, 2]", mtime=0), b"\x1f\x8b\x08broken", b"\xff\xfe\x00"],
+    ids=["not-json", "gzip-not-a-bank", "broken-gzip", "not-utf8"],  # the same on every worker
 )
 def test_bytes_that_are_no_bank_are_refused(poacher, data):
     with pytest.raises(InputError) as caught:
