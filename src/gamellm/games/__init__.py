@@ -2,6 +2,11 @@
 
 Normal-form part: `NormalFormGame` and `solve(game, concept, method)` plus the direct solver
 functions and result types re-exported from `gamellm.games.equilibria`.
+
+Factored part (`gamellm.games.factored`): `FactoredGame`, a common-interest game given by unary
+and pairwise scores, with its solvers. Its `team_optimum` and `pure_equilibria` are re-exported
+here as `factored_team_optimum` and `factored_pure_equilibria` (`team_optimum` here is the
+normal-form one); the other names keep theirs.
 """
 
 from __future__ import annotations
@@ -27,17 +32,44 @@ from gamellm.games.equilibria import (
     vertex_enumeration,
     zero_sum,
 )
+from gamellm.games.factored import (
+    EliminationOrder,
+    FactoredFit,
+    FactoredGame,
+    FactoredSolution,
+    deviation_gains,
+    elimination_order,
+    factor_normal_form,
+    factoring_regret,
+    fit_factored,
+    is_pure_equilibrium,
+    to_normal_form,
+)
+from gamellm.games.factored import pure_equilibria as factored_pure_equilibria
+from gamellm.games.factored import team_optimum as factored_team_optimum
 from gamellm.games.normal_form import NormalFormGame, pygambit_available
 
 __all__ = [
     "CONCEPTS",
     "SELECTION_RULES",
     "Concept",
+    "EliminationOrder",
     "Equilibrium",
+    "FactoredFit",
+    "FactoredGame",
+    "FactoredSolution",
     "NormalFormGame",
     "SolveResult",
     "concept_names",
     "correlated_equilibrium",
+    "deviation_gains",
+    "elimination_order",
+    "factor_normal_form",
+    "factored_pure_equilibria",
+    "factored_team_optimum",
+    "factoring_regret",
+    "fit_factored",
+    "is_pure_equilibrium",
     "lemke_howson",
     "make_equilibrium",
     "methods",
@@ -49,6 +81,7 @@ __all__ = [
     "solve",
     "support_enumeration",
     "team_optimum",
+    "to_normal_form",
     "vertex_enumeration",
     "zero_sum",
 ]
