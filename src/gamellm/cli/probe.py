@@ -1,7 +1,7 @@
 """`gamellm probe`: how good a model is as a game designer, from a decision bank, in minutes::
 
     gamellm probe --task poacher|transport --model SPEC [--bank FILE] [--decisions N]
-        [--scoring greedy|expected] [--votes K --temperature T] [--scores team|per-player]
+        [--scoring greedy|expected] [--votes K --temperature T] [--scores team|per-player|factored]
         [--concept C] [--json] [--out DIR] [--resume]
     gamellm probe --task T --noise SIGMA [--position-bias B] ...   (the graded designer)
     gamellm probe build --task T [--decisions N] [--seed S] [--samples R] --out BANK
@@ -13,20 +13,23 @@ summary: `task`, `decisions`, and each figure as {"value", "ci95", "n"}).
 from __future__ import annotations
 
 import argparse
+import re
 import shlex
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from gamellm.argtypes import int_at_least
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
+from gamellm.cli._parser import Parser
 from gamellm.errors import InputError
 from gamellm.harness.bank import BANK_SEED, build_bank, load_bank, write_bank
 from gamellm.harness.probe import ProbeSummary, run_probe
 from gamellm.harness.registry import get_task, task_names
 from gamellm.harness.task import Task
-from gamellm.knobs import add_flags, from_flags, knob_fields
+from gamellm.knobs import Knobs, add_flags, from_flags, knob_fields
 from gamellm.llm import parse_spec, resolve_spec
 from gamellm.planners import DesignOptions
 from gamellm.runfolder import make_folder
@@ -40,6 +43,7 @@ FIGURES = (
     ("tied_fraction", "tied cells"),
     ("position_bias", "position bias (ρ)"),
     ("invalid_fraction", "invalid answers"),
+    ("scores_per_decision", "scores / decision"),
     ("calls_per_decision", "calls / decision"),
     ("tokens_per_decision", "tokens / decision"),
 )
@@ -102,6 +106,15 @@ def register(subparsers: Any) -> None:
         metavar="R",
         help="build: rollouts per reference value (default: the task's R)",
     )
+    parser.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="build: one of the task's own options, as its episodes command's --NAME VALUE "
+        "(e.g. team=responder,responder,drone for poacher, agents=3 for transport); "
+        "repeatable; the bank records them",
+    )
     design = parser.add_argument_group("game design (as in the episodes commands)")
     add_flags(design, DesignOptions())
     for action in design._group_actions:  # the task's defaults apply unless a flag is given
@@ -138,6 +151,40 @@ def _given_design(args: argparse.Namespace) -> list[str]:
     ]
 
 
+class _OptionParser(Parser):
+    """The task's own flags, parsed from `--option NAME=VALUE`: a mistake is an InputError."""
+
+    def error(self, message: str) -> NoReturn:
+        message = re.sub(r"^argument ([^:]+): ", r"\1: ", message)
+        raise InputError(f"--option: {message}")
+
+
+def bank_task_options(task: Task, given: Sequence[str]) -> Any:
+    """The options a bank's episodes play: the task's bank options with each `NAME=VALUE` of
+    `given` applied as its episodes command's flag `--NAME VALUE` would be."""
+    defaults = task.bank_options()
+    if not given:
+        return defaults
+    if not isinstance(defaults, Knobs):
+        raise InputError(f"--option: the task {task.name} has no options to set")
+    sub = _OptionParser(prog="--option", add_help=False)
+    add_flags(sub, defaults)
+    argv: list[str] = []
+    for item in given:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise InputError(f"--option {item!r}: expected NAME=VALUE")
+        argv += [f"--{name}", value]
+    parsed, extra = sub.parse_known_args(argv)
+    if extra:
+        known = sorted(a.option_strings[0][2:] for a in sub._actions if a.option_strings)
+        raise InputError(
+            f"--option {extra[0][2:]}: not an option of the task {task.name} (choose from "
+            f"{', '.join(known)})"
+        )
+    return from_flags(defaults, parsed)
+
+
 def run(args: argparse.Namespace) -> int:
     task = _task(args.task)
     if args.action == "build":
@@ -168,6 +215,7 @@ def _build(task: Task, args: argparse.Namespace) -> int:
     command = (
         f"gamellm probe build --task {task.name} --decisions {decisions} --seed {args.seed}"
         + (f" --samples {samples}" if args.samples else "")
+        + "".join(f" --option {shlex.quote(item)}" for item in args.option)
         + f" --out {shlex.quote(out.name)}"
     )
 
@@ -178,7 +226,10 @@ def _build(task: Task, args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
 
-    bank = build_bank(task, decisions, args.seed, samples, command=command, on_state=progress)
+    options = bank_task_options(task, args.option)
+    bank = build_bank(
+        task, decisions, args.seed, samples, command=command, on_state=progress, options=options
+    )
     path = write_bank(bank, out)
     size = path.stat().st_size
     note(

@@ -12,6 +12,7 @@ what the calls gave back: their raw answers and their cost.
 
 from __future__ import annotations
 
+import dataclasses
 import string
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -64,6 +65,9 @@ class DecisionPrompt:
     objective: str
     options: Mapping[str, Sequence[str]]  # agent -> legal action labels, in the order shown
     system: str = ""
+    #: the pairs of agents whose choices interact (factored scores ask a table per pair);
+    #: None: every pair
+    interactions: tuple[tuple[str, str], ...] | None = None
 
     @property
     def agents(self) -> tuple[str, ...]:
@@ -73,6 +77,28 @@ class DecisionPrompt:
     def sizes(self) -> list[int]:
         """Number of options of each agent, in agent order."""
         return [len(self.options[a]) for a in self.agents]
+
+    @property
+    def pairs(self) -> list[tuple[int, int]]:
+        """The interacting pairs as agent indices (i < j), in agent order; InputError when a
+        declared pair names an unknown agent or the same agent twice."""
+        agents = self.agents
+        if self.interactions is None:
+            return [(i, j) for i in range(len(agents)) for j in range(i + 1, len(agents))]
+        out = set()
+        for a, b in self.interactions:
+            if a not in agents or b not in agents:
+                unknown = a if a not in agents else b
+                raise InputError(f"interactions: unknown agent {unknown!r}")
+            if a == b:
+                raise InputError(f"interactions: {a!r} is paired with itself")
+            i, j = sorted((agents.index(a), agents.index(b)))
+            out.add((i, j))
+        return sorted(out)
+
+    def with_options(self, options: Mapping[str, Sequence[str]]) -> DecisionPrompt:
+        """The same decision with other (reordered or kept) options."""
+        return dataclasses.replace(self, options=options)
 
 
 def letters(n: int) -> list[str]:

@@ -108,4 +108,4 @@ def prune_options(
         ties = plan.order(len(opts))
         order = sorted(range(len(opts)), key=lambda i: (-rating[i], ties[i]))[:keep]
         kept[agent] = [opts[i] for i in sorted(order)]
-    return DecisionPrompt(prompt.scene, prompt.objective, kept, prompt.system)
+    return prompt.with_options(kept)

@@ -30,10 +30,13 @@ from gamellm.llm import Usage
 from gamellm.templates import render_file
 
 SCORE_MIN, SCORE_MAX = 0, 10
-SCORE_MODES = ("team", "per-player")
+#: the full tables' modes: one team score per joint action, or one score per player
+TABLE_MODES = ("team", "per-player")
+#: every `--scores` mode: the full tables', and the factored parts (`design.factored`)
+SCORE_MODES = (*TABLE_MODES, "factored")
 
 
-def _nested_schema(sizes: Sequence[int]) -> dict[str, Any]:
+def nested_schema(sizes: Sequence[int]) -> dict[str, Any]:
     """A fixed-shape nested array of integers in [SCORE_MIN, SCORE_MAX]."""
     inner: dict[str, Any] = {"type": "integer", "minimum": SCORE_MIN, "maximum": SCORE_MAX}
     for n in reversed(sizes):
@@ -43,9 +46,9 @@ def _nested_schema(sizes: Sequence[int]) -> dict[str, Any]:
 
 def table_schema(sizes: Sequence[int], agents: Sequence[str], scores: str = "team") -> dict:
     """JSON schema of the score table: {"scores": nested} or {"scores": {agent: nested}}."""
-    if scores not in SCORE_MODES:
-        raise InputError(f"scores: expected one of {', '.join(SCORE_MODES)}, got {scores!r}")
-    nested = _nested_schema(sizes)
+    if scores not in TABLE_MODES:
+        raise InputError(f"scores: expected one of {', '.join(TABLE_MODES)}, got {scores!r}")
+    nested = nested_schema(sizes)
     if scores == "team":
         body: dict[str, Any] = nested
     else:
@@ -206,8 +209,11 @@ def design_game(
     table came back after `retries` re-asks.
     """
     check_prompt(prompt)
-    if scores not in SCORE_MODES:
-        raise InputError(f"scores: expected one of {', '.join(SCORE_MODES)}, got {scores!r}")
+    if scores not in TABLE_MODES:
+        raise InputError(
+            f"scores: expected one of {', '.join(TABLE_MODES)}, got {scores!r} (factored "
+            "scores: gamellm.design.design_factored_game)"
+        )
     plan, log = plan or CallPlan(), log_for(usage, log)
     agents = prompt.agents
     sizes = [len(prompt.options[a]) for a in agents]

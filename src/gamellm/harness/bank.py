@@ -89,6 +89,9 @@ class BankBuild(Record):
     """R: rollouts per reference value."""
     planners: list[str] = Field(min_length=1)
     """The planners whose episodes the states come from, taken in turn."""
+    options: dict[str, Any] = Field(default_factory=dict)
+    """The task options those episodes played where they differ from the task's bank options
+    (its fingerprint's changed keys; empty: the bank options, e.g. today's two-agent team)."""
 
 
 class BankFile(Record):
@@ -212,6 +215,12 @@ def _states(
         episode += 1
 
 
+def changed_options(task: Task, options: Any) -> dict[str, Any]:
+    """The keys of `options`' fingerprint that differ from the task's bank options'."""
+    base, given = task.fingerprint(task.bank_options()), task.fingerprint(options)
+    return {k: v for k, v in given.items() if base.get(k, object()) != v}
+
+
 def build_bank(
     task: Task,
     decisions: int,
@@ -219,15 +228,18 @@ def build_bank(
     samples: int | None = None,
     command: str = "",
     on_state: Callable[[BankState], None] | None = None,
+    options: Any = None,
 ) -> BankFile:
     """A bank of `decisions` states of `task` from episodes seeded `seed`, `seed + 1`, ...;
-    `samples` rollouts per reference value (default: the task's R)."""
+    `samples` rollouts per reference value (default: the task's R); the episodes play the
+    task's `options` (default: its `bank_options()`), which the bank records."""
     if not task.has_reference or not task.bank_planners:
         raise InputError(f"--task {task.name}: the task has no reference values (no banks)")
     if decisions < 1:
         raise InputError(f"--decisions: expected at least 1, got {decisions}")
     samples = samples or task.reference_samples
-    options = task.bank_options()
+    if options is None:
+        options = task.bank_options()
     states = []
     for state in _states(task, decisions, seed, samples, options):
         states.append(state)
@@ -245,6 +257,7 @@ def build_bank(
             seed=seed,
             samples=samples,
             planners=list(task.bank_planners),
+            options=changed_options(task, options),
         ),
         content_hash=content_hash(states),
         max_stderr=round(worst, 6),

@@ -29,6 +29,7 @@ from gamellm.harness.probe_scores import (
     DirectScore,
     Estimate,
     GameScore,
+    designed_team,
     estimate,
     score_choice,
     score_table,
@@ -94,6 +95,9 @@ class ProbeAnswer(Record):
     """The designed table and the choice from it (game-llm, or game-noisy)."""
     direct: DirectScore | None
     """The direct choice (direct-llm; null for the graded designer)."""
+    scores: int | None = Field(default=None, ge=0)
+    """Numbers the game designer was asked for at this state (null in probes recorded before
+    this field)."""
     calls: int = Field(ge=0)
     """Model calls this state took (both planners)."""
     prompt_tokens: int = Field(ge=0)
@@ -137,6 +141,9 @@ class ProbeSummary(Record):
     """Mean Spearman ρ of a cell's score and its shown position."""
     invalid_fraction: Estimate | None
     """Share of states whose table or direct choice was refused or never valid."""
+    scores_per_decision: Estimate | None = None
+    """Numbers asked of the game designer per state (its table's cells, or the factored
+    parts; all votes)."""
     calls_per_decision: Estimate | None
     """Model calls per state."""
     tokens_per_decision: Estimate | None
@@ -198,7 +205,11 @@ def probe_state(
     designed = _decide(game, state)
     axes = designed.kept or designed.options
     game_score = score_table(
-        state.reference, designed.table, axes, designed.chosen, designed.tied_cells
+        state.reference,
+        designed_team(designed.table, designed.factored),
+        axes,
+        designed.chosen,
+        designed.tied_cells,
     )
     decisions = [(game.name, designed)]
     direct_score = None
@@ -211,6 +222,7 @@ def probe_state(
         state=state.state.state,
         game=game_score,
         direct=direct_score,
+        scores=designed.scores,
         calls=sum(u.calls for u in usage),
         prompt_tokens=sum(u.prompt_tokens for u in usage),
         completion_tokens=sum(u.completion_tokens for u in usage),
@@ -281,6 +293,9 @@ def summarise_probe(
                 for a in answers
             ],
             seed=7,
+        ),
+        scores_per_decision=estimate(
+            [float(a.scores) for a in answers if a.scores is not None], seed=12
         ),
         calls_per_decision=estimate([float(a.calls) for a in answers], seed=8),
         tokens_per_decision=estimate(

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
+from gamellm.games import FactoredGame
 from gamellm.planners.reference import ReferenceTable, regret
 from gamellm.typed import Record
 
@@ -76,18 +77,30 @@ class DirectScore(Record):
     """(best − value of the choice) / (best − mean) (null: invalid, or no spread)."""
 
 
+def designed_team(table: Mapping[str, Any] | None, factored: Mapping[str, Any] | None) -> Any:
+    """The team values of a recorded design: a full table's summed payoffs, or every joint
+    action's sum of the factored parts (None when the decision recorded neither)."""
+    if table is not None:
+        return team_values(table)
+    if factored is None:
+        return None
+    game = FactoredGame.from_json(dict(factored))
+    profiles = np.indices(game.sizes).reshape(len(game.sizes), -1).T
+    return game.values(profiles).reshape(game.sizes)
+
+
 def score_table(
     reference: ReferenceTable,
-    table: Mapping[str, Any] | None,
+    team: np.ndarray | None,
     axes: Mapping[str, Sequence[str]],
     chosen: Mapping[str, str],
     tied_cells: int | None,
 ) -> GameScore:
-    """The score of a designed table over options `axes` (as shown) and the choice from it."""
-    if table is None or not chosen:
+    """The score of a design's team values over options `axes` (as shown) and the choice
+    from it."""
+    if team is None or not chosen:
         return GameScore(valid=False)
-    team = team_values(table)
-    flat = team.ravel()
+    flat = np.asarray(team, dtype=float).ravel()
     spread = reference.spread > 1e-12
     return GameScore(
         valid=True,

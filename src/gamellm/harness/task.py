@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, is_dataclass
+from dataclasses import asdict, is_dataclass, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -150,19 +150,31 @@ class Task:
         """The task's strategy hints for `--hints` (None: the task has none)."""
         return None
 
+    def interactions(self, agents: Sequence[str]) -> Sequence[tuple[str, str]] | None:
+        """The pairs of `agents` whose choices interact: `--scores factored` asks the model one
+        table per pair and none for the others (None, the default: every pair interacts)."""
+        return None
+
     def adapter(self, design: DesignOptions) -> Any:
-        """The prompt adapter the LLM planners use: `prompt`, with the hints added to the
-        objective when the design asks for them."""
+        """The prompt adapter the LLM planners use: `prompt`, with the task's interacting pairs
+        and, when the design asks for them, the hints added to the objective."""
         hints = self.hints() if design.hints else None
-        if hints is None:
+        declares = type(self).interactions is not Task.interactions
+        if hints is None and not declares:
             return self.prompt
 
-        def hinted(observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> DecisionPrompt:
+        def adapted(observation: Any, legal_actions: Mapping[str, Sequence[str]]) -> DecisionPrompt:
             prompt = self.prompt(observation, legal_actions)
-            objective = f"{prompt.objective.strip()}\nHints: {hints.strip()}"
-            return DecisionPrompt(prompt.scene, objective, prompt.options, prompt.system)
+            if declares:
+                pairs = self.interactions(prompt.agents)
+                if pairs is not None:
+                    prompt = replace(prompt, interactions=tuple((a, b) for a, b in pairs))
+            if hints is not None:
+                objective = f"{prompt.objective.strip()}\nHints: {hints.strip()}"
+                prompt = replace(prompt, objective=objective)
+            return prompt
 
-        return hinted
+        return adapted
 
     def make_planner(
         self, name: str, options: Any, client: Any, design: DesignOptions

@@ -3,6 +3,7 @@
 - `DecisionSeeds`: the random streams of one decision, derived from the episode seed;
 - `show_options`: each agent's options in the order the model is shown them (seeded or fixed);
 - `plan_calls`: how the decision's model calls are made (`CallPlan`);
+- `score_count`: how many numbers a designer is asked for at a decision;
 - `TieCount`: the designed tables' cells and those tied with their table's best;
 - `Decision` and `DecisionTrace`: the record of one decision, built in `DecisionTrace.add` only,
   and an episode's records with what their calls cost.
@@ -10,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -19,9 +21,10 @@ import numpy as np
 from pydantic import Field
 from typing_extensions import TypeAliasType
 
-from gamellm.design import CallLog, CallPlan, DecisionPrompt
+from gamellm.design import FACTORED, CallLog, CallPlan, DecisionPrompt, factored_count
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
+from gamellm.games.factored import FactoredGame, team_optimum, to_normal_form
 from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
 from gamellm.planners.options import DesignOptions
@@ -31,6 +34,8 @@ SEED_SPACE = 2**31  # call seeds stay within what every backend accepts
 #: two cells of a designed table whose team values (the players' summed payoffs) differ by no
 #: more than this are tied; the model's scores are small numbers, so the tolerance is absolute
 TIE_TOLERANCE = 1e-9
+#: the most cells of a factored design's joint table that is ever built (ties, other concepts)
+FULL_TABLE_LIMIT = 20_000
 
 # The options' streams of one decision: the order shown, and the tie-breaks of its calls.
 _ORDER_STREAM = 1
@@ -106,7 +111,13 @@ class Decision(Record):
     """The game game-llm designed: each agent's payoffs, one nested list level per agent (the
     options in the order shown)."""
     tied_cells: int | None = Field(default=None, ge=0)
-    """Cells of the table tied with its best (0 when one is best)."""
+    """Cells of the table tied with its best (0 when one is best; absent for a factored
+    design too large to list its joint actions)."""
+    factored: dict[str, Any] | None = None
+    """game-llm with --scores factored: the designed parts (`FactoredGame.to_json`: each
+    agent's scores and each interacting pair's table, the options in the order shown)."""
+    scores: int | None = Field(default=None, ge=0)
+    """How many numbers the designer was asked for (all votes; absent for direct-llm)."""
 
     def to_json(self) -> dict[str, Any]:
         """The record's JSON object (the keys that do not apply are left out)."""
@@ -145,7 +156,19 @@ def show_options(
             idx = [int(i) for i in rng.permutation(len(labels))]
         order[agent] = idx
         options[agent] = [labels[i] for i in idx]
-    return DecisionPrompt(prompt.scene, prompt.objective, options, prompt.system), order
+    return prompt.with_options(options), order
+
+
+def score_count(prompt: DecisionPrompt, design: DesignOptions) -> int:
+    """How many numbers the designer is asked for at a decision over `prompt`'s options: one
+    per joint action (one per player and joint action with per-player scores), or the factored
+    parts (one per option, one per pair of options of each interacting pair); times the votes."""
+    sizes = prompt.sizes
+    if design.scores == FACTORED:
+        per_answer = factored_count(sizes, prompt.pairs)
+    else:
+        per_answer = math.prod(sizes) * (len(sizes) if design.scores == "per-player" else 1)
+    return per_answer * design.votes
 
 
 def plan_calls(design: DesignOptions, seeds: DecisionSeeds) -> CallPlan:
@@ -210,6 +233,8 @@ class DecisionTrace:
         kept: Mapping[str, Sequence[str]] | None = None,
         table: NormalFormGame | None = None,
         tied_cells: int | None = None,
+        factored: FactoredGame | None = None,
+        scores: int | None = None,
     ) -> Decision:
         """Record the next decision: the prompt as shown, its order, the calls' answers and
         cost (which join the episode's usage), the choice (or the error) and game-llm's table."""
@@ -232,6 +257,8 @@ class DecisionTrace:
                 else None
             ),
             tied_cells=tied_cells,
+            factored=factored.to_json() if factored is not None else None,
+            scores=scores,
         )
         self.decisions.append(decision)
         return decision
@@ -270,6 +297,26 @@ class LLMPlanner:
                 f"table ({result.message})"
             )
         return dict(joint), tied
+
+    def play_factored(
+        self, game: FactoredGame, rng: np.random.Generator | None
+    ) -> tuple[JointAction, int | None]:
+        """The joint action of a factored design: the team optimum by variable elimination on
+        its interaction graph (concept team, any size), or, for another concept, `play` on its
+        joint table, built only while it has at most `FULL_TABLE_LIMIT` cells (RunError past
+        that). Ties are counted where the joint table is that small."""
+        if self.design.concept != "team":
+            if game.cells > FULL_TABLE_LIMIT:
+                raise RunError(
+                    f"{getattr(self, 'name', 'planner')}: concept {self.design.concept} needs the "
+                    f"joint table of the factored design, {game.cells} cells (over "
+                    f"{FULL_TABLE_LIMIT}); use --concept team, which solves the parts directly"
+                )
+            return self.play(to_normal_form(game, max_cells=FULL_TABLE_LIMIT), rng)
+        tied = None
+        if game.cells <= FULL_TABLE_LIMIT:
+            tied = self.ties.add(to_normal_form(game, max_cells=FULL_TABLE_LIMIT))
+        return dict(team_optimum(game, rng=rng).joint), tied
 
     def next_seeds(self) -> DecisionSeeds:
         """The seeds of the decision about to be made."""

@@ -40,7 +40,10 @@ class DesignOptions(Knobs):
         str,
         Knob(
             "--scores",
-            "game-llm: one team score per pair, or one score per player",
+            "game-llm / game-noisy: team = one team score per joint action; per-player = one "
+            "score per player and joint action; factored = each agent's options on their own "
+            "and each interacting pair's options together, summed (numbers grow with the "
+            "square of the agents, not as A^N)",
             choices=SCORE_MODES,
             game=True,
         ),
@@ -133,6 +136,12 @@ class DesignOptions(Knobs):
                 "{concept} zero-sum: a team table gives both agents the same score, so it is "
                 "constant-sum only where every cell ties; use another concept, or game-llm with "
                 "{scores} per-player",
+                ("concept", "scores"),
+            )
+        if self.concept == "zero-sum" and self.scores == "factored":
+            raise KnobError(
+                "{concept} zero-sum: factored scores give every agent the same team value; use "
+                "another concept, or {scores} per-player",
                 ("concept", "scores"),
             )
         if self.votes > 1 and self.temperature == 0.0:
