@@ -157,6 +157,7 @@ def team_optimum(
             f"cells, over max_factor_cells={max_factor_cells}"
         )
     tol = TIE_RTOL * game.scale
+    sizes = game.sizes
     cdt = _count_dtype(game)
     pending = [_Factor(scope, arr, None) for scope, arr in game.iter_terms()]
     buckets: list[tuple[int, list[_Factor]]] = []
@@ -164,7 +165,7 @@ def team_optimum(
     for v in plan.order:
         bucket = [f for f in pending if v in f.scope]
         pending = [f for f in pending if v not in f.scope]
-        message = _eliminate(v, bucket, game.sizes, tol, cdt)
+        message = _eliminate(v, bucket, sizes, tol, cdt)
         buckets.append((v, bucket))
         if message.scope:
             pending.append(message)
@@ -173,7 +174,7 @@ def team_optimum(
 
     profile = [0] * game.n_players
     for v, bucket in reversed(buckets):
-        vec = np.zeros(game.sizes[v])
+        vec = np.zeros(sizes[v])
         for f in bucket:
             vec += f.values[tuple(slice(None) if u == v else profile[u] for u in f.scope)]
         ties = np.flatnonzero(vec >= vec.max() - tol)

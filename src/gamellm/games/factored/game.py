@@ -143,6 +143,16 @@ class FactoredGame:
         object.__setattr__(self, "unary", tuple(unary_t))
         object.__setattr__(self, "pairwise", MappingProxyType(dict(sorted(pairs.items()))))
         object.__setattr__(self, "name", str(name))
+        # Derived once (the game is immutable): the solvers read them in their loops.
+        object.__setattr__(self, "_sizes", sizes)
+        adjacency: list[set[int]] = [set() for _ in range(n)]
+        for i, j in pairs:
+            adjacency[i].add(j)
+            adjacency[j].add(i)
+        object.__setattr__(self, "_neighbours", tuple(tuple(sorted(a)) for a in adjacency))
+        total = sum(float(np.abs(u).max()) for u in unary_t)
+        total += sum(float(np.abs(p).max()) for p in pairs.values())
+        object.__setattr__(self, "_scale", max(1.0, total))
 
     # ----------------------------------------------------------------- shape
     @property
@@ -153,7 +163,8 @@ class FactoredGame:
     @property
     def sizes(self) -> tuple[int, ...]:
         """Number of actions of each player, `(A_1, ..., A_N)`."""
-        return tuple(len(a) for a in self.actions)
+        sizes: tuple[int, ...] = self._sizes  # type: ignore[attr-defined]
+        return sizes
 
     @property
     def edges(self) -> list[Edge]:
@@ -174,13 +185,12 @@ class FactoredGame:
     @property
     def scale(self) -> float:
         """`max(1, bound on |value|)`: the sum of each term's largest magnitude, for tolerances."""
-        total = sum(float(np.abs(u).max()) for u in self.unary)
-        total += sum(float(np.abs(p).max()) for p in self.pairwise.values())
-        return max(1.0, total)
+        scale: float = self._scale  # type: ignore[attr-defined]
+        return scale
 
     def neighbours(self, i: int) -> list[int]:
         """The players that interact with player `i` (sorted)."""
-        return sorted({b if a == i else a for a, b in self.pairwise if i in (a, b)})
+        return list(self._neighbours[i])  # type: ignore[attr-defined]
 
     def __repr__(self) -> str:
         dims = "x".join(map(str, self.sizes))
