@@ -173,7 +173,7 @@ class FactoredGame:
 
     @property
     def n_scores(self) -> int:
-        """Number of scalars that define the game: `sum A_i + sum over edges A_i * A_j`."""
+        """How many scalars define the game, `sum A_i + sum over edges A_i * A_j`."""
         sizes = self.sizes
         return sum(sizes) + sum(sizes[i] * sizes[j] for i, j in self.pairwise)
 
