@@ -30,6 +30,7 @@ NAMES = [
     "bank",
     "probe-answer",
     "probe-summary",
+    "factored-game",
     "studio-check",
     "studio-tuning",
     "studio-open",

@@ -175,6 +175,40 @@ def test_probe_build_writes_the_bank_it_reports(capfd, tmp_path):
     assert bank.build.command.startswith("gamellm probe build --task poacher --decisions 2")
 
 
+def test_probe_build_sets_the_tasks_own_options_and_records_them(capfd, tmp_path):
+    out = tmp_path / "b.json"
+    argv = ["probe", "build", "--task", "poacher", "--decisions", "1", "--samples", "4"]
+    done = run_cli([*argv, "--option", "samples=3", "--out", out], capfd)
+    assert done.returncode == 0, done.stderr
+    bank, _ = load_bank(get_task("poacher"), out)
+    assert bank.build.options == {"rollout_samples": 3}
+    assert "--option samples=3" in bank.build.command
+    default = tmp_path / "d.json"
+    assert run_cli([*argv, "--out", default], capfd).returncode == 0
+    assert load_bank(get_task("poacher"), default)[0].build.options == {}
+
+
+@pytest.mark.parametrize(
+    ("option", "words"),
+    [
+        ("samples", "expected NAME=VALUE"),
+        ("nowhere=1", "--option nowhere: not an option of the task poacher"),
+        ("samples=zero", "--option: --samples"),
+    ],
+    ids=["no-value", "unknown", "bad-value"],
+)
+def test_a_bad_task_option_is_one_line(capfd, tmp_path, option, words):
+    argv = ["probe", "build", "--task", "poacher", "--option", option, "--out", tmp_path / "b"]
+    done = run_cli(argv, capfd)
+    assert done.returncode == 2 and words in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_probing_refuses_task_options(capfd):
+    done = run_cli(["probe", "--task", "poacher", "--noise", "0", "--option", "samples=3"], capfd)
+    assert done.returncode == 2 and "--option: only for 'gamellm probe build'" in done.stderr
+
+
 def test_a_bad_bank_file_is_exit_2_and_one_line(capfd, tmp_path, small_bank):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json", encoding="utf-8")

@@ -73,6 +73,26 @@ def test_the_graded_designer_has_no_direct_choice_and_ranks_by_its_noise(probe):
     assert "noise 0" in clean["designer"]
 
 
+def test_factored_scores_report_the_numbers_asked_beside_calls_and_tokens(probe):
+    full = _figures(probe("--model", "null:random"))
+    parts = _figures(probe("--model", "null:random", "--scores", "factored"))
+    for out in (full, parts):
+        assert {"scores_per_decision", "calls_per_decision", "tokens_per_decision"} <= set(out)
+        assert out["invalid_fraction"]["value"] == 0.0
+    # 11 options each at most: a full table asks A1 x A2 numbers, factored A1 + A2 + A1 x A2
+    assert parts["scores_per_decision"]["value"] > full["scores_per_decision"]["value"]
+    assert full["scores_per_decision"]["value"] <= 121
+    assert parts["design"]["scores"] == "factored"
+
+
+def test_the_graded_designer_in_parts_ranks_by_its_noise_too(probe):
+    clean = _figures(probe("--noise", "0", "--scores", "factored"))
+    blind = _figures(probe("--noise", "1000", "--scores", "factored"))
+    assert clean["rank_agreement"]["value"] > 0.5
+    assert clean["rank_agreement"]["value"] > blind["rank_agreement"]["value"]
+    assert clean["game_regret"]["value"] < blind["game_regret"]["value"]
+
+
 def test_the_position_bias_knob_shows_up_as_position_bias(probe):
     plain = _figures(probe("--noise", "0", "--option-order", "fixed"))
     # a tenth of a score per position spans the scale over a 10 x 10 table

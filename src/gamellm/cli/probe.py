@@ -288,9 +288,14 @@ def _model_note(spec: str) -> str:
 
 
 def _probe(task: Task, args: argparse.Namespace) -> int:
-    if args.samples is not None or args.seed != BANK_SEED:
+    if args.samples is not None or args.seed != BANK_SEED or args.option:
         flag = "--samples" if args.samples is not None else "--seed"
-        raise InputError(f"{flag}: only for 'gamellm probe build'")
+        if args.option:
+            flag = "--option"
+        raise InputError(
+            f"{flag}: only for 'gamellm probe build'"
+            + (" (a probe plays the task options its bank records)" if args.option else "")
+        )
     design = from_flags(task.default_design, args)
     graded = design.noise is not None
     if graded and args.model is not None:

@@ -101,6 +101,17 @@ class DecisionPrompt:
         return dataclasses.replace(self, options=options)
 
 
+#: the completion budget of a score answer: the paper's 1024 tokens, more for a longer answer
+#: (about 6 tokens a number in the longest answer the schema allows, with room for its keys)
+BASE_BUDGET, TOKENS_PER_SCORE, BUDGET_SLACK = 1024, 6, 256
+
+
+def answer_budget(numbers: int) -> int:
+    """The completion tokens allowed for an answer of `numbers` scores (1024 up to about 128
+    of them, as every two-agent table of today's tasks)."""
+    return max(BASE_BUDGET, TOKENS_PER_SCORE * numbers + BUDGET_SLACK)
+
+
 def letters(n: int) -> list[str]:
     """Option letters A, B, C, ... (then AA, AB, ... past 26)."""
     alphabet = string.ascii_uppercase

@@ -21,6 +21,7 @@ from gamellm.design.decision import (
     CallLog,
     CallPlan,
     DecisionPrompt,
+    answer_budget,
     ask,
     check_prompt,
     expected_leaf,
@@ -165,7 +166,7 @@ def design_factored_game(
     prompt: DecisionPrompt,
     client: Any,
     usage: Usage | None = None,
-    max_tokens: int = 1024,
+    max_tokens: int | None = None,
     retries: int = 2,
     plan: CallPlan | None = None,
     log: CallLog | None = None,
@@ -173,7 +174,7 @@ def design_factored_game(
     """The model scores each agent's options and each interacting pair's; returns the
     validated `FactoredGame` (votes averaged; expected scores with `plan.scoring ==
     "expected"`). Raises `gamellm.llm.LLMOutputError` if no valid answer came back after
-    `retries` re-asks."""
+    `retries` re-asks. `max_tokens` defaults to `answer_budget` of the answer's numbers."""
     check_prompt(prompt)
     plan, log = plan or CallPlan(), log_for(usage, log)
     agents, sizes, pairs = prompt.agents, prompt.sizes, prompt.pairs
@@ -183,7 +184,7 @@ def design_factored_game(
         "factored_user.txt",
         schema=factored_schema(sizes, agents, pairs),
         validate=lambda data: parse_factored(data, sizes, agents, pairs),
-        max_tokens=max_tokens,
+        max_tokens=max_tokens or answer_budget(factored_count(sizes, pairs)),
         plan=plan,
         log=log,
         retries=retries,

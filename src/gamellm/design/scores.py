@@ -9,6 +9,7 @@ non-numeric entry is re-asked with the problem quoted, never filled in) and beco
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -18,6 +19,7 @@ from gamellm.design.decision import (
     CallLog,
     CallPlan,
     DecisionPrompt,
+    answer_budget,
     ask,
     check_prompt,
     expected_leaf,
@@ -196,7 +198,7 @@ def design_game(
     client: Any,
     scores: str = "team",
     usage: Usage | None = None,
-    max_tokens: int = 1024,
+    max_tokens: int | None = None,
     retries: int = 2,
     plan: CallPlan | None = None,
     log: CallLog | None = None,
@@ -223,7 +225,8 @@ def design_game(
         "payoff_user.txt",
         schema=table_schema(sizes, agents, scores),
         validate=lambda data: parse_scores(data, sizes, agents, scores),
-        max_tokens=max_tokens,
+        max_tokens=max_tokens
+        or answer_budget(math.prod(sizes) * (1 if scores == "team" else len(sizes))),
         plan=plan,
         log=log,
         retries=retries,

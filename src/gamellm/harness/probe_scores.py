@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from gamellm.games import FactoredGame
+from gamellm.games.factored import FactoredGame, FactoredGameFile
 from gamellm.planners.reference import ReferenceTable, regret
 from gamellm.typed import Record
 
@@ -77,16 +77,14 @@ class DirectScore(Record):
     """(best − value of the choice) / (best − mean) (null: invalid, or no spread)."""
 
 
-def designed_team(table: Mapping[str, Any] | None, factored: Mapping[str, Any] | None) -> Any:
+def designed_team(table: Mapping[str, Any] | None, factored: FactoredGameFile | None) -> Any:
     """The team values of a recorded design: a full table's summed payoffs, or every joint
     action's sum of the factored parts (None when the decision recorded neither)."""
     if table is not None:
         return team_values(table)
     if factored is None:
         return None
-    game = FactoredGame.from_json(dict(factored))
-    profiles = np.indices(game.sizes).reshape(len(game.sizes), -1).T
-    return game.values(profiles).reshape(game.sizes)
+    return FactoredGame.from_json(factored).table(max_cells=10**7)
 
 
 def score_table(

@@ -24,7 +24,7 @@ from typing_extensions import TypeAliasType
 from gamellm.design import FACTORED, CallLog, CallPlan, DecisionPrompt, factored_count
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
-from gamellm.games.factored import FactoredGame, team_optimum, to_normal_form
+from gamellm.games.factored import FactoredGame, FactoredGameFile, team_optimum, to_normal_form
 from gamellm.llm import Usage
 from gamellm.planners.base import JointAction, LegalActions, PromptAdapter
 from gamellm.planners.options import DesignOptions
@@ -113,7 +113,7 @@ class Decision(Record):
     tied_cells: int | None = Field(default=None, ge=0)
     """Cells of the table tied with its best (0 when one is best; absent for a factored
     design too large to list its joint actions)."""
-    factored: dict[str, Any] | None = None
+    factored: FactoredGameFile | None = None
     """game-llm with --scores factored: the designed parts (`FactoredGame.to_json`: each
     agent's scores and each interacting pair's table, the options in the order shown)."""
     scores: int | None = Field(default=None, ge=0)
@@ -257,7 +257,7 @@ class DecisionTrace:
                 else None
             ),
             tied_cells=tied_cells,
-            factored=factored.to_json() if factored is not None else None,
+            factored=factored.to_file() if factored is not None else None,
             scores=scores,
         )
         self.decisions.append(decision)

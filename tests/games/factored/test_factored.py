@@ -154,16 +154,19 @@ def test_json_round_trip_and_reversed_pair():
 
 STRICT_JSON = {
     "unknown-key": (lambda d: d.update(scores=[]), "unknown key 'scores'"),
-    "missing-unary": (lambda d: d.pop("unary"), r"unary: missing field"),
+    "missing-unary": (lambda d: d.pop("unary"), r"missing key 'unary'"),
     "pair-unknown-key": (lambda d: d["pairs"][0].update(weight=1), "unknown key 'weight'"),
-    "pair-missing-scores": (lambda d: d["pairs"][0].pop("scores"), r"pairs\[0\].scores: missing"),
+    "pair-missing-scores": (
+        lambda d: d["pairs"][0].pop("scores"),
+        r"missing key 'scores' in pairs\[0\]",
+    ),
     "pair-unknown-player": (
         lambda d: d["pairs"][0].update(players=["p0", "zz"]),
         "unknown player 'zz'",
     ),
     "pair-twice": (lambda d: d["pairs"].append(dict(d["pairs"][0])), "appears twice"),
     "pair-self": (lambda d: d["pairs"][0].update(players=["p0", "p0"]), "two different"),
-    "name-type": (lambda d: d.update(name=3), "name: expected a string"),
+    "name-type": (lambda d: d.update(name=3), "name: Input should be a valid string"),
 }
 
 

@@ -5,6 +5,7 @@ elimination on the interaction graph (cost set by its induced width, not by the 
 actions); `pure_equilibria`, `is_pure_equilibrium` and `deviation_gains` check unilateral
 deviations; `to_normal_form`, `factor_normal_form` and `fit_factored` convert to and from joint
 tables (the last one by least squares, with `factoring_regret` for what the fit loses).
+`FactoredGameFile` is its written form (format "factored-game", as decision records keep it).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from gamellm.games.factored.elimination import (
     elimination_order,
     team_optimum,
 )
+from gamellm.games.factored.file import FactoredGameFile, FactoredPairFile
 from gamellm.games.factored.fit import (
     FactoredFit,
     factor_normal_form,
@@ -30,6 +32,8 @@ __all__ = [
     "EliminationOrder",
     "FactoredFit",
     "FactoredGame",
+    "FactoredGameFile",
+    "FactoredPairFile",
     "FactoredSolution",
     "deviation_gains",
     "elimination_order",

@@ -22,12 +22,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gamellm.errors import InputError
+from gamellm.games.factored.file import FactoredGameFile, FactoredPairFile
 from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
+from gamellm.typed import parse
 
 Edge = tuple[int, int]
-
-JSON_KEYS = ("name", "players", "actions", "unary", "pairs")
-JSON_PAIR_KEYS = ("players", "scores")
 
 
 def _frozen(arr: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -275,74 +274,51 @@ class FactoredGame:
         yield from self.pairwise.items()
 
     # ----------------------------------------------------------------- JSON
-    def to_json(self) -> dict[str, Any]:
-        """A plain dict for `json.dump`: players, actions, unary lists, pairs by player names."""
-        return {
-            "name": self.name,
-            "players": list(self.players),
-            "actions": [list(a) for a in self.actions],
-            "unary": [u.tolist() for u in self.unary],
-            "pairs": [
-                {"players": [self.players[i], self.players[j]], "scores": p.tolist()}
+    def to_file(self) -> FactoredGameFile:
+        """The game in its written form (format "factored-game")."""
+        return FactoredGameFile(
+            name=self.name,
+            players=list(self.players),
+            actions=[list(a) for a in self.actions],
+            unary=[u.tolist() for u in self.unary],
+            pairs=[
+                FactoredPairFile(players=[self.players[i], self.players[j]], scores=p.tolist())
                 for (i, j), p in self.pairwise.items()
             ],
-        }
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """A plain dict for `json.dump` (format "factored-game")."""
+        return self.to_file().model_dump(mode="json")
 
     @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> FactoredGame:
-        """Read what `to_json` writes; strict: an unknown or missing key is an `InputError`.
-
-        A pair may name its players in either order: `scores` rows follow the first one named.
-        """
-        if not isinstance(data, Mapping):
-            raise InputError(f"factored game: expected an object, got {type(data).__name__}")
-        unknown = [k for k in data if k not in JSON_KEYS]
-        if unknown:
-            raise InputError(
-                f"factored game: unknown key {unknown[0]!r} (expected {', '.join(JSON_KEYS)})"
-            )
-        for key in ("players", "actions", "unary"):
-            if key not in data:
-                raise InputError(f"factored game.{key}: missing field")
-        players = label_list("players", data["players"])
-        raw_pairs = data.get("pairs", [])
-        if isinstance(raw_pairs, str | bytes) or not isinstance(raw_pairs, Sequence):
-            raise InputError("pairs: expected a list of {players: [a, b], scores: [[...]]}")
+    def from_json(cls, data: Any) -> FactoredGame:
+        """Read the "factored-game" form strictly: an unknown or missing key, an unknown
+        player or a pair listed twice is an `InputError`. A pair may name its players in
+        either order: `scores` rows follow the first one named."""
+        file = (
+            data
+            if isinstance(data, FactoredGameFile)
+            else parse(FactoredGameFile, data, "factored game", kind="a factored game")
+        )
+        players = list(file.players)
         pairwise: dict[Edge, Any] = {}
-        for k, pair in enumerate(raw_pairs):
-            if not isinstance(pair, Mapping):
-                raise InputError(f"pairs[{k}]: expected an object with players and scores")
-            bad = [key for key in pair if key not in JSON_PAIR_KEYS]
-            if bad:
-                raise InputError(f"pairs[{k}]: unknown key {bad[0]!r} (expected players, scores)")
-            for key in JSON_PAIR_KEYS:
-                if key not in pair:
-                    raise InputError(f"pairs[{k}].{key}: missing field")
-            names = pair["players"]
-            if isinstance(names, str | bytes) or not isinstance(names, Sequence) or len(names) != 2:
-                raise InputError(f"pairs[{k}].players: expected two player names")
+        for k, pair in enumerate(file.pairs):
             idx = []
-            for name in names:
-                if str(name) not in players:
+            for name in pair.players:
+                if name not in players:
                     raise InputError(
                         f"pairs[{k}].players: unknown player {name!r} (players: "
                         f"{', '.join(players)})"
                     )
-                idx.append(players.index(str(name)))
+                idx.append(players.index(name))
             i, j = idx
             if i == j:
                 raise InputError(f"pairs[{k}].players: a pair needs two different players")
-            scores = float_array(f"pairs[{k}].scores", pair["scores"])
+            scores = float_array(f"pairs[{k}].scores", pair.scores)
             if i > j:
-                if scores.ndim != 2:
-                    raise InputError(
-                        f"pairs[{k}].scores: expected a table, got shape {scores.shape}"
-                    )
                 i, j, scores = j, i, scores.T
             if (i, j) in pairwise:
                 raise InputError(f"pairs[{k}]: the pair {players[i]}, {players[j]} appears twice")
             pairwise[(i, j)] = scores
-        name = data.get("name", "")
-        if not isinstance(name, str):
-            raise InputError(f"name: expected a string, got {type(name).__name__}")
-        return cls(players, data["actions"], data["unary"], pairwise, name=name)
+        return cls(players, file.actions, file.unary, pairwise, name=file.name)
