@@ -293,3 +293,32 @@ def test_a_cli_tuning_run_without_rounds_or_scene_still_opens(browser, studio): 
     message = one(browser, "#run-body .message").text
     assert message.startswith("The rounds cannot be drawn here: scenario:")
     assert "/elsewhere" not in message and not one(browser, "#inspect-road").is_displayed()
+
+
+def test_a_factored_design_is_drawn_part_by_part(browser, studio, tmp_path):  # noqa: F811
+    out = studio.runs / "factored"
+    run_experiment(
+        POACHER,
+        ["game-llm"],
+        episodes=1,
+        seed=200000,
+        design=POACHER.default_design.replace(scores="factored"),
+        client=make_client("null:random"),
+        model_spec="null:random",
+        out_dir=out,
+        max_decisions=2,
+    )
+    first = json.loads((out / "decisions.jsonl").open().readline())
+    open_page(browser, studio.url + "#/runs")
+    wait_for(browser, lambda d: by_css(d, '#runs-table tr[data-path="factored"]'), "the list")
+    one(browser, '#runs-table tr[data-path="factored"] a').click()
+    wait_for(browser, lambda d: by_css(d, "#episodes-table tbody tr"), "the episodes")
+    one(browser, '#episodes-table tr[data-planner="game-llm"]').click()
+    wait_for(browser, lambda d: by_css(d, "#factored-parts svg.heatmap"), "the parts")
+    # one map per agent on its own, one per interacting pair; no full-table heatmap
+    captions = [c.text for c in by_css(browser, "#factored-parts figcaption")]
+    agents = first["factored"]["players"]
+    assert captions[: len(agents)] == [f"{a} on its own" for a in agents]
+    assert captions[len(agents) :] == ["Responder with Drone"]
+    assert not by_css(browser, "#heatmaps")
+    assert severe_console_errors(browser) == []

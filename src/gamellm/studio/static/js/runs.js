@@ -423,6 +423,30 @@ function slices(players, options, table, chosenIndex) {
   return out.slice(0, 12).map((slice) => ({ ...slice, chosen: isChosen(slice), p0, p1 }));
 }
 
+
+// --scores factored: each agent's scores on its own and each interacting pair's table (a joint
+// action's team score is their sum), the chosen joint action outlined in every part
+function factoredParts(d) {
+  const f = d.factored;
+  const ci = d.chosen_index || {};
+  const box = h('div', { id: 'factored-parts' });
+  box.appendChild(h('h4', {}, 'Designed parts (a joint action scores their sum; the chosen one outlined)'));
+  const maps = h('div', { class: 'heatmaps' });
+  f.players.forEach((player, i) => {
+    const chosen = ci[player] !== undefined ? { row: 0, col: ci[player] } : null;
+    maps.appendChild(heatmap({ title: `${player} on its own`, rowPlayer: player, colPlayer: player, rows: ['alone'], cols: f.actions[i], matrix: [f.unary[i]], chosen }));
+  });
+  for (const pair of f.pairs) {
+    const [a, b] = pair.players;
+    const chosen = ci[a] !== undefined && ci[b] !== undefined ? { row: ci[a], col: ci[b] } : null;
+    const rows = f.actions[f.players.indexOf(a)];
+    const cols = f.actions[f.players.indexOf(b)];
+    maps.appendChild(heatmap({ title: `${a} with ${b}`, rowPlayer: a, colPlayer: b, rows, cols, matrix: pair.scores, chosen }));
+  }
+  box.appendChild(maps);
+  return box;
+}
+
 function decisionView(d) {
   const box = h('div', { class: 'decision-detail', id: 'decision-detail', 'data-decision': d.decision });
   const players = Object.keys(d.options || {});
@@ -477,6 +501,7 @@ function decisionView(d) {
     }
     right.appendChild(maps);
   }
+  if (d.factored && players.length >= 2) right.appendChild(factoredParts(d));
   right.appendChild(h('h4', {}, `The model's answer${(d.answers || []).length === 1 ? '' : 's'} (raw text)`));
   for (const answer of d.answers || []) right.appendChild(h('pre', { class: 'answer' }, answer));
   return box;
