@@ -9,7 +9,9 @@ grid (so every room can be reached) plus each other neighbouring pair with proba
 placement rules (task_rules.md §1; `layouts.object_room_types`): none in the Bedroom; food in
 Livingrooms and Kitchens, stuff in Livingrooms and Offices; containers on the floor, the "Rare"
 setting's 2 in one room and the "Enough" setting's 5 in at most two (`scene_generate.py`'s
-`container_limit, container_room_limit`). The record has the same fields as a converted test
+`container_limit, container_room_limit`). Every house gives a start for each of the
+`layouts.MAX_AGENTS` agents (any room but the Bedroom); agents 2 and 3 (Carol, Dave) are drawn
+last, so the house and the first two starts are the same whatever the team's size. The record has the same fields as a converted test
 episode plus explicit geometry, so the simulator and every planner treat both alike. Same seed,
 same house.
 """
@@ -20,7 +22,12 @@ import random
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.tasks.transport.layouts import Layout, layout_from_record, object_room_types
+from gamellm.tasks.transport.layouts import (
+    MAX_AGENTS,
+    Layout,
+    layout_from_record,
+    object_room_types,
+)
 
 FOOD = ("bread", "burger", "loaf_bread", "apple", "banana", "orange")
 FOOD_CONTAINERS = ("bowl", "plate", "tea_tray")
@@ -141,7 +148,7 @@ def generate_record(
     start_regions = [i for i, t in enumerate(types) if t != "Bedroom"]
     starts = {str(k): spot(rng.choice(start_regions))[::2] for k in range(2)}
     doors = _doors(rng, columns, cell, extra_doors)
-    return {
+    record = {
         "name": f"generated-{seed}",
         "scene": "generated",
         "layout": f"{columns}x2",
@@ -169,6 +176,11 @@ def generate_record(
             "doors": [{"between": [a, b], "pos": [x, z]} for a, b, x, z in doors],
         },
     }
+    # the starts of agents 2.. (teams of three and four) are drawn after everything else, so
+    # that a house and its first two starts do not depend on them (two-agent houses as before)
+    for k in range(2, MAX_AGENTS):
+        starts[str(k)] = spot(rng.choice(start_regions))[::2]
+    return record
 
 
 def generate_layout(seed: int, **kwargs: Any) -> Layout:

@@ -41,7 +41,10 @@ from gamellm.errors import InputError
 
 DATA_FORMAT = "gamellm.transport.layouts/1"
 NAMED_ROOM_TYPES = ("Livingroom", "Kitchen", "Bedroom", "Office")
-AGENT_NAMES = ("Alice", "Bob")
+#: The team's names in order: two agents (the paper's task) by default, up to four
+#: (`gamellm transport --agents N`).
+AGENT_NAMES = ("Alice", "Bob", "Carol", "Dave")
+MAX_AGENTS = len(AGENT_NAMES)
 # Where a task's objects can be (the public model): never in the Bedroom (task_rules.md §1);
 # food containers never in an Office, stuff containers never in a Kitchen (§1); and in all 24
 # test episodes food targets lie only in Livingrooms and Kitchens, stuff targets only in
@@ -269,9 +272,14 @@ def layout_from_record(record: Mapping[str, Any], where: str = "episode") -> Lay
     if len(set(ids)) != len(ids):
         raise InputError(f"{where}: object ids must be unique")
     starts_raw = _field(record, "agent_start", where)
+    # agents 0 and 1 always (the test layouts give two); more where the record has them
+    # (generated houses give MAX_AGENTS), in order, so that agent k's start is key str(k)
+    count = 2
+    while count < MAX_AGENTS and isinstance(starts_raw, Mapping) and str(count) in starts_raw:
+        count += 1
     starts = tuple(
         _point(_field(starts_raw, str(k), f"{where}.agent_start"), f"{where}.agent_start.{k}")
-        for k in range(2)
+        for k in range(count)
     )
     return Layout(
         name=str(_field(record, "name", where)),

@@ -81,7 +81,11 @@ def describe(
     past = [
         f"- frame {f}: {who} {lab} ({out})" for f, who, lab, out in obs.events if out != "started"
     ][-history:]
-    team = "Alice and Bob share one plan" if len(obs.agents) == 2 else "Alice works alone"
+    names = [a.name for a in obs.agents]
+    if len(names) == 1:
+        team = f"{names[0]} works alone"
+    else:  # "Alice and Bob share one plan"; "Alice, Bob and Carol share one plan"
+        team = f"{', '.join(names[:-1])} and {names[-1]} share one plan"
     text = render_file(
         TEMPLATES,
         "templates/scene.txt",

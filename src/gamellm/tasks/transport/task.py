@@ -20,21 +20,21 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Annotated, Any
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from gamellm.design import DecisionPrompt
 from gamellm.errors import InputError
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.tables import Column, interval
 from gamellm.harness.task import Task
-from gamellm.knobs import Knob, Knobs
+from gamellm.knobs import Knob, KnobError, Knobs
 from gamellm.planners import DesignOptions, LegalActions, Planner
 from gamellm.planners.reference import ReferenceTable
 from gamellm.tasks.transport.env import TransportEnv
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
 from gamellm.tasks.transport.heuristic import TransportHeuristicPlanner
 from gamellm.tasks.transport.houses import generate_layout
-from gamellm.tasks.transport.layouts import Layout, load_layouts
+from gamellm.tasks.transport.layouts import MAX_AGENTS, Layout, load_layouts
 from gamellm.tasks.transport.metrics import transport_summary
 from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.perception import describe, objective_text
@@ -73,6 +73,17 @@ class TransportOptions(Knobs):
             metavar="N",
         ),
     ] = None
+    agents: Annotated[
+        int,
+        Field(ge=2, le=MAX_AGENTS),
+        Knob(
+            "--agents",
+            "the team's size, 2..4: Alice, Bob, Carol, Dave (default %(default)s; more than 2 "
+            "needs --generated: the test layouts give two start positions)",
+            metavar="N",
+            omit_default=True,  # runs recorded before the knob existed were two-agent runs
+        ),
+    ] = 2
     frames: FramesModel = DEFAULT_FRAMES
     view: ViewModel = DEFAULT_VIEW
     rollout_samples: Annotated[
@@ -89,10 +100,22 @@ class TransportOptions(Knobs):
     #: reference); it is not part of the fingerprint, which the planner names.
     full_information: Annotated[bool, Field(exclude=True)] = False
 
+    @model_validator(mode="after")
+    def _starts_for_everyone(self) -> TransportOptions:
+        if self.agents > 2 and self.generated is None:
+            raise KnobError(
+                "{agents} " + str(self.agents) + ": the TDW-MAT test layouts give start "
+                "positions for two agents only; add {generated} N (generated houses give "
+                f"every agent a start, up to {MAX_AGENTS})",
+                ("agents", "generated"),
+            )
+        return self
 
-def agents_for(planner: str) -> int:
-    """One agent for `single`, two for every other planner."""
-    return 1 if planner in SINGLE_AGENT_PLANNERS else 2
+
+def agents_for(planner: str, agents: int = 2) -> int:
+    """One agent for `single` (the reference of the efficiency gain), the team's `agents`
+    (`--agents`, default two) for every other planner."""
+    return 1 if planner in SINGLE_AGENT_PLANNERS else agents
 
 
 def _fmt(value: float | None, pct: bool = False) -> str:
@@ -179,7 +202,7 @@ class TransportTask(Task):
     ) -> TransportEnv:
         return TransportEnv(
             self.layout(options, episode, seed),
-            agents_for(planner),
+            agents_for(planner, options.agents),
             options.frames,
             options.view,
             full_information=options.full_information,

@@ -1,8 +1,8 @@
 """The household transport simulator (after TDW-MAT): the full state and the rules.
 
-One or two agents (Alice, Bob) carry target objects to the bed, using containers. Information and
-decisions are centralised (paper §4.3): what one agent has seen, both know; there are no
-messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6), in a house of
+One to four agents (Alice, Bob, Carol, Dave; two in the paper's task) carry target objects to the
+bed, using containers. Information and decisions are centralised (paper §4.3): what one agent has
+seen, all know; there are no messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6), in a house of
 separate rooms (the layout's regions) joined by doors (`layouts`, `paths`):
 
 - `go to <room>`: walk to the room's centre (along the doors).
@@ -12,7 +12,7 @@ separate rooms (the layout's regions) joined by doors (`layouts`, `paths`):
   room again after a walk is a search; looking again without having moved shows the same view.
 - `go grasp target object <name> (id)` / `go grasp container <name> (id)`: walk to a revealed
   object on the floor and pick it up. Two hands: at most 2 things held, a container counts as
-  one; at most one container held. If the object is gone on arrival (the other agent took it),
+  one; at most one container held. If the object is gone on arrival (another agent took it),
   the action fails and the frames are spent.
 - `put <obj> into the container <c>`: needs a held container with fewer than 3 objects and a
   held target.
@@ -25,7 +25,7 @@ model's near radius, in that room, are seen.
 
 Time: each action lasts the frames `FramesModel` gives it; its effect happens when it ends.
 A decision is taken whenever at least one agent is idle; an agent still busy has the single
-legal option `continue`, so a two-agent decision is always a two-player joint action. The episode
+legal option `continue`, so an N-agent decision is always an N-player joint action. The episode
 ends when every target is delivered or when `max_frames` (3000) have passed; an action that would
 end after that has no effect. Simultaneous finishes resolve in agent order (Alice first).
 
@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 from gamellm.errors import InputError
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
-from gamellm.tasks.transport.layouts import AGENT_NAMES, Item, Layout, Point
+from gamellm.tasks.transport.layouts import AGENT_NAMES, MAX_AGENTS, Item, Layout, Point
 from gamellm.tasks.transport.paths import Paths, paths_for
 from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 
@@ -89,8 +89,13 @@ class TransportWorld:
         view: ViewModel = DEFAULT_VIEW,
         full_information: bool = False,
     ) -> None:
-        if n_agents not in (1, 2):
-            raise InputError(f"n_agents: expected 1 or 2, got {n_agents}")
+        if not 1 <= n_agents <= MAX_AGENTS:
+            raise InputError(f"n_agents: expected 1..{MAX_AGENTS}, got {n_agents}")
+        if n_agents > len(layout.starts):
+            raise InputError(
+                f"n_agents: {layout.name} gives start positions for {len(layout.starts)} "
+                f"agents, not {n_agents}"
+            )
         self.layout = layout
         self.frames_model = frames
         self.view = view
