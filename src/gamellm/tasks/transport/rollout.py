@@ -1,10 +1,10 @@
 """`game-rollout`: the no-LLM reference planner, payoffs from simulated rollouts over beliefs.
 
-At each decision it builds the two-player team game the LLM planners build, but scores each
-joint action by simulation instead of by a language model. It is given the team's observation,
-so each joint action is played on `samples` sampled houses that agree with everything known
-(`belief.sample_world`), the `heuristic` policy then plays both agents to the end, and the
-payoff is the mean over the samples of
+At each decision it builds the N-player team game the LLM planners build (two players in the
+paper's task; `--agents` 3 or 4), but scores each joint action by simulation instead of by a
+language model. It is given the team's observation, so each joint action is played on `samples`
+sampled houses that agree with everything known (`belief.sample_world`), the `heuristic` policy
+then plays every agent to the end, and the payoff is the mean over the samples of
 
     delivered targets at the end − (frame of the last delivery) / (10 · max_frames)
 
@@ -15,15 +15,24 @@ is executed; exact ties, and gains below `margin`, go to the heuristic's own joi
 stay under the per-decision budget each idle agent's options are pruned to the `width` most
 promising ones (the heuristic's choice always among them).
 
+Search. When the candidates' joint actions number at most `exact_limit` (36: every two-agent
+decision, and a larger team's decisions where at most two agents are idle) every one is scored
+and the table's optimum taken (exact). Beyond that (three or four idle agents: 6^3 = 216 or
+6^4 = 1296 joint actions, e.g. the first decision of a team of three took 12 s exact on one core
+against 1.4 s) it runs coordinate ascent from the heuristic's joint action: each agent in turn
+switches to its best candidate with the others' actions held, while that beats the current joint
+action, for at most `rounds` rounds or until no agent changes. That is a local optimum (no one
+agent can improve it alone), not the table's optimum; `last_table["search"]` says which ran.
+
 The reference values of the decision banks, the probe and `game-noisy`
 (`TransportTask.reference_table`, `reference_values`) use the same belief samples and the same
 rollouts, but score every joint action of the legal labels (no pruning, no margin, nothing tied
 to the heuristic's choice) by the transport rate at the end (delivered / targets, 0..1, no time
 term); when nothing that matters is unseen (`nothing_unseen`) the one known world is exact.
 
-`OracleRolloutPlanner` (`oracle`) is the same planner in the episode of an omniscient pair
+`OracleRolloutPlanner` (`oracle`) is the same planner in the episode of an omniscient team
 (`TransportEnv(full_information=True)`: every object is known from the start, so its one
-rollout world is the true house): a reference for what two agents could reach in this
+rollout world is the true house): a reference for what the team could reach in this
 simulator, not a fair competitor.
 """
 
@@ -92,6 +101,11 @@ def candidate_actions(env: TransportWorld, k: int, preferred: Action, width: int
 
 
 DEFAULT_SAMPLES = 32  # sampled houses per decision: `gamellm transport --samples`
+#: game-rollout enumerates every joint action of the candidates when they number at most this
+#: (two deciding agents of `width` 6: every two-agent decision), else it ascends (teams of three
+#: and four; see the module docstring)
+EXACT_LIMIT = 36
+ASCENT_ROUNDS = 3  # coordinate ascent: at most this many rounds over the agents
 
 
 def nothing_unseen(obs: TransportObservation) -> bool:
@@ -186,12 +200,21 @@ class TransportRolloutPlanner:
 
     name = "game-rollout"
 
-    def __init__(self, width: int = 6, samples: int = DEFAULT_SAMPLES, margin: float = 0.0) -> None:
+    def __init__(
+        self,
+        width: int = 6,
+        samples: int = DEFAULT_SAMPLES,
+        margin: float = 0.0,
+        exact_limit: int = EXACT_LIMIT,
+        rounds: int = ASCENT_ROUNDS,
+    ) -> None:
         if samples < 1:
             raise ValueError(f"samples: expected at least 1, got {samples}")
         self.width = width
         self.samples = samples
         self.margin = margin
+        self.exact_limit = exact_limit
+        self.rounds = rounds
         self.seed = 0
         self.decisions = 0
         self.last_table: dict[str, Any] | None = None
@@ -214,6 +237,29 @@ class TransportRolloutPlanner:
         ]
         self.decisions += 1
         base_value = expected_value(worlds, base)
+        exact = math.prod(len(options) for options in per_agent) <= self.exact_limit
+        search = self._enumerate if exact else self._ascend
+        best, best_value, scored = search(worlds, per_agent, base, base_value)
+        self.last_table = {
+            "joint_actions": scored,
+            "samples": len(worlds),
+            "value": best_value,
+            "heuristic_value": base_value,
+            "search": "exact" if exact else "coordinate ascent",
+        }
+        return best
+
+    def _better(self, value: float, best_value: float, base_value: float) -> bool:
+        return value > best_value + 1e-12 and value > base_value + self.margin
+
+    def _enumerate(
+        self,
+        worlds: Sequence[TransportWorld],
+        per_agent: Sequence[Sequence[Action]],
+        base: list[Action],
+        base_value: float,
+    ) -> tuple[list[Action], float, int]:
+        """The team optimum over every joint action of the candidates (exact)."""
         best, best_value = list(base), base_value
         scored = 1
         for joint in itertools.product(*per_agent):
@@ -222,15 +268,39 @@ class TransportRolloutPlanner:
                 continue
             value = expected_value(worlds, joint_list)
             scored += 1
-            if value > best_value + 1e-12 and value > base_value + self.margin:
+            if self._better(value, best_value, base_value):
                 best, best_value = joint_list, value
-        self.last_table = {
-            "joint_actions": scored,
-            "samples": len(worlds),
-            "value": best_value,
-            "heuristic_value": base_value,
-        }
-        return best
+        return best, best_value, scored
+
+    def _ascend(
+        self,
+        worlds: Sequence[TransportWorld],
+        per_agent: Sequence[Sequence[Action]],
+        base: list[Action],
+        base_value: float,
+    ) -> tuple[list[Action], float, int]:
+        """Coordinate ascent from the heuristic's joint action: agent by agent (in the world's
+        order), the best of its candidates with the others' actions held, kept when it beats
+        the current joint action (and the heuristic's by `margin`); rounds until no agent
+        changes, at most `rounds`. A local optimum (no single agent can improve it), not the
+        table's optimum; every joint action is scored once (cached)."""
+        values = {tuple(base): base_value}
+        best, best_value = list(base), base_value
+        for _ in range(self.rounds):
+            changed = False
+            for k, options in enumerate(per_agent):
+                for act in options:
+                    if act == best[k]:
+                        continue
+                    trial = [*best[:k], act, *best[k + 1 :]]
+                    key = tuple(trial)
+                    if key not in values:
+                        values[key] = expected_value(worlds, trial)
+                    if self._better(values[key], best_value, base_value):
+                        best, best_value, changed = trial, values[key], True
+            if not changed:
+                break
+        return best, best_value, len(values)
 
     def choose(self, obs: TransportObservation) -> list[Action]:
         """The executed joint action for an observation (internal form of its known world)."""
@@ -243,7 +313,7 @@ class TransportRolloutPlanner:
 
 
 class OracleRolloutPlanner(TransportRolloutPlanner):
-    """`oracle`: the rollout planner of an omniscient pair — run it in a
+    """`oracle`: the rollout planner of an omniscient team — run it in a
     `TransportEnv(full_information=True)` episode (the task does), where the observation holds
     every object, so its single rollout world is the true house. A reference, not a competitor."""
 

@@ -132,7 +132,9 @@ class TransportTask(Task):
     growing_options = ("generated",)
     help = "household multi-agent transport on the TDW-MAT test layouts (paper Table 2)"
     planners = ("single", "heuristic", "direct-llm", "game-llm", "game-rollout")
-    extra_planners = ("oracle",)
+    #: reference rows, by name only: the omniscient team, and the task-neutral `random` (a
+    #: floor: a uniformly random legal option per idle agent)
+    extra_planners = ("oracle", "random")
     reference_planner = "single"
     paired_metric = "transport_rate"
     summary_order = (
