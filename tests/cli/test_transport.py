@@ -156,3 +156,73 @@ def test_user_mistakes_exit_2_with_one_line(capsys, argv, message):
     assert main(["transport", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert message in err[-1]
+
+
+# --- teams of three and four (--agents N) ----------------------------------------------------
+
+
+def _traces(folder) -> list[dict]:
+    lines = (folder / "episodes.jsonl").read_text().splitlines()
+    return [json.loads(line) for line in lines]
+
+
+@pytest.mark.parametrize("agents, names", [(3, "Alice Bob Carol"), (4, "Alice Bob Carol Dave")])
+@pytest.mark.parametrize("planner", ["heuristic", "random", "game-rollout"])
+def test_a_team_of_three_or_four_plays_generated_houses_end_to_end(
+    tmp_path, capsys, agents, names, planner
+):
+    argv = ["--planner", planner, "--agents", str(agents), "--generated", "1", "--seed", "200000"]
+    if planner == "game-rollout":  # two samples and a few decisions: the path, not the quality
+        argv += ["--samples", "2", "--max-decisions", "4"]
+    out = run_json(capsys, *argv, "--out", str(tmp_path))
+    assert out["episodes"] == 1 and out["errors"] == 0
+    records = {r["planner"]: r for r in _traces(tmp_path)}
+    assert records["single"]["agents"] == 1  # the efficiency gain's reference: one agent
+    team = records[planner]
+    assert team["agents"] == agents and team["trace"]
+    assert all(list(step["joint"]) == names.split() for step in team["trace"])
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["arguments"]["options"]["agents"] == agents
+
+
+def test_the_default_team_is_left_out_of_the_fingerprint(tmp_path, capsys):
+    """A default run's run.json is the one recorded before --agents existed (so old run
+    folders resume); --agents 2 given is the same run."""
+    argv = ["--planner", "heuristic", "--generated", "1", "--seed", "5", "--out", str(tmp_path)]
+    run_json(capsys, *argv)
+    assert "agents" not in json.loads((tmp_path / "run.json").read_text())["arguments"]["options"]
+    assert main(["transport", *argv, "--agents", "2", "--resume"]) == 0
+    capsys.readouterr()
+    assert main(["transport", *argv, "--agents", "3", "--resume"]) == 2
+    assert "different arguments" in capsys.readouterr().err
+
+
+@pytest.mark.regression_guard
+def test_the_two_agent_figures_are_unchanged_by_the_team_size_knob(capsys):
+    """Regression guard: the default heuristic's figures on generated houses 200000–200007,
+    recorded before --agents existed (transport rate 0.7375, 2996.0 frames on average, EI
+    0.31329); extra agents' starts are drawn after the rest of a house, so the house and the
+    first two starts must not move."""
+    out = run_json(capsys, "--planner", "heuristic", "--generated", "8", "--seed", "200000")
+    assert out["transport_rate"] == pytest.approx(0.7375)
+    assert out["frames_mean"] == pytest.approx(2996.0)
+    assert out["ei"] == pytest.approx(0.3132936507936507)
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--agents", "3"], "--agents 3: the TDW-MAT test layouts give start positions for two"),
+        (["--agents", "5", "--generated", "1"], "--agents: must be within [2, 4], got 5"),
+        (["--agents", "1", "--generated", "1"], "--agents: must be within [2, 4], got 1"),
+        (["--agents", "three", "--generated", "1"], "--agents: expected a whole number"),
+    ],
+)
+def test_a_bad_team_size_is_one_line_naming_the_flag(capsys, argv, message):
+    try:
+        code = main(["transport", "--planner", "heuristic", *argv])
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]

@@ -11,9 +11,9 @@ Livingrooms and Kitchens, stuff in Livingrooms and Offices; containers on the fl
 setting's 2 in one room and the "Enough" setting's 5 in at most two (`scene_generate.py`'s
 `container_limit, container_room_limit`). Every house gives a start for each of the
 `layouts.MAX_AGENTS` agents (any room but the Bedroom); agents 2 and 3 (Carol, Dave) are drawn
-last, so the house and the first two starts are the same whatever the team's size. The record has the same fields as a converted test
-episode plus explicit geometry, so the simulator and every planner treat both alike. Same seed,
-same house.
+last, so the house and the first two starts are the same whatever the team's size. The record
+has the same fields as a converted test episode plus explicit geometry, so the simulator and
+every planner treat both alike. Same seed, same house.
 """
 
 from __future__ import annotations

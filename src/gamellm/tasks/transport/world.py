@@ -2,8 +2,9 @@
 
 One to four agents (Alice, Bob, Carol, Dave; two in the paper's task) carry target objects to the
 bed, using containers. Information and decisions are centralised (paper §4.3): what one agent has
-seen, all know; there are no messages. The rules follow the CoELA agent's high-level plans (task_rules.md §4–6), in a house of
-separate rooms (the layout's regions) joined by doors (`layouts`, `paths`):
+seen, all know; there are no messages. The rules follow the CoELA agent's high-level plans
+(task_rules.md §4–6), in a house of separate rooms (the layout's regions) joined by doors
+(`layouts`, `paths`):
 
 - `go to <room>`: walk to the room's centre (along the doors).
 - `explore current room <room>`: walk to the centre and look around; an object of the room not
