@@ -183,8 +183,10 @@ def test_bank_planners_are_the_tasks_own_and_build():
     assert TASK.reference_samples >= 16
     for name in TASK.bank_planners:
         assert build_planner(TASK, name, OPTIONS, None, DesignOptions()).name == name
-    # random plays in banks only: the command does not offer it
-    assert "random" in TASK.bank_planners and "random" not in TASK.all_planners()
+    # random plays in banks, and in the command by name only (a floor reference row, never in
+    # `--planner all`)
+    assert "random" in TASK.bank_planners and "random" not in TASK.planners
+    assert "random" in TASK.reference_planners()
 
 
 def test_a_small_bank_is_built_from_generated_houses_and_repeats():
