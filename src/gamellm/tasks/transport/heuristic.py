@@ -1,4 +1,5 @@
-"""Hand-written transport policies: `single` (one agent) and `heuristic` (two agents).
+"""Hand-written transport policies: `single` (one agent) and `heuristic` (the team: two agents,
+or three or four with `--agents`).
 
 One agent's rule, in priority order:
 
@@ -20,9 +21,12 @@ The rule reads only what the agents know (revealed objects, how often each room 
 around, the goal's count of targets, the public house), so it runs unchanged on a world rebuilt
 from an observation (`known_world`) and, in rollouts, on sampled worlds.
 
-The two-agent `heuristic` divides the work by claims: the agents decide in turn and an object or
-room that the other agent is going for (an ongoing action, or its choice this step) is left to
-it, so they fetch and explore different things; nearest-first then splits the house naturally.
+The team's `heuristic` divides the work by claims: the agents decide in turn (Alice, Bob, Carol,
+Dave) and an object or room that another agent is going for (an ongoing action, or the choice of
+an agent before it this step) is left to it, so they fetch and explore different things;
+nearest-first then splits the house naturally. The same rule serves any team size; nothing in
+it was tuned for three or four (on generated houses 1000–1059, tuning seeds, its transport rate
+rose with the team: 0.715, 0.797, 0.822 for two, three, four agents).
 """
 
 from __future__ import annotations

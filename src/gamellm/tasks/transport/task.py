@@ -2,7 +2,9 @@
 
 Episodes are the 24 TDW-MAT test layouts (episode i = test episode i) or generated houses
 (house i built from seed S + i). The `single` planner (one heuristic agent) is the reference run
-beside every other planner, so that EI is computed on the same episodes.
+beside every other planner, so that EI is computed on the same episodes. `--agents N` (2..4,
+default 2) sets the team's size (Alice, Bob, Carol, Dave); the test layouts give start
+positions for two agents only, so a larger team needs `--generated` (refused otherwise).
 
 Reference values (decision banks, the probe, `game-noisy`): `reference_table` scores every joint
 action of a decision by its mean transport rate over `reference_samples` houses drawn from the
@@ -125,7 +127,8 @@ def _fmt(value: float | None, pct: bool = False) -> str:
 
 
 class TransportTask(Task):
-    """Alice and Bob carry targets to the bed with containers; transport rate and EI."""
+    """Alice and Bob (and Carol, Dave with `--agents`) carry targets to the bed with
+    containers; transport rate and EI."""
 
     name = "transport"
     title = "Household transport"
@@ -172,7 +175,8 @@ class TransportTask(Task):
 
     def bank_options(self) -> TransportOptions:
         """A bank's episodes play generated houses, each built from its episode's seed (300000
-        up: houses no tuning and no comparison has used; the 24 test layouts would run out)."""
+        up: houses no tuning and no comparison has used; the 24 test layouts would run out).
+        A bank of a larger team: `.replace(agents=3)` (`gamellm probe build --agents 3`)."""
         return self.default_options().replace(generated=1)
 
     def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
