@@ -231,10 +231,17 @@ def test_a_bad_team_size_is_one_line_naming_the_flag(capsys, argv, message):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["build", "--task", "transport", "--agents", "5"], "--agents: expected at most 4, got 5"),
-        (["build", "--task", "poacher", "--agents", "3"], "--agents: the poacher task has no team"),
-        (["--task", "transport", "--agents", "3", "--noise", "0"], "--agents: only for"),
+        (
+            ["build", "--task", "transport", "--option", "agents=5"],
+            "--option: --agents: must be within [2, 4], got 5",
+        ),
+        (
+            ["build", "--task", "poacher", "--option", "agents=3"],
+            "--option agents: not an option of the task poacher",
+        ),
+        (["--task", "transport", "--option", "agents=3", "--noise", "0"], "--option: only for"),
     ],
+    ids=["too-many", "no-such-option", "not-when-probing"],
 )
 def test_probe_build_agents_mistakes_are_one_line(tmp_path, capsys, argv, message):
     assert main(["probe", *argv, "--decisions", "1", "--out", str(tmp_path / "b.json")]) == 2
@@ -245,10 +252,11 @@ def test_probe_build_agents_mistakes_are_one_line(tmp_path, capsys, argv, messag
 @pytest.mark.slow
 def test_probe_builds_and_probes_a_bank_of_a_team_of_three(tmp_path, capsys):
     bank = tmp_path / "bank3.json"
-    argv = ["probe", "build", "--task", "transport", "--agents", "3", "--decisions", "2"]
+    argv = ["probe", "build", "--task", "transport", "--option", "agents=3", "--decisions", "2"]
     assert main([*argv, "--samples", "2", "--out", str(bank)]) == 0
     data = json.loads(bank.read_text())
-    assert "--agents 3" in data["build"]["command"]
+    assert "--option agents=3" in data["build"]["command"]
+    assert data["build"]["options"] == {"agents": 3}
     assert all(list(s["options"]) == ["Alice", "Bob", "Carol"] for s in data["states"])
     capsys.readouterr()
     probe = ["probe", "--task", "transport", "--bank", str(bank), "--noise", "0", "--json"]

@@ -176,7 +176,7 @@ class TransportTask(Task):
     def bank_options(self) -> TransportOptions:
         """A bank's episodes play generated houses, each built from its episode's seed (300000
         up: houses no tuning and no comparison has used; the 24 test layouts would run out).
-        A bank of a larger team: `.replace(agents=3)` (`gamellm probe build --agents 3`)."""
+        A bank of a larger team: `.replace(agents=3)` (`gamellm probe build --option agents=3`)."""
         return self.default_options().replace(generated=1)
 
     def options_from_args(self, args: argparse.Namespace) -> TransportOptions:
