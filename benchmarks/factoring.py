@@ -11,10 +11,12 @@
   python benchmarks/factoring.py graded [--bank FILE ...] [--noise 0,0.5,1,2,4,1000]
       The graded designer (`game-noisy`) in full and in factored mode at the same noise levels,
       probed on the same banks: rank agreement and regret of each, and their paired difference.
-  python benchmarks/factoring.py cost [--models null:random,local] [--decisions 3]
+  python benchmarks/factoring.py cost [--models null:random,local] [--decisions 10]
+      [--agents 2,3,4]
       Numbers asked, calls and tokens per decision against the team size (2, 3, 4 agents) for
-      full and factored tables, on decisions of both tasks' variants (played by the heuristic
-      from seed 200000). A call whose prompt cannot fit the embedded model's context is
+      full and factored tables, on decisions of both tasks' variants (spread over three
+      heuristic episodes from seed 200000), and the ratio the goal is stated in: 3 agents
+      factored against 2 agents full. A call whose prompt cannot fit the embedded model's context is
       reported as such, not run.
 
 Every line is JSON with `benchmark` naming its kind. The embedded 135M model's rows prove the
@@ -179,28 +181,37 @@ def _dump(value: Any) -> Any:
     return None if value is None else value.model_dump(mode="json")
 
 
-def _prompts(task: Task, overrides: dict[str, str], decisions: int) -> list[DecisionPrompt]:
-    """The first `decisions` decision prompts of heuristic episodes of the variant."""
+def _prompts(
+    task: Task, overrides: dict[str, str], decisions: int, episodes: int = 3
+) -> list[DecisionPrompt]:
+    """`decisions` decision prompts spread evenly over `episodes` heuristic episodes of the
+    variant (seeds from 200000), so late decisions with more options count as well as early
+    ones."""
     options = bank_task_options(task, [f"{k}={v}" for k, v in overrides.items()])
     planner = build_planner(task, "heuristic", options, None, task.default_design)
-    out: list[DecisionPrompt] = []
-    episode = 0
-    while len(out) < decisions and episode < 20:
-        env = task.make_env(options, episode, COST_SEED + episode, "heuristic")
-        observations, infos = env.reset(seed=COST_SEED + episode)
-        planner.reset(COST_SEED + episode)
-        while env.agents and len(out) < decisions:
+    adapter = task.adapter(task.default_design)
+    found: list[DecisionPrompt] = []
+    for episode in range(episodes):
+        seed = COST_SEED + episode
+        env = task.make_env(options, episode, seed, "heuristic")
+        observations, infos = env.reset(seed=seed)
+        planner.reset(seed)
+        while env.agents:
             observation = observations[env.agents[0]]
             legal = {a: list(infos[a]["legal_actions"]) for a in env.agents}
-            out.append(task.adapter(task.default_design)(observation, legal))
+            if len(legal) >= 2:
+                found.append(adapter(observation, legal))
             observations, _, _, _, infos = env.step(planner.act(observation, legal))
-        episode += 1
-    return out
+    if len(found) <= decisions:
+        return found
+    picks = np.linspace(0, len(found) - 1, decisions).round().astype(int)
+    return [found[int(k)] for k in picks]
 
 
 def run_cost(models: Sequence[str], decisions: int, sizes: Sequence[int]) -> None:
     for name, variants in TEAMS.items():
         task = get_task(name)
+        rows: dict[tuple[int, str, str], dict[str, Any]] = {}
         for agents, overrides in variants.items():
             if agents not in sizes:
                 continue
@@ -212,17 +223,36 @@ def run_cost(models: Sequence[str], decisions: int, sizes: Sequence[int]) -> Non
             for mode in ("full", "factored"):
                 numbers = [_numbers(p, mode) for p in prompts]
                 for model in models:
-                    emit(
-                        "factoring_cost",
-                        task=name,
-                        agents=agents,
-                        options=overrides,
-                        scores=mode,
-                        model=model,
-                        decisions=len(prompts),
-                        scores_per_decision=float(np.mean(numbers)),
+                    row = {
+                        "task": name,
+                        "agents": agents,
+                        "options": overrides,
+                        "scores": mode,
+                        "model": model,
+                        "decisions": len(prompts),
+                        "options_per_agent": float(np.mean([np.mean(p.sizes) for p in prompts])),
+                        "scores_per_decision": float(np.mean(numbers)),
                         **_cost(prompts, mode, model),
-                    )
+                    }
+                    rows[(agents, mode, model)] = row
+                    emit("factoring_cost", **row)
+        for model in models:
+            base, three = rows.get((2, "full", model)), rows.get((3, "factored", model))
+            if (
+                base
+                and three
+                and base.get("tokens_per_decision")
+                and three.get("tokens_per_decision")
+            ):
+                emit(
+                    "factoring_cost_ratio",
+                    task=name,
+                    model=model,
+                    goal="3 agents factored <= 2 x 2 agents full",
+                    scores_ratio=three["scores_per_decision"] / base["scores_per_decision"],
+                    tokens_ratio=three["tokens_per_decision"] / base["tokens_per_decision"],
+                    calls_ratio=three["calls_per_decision"] / base["calls_per_decision"],
+                )
 
 
 def _numbers(prompt: DecisionPrompt, mode: str) -> int:
@@ -324,7 +354,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     graded.add_argument("--noise", default=",".join(f"{v:g}" for v in NOISE_LEVELS))
     cost = sub.add_parser("cost")
     cost.add_argument("--models", default="null:random,local")
-    cost.add_argument("--decisions", type=int, default=3)
+    cost.add_argument("--decisions", type=int, default=10)
     cost.add_argument("--agents", default="2,3,4", help="team sizes to measure")
     args = parser.parse_args(argv)
     if args.what == "fit":
