@@ -67,9 +67,57 @@ def test_an_episode_of_the_graded_designer_is_labelled_and_recorded(cli, tmp_pat
         (("--planner", "heuristic", "--position-bias", "1"), "--position-bias: only game-noisy"),
         (("--planner", "game-noisy", "--noise", "-1"), "--noise"),
         (("--planner", "game-noisy", "--noise", "1", "--prune", "3"), "--prune: game-noisy asks"),
+        (
+            ("--planner", "game-noisy", "--noise", "1", "--scores", "per-player"),
+            "--scores per-player: game-noisy designs a team table",
+        ),
+        (("--planner", "heuristic", "--reference-samples", "8"), "--reference-samples: only"),
     ],
+    ids=["no-noise", "noise-elsewhere", "bias-elsewhere", "negative", "prune", "per-player", "R"],
 )
 def test_the_graded_flags_are_refused_where_they_mean_nothing(cli, args, words):
     done = cli("poacher", *args, "--episodes", "1")
     assert done.returncode == 2
     assert words in done.stderr, done.stderr
+
+
+def test_the_graded_designer_in_parts_with_fewer_samples(cli, tmp_path):
+    out = tmp_path / "run"
+    done = cli(
+        "poacher",
+        "--planner",
+        "game-noisy",
+        "--noise",
+        "0",
+        "--scores",
+        "factored",
+        "--reference-samples",
+        "16",
+        "--episodes",
+        "1",
+        "--max-decisions",
+        "2",
+        "--seed",
+        "200000",
+        "--json",
+        "--out",
+        str(out),
+    )
+    assert done.returncode == 0, done.stderr
+    run = json.loads((out / "run.json").read_text())
+    assert run["arguments"]["design"]["reference_samples"] == 16
+    assert run["arguments"]["design"]["scores"] == "factored"
+    decision = json.loads((out / "decisions.jsonl").read_text().splitlines()[0])
+    parts = decision["factored"]
+    assert "table" not in decision and parts["name"] == "game-noisy"
+    assert [p["players"] for p in parts["pairs"]] == [["Responder", "Drone"]]
+    sizes = [len(a) for a in parts["actions"]]
+    assert decision["scores"] == sum(sizes) + sizes[0] * sizes[1]
+    # the parts span the scale: the noise-free fit of values mapped onto 0..10
+    values = [v for row in parts["pairs"][0]["scores"] for v in row] + parts["unary"][0]
+    assert 0 <= min(values) < max(values) <= 10
+
+
+def test_a_probe_refuses_reference_samples(cli):
+    done = cli("probe", "--task", "poacher", "--noise", "0", "--reference-samples", "8")
+    assert done.returncode == 2 and "--reference-samples: a probe reads" in done.stderr

@@ -85,4 +85,11 @@ def test_the_schema_accepts_what_the_options_write_and_a_plug_in_concept():
 
 
 def test_the_game_design_fields_come_from_the_field_markers():
-    assert GAME_DESIGN_FIELDS == ("concept", "scores", "prune", "noise", "position_bias")
+    assert GAME_DESIGN_FIELDS == (
+        "concept",
+        "scores",
+        "prune",
+        "noise",
+        "position_bias",
+        "reference_samples",
+    )

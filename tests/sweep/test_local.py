@@ -119,7 +119,7 @@ def test_a_small_sweep_equals_its_cells_run_one_by_one_with_the_task_commands(tm
     code, result, err = sweep(capsys, str(path), "--out", str(out), "--workers", "2", "--json")
     assert code == 0, err
     cells = expand(load_sweep(path)).cells
-    assert result["status"] == "done" and len(result["cells"]) == len(cells) == 19
+    assert result["status"] == "done" and len(result["cells"]) == len(cells) == 20
     assert {c["status"] for c in result["cells"]} == {"done"}
     assert "sweep: 0/" in err and "model calls" in err and "sweep folder:" in err
     rows = {r["cell"]: r for r in result["results"]}

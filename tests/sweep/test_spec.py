@@ -51,16 +51,17 @@ def ids(data):
 def test_lists_expand_to_their_product_and_axes_apply_to_llm_planners_only():
     expansion = expand(parse_sweep(BASE))
     cells = expansion.cells
-    # non-LLM planners: one cell per task (model and scoring do not apply); random is
-    # poacher's, single is transport's
+    # non-LLM planners: one cell per task (model and scoring do not apply); single is
+    # transport's only (random is both tasks', a reference row of transport's)
     plain = [c.id for c in cells if c.model is None]
     assert plain == [
         "poacher--random--seed-7",
         "poacher--heuristic--seed-7",
+        "transport--random--seed-7",
         "transport--single--seed-7",
         "transport--heuristic--seed-7",
     ]
-    assert expansion.not_applicable == 2
+    assert expansion.not_applicable == 1
     llm = [c for c in cells if c.model is not None]
     assert len(llm) == 2 * 2 * 2 * 2  # tasks x LLM planners x scoring x models
     assert "poacher--game-llm--rand--scoring-expected--seed-7" in {c.id for c in llm}
@@ -170,7 +171,7 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
         ({"exclude": [{"planners": "oracle"}]}, "exclude[0].planners: 'oracle' is not in grid"),
         ({"exclude": [{"votes": 1}]}, "exclude[0].votes: the grid has no votes axis"),
         (
-            {"exclude": [{"planners": "random", "tasks": "transport"}]},
+            {"exclude": [{"planners": "single", "tasks": "poacher"}]},
             "exclude[0]: matches no cell of the grid",
         ),
         (
@@ -300,7 +301,7 @@ def test_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path, capfd):
         assert done.stderr.strip().splitlines() == [
             "gamellm sweep: error: grid.planners[2]: unknown planner 'gme-llm' (poacher: random,"
             " heuristic, direct-llm, game-llm, game-rollout, oracle, game-noisy; transport: single,"
-            " heuristic, direct-llm, game-llm, game-rollout, oracle, game-noisy)"
+            " heuristic, direct-llm, game-llm, game-rollout, oracle, random, game-noisy)"
         ]
         assert not (tmp_path / "o").exists()
 

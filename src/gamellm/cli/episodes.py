@@ -164,7 +164,9 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     if GRADED in planners and design.noise is None:
         raise InputError(f"--planner {GRADED}: needs --noise SIGMA (0: no noise)")
     if planners == [GRADED]:  # it reads the values, the noise, the concept and the order only
-        model_knobs = ("scores", "prune", "scoring", "votes", "temperature", "hints")
+        if design.scores == "per-player":
+            raise InputError(f"--scores per-player: {GRADED} designs a team table (or factored)")
+        model_knobs = ("prune", "scoring", "votes", "temperature", "hints")
         for name in changed_flags(task.default_design, design):
             if name in model_knobs:
                 flag = knob_fields(DesignOptions)[name][1].flag

@@ -297,6 +297,8 @@ def _probe(task: Task, args: argparse.Namespace) -> int:
             + (" (a probe plays the task options its bank records)" if args.option else "")
         )
     design = from_flags(task.default_design, args)
+    if design.reference_samples is not None:
+        raise InputError("--reference-samples: a probe reads the values its bank stores")
     graded = design.noise is not None
     if graded and args.model is not None:
         raise InputError("--noise: probes the graded designer; give --model or --noise, not both")

@@ -31,11 +31,12 @@ from gamellm.planners.reference import ReferenceTable
 STOPS_THE_RUN = (CallBudgetExceeded, LLMUnavailableError, InputError)
 
 
-def online_values(task: Task) -> ValueSource:
-    """The graded designer's values in an episode: the task's reference table with its R
-    rollouts, seeded by the decision state itself (`observation_seed`), as a bank stores it."""
+def online_values(task: Task, samples: int | None = None) -> ValueSource:
+    """The graded designer's values in an episode: the task's reference table with `samples`
+    rollouts (default: its R), seeded by the decision state itself (`observation_seed`), as a
+    bank stores it."""
 
-    samples = task.reference_samples
+    samples = samples or task.reference_samples
     filed_as = f"{task.name}-v{task.bank_version}-r{samples}"
 
     def values(observation: Any, legal: LegalActions, seeds: DecisionSeeds) -> ReferenceTable:
@@ -59,7 +60,8 @@ def build_planner(
             f"--planner: unknown planner {name!r} for {task.name} (choose from {known})"
         )
     if name == GRADED and task.has_reference:
-        return GradedPlanner(online_values(task), task.adapter(design), design)
+        values = online_values(task, design.reference_samples)
+        return GradedPlanner(values, task.adapter(design), design)
     planner = task.make_planner(name, options, client, design)
     if planner is None:
         planner = make_generic_planner(name, client, task.adapter(design), design)

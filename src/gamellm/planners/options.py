@@ -19,7 +19,7 @@ OPTION_ORDERS = ("shuffled", "fixed")
 #: the planners that design a game: from the model's scores, or graded from reference values
 GAME_DESIGNERS = frozenset({"game-llm", "game-noisy"})
 #: the design knobs only the graded designer (`game-noisy`) reads
-GRADED_FIELDS = ("noise", "position_bias")
+GRADED_FIELDS = ("noise", "position_bias", "reference_samples")
 
 
 class DesignOptions(Knobs):
@@ -121,6 +121,18 @@ class DesignOptions(Knobs):
             omit_default=True,
         ),
     ] = 0.0
+    reference_samples: Annotated[
+        int | None,
+        Field(ge=1),
+        Knob(
+            "--reference-samples",
+            "game-noisy in episodes: rollouts per reference value (default: the task's R, as "
+            "its banks); fewer make large teams affordable, at a larger standard error",
+            metavar="R",
+            game=True,
+            omit_default=True,
+        ),
+    ] = None
     hints: Annotated[
         bool,
         Knob(
