@@ -119,23 +119,28 @@ def run_fit(paths: Sequence[str]) -> None:
     for task, bank, source in _banks(paths):
         started = time.perf_counter()
         states = prepare(task, bank)
-        for terms, edges in (("unary+pairwise", None), ("unary only", [])):
-            rows = [approximation(s.reference, edges) for s in states]
-            kept = [r for r in rows if r is not None]
-            emit(
-                "factoring_fit",
-                task=task.name,
-                bank=source,
-                options=bank.build.options,
-                agents=_team_size(bank),
-                terms=terms,
-                states=len(rows),
-                no_spread=len(rows) - len(kept),
-                approximation_regret=_est([r["regret"] for r in kept], 1),
-                optimal_fraction=_est([r["optimal"] for r in kept], 2),
-                r2=_est([r["r2"] for r in kept], 3),
-                seconds=round(time.perf_counter() - started, 2),
-            )
+        # where three or more agents choose at once, a pair's table cannot hold everything
+        choosing = [sum(len(v) > 1 for v in s.options.values()) for s in states]
+        for subset in ("all", "three or more choose"):
+            chosen = [s for s, c in zip(states, choosing, strict=True) if subset == "all" or c >= 3]
+            for terms, edges in (("unary+pairwise", None), ("unary only", [])):
+                rows = [approximation(s.reference, edges) for s in chosen]
+                kept = [r for r in rows if r is not None]
+                emit(
+                    "factoring_fit",
+                    task=task.name,
+                    bank=source,
+                    options=bank.build.options,
+                    agents=_team_size(bank),
+                    states_used=subset,
+                    terms=terms,
+                    states=len(rows),
+                    no_spread=len(rows) - len(kept),
+                    approximation_regret=_est([r["regret"] for r in kept], 1),
+                    optimal_fraction=_est([r["optimal"] for r in kept], 2),
+                    r2=_est([r["r2"] for r in kept], 3),
+                    seconds=round(time.perf_counter() - started, 2),
+                )
 
 
 def _est(values: Sequence[float], seed: int) -> dict[str, Any] | None:
