@@ -177,6 +177,7 @@ def _state(searched: list[str], rhino=None, poacher=None, responder=(CENTRE, CEN
         outcome=np.zeros(1, dtype=np.int8),
         tick=np.zeros(1, dtype=np.int64),
         actions=np.zeros((1, 2), dtype=np.int64),
+        responder=np.array([[True, False]]),
     )
 
 

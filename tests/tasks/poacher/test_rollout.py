@@ -28,6 +28,7 @@ def _both_known(responder, rhino, poacher) -> BatchState:
         outcome=np.zeros(1, dtype=np.int8),
         tick=np.zeros(1, dtype=np.int64),
         actions=np.zeros((1, 2), dtype=np.int64),
+        responder=np.array([[True, False]]),
     )
 
 

@@ -2,8 +2,9 @@
 
 The simulator is batched; here a chunk of episodes runs as one batch, each episode keeping its
 own seed, its own planner object (so the random planner draws exactly as it would alone) and its
-own record. The heuristic sees only what the team knows (`heuristic.known_only`). The records
-equal those of the per-episode path (only the wall-clock fields differ); a test checks it.
+own record; the team is the options' (`--team`, 2 to 4 members). The heuristic sees only what
+the team knows (`heuristic.known_only`). The records equal those of the per-episode path (only
+the wall-clock fields differ); a test checks it.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from gamellm.harness.records import CAPPED, EpisodeJob, EpisodeRecord
 from gamellm.llm import Usage
 from gamellm.planners import RandomPlanner
-from gamellm.tasks.poacher.config import ACTION_CODE, ACTION_LABELS, AGENTS, OUTCOME_NAMES, RUNNING
+from gamellm.tasks.poacher.config import ACTION_CODE, ACTION_LABELS, OUTCOME_NAMES, RUNNING
 from gamellm.tasks.poacher.dynamics import (
     geometry,
     initial_state,
@@ -38,9 +39,15 @@ def run_episodes(
     """Records of `jobs` (all planners in BATCH_PLANNERS), simulated as one batch."""
     cfg = options.config
     geo = geometry(cfg)
+    agents = options.agents
+    responders = np.array([role == "responder" for role in options.roles])
     starts = [spawn(cfg, np.random.default_rng(job.seed)) for job in jobs]
     state = initial_state(
-        cfg, geo, np.concatenate([r for r, _ in starts]), np.concatenate([p for _, p in starts])
+        cfg,
+        geo,
+        np.concatenate([r for r, _ in starts]),
+        np.concatenate([p for _, p in starts]),
+        responders,
     )
     n = len(jobs)
     randoms: dict[int, RandomPlanner] = {}
@@ -68,8 +75,8 @@ def run_episodes(
         for k, i in enumerate(deciding.tolist()):
             if i in randoms:
                 labels = ordered_labels(legal[k], searched[k])
-                joint = randoms[i].act(None, dict.fromkeys(AGENTS, labels))
-                codes = [ACTION_CODE[joint[a]] for a in AGENTS]
+                joint = randoms[i].act(None, dict.fromkeys(agents, labels))
+                codes = [ACTION_CODE[joint[a]] for a in agents]
             else:
                 codes = [int(c) for c in heuristic[k]]
             state.actions[i] = codes

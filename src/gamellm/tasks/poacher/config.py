@@ -9,9 +9,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from gamellm.errors import InputError
 
-AGENTS: tuple[str, str] = ("Responder", "Drone")
+AGENTS: tuple[str, ...] = ("Responder", "Drone")  # the default team (`--team responder,drone`)
+#: the roles a team member may have: only a responder can intercept the Poacher or secure the
+#: Rhino; a drone only perceives
+ROLES: tuple[str, ...] = ("responder", "drone")
+DEFAULT_TEAM: tuple[str, ...] = ("responder", "drone")
+MIN_TEAM, MAX_TEAM = 2, 4
 REGIONS: tuple[str, ...] = ("C", "N", "NE", "E", "SE", "S", "SW", "W", "NW")
 # (column west->east, row south->north) of each region in the 3×3 grid.
 REGION_GRID: dict[str, tuple[int, int]] = {
@@ -44,6 +51,48 @@ OUTCOME_NAMES: dict[int, str] = {
 }
 SUCCESS_OUTCOMES: tuple[str, ...] = ("intercepted", "secured")
 RHINO, POACHER = 0, 1  # index into `detected`
+
+
+def parse_team(text: str) -> tuple[str, ...]:
+    """The roles of a `--team` value ("responder,responder,drone"); ValueError says what is
+    wrong (2 to 4 members of the known roles, at least one responder)."""
+    roles = tuple(part.strip().lower() for part in text.split(","))
+    unknown = [r for r in roles if r not in ROLES]
+    if unknown:
+        raise ValueError(
+            f"unknown role {unknown[0]!r} in {text!r} (a comma list of {' / '.join(ROLES)})"
+        )
+    if not MIN_TEAM <= len(roles) <= MAX_TEAM:
+        raise ValueError(f"expected {MIN_TEAM} to {MAX_TEAM} members, got {len(roles)} ({text!r})")
+    if "responder" not in roles:
+        raise ValueError(f"needs at least one responder, got {text!r}")
+    return roles
+
+
+def team_names(roles: tuple[str, ...]) -> tuple[str, ...]:
+    """The agents' names: a role that occurs once keeps its name ("Responder", "Drone"); a
+    repeated role is numbered in team order ("Responder 1", "Responder 2")."""
+    names = []
+    for i, role in enumerate(roles):
+        title = role.capitalize()
+        if roles.count(role) == 1:
+            names.append(title)
+        else:
+            names.append(f"{title} {roles[: i + 1].count(role)}")
+    return tuple(names)
+
+
+def role_of(agent: str) -> str:
+    """The role of an agent named by `team_names` ("Responder 2" -> "responder")."""
+    role = agent.split()[0].lower()
+    if role not in ROLES:
+        raise ValueError(f"{agent!r} is not a Stop-the-Poacher team member's name")
+    return role
+
+
+def responder_mask(agents: tuple[str, ...] | list[str]) -> np.ndarray:
+    """(N,) bool: which of `agents` (in team order) are responders."""
+    return np.array([role_of(a) == "responder" for a in agents], dtype=bool)
 
 
 @dataclass(frozen=True)

@@ -1,20 +1,20 @@
 """Stop-the-Poacher's simulator (paper §4.2.1), written once over a batch of episodes.
 
 The park is a square split into a 3×3 grid of regions named by direction from the centre
-(C, N, NE, E, SE, S, SW, W, NW). Responder and Drone start at the centre, move at the same speed
-(faster than the Poacher) and share what either perceives within `perception_radius`. The Rhino
+(C, N, NE, E, SE, S, SW, W, NW). The team — by default a Responder and a Drone, in general 2 to 4
+members, each a responder or a drone (`--team`) — starts at the centre, moves at one speed
+(faster than the Poacher) and shares what any member perceives within `perception_radius`. The Rhino
 stands still; the Poacher knows where it is and walks straight to it. Each region is divided into
 square coverage cells; "explore R" sweeps R by going to the nearest cell of R whose centre nobody
 has perceived yet, until every cell centre of R has been perceived ("completely searched"). Once
 perceived, an animal stays tracked, and "go to Rhino" / "go to Poacher" become available. A new
 decision comes when a region becomes completely searched, an agent reaches the centre of a
 searched region it was sent to, or an agent perceives an animal it had not perceived itself
-before (the paper's "a new agent is perceived", read per team member: the Responder and the
-Drone each have a perception radius, §4.2.1 — so the second member's first sight of an animal
-the other had found is a decision too; at most four such events per episode). Outcomes:
-intercepted (Responder
-reaches the Poacher), secured (Responder reaches the Rhino first), poached (Poacher reaches the
-Rhino first).
+before (the paper's "a new agent is perceived", read per team member: every member has a
+perception radius, §4.2.1 — so a member's first sight of an animal another had found is a
+decision too; at most 2N such events per episode for N members). Outcomes: intercepted (a
+responder reaches the Poacher), secured (a responder reaches the Rhino first), poached (the
+Poacher reaches the Rhino first). Drones only perceive.
 
 All state is numpy arrays with a leading batch axis: `env.PoacherEnv` runs a batch of one, the
 batched runner (`batch.py`) many episodes at once, and the rollout planner thousands of
@@ -40,6 +40,9 @@ from gamellm.tasks.poacher.config import (
     SECURED,
     PoacherConfig,
 )
+
+#: which members of the default team (Responder, Drone) are responders
+DEFAULT_RESPONDERS = np.array([True, False])
 
 
 @dataclass(frozen=True)
@@ -87,17 +90,18 @@ class Geometry:
 
 @dataclass
 class BatchState:
-    """B independent episodes; agent axis is (Responder, Drone)."""
+    """B independent episodes; the agent axis (size N) is the team in order (`--team`)."""
 
-    team: np.ndarray  # (B, 2, 2) positions
+    team: np.ndarray  # (B, N, 2) positions
     rhino: np.ndarray  # (B, 2)
     poacher: np.ndarray  # (B, 2)
     covered: np.ndarray  # (B, n_cells) bool: cell centre perceived by the team
     detected: np.ndarray  # (B, 2) bool: (rhino, poacher) known to the team
-    seen_by: np.ndarray  # (B, 2, 2) bool: [agent, (rhino, poacher)] perceived by that agent itself
+    seen_by: np.ndarray  # (B, N, 2) bool: [agent, (rhino, poacher)] perceived by that agent itself
     outcome: np.ndarray  # (B,) int8
     tick: np.ndarray  # (B,) int64
-    actions: np.ndarray  # (B, 2) int64 current action codes
+    actions: np.ndarray  # (B, N) int64 current action codes
+    responder: np.ndarray  # (B, N) bool: the member is a responder (can intercept / secure)
 
     @property
     def size(self) -> int:
@@ -123,27 +127,44 @@ def spawn(config: PoacherConfig, rng: np.random.Generator, n: int = 1) -> tuple[
 
 
 def initial_state(
-    config: PoacherConfig, geo: Geometry, rhino: np.ndarray, poacher: np.ndarray
+    config: PoacherConfig,
+    geo: Geometry,
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    responders: np.ndarray = DEFAULT_RESPONDERS,
 ) -> BatchState:
-    """Team at the centre, animals where given; the team perceives once before deciding."""
+    """Team at the centre, animals where given; the team perceives once before deciding.
+
+    `responders` (N,) bool says which members are responders (`config.responder_mask`; the
+    default is the Responder + Drone team)."""
     n = rhino.shape[0]
+    members = len(responders)
     centre = config.map_size / 2
     state = BatchState(
-        team=np.full((n, 2, 2), centre, dtype=np.float64),
+        team=np.full((n, members, 2), centre, dtype=np.float64),
         rhino=np.asarray(rhino, dtype=np.float64).copy(),
         poacher=np.asarray(poacher, dtype=np.float64).copy(),
         covered=np.zeros((n, geo.centres.shape[0]), dtype=bool),
         detected=np.zeros((n, 2), dtype=bool),
-        seen_by=np.zeros((n, 2, 2), dtype=bool),
+        seen_by=np.zeros((n, members, 2), dtype=bool),
         outcome=np.zeros(n, dtype=np.int8),
         tick=np.zeros(n, dtype=np.int64),
-        actions=np.zeros((n, 2), dtype=np.int64),
+        actions=np.zeros((n, members), dtype=np.int64),
+        responder=np.repeat(np.asarray(responders, dtype=bool)[None], n, axis=0),
     )
     perceive(state, config, geo)
-    cap = config.capture_radius
-    state.outcome[_norm(state.team[:, 0] - state.rhino) <= cap] = SECURED
-    state.outcome[_norm(state.team[:, 0] - state.poacher) <= cap] = INTERCEPTED
+    secured, intercepted = _reached(state, config)
+    state.outcome[secured] = SECURED
+    state.outcome[intercepted] = INTERCEPTED
     return state
+
+
+def _reached(state: BatchState, config: PoacherConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(B,) bool each: a responder is within capture range of the Rhino / of the Poacher."""
+    cap = config.capture_radius
+    at_rhino = (_norm(state.team - state.rhino[:, None, :]) <= cap) & state.responder
+    at_poacher = (_norm(state.team - state.poacher[:, None, :]) <= cap) & state.responder
+    return at_rhino.any(axis=1), at_poacher.any(axis=1)
 
 
 def ordered_labels(legal_row: np.ndarray, searched_row: np.ndarray) -> list[str]:
@@ -202,13 +223,13 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
 
 
 def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
-    """(B, 2, 2) where each agent heads this tick."""
+    """(B, N, 2) where each agent heads this tick."""
     acts = state.actions
     regions = np.where(acts < len(REGIONS), acts, 0)
-    cells = geo.region_cells[regions]  # (B, 2, K)
+    cells = geo.region_cells[regions]  # (B, N, K)
     covered = np.take_along_axis(state.covered, cells.reshape(state.size, -1), axis=1)
     covered = covered.reshape(cells.shape)
-    cx, cy = geo.centres[:, 0][cells], geo.centres[:, 1][cells]  # (B, 2, K) each
+    cx, cy = geo.centres[:, 0][cells], geo.centres[:, 1][cells]  # (B, N, K) each
     dx = cx - state.team[:, :, None, 0]
     dy = cy - state.team[:, :, None, 1]
     d2 = np.where(covered, np.inf, dx * dx + dy * dy)
@@ -260,17 +281,14 @@ def tick(
     newly_done = region_done(state, geo) & ~before_done  # (B, 9)
     acts = state.actions
     exploring = acts < len(REGIONS)
-    region = np.where(exploring, acts, 0)  # (B, 2)
+    region = np.where(exploring, acts, 0)  # (B, N)
     rows = np.arange(state.size)[:, None]
     at_centre = _norm(state.team - geo.region_centres[region]) < 1e-6
     revisited = exploring & before_done[rows, region] & at_centre
     completed = (newly_done.any(axis=1) | revisited.any(axis=1)) & running
 
-    cap = config.capture_radius
-    responder = state.team[:, 0, :]
-    intercepted = _norm(responder - state.poacher) <= cap
-    secured = _norm(responder - state.rhino) <= cap
-    poached = _norm(state.poacher - state.rhino) <= cap
+    secured, intercepted = _reached(state, config)
+    poached = _norm(state.poacher - state.rhino) <= config.capture_radius
     outcome = np.where(poached, POACHED, RUNNING)
     outcome = np.where(secured, SECURED, outcome)
     outcome = np.where(intercepted, INTERCEPTED, outcome)

@@ -3,11 +3,13 @@
 `PoacherEnv.reset(seed=...)` and `step({agent: action})` return PettingZoo's tuples; actions are
 labels ("explore NE", "go to Rhino") or their indices in `config.ACTION_LABELS`; each agent's
 `infos` carry `legal_actions` (labels, in the order prompts letter them) and `action_mask`.
-Both agents share one observation: a `PoacherObservation`, which holds what the team has
+Every agent shares one observation: a `PoacherObservation`, which holds what the team has
 perceived and nothing else — an animal's position appears only once it has been seen
 (`perception.describe` turns it into the text the LLM planners read). `state()` gives the same
 type with everything filled in. `PoacherEnv(full_information=True)` is the episode of an
 omniscient team, which perceives both animals from the first tick (the `oracle` reference).
+`PoacherEnv(team=("responder", "responder", "drone"))` is a team of other members (2 to 4,
+`config.parse_team`); its agents are named by `config.team_names`.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from gamellm.harness.spaces import SharedSpaces, TypedSpace, action_mask
 from gamellm.tasks.poacher.config import (
     ACTION_CODE,
     ACTION_LABELS,
-    AGENTS,
+    DEFAULT_TEAM,
     N_ACTIONS,
     OUTCOME_NAMES,
     POACHER,
@@ -31,6 +33,8 @@ from gamellm.tasks.poacher.config import (
     RUNNING,
     SUCCESS_OUTCOMES,
     PoacherConfig,
+    parse_team,
+    team_names,
 )
 from gamellm.tasks.poacher.dynamics import (
     BatchState,
@@ -45,8 +49,11 @@ from gamellm.tasks.poacher.dynamics import (
 from gamellm.tasks.poacher.observation import PoacherObservation
 
 
-def _consistent(obs: PoacherObservation) -> bool:
-    return obs.team.shape == (2, 2) and obs.team_track.shape[1:] == (2, 2)
+def _consistent_with(members: int) -> Any:
+    def consistent(obs: PoacherObservation) -> bool:
+        return obs.team.shape == (members, 2) and obs.team_track.shape[1:] == (members, 2)
+
+    return consistent
 
 
 class PoacherEnv(SharedSpaces):
@@ -54,13 +61,20 @@ class PoacherEnv(SharedSpaces):
 
     metadata: ClassVar[dict[str, Any]] = {"name": "stop_the_poacher_v1", "render_modes": []}
 
-    def __init__(self, config: PoacherConfig | None = None, full_information: bool = False) -> None:
+    def __init__(
+        self,
+        config: PoacherConfig | None = None,
+        full_information: bool = False,
+        team: tuple[str, ...] = DEFAULT_TEAM,
+    ) -> None:
         self.config = config or PoacherConfig()
         self.full_information = full_information
         self.geo = geometry(self.config)
-        self.possible_agents: list[str] = list(AGENTS)
+        self.roles = parse_team(",".join(team))
+        self.responders = np.array([r == "responder" for r in self.roles])
+        self.possible_agents: list[str] = list(team_names(self.roles))
         self.agents: list[str] = []
-        self._obs_space = TypedSpace(PoacherObservation, _consistent)
+        self._obs_space = TypedSpace(PoacherObservation, _consistent_with(len(self.roles)))
         self._action_space = spaces.Discrete(N_ACTIONS)
         self.sim: BatchState | None = None
         self.seed: int | None = None
@@ -85,7 +99,7 @@ class PoacherEnv(SharedSpaces):
         poacher_xy = (
             spawned_poacher if poacher is None else np.asarray(poacher, float).reshape(1, 2)
         )
-        self.sim = initial_state(self.config, self.geo, rhino_xy, poacher_xy)
+        self.sim = initial_state(self.config, self.geo, rhino_xy, poacher_xy, self.responders)
         if self.full_information:  # an omniscient team: both animals known from the start
             self.sim.detected[:] = True
         self.track: list[np.ndarray] = [self.sim.team[0].copy()]
@@ -113,7 +127,7 @@ class PoacherEnv(SharedSpaces):
         legal = self.legal_actions()
         codes = []
         labels = {}
-        for agent in AGENTS:
+        for agent in self.possible_agents:
             action = actions.get(agent)
             label = ACTION_LABELS[int(action)] if isinstance(action, int | np.integer) else action
             if label not in legal[agent]:
@@ -180,7 +194,7 @@ class PoacherEnv(SharedSpaces):
         return int(self._require().tick[0])
 
     def legal_actions(self) -> dict[str, list[str]]:
-        """Each agent's legal action labels (both agents share one action space).
+        """Each agent's legal action labels (every agent shares one action space).
 
         Order: approaching a perceived animal first, then regions not yet completely searched,
         then searched ones (the order prompts letter them in).
@@ -188,7 +202,7 @@ class PoacherEnv(SharedSpaces):
         sim = self._require()
         mask = legal_mask(sim, self.geo)[0]
         labels = ordered_labels(mask, region_done(sim, self.geo)[0])
-        return {agent: list(labels) for agent in AGENTS}
+        return {agent: list(labels) for agent in self.possible_agents}
 
     def observe(self) -> PoacherObservation:
         """The team's knowledge now."""
@@ -213,8 +227,7 @@ class PoacherEnv(SharedSpaces):
         """Positions per tick of every moving agent, plus the Rhino (for plots)."""
         track = np.asarray(self.track)
         return {
-            "Responder": track[:, 0, :],
-            "Drone": track[:, 1, :],
+            **{agent: track[:, i, :] for i, agent in enumerate(self.possible_agents)},
             "Poacher": np.asarray(self.poacher_track),
             "Rhino": self._require().rhino[0].copy(),
         }

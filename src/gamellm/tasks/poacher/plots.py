@@ -12,6 +12,13 @@ from gamellm.figures import new_figure
 from gamellm.tasks.poacher.config import REGION_GRID, PoacherConfig
 
 COLOURS = {"Responder": "tab:blue", "Drone": "tab:green", "Poacher": "tab:red"}
+#: line styles of numbered members of one role ("Responder 1", "Responder 2", ...)
+STYLES = ("-", "--", "-.", ":")
+
+
+def _style(agent: str) -> tuple[str, str]:
+    role, _, number = agent.partition(" ")
+    return COLOURS[role], STYLES[(int(number) - 1) % len(STYLES)] if number else "-"
 
 
 def plot_episode(
@@ -39,19 +46,27 @@ def plot_episode(
             va="center",
             fontsize=14,
         )
-    for agent in ("Responder", "Drone", "Poacher"):
+    movers = [a for a in trajectories if a != "Rhino"]  # the team in order, then the Poacher
+    for agent in movers:
         xy = np.asarray(trajectories[agent])
-        ax.plot(xy[:, 0], xy[:, 1], color=COLOURS[agent], lw=1.4, label=agent)
-        ax.plot(xy[0, 0], xy[0, 1], "o", color=COLOURS[agent], ms=4)
-        ax.plot(xy[-1, 0], xy[-1, 1], "s", color=COLOURS[agent], ms=5)
+        colour, style = _style(agent)
+        ax.plot(xy[:, 0], xy[:, 1], color=colour, ls=style, lw=1.4, label=agent)
+        ax.plot(xy[0, 0], xy[0, 1], "o", color=colour, ms=4)
+        ax.plot(xy[-1, 0], xy[-1, 1], "s", color=colour, ms=5)
     rhino = np.asarray(trajectories["Rhino"])
     ax.plot(rhino[0], rhino[1], "*", color="black", ms=12, label="Rhino")
-    drone_end = tuple(np.asarray(trajectories["Drone"])[-1])
-    ax.add_patch(
-        Circle(
-            drone_end, config.perception_radius, color=COLOURS["Drone"], fill=False, ls=":", lw=0.8
+    for drone in (a for a in movers if a.startswith("Drone")):
+        drone_end = tuple(np.asarray(trajectories[drone])[-1])
+        ax.add_patch(
+            Circle(
+                drone_end,
+                config.perception_radius,
+                color=COLOURS["Drone"],
+                fill=False,
+                ls=":",
+                lw=0.8,
+            )
         )
-    )
     ax.set_xlim(0, size)
     ax.set_ylim(0, size)
     ax.set_aspect("equal")

@@ -1,23 +1,35 @@
 """Game-rollout: payoffs from simulation instead of an LLM — the reference for good payoffs.
 
 At each decision, hidden Rhino/Poacher positions are drawn from the belief (`belief.py`: only
-what the team has perceived plus the public model). Every joint action is then rolled out on
-every sample — the same batched dynamics as the environment — with the first action pair fixed
+what the team has perceived plus the public model). Joint actions are then rolled out on every
+sample — the same batched dynamics as the environment — with the first joint action fixed
 until the next decision and then a base policy: the heuristic, except that once both animals are
-known the Responder secures the Rhino whenever it gets there before the Poacher and chases the
-Poacher otherwise (`continuation_actions`). Every pair sees the same samples (common random
-numbers). A pair's payoff is its success frequency (minus a tiny time penalty that prefers faster
-successes, plus a bonus on the heuristic's own pair, so that ties and gains within sampling noise
-fall back to it); re-sweeping searched regions is not simulated. The identical-interest
-`NormalFormGame` is solved with `gamellm.games.solve`.
+known each responder secures the Rhino whenever it gets there before the Poacher and chases the
+Poacher otherwise (`continuation_actions`). Every joint action sees the same samples (common
+random numbers). A joint action's payoff is its success frequency (minus a tiny time penalty
+that prefers faster successes, plus a bonus on the heuristic's own joint action, so that ties
+and gains within sampling noise fall back to it); re-sweeping searched regions is not
+simulated.
+
+How many joint actions are rolled out depends on the team (`--team`): with C candidate actions
+per member and N members there are C^N. Up to `MAX_JOINT` (1331 = 11^3: every two- and
+three-member decision) all of them are, and the identical-interest `NormalFormGame` is solved
+with `gamellm.games.solve` (the exact optimum of the sampled game under the `team` concept).
+Above it (four members with more than six candidates each) the planner does coordinate ascent
+instead: from the heuristic's joint action, each member in turn switches to its best action
+with the others fixed, until a whole round changes nothing (at most `ASCENT_ROUNDS` rounds).
+That finds a joint action no single member can improve on the samples — a pure equilibrium of
+the sampled identical-interest game, a local team optimum, not necessarily the global one.
 
 In a full-information episode (`PoacherEnv(full_information=True)`, both animals known from the
 start) the samples are the true positions and the rollouts exact: that is the `oracle`
-reference, which no fair planner can beat.
+reference, which no fair planner can beat (within the same search: for four members the
+coordinate ascent's local optimum).
 """
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 
@@ -37,6 +49,7 @@ from gamellm.tasks.poacher.config import (
     RHINO,
     RUNNING,
     PoacherConfig,
+    responder_mask,
 )
 from gamellm.tasks.poacher.dynamics import BatchState, Geometry, geometry, legal_mask, tick
 from gamellm.tasks.poacher.heuristic import HeuristicPlanner, heuristic_actions, perceived_by
@@ -44,29 +57,40 @@ from gamellm.tasks.poacher.observation import PoacherObservation
 
 HEURISTIC_MARGIN = 4.0  # in samples: another pair must win this many more rollouts
 TIME_PENALTY = 1e-4  # per tick, only on successful rollouts: among sure wins, the quicker one
+MAX_JOINT = 11**3  # joint actions enumerated exactly; above, coordinate ascent
+ASCENT_ROUNDS = 3  # coordinate ascent: rounds over the members at most
 
 
 def continuation_actions(
     state: BatchState, legal: np.ndarray, geo: Geometry, config: PoacherConfig
 ) -> np.ndarray:
-    """(B, 2) rollout base policy: the heuristic, with a sharper Responder once both are known.
+    """(B, N) rollout base policy: the heuristic, with sharper responders once both are known.
 
-    The heuristic sends the Responder to whichever animal is closer; here it secures the Rhino
-    whenever it gets there before the Poacher does (the Poacher walks straight at it), and
-    otherwise chases the Poacher, its only remaining chance. The Drone follows the Responder.
+    The heuristic sends each responder to whichever animal is closer; here a responder secures
+    the Rhino whenever it gets there before the Poacher does (the Poacher walks straight at it),
+    and otherwise chases the Poacher, its only remaining chance. Drones follow the first
+    responder.
     """
     actions = heuristic_actions(state, legal, geo)
     both = state.detected[:, RHINO] & state.detected[:, POACHER]
     if both.any():
         cap = config.capture_radius
-        responder = state.team[both, 0, :]
+        team = state.team[both]  # (b, N, 2)
         rhino = state.rhino[both]
-        to_rhino = (np.linalg.norm(rhino - responder, axis=1) - cap) / config.team_speed
+        to_rhino = (np.linalg.norm(rhino[:, None, :] - team, axis=2) - cap) / config.team_speed
         poacher_to_rhino = (
             np.linalg.norm(rhino - state.poacher[both], axis=1) - cap
         ) / config.poacher_speed
-        actions[both] = np.where(to_rhino < poacher_to_rhino, GO_RHINO, GO_POACHER)[:, None]
+        choice = np.where(to_rhino < poacher_to_rhino[:, None], GO_RHINO, GO_POACHER)  # (b, N)
+        roles = state.responder[both]
+        lead = np.argmax(roles, axis=1)[:, None]
+        actions[both] = np.where(roles, choice, np.take_along_axis(choice, lead, axis=1))
     return actions
+
+
+def all_joints(codes: Sequence[int], members: int) -> np.ndarray:
+    """(C^N, N) every joint action of `members` agents over `codes`, the last member fastest."""
+    return np.array(list(itertools.product(codes, repeat=members)), dtype=np.int64)
 
 
 def rollout_outcomes(
@@ -76,12 +100,23 @@ def rollout_outcomes(
     poacher: np.ndarray,
     smart_continuation: bool = True,
     time_penalty: float = TIME_PENALTY,
+    responders: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(len(codes), len(codes), k) payoff of each (Responder, Drone) first action pair on each
-    of the k samples: 1 for a success (less `time_penalty` per tick it took), 0 for a poach."""
-    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)  # (P, 2)
-    out = pair_outcomes(obs, pairs, rhino, poacher, smart_continuation, time_penalty)
-    return out.reshape(len(codes), len(codes), rhino.shape[0])
+    """(len(codes),) * N + (k,) payoff of each first joint action on each of the k samples: 1
+    for a success (less `time_penalty` per tick it took), 0 for a poach. `responders` (N,) bool
+    gives the members' roles (default: the Responder + Drone team)."""
+    responders = _responders(obs, responders)
+    joints = all_joints(codes, len(responders))
+    out = pair_outcomes(obs, joints, rhino, poacher, smart_continuation, time_penalty, responders)
+    return out.reshape((len(codes),) * len(responders) + (rhino.shape[0],))
+
+
+def _responders(obs: PoacherObservation, responders: np.ndarray | None) -> np.ndarray:
+    if responders is None:
+        if obs.team.shape[0] != len(AGENTS):
+            raise ValueError("a team other than Responder + Drone needs its responder mask")
+        return responder_mask(AGENTS)
+    return np.asarray(responders, dtype=bool)
 
 
 def pair_outcomes(
@@ -91,8 +126,10 @@ def pair_outcomes(
     poacher: np.ndarray,
     smart_continuation: bool = True,
     time_penalty: float = TIME_PENALTY,
+    responders: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(P, k) payoff of each first action pair of `pairs` (P, 2) on each of the k samples."""
+    """(P, k) payoff of each first joint action of `pairs` (P, N) on each of the k samples."""
+    responders = _responders(obs, responders)
     cfg = obs.config
     geo = geometry(cfg)
     k = rhino.shape[0]
@@ -107,6 +144,7 @@ def pair_outcomes(
         outcome=np.zeros(n, dtype=np.int8),
         tick=np.full(n, obs.tick, dtype=np.int64),
         actions=np.repeat(pairs, k, axis=0),
+        responder=np.repeat(responders[None], n, axis=0),
     )
     payoff = np.zeros(n)
     index = np.arange(n)
@@ -140,9 +178,11 @@ def rollout_values(
     rhino: np.ndarray,
     poacher: np.ndarray,
     smart_continuation: bool = True,
+    responders: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(len(codes), len(codes)) mean payoff of each (Responder, Drone) first action pair."""
-    return rollout_outcomes(obs, codes, rhino, poacher, smart_continuation).mean(axis=2)
+    """(len(codes),) * N mean payoff of each first joint action."""
+    out = rollout_outcomes(obs, codes, rhino, poacher, smart_continuation, responders=responders)
+    return out.mean(axis=-1)
 
 
 def belief_samples(
@@ -170,23 +210,36 @@ STOP_STDERR = 0.018
 
 
 def reference_outcomes(
-    obs: PoacherObservation, labels: Sequence[str], rhino: np.ndarray, poacher: np.ndarray
+    obs: PoacherObservation,
+    labels: Sequence[str],
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    responders: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Mean success and its standard error of every (Responder, Drone) pair of `labels` over
-    the given hidden positions, with the rollouts' continuation and no bonus or time term.
+    """Mean success and its standard error of every joint action of `labels` (each member
+    choosing among them; `responders` gives the roles) over the given hidden positions, with
+    the rollouts' continuation and no bonus or time term: arrays of shape (len(labels),) * N.
 
-    Every pair is rolled out on the first samples (the same ones: common random numbers); a
-    pair whose standard error is still above `STOP_STDERR` gets the next samples, up to all.
+    Every joint action is rolled out on the first samples (the same ones: common random
+    numbers); one whose standard error is still above `STOP_STDERR` gets the next samples, up
+    to all. Every cell is computed, however many: 11^3 = 1331 for three members, 11^4 = 14641
+    for four (give such tables few samples).
     """
+    responders = _responders(obs, responders)
     codes = [ACTION_LABELS.index(label) for label in labels]
-    pairs = np.array([(a, b) for a in codes for b in codes], dtype=np.int64)
+    pairs = all_joints(codes, len(responders))
     k = rhino.shape[0]
     total, squares, count = np.zeros(len(pairs)), np.zeros(len(pairs)), np.zeros(len(pairs))
     active = np.arange(len(pairs))
     start = 0
     for stop in (*(s for s in REFERENCE_STAGES if s < k), k):
         outcomes = pair_outcomes(
-            obs, pairs[active], rhino[start:stop], poacher[start:stop], time_penalty=0.0
+            obs,
+            pairs[active],
+            rhino[start:stop],
+            poacher[start:stop],
+            time_penalty=0.0,
+            responders=responders,
         )
         total[active] += outcomes.sum(axis=1)
         squares[active] += (outcomes * outcomes).sum(axis=1)
@@ -197,8 +250,8 @@ def reference_outcomes(
         if not active.size:
             break
     mean, stderr = _mean_and_stderr(total, squares, count)
-    size = len(codes)
-    return mean.reshape(size, size), stderr.reshape(size, size)
+    shape = (len(codes),) * len(responders)
+    return mean.reshape(shape), stderr.reshape(shape)
 
 
 def _mean_and_stderr(
@@ -212,7 +265,8 @@ def _mean_and_stderr(
 
 
 class RolloutPlanner:
-    """`game-rollout`: simulated payoffs for every joint action, solved as a normal-form game."""
+    """`game-rollout`: simulated payoffs for every joint action, solved as a normal-form game
+    (coordinate ascent from the heuristic's joint action above `max_joint` joint actions)."""
 
     name = "game-rollout"
 
@@ -222,25 +276,30 @@ class RolloutPlanner:
         concept: str = "team",
         heuristic_margin: float = HEURISTIC_MARGIN,
         smart_continuation: bool = True,
+        max_joint: int = MAX_JOINT,
     ) -> None:
         self.samples = samples
         self.smart_continuation = smart_continuation
         self.heuristic_margin = heuristic_margin
         self.concept = concept
+        self.max_joint = max_joint
         self._rng = np.random.default_rng(0)
         self.decision_seconds: list[float] = []
         self.fallbacks = 0
+        self.ascents = 0  # decisions taken by coordinate ascent
 
     def reset(self, seed: int) -> None:
         self._rng = np.random.default_rng([seed, 0xA11])
         self.decision_seconds = []
         self.fallbacks = 0
+        self.ascents = 0
 
     def act(self, observation: PoacherObservation, legal_actions: LegalActions) -> JointAction:
         started = time.perf_counter()
-        labels = list(legal_actions[AGENTS[0]])
-        if any(list(legal_actions[a]) != labels for a in AGENTS):
-            raise RunError("game-rollout assumes both agents share one action list")
+        agents = tuple(legal_actions)
+        labels = list(legal_actions[agents[0]])
+        if any(list(legal_actions[a]) != labels for a in agents):
+            raise RunError("game-rollout assumes every agent shares one action list")
         rhino, poacher = sample_hidden(observation, self._rng, self.samples)
         base = HeuristicPlanner().act(observation, legal_actions)
         if rhino.shape[0] == 0:  # nothing consistent found (vanishingly rare): be the heuristic
@@ -250,26 +309,98 @@ class RolloutPlanner:
             # Re-sweeping a searched region is never worth simulating; keep it only if needed.
             useful = [lab for lab in labels if lab.split()[-1] not in observation.searched]
             candidates = useful or labels
-            codes = [ACTION_LABELS.index(lab) for lab in candidates]
-            values = rollout_values(observation, codes, rhino, poacher, self.smart_continuation)
             # Ties, and gains smaller than the margin (sampling noise: the best of many noisy
-            # estimates is biased upwards), go to the heuristic's pair.
+            # estimates is biased upwards), go to the heuristic's joint action.
             # With both animals known the rollouts are exact: no margin then.
             exact = observation.rhino is not None and observation.poacher is not None
             bonus = 1e-6 + (0.0 if exact else self.heuristic_margin / rhino.shape[0])
-            values[candidates.index(base[AGENTS[0]]), candidates.index(base[AGENTS[1]])] += bonus
-            game = NormalFormGame(
-                AGENTS, [candidates, candidates], np.stack([values, values]), name="rollout"
-            )
-            result = solve(game, concept=self.concept)
-            joint = result.joint_action()
-            if not result.success or joint is None:
-                raise RunError(
-                    f"game-rollout: solver found no {self.concept} solution: {result.message}"
+            responders = responder_mask(agents)
+            if len(candidates) ** len(agents) <= self.max_joint:
+                action = self._solve(
+                    observation, agents, candidates, base, bonus, rhino, poacher, responders
                 )
-            action = dict(joint)
+            else:
+                self.ascents += 1
+                action = self._ascend(
+                    observation, agents, candidates, base, bonus, rhino, poacher, responders
+                )
         self.decision_seconds.append(time.perf_counter() - started)
         return action
+
+    def _solve(
+        self,
+        observation: PoacherObservation,
+        agents: tuple[str, ...],
+        candidates: list[str],
+        base: JointAction,
+        bonus: float,
+        rhino: np.ndarray,
+        poacher: np.ndarray,
+        responders: np.ndarray,
+    ) -> JointAction:
+        """Every joint action rolled out; the normal-form game solved under the concept."""
+        codes = [ACTION_LABELS.index(lab) for lab in candidates]
+        values = rollout_values(
+            observation, codes, rhino, poacher, self.smart_continuation, responders
+        )
+        values[tuple(candidates.index(base[a]) for a in agents)] += bonus
+        game = NormalFormGame(
+            agents,
+            [candidates] * len(agents),
+            np.stack([values] * len(agents)),
+            name="rollout",
+        )
+        result = solve(game, concept=self.concept)
+        joint = result.joint_action()
+        if not result.success or joint is None:
+            raise RunError(
+                f"game-rollout: solver found no {self.concept} solution: {result.message}"
+            )
+        return dict(joint)
+
+    def _ascend(
+        self,
+        observation: PoacherObservation,
+        agents: tuple[str, ...],
+        candidates: list[str],
+        base: JointAction,
+        bonus: float,
+        rhino: np.ndarray,
+        poacher: np.ndarray,
+        responders: np.ndarray,
+    ) -> JointAction:
+        """Coordinate ascent over the joint action from the heuristic's (module docstring)."""
+        codes = [ACTION_LABELS.index(lab) for lab in candidates]
+        start = tuple(ACTION_LABELS.index(base[a]) for a in agents)
+        current = start
+        known: dict[tuple[int, ...], float] = {}
+
+        def evaluate(joints: list[tuple[int, ...]]) -> None:
+            fresh = [j for j in dict.fromkeys(joints) if j not in known]
+            if not fresh:
+                return
+            out = pair_outcomes(
+                observation,
+                np.array(fresh, dtype=np.int64),
+                rhino,
+                poacher,
+                self.smart_continuation,
+                responders=responders,
+            ).mean(axis=1)
+            for joint, value in zip(fresh, out, strict=True):
+                known[joint] = float(value) + (bonus if joint == start else 0.0)
+
+        for _ in range(ASCENT_ROUNDS):
+            changed = False
+            for i in range(len(agents)):
+                options = [(*current[:i], c, *current[i + 1 :]) for c in codes]
+                evaluate([current, *options])
+                best = max(options, key=lambda j: known[j])
+                if known[best] > known[current]:
+                    current, changed = best, True
+            if not changed:
+                break
+        return {agent: ACTION_LABELS[code] for agent, code in zip(agents, current, strict=True)}
 
 
 class OracleRolloutPlanner(RolloutPlanner):

@@ -17,7 +17,7 @@ from gamellm.harness.task import Task
 from gamellm.planners import DesignOptions, LegalActions, Planner
 from gamellm.planners.reference import ReferenceTable
 from gamellm.tasks.poacher.batch import BATCH_PLANNERS, run_episodes
-from gamellm.tasks.poacher.config import AGENTS, SUCCESS_OUTCOMES
+from gamellm.tasks.poacher.config import SUCCESS_OUTCOMES, responder_mask
 from gamellm.tasks.poacher.env import PoacherEnv
 from gamellm.tasks.poacher.heuristic import HeuristicPlanner
 from gamellm.tasks.poacher.observation import PoacherObservation
@@ -33,7 +33,8 @@ from gamellm.templates import template_text
 
 
 class PoacherTask(Task):
-    """Responder + Drone protect a Rhino from a Poacher; success = intercepted or secured."""
+    """Responder + Drone (or another team of 2 to 4, `--team`) protect a Rhino from a Poacher;
+    success = intercepted or secured."""
 
     name = "poacher"
     title = "Stop-the-Poacher"
@@ -77,15 +78,18 @@ class PoacherTask(Task):
     def make_env(
         self, options: PoacherOptions, episode: int, seed: int, planner: str = ""
     ) -> PoacherEnv:
-        return PoacherEnv(options.config, full_information=options.full_information)
+        return PoacherEnv(
+            options.config, full_information=options.full_information, team=options.roles
+        )
 
     def prompt(
         self, observation: PoacherObservation, legal_actions: LegalActions
     ) -> DecisionPrompt:
+        agents = tuple(legal_actions)
         return DecisionPrompt(
-            scene=describe(observation),
-            objective=objective_text(),
-            options={agent: list(legal_actions[agent]) for agent in AGENTS},
+            scene=describe(observation, agents),
+            objective=objective_text(agents),
+            options={agent: list(legal_actions[agent]) for agent in agents},
         )
 
     def hints(self) -> str:
@@ -110,7 +114,12 @@ class PoacherTask(Task):
         seed: Sequence[int],
     ) -> ReferenceTable:
         """Success frequency of every joint action over `samples` hidden positions drawn from
-        the belief (`belief.sample_hidden`), each rolled out with game-rollout's continuation."""
+        the belief (`belief.sample_hidden`), each rolled out with game-rollout's continuation.
+
+        The table has a cell per joint action: 11^N for N members at most (121, 1331, 14641);
+        `samples` is taken as given (a three-member bank is built with fewer, e.g.
+        `gamellm probe build --task poacher --option team=responder,responder,drone
+        --samples 64`), and the table records how many there were."""
         rng = np.random.default_rng([*seed, 0xBA4C])
         rhino, poacher = belief_samples(observation, rng, samples)
         if rhino.shape[0] == 0:
@@ -133,18 +142,23 @@ class PoacherTask(Task):
         rhino: np.ndarray,
         poacher: np.ndarray,
     ) -> ReferenceTable:
-        labels = list(legal_actions[AGENTS[0]])
-        if any(list(legal_actions[a]) != labels for a in AGENTS):
-            raise ValueError("reference values assume both agents share one action list")
-        value, stderr = reference_outcomes(observation, labels, rhino, poacher)
+        agents = tuple(legal_actions)
+        labels = list(legal_actions[agents[0]])
+        if any(list(legal_actions[a]) != labels for a in agents):
+            raise ValueError("reference values assume every agent shares one action list")
+        value, stderr = reference_outcomes(
+            observation, labels, rhino, poacher, responders=responder_mask(agents)
+        )
         return ReferenceTable(
-            AGENTS, {a: labels for a in AGENTS}, value, stderr, samples=int(rhino.shape[0])
+            agents, {a: labels for a in agents}, value, stderr, samples=int(rhino.shape[0])
         )
 
     def episode_figures(self, env: PoacherEnv) -> dict[str, Any]:
         return {
             "ticks": env.tick_count,
-            "actions": [[h["tick"], *(h["actions"][a] for a in AGENTS)] for h in env.history],
+            "actions": [
+                [h["tick"], *(h["actions"][a] for a in env.possible_agents)] for h in env.history
+            ],
         }
 
     def run_chunk(
