@@ -213,8 +213,12 @@ def _prompts(
     return [found[int(k)] for k in picks]
 
 
-def run_cost(models: Sequence[str], decisions: int, sizes: Sequence[int]) -> None:
+def run_cost(
+    models: Sequence[str], decisions: int, sizes: Sequence[int], tasks: Sequence[str]
+) -> None:
     for name, variants in TEAMS.items():
+        if name not in tasks:
+            continue
         task = get_task(name)
         rows: dict[tuple[int, str, str], dict[str, Any]] = {}
         for agents, overrides in variants.items():
@@ -361,13 +365,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     cost.add_argument("--models", default="null:random,local")
     cost.add_argument("--decisions", type=int, default=10)
     cost.add_argument("--agents", default="2,3,4", help="team sizes to measure")
+    cost.add_argument("--tasks", default="poacher,transport")
     args = parser.parse_args(argv)
     if args.what == "fit":
         run_fit(args.bank)
     elif args.what == "graded":
         run_graded(args.bank, [float(v) for v in args.noise.split(",")])
     else:
-        run_cost(args.models.split(","), args.decisions, [int(v) for v in args.agents.split(",")])
+        sizes = [int(v) for v in args.agents.split(",")]
+        run_cost(args.models.split(","), args.decisions, sizes, args.tasks.split(","))
     return 0
 
 
