@@ -1,4 +1,5 @@
-"""Stop-the-Poacher (paper §4.2): a Responder and a Drone protect a Rhino from a Poacher.
+"""Stop-the-Poacher (paper §4.2): a Responder and a Drone protect a Rhino from a Poacher
+(`--team` runs other teams of 2 to 4 responders and drones: `options.PoacherOptions.team`).
 
 `env.PoacherEnv` (PettingZoo parallel API) over the batched simulator of `dynamics`; the team's
 `observation.PoacherObservation`, its text (`perception`), the paper's `heuristic`, the

@@ -68,7 +68,9 @@ class PoacherTask(Task):
     paper_source = "paper Table 1 (GPT-4, N = 64)"
 
     bank_planners = ("random", "heuristic", "game-rollout")
-    reference_samples = 640  # binary outcomes: 0.5 / sqrt(640) < 0.02 at worst
+    # binary outcomes: 0.5 / sqrt(640) < 0.02 at worst; sized for two members (121 cells), a
+    # bank of a larger team is built with fewer (`probe build --samples`, recorded in the bank)
+    reference_samples = 640
     observation_type = PoacherObservation
     default_bank = ("gamellm.tasks.poacher", "data/bank.json.gz")
 
