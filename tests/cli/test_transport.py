@@ -233,7 +233,7 @@ def test_a_bad_team_size_is_one_line_naming_the_flag(capsys, argv, message):
     [
         (
             ["build", "--task", "transport", "--option", "agents=5"],
-            "--option: --agents: must be within [2, 4], got 5",
+            "--option agents: must be within [2, 4], got 5",
         ),
         (
             ["build", "--task", "poacher", "--option", "agents=3"],

@@ -193,7 +193,7 @@ def test_probe_build_sets_the_tasks_own_options_and_records_them(capfd, tmp_path
     [
         ("samples", "expected NAME=VALUE"),
         ("nowhere=1", "--option nowhere: not an option of the task poacher"),
-        ("samples=zero", "--option: --samples"),
+        ("samples=zero", "--option samples:"),
     ],
     ids=["no-value", "unknown", "bad-value"],
 )

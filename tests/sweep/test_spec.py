@@ -165,7 +165,7 @@ def test_a_list_of_seeds_is_an_axis_and_tuning_cells_follow():
         ),
         (
             {"tasks.poacher.options": {"colour": 1}},
-            "tasks.poacher.options.colour: poacher has no such option (known: samples)",
+            "tasks.poacher.options.colour: poacher has no such option (known: samples, team)",
         ),
         ({"tasks.chess": {"episodes": 1}}, "tasks.chess: not one of grid.tasks"),
         ({"exclude": [{"planners": "oracle"}]}, "exclude[0].planners: 'oracle' is not in grid"),

@@ -156,7 +156,7 @@ class _OptionParser(Parser):
 
     def error(self, message: str) -> NoReturn:
         message = re.sub(r"^argument ([^:]+): ", r"\1: ", message)
-        raise InputError(f"--option: {message}")
+        raise InputError(f"--option {message.removeprefix('--')}")
 
 
 def bank_task_options(task: Task, given: Sequence[str]) -> Any:
@@ -182,7 +182,10 @@ def bank_task_options(task: Task, given: Sequence[str]) -> Any:
             f"--option {extra[0][2:]}: not an option of the task {task.name} (choose from "
             f"{', '.join(known)})"
         )
-    return from_flags(defaults, parsed)
+    try:
+        return from_flags(defaults, parsed)
+    except InputError as exc:  # "--team: ..." as the episodes command says it
+        raise InputError(f"--option {str(exc).removeprefix('--')}") from None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -274,4 +274,8 @@ def test_probe_build_refuses_a_bad_team_option_in_one_line(capfd, tmp_path):
     assert done.returncode == 2
     assert "--option team: needs at least one responder" in done.stderr
     done = run_cli([*argv, "--option", "crew=3"], capfd)
-    assert done.returncode == 2 and "poacher's options (samples, team)" in done.stderr
+    assert (
+        done.returncode == 2
+        and "--option crew: not an option of the task poacher (choose from samples, team)"
+        in done.stderr
+    )
