@@ -14,10 +14,18 @@
   python benchmarks/factoring.py cost [--models null:random,local] [--decisions 10]
       [--agents 2,3,4]
       Numbers asked, calls and tokens per decision against the team size (2, 3, 4 agents) for
-      full and factored tables, on decisions of both tasks' variants (spread over three
-      heuristic episodes from seed 200000), and the ratio the goal is stated in: 3 agents
-      factored against 2 agents full. A call whose prompt cannot fit the embedded model's context is
-      reported as such, not run.
+      full and factored tables, on decisions of both tasks' variants (spread evenly over
+      heuristic episodes from seed 200000, as many episodes as decisions), and the ratio the
+      goal is stated in: 3 agents factored against 2 agents full. An answer that cannot fit
+      the embedded model's context is counted as such, not asked.
+
+  python benchmarks/factoring.py episodes --task poacher --option team=responder,responder,drone
+      [--episodes 32] [--seed 200000] [--noise 0,1] [--reference-samples 64] [--workers 1]
+      [--out DIR]
+      Episode success of heuristic, game-rollout and oracle and of the graded designer full
+      and factored at each noise level (values from R rollouts), on the same seeds; each graded
+      factored row against its full row and each graded row against the heuristic, paired.
+      Run folders under DIR resume.
 
 Every line is JSON with `benchmark` naming its kind. The embedded 135M model's rows prove the
 pipeline, not judgement.
@@ -225,7 +233,7 @@ def run_cost(
             if agents not in sizes:
                 continue
             try:
-                prompts = _prompts(task, overrides, decisions)
+                prompts = _prompts(task, overrides, decisions, episodes=max(3, decisions))
             except GameLLMError as exc:
                 emit("factoring_cost", task=name, agents=agents, error=str(exc))
                 continue
@@ -353,6 +361,71 @@ def _cost(prompts: Sequence[DecisionPrompt], mode: str, model: str) -> dict[str,
     }
 
 
+def run_episodes(
+    task_name: str,
+    overrides: dict[str, str],
+    episodes: int,
+    seed: int,
+    levels: Sequence[float],
+    samples: int,
+    workers: int,
+    out: Path,
+) -> None:
+    """Episode success of the reference rows and of the graded designer full and factored at
+    each noise level, on the same seeds, every pair compared (McNemar / paired difference)."""
+    from gamellm.harness import run_experiment
+    from gamellm.harness.paired import compare
+
+    task = get_task(task_name)
+    options = bank_task_options(task, [f"{k}={v}" for k, v in overrides.items()])
+    rows: dict[str, list[Any]] = {}
+    plans: list[tuple[str, str, Any]] = [
+        (name, name, task.default_design) for name in ("heuristic", "game-rollout", "oracle")
+    ]
+    for noise in levels:
+        for scores in ("team", "factored"):
+            design = task.default_design.replace(
+                noise=noise, scores=scores, reference_samples=samples
+            )
+            plans.append((f"game-noisy {scores} noise {noise:g}", "game-noisy", design))
+    for label, planner, design in plans:
+        started = time.perf_counter()
+        result = run_experiment(
+            task,
+            [planner],
+            episodes=episodes,
+            seed=seed,
+            options=options,
+            design=design,
+            out_dir=out / label.replace(" ", "-"),
+            resume=True,
+            workers=workers,
+        )
+        rows[label] = result.records[planner]
+        summary = result.summaries[0].to_json() if hasattr(result.summaries[0], "to_json") else {}
+        emit(
+            "factoring_episodes",
+            task=task.name,
+            options=overrides,
+            row=label,
+            episodes=len(rows[label]),
+            seeds=[seed, seed + episodes - 1],
+            success_rate=summary.get("success_rate", summary.get("transport_rate")),
+            ci95=summary.get("ci95"),
+            seconds=round(time.perf_counter() - started, 1),
+        )
+    labels = list(rows)
+    for i, a in enumerate(labels):
+        for b in labels[i + 1 :]:
+            factored_vs_full = a.startswith("game-noisy team") and b == a.replace(
+                "team", "factored"
+            )
+            against_heuristic = a == "heuristic" and b.startswith("game-noisy")
+            if factored_vs_full or against_heuristic:
+                pair = compare(task, a, b, rows[a], rows[b]) or {}
+                emit("factoring_episodes_paired", task=task.name, **{"a": a, "b": b, **pair})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="what", required=True)
@@ -366,7 +439,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     cost.add_argument("--decisions", type=int, default=10)
     cost.add_argument("--agents", default="2,3,4", help="team sizes to measure")
     cost.add_argument("--tasks", default="poacher,transport")
+    eps = sub.add_parser("episodes")
+    eps.add_argument("--task", default="poacher")
+    eps.add_argument("--option", action="append", default=[], metavar="NAME=VALUE")
+    eps.add_argument("--episodes", type=int, default=32)
+    eps.add_argument("--seed", type=int, default=200000)
+    eps.add_argument("--noise", default="0,1")
+    eps.add_argument("--reference-samples", type=int, default=64)
+    eps.add_argument("--workers", type=int, default=1)
+    eps.add_argument("--out", default="factoring-episodes")
     args = parser.parse_args(argv)
+    if args.what == "episodes":
+        overrides = dict(item.split("=", 1) for item in args.option)
+        run_episodes(
+            args.task,
+            overrides,
+            args.episodes,
+            args.seed,
+            [float(v) for v in args.noise.split(",")],
+            args.reference_samples,
+            args.workers,
+            Path(args.out),
+        )
+        return 0
     if args.what == "fit":
         run_fit(args.bank)
     elif args.what == "graded":
