@@ -1,6 +1,6 @@
 """What factoring costs: plan quality lost to the factored form, and numbers and tokens saved.
 
-  python benchmarks/factoring.py fit [--bank FILE ...]
+  python benchmarks/factoring.py fit [--bank FILE|shipped:TASK ...]
       On decision banks (default: every task's shipped two-agent bank), fit the best factored
       approximation of each state's reference values (least squares onto each agent's terms and
       each interacting pair's; and, as a yardstick, onto each agent's terms alone) and report
@@ -21,7 +21,7 @@
 
   python benchmarks/factoring.py episodes --task poacher --option team=responder,responder,drone
       [--episodes 32] [--seed 200000] [--noise 0,1] [--reference-samples 64] [--workers 1]
-      [--out DIR]
+      [--out DIR] [--rows heuristic,game-rollout,oracle]
       Episode success of heuristic, game-rollout and oracle and of the graded designer full
       and factored at each noise level (values from R rollouts), on the same seeds; each graded
       factored row against its full row and each graded row against the heuristic, paired.
@@ -84,6 +84,11 @@ def _banks(paths: Sequence[str]) -> list[tuple[Task, Any, str]]:
         return out
     found = []
     for path in paths:
+        if path.startswith("shipped:"):
+            task = get_task(path.split(":", 1)[1])
+            bank, source = load_bank(task, None)
+            found.append((task, bank, source))
+            continue
         data = json.loads(_read_text(Path(path)))
         task = get_task(str(data["task"]))
         bank, source = load_bank(task, path)
@@ -370,6 +375,7 @@ def run_episodes(
     samples: int,
     workers: int,
     out: Path,
+    rows_asked: Sequence[str] = ("heuristic", "game-rollout", "oracle"),
 ) -> None:
     """Episode success of the reference rows and of the graded designer full and factored at
     each noise level, on the same seeds, every pair compared (McNemar / paired difference)."""
@@ -379,9 +385,7 @@ def run_episodes(
     task = get_task(task_name)
     options = bank_task_options(task, [f"{k}={v}" for k, v in overrides.items()])
     rows: dict[str, list[Any]] = {}
-    plans: list[tuple[str, str, Any]] = [
-        (name, name, task.default_design) for name in ("heuristic", "game-rollout", "oracle")
-    ]
+    plans: list[tuple[str, str, Any]] = [(name, name, task.default_design) for name in rows_asked]
     for noise in levels:
         for scores in ("team", "factored"):
             design = task.default_design.replace(
@@ -448,6 +452,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     eps.add_argument("--reference-samples", type=int, default=64)
     eps.add_argument("--workers", type=int, default=1)
     eps.add_argument("--out", default="factoring-episodes")
+    eps.add_argument("--rows", default="heuristic,game-rollout,oracle", help="reference rows")
     args = parser.parse_args(argv)
     if args.what == "episodes":
         overrides = dict(item.split("=", 1) for item in args.option)
@@ -460,6 +465,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.reference_samples,
             args.workers,
             Path(args.out),
+            args.rows.split(","),
         )
         return 0
     if args.what == "fit":
