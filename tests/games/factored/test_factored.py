@@ -402,3 +402,19 @@ def test_fit_factored_input_errors():
         fit_factored(np.zeros((2, 2)), actions=[["a", "b"], ["c"]])
     with pytest.raises(InputError, match="differs from the fitted game"):
         factoring_regret(np.zeros((2, 3)), fit_factored(np.zeros((2, 2))))
+
+
+def test_normal_form_games_convert_to_and_from_the_factored_form():
+    game = FactoredGame(
+        ["a", "b", "c"],
+        [["x", "y"], ["x", "y"], ["x", "y"]],
+        [[1, 2], [0, 3], [2, 2]],
+        {(0, 1): [[0, 4], [1, 0]], (1, 2): [[2, 0], [0, 2]]},
+    )
+    table = NormalFormGame.from_factored(game)
+    back = table.to_factored()
+    profiles = np.indices(game.sizes).reshape(3, -1).T
+    assert np.allclose(back.values(profiles), game.values(profiles))
+    three_way = table.with_payoffs(table.payoffs + np.eye(2)[:, :, None] * [[0, 1]])
+    with pytest.raises(InputError, match="higher-order|residual"):
+        three_way.to_factored()

@@ -416,6 +416,25 @@ class NormalFormGame:
             self.players, self.actions, payoffs, name=self.name, comment=self.comment
         )
 
+    # ----------------------------------------------------------------- factored form
+    def to_factored(
+        self, edges: Sequence[tuple[int, int]] | None = None, *, tol: float = 1e-9
+    ) -> Any:
+        """This game as a `gamellm.games.FactoredGame` over the pairs `edges` (None: every
+        pair), where that is exact: InputError when the players' payoffs differ or a
+        higher-order interaction is present (`gamellm.games.factored.factor_normal_form`)."""
+        from gamellm.games.factored import factor_normal_form
+
+        return factor_normal_form(self, edges, tol=tol)
+
+    @classmethod
+    def from_factored(cls, game: Any, *, max_cells: int = 10**6) -> NormalFormGame:
+        """A `FactoredGame`'s joint table, every player paid the team value (InputError past
+        `max_cells` joint actions; `gamellm.games.factored.to_normal_form`)."""
+        from gamellm.games.factored import to_normal_form
+
+        return to_normal_form(game, max_cells=max_cells)
+
     # ----------------------------------------------------------------- nashpy / pygambit
     def to_nashpy(self) -> Any:
         """A `nashpy.Game` (two players only; nashpy is an optional dependency)."""
