@@ -416,5 +416,5 @@ def test_normal_form_games_convert_to_and_from_the_factored_form():
     profiles = np.indices(game.sizes).reshape(3, -1).T
     assert np.allclose(back.values(profiles), game.values(profiles))
     three_way = table.with_payoffs(table.payoffs + np.eye(2)[:, :, None] * [[0, 1]])
-    with pytest.raises(InputError, match="higher-order|residual"):
+    with pytest.raises(InputError, match=r"higher-order|residual"):
         three_way.to_factored()
