@@ -44,7 +44,13 @@ from typing import Any
 import numpy as np
 
 from gamellm.cli.probe import bank_task_options
-from gamellm.design import DecisionPrompt, design_factored_game, design_game, factored_count
+from gamellm.design import (
+    DecisionPrompt,
+    asked_pairs,
+    design_factored_game,
+    design_game,
+    factored_count,
+)
 from gamellm.errors import GameLLMError
 from gamellm.games.factored import fit_factored, team_optimum
 from gamellm.harness.bank import load_bank, prepare
@@ -279,7 +285,7 @@ def run_cost(
 
 def _numbers(prompt: DecisionPrompt, mode: str) -> int:
     if mode == "factored":
-        return factored_count(prompt.sizes, prompt.pairs)
+        return factored_count(prompt.sizes, asked_pairs(prompt))
     return int(np.prod(prompt.sizes))
 
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from gamellm.design import DecisionPrompt, design_factored_game, factored_count
+from gamellm.design import DecisionPrompt, asked_pairs, design_factored_game, factored_count
 from gamellm.design.factored import factored_schema, pair_key, parse_factored
 from gamellm.errors import InputError
 from gamellm.games.factored import team_optimum
@@ -174,3 +174,15 @@ def test_zero_sum_with_factored_scores_is_refused():
 def test_the_null_model_answers_factored_schemas():
     game = design_factored_game(PROMPT, make_client("null:random", cache=False))
     assert np.isfinite(game.value((1, 1, 1)))
+
+
+def test_an_agent_with_one_option_gets_no_pair_table():
+    busy = DecisionPrompt(
+        "s", "o", {"Alice": ["a", "b"], "Bob": ["continue"], "Carol": ["c", "d", "e"]}
+    )
+    assert asked_pairs(busy) == [(0, 2)]
+    assert score_count(busy, DesignOptions(scores="factored")) == 2 + 1 + 3 + 2 * 3
+    answer = {"unary": {"Alice": [1, 2], "Bob": [5], "Carol": [3, 4, 5]}}
+    answer["pairs"] = {pair_key("Alice", "Carol"): [[5, 5, 9], [5, 5, 5]]}
+    game = design_factored_game(busy, scripted(answer))
+    assert team_optimum(game).joint == {"Alice": "a", "Bob": "continue", "Carol": "e"}

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from gamellm.design.decision import SCORINGS, CallLog, CallPlan, DecisionPrompt, letters
 from gamellm.design.direct import choose_directly
-from gamellm.design.factored import FACTORED, design_factored_game, factored_count
+from gamellm.design.factored import FACTORED, asked_pairs, design_factored_game, factored_count
 from gamellm.design.pruning import prune_options
 from gamellm.design.scores import (
     SCORE_MAX,
@@ -31,6 +31,7 @@ __all__ = [
     "CallLog",
     "CallPlan",
     "DecisionPrompt",
+    "asked_pairs",
     "choose_directly",
     "design_factored_game",
     "design_game",

@@ -2,9 +2,10 @@
 
 A full table asks for one number per joint action, A^N for N agents with A options each. A
 factored answer asks for each agent's options on their own (one integer per option) and, for
-each pair of agents whose choices interact (`DecisionPrompt.pairs`, which the task declares),
-one table of the two agents' options; a joint action's team value is the sum of its unary and
-pairwise parts, a polymatrix team game (`gamellm.games.FactoredGame`). That is N·A + A² per
+each pair of agents whose choices interact (`DecisionPrompt.pairs`, which the task declares)
+and who both have a choice (`asked_pairs`), one table of the two agents' options; a joint
+action's team value is the sum of its unary and pairwise parts, a polymatrix team game
+(`gamellm.games.FactoredGame`). That is N·A + A² per
 pair numbers: quadratic in the agents, not exponential. The answer's shape is fixed by its JSON
 schema (integers SCORE_MIN..SCORE_MAX) and validated again; a bad answer is re-asked with the
 problem quoted, never filled in.
@@ -41,6 +42,13 @@ PAIR_NEUTRAL = (SCORE_MIN + SCORE_MAX) // 2
 def pair_key(first: str, second: str) -> str:
     """The answer's key of the table of agents `first` and `second`."""
     return f"{first} & {second}"
+
+
+def asked_pairs(prompt: DecisionPrompt) -> list[tuple[int, int]]:
+    """The pairs a factored answer has a table for: the interacting pairs in which both agents
+    have a choice (an agent with one option adds a constant to any pair it is in)."""
+    sizes = prompt.sizes
+    return [(i, j) for i, j in prompt.pairs if sizes[i] > 1 and sizes[j] > 1]
 
 
 def factored_count(sizes: Sequence[int], pairs: Sequence[tuple[int, int]]) -> int:
@@ -177,7 +185,7 @@ def design_factored_game(
     `retries` re-asks. `max_tokens` defaults to `answer_budget` of the answer's numbers."""
     check_prompt(prompt)
     plan, log = plan or CallPlan(), log_for(usage, log)
-    agents, sizes, pairs = prompt.agents, prompt.sizes, prompt.pairs
+    agents, sizes, pairs = prompt.agents, prompt.sizes, asked_pairs(prompt)
     responses = ask(
         prompt,
         client,

@@ -21,7 +21,14 @@ import numpy as np
 from pydantic import Field
 from typing_extensions import TypeAliasType
 
-from gamellm.design import FACTORED, CallLog, CallPlan, DecisionPrompt, factored_count
+from gamellm.design import (
+    FACTORED,
+    CallLog,
+    CallPlan,
+    DecisionPrompt,
+    asked_pairs,
+    factored_count,
+)
 from gamellm.errors import RunError
 from gamellm.games import NormalFormGame, solve
 from gamellm.games.factored import FactoredGame, FactoredGameFile, team_optimum, to_normal_form
@@ -165,7 +172,7 @@ def score_count(prompt: DecisionPrompt, design: DesignOptions) -> int:
     parts (one per option, one per pair of options of each interacting pair); times the votes."""
     sizes = prompt.sizes
     if design.scores == FACTORED:
-        per_answer = factored_count(sizes, prompt.pairs)
+        per_answer = factored_count(sizes, asked_pairs(prompt))
     else:
         per_answer = math.prod(sizes) * (len(sizes) if design.scores == "per-player" else 1)
     return per_answer * design.votes

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from gamellm.design import FACTORED, SCORE_MAX, SCORE_MIN, CallLog
+from gamellm.design import FACTORED, SCORE_MAX, SCORE_MIN, CallLog, asked_pairs
 from gamellm.errors import RunError
 from gamellm.games import FactoredGame, NormalFormGame, fit_factored
 from gamellm.planners.base import JointAction, LegalActions
@@ -119,7 +119,7 @@ class GradedPlanner(LLMPlanner):
             parts = graded_parts(
                 reference,
                 shown.options,
-                shown.pairs,
+                asked_pairs(shown),
                 float(self.design.noise or 0.0),
                 self.design.position_bias,
                 seeds.generator(_NOISE_STREAM),
