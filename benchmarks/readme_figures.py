@@ -557,9 +557,168 @@ def probe_block() -> str:
     return "\n\n".join(parts)
 
 
+# ---------------------------------------------------------------------------------------------
+# Teams past two: what factoring saves and what it loses
+
+
+def _cost_rows(lines: Lines, task: str) -> list[list[str]]:
+    rows = []
+    for line in (x for x in lines if kind(x) == "factoring_cost" and x["task"] == task):
+        if line["model"] != "null:random":
+            continue
+        local = next(
+            (
+                x
+                for x in lines
+                if kind(x) == "factoring_cost"
+                and (x["task"], x["agents"], x["scores"], x["model"])
+                == (task, line["agents"], line["scores"], "local")
+            ),
+            {},
+        )
+        measured = local.get("measured") or 0
+        local_tokens = (
+            f"{local['tokens_per_decision']:.0f}"
+            if measured and local.get("tokens_per_decision") is not None
+            else "does not fit its 8192-token context"
+        )
+        if measured and local.get("too_long_for_context"):
+            local_tokens += f" ({local['too_long_for_context']} of {local['decisions']} too long)"
+        rows.append(
+            [
+                str(line["agents"]),
+                line["scores"],
+                f"{line['scores_per_decision']:.0f}",
+                f"{line['calls_per_decision']:.0f}",
+                f"{line['tokens_per_decision']:.0f}",
+                local_tokens,
+            ]
+        )
+    return rows
+
+
+def _fit_rows(lines: Lines) -> list[list[str]]:
+    rows = []
+    for line in lines:
+        if kind(line) != "factoring_fit" or line["states_used"] != "all":
+            continue
+        rows.append(
+            [
+                f"{line['task']}, {line['agents']} agents",
+                line["terms"],
+                str(line["states"] - line["no_spread"]),
+                _est(line["approximation_regret"]),
+                _est(line["optimal_fraction"], percent=True),
+                _est(line["r2"]),
+            ]
+        )
+    return rows
+
+
+def _graded_rows(lines: Lines) -> list[list[str]]:
+    rows = []
+    for line in (x for x in lines if kind(x) == "factoring_graded"):
+        full, parts = line["full"], line["factored"]
+        rows.append(
+            [
+                f"{line['task']}, {line['agents']} agents",
+                f"{line['noise']:g}",
+                f"{full['scores_per_decision']['value']:.0f} / "
+                f"{parts['scores_per_decision']['value']:.0f}",
+                f"{_est(full['rank_agreement'])} / {_est(parts['rank_agreement'])}",
+                f"{_est(full['regret'])} / {_est(parts['regret'])}",
+                _est(line["factored_minus_full_regret"]),
+            ]
+        )
+    return rows
+
+
+def factoring_block() -> str:
+    c_stamp, c_lines = load("factoring-cost")
+    f_stamp, f_lines = load("factoring-fit")
+    g_stamp, g_lines = load("factoring-graded")
+    parts = []
+    for task, title in (("poacher", "Stop-the-Poacher"), ("transport", "household transport")):
+        ratio = next(
+            (
+                x
+                for x in c_lines
+                if kind(x) == "factoring_cost_ratio" and x["task"] == task and x["model"] == "local"
+            ),
+            None,
+        )
+        rows = _cost_rows(c_lines, task)
+        if not rows:
+            continue
+        text = (
+            f"**What a decision costs, {title}** (decisions spread over heuristic episodes from "
+            f"seed 200000; tokens as the embedded model counts them; {stamp_note(c_stamp)}):"
+        )
+        parts += [
+            text,
+            table(
+                [
+                    "agents",
+                    "scores",
+                    "numbers asked",
+                    "calls",
+                    "tokens (null:random)",
+                    "tokens (embedded model)",
+                ],
+                rows,
+            ),
+        ]
+        if ratio is not None:
+            parts.append(
+                f"Three agents factored against two agents full: {ratio['scores_ratio']:.2f}× the "
+                f"numbers, {ratio['tokens_ratio']:.2f}× the tokens (goal: at most 2×)."
+            )
+    parts += [
+        f"**What factoring loses**: the best factored fit of each bank state's reference values, "
+        f"played (regret on the probe's scale; {stamp_note(f_stamp)}):",
+        table(
+            ["bank", "terms", "states", "regret", "plays a best joint action", "R²"],
+            _fit_rows(f_lines),
+        ),
+        f"**The graded designer, full table / factored**, at the same noise on the same banks "
+        f"({stamp_note(g_stamp)}):",
+        table(
+            ["bank", "noise", "numbers asked", "probe ρ", "probe regret", "factored − full regret"],
+            _graded_rows(g_lines),
+        ),
+    ]
+    e_stamp, e_lines = load("factoring-episodes")
+    rows = [
+        [
+            x["row"],
+            str(x["episodes"]),
+            f"{pct(x['success_rate'])} {ci_pct(x['ci95'])}",
+        ]
+        for x in e_lines
+        if kind(x) == "factoring_episodes"
+    ]
+    pairs = "; ".join(
+        f"{x['b']} against {x['a']}: {x['won_only_by_b']} / {x['won_only_by_a']} episodes won "
+        f"only by each (McNemar p = {x['mcnemar_p']:.2g})"
+        for x in e_lines
+        if kind(x) == "factoring_episodes_paired"
+    )
+    first = next((x for x in e_lines if kind(x) == "factoring_episodes"), None)
+    if first is not None:
+        parts += [
+            f"**Stop-the-Poacher, team `{first['options'].get('team', '')}`**, episodes on seeds "
+            f"{first['seeds'][0]}–{first['seeds'][1]}, every row on the same seeds "
+            f"({stamp_note(e_stamp)}):",
+            table(["row", "episodes", "success"], rows),
+            f"Paired: {pairs}.",
+        ]
+    return "\n\n".join(parts)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "comparison": comparison,
     "probe": probe_block,
+    "factoring": factoring_block,
     "headline": headline,
 }
 
