@@ -187,18 +187,18 @@ def run_graded(paths: Sequence[str], levels: Sequence[float]) -> None:
                 options=bank.build.options,
                 agents=_team_size(bank),
                 noise=noise,
-                full={
-                    "rank_agreement": _dump(results["team"].summary.rank_agreement),
-                    "regret": _dump(results["team"].summary.game_regret),
-                    "scores_per_decision": _dump(results["team"].summary.scores_per_decision),
-                },
-                factored={
-                    "rank_agreement": _dump(results["factored"].summary.rank_agreement),
-                    "regret": _dump(results["factored"].summary.game_regret),
-                    "scores_per_decision": _dump(results["factored"].summary.scores_per_decision),
-                },
+                full=_probe_figures(results["team"].summary),
+                factored=_probe_figures(results["factored"].summary),
                 factored_minus_full_regret=_est(diffs, 4),
             )
+
+
+def _probe_figures(summary: Any) -> dict[str, Any]:
+    return {
+        "rank_agreement": _dump(summary.rank_agreement),
+        "regret": _dump(summary.game_regret),
+        "scores_per_decision": _dump(summary.scores_per_decision),
+    }
 
 
 def _dump(value: Any) -> Any:

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from gamellm.errors import InputError
 from gamellm.games.factored.file import FactoredGameFile, FactoredPairFile
-from gamellm.games.normal_form.validation import first_bad_index, float_array, label_list
+from gamellm.games.normal_form.validation import first_bad_index, float_array, players_and_actions
 from gamellm.typed import parse
 
 Edge = tuple[int, int]
@@ -88,22 +88,8 @@ class FactoredGame:
         pairwise: Mapping[Edge, Any],
         name: str = "",
     ) -> None:
-        players_t = label_list("players", players)
-        if len(players_t) < 2:
-            raise InputError(f"players: a game needs at least 2 players, got {len(players_t)}")
+        players_t, actions_t = players_and_actions(players, actions)
         n = len(players_t)
-        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
-            raise InputError("actions: expected one list of action labels per player")
-        if len(actions) != n:
-            raise InputError(
-                f"actions: expected {n} action lists (one per player), got {len(actions)}"
-            )
-        actions_t = []
-        for i, acts in enumerate(actions):
-            labels = label_list(f"actions[{i}] ({players_t[i]})", acts)
-            if not labels:
-                raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
-            actions_t.append(labels)
         sizes = tuple(len(a) for a in actions_t)
         if isinstance(unary, str | bytes) or not isinstance(unary, Sequence):
             raise InputError("unary: expected one score vector per player")

@@ -28,6 +28,7 @@ from gamellm.games.normal_form.validation import (
     first_bad_index,
     float_array,
     label_list,
+    players_and_actions,
     to_fraction,
 )
 
@@ -61,22 +62,7 @@ class NormalFormGame:
         *,
         comment: str = "",
     ) -> None:
-        players_t = label_list("players", players)
-        if len(players_t) < 2:
-            raise InputError(f"players: a game needs at least 2 players, got {len(players_t)}")
-        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
-            raise InputError("actions: expected one list of action labels per player")
-        if len(actions) != len(players_t):
-            raise InputError(
-                f"actions: expected {len(players_t)} action lists (one per player), "
-                f"got {len(actions)}"
-            )
-        actions_t = []
-        for i, acts in enumerate(actions):
-            labels = label_list(f"actions[{i}] ({players_t[i]})", acts)
-            if not labels:
-                raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
-            actions_t.append(labels)
+        players_t, actions_t = players_and_actions(players, actions)
         exact = exact_array("payoffs", payoffs)
         try:
             arr = float_array("payoffs", payoffs if exact is None else exact)

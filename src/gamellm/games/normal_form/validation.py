@@ -101,3 +101,26 @@ def exact_array(field: str, value: Any) -> NDArray[np.object_] | None:
             idx = "][".join(map(str, np.unravel_index(k, arr.shape)))
             raise InputError(f"{field}[{idx}]: not an exact number ({exc})") from None
     return out
+
+
+def players_and_actions(
+    players: Sequence[Any], actions: Any
+) -> tuple[tuple[str, ...], list[tuple[str, ...]]]:
+    """A game's players (at least 2, distinct labels) and one non-empty list of distinct
+    action labels per player, or an InputError naming the first problem."""
+    players_t = label_list("players", players)
+    if len(players_t) < 2:
+        raise InputError(f"players: a game needs at least 2 players, got {len(players_t)}")
+    if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
+        raise InputError("actions: expected one list of action labels per player")
+    if len(actions) != len(players_t):
+        raise InputError(
+            f"actions: expected {len(players_t)} action lists (one per player), got {len(actions)}"
+        )
+    actions_t = []
+    for i, acts in enumerate(actions):
+        labels = label_list(f"actions[{i}] ({players_t[i]})", acts)
+        if not labels:
+            raise InputError(f"actions[{i}] ({players_t[i]}): empty action list")
+        actions_t.append(labels)
+    return players_t, actions_t
