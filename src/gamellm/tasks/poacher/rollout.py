@@ -32,6 +32,7 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -264,6 +265,21 @@ def _mean_and_stderr(
     return mean, np.sqrt(variance / count)
 
 
+@dataclass(frozen=True)
+class _Decision:
+    """One game-rollout decision: what the team knows, the candidates, the heuristic's joint
+    action with its tie-breaking bonus, the hidden positions sampled and who the responders are."""
+
+    observation: PoacherObservation
+    agents: tuple[str, ...]
+    candidates: list[str]
+    base: JointAction
+    bonus: float
+    rhino: np.ndarray
+    poacher: np.ndarray
+    responders: np.ndarray
+
+
 class RolloutPlanner:
     """`game-rollout`: simulated payoffs for every joint action, solved as a normal-form game
     (coordinate ascent from the heuristic's joint action above `max_joint` joint actions)."""
@@ -315,30 +331,21 @@ class RolloutPlanner:
             exact = observation.rhino is not None and observation.poacher is not None
             bonus = 1e-6 + (0.0 if exact else self.heuristic_margin / rhino.shape[0])
             responders = responder_mask(agents)
+            decision = _Decision(
+                observation, agents, candidates, base, bonus, rhino, poacher, responders
+            )
             if len(candidates) ** len(agents) <= self.max_joint:
-                action = self._solve(
-                    observation, agents, candidates, base, bonus, rhino, poacher, responders
-                )
+                action = self._solve(decision)
             else:
                 self.ascents += 1
-                action = self._ascend(
-                    observation, agents, candidates, base, bonus, rhino, poacher, responders
-                )
+                action = self._ascend(decision)
         self.decision_seconds.append(time.perf_counter() - started)
         return action
 
-    def _solve(
-        self,
-        observation: PoacherObservation,
-        agents: tuple[str, ...],
-        candidates: list[str],
-        base: JointAction,
-        bonus: float,
-        rhino: np.ndarray,
-        poacher: np.ndarray,
-        responders: np.ndarray,
-    ) -> JointAction:
+    def _solve(self, d: _Decision) -> JointAction:
         """Every joint action rolled out; the normal-form game solved under the concept."""
+        observation, agents, candidates, base = d.observation, d.agents, d.candidates, d.base
+        bonus, rhino, poacher, responders = d.bonus, d.rhino, d.poacher, d.responders
         codes = [ACTION_LABELS.index(lab) for lab in candidates]
         values = rollout_values(
             observation, codes, rhino, poacher, self.smart_continuation, responders
@@ -358,18 +365,10 @@ class RolloutPlanner:
             )
         return dict(joint)
 
-    def _ascend(
-        self,
-        observation: PoacherObservation,
-        agents: tuple[str, ...],
-        candidates: list[str],
-        base: JointAction,
-        bonus: float,
-        rhino: np.ndarray,
-        poacher: np.ndarray,
-        responders: np.ndarray,
-    ) -> JointAction:
+    def _ascend(self, d: _Decision) -> JointAction:
         """Coordinate ascent over the joint action from the heuristic's (module docstring)."""
+        observation, agents, candidates, base = d.observation, d.agents, d.candidates, d.base
+        bonus, rhino, poacher, responders = d.bonus, d.rhino, d.poacher, d.responders
         codes = [ACTION_LABELS.index(lab) for lab in candidates]
         start = tuple(ACTION_LABELS.index(base[a]) for a in agents)
         current = start
