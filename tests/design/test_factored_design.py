@@ -186,3 +186,22 @@ def test_an_agent_with_one_option_gets_no_pair_table():
     answer["pairs"] = {pair_key("Alice", "Carol"): [[5, 5, 9], [5, 5, 5]]}
     game = design_factored_game(busy, scripted(answer))
     assert team_optimum(game).joint == {"Alice": "a", "Bob": "continue", "Carol": "e"}
+
+
+@pytest.mark.slow
+def test_the_embedded_model_answers_in_parts_greedy_and_expected():
+    """The real SmolLM2 through llama.cpp: a valid factored answer, and expected scores read
+    from its value probabilities at every leaf (not integers)."""
+    from gamellm.design import CallPlan
+    from gamellm.llm import Usage
+
+    client = make_client("local", cache=False)
+    greedy = design_factored_game(PROMPT, client)
+    assert all(float(v).is_integer() for u in greedy.unary for v in u)
+    usage = Usage()
+    expected = design_factored_game(PROMPT, client, usage=usage, plan=CallPlan(scoring="expected"))
+    leaves = [v for u in expected.unary for v in u]
+    leaves += [v for p in expected.pairwise.values() for v in p.ravel()]
+    assert len(leaves) == factored_count(PROMPT.sizes, PAIRS)
+    assert any(not float(v).is_integer() for v in leaves)
+    assert usage.calls == 1 and usage.completion_tokens > 0
