@@ -687,6 +687,8 @@ def factoring_block() -> str:
             _graded_rows(g_lines),
         ),
     ]
+    if not (RESULTS / "factoring-episodes.jsonl").exists():
+        return "\n\n".join(parts)
     e_stamp, e_lines = load("factoring-episodes")
     rows = [
         [
