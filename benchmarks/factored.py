@@ -19,35 +19,16 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
-import statistics
 import sys
-import time
-from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
 from gamellm.games import solve
 from gamellm.games.factored import FactoredGame, team_optimum, to_normal_form
+from normal_form import emit, median_ms  # the normal-form benchmark's timer and printer
 
 ACTIONS = 10
 PLAYERS = (3, 4, 5)
-
-
-def emit(record: dict[str, Any]) -> None:
-    print(json.dumps(record), flush=True)
-
-
-def median_ms(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
-    """Median wall time of `fn()` over `repeats` calls (after one warm-up), and its last value."""
-    value = fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) * 1000.0, value
 
 
 def random_game(rng: np.random.Generator, n: int, edges: list[tuple[int, int]]) -> FactoredGame:
