@@ -105,14 +105,21 @@ class KnobError(InputError):
     """A value of one or more fields is wrong. `template` names them as `{field}`; the message
     (`str`) names them as fields, `render` as whatever the caller calls them (flags, keys)."""
 
-    def __init__(self, template: str, fields: Sequence[str]) -> None:
+    def __init__(
+        self, template: str, fields: Sequence[str], flags: Mapping[str, str] | None = None
+    ) -> None:
         self.template = template
         self.fields = tuple(fields)
+        self.flags = dict(flags or {})
         super().__init__(self.render(str))
 
     def render(self, name: Callable[[str], str]) -> str:
         """The message with each field named by `name(field)`."""
         return self.template.format_map({f: name(f) for f in self.fields})
+
+    def with_flags(self) -> str:
+        """The message with each field named by its flag (its model's knob, else `as_flag`)."""
+        return self.render(lambda f: self.flags.get(f) or as_flag(f))
 
 
 def _escape(text: str) -> str:
@@ -135,7 +142,9 @@ class Knobs(BaseModel):
         try:
             super().__init__(**values)
         except ValidationError as exc:
-            raise _knob_error(exc) from None
+            error = _knob_error(exc)
+            error.flags = {**flag_names(type(self)), **error.flags}
+            raise error from None
 
     @classmethod
     def __get_pydantic_json_schema__(
@@ -240,6 +249,11 @@ def axis_fields(model: type[BaseModel]) -> tuple[str, ...]:
     return tuple(name for name, (_, knob) in knob_fields(model).items() if knob.axis)
 
 
+def as_flag(field: str) -> str:
+    """A field's flag by the rule every knob follows: `max_calls` is `--max-calls`."""
+    return "--" + field.replace("_", "-")
+
+
 def flag_names(model: type[BaseModel]) -> dict[str, str]:
     """Each knob's flag by field name."""
     return {name: knob.flag for name, (_, knob) in knob_fields(model).items()}
@@ -290,13 +304,16 @@ def field_value(knob: Knob, value: Any) -> Any:
 
 
 def add_flags(
-    parser: argparse.ArgumentParser | argparse._ArgumentGroup, defaults: BaseModel
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    defaults: BaseModel,
+    helps: Mapping[str, str] | None = None,
 ) -> None:
     """Add a flag per knob of `defaults`' model to `parser`, each defaulting to its value
-    there (a task's defaults may differ from the model's)."""
+    there (a task's defaults may differ from the model's); `helps` replaces a field's help on
+    this command (a default that only the command knows)."""
     for name, (field, knob) in knob_fields(type(defaults)).items():
         default = flag_value(knob, getattr(defaults, name))
-        text = knob.help
+        text = (helps or {}).get(name, knob.help)
         dest = knob.dest
         if _base_type(field) is bool:
             action = argparse.BooleanOptionalAction if default else "store_true"

@@ -26,6 +26,7 @@ from gamellm.errors import InputError, RunError, Terminated
 from gamellm.games.equilibria.concepts import discovery_problems
 from gamellm.harness.registry import env_problems as task_env_problems
 from gamellm.harness.registry import get_task, register_path, task_names
+from gamellm.knobs import KnobError
 from gamellm.tasks import BUILTIN_TASKS
 
 COMMANDS: tuple[str, ...] = (
@@ -112,6 +113,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with _sigterm_raises():
             return int(args.func(args) or 0)
+    except KnobError as exc:  # the library names fields; a command's user knows them as flags
+        print(f"gamellm {args.command}: error: {exc.with_flags()}", file=sys.stderr)
+        return 2
     except InputError as exc:
         print(f"gamellm {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -7,43 +7,26 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from gamellm.argtypes import int_at_least
-from gamellm.llm import SPEC_HELP, LLMClient, make_client
+from gamellm.knobs import add_flags, from_flags
+from gamellm.llm import LLMClient
+from gamellm.llm.options import ModelOptions
 from gamellm.runfolder import TRANSCRIPT_FILE
 
 
 def add_llm_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --model SPEC, --no-cache, --cache-dir DIR and --max-calls N to `parser`."""
-    group = parser.add_argument_group("language model")
-    group.add_argument("--model", metavar="SPEC", default=None, help=SPEC_HELP)
-    group.add_argument(
-        "--no-cache", action="store_true", help="do not read or write the answer cache"
-    )
-    group.add_argument(
-        "--cache-dir",
-        metavar="DIR",
-        default=None,
-        help="answer cache folder (default: $GAMELLM_CACHE_DIR, else ~/.cache/gamellm)",
-    )
-    group.add_argument(
-        "--max-calls",
-        metavar="N",
-        type=int_at_least(1, "max-calls"),
-        default=None,
-        help="stop cleanly before making more than N model calls",
-    )
+    """Add the `ModelOptions` flags (--model SPEC, --no-cache, --cache-dir DIR, --max-calls N)."""
+    add_flags(parser.add_argument_group("language model"), ModelOptions())
+
+
+def model_options(args: argparse.Namespace) -> ModelOptions:
+    """The model options that parsed flags (`add_llm_arguments`) give."""
+    return from_flags(ModelOptions(), args)
 
 
 def client_from_args(args: argparse.Namespace, run_dir: str | Path | None = None) -> LLMClient:
     """The client the flags describe; its transcript goes to RUN_DIR/transcript.jsonl if given."""
     transcript = str(Path(run_dir) / TRANSCRIPT_FILE) if run_dir is not None else None
-    return make_client(
-        spec=getattr(args, "model", None),
-        cache=False if getattr(args, "no_cache", False) else None,
-        cache_dir=getattr(args, "cache_dir", None),
-        transcript_path=transcript,
-        max_calls=getattr(args, "max_calls", None),
-    )
+    return model_options(args).client(transcript_path=transcript)
 
 
 def llm_totals(client: LLMClient) -> dict[str, Any]:

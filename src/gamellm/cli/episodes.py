@@ -16,11 +16,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from gamellm.argtypes import int_at_least
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, report_llm
 from gamellm.cli._output import emit_json, note
 from gamellm.errors import InputError, RunError
-from gamellm.harness import Task, print_table, run_experiment
+from gamellm.harness import RunOptions, Task, print_table, run_experiment
 from gamellm.harness.paired import paired_footer, paired_rows
 from gamellm.harness.tables import Column, percent
 from gamellm.knobs import add_flags, changed_flags, from_flags, knob_fields
@@ -49,35 +48,12 @@ def register_task_command(subparsers: Any, task: Task) -> None:
             else ""
         ),
     )
-    parser.add_argument(
-        "--episodes",
-        type=int_at_least(1, "episodes"),
-        default=None,
-        metavar="N",
-        help=f"number of episodes (default {task.default_episodes})",
-    )
-    parser.add_argument(
-        "--seed",
-        type=int_at_least(0, "seed"),
-        default=0,
-        metavar="S",
-        help="seed of episode 0 (default 0); comparisons are reported on seeds >= 200000",
-    )
-    parser.add_argument(
-        "--workers",
-        type=int_at_least(1, "workers"),
-        default=1,
-        metavar="K",
-        help="parallel episodes (processes; threads sharing the model for LLM planners)",
+    add_flags(
+        parser,
+        RunOptions(),
+        helps={"episodes": f"number of episodes (default {task.default_episodes})"},
     )
     add_flags(parser.add_argument_group("game design (LLM planners)"), task.default_design)
-    parser.add_argument(
-        "--max-decisions",
-        type=int_at_least(1, "max-decisions"),
-        default=None,
-        metavar="N",
-        help="end an episode as 'capped' after N decisions (a guard for slow models)",
-    )
     parser.add_argument(
         "--out",
         metavar="DIR",
@@ -152,6 +128,7 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
     if args.resume and args.out is None:
         raise InputError("--resume needs --out DIR (the folder of the run to continue)")
     design = from_flags(task.default_design, args)
+    run = from_flags(RunOptions(), args)
     if design.hints and task.hints() is None:
         raise InputError(f"--hints: {task.name} has no strategy hints")
     graded_flags = [
@@ -192,17 +169,17 @@ def run_episodes_command(task: Task, args: argparse.Namespace) -> int:
         result = run_experiment(
             task,
             planners,
-            episodes=args.episodes,
-            seed=args.seed,
+            episodes=run.episodes,
+            seed=run.seed,
             options=options,
             design=design,
             client=client,
             model_spec=model_spec,
-            workers=args.workers,
+            workers=run.workers,
             out_dir=args.out,
             resume=args.resume,
             progress=True,
-            max_decisions=args.max_decisions,
+            max_decisions=run.max_decisions,
             plot=args.plot,
         )
     except RunError as exc:

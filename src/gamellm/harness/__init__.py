@@ -25,6 +25,7 @@ from gamellm.harness.records import (
     error_record,
 )
 from gamellm.harness.registry import get_task, register_path, register_task, task_names
+from gamellm.harness.run_options import RunOptions
 from gamellm.harness.runner import ExperimentResult, RunSpec, run_experiment, summarise
 from gamellm.harness.statistics import count_outcomes, mean_interval, wilson_interval
 from gamellm.harness.store import RunStore
@@ -40,6 +41,7 @@ __all__ = [
     "Executor",
     "ExperimentResult",
     "ProcessExecutor",
+    "RunOptions",
     "RunSpec",
     "RunStore",
     "SerialExecutor",

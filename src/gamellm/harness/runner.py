@@ -31,6 +31,7 @@ from gamellm.harness.power import for_pairs
 from gamellm.harness.progress import ProgressBar
 from gamellm.harness.records import CAPPED, ERROR, EpisodeJob, EpisodeRecord, Summary, error_record
 from gamellm.harness.registry import get_task
+from gamellm.harness.run_options import RunOptions
 from gamellm.harness.store import EpisodesArguments, RunStore, RunSummary
 from gamellm.harness.task import Task
 from gamellm.llm import Usage
@@ -197,25 +198,22 @@ def run_experiment(
     `progress=True` draws the progress bar on stderr (off by default: a library stays quiet).
     """
     task = get_task(task) if isinstance(task, str) else task
-    if workers < 1:
-        raise InputError(f"--workers: must be at least 1, got {workers}")
-    if max_decisions is not None and max_decisions < 1:
-        raise InputError(f"--max-decisions: expected at least 1, got {max_decisions}")
+    RunOptions(episodes=episodes, seed=seed, workers=workers, max_decisions=max_decisions)
     if out_dir is None and (resume or plot):
-        flag = "--resume" if resume else "--plot"
-        raise InputError(f"{flag} needs --out DIR")
+        name = "resume" if resume else "plot"
+        raise InputError(f"{name}: needs out_dir, the run folder")
     design = design or task.default_design
     options = options if options is not None else task.default_options()
     count = task.episode_count(options, episodes)
     if count < 1:
-        raise InputError(f"--episodes: must be at least 1, got {count}")
+        raise InputError(f"episodes: must be at least 1, got {count}")
     for name in planners:
         if name not in task.all_planners():
             known = ", ".join(task.all_planners())
-            raise InputError(f"--planner: unknown planner {name!r} (choose from {known}, all)")
+            raise InputError(f"planners: unknown planner {name!r} (choose from {known})")
     uses_llm = [p for p in planners if p in task.llm_planners]
     if uses_llm and client is None and client_factory is None:
-        raise InputError(f"--planner {uses_llm[0]}: needs a language model client")
+        raise InputError(f"planner {uses_llm[0]}: needs a language model client")
     model = model_spec or (getattr(client, "spec", None) if uses_llm else None)
     fingerprint = EpisodesArguments(
         task=task.name,

@@ -14,6 +14,7 @@ from gamellm.llm.errors import (
     LLMOutputError,
     LLMUnavailableError,
 )
+from gamellm.llm.options import ModelOptions
 from gamellm.llm.spec import (
     DEFAULT_SPEC,
     SPEC_HELP,
@@ -40,6 +41,7 @@ __all__ = [
     "LLMStats",
     "LLMUnavailableError",
     "Message",
+    "ModelOptions",
     "ModelSpec",
     "SamplingParams",
     "Usage",

@@ -22,9 +22,9 @@ def make_generic_planner(
     if name == "random":
         return RandomPlanner()
     if name in LLM_PLANNERS and client is None:
-        raise InputError(f"--planner {name}: needs a language model client")
+        raise InputError(f"planner {name}: needs a language model client")
     if name == "direct-llm":
         return DirectLLMPlanner(client, adapter, design)
     if name == "game-llm":
         return GameLLMPlanner(client, adapter, design)
-    raise InputError(f"--planner: {name!r} is not a task-neutral planner")
+    raise InputError(f"planner {name!r}: not a task-neutral planner")

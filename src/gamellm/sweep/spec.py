@@ -20,6 +20,7 @@ from gamellm.errors import InputError
 from gamellm.games.trajectory import load_scenario
 from gamellm.harness.registry import get_task, task_names
 from gamellm.harness.task import Task
+from gamellm.knobs import KnobError
 from gamellm.llm import resolve_spec
 from gamellm.llm.limits import Limits
 from gamellm.readers import load_yaml, positions_of
@@ -234,16 +235,10 @@ def _task_settings(task: Task, raw: Mapping[str, Any], data: Mapping[str, Any]) 
     episodes_key = f"{where}.episodes" if "episodes" in raw else "episodes"
     try:
         count = task.episode_count(parsed, requested)
-    except InputError as exc:
-        raise InputError(f"{episodes_key}: {_strip_flag(str(exc))}") from None
+    except KnobError as exc:
+        raise InputError(exc.render(lambda _field: episodes_key)) from None
     max_decisions = raw.get("max_decisions", data.get("max_decisions"))
     return TaskSettings(task.name, count, max_decisions, options, tuple(argv), parsed)
-
-
-def _strip_flag(message: str) -> str:
-    """'--episodes: expected 1..24' -> 'expected 1..24' (the key is named instead)."""
-    head, sep, rest = message.partition(": ")
-    return rest if sep and head.startswith("--") else message
 
 
 def _flags(task: Task, options: Mapping[str, Any], where: str) -> list[str]:

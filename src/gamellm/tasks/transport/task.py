@@ -194,7 +194,7 @@ class TransportTask(Task):
             return options.generated
         count = TEST_EPISODES if requested is None else requested
         if not 1 <= count <= TEST_EPISODES:
-            raise InputError(f"--episodes: expected 1..{TEST_EPISODES}, got {count}")
+            raise KnobError(f"{{episodes}}: expected 1..{TEST_EPISODES}, got {count}", ["episodes"])
         return count
 
     def layout(self, options: TransportOptions, episode: int, seed: int) -> Layout:
