@@ -8,11 +8,11 @@ from __future__ import annotations
 import argparse
 
 import pytest
+from tests.cli_run import run_cli
 
 from gamellm.harness import RunOptions, run_experiment
 from gamellm.knobs import KnobError, add_flags, flag_names, from_flags
 from gamellm.llm import ModelOptions
-from tests.cli_run import run_cli
 
 
 def test_every_run_and_model_field_is_a_flag_of_the_episodes_command(capsys):

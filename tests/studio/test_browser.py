@@ -270,7 +270,10 @@ def test_tuning_page_as_a_person(browser, studio, models, tmp_path):
     cell.send_keys("5000")
     one(browser, "#resolve").click()
     wait_for(browser, lambda d: one(d, "#params-error").is_displayed(), "the edit error")
-    assert "Green.w_lane: 5000 is outside the allowed range" in one(browser, "#params-error").text
+    assert (
+        "Green.w_lane: Input should be less than or equal to 1000, got 5000"
+        in one(browser, "#params-error").text
+    )
     assert "invalid" in cell.find_element("xpath", "..").get_attribute("class")
     cell.clear()
     cell.send_keys("0.05")

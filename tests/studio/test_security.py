@@ -170,7 +170,7 @@ def test_action_bodies_are_checked_too(client, models):
         ("feedback", {"decision": "maybe"}, "decision"),
         ("feedback", {"decision": "retry", "text": 5}, "text"),
         ("edit", {"params": "all of them"}, "params"),
-        ("edit", {"params": {"Blue": {}}}, None),
+        ("edit", {"params": {"Blue": {}}}, "Blue"),
         ("edit", {"params": {"Red": {"w_lane": "NaN"}, "Green": {}}}, "Red.w_lane"),
         ("design", {"rounds": -1}, "rounds"),
     ]
@@ -178,7 +178,7 @@ def test_action_bodies_are_checked_too(client, models):
         answer = client.post(f"{base}/{action}", json=body)
         assert answer.status_code == 422, (action, body, answer.text)
         assert answer.json()["detail"]["field"] == field, (action, body, answer.json())
-    assert "unknown player 'Blue'" in client.post(f"{base}/edit", json=cases[4][1]).text
+    assert "Blue: unknown player" in client.post(f"{base}/edit", json=cases[4][1]).text
 
 
 def test_writes_must_be_json_from_this_origin(client):

@@ -33,7 +33,7 @@ def test_a_full_run_with_feedback_and_a_persons_edit(client, models, runs):
     answer = client.post(f"/api/tuning/{view['id']}/edit", json={"params": edited})
     assert answer.status_code == 422
     assert answer.json()["detail"] == {
-        "message": "Green.w_lane: 5000 is outside the allowed range [0.001, 1000]",
+        "message": "Green.w_lane: Input should be less than or equal to 1000, got 5000",
         "field": "Green.w_lane",
     }
     edited["Green"]["w_lane"] = 0.05

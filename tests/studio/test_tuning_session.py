@@ -83,9 +83,11 @@ def test_steps_out_of_order_say_why(scenario, tmp_path):
 def test_a_persons_edit_is_checked_replayed_and_recorded(scenario, tmp_path):
     session, _ = llm_session(scenario, tmp_path / "r", round_replies("left"))
     first = session.play(session.propose())
-    with pytest.raises(ValueError, match=r"Green\.w_lane: -1 is outside"):
+    with pytest.raises(
+        ValueError, match=r"Green\.w_lane: Input should be greater than or equal to 0\.001, got -1"
+    ):
         session.edit({**first.params, "Green": {**first.params["Green"], "w_lane": -1}})
-    with pytest.raises(ValueError, match="unknown parameter"):
+    with pytest.raises(ValueError, match="unknown key 'w_fun' in Red"):
         session.edit({**first.params, "Red": {**first.params["Red"], "w_fun": 1}})
     assert session.edit(first.params) is first  # nothing changed: nothing replayed
     changed = {**first.params, "Green": {**first.params["Green"], "target_lane": "right"}}

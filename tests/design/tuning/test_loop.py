@@ -291,9 +291,14 @@ def test_schema_is_built_from_the_scenario(scenario):
     [
         ({"Red": {}, "Green": {}}, "missing parameter"),
         ("[1, 2]", "JSON object"),
-        ({"Red": {"target_speed": 9.0}}, "outside the allowed range"),
-        ({"Red": {"w_lane": True}}, "must be a number"),
-        ({"Red": {"w_lane": math.inf}}, "finite"),
+        ({"Red": {"target_speed": 9.0}}, "Red.target_speed: 9 is outside the road's speed"),
+        ({"Red": {"w_lane": True}}, "Red.w_lane: Input should be a valid number"),
+        ({"Red": {"w_lane": math.inf}}, "Red.w_lane: Input should be a finite number"),
+        ({"Red": {"w_lane": 1e9}}, "Red.w_lane: Input should be less than or equal to 1000"),
+        ({"Red": {"w_fun": 1.0}}, "unknown key 'w_fun' in Red"),
+        ({"Red": {"target_lane": "middle"}}, "unknown lane 'middle'"),
+        ({"Bob": {}}, "Bob: unknown player"),
+        ({"Green": {}}, "Red: missing; give parameters for every player"),
     ],
 )
 def test_check_params_names_the_problem(scenario, data, message):
