@@ -77,6 +77,21 @@ def effective_status(stored: Mapping[str, Any]) -> str:
     return status
 
 
+def refuse_if_running(stored: Mapping[str, Any], folder: Path) -> None:
+    """Refuse to reopen a folder that another live process on this host is writing now (two
+    writers would interleave their records); a dead owner, or one on another host, is no
+    obstacle (`effective_status`)."""
+    owner = stored.get("owner")
+    if effective_status(stored) != RUNNING or not isinstance(owner, Mapping):
+        return
+    pid = owner.get("pid")
+    if owner.get("host") == socket.gethostname() and isinstance(pid, int) and pid != os.getpid():
+        raise InputError(
+            f"--resume: {folder} is being run now by process {pid}; wait for it to end or stop "
+            "it (Ctrl-C, kill) first"
+        )
+
+
 def _split_growing(
     arguments: Mapping[str, Any], grows: Sequence[str]
 ) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -279,6 +294,7 @@ class RunFolder:
                 "choose another folder"
             )
         stored = self.read()
+        refuse_if_running(stored, self.root)
         if stored.get("format") != RUN_FORMAT or stored.get("kind") != kind:
             raise InputError(
                 f"--resume: {self.root} holds no {kind} run of this gamellm version "

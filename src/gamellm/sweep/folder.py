@@ -15,7 +15,8 @@ A resume must find every cell of the stored sweep unchanged; cells the file adds
 that is gone or changed (another episode count, seed, model spec ...) refuses the resume with
 one line naming what changed. The models' limits may change between runs. `owner` is the
 process running the sweep: `runfolder.effective_status(sweep.json)` reports a sweep killed
-without a word (SIGKILL) as interrupted.
+without a word (SIGKILL) as interrupted, and `--resume` refuses a sweep that a live process on
+this host is running now.
 """
 
 from __future__ import annotations
@@ -28,7 +29,14 @@ from pathlib import Path
 from typing import Any
 
 from gamellm.errors import InputError
-from gamellm.runfolder import describe_difference, json_safe, make_folder, owner_now, write_json
+from gamellm.runfolder import (
+    describe_difference,
+    json_safe,
+    make_folder,
+    owner_now,
+    refuse_if_running,
+    write_json,
+)
 from gamellm.sweep.cells import CELLS_DIR, Cell
 
 SWEEP_FILE = "sweep.json"
@@ -112,6 +120,7 @@ class SweepFolder:
                 "choose another folder"
             )
         stored = self.read()
+        refuse_if_running(stored, self.root)
         self._check_resume(stored, raw, cells)
         old = {c["id"]: c for c in stored.get("cells", [])}
         entries = []
