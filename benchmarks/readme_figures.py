@@ -83,20 +83,23 @@ def stamp_note(stamp: dict[str, Any]) -> str:
 
 # ---------------------------------------------------------------------------------------------
 
+#: rows are named by their planner ids, as the CLI tables, sweeps and JSON name them
 ROW_LABELS = {
-    "random": "Random",
-    "heuristic": "Heuristic",
-    "single": "one agent (`single`)",
-    "game-rollout": "Game-rollout (no LLM)",
-    "oracle": "oracle (full information, reference)",
+    "single": "`single` (one agent)",
+    "game-rollout": "`game-rollout` (no LLM)",
+    "oracle": "`oracle` (full information, reference)",
 }
+
+
+def row_label(row: str) -> str:
+    """A planner row of a table, by its id."""
+    return ROW_LABELS.get(row, f"`{row}`")
 
 
 def label(line: dict[str, Any]) -> str:
     if not line.get("model"):
-        return ROW_LABELS.get(line["row"], line["row"])
-    planner = {"direct-llm": "Direct-LLM", "game-llm": "Game-LLM"}[line["planner"]]
-    text = f"{planner}, `{line['model']}`, {line['scoring']}"
+        return row_label(line["row"])
+    text = f"`{line['planner']}`, `{line['model']}`, {line['scoring']}"
     if line.get("partial"):
         first, last = line["seeds"]
         text += f" (**partial**: {line['episodes']} episodes, seeds {first}–{last})"
@@ -121,7 +124,7 @@ def _game_vs_direct(pairs: list[dict[str, Any]], describe: Callable[[dict[str, A
         )
         for x in same
     ]
-    return "\n\n**Game-LLM vs Direct-LLM**, the same model and scoring on the same seeds: " + (
+    return "\n\n**`game-llm` vs `direct-llm`**, the same model and scoring on the same seeds: " + (
         "; ".join(parts) + "."
     )
 
@@ -483,7 +486,7 @@ def probe_block() -> str:
         if name in refs:
             ref = refs[name]
             level_rows.append(
-                [ROW_LABELS[name], "–", "–", f"{pct(ref['value'])} {ci_pct(ref['ci95'])}"]
+                [row_label(name), "–", "–", f"{pct(ref['value'])} {ci_pct(ref['ci95'])}"]
             )
     held = [x for x in lines if kind(x) == "held_out"]
     inside = sum(1 for x in held if x["inside"])
