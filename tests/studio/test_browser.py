@@ -490,6 +490,10 @@ def test_markup_from_a_model_or_a_file_is_shown_as_text(browser, studio, tmp_pat
     assert not by_css(browser, "#run-detail img[src='x']")
     assert not by_css(browser, "#run-body script")
     assert len(by_css(browser, "#heatmaps rect.cell.chosen")) == 1
+    # the hand-written folder breaks its formats: the page says so, above what it could read
+    problems = one(browser, "#run-problems")
+    assert "do not fit their formats" in problems.text
+    assert any(li.text.startswith("run.json: ") for li in by_css(browser, "#run-problems li"))
 
 
 def test_a_running_run_updates_as_episodes_finish(browser, studio, poacher_run):

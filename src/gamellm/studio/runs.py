@@ -6,6 +6,7 @@ outside the runs folder is read). No task code is needed, so a run of any task o
 paper's reference figures come from the task when it is installed. Nothing is written: a torn
 last line of a run still being written is skipped, not repaired. A run still running has no
 summary.json yet; its per-planner counts are then tallied from episodes.jsonl as they come.
+What does not fit its published format is listed in the view's `problems` (`studio.checks`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from gamellm.design.tuning.flags import history_flags
 from gamellm.design.tuning.rundir import HISTORY_FILE
 from gamellm.harness.store import DECISIONS_FILE, EPISODES_FILE, PLOTS_DIR, SUMMARY_FILE
 from gamellm.runfolder import RUN_FILE, effective_status
+from gamellm.studio.checks import folder_problems
 from gamellm.studio.files import RunsTree
 
 MAX_DEPTH = 3  # run folders are listed this deep below --runs (sweeps keep cells in subfolders)
@@ -243,6 +245,7 @@ def episodes_view(tree: RunsTree, run: str) -> dict[str, Any]:
         "live": _tally(records, planners),
         "episodes_list": episodes,
         "plots": sorted(plots - attached),  # the run's own figures (one per episode: attached)
+        "problems": folder_problems(tree, run),
         "stamp": stamp(tree.path(run)),
     }
 
@@ -301,6 +304,7 @@ def tuning_view(tree: RunsTree, run: str) -> dict[str, Any]:
         "scene": scene,
         "scene_error": scene_error,
         "evolution_plot": EVOLUTION_PLOT if tree.is_file(f"{run}/{EVOLUTION_PLOT}") else None,
+        "problems": folder_problems(tree, run),
         "stamp": stamp(tree.path(run)),
     }
 

@@ -170,6 +170,15 @@ function render() {
   const what = v.kind === 'tuning' ? `tuning ${v.scenario} with ${v.planners.join(', ')}` : `${v.task}: ${v.planners.join(', ')}`;
   setText(el('run-meta'), `${what}${model} · ${when} · ${v.status}${v.message ? ` (${v.message})` : ''}`);
   const body = clear(el('run-body'));
+  const problems = v.problems || [];
+  if (problems.length) {
+    // the folder breaks its published formats: say so before showing what could be read
+    body.appendChild(
+      h('div', { id: 'run-problems', class: 'message', role: 'alert' },
+        h('p', {}, 'Some files of this run do not fit their formats (gamellm schema); what follows is what could be read:'),
+        h('ul', {}, problems.map((p) => h('li', {}, p)))),
+    );
+  }
   if (v.kind === 'tuning') renderTuning(body, v, state);
   else renderEpisodes(body, v);
 }
