@@ -334,7 +334,7 @@ def _transport(lines: Lines) -> str:
 def _trajectory(lines: Lines) -> str:
     b1 = next(x for x in lines if x.get("problem") == "B1" and x.get("solver") == "gamellm")
     ratio = next(x for x in lines if x.get("problem") == "B1" and "speedup" in x)
-    mpc = next(x for x in lines if x.get("problem") == "B2" and "mpc_rate_hz" in x)
+    mpc = next(x for x in lines if x.get("problem") in ("B2", "B2-MPC") and "mpc_rate_hz" in x)
     return (
         f"B1 warm solve {b1['warm_median_ms']:.1f} ms median, {ratio['speedup']:.0f}× pydgens "
         f"iLQ in the same run; B2 MPC {mpc['mpc_rate_hz']:.0f} Hz"

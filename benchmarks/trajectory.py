@@ -1,4 +1,4 @@
-"""Benchmark of the trajectory-game solver on B1, B2 (highway), B3; JSON lines on stdout.
+"""Benchmark of the trajectory-game solver on B1, B2 (highway), B3, highway8, highway16; JSON lines.
 
 For each problem: first solve in a fresh process including imports and setup, then warm solves
 (built once, each started from the same cold initial guess) over --runs runs: median/min/max,
@@ -10,7 +10,14 @@ GAMELLM_PEER_PYTHON, or pydgens importable here) the peer solves B1 and B2 with 
 (and B1 with its ALGAMES port if --peer-methods includes al) in the same run and our/peer
 ratios are printed; without it our figures are still reported.
 
+Every solve is also set against its linear-algebra floor: one factorisation and solve of the
+KKT matrix at the solution (median of --floor-reps), times the Newton iterations the solve took
+(`floor_ms`, and `floor_ratio` = warm median / floor). The MPC line does the same per step.
+`--scaling` adds the time per Newton iteration against the horizon (B1's cars, N = 21 ... 161)
+and against the number of cars (generated highways, 2 ... 16), with fitted log-log exponents.
+
     .venv/bin/python benchmarks/trajectory.py [--runs 30] [--perturbed 200] [--peer-python PY]
+        [--scaling] [--only B1,highway8,...]
 """
 
 from __future__ import annotations
@@ -27,7 +34,14 @@ from pathlib import Path
 
 import numpy as np
 
-PROBLEMS = {"B1": "b1", "B2": "highway", "B3": "b3"}
+PROBLEMS = {
+    "B1": "b1",
+    "B2": "highway",
+    "B3": "b3",
+    "highway8": "highway8",
+    "highway16": "highway16",
+}
+FLOOR_REPS = 7
 HERE = Path(__file__).resolve().parent
 
 
@@ -48,6 +62,24 @@ def first_solve(scenario: str) -> dict:
     return {"first_solve_s": data["s"], "first_success": data["ok"]}
 
 
+def factor_ms(game, result, reps: int = FLOOR_REPS) -> float:
+    """One factorisation and solve of the KKT matrix at `result`'s solution (median ms), with
+    the factorisation the solver uses for this game."""
+    from gamellm.games.trajectory import SolverOptions
+
+    opts = SolverOptions.from_mapping(game.scenario.solver)
+    costs = game.cost_arrays(game.resolve_params(None))
+    warm = result.warm
+    ev = game.pattern.evaluate(warm.w, game.x0, costs, warm.lam, warm.rho)
+    data = game.pattern.jacobian(ev, costs, warm.rho, opts.reg0)
+    times = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        game.pattern.solve(data, -ev.residual, opts.linear_solver)
+        times.append((time.perf_counter() - t) * 1000.0)
+    return statistics.median(times)
+
+
 def warm_solves(scenario: str, runs: int) -> dict:
     from gamellm.games.trajectory import TrajectoryGame, load_scenario, solve_game
 
@@ -61,8 +93,15 @@ def warm_solves(scenario: str, runs: int) -> dict:
         iters.append(res.inner_iterations)
         viol.append(res.max_violation)
         ok.append(res.success)
+    per_factor = factor_ms(game, res)
+    floor = per_factor * statistics.median(iters)
     return {
         "warm_median_ms": statistics.median(times),
+        "floor_ms": floor,
+        "floor_ratio": statistics.median(times) / floor if floor > 0 else None,
+        "factor_ms": per_factor,
+        "linear_solver": game.pattern.method_for("auto"),
+        "cars": game.M,
         "warm_min_ms": min(times),
         "warm_max_ms": max(times),
         "runs": runs,
@@ -75,18 +114,78 @@ def warm_solves(scenario: str, runs: int) -> dict:
 
 
 def mpc_rate(steps: int) -> dict:
-    from gamellm.games.trajectory import TrajectoryGame, load_scenario, simulate_mpc
+    from gamellm.games.trajectory import TrajectoryGame, load_scenario, simulate_mpc, solve_game
 
     game = TrajectoryGame(load_scenario("highway"))
     mpc = simulate_mpc(game, None, steps)
+    per_factor = factor_ms(game, solve_game(game))
+    floors = [per_factor * max(k, 1) for k in mpc.iterations]
+    ratios = [ms / f for ms, f in zip(mpc.solve_ms, floors, strict=True)]
     return {
-        "problem": "B2",
+        "problem": "B2-MPC",
         "mpc_steps": mpc.steps,
         "mpc_rate_hz": mpc.rate_hz,
         "mpc_median_ms": statistics.median(mpc.solve_ms),
         "mpc_max_ms": max(mpc.solve_ms),
         "mpc_all_success": mpc.success,
+        "warm_median_ms": statistics.median(mpc.solve_ms),
+        "floor_ms": statistics.median(floors),
+        "floor_ratio": statistics.median(ratios),
+        "iterations_per_step": statistics.median(mpc.iterations),
     }
+
+
+def per_iteration_ms(data: dict, runs: int) -> tuple[float, int]:
+    """Warm solve time per Newton iteration of a scenario mapping (median of `runs`)."""
+    from gamellm.games.trajectory import TrajectoryGame, scenario_from_dict, solve_game
+
+    game = TrajectoryGame(scenario_from_dict(data))
+    first = solve_game(game)
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        res = solve_game(game)
+        times.append((time.perf_counter() - t) * 1000.0 / max(res.inner_iterations, 1))
+    return statistics.median(times), first.inner_iterations
+
+
+def exponent(sizes: list[int], values: list[float]) -> float:
+    """The slope of log(value) against log(size): value ~ size^slope."""
+    return float(np.polyfit(np.log(sizes), np.log(values), 1)[0])
+
+
+def scaling(runs: int) -> list[dict]:
+    """Time per Newton iteration against the horizon (B1's set-up) and the number of cars."""
+    import yaml
+
+    from gamellm.games.trajectory.generate import highway_scenario
+    from gamellm.games.trajectory.loading import _scenario_dir
+
+    b1 = yaml.safe_load((_scenario_dir() / "b1.yaml").read_text(encoding="utf-8"))
+    lines = []
+    horizons = [21, 41, 81, 161]
+    by_horizon = [per_iteration_ms({**b1, "horizon": n}, runs)[0] for n in horizons]
+    lines.append(
+        {
+            "scaling": "horizon",
+            "problem": "B1",
+            "sizes": horizons,
+            "ms_per_iteration": by_horizon,
+            "exponent": exponent(horizons, by_horizon),
+        }
+    )
+    cars = [2, 4, 8, 16]
+    by_cars = [per_iteration_ms(highway_scenario(m), max(1, runs // m))[0] for m in cars]
+    lines.append(
+        {
+            "scaling": "cars",
+            "problem": "highway (generated, N = 41)",
+            "sizes": cars,
+            "ms_per_iteration": by_cars,
+            "exponent": exponent(cars, by_cars),
+        }
+    )
+    return lines
 
 
 def robustness(n: int, seed: int, clip_to_road: bool) -> dict:
@@ -159,18 +258,39 @@ def main() -> None:
         default="ilq",
         help="comma list of pydgens solvers: ilq (its fastest), al (its ALGAMES port; minutes)",
     )
+    ap.add_argument("--scaling", action="store_true", help="add the scaling lines")
+    ap.add_argument(
+        "--only",
+        default=None,
+        help=f"comma list of problems ({', '.join(PROBLEMS)}, B2-MPC, robustness); default all",
+    )
     args = ap.parse_args()
+    wanted = set(args.only.split(",")) if args.only else None
+
+    def chosen(name: str) -> bool:
+        return wanted is None or name in wanted
+
     emit({"machine": f"{os.cpu_count()} CPUs", "load_average_1m": os.getloadavg()[0]})
     ours: dict[str, dict] = {}
     for label, scenario in PROBLEMS.items():
+        if not chosen(label):
+            continue
         row = {"problem": label, "scenario": scenario, "solver": "gamellm"}
         row.update(first_solve(scenario))
-        row.update(warm_solves(scenario, args.runs))
+        runs = args.runs if label.startswith("B") else max(3, args.runs // 6)
+        row.update(warm_solves(scenario, runs))
         ours[label] = row
         emit(row)
-    emit(mpc_rate(args.mpc_steps))
-    emit(robustness(args.perturbed, args.seed, clip_to_road=False))
-    emit(robustness(args.perturbed, args.seed, clip_to_road=True))
+    if chosen("B2-MPC"):
+        emit(mpc_rate(args.mpc_steps))
+    if chosen("robustness"):
+        emit(robustness(args.perturbed, args.seed, clip_to_road=False))
+        emit(robustness(args.perturbed, args.seed, clip_to_road=True))
+    if args.scaling:
+        for line in scaling(max(3, args.runs // 3)):
+            emit(line)
+    if wanted is not None and not {"B1", "B2"} & wanted:
+        return
     python = args.peer_python
     if python is None and importlib.util.find_spec("pydgens") is not None:
         python = sys.executable
@@ -192,7 +312,7 @@ def main() -> None:
             result["peer"] = "pydgens"
             emit(result)
             peer_ms = result.get("warm_median_ms")
-            if peer_ms:
+            if peer_ms and problem in ours:
                 emit(
                     {
                         "problem": problem,

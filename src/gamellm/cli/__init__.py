@@ -33,6 +33,7 @@ COMMANDS: tuple[str, ...] = (
     "solve",
     "llm",
     "drive",
+    "scenario",
     "tune",
     "schema",
     "studio",

@@ -27,6 +27,11 @@ from gamellm.games.trajectory.constraints import Family
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
 
 FloatArray = NDArray[np.float64]
+LINEAR_SOLVERS = ("auto", "banded", "splu")
+#: "auto" factorises with the banded LU up to this lower bandwidth (6M + 3: 14 cars), with SuperLU
+#: past it: the band's cost grows with its width squared, while the car-car coupling stays
+#: sparse inside it
+BANDED_MAX_KL = 90
 
 
 @dataclass
@@ -210,11 +215,23 @@ class KKTPattern:
         c = np.concatenate([fam.evaluate(X, U)[0] for fam in self.families])
         return _floats(lam + rho * self.kappa * c)
 
-    def solve(self, data: FloatArray, rhs: FloatArray, method: str = "banded") -> FloatArray:
+    def method_for(self, method: str) -> str:
+        """The factorisation `method` stands for here: "auto" is "banded" while the lower
+        bandwidth is at most BANDED_MAX_KL, else "splu"."""
+        if method not in LINEAR_SOLVERS:
+            raise ValueError(
+                f"linear_solver: expected one of {', '.join(LINEAR_SOLVERS)}, got {method!r}"
+            )
+        if method == "auto":
+            return "banded" if self.kl <= BANDED_MAX_KL else "splu"
+        return method
+
+    def solve(self, data: FloatArray, rhs: FloatArray, method: str = "auto") -> FloatArray:
         """Solve J·x = rhs for Jacobian nonzeros ``data``: banded LU (LAPACK dgbsv, O(n·b²)) or
-        SuperLU on the CSC matrix. Raises np.linalg.LinAlgError on a singular matrix."""
+        SuperLU on the CSC matrix; "auto" picks by bandwidth (`method_for`). Raises
+        np.linalg.LinAlgError on a singular matrix."""
         n = self.layout.n
-        if method == "splu":
+        if self.method_for(method) == "splu":
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
                 return _floats(spla.splu(mat).solve(rhs))

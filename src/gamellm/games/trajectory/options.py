@@ -82,7 +82,9 @@ class SolverOptions:
         (("smoothing0", 0.1), ("stall_window", 1000)),
         (("smoothing0", 0.3), ("stall_window", 1000)),
     )
-    linear_solver: str = "banded"  # or "splu" (SuperLU on the CSC matrix)
+    #: "auto" (banded LU while the band is narrow, SuperLU past it: many cars), "banded"
+    #: (LAPACK's banded LU) or "splu" (SuperLU on the CSC matrix)
+    linear_solver: str = "auto"
     armijo: float = 1e-4
     #: the inner loop stops early when the merit fell by less than stall_decrease (relative)
     #: over the last stall_window Newton steps
