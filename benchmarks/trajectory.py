@@ -13,6 +13,7 @@ ratios are printed; without it our figures are still reported.
 Every solve is also set against its linear-algebra floor: one factorisation and solve of the
 KKT matrix at the solution (median of --floor-reps), times the Newton iterations the solve took
 (`floor_ms`, and `floor_ratio` = warm median / floor). The MPC line does the same per step.
+`--jit` runs with the compiled kernels (GAMELLM_JIT=1); every line says which (`jit`).
 `--scaling` adds the time per Newton iteration against the horizon (B1's cars, N = 21 ... 161)
 and against the number of cars (generated highways, 2 ... 16), with fitted log-log exponents.
 
@@ -260,6 +261,12 @@ def main() -> None:
     )
     ap.add_argument("--scaling", action="store_true", help="add the scaling lines")
     ap.add_argument(
+        "--jit",
+        action="store_true",
+        help="run with the compiled kernels (GAMELLM_JIT=1, numba; the first solve includes "
+        "loading them)",
+    )
+    ap.add_argument(
         "--only",
         default=None,
         help=f"comma list of problems ({', '.join(PROBLEMS)}, B2-MPC, robustness); default all",
@@ -270,12 +277,27 @@ def main() -> None:
     def chosen(name: str) -> bool:
         return wanted is None or name in wanted
 
-    emit({"machine": f"{os.cpu_count()} CPUs", "load_average_1m": os.getloadavg()[0]})
+    if args.jit:
+        os.environ["GAMELLM_JIT"] = "1"
+    from gamellm.games.trajectory import compiled
+
+    emit(
+        {
+            "machine": f"{os.cpu_count()} CPUs",
+            "load_average_1m": os.getloadavg()[0],
+            "jit": compiled.status(),
+        }
+    )
     ours: dict[str, dict] = {}
     for label, scenario in PROBLEMS.items():
         if not chosen(label):
             continue
-        row = {"problem": label, "scenario": scenario, "solver": "gamellm"}
+        row = {
+            "problem": label,
+            "scenario": scenario,
+            "solver": "gamellm",
+            "jit": compiled.status(),
+        }
         row.update(first_solve(scenario))
         runs = args.runs if label.startswith("B") else max(3, args.runs // 6)
         row.update(warm_solves(scenario, runs))

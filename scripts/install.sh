@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Create .venv and install gamellm in editable mode with every test dependency, exactly as
-# locked: locks/dev.lock pins the runtime, the extras test, gambit, studio, ray and anthropic,
+# locked: locks/dev.lock pins the runtime, the extras test, gambit, studio, ray, anthropic and jit,
 # and the build and lock tools, each with its hashes (scripts/lock.sh refreshes it). Nothing is
 # resolved here and nothing unlocked is downloaded: gamellm and llama-cpp-python are built
 # without build isolation, from the locked back-ends. llama-cpp-python comes from the portable

@@ -17,7 +17,7 @@ from packaging.version import Version
 
 ROOT = Path(__file__).resolve().parents[1]
 LOCKS = ROOT / "locks"
-DEV_EXTRAS = ("test", "gambit", "studio", "ray", "anthropic")
+DEV_EXTRAS = ("test", "gambit", "studio", "ray", "anthropic", "jit")
 PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9_.-]*)==([^ ;\\]+)\s*(?:;\s*([^\\]+?))?\s*\\?$")
 
 

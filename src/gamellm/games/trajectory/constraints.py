@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory import compiled
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
@@ -66,6 +68,9 @@ class PairCollision(Family):
         )
 
     def evaluate(self, X: FloatArray, U: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if compiled.enabled():
+            c, g = compiled.kernels().pair_collision(X, self.pi, self.pj, self.R[:, 0])
+            return c, g, self._h
         dx = X[self.pi, 1:, 0] - X[self.pj, 1:, 0]
         dy = X[self.pi, 1:, 1] - X[self.pj, 1:, 1]
         R = self.R
@@ -100,6 +105,9 @@ class ObstacleAvoidance(Family):
         )
 
     def evaluate(self, X: FloatArray, U: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if compiled.enabled():
+            c, g = compiled.kernels().obstacle_avoidance(X, self.player, self.centre, self.R[:, 0])
+            return c, g, self._h
         dx = X[self.player, 1:, 0] - self.centre[:, 0:1]
         dy = X[self.player, 1:, 1] - self.centre[:, 1:2]
         R = self.R
@@ -140,6 +148,10 @@ class RoadEdges(Family):
         return y, slope
 
     def evaluate(self, X: FloatArray, U: FloatArray) -> tuple[FloatArray, FloatArray, None]:
+        if compiled.enabled():
+            (lo_xs, lo_ys), (hi_xs, hi_ys) = self.lower, self.upper
+            c, g = compiled.kernels().road_edges(X, lo_xs, lo_ys, hi_xs, hi_ys, self.r[:, 0])
+            return c, g, None
         px = X[:, 1:, 0]
         py = X[:, 1:, 1]
         y_lo, s_lo = self._profile(px, self.lower)

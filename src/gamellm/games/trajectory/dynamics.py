@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory import compiled
+
 FloatArray = NDArray[np.float64]
 
 
@@ -126,6 +128,11 @@ class Unicycle(Dynamics):
     def jacobians(
         self, x: FloatArray, u: FloatArray, dt: float
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if x.ndim == 3 and u.ndim == 3 and compiled.enabled():
+            out: tuple[FloatArray, FloatArray, FloatArray] = compiled.kernels().unicycle_jacobians(
+                x, u, float(dt)
+            )
+            return out
         alpha, w, s, c, sn = self._stages(x, u, dt)
         batch = x.shape[:-1]
         nxt = np.empty((*batch, 4))
@@ -157,6 +164,9 @@ class Unicycle(Dynamics):
         self, x: FloatArray, u: FloatArray, nu: FloatArray, dt: float
     ) -> FloatArray:
         """Closed-form Σ ν_k ∇²f_k over (px, py, θ, v, ω, a); only (θ, v, ω, a) is nonzero."""
+        if x.ndim == 3 and u.ndim == 3 and nu.ndim == 3 and compiled.enabled():
+            hessian: FloatArray = compiled.kernels().unicycle_weighted_hessian(x, u, nu, float(dt))
+            return hessian
         alpha, w, s, c, sn = self._stages(x, u, dt)
         n_px = nu[..., 0, None]
         n_py = nu[..., 1, None]

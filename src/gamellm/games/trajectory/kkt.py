@@ -23,6 +23,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbsv
 
+from gamellm.games.trajectory import compiled
 from gamellm.games.trajectory.constraints import Family
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
 
@@ -112,6 +113,18 @@ class KKTPattern:
             ),
             slice(0, 0),
         )
+        #: per family, the constant Hessian its evaluate returns and κ times it (the compiled
+        #: path reuses the product while the family returns that same array)
+        self._scaled_hessians: dict[int, tuple[FloatArray, FloatArray]] = {}
+        X0 = np.zeros((M, g.N, nx))
+        U0 = np.zeros((M, T, g.nu))
+        for number, fam in enumerate(self.families):
+            hess = fam.evaluate(X0, U0)[2]
+            if hess is not None:
+                self._scaled_hessians[number] = (hess, fam.kappa * hess)
+        # where each part of the Jacobian's entries starts in `inverse` (see `jacobian`)
+        sizes = [r.size for r in rows]
+        self.part_offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.n_dyn_I = g.idx_nu.size
         self.all_deps = np.concatenate([fam.deps.ravel() for fam in self.families])
         self.constant_parts = [
@@ -145,16 +158,24 @@ class KKTPattern:
         g = self.layout
         X, U, NU = g.unpack(w, x0)
         F, A, B = g.dynamics.jacobians(X[:, :-1], U, g.dt)
-        dyn = X[:, 1:] - F
-        e = X[:, 1:] - costs.x_goal[:, None, :]
-        gx = costs.q[:, None, :] * e
-        gx[:, -1] = costs.qf * e[:, -1]
-        gx += NU
-        gx[:, :-1] -= (A[:, 1:] * NU[:, 1:, :, None]).sum(axis=-2)
-        gu = costs.r[:, None, :] * U - (B * NU[:, :, :, None]).sum(axis=-2)
-        res = np.zeros(g.n)
-        res[g.idx_x[:, 1:]] = gx
-        res[g.idx_u] = gu
+        if compiled.enabled():
+            res, dyn = compiled.kernels().stationarity(
+                X, U, NU, A, B, costs.q, costs.qf, costs.r, costs.x_goal,
+                g.idx_x, g.idx_u, g.idx_nu, F, g.n,
+            )  # fmt: skip
+        else:
+            dyn = X[:, 1:] - F
+            e = X[:, 1:] - costs.x_goal[:, None, :]
+            gx = costs.q[:, None, :] * e
+            gx[:, -1] = costs.qf * e[:, -1]
+            gx += NU
+            gx[:, :-1] -= (A[:, 1:] * NU[:, 1:, :, None]).sum(axis=-2)
+            gu = costs.r[:, None, :] * U - (B * NU[:, :, :, None]).sum(axis=-2)
+            res = np.zeros(g.n)
+            res[g.idx_x[:, 1:]] = gx
+            res[g.idx_u] = gu
+        if compiled.enabled():
+            return self._penalised(res, X, U, NU, A, B, dyn, lam, rho, smoothing)
         cons = []
         c_parts = []
         for fam in self.families:
@@ -178,6 +199,40 @@ class KKTPattern:
         ]
         res += np.bincount(self.all_deps, weights=np.concatenate(weights), minlength=g.n)
         res[g.idx_nu] = dyn
+        return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
+
+    def _penalised(
+        self,
+        res: FloatArray,
+        X: FloatArray,
+        U: FloatArray,
+        NU: FloatArray,
+        A: FloatArray,
+        B: FloatArray,
+        dyn: FloatArray,
+        lam: FloatArray,
+        rho: float,
+        smoothing: float,
+    ) -> Evaluation:
+        """The rest of `evaluate` with the compiled kernels: each family's κ-scaled values and
+        the penalty force, family by family (the same arithmetic as the numpy code)."""
+        kernel = compiled.kernels().penalty
+        n_con = self.kappa.size
+        c_all, shifted = np.empty(n_con), np.empty(n_con)
+        lam_hat, active = np.empty(n_con), np.empty(n_con)
+        cons: list[tuple[FloatArray, FloatArray, FloatArray | None]] = []
+        for number, (fam, sl) in enumerate(zip(self.families, self.con_slices, strict=True)):
+            c, grad, hess = fam.evaluate(X, U)
+            k = fam.kappa
+            if k != 1.0:
+                c, grad = k * c, k * grad
+            if hess is not None:
+                source, scaled = self._scaled_hessians.get(number, (None, None))
+                hess = scaled if hess is source else k * hess
+            cons.append((c, grad, hess))
+            c_all[sl] = c
+            eps = smoothing if sl == self.smooth_slice else 0.0
+            kernel(c, grad, fam.deps, lam[sl], rho, eps, res, shifted[sl], lam_hat[sl], active[sl])
         return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
 
     # ------------------------------------------------------------------------------ Jacobian
@@ -261,6 +316,8 @@ class KKTPattern:
         optional active-set prediction, so that Newton "sees" constraints a full step would hit).
         """
         active_all = ev.active if active is None else active
+        if compiled.enabled():
+            return self._compiled_jacobian(ev, costs, rho, reg, dual_reg, active_all)
         g = self.layout
         hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
         hx[:, -1] = costs.qf
@@ -288,6 +345,50 @@ class KKTPattern:
             parts.append(block.ravel())
         vals = np.concatenate(parts)
         return _floats(np.bincount(self.inverse, weights=vals, minlength=self.nnz))
+
+    def _compiled_jacobian(
+        self,
+        ev: Evaluation,
+        costs: CostArrays,
+        rho: float,
+        reg: float,
+        dual_reg: float,
+        active_all: FloatArray,
+    ) -> FloatArray:
+        """`jacobian` with the compiled kernels: each part of the entries is summed straight
+        into its CSC slots (the same parts, in the same order, as the numpy code)."""
+        kernels = compiled.kernels()
+        g = self.layout
+        out = np.zeros(self.nnz)
+        offsets = self.part_offsets
+        hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
+        hx[:, -1] = costs.qf
+        hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
+        diag = np.concatenate([hx.ravel(), hu.ravel()]) + reg
+        W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
+        vA = -ev.A[:, 1:].ravel()
+        vB = -ev.B.ravel()
+        dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
+        # the parts by the pattern's groups of entries: 0 cost diagonal, 1 dual regularisation,
+        # 2-3 the identity blocks and their transposes (one array), 4-5 −A, 6-7 −B, 8 −Σν∇²f,
+        # then one group per constraint family
+        parts = [(0, diag), (1, dual), (2, self.constant_parts[1]), (4, vA), (5, vA), (6, vB)]
+        parts += [(7, vB), (8, -W.ravel()[self.hess_keep])]
+        for group, values in parts:
+            kernels.scatter(out, self.inverse, offsets[group], values)
+        empty = np.zeros((0, 0, 0))
+        for number, ((_, grad, hess), sl) in enumerate(zip(ev.cons, self.con_slices, strict=True)):
+            kernels.curvature(
+                out,
+                self.inverse,
+                offsets[9 + number],
+                grad,
+                active_all[sl],
+                ev.lam_hat[sl],
+                empty if hess is None else hess,
+                rho,
+            )
+        return out
 
     def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""

@@ -1,0 +1,79 @@
+"""The compiled kernels (GAMELLM_JIT=1, numba) compute what the numpy code computes: the same
+residuals, Jacobians and solutions to round-off on every kind of constraint (car-car, obstacle,
+polyline road edge, bounds, the smoothed switch), the Jacobian still matches finite
+differences, the equilibrium is still each player's optimum, and without the switch or without
+numba the numpy code runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tests.games.trajectory import test_solver
+
+from gamellm.games.trajectory import TrajectoryGame, compiled, load_scenario, solve_game
+from gamellm.games.trajectory.solver import cold_start
+
+pytest.importorskip("numba")
+
+SCENARIOS = ["b1", "b3", "tune_merge", "highway8"]  # obstacle, polyline edge, merge, 8 cars
+
+
+@pytest.fixture
+def jit(monkeypatch):
+    monkeypatch.setenv(compiled.ENV, "1")
+    assert compiled.enabled() and compiled.status() == "on"
+
+
+def both_ways(monkeypatch, run):
+    monkeypatch.delenv(compiled.ENV, raising=False)
+    assert not compiled.enabled() and compiled.status() == "off"
+    plain = run()
+    monkeypatch.setenv(compiled.ENV, "1")
+    assert compiled.enabled()
+    return plain, run()
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("smoothing", [0.0, 0.1])
+def test_residual_and_jacobian_agree_with_numpy(monkeypatch, name, smoothing):
+    game = TrajectoryGame(load_scenario(name))
+    rng = np.random.default_rng(5)
+    w = cold_start(game, game.x0) + 0.02 * rng.standard_normal(game.n)
+    lam = np.abs(rng.standard_normal(game.n_con))
+    costs = game.cost_arrays(None)
+
+    def run():
+        ev = game.pattern.evaluate(w, game.x0, costs, lam, 3.0, smoothing)
+        return ev, game.pattern.jacobian(ev, costs, 3.0, 1e-4)
+
+    (ev_np, jac_np), (ev_jit, jac_jit) = both_ways(monkeypatch, run)
+    assert np.allclose(ev_jit.residual, ev_np.residual, rtol=0, atol=1e-12)
+    assert np.allclose(jac_jit, jac_np, rtol=0, atol=1e-12)
+    for field in ("c_all", "lam_hat", "active", "shifted", "dyn"):
+        assert np.allclose(getattr(ev_jit, field), getattr(ev_np, field), rtol=0, atol=1e-12)
+    assert ev_jit.active.any()  # some constraint is on, so the penalty parts were exercised
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_solutions_agree_with_numpy(monkeypatch, name):
+    game = TrajectoryGame(load_scenario(name))
+    plain, fast = both_ways(monkeypatch, lambda: solve_game(game))
+    assert plain.success and fast.success
+    assert fast.inner_iterations == plain.inner_iterations
+    assert np.allclose(fast.warm.w, plain.warm.w, rtol=0, atol=1e-9)
+
+
+def test_the_jacobian_still_matches_finite_differences(jit):
+    test_solver.test_kkt_jacobian_matches_finite_differences()
+    test_solver.test_unicycle_derivatives_match_finite_differences()
+
+
+def test_the_equilibrium_is_still_each_players_optimum(jit):
+    test_solver.test_each_player_is_optimal_with_the_others_fixed("highway", None)
+
+
+def test_without_numba_the_numpy_code_runs(monkeypatch):
+    monkeypatch.setenv(compiled.ENV, "1")
+    monkeypatch.setattr(compiled, "kernels", lambda: None)
+    assert not compiled.enabled() and compiled.status() == "unavailable"
+    assert solve_game(TrajectoryGame(load_scenario("b1"))).success
