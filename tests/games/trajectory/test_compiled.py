@@ -11,6 +11,7 @@ import pytest
 from tests.games.trajectory import test_solver
 
 from gamellm.games.trajectory import TrajectoryGame, compiled, load_scenario, solve_game
+from gamellm.games.trajectory import solver as solver_module
 from gamellm.games.trajectory.solver import cold_start
 
 pytest.importorskip("numba")
@@ -77,3 +78,35 @@ def test_without_numba_the_numpy_code_runs(monkeypatch):
     monkeypatch.setattr(compiled, "kernels", lambda: None)
     assert not compiled.enabled() and compiled.status() == "unavailable"
     assert solve_game(TrajectoryGame(load_scenario("b1"))).success
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_cold_start_and_the_step_agree_with_numpy(monkeypatch, name):
+    game = TrajectoryGame(load_scenario(name))
+    costs = game.cost_arrays(None)
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=(game.M, game.T, 4))
+    u = rng.normal(size=(game.M, game.T, 2))
+
+    def run():
+        return cold_start(game, game.x0, costs), game.dynamics.step(x, u, game.dt)
+
+    (guess_np, step_np), (guess_jit, step_jit) = both_ways(monkeypatch, run)
+    assert np.allclose(guess_jit, guess_np, rtol=0, atol=1e-12)
+    assert np.allclose(step_jit, step_np, rtol=0, atol=1e-12)
+
+
+def test_the_tunnelling_check_agrees_with_numpy(monkeypatch):
+    game = TrajectoryGame(load_scenario("highway"))
+    X = game.rollout(game.x0, np.zeros((game.M, game.T, 2)))
+    family = game.pattern.families[0]
+    swapped = X.copy()
+    swapped[:, 1:, 0] = X[::-1, 1:, 0]  # the cars trade places along the road, side by side
+    moved = X.copy()
+    moved[0, 1:, 1] += 1.0  # one car moves far aside first: no tunnel
+
+    def run():
+        return [solver_module._passes_through(family, X, other) for other in (swapped, moved, X)]
+
+    plain, fast = both_ways(monkeypatch, run)
+    assert plain == fast == [True, False, False]

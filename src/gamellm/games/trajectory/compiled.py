@@ -273,7 +273,97 @@ def kernels() -> Any:
                 g[high, 1] = 1.0
         return c, g
 
+    @jit
+    def unicycle_step(x, u, dt):  # type: ignore[no-untyped-def]
+        m, t = x.shape[0], x.shape[1]
+        out = np.empty((m, t, 4))
+        alpha = (0.0, 0.5 * dt, dt)
+        weight = (dt / 6.0, 4.0 * dt / 6.0, dt / 6.0)
+        for i in range(m):
+            for k in range(t):
+                th, v = x[i, k, 2], x[i, k, 3]
+                om, ac = u[i, k, 0], u[i, k, 1]
+                sc = ss = 0.0
+                for j in range(3):
+                    s = v + alpha[j] * ac
+                    phi = th + alpha[j] * om
+                    sc += weight[j] * s * np.cos(phi)
+                    ss += weight[j] * s * np.sin(phi)
+                out[i, k, 0] = x[i, k, 0] + sc
+                out[i, k, 1] = x[i, k, 1] + ss
+                out[i, k, 2] = th + dt * om
+                out[i, k, 3] = v + dt * ac
+        return out
+
+    @jit
+    def cold_start(x0, y_goal, v_goal, radii, dt, t_count, slo, shi, lo, hi):  # type: ignore[no-untyped-def]
+        # `solver.cold_start`'s guess for unicycles, step for step the same arithmetic
+        m = x0.shape[0]
+        state = x0.copy()
+        controls = np.zeros((m, t_count, 2))
+        states = np.empty((m, t_count + 1, 4))
+        states[:, 0] = x0
+        steer = np.empty(m)
+        accel = np.empty(m)
+        for t in range(t_count):
+            for i in range(m):
+                px, py, th, v = state[i, 0], state[i, 1], state[i, 2], state[i, 3]
+                wanted = min(max(3.0 * (y_goal[i] - py), -0.25), 0.25)
+                steer[i] = min(max((wanted - th) / (4.0 * dt), slo), shi)
+                a = min(max(v_goal[i] - v, -1.0), 1.0)
+                for j in range(m):
+                    qx, qy, w = state[j, 0], state[j, 1], state[j, 3]
+                    reach = radii[i] + radii[j]
+                    if j != i and qx > px and abs(qy - py) < reach and v > w:
+                        gap = max(qx - px - 1.25 * reach, 1e-3)
+                        a = min(a, -((v - w) ** 2) / (2.0 * gap))
+                accel[i] = max(min(max(a, lo), hi), -v / dt)
+            for i in range(m):
+                px, py, th, v = state[i, 0], state[i, 1], state[i, 2], state[i, 3]
+                w_, a_ = steer[i], accel[i]
+                s1, s2 = v + 0.5 * dt * a_, v + dt * a_
+                p1, p2 = th + 0.5 * dt * w_, th + dt * w_
+                state[i, 0] = px + dt / 6.0 * (
+                    v * np.cos(th) + 4.0 * s1 * np.cos(p1) + s2 * np.cos(p2)
+                )
+                state[i, 1] = py + dt / 6.0 * (
+                    v * np.sin(th) + 4.0 * s1 * np.sin(p1) + s2 * np.sin(p2)
+                )
+                state[i, 2] = p2
+                state[i, 3] = s2
+                controls[i, t, 0] = w_
+                controls[i, t, 1] = a_
+                states[i, t + 1] = state[i]
+        return states, controls
+
+    @jit
+    def bounds(z, lo, hi):  # type: ignore[no-untyped-def]
+        m, t = z.shape[0], z.shape[1]
+        c = np.empty(2 * m * t)
+        for i in range(m):
+            for k in range(t):
+                c[i * t + k] = lo - z[i, k]
+                c[(m + i) * t + k] = z[i, k] - hi
+        return c
+
+    @jit
+    def passes_through(x_old, x_new, pi, pj, reach):  # type: ignore[no-untyped-def]
+        for p in range(pi.shape[0]):
+            for t in range(1, x_old.shape[1]):
+                dx_old = x_old[pi[p], t, 0] - x_old[pj[p], t, 0]
+                dx_new = x_new[pi[p], t, 0] - x_new[pj[p], t, 0]
+                if dx_old * dx_new < 0.0:
+                    dy_old = abs(x_old[pi[p], t, 1] - x_old[pj[p], t, 1])
+                    dy_new = abs(x_new[pi[p], t, 1] - x_new[pj[p], t, 1])
+                    if dy_old < reach[p] and dy_new < reach[p]:
+                        return True
+        return False
+
     return SimpleNamespace(
+        bounds=bounds,
+        cold_start=cold_start,
+        passes_through=passes_through,
+        unicycle_step=unicycle_step,
         curvature=curvature,
         road_edges=road_edges,
         obstacle_avoidance=obstacle_avoidance,

@@ -184,5 +184,7 @@ class Bounds(Family):
 
     def evaluate(self, X: FloatArray, U: FloatArray) -> tuple[FloatArray, FloatArray, None]:
         z = X[:, 1:, self.component] if self.source == "x" else U[:, :, self.component]
+        if compiled.enabled():
+            return compiled.kernels().bounds(z, float(self.lo), float(self.hi)), self._g, None
         c = np.concatenate([self.lo - z, z - self.hi], axis=0)
         return c.ravel(), self._g, None

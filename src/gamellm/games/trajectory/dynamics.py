@@ -117,6 +117,9 @@ class Unicycle(Dynamics):
         return alpha, weight, s, np.cos(phi), np.sin(phi)
 
     def step(self, x: FloatArray, u: FloatArray, dt: float) -> FloatArray:
+        if x.ndim == 3 and u.ndim == 3 and x.shape[:2] == u.shape[:2] and compiled.enabled():
+            stepped: FloatArray = compiled.kernels().unicycle_step(x, u, float(dt))
+            return stepped
         _, w, s, c, sn = self._stages(x, u, dt)
         out = np.empty(np.broadcast_shapes(x.shape, (*u.shape[:-1], 4)))
         out[..., 0] = x[..., 0] + (w * s * c).sum(-1)

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory import compiled
 from gamellm.games.trajectory.constraints import PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
@@ -122,6 +123,15 @@ def cold_start(game: TrajectoryGame, x0: FloatArray, costs: CostArrays | None = 
     y_goal = (x0[:, 1] if costs is None else costs.x_goal[:, 1]).tolist()
     v_goal = (x0[:, 3] if costs is None else costs.x_goal[:, 3]).tolist()
     radii = game.radii.tolist()
+    if isinstance(game.dynamics, Unicycle) and compiled.enabled():
+        states, controls = compiled.kernels().cold_start(
+            np.ascontiguousarray(x0, dtype=float),
+            np.asarray(y_goal, dtype=float),
+            np.asarray(v_goal, dtype=float),
+            np.asarray(radii, dtype=float),
+            float(dt), int(T), float(slo), float(shi), float(lo), float(hi),
+        )  # fmt: skip
+        return game.pack(states, controls)
     # plain floats: M cars over T steps is a few hundred scalar updates, far cheaper than
     # numpy calls on tiny arrays (this guess is written for the unicycle's state layout)
     state = [list(map(float, row)) for row in x0]
@@ -469,6 +479,8 @@ def _passes_through(fam: Any, X_old: FloatArray, X_new: FloatArray) -> bool:
     ``fam`` is the first constraint family, the car–car one when there are several cars."""
     if not isinstance(fam, PairCollision):
         return False
+    if compiled.enabled():
+        return bool(compiled.kernels().passes_through(X_old, X_new, fam.pi, fam.pj, fam.R[:, 0]))
     reach = fam.R  # (P, 1)
     dx_old = X_old[fam.pi, 1:, 0] - X_old[fam.pj, 1:, 0]
     dx_new = X_new[fam.pi, 1:, 0] - X_new[fam.pj, 1:, 0]
