@@ -22,16 +22,22 @@ SCENARIOS = ["b1", "b3", "tune_merge", "highway8"]  # obstacle, polyline edge, m
 @pytest.fixture
 def jit(monkeypatch):
     monkeypatch.setenv(compiled.ENV, "1")
-    assert compiled.enabled() and compiled.status() == "on"
+    assert compiled.refresh() and compiled.status() == "on"
+    yield
+    monkeypatch.delenv(compiled.ENV)
+    compiled.refresh()
 
 
 def both_ways(monkeypatch, run):
     monkeypatch.delenv(compiled.ENV, raising=False)
-    assert not compiled.enabled() and compiled.status() == "off"
+    assert not compiled.refresh() and compiled.status() == "off"
     plain = run()
     monkeypatch.setenv(compiled.ENV, "1")
-    assert compiled.enabled()
-    return plain, run()
+    assert compiled.refresh()
+    fast = run()
+    monkeypatch.delenv(compiled.ENV)
+    compiled.refresh()
+    return plain, fast
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -76,8 +82,10 @@ def test_the_equilibrium_is_still_each_players_optimum(jit):
 def test_without_numba_the_numpy_code_runs(monkeypatch):
     monkeypatch.setenv(compiled.ENV, "1")
     monkeypatch.setattr(compiled, "kernels", lambda: None)
-    assert not compiled.enabled() and compiled.status() == "unavailable"
+    assert not compiled.refresh() and compiled.status() == "unavailable"
     assert solve_game(TrajectoryGame(load_scenario("b1"))).success
+    monkeypatch.undo()
+    assert not compiled.refresh()
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

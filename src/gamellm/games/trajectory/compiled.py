@@ -28,9 +28,22 @@ def requested() -> bool:
     return os.environ.get(ENV, "") == "1"
 
 
+_active: bool | None = None
+
+
+def refresh() -> bool:
+    """Read ``GAMELLM_JIT`` again (`solve_game` does at its start) and say whether the kernels
+    now run; between refreshes `enabled` answers from memory, since the hot path asks it
+    thousands of times per solve."""
+    global _active
+    _active = requested() and kernels() is not None
+    return _active
+
+
 def enabled() -> bool:
-    """Whether the compiled kernels run: asked for (`requested`) and numba is installed."""
-    return requested() and kernels() is not None
+    """Whether the compiled kernels run: asked for (`requested`) and numba is installed, as of
+    the last `refresh`."""
+    return refresh() if _active is None else _active
 
 
 def status() -> str:

@@ -229,6 +229,7 @@ def solve_game(
     states (M, 4) overriding the scenario's (receding horizon).
     """
     start = time.perf_counter()
+    compiled.refresh()
     full_params = game.resolve_params(params)
     costs = game.cost_arrays(full_params)
     opts = options or SolverOptions.from_mapping(game.scenario.solver)
