@@ -318,25 +318,8 @@ class KKTPattern:
         active_all = ev.active if active is None else active
         if compiled.enabled():
             return self._compiled_jacobian(ev, costs, rho, reg, dual_reg, active_all)
-        g = self.layout
-        hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
-        hx[:, -1] = costs.qf
-        hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
-        diag = np.concatenate([hx.ravel(), hu.ravel()]) + reg
-        W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
-        vA = -ev.A[:, 1:].ravel()
-        vB = -ev.B.ravel()
-        dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
-        parts = [
-            diag,
-            dual,
-            self.constant_parts[1],
-            vA,
-            vA,
-            vB,
-            vB,
-            -W.ravel()[self.hess_keep],
-        ]
+        diag, dual, vA, vB, curvature = self._model_parts(ev, costs, reg, dual_reg)
+        parts = [diag, dual, self.constant_parts[1], vA, vA, vB, vB, curvature]
         for (_, grad, hess), sl in zip(ev.cons, self.con_slices, strict=True):
             act = active_all[sl]
             block = (rho * act)[:, None, None] * grad[:, :, None] * grad[:, None, :]
@@ -345,6 +328,20 @@ class KKTPattern:
             parts.append(block.ravel())
         vals = np.concatenate(parts)
         return _floats(np.bincount(self.inverse, weights=vals, minlength=self.nnz))
+
+    def _model_parts(
+        self, ev: Evaluation, costs: CostArrays, reg: float, dual_reg: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The Jacobian's entries that do not come from the constraints: the cost diagonal
+        (+ reg), the dual regularisation, −A, −B and −Σ ν ∇²f, each in the pattern's order."""
+        g = self.layout
+        hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
+        hx[:, -1] = costs.qf
+        hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
+        diag = np.concatenate([hx.ravel(), hu.ravel()]) + reg
+        W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
+        dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
+        return diag, dual, -ev.A[:, 1:].ravel(), -ev.B.ravel(), -W.ravel()[self.hess_keep]
 
     def _compiled_jacobian(
         self,
@@ -358,22 +355,14 @@ class KKTPattern:
         """`jacobian` with the compiled kernels: each part of the entries is summed straight
         into its CSC slots (the same parts, in the same order, as the numpy code)."""
         kernels = compiled.kernels()
-        g = self.layout
         out = np.zeros(self.nnz)
         offsets = self.part_offsets
-        hx = np.broadcast_to(costs.q[:, None, :], (g.M, g.T, g.nx)).copy()
-        hx[:, -1] = costs.qf
-        hu = np.broadcast_to(costs.r[:, None, :], (g.M, g.T, g.nu))
-        diag = np.concatenate([hx.ravel(), hu.ravel()]) + reg
-        W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
-        vA = -ev.A[:, 1:].ravel()
-        vB = -ev.B.ravel()
-        dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
+        diag, dual, vA, vB, curvature = self._model_parts(ev, costs, reg, dual_reg)
         # the parts by the pattern's groups of entries: 0 cost diagonal, 1 dual regularisation,
         # 2-3 the identity blocks and their transposes (one array), 4-5 −A, 6-7 −B, 8 −Σν∇²f,
         # then one group per constraint family
         parts = [(0, diag), (1, dual), (2, self.constant_parts[1]), (4, vA), (5, vA), (6, vB)]
-        parts += [(7, vB), (8, -W.ravel()[self.hess_keep])]
+        parts += [(7, vB), (8, curvature)]
         for group, values in parts:
             kernels.scatter(out, self.inverse, offsets[group], values)
         empty = np.zeros((0, 0, 0))
