@@ -289,7 +289,7 @@ class KKTPattern:
         if self.method_for(method) == "splu":
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
-                return _floats(spla.splu(mat).solve(rhs))
+                return _floats(spla.splu(mat, permc_spec="NATURAL").solve(rhs))
             except RuntimeError as exc:
                 raise np.linalg.LinAlgError(str(exc)) from None
         ab = np.zeros(self.band_rows * n)
