@@ -4,7 +4,9 @@ Two kinds, each a flag {kind, player, field, text} on the round's record (histor
 round_NN/flags.json), shown by the studio beside the round:
 
 - "contradiction": stage 2 contradicts stage 1: the motion description stated a lane or a speed
-  for a car and the parameters the model then set do not match it (target_lane, target_speed);
+  for a car and the parameters the model then set do not match it (target_lane, target_speed),
+  or it called one car more reluctant to leave its lane than another and the parameters weigh
+  that car's lane less (w_lane: who yields);
 - "unchanged": the parameters are the previous round's, although that round got feedback asking
   for a change (a retry with words).
 
@@ -18,6 +20,8 @@ from collections.abc import Mapping
 from typing import Any
 
 SPEED_TOLERANCE = 0.01  # m/s, plus 1 % of the speed: a stated speed rounded is still the speed
+#: stage 1's lane_keeping words, from the most reluctant to leave the lane to the most eager
+LANE_KEEPING = ("very reluctant", "reluctant", "indifferent", "willing", "eager")
 
 
 def _proposed(record: Mapping[str, Any]) -> Mapping[str, Any]:
@@ -71,6 +75,7 @@ def round_flags(
                     f"stage 2 set target_speed {set_speed:g}",
                 }
             )
+    flags.extend(_yield_flags(slots if isinstance(slots, Mapping) else {}, params))
     if previous is not None:
         feedback = previous.get("feedback")
         asked = previous.get("decision") == "retry" and isinstance(feedback, str) and feedback
@@ -84,6 +89,36 @@ def round_flags(
                     f"although its feedback asked for a change ({_short(str(feedback))})",
                 }
             )
+    return flags
+
+
+def _yield_flags(slots: Mapping[str, Any], params: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Who yields: a car stage 1 calls more reluctant to leave its lane than another must not
+    get a smaller w_lane than that other car (one flag per car, against the most willing car
+    that outweighs it)."""
+    ranked = []
+    for player, stated in slots.items():
+        values = params.get(player)
+        word = stated.get("lane_keeping") if isinstance(stated, Mapping) else None
+        weight = _number(values.get("w_lane")) if isinstance(values, Mapping) else None
+        if word in LANE_KEEPING and weight is not None:
+            ranked.append((LANE_KEEPING.index(word), weight, str(player), str(word)))
+    flags = []
+    for rank, weight, player, word in ranked:
+        above = [r for r in ranked if r[0] > rank and r[1] > weight]
+        if not above:
+            continue
+        _, other_weight, other, other_word = max(above, key=lambda r: (r[0], r[1]))
+        flags.append(
+            {
+                "kind": "contradiction",
+                "player": player,
+                "field": "w_lane",
+                "text": f"stage 1 says {player} is {word} to leave its lane and {other} "
+                f"{other_word}; stage 2 weighs {player}'s lane less (w_lane {weight:g} < "
+                f"{other_weight:g})",
+            }
+        )
     return flags
 
 

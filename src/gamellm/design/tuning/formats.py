@@ -116,8 +116,9 @@ class Flag(Record):
 
     kind: Literal["contradiction", "unchanged"]
     """contradiction: the parameters do not match a lane or speed the motion description
-    stated; unchanged: the previous round's parameters again although its feedback asked for
-    a change."""
+    stated, or weigh the lane of a car it called more reluctant to leave it less than another's
+    (who yields); unchanged: the previous round's parameters again although its feedback asked
+    for a change."""
     player: str | None
     """The car (null: the whole round)."""
     field: str | None
