@@ -102,3 +102,23 @@ def test_the_session_writes_the_flags_with_the_round(tmp_path):
     replay = session.edit(fixed, draw=False)
     assert [f["kind"] for f in replay.flags] == ["contradiction", "unchanged"]
     assert (tmp_path / "run" / "round_02" / "flags.json").is_file()
+
+
+def test_who_yields_stage_two_against_stage_one_is_flagged():
+    slots = {
+        "Red": {**SLOTS["Red"], "lane_keeping": "very reluctant"},
+        "Green": {**SLOTS["Green"], "lane_keeping": "willing"},
+    }
+    agree = json.loads(json.dumps(PARAMS))
+    agree["Red"]["w_lane"], agree["Green"]["w_lane"] = 10.0, 1.0
+    assert round_flags({"params": agree, "description_slots": slots}) == []
+    equal = json.loads(json.dumps(agree))
+    equal["Red"]["w_lane"] = 1.0  # equal weights do not contradict an order
+    assert round_flags({"params": equal, "description_slots": slots}) == []
+    swapped = json.loads(json.dumps(agree))
+    swapped["Red"]["w_lane"], swapped["Green"]["w_lane"] = 1.0, 10.0
+    flags = round_flags({"params": swapped, "description_slots": slots})
+    assert [(f["kind"], f["player"], f["field"]) for f in flags] == [
+        ("contradiction", "Red", "w_lane")
+    ]
+    assert "Red is very reluctant to leave its lane and Green willing" in flags[0]["text"]
