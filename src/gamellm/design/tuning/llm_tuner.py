@@ -196,6 +196,20 @@ class LLMTuner:
                 return record
         return None
 
+    def describe(
+        self, history: Sequence[RoundRecord], common: Mapping[str, Any]
+    ) -> tuple[dict[str, Any], Any]:
+        """Stage 1: the motion description's slots, and the model's response."""
+        first = self.client.complete(
+            self.motion_messages(history),
+            schema=self.motion_schema,
+            validate=self._validate_motion,
+            max_tokens=60 * len(self.template.cars) + 120,
+            retries=self.retries,
+            **common,
+        )
+        return first.data, first
+
     def propose(self, history: Sequence[RoundRecord]) -> Proposal:
         """Ask stage 1 for a description, then stage 2 for parameters; both validated.
 
@@ -206,15 +220,7 @@ class LLMTuner:
         seed = None if self.seed is None else self.seed + 1000 * len(history)
         common = {"temperature": self.temperature, "seed": seed}
         max_tokens = 110 * len(self.template.cars) + 120
-        first = self.client.complete(
-            self.motion_messages(history),
-            schema=self.motion_schema,
-            validate=self._validate_motion,
-            max_tokens=60 * len(self.template.cars) + 120,
-            retries=self.retries,
-            **common,
-        )
-        slots = first.data
+        slots, first = self.describe(history, common)
         description = self.template.render(slots)
         messages = self.cost_messages(slots, history)
         second = self.client.complete(
@@ -226,7 +232,8 @@ class LLMTuner:
             **common,
         )
         usage = Usage()
-        usage.add_response(first)
+        if first is not None:
+            usage.add_response(first)
         usage.add_response(second)
         params = second.data
         repeated = repeated_first = self.repeated_round(params, history)
@@ -347,3 +354,23 @@ def _outcome(record: RoundRecord) -> str:
             f"the solver failed ({record.solve.get('message', '')}). {record.summary_text}".strip()
         )
     return record.summary_text
+
+
+class GivenDescriptionTuner(LLMTuner):
+    """Stage 2 alone: the LLM tuner with stage 1's answer given (the ground truth of a suite
+    scenario), so that stage 2's own success can be told from the whole pipeline's. The
+    description is the same every round; only the parameters are asked for."""
+
+    name = "llm-stage2"
+
+    def __init__(
+        self, client: Any, scenario: Any, goal: str, slots: Mapping[str, Any], **options: Any
+    ) -> None:
+        super().__init__(client, scenario, goal, **options)
+        self.slots = self._validate_motion(dict(slots))
+
+    def describe(
+        self, history: Sequence[RoundRecord], common: Mapping[str, Any]
+    ) -> tuple[dict[str, Any], Any]:
+        """The given description; no model call."""
+        return {car: dict(values) for car, values in self.slots.items()}, None

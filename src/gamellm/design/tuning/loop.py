@@ -54,12 +54,14 @@ def tune(
     resume: bool = False,
     settings: dict[str, Any] | None = None,
     on_round: Callable[[RoundRecord], None] | None = None,
+    plots: bool = True,
 ) -> TuneResult:
     """Run the tuning loop up to `rounds` rounds, writing every round to `out_dir`.
 
     `settings` (model spec, seed, temperature) join the scenario, goal and tuner in the run's
     fingerprint: a resume with other values is refused. The loop is `TuningSession`'s steps:
     propose, play, feedback, until the feedback ends the run or the rounds run out.
+    `plots=False` leaves out the PNG files.
     """
     session = TuningSession(
         scenario,
@@ -70,6 +72,7 @@ def tune(
         feedback_mode=feedback_mode,
         resume=resume,
         settings=settings,
+        plots=plots,
     )
     if session.result is not None:  # a resumed run that had already ended
         return session.result

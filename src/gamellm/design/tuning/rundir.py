@@ -56,14 +56,17 @@ class TuningArguments(Record):
     options): a resume under an edited scenario is refused."""
     goal: str
     """The goal text the tuner worked towards."""
-    tuner: Literal["llm", "baseline"]
-    """Which tuner proposed the parameters."""
+    tuner: Literal["llm", "baseline", "graded", "llm-stage2"]
+    """Which tuner proposed the parameters (graded: the suite's reference row; llm-stage2: the
+    LLM's stage 2 handed the ground-truth description)."""
     model: str | None = None
     """The resolved model spec (null: baseline tuner)."""
     seed: int | None = None
     """The sampling seed (null: none)."""
     temperature: float | None = None
     """The sampling temperature."""
+    corrupt: int | None = Field(default=None, ge=0)
+    """The graded tuner's number of spoiled fields (absent: another tuner)."""
 
 
 class TuningRun(RunRecord[TuningArguments]):

@@ -98,16 +98,19 @@ class TuningSession:
         feedback_mode: str = "auto",
         resume: bool = False,
         settings: dict[str, Any] | None = None,
+        plots: bool = True,
     ) -> None:
         """Start the run in `out_dir`, or reopen it with `resume` (InputError as `tune()`).
 
         `settings` (model spec, seed, temperature) join the scenario, goal and tuner in the
-        run's fingerprint: a resume with other values is refused.
+        run's fingerprint: a resume with other values is refused. `plots=False` writes no
+        PNG files (a suite of many runs: drawing costs more than solving).
         """
         if rounds < 1:
             raise InputError("--rounds: must be at least 1")
         self.scenario, self.tuner, self.goal = scenario, tuner, goal
         self.rounds = rounds
+        self.plots = plots
         self.conditions = scenario_expectation(scenario)
         if feedback_mode == "auto" and not self.conditions:
             raise InputError(
@@ -242,6 +245,9 @@ class TuningSession:
 
     def draw(self) -> None:
         """Write the plots not drawn yet: the last round's trajectories, the evolution plot."""
+        if not self.plots:
+            self._evolution_due, self._undrawn = None, None
+            return
         if self._evolution_due is not None:
             judged = self.records[: self._evolution_due]
             self._evolution_due = None
