@@ -3,7 +3,7 @@
 `problems(root)` finds each run folder under `root` (a folder with a run.json) and validates its
 files with the schema each is published under: run.json ("run"), every line of episodes.jsonl
 ("episode-record") and decisions.jsonl ("decision-record"), summary.json ("summary"; a probe's
-"probe-summary", and its answers.jsonl "probe-answer"), every
+"probe-summary", and its answers.jsonl "probe-answer"; a tuning suite's "suite-summary"), every
 round of history.json ("tuning-round") and each round's params.json ("params"). A line torn by a
 kill is not a record (the readers drop it) and is skipped. conftest runs it after every test
 over the folders the test wrote, and once at the end over the folders module and session
@@ -28,7 +28,10 @@ RECORD_FILES = {RUN_FILE: "run", "summary.json": "summary"}
 #: files that hold one record per line
 LINE_FILES = {"episodes.jsonl": "episode-record", "decisions.jsonl": "decision-record"}
 #: where a kind of run (run.json's `kind`) publishes a file under another format
-BY_KIND = {"probe": {"summary.json": "probe-summary", "answers.jsonl": "probe-answer"}}
+BY_KIND = {
+    "probe": {"summary.json": "probe-summary", "answers.jsonl": "probe-answer"},
+    "tuning-suite": {"summary.json": "suite-summary"},
+}
 #: files that hold a list of records
 LIST_FILES = {"history.json": "tuning-round"}
 #: files of each round's folder of a tuning run

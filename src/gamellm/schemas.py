@@ -28,6 +28,9 @@ import gamellm.sweep.schema  # noqa: F401  (these register the game, scenario, p
 from gamellm import typed
 from gamellm.design.tuning.expectations import ExpectBlock
 from gamellm.design.tuning.rundir import TuningRun
+from gamellm.design.tuning.suite import SuiteFile  # noqa: F401  (registers the suite format)
+from gamellm.design.tuning.suite_formats import SuiteSummary  # noqa: F401  (registers it)
+from gamellm.design.tuning.suite_run import TuningSuiteRun
 from gamellm.harness.probe import ProbeRun
 from gamellm.harness.store import EpisodesRun
 from gamellm.sweep.schema import SCHEMA as SWEEP_SCHEMA
@@ -41,11 +44,14 @@ class Format(NamedTuple):
 
 
 class RunFile(
-    RootModel[Annotated[EpisodesRun | TuningRun | ProbeRun, Field(discriminator="kind")]]
+    RootModel[
+        Annotated[EpisodesRun | TuningRun | TuningSuiteRun | ProbeRun, Field(discriminator="kind")]
+    ]
 ):
     """run.json, the first file of every run folder: what the run is and how far it got; an
-    episodes run (gamellm poacher, transport and every other task command) or a tuning run
-    (gamellm tune), told apart by `kind`. A resume continues only with the same arguments."""
+    episodes run (gamellm poacher, transport and every other task command), a tuning run
+    (gamellm tune) or a suite of them (gamellm tune --suite), told apart by `kind`. A resume
+    continues only with the same arguments."""
 
     model_config = ConfigDict(title="Run folder record (run.json)")
 
@@ -66,6 +72,8 @@ ORDER = (
     "summary",
     "power",
     "tuning-round",
+    "suite",
+    "suite-summary",
     "sweep",
     "bank",
     "probe-answer",

@@ -26,6 +26,8 @@ NAMES = [
     "summary",
     "power",
     "tuning-round",
+    "suite",
+    "suite-summary",
     "sweep",
     "bank",
     "probe-answer",

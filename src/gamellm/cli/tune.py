@@ -6,6 +6,10 @@ block (`--feedback auto`); without a terminal nobody can answer, so `--feedback 
 refused there. Every round is written to the run folder (`--out`) as it finishes, and its line
 on stderr names the conditions that failed; `--resume` continues an interrupted run. `--json`
 prints one object on stdout. Exit 1 when the goal was not met within the rounds.
+
+`gamellm tune --suite SUITE` tunes every scenario of a suite with automatic feedback and
+reports success with its interval, and where an LLM's answers fail (`tune_suite`); `--compare
+DIR_A DIR_B` pairs two finished suite runs.
 """
 
 from __future__ import annotations
@@ -16,9 +20,10 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from gamellm.argtypes import int_between, temperature
+from gamellm.argtypes import int_at_least, int_between, temperature
 from gamellm.cli._llm_args import add_llm_arguments, client_from_args, llm_totals, report_llm
 from gamellm.cli._output import emit_json, note
+from gamellm.cli.tune_suite import handle_compare, handle_suite
 from gamellm.design.tuning.baseline import BaselineTuner
 from gamellm.design.tuning.llm_tuner import LLMTuner
 from gamellm.design.tuning.loop import (
@@ -46,7 +51,14 @@ Feedback comes from a person at the terminal (--feedback human, the default: an 
 block (--feedback auto); without a terminal no person can answer, so use --feedback auto there.
 Every round is written to the run folder (--out) as it finishes; --resume continues an
 interrupted run (with a higher --rounds, one that ran out of rounds). Exit 1 when the goal was
-not met within the rounds."""
+not met within the rounds.
+
+--suite SUITE tunes every scenario of a suite (drive-suite, drive-suite:heldout,
+drive-suite:tuning, or a suite file) with automatic feedback, into one run folder, and reports
+the success rate with its Wilson interval, rounds to success, calls and tokens per scenario,
+and for an LLM the stage-1 accuracy, stage-2 consistency and stage-2-alone success; --tuner
+graded --corrupt K is the reference row. --compare DIR_A DIR_B pairs two finished suite runs
+(McNemar)."""
 
 
 def register(subparsers: Any) -> None:
@@ -57,7 +69,27 @@ def register(subparsers: Any) -> None:
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name or YAML path")
+    parser.add_argument(
+        "scenario",
+        metavar="SCENARIO",
+        nargs="?",
+        default=None,
+        help="shipped scenario name or YAML path (or --suite, or --compare)",
+    )
+    parser.add_argument(
+        "--suite",
+        metavar="SUITE",
+        default=None,
+        help="tune every scenario of a suite with automatic feedback: drive-suite, "
+        "drive-suite:heldout, drive-suite:tuning, or a suite file's path (PATH[:PART])",
+    )
+    parser.add_argument(
+        "--compare",
+        nargs=2,
+        metavar=("DIR_A", "DIR_B"),
+        default=None,
+        help="compare two finished suite runs paired on their scenarios (McNemar)",
+    )
     parser.add_argument(
         "--goal",
         metavar="TEXT",
@@ -89,14 +121,36 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--feedback",
         choices=("human", "auto"),
-        default="human",
-        help="who judges each round: a person (default) or the scenario's expect block",
+        default=None,
+        help="who judges each round: a person (default) or the scenario's expect block "
+        "(always, with --suite)",
     )
     parser.add_argument(
         "--tuner",
-        choices=("llm", "baseline"),
+        choices=("llm", "baseline", "graded"),
         default="llm",
-        help="the LLM two-stage tuner (default) or the non-LLM coordinate search",
+        help="the LLM two-stage tuner (default), the non-LLM coordinate search, or (with "
+        "--suite) the graded reference row: ground truth and the template's parameters with "
+        "--corrupt K fields spoiled",
+    )
+    parser.add_argument(
+        "--corrupt",
+        type=int_between(0, 8, "corrupt"),
+        default=None,
+        metavar="K",
+        help="--tuner graded: how many fields of the template's parameters to spoil (default 0)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int_at_least(1, "workers"),
+        default=1,
+        metavar="K",
+        help="--suite: scenarios tuned at once (threads sharing the model client; default 1)",
+    )
+    parser.add_argument(
+        "--no-stage2-alone",
+        action="store_true",
+        help="--suite --tuner llm: skip the second pass that hands stage 2 the ground truth",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_llm_arguments(parser)
@@ -166,6 +220,23 @@ def _default_out(scenario_name: str) -> Path:
 def handle(args: argparse.Namespace) -> int:
     """Run the tuning loop as the flags say: exit 0 when the goal was met or a person accepted
     a round (or stopped the run), 1 when the model failed or the rounds ran out first."""
+    given = [name for name in ("scenario", "suite", "compare") if getattr(args, name)]
+    if len(given) != 1:
+        raise InputError(
+            "tune: give exactly one of SCENARIO, --suite SUITE or --compare DIR_A DIR_B"
+            + (f" (got {', '.join(given)})" if given else "")
+        )
+    if args.compare is not None:
+        return handle_compare(args)
+    if args.suite is not None:
+        return handle_suite(args)
+    if args.tuner == "graded":
+        raise InputError("--tuner graded: needs a suite's ground truth; use it with --suite")
+    for flag, value in (("--corrupt", args.corrupt), ("--workers", args.workers != 1)):
+        if value:
+            raise InputError(f"{flag}: only with --suite")
+    if args.feedback is None:
+        args.feedback = "human"
     if args.resume and args.out is None:
         raise InputError("--resume: needs --out DIR naming the run to continue")
     scenario = load_scenario(args.scenario)
