@@ -142,5 +142,6 @@ def test_one_scenario_one_round_with_the_embedded_model(small, tmp_path, capsys)
     assert payload["scenarios"] == 1 and set(payload) >= CONTRACT
     assert payload["stage1_accuracy"]["answers"] == 1
     assert payload["stage2_alone_success"]["n"] == 1
-    assert payload["calls_per_scenario"]["mean"] >= 3  # stage 1, stage 2; stage 2 alone
+    assert payload["calls_per_scenario"]["mean"] >= 2  # stage 1 and stage 2
+    assert payload["per_scenario"][0]["stage2_alone"]["calls"] >= 1  # counted on its own
     assert payload["tokens_per_scenario"]["mean"] > 0
