@@ -56,7 +56,8 @@ def _mean(values: list[float]) -> dict[str, Any]:
         "mean": round(sum(values) / len(values), 4),
         "total": round(sum(values), 4),
         "n": len(values),
-        "ci95": None if ci is None else [round(ci[0], 4), round(ci[1], 4)],
+        # every quantity here is a count, seconds or a fraction: none falls below zero
+        "ci95": None if ci is None else [round(max(ci[0], 0.0), 4), round(ci[1], 4)],
     }
 
 
