@@ -6,6 +6,10 @@ solved, the behaviour is summarised and checked against the scenario's `expect:`
 (`expectations`), the round is written to the run folder (`rundir`), and feedback — a person's
 sentence or the automatic check — decides the next round. `tune()` is a loop over the steps of
 `TuningSession` (`session`), which the studio drives one step at a time.
+
+The benchmark: `suite` (the generated suite of behaviours, `behaviours` its templates),
+`suite_run` (every scenario of a suite tuned, resumable) and `graded` (the reference tuner
+and the per-answer stage scores).
 """
 
 from __future__ import annotations
