@@ -115,6 +115,7 @@ def test_workers_give_the_serial_results(small, tmp_path, capsys):
         (["--suite", "drive-suite", "--corrupt", "2"], "--corrupt: only for --tuner graded"),
         (["tune_merge", "--tuner", "graded"], "use it with --suite"),
         (["tune_merge", "--suite", "drive-suite"], "exactly one of"),
+        (["tune_merge", "--workers", "2"], "--workers: only with --suite"),
         (["--suite", "drive-suite", "--feedback", "human"], "automatically"),
     ],
 )

@@ -232,7 +232,12 @@ def handle(args: argparse.Namespace) -> int:
         return handle_suite(args)
     if args.tuner == "graded":
         raise InputError("--tuner graded: needs a suite's ground truth; use it with --suite")
-    for flag, value in (("--corrupt", args.corrupt), ("--workers", args.workers != 1)):
+    only_suite = (
+        ("--corrupt", args.corrupt is not None),
+        ("--workers", args.workers != 1),
+        ("--no-stage2-alone", args.no_stage2_alone),
+    )
+    for flag, value in only_suite:
         if value:
             raise InputError(f"{flag}: only with --suite")
     if args.feedback is None:
