@@ -49,6 +49,18 @@ def test_runs_gamellm_wrote_fit_their_formats(tmp_path, poacher_run, tuning_run)
     assert folder_problems(tree, "table") == [] and folder_problems(tree, "tune") == []
 
 
+def test_a_suite_run_and_its_scenarios_fit_their_formats(tmp_path):
+    out = tmp_path / "suite"
+    argv = ["tune", "--suite", "drive-suite:tuning", "--tuner", "graded", "--out", str(out)]
+    assert main(argv) == 0
+    tree = RunsTree(tmp_path)
+    assert folder_problems(tree, "suite") == []
+    assert folder_problems(tree, "suite/scenarios/merge-401") == []
+    summary = json.loads((out / "summary.json").read_text())
+    (out / "summary.json").write_text(json.dumps({**summary, "scenarios": "all"}))
+    assert folder_problems(tree, "suite")[0].startswith("summary.json: scenarios:")
+
+
 def test_each_broken_file_is_one_line_naming_where(tmp_path, poacher_run):
     run = copy(poacher_run, tmp_path, "table")
     episodes = run / "episodes.jsonl"

@@ -17,6 +17,8 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from gamellm.design.tuning.rundir import HISTORY_FILE, RoundRecord, TuningRun
+from gamellm.design.tuning.suite_formats import SuiteSummary
+from gamellm.design.tuning.suite_run import TuningSuiteRun
 from gamellm.harness.probe import ProbeRun, ProbeSummary
 from gamellm.harness.records import EpisodeRecord
 from gamellm.harness.store import (
@@ -36,9 +38,14 @@ MAX_PROBLEMS = 5
 RUN_MODELS: dict[str, type[BaseModel]] = {
     "episodes": EpisodesRun,
     "tuning": TuningRun,
+    "tuning-suite": TuningSuiteRun,
     "probe": ProbeRun,
 }
-SUMMARY_MODELS: dict[str, type[BaseModel]] = {"episodes": RunSummary, "probe": ProbeSummary}
+SUMMARY_MODELS: dict[str, type[BaseModel]] = {
+    "episodes": RunSummary,
+    "probe": ProbeSummary,
+    "tuning-suite": SuiteSummary,
+}
 LINE_MODELS: dict[str, type[BaseModel]] = {
     EPISODES_FILE: EpisodeRecord,
     DECISIONS_FILE: DecisionRecord,
