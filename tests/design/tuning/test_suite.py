@@ -7,6 +7,7 @@ from collections import Counter
 
 import pytest
 
+from gamellm.design.tuning.baseline import neutral_start
 from gamellm.design.tuning.behaviours import TEMPLATES
 from gamellm.design.tuning.motion import motion_template
 from gamellm.design.tuning.schema import lane_names, player_names
@@ -80,6 +81,13 @@ def test_every_shipped_scenario_is_met_by_its_own_parameters(shipped):
         if not ok:
             missed.append(f"{case.id}: {feedback}")
     assert not missed
+
+
+def test_no_shipped_scenario_is_met_without_tuning(shipped):
+    """The baseline's untuned start (starting lanes and speeds, default weights) meets none:
+    every scenario asks for tuning."""
+    met = [c.id for c in shipped.cases if meets(c.scenario, neutral_start(c.scenario))[0]]
+    assert not met
 
 
 @pytest.mark.parametrize(
