@@ -5,6 +5,7 @@ model built once per worker process, and a sweep killed with SIGKILL and resumed
 from __future__ import annotations
 
 import functools
+import importlib.util
 import json
 import os
 import signal
@@ -41,7 +42,10 @@ from held_model import HeldModel
 
 # one Ray runtime (the session fixture) serves every test of the group, on one xdist worker
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("ray")]
-pytest.importorskip("ray", reason="the Ray tests need the extra gamellm[ray]")
+# the package is found, not imported, at collection: importing ray costs every xdist worker a
+# second, and every test here is slow (the engine imports it when a sweep starts)
+if importlib.util.find_spec("ray") is None:
+    pytest.skip("the Ray tests need the extra gamellm[ray]", allow_module_level=True)
 GAMELLM = str(Path(sys.executable).parent / "gamellm")
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.resources
+import importlib.util
 import io
 from fractions import Fraction
 from pathlib import Path
@@ -178,10 +178,14 @@ def test_malformed_files_name_line_column_and_what_was_expected(tmp_path, text, 
 
 # ------------------------------------------------------------------------------ pygambit
 def catalogue_files() -> list[Path]:
-    """The `.nfg` games of pygambit's bundled catalogue (papers' games), when installed."""
-    if not pygambit_available():
+    """The `.nfg` games of pygambit's bundled catalogue (papers' games), when installed.
+
+    The package's folder is found, not imported: the parametrization below runs at collection,
+    and importing pygambit (which imports scipy.stats and pandas) costs every xdist worker 2 s."""
+    spec = importlib.util.find_spec("pygambit")
+    if spec is None or not spec.submodule_search_locations:
         return []
-    root = Path(str(importlib.resources.files("pygambit"))) / "catalog_data"
+    root = Path(next(iter(spec.submodule_search_locations))) / "catalog_data"
     return sorted(root.rglob("*.nfg"))
 
 
