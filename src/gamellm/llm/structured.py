@@ -6,6 +6,7 @@ repaired by inventing values.
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 from collections.abc import Callable
@@ -34,9 +35,28 @@ def schema_dict(schema: SchemaLike | None) -> dict[str, Any] | None:
     if _is_pydantic_model(schema):
         return cast(dict[str, Any], schema.model_json_schema())  # type: ignore[union-attr]
     if isinstance(schema, dict):
-        jsonschema.Draft202012Validator.check_schema(schema)
+        _check_schema(schema)
         return schema
     raise TypeError(f"schema must be a JSON Schema dict or a pydantic model class, not {schema!r}")
+
+
+def _check_schema(schema: dict[str, Any]) -> None:
+    """Raise jsonschema's SchemaError when `schema` is not a valid JSON Schema (2020-12).
+
+    Checking a schema against the metaschema takes milliseconds, and the planners build the same
+    schema afresh for every call: a valid one is remembered by its JSON text (a schema that is
+    not JSON text is checked every time; an invalid one raises every time)."""
+    try:
+        text = json.dumps(schema, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError):
+        jsonschema.Draft202012Validator.check_schema(schema)
+        return
+    _check_schema_text(text)
+
+
+@functools.lru_cache(maxsize=256)
+def _check_schema_text(text: str) -> None:
+    jsonschema.Draft202012Validator.check_schema(json.loads(text))
 
 
 def extract_json(text: str, want: type | None = None) -> Any:
