@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from gamellm.tasks.transport.frames import FramesModel
 from gamellm.tasks.transport.layouts import Door, Point, Room
 
 INF = float("inf")
+#: walks remembered per house before the memo starts again (a rollout asks about the same few
+#: points, the objects, room centres and the bed, hundreds of thousands of times)
+MEMO_SIZE = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -31,6 +34,9 @@ class Paths:
     doors: tuple[Point, ...]
     room_doors: tuple[tuple[int, ...], ...]  # door indices of each room
     between: tuple[tuple[float, ...], ...]  # frames from having crossed door i to crossing door j
+    _memo: dict[tuple[Point, int, Point, int], int] = field(
+        default_factory=dict, init=False, repr=False, compare=False, hash=False
+    )
 
     def frames_float(self, a: Point, room_a: int, b: Point, room_b: int) -> float:
         """Frames (unrounded) to walk from `a` in room `room_a` to `b` in room `room_b`."""
@@ -51,7 +57,14 @@ class Paths:
 
     def frames(self, a: Point, room_a: int, b: Point, room_b: int) -> int:
         """Whole frames to walk from `a` in room `room_a` to `b` in room `room_b`."""
-        return math.ceil(self.frames_float(a, room_a, b, room_b) - 1e-9)
+        key = (a, room_a, b, room_b)
+        memo = self._memo
+        got = memo.get(key)
+        if got is None:
+            if len(memo) >= MEMO_SIZE:
+                memo.clear()
+            got = memo[key] = math.ceil(self.frames_float(a, room_a, b, room_b) - 1e-9)
+        return got
 
 
 @functools.lru_cache(maxsize=512)
