@@ -19,10 +19,9 @@ from gamellm.llm.types import BackendReply
 WRITERS, PUTS = 6, 150
 
 
-def _writer(directory: str, worker: int, start: float, errors) -> None:
+def _writer(directory: str, worker: int, start, errors) -> None:
     try:
-        while time.time() < start:  # every writer opens the new file at the same moment
-            time.sleep(0.0005)
+        start.wait(timeout=60)  # every writer opens the new file at the same moment
         cache = ResponseCache(directory)
         for i in range(PUTS):
             key = f"k{worker}-{i}"
@@ -37,7 +36,7 @@ def _writer(directory: str, worker: int, start: float, errors) -> None:
 def test_processes_writing_one_cache_at_once_lose_nothing_and_never_fail(tmp_path):
     ctx = multiprocessing.get_context("spawn")
     errors = ctx.Queue()
-    start = time.time() + 4.0
+    start = ctx.Barrier(WRITERS)  # released once every process has started
     procs = [
         ctx.Process(target=_writer, args=(str(tmp_path), w, start, errors)) for w in range(WRITERS)
     ]
