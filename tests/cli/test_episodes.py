@@ -232,7 +232,18 @@ def test_the_table_is_headed_in_words_and_names_planners_by_their_ids(cli):
 
 
 def test_transport_pairs_are_compared_by_the_mean_difference_in_transport_rate(cli):
-    done = cli("transport", "--planner", "all", "--episodes", "1", "--model", "null:first")
+    # two rollout samples: the rollout row's quality is not what this test is about
+    done = cli(
+        "transport",
+        "--planner",
+        "all",
+        "--episodes",
+        "1",
+        "--model",
+        "null:first",
+        "--samples",
+        "2",
+    )
     assert done.returncode == 0, done.stderr
     assert "| mean difference in transport rate |" in done.stderr
 
