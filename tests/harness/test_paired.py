@@ -9,6 +9,7 @@ from scipy import stats
 
 from gamellm.harness import run_experiment
 from gamellm.harness.statistics import mcnemar_exact, paired_difference
+from gamellm.tasks.poacher.options import PoacherOptions
 from gamellm.tasks.poacher.task import TASK as POACHER
 from gamellm.tasks.transport.task import TASK as TRANSPORT
 from gamellm.tasks.transport.task import TransportOptions
@@ -31,11 +32,14 @@ def test_paired_difference_and_its_interval():
 
 
 def test_a_poacher_run_carries_mcnemar_for_every_pair(tmp_path):
+    # 16 episodes and 4 samples a decision for the oracle: what is checked is the pairing, and
+    # random and heuristic still disagree on half of these episodes
     result = run_experiment(
         POACHER,
         ["random", "heuristic", "oracle"],
-        episodes=40,
+        episodes=16,
         seed=200_000,
+        options=PoacherOptions(rollout_samples=4),
         out_dir=tmp_path,
         progress=False,
         workers=2,
@@ -48,7 +52,7 @@ def test_a_poacher_run_carries_mcnemar_for_every_pair(tmp_path):
         for name in ("random", "heuristic")
     }
     assert row["won_only_by_a"] == len(won["random"] - won["heuristic"])
-    assert row["won_only_by_b"] == len(won["heuristic"] - won["random"])
+    assert row["won_only_by_b"] == len(won["heuristic"] - won["random"]) > 0  # it can fail
     assert row["mcnemar_p"] == pytest.approx(
         mcnemar_exact(row["won_only_by_a"], row["won_only_by_b"])
     )
