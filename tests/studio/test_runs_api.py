@@ -20,8 +20,10 @@ def poacher_run(tmp_path_factory):
     return write_poacher_run(tmp_path_factory.mktemp("poacher") / "table")
 
 
-@pytest.fixture
-def inspector(runs, poacher_run):
+@pytest.fixture(scope="module")
+def inspected_runs(tmp_path_factory, poacher_run):
+    """A runs folder with the poacher run and a two-round tuning run (the tests only read it)."""
+    runs = tmp_path_factory.mktemp("inspected") / "runs"
     shutil.copytree(poacher_run, runs / "table1")
     assert (
         main(
@@ -40,7 +42,12 @@ def inspector(runs, poacher_run):
         )
         == 1  # the goal is not met within the 2 rounds; the run is written all the same
     )
-    with studio_client(runs, ScriptedModels()) as client:
+    return runs
+
+
+@pytest.fixture
+def inspector(inspected_runs):
+    with studio_client(inspected_runs, ScriptedModels()) as client:
         yield client
 
 
