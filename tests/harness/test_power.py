@@ -5,6 +5,7 @@ bad input, the strictly read data file, and the figure in a real run's summary.j
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -90,14 +91,14 @@ def simulated_power(n: int, psi: float, delta: float, trials: int, seed: int) ->
     pairs, (psi + delta)/2 won only by A and (psi - delta)/2 only by B."""
     rng = np.random.default_rng(seed)
     draws = rng.multinomial(n, [(psi + delta) / 2, (psi - delta) / 2, 1 - psi], size=trials)
-    cache: dict[tuple[int, int], bool] = {}
-    rejected = 0
-    for only_a, only_b, _ in draws:
-        key = (int(only_a), int(only_b))
-        if key not in cache:
-            cache[key] = mcnemar_exact(*key) <= 0.05
-        rejected += cache[key]
+    rejected = sum(_rejects(int(only_a), int(only_b)) for only_a, only_b, _ in draws)
     return rejected / trials
+
+
+@functools.cache
+def _rejects(only_a: int, only_b: int) -> bool:
+    """`mcnemar_exact` at 0.05, remembered across the simulations (each asks the same counts)."""
+    return mcnemar_exact(only_a, only_b) <= 0.05
 
 
 @pytest.mark.parametrize("n, psi", [(64, 0.26), (200, 0.26), (200, 0.5)])
