@@ -32,7 +32,7 @@ rose with the team: 0.715, 0.797, 0.822 for two, three, four agents).
 from __future__ import annotations
 
 from gamellm.planners.base import JointAction, LegalActions
-from gamellm.tasks.transport.layouts import object_room_types
+from gamellm.tasks.transport.layouts import Layout, object_room_types
 from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.world import (
     CONTAINER_CAPACITY,
@@ -58,8 +58,25 @@ def _claims(act: Action | None) -> tuple[int | None, int | None]:
 
 def object_rooms_of(env: TransportWorld) -> list[int]:
     """Rooms that may hold the task's objects (public: `layouts.object_room_types`)."""
-    kinds = object_room_types(env.layout.task)
-    return [r for r, room in enumerate(env.layout.rooms) if room.type in kinds]
+    return list(_object_rooms(env.layout))
+
+
+#: the object rooms of the layouts seen last, by identity (a rollout asks for the same house's
+#: at every decision of every sampled continuation); cleared when it holds this many
+_OBJECT_ROOMS_KEPT = 1024
+_object_rooms_seen: dict[int, tuple[Layout, tuple[int, ...]]] = {}
+
+
+def _object_rooms(layout: Layout) -> tuple[int, ...]:
+    seen = _object_rooms_seen.get(id(layout))
+    if seen is not None and seen[0] is layout:
+        return seen[1]
+    kinds = object_room_types(layout.task)
+    rooms = tuple(r for r, room in enumerate(layout.rooms) if room.type in kinds)
+    if len(_object_rooms_seen) >= _OBJECT_ROOMS_KEPT:
+        _object_rooms_seen.clear()
+    _object_rooms_seen[id(layout)] = (layout, rooms)
+    return rooms
 
 
 def choose_action(
@@ -67,6 +84,7 @@ def choose_action(
 ) -> Action:
     """The heuristic's action for idle agent `k`, leaving claimed items and rooms to others."""
     a = env.agents[k]
+    travel = env.paths.frames  # env.travel without the extra call (it runs millions of times)
     fm = env.frames_model
     remaining = fm.max_frames - env.frame
     rooms = env.layout.rooms
@@ -78,7 +96,7 @@ def choose_action(
     if container is not None and held_targets and inside < CONTAINER_CAPACITY:
         return ("put", held_targets[0], container)
 
-    to_bed = env.travel(a.pos, a.room, bed, bed_room) + fm.drop_frames * len(a.held)
+    to_bed = travel(a.pos, a.room, bed, bed_room) + fm.drop_frames * len(a.held)
     if a.held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
         return ("transport", 0, 0)
 
@@ -90,8 +108,8 @@ def choose_action(
             if where != FLOOR or not env.known[i] or i in taken_items:
                 continue
             pos, room = env.items[i].pos, env.item_room[i]
-            cost = env.travel(a.pos, a.room, pos, room) + fm.grasp_frames
-            back = env.travel(pos, room, bed, bed_room)
+            cost = travel(a.pos, a.room, pos, room) + fm.grasp_frames
+            back = travel(pos, room, bed, bed_room)
             if cost + back + fm.drop_frames * (len(a.held) + 1) > remaining:
                 continue  # could not be delivered in time
             (targets if env.is_target(i) else boxes).append((cost, i))
@@ -112,24 +130,24 @@ def choose_action(
     def affordable(r: int) -> bool:
         """A look around room r, and a find brought back to the bed, fit in the time left."""
         centre = rooms[r].centre
-        there = env.travel(a.pos, a.room, centre, r) + fm.explore_frames
-        return there + env.travel(centre, r, bed, bed_room) + fm.grasp_frames < remaining
+        there = travel(a.pos, a.room, centre, r) + fm.explore_frames
+        return there + travel(centre, r, bed, bed_room) + fm.grasp_frames < remaining
 
-    candidates = [r for r in object_rooms_of(env) if r not in taken_rooms]
+    candidates = [r for r in _object_rooms(env.layout) if r not in taken_rooms]
     unexplored = [r for r in candidates if not env.explored[r]]
     if held_targets or inside:  # worth exploring on the way only when there is time to come back
         unexplored = [r for r in unexplored if affordable(r)]
     if a.room in unexplored:
         return ("explore", a.room, 0)
     if unexplored:
-        nearest = min(unexplored, key=lambda r: env.travel(a.pos, a.room, rooms[r].centre, r))
+        nearest = min(unexplored, key=lambda r: travel(a.pos, a.room, rooms[r].centre, r))
         return ("goto", nearest, 0)
     if env.unseen_targets() and not held_targets and not inside:
         searchable = [r for r in candidates if affordable(r)]
         if searchable:
             target = min(
                 searchable,
-                key=lambda r: (env.looks[r], env.travel(a.pos, a.room, rooms[r].centre, r)),
+                key=lambda r: (env.looks[r], travel(a.pos, a.room, rooms[r].centre, r)),
             )
             return ("explore", a.room, 0) if target == a.room else ("goto", target, 0)
     if a.held:
