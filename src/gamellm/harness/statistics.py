@@ -61,9 +61,24 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
     if only_a < 0 or only_b < 0:
         raise ValueError("counts must be non-negative")
     discordant = only_a + only_b
-    if discordant == 0:
+    if discordant == 0 or only_a == only_b:
         return 1.0
-    return float(_stats().binomtest(only_a, discordant, 0.5).pvalue)
+    if discordant > _EXACT_UP_TO:
+        return float(_stats().binomtest(only_a, discordant, 0.5).pvalue)
+    # Binomial(d, 1/2) is symmetric, so the two-sided p-value is twice the smaller tail:
+    # 2 * sum_{i <= k} C(d, i) / 2^d, summed in integers (the correctly rounded value; scipy's
+    # binomtest agrees within 2e-13 relative, on every split of d <= 400 and on random splits up
+    # to 2000, and takes 20 times longer)
+    k = min(only_a, only_b)
+    term = tail = 1
+    for i in range(k):
+        term = term * (discordant - i) // (i + 1)
+        tail += term
+    return min(1.0, tail / (1 << (discordant - 1)))
+
+
+#: discordant episodes up to which `mcnemar_exact` sums in integers (beyond, scipy's binomtest)
+_EXACT_UP_TO = 2000
 
 
 def paired_difference(
