@@ -65,7 +65,7 @@ nitpick_ignore_regex = [
     # type aliases and private helpers that have no page of their own
     (r"py:class", r"([\w.]+\.)?(FloatArray|IntArray|IntMatrix|PromptAdapter|Reply|T)"),
     (r"py:class", r"([\w.]+\.)?(one_or_many|Seed|HORIZON_RANGE|Edge|Amount|Side|Label)"),
-    (r"py:class", r"([\w.]+\.)?(ActionList|PairedComparison)"),
+    (r"py:class", r"([\w.]+\.)?(ActionList|PairedComparison|Interval|Template)"),
     (r"py:class", r"_thread\.allocate_lock"),
     (r"py:class", r"(collections\.Counter|.*\._\w+)"),
     # the web and cluster libraries, and pydantic's field constraints as autodoc renders them
