@@ -720,10 +720,90 @@ def factoring_block() -> str:
     return "\n\n".join(parts)
 
 
+def _mean_of(value: dict[str, Any] | None, digits: int = 1) -> str:
+    return "–" if not value or value.get("mean") is None else f"{value['mean']:.{digits}f}"
+
+
+def _rate_of(value: dict[str, Any] | float | None) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, dict):
+        return f"{pct(value['value'])} {ci_pct(value.get('ci95'))}"
+    return f"{value:.2f}"
+
+
+def _local_rounds(line: dict[str, Any], stamp: dict[str, Any]) -> int:
+    """The embedded model's round cap: the line's own, else the recorded command's
+    --local-rounds (benchmarks/tuning_suite.py's default is 1)."""
+    if line.get("rounds") is not None:
+        return int(line["rounds"])
+    words = str(stamp.get("command", "")).split()
+    return int(words[words.index("--local-rounds") + 1]) if "--local-rounds" in words else 1
+
+
+def tuning_suite_block() -> str:
+    stamp, lines = load("tuning-suite")
+    rows = []
+    for x in lines:
+        if "row" not in x:
+            continue
+        label = f"`{x['row']}`" + (" (reference)" if x.get("reference") else "")
+        if x["row"] == "local":
+            label += f" ({_local_rounds(x, stamp)} round(s)) — pipeline check"
+        rounds = x.get("rounds_to_success") or {}
+        rows.append(
+            [
+                label,
+                _rate_of(x["success_rate"]),
+                "–" if rounds.get("median") is None else f"{rounds['median']:g}",
+                _rate_of(x.get("stage1_accuracy")),
+                _rate_of(x.get("stage2_consistency")),
+                _rate_of(x.get("stage2_alone_success")),
+                _mean_of(x.get("calls_per_scenario")),
+                _mean_of(x.get("wall_s_per_scenario")),
+            ]
+        )
+    pairs = [x for x in lines if "pair" in x]
+    paired = "; ".join(
+        f"`{x['pair'][1]}` {x['only_b']} / {x['only_a']} scenarios met only by it / by the "
+        f"baseline (McNemar p = {x['mcnemar_p']:.2g})"
+        for x in pairs
+    )
+    detect = next((x for x in pairs if x.get("detectable_difference_80") is not None), None)
+    first = next(x for x in lines if "row" in x)
+    text = [
+        f"**The held-out `{first['suite']}`**, {first['scenarios']} scenarios, every row on the "
+        f"same scenarios ({stamp_note(stamp)}):",
+        table(
+            [
+                "tuner",
+                "goal met [95 %]",
+                "median rounds",
+                "stage-1 accuracy",
+                "stage-2 consistency",
+                "stage 2 alone",
+                "calls / scenario",
+                "s / scenario",
+            ],
+            rows,
+        ),
+        f"Paired against the baseline: {paired}.",
+    ]
+    if detect is not None:
+        text.append(
+            f"At {first['scenarios']} scenarios a paired difference of "
+            f"{100 * detect['detectable_difference_80']:.0f} points is detectable at 80 % power "
+            f"when {100 * detect['discordant_rate']:.0f} % of scenarios are discordant "
+            f"(`{detect['pair'][1]}` against the baseline)."
+        )
+    return "\n\n".join(text)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "comparison": comparison,
     "probe": probe_block,
     "factoring": factoring_block,
+    "tuning-suite": tuning_suite_block,
     "headline": headline,
 }
 

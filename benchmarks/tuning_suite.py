@@ -23,6 +23,7 @@ from pathlib import Path
 
 KEYS = (
     "scenarios",
+    "rounds",
     "success_rate",
     "rounds_to_success",
     "stage1_accuracy",
