@@ -21,7 +21,7 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
-from typing import Any
+from typing import Any, Literal, get_args
 
 NAMES = ("Red", "Green", "Blue", "Orange")
 COLORS = {"Red": "red", "Green": "green", "Blue": "blue", "Orange": "orange"}
@@ -34,7 +34,8 @@ DT, HORIZON, RADIUS = 0.1, 50, 0.08
 # Weights of the template's own parameters: a car that must hold its lane, one that may leave
 # it, the heading weight of every car.
 HOLD_LANE, FREE_LANE, HEADING = 10.0, 1.0, 0.5
-TEMPLATES: tuple[str, ...] = (
+#: the behaviour templates, by name (the suite file's `template` key)
+Template = Literal[
     "overtake_left",
     "overtake_right",
     "no_overtake",
@@ -43,7 +44,8 @@ TEMPLATES: tuple[str, ...] = (
     "lane_change",
     "keep_gap",
     "platoon",
-)
+]
+TEMPLATES: tuple[str, ...] = get_args(Template)
 
 
 @dataclass

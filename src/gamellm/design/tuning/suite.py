@@ -22,7 +22,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import ConfigDict, Field, model_validator
 
-from gamellm.design.tuning.behaviours import TEMPLATES, draw
+from gamellm.design.tuning.behaviours import TEMPLATES, Template, draw
 from gamellm.design.tuning.expectations import check_expectation
 from gamellm.design.tuning.scene import motion_of
 from gamellm.design.tuning.schema import check_params
@@ -39,16 +39,6 @@ SUITE_FORMAT: Literal["gamellm.suite/1"] = "gamellm.suite/1"
 SHIPPED = "drive-suite"
 PARTS = ("tuning", "heldout")
 Part = Literal["tuning", "heldout"]
-Template = Literal[
-    "overtake_left",
-    "overtake_right",
-    "no_overtake",
-    "yield",
-    "merge",
-    "lane_change",
-    "keep_gap",
-    "platoon",
-]
 #: Seeds at or above this are held out (the project's rule: comparisons on seeds >= 200000).
 HELDOUT_FROM = 200_000
 #: The shipped suite: this many draws of every template in each part.
