@@ -174,7 +174,7 @@ function render() {
   if (problems.length) {
     // the folder breaks its published formats: say so before showing what could be read
     body.appendChild(
-      h('div', { id: 'run-problems', class: 'message', role: 'alert' },
+      h('div', { id: 'run-problems', class: 'problems', role: 'status' },
         h('p', {}, 'Some files of this run do not fit their formats (gamellm schema); what follows is what could be read:'),
         h('ul', {}, problems.map((p) => h('li', {}, p)))),
     );
