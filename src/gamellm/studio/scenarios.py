@@ -17,10 +17,10 @@ from typing import Any
 
 import yaml
 
-from gamellm.design.tuning.schema import field_bounds, lane_names, required_fields
+from gamellm.design.tuning.schema import lane_names, required_fields
 from gamellm.design.tuning.session import scenario_expectation
 from gamellm.errors import InputError
-from gamellm.games.trajectory import PARAM_FIELDS, list_scenarios, load_scenario
+from gamellm.games.trajectory import PARAM_FIELDS, list_scenarios, load_scenario, param_bounds
 from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.plot import player_colors
 from gamellm.games.trajectory.scenario import Scenario
@@ -130,7 +130,7 @@ def scene_view(scenario: Scenario) -> dict[str, Any]:
     for which in ("lower", "upper"):
         xs, ys = road.edge_profile(which)
         edges[which] = [[float(x), float(y)] for x, y in zip(xs, ys, strict=True)]
-    bounds = field_bounds(scenario)
+    bounds = param_bounds(scenario)
     goal = scenario.raw.get("goal")
     return {
         "name": scenario.name,

@@ -20,8 +20,8 @@ from typing import Any
 
 from gamellm.design.tuning.llm_tuner import Proposal
 from gamellm.design.tuning.rundir import RoundRecord
-from gamellm.design.tuning.schema import check_params, field_bounds, lane_names, player_names
-from gamellm.games.trajectory import PARAM_FIELDS
+from gamellm.design.tuning.schema import check_params, lane_names, player_names
+from gamellm.games.trajectory import PARAM_FIELDS, param_bounds
 from gamellm.games.trajectory.params import DEFAULT_WEIGHTS
 
 _WEIGHT_ORDER = ("w_lane", "w_speed", "w_heading", "w_accel", "w_steer", "w_terminal")
@@ -42,7 +42,7 @@ def neutral_start(scenario: Any) -> dict[str, dict[str, Any]]:
     These are the trajectory package's documented defaults (the same for every scenario), not
     the scenario's own parameters; where it has none, weights sit at mid-bounds (log scale).
     """
-    bounds = field_bounds(scenario)
+    bounds = param_bounds(scenario)
     lo_v, hi_v = bounds["target_speed"]
     params: dict[str, dict[str, Any]] = {}
     for spec in scenario.player_specs:
@@ -87,7 +87,7 @@ class BaselineTuner:
 
     def __init__(self, scenario: Any, seed: int | None = 0, factor: float = 10.0) -> None:
         self.scenario = scenario
-        self.bounds = field_bounds(scenario)
+        self.bounds = param_bounds(scenario)
         self.factor = factor
         self.speed_step = 0.25 * (self.bounds["target_speed"][1] - self.bounds["target_speed"][0])
         self.moves = self._ordered_moves(random.Random(0 if seed is None else seed))

@@ -26,7 +26,8 @@ from gamellm.design.tuning.flags import round_flags
 from gamellm.design.tuning.llm_tuner import Proposal
 from gamellm.design.tuning.motion import MotionTemplate, motion_template
 from gamellm.design.tuning.rundir import RoundRecord
-from gamellm.design.tuning.schema import check_params, field_bounds, lane_names, player_names
+from gamellm.design.tuning.schema import check_params, lane_names, player_names
+from gamellm.games.trajectory import param_bounds
 
 #: m/s: a stated speed this close to the intended one states the fact
 SPEED_FACT_TOLERANCE = 0.1
@@ -70,7 +71,7 @@ def corrupt_params(
     if not 0 <= k <= len(slots):
         raise ValueError(f"corrupt: k must lie in [0, {len(slots)}] for this scenario, got {k}")
     rng = random.Random(seed)
-    bounds = field_bounds(scenario)
+    bounds = param_bounds(scenario)
     lanes = lane_names(scenario)
     changes = []
     for car, name in sorted(rng.sample(slots, k), key=slots.index):

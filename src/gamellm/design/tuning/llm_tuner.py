@@ -23,14 +23,13 @@ from gamellm.design.tuning.motion import compact_json, fill, motion_template, pa
 from gamellm.design.tuning.rundir import RoundRecord
 from gamellm.design.tuning.scene import scene_text
 from gamellm.design.tuning.schema import (
-    field_bounds,
     lane_names,
     params_schema,
     params_validator,
     player_names,
     required_fields,
 )
-from gamellm.games.trajectory import PARAM_FIELDS, validate_params
+from gamellm.games.trajectory import PARAM_FIELDS, param_bounds, validate_params
 from gamellm.llm import LLMOutputError, Usage
 from gamellm.llm.structured import repair_prompt
 
@@ -55,7 +54,7 @@ class Proposal:
 def param_table(scenario: Any) -> str:
     """The parameters: meaning and allowed range (no suggested values), weights grouped."""
     meanings = param_meanings()
-    bounds = field_bounds(scenario)
+    bounds = param_bounds(scenario)
     required = set(required_fields())
 
     def label(name: str) -> str:

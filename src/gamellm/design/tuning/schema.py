@@ -20,8 +20,6 @@ from gamellm.games.trajectory import PARAM_FIELDS, param_bounds, validate_params
 
 #: the parameters the paper asks the LLM for (§A.0.1); the rest are optional
 REQUIRED_FIELDS: tuple[str, ...] = ("target_speed", "target_lane", "w_speed", "w_lane", "w_heading")
-#: numeric parameter -> (lo, hi), target_speed within the scenario's speed limits
-field_bounds = param_bounds
 
 
 def player_names(scenario: Any) -> list[str]:
