@@ -16,8 +16,9 @@ def motion_reply(green_lane: str = "left") -> str:
         "lane_keeping": "very reluctant",
         "speed_keeping": "must hold",
         "heading": "mostly",
+        "place": "second",
     }
-    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing"}
+    green = {**car, "speed": 0.9, "lane": green_lane, "lane_keeping": "willing", "place": "first"}
     return json.dumps({"Red": car, "Green": green})
 
 

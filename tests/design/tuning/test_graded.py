@@ -12,6 +12,7 @@ from gamellm.design.tuning.graded import (
     stage2_consistency,
     truth_slots,
 )
+from gamellm.design.tuning.motion import place_index, places
 from gamellm.design.tuning.suite import load_suite, meets
 
 
@@ -51,17 +52,42 @@ def test_at_k_zero_the_graded_answer_meets_the_scenario_and_states_the_truth(cas
     assert stage2_consistency(proposal.description_slots, proposal.params)["consistent"]
 
 
-def test_stage_one_accuracy_counts_the_lane_and_speed_facts(case):
+def test_stage_one_accuracy_counts_the_lane_speed_and_order_facts(case):
     slots = truth_slots(case.scenario, case.truth, case.params)
     cars = list(case.truth)
+    pairs = sum(len(fact["ahead_of"]) for fact in case.truth.values())
+    assert pairs >= 1  # a yield: the follower ends ahead of the lead
+    facts = 2 * len(cars) + pairs
     slots[cars[0]]["lane"] = next(
         lane for lane in case.scenario.road.lanes if lane != case.truth[cars[0]]["lane"]
     )
     slots[cars[1]]["speed"] = case.truth[cars[1]]["speed"] + 0.05  # within the tolerance
     score = stage1_accuracy(slots, case.truth)
-    assert score["facts"] == 2 * len(cars) and score["wrong"] == [f"{cars[0]}.lane"]
-    assert score["accuracy"] == pytest.approx(1 - 1 / (2 * len(cars)))
+    assert score["facts"] == facts and score["wrong"] == [f"{cars[0]}.lane"]
+    assert score["accuracy"] == pytest.approx(1 - 1 / facts)
     assert stage1_accuracy(None, case.truth) is None
+
+
+def test_who_ends_ahead_is_read_from_the_place_slots(case):
+    lead, follower = list(case.truth)[:2]
+    assert case.truth[follower]["ahead_of"] == [lead]
+    slots = truth_slots(case.scenario, case.truth, case.params)
+    assert (slots[follower]["place"], slots[lead]["place"]) == ("first", "second")
+    fact = f"{follower}.ahead_of.{lead}"
+    for follower_place, lead_place in [("second", "first"), ("first", "first")]:
+        slots[follower]["place"], slots[lead]["place"] = follower_place, lead_place
+        assert fact in stage1_accuracy(slots, case.truth)["wrong"]
+    del slots[lead]["place"]  # a place left unstated states no order
+    assert fact in stage1_accuracy(slots, case.truth)["wrong"]
+
+
+def test_the_place_words_go_past_the_written_ones():
+    words = places(23)
+    assert words[:3] == ("first", "second", "third")
+    assert words[8:12] == ("9th", "10th", "11th", "12th")
+    assert words[20:] == ("21st", "22nd", "23rd")
+    assert [place_index(w) for w in words] == list(range(23))
+    assert [place_index(w) for w in ("zeroth", "3rd", "9st")] == [None, None, None]
 
 
 def test_stage_two_consistency_names_lanes_speeds_and_who_yields(case):

@@ -10,6 +10,7 @@ import pytest
 from gamellm.design.tuning.baseline import neutral_start
 from gamellm.design.tuning.behaviours import TEMPLATES
 from gamellm.design.tuning.motion import motion_template
+from gamellm.design.tuning.scene import motion_of
 from gamellm.design.tuning.schema import lane_names, player_names
 from gamellm.design.tuning.suite import (
     HELDOUT_FROM,
@@ -20,6 +21,7 @@ from gamellm.design.tuning.suite import (
     suites_dir,
 )
 from gamellm.errors import InputError
+from gamellm.games.trajectory import TrajectoryGame, solve_game
 from gamellm.readers import load_yaml
 
 
@@ -55,6 +57,24 @@ def test_the_ground_truth_speaks_stage_ones_vocabulary(shipped):
         for fact in case.truth.values():
             assert fact["lane"] in slots["lane"].options
             assert slots["speed"].kind == "num" and fact["speed"] >= 0
+            assert set(fact["ahead_of"]) <= set(case.scenario.players)
+        assert len(slots["place"].options) == len(template.cars)
+
+
+def test_who_ends_ahead_is_stated_for_the_pairs_each_template_is_about(shipped):
+    """Every template but lane_change (whose order the draw leaves open) states who ends ahead
+    of whom, and the template's own parameters, solved, end that way."""
+    for case in shipped.cases:
+        pairs = [(car, other) for car, f in case.truth.items() for other in f["ahead_of"]]
+        if case.template == "lane_change":
+            assert not pairs
+            continue
+        expected = len(case.scenario.players) - 1 if case.template == "platoon" else 1
+        assert len(pairs) == expected, case.id
+        result = solve_game(TrajectoryGame(case.scenario), params=case.params)
+        motion = motion_of(result, case.scenario)
+        for front, back in pairs:
+            assert motion.px(front)[-1] > motion.px(back)[-1], (case.id, front, back)
 
 
 def test_the_generator_is_deterministic_and_writes_the_shipped_file():
@@ -118,6 +138,21 @@ def test_an_entry_whose_part_disagrees_with_its_seed_is_refused(tmp_path):
     data["scenarios"][0]["truth"]["Nobody"] = {"lane": "left", "speed": 0.5}
     path.write_text(suite_yaml(data), encoding="utf-8")
     with pytest.raises(InputError, match="Nobody"):
+        load_suite(str(path))
+
+
+def test_an_order_that_cannot_hold_is_refused(tmp_path):
+    data = load_yaml(suite_yaml(generate_suite(0, {"tuning": 1}, ("merge",))), "x")
+    truth = data["scenarios"][0]["truth"]
+    path = tmp_path / "s.yaml"
+    for bad, message in [(["Nobody"], "'Nobody' is not another player"), (["Red"], "another")]:
+        truth["Red"]["ahead_of"] = bad
+        path.write_text(suite_yaml(data), encoding="utf-8")
+        with pytest.raises(InputError, match=message):
+            load_suite(str(path))
+    truth["Red"]["ahead_of"] = ["Green"]  # Green (the merger) ends ahead of Red too
+    path.write_text(suite_yaml(data), encoding="utf-8")
+    with pytest.raises(InputError, match="end ahead of one another"):
         load_suite(str(path))
 
 

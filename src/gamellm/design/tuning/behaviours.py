@@ -4,8 +4,10 @@ Each template draws a road (2 or 3 lanes), two to four cars (speeds, starts) and
 
 - the scenario (the `scenario` file format, with its `goal` text and `expect:` block; the cars
   carry no cost parameters, so a tuner designs them from scratch);
-- the ground truth: the intended motion in stage 1's vocabulary, {car: {lane, speed}} (the lane
-  the car aims for and ends in, the speed it aims at; see `motion_template.txt`);
+- the ground truth: the intended motion in stage 1's vocabulary, {car: {lane, speed, ahead_of}}
+  (the lane the car aims for and ends in, the speed it aims at, the cars it ends ahead of; see
+  `motion_template.txt`). Who ends ahead of whom is stated only where the expect block says so
+  (an overtake, `ahead_at_end`, `behind_at_end`), so the solver has checked it;
 - the template's own parameters, which meet the expect block (the generator checks it with the
   real solver, `suite.generate_suite`).
 
@@ -289,6 +291,24 @@ _DRAW: dict[str, Callable[[random.Random, list[str], int], tuple[list[_Car], Any
 }
 
 
+def ends_ahead(expect: list[dict[str, Any]]) -> dict[str, list[str]]:
+    """Car -> the cars it ends ahead of, as far as an expect block states it."""
+    pairs: list[tuple[str, str]] = []
+    for condition in expect:
+        for kind, args in condition.items():
+            if kind == "overtake":
+                pairs.append((args["who"], args["whom"]))
+            elif kind == "ahead_at_end":
+                pairs.append((args["who"], args["of"]))
+            elif kind == "behind_at_end":
+                pairs.append((args["of"], args["who"]))
+    out: dict[str, list[str]] = {}
+    for front, back in pairs:
+        if back not in out.setdefault(front, []):
+            out[front].append(back)
+    return out
+
+
 def draw(template: str, seed: int, name: str) -> Drawn:
     """Scenario `name` of `template` drawn from `seed` (deterministic)."""
     rng = random.Random(f"{template}:{seed}")
@@ -326,7 +346,11 @@ def draw(template: str, seed: int, name: str) -> Drawn:
             for c in cars
         ],
     }
-    truth = {c.name: {"lane": c.target_lane, "speed": c.target_speed} for c in cars}
+    ahead = ends_ahead(expect)
+    truth = {
+        c.name: {"lane": c.target_lane, "speed": c.target_speed, "ahead_of": ahead.get(c.name, [])}
+        for c in cars
+    }
     params = {
         c.name: {
             "target_speed": c.target_speed,

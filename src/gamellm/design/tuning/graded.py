@@ -8,9 +8,10 @@ shows that the suite tells a better tuner from a worse one.
 
 Per answer (a round with a stage-1 description):
 
-- `stage1_accuracy`: the fraction of ground-truth facts — each car's lane and speed — that the
-  description's slots state correctly (the lane exactly, the speed within SPEED_FACT_TOLERANCE);
-  read from the structured answer, never from its prose;
+- `stage1_accuracy`: the fraction of ground-truth facts — each car's lane and speed, and who
+  ends ahead of whom — that the description's slots state correctly (the lane exactly, the
+  speed within SPEED_FACT_TOLERANCE, an `ahead_of` pair by the two cars' `place` slots: the
+  first strictly in front); read from the structured answer, never from its prose;
 - `stage2_consistency`: whether the parameters agree with the description they were made from:
   the lanes and speeds it stated, and who yields (`flags.round_flags`' contradictions).
 """
@@ -24,9 +25,10 @@ from typing import Any
 
 from gamellm.design.tuning.flags import round_flags
 from gamellm.design.tuning.llm_tuner import Proposal
-from gamellm.design.tuning.motion import MotionTemplate, motion_template
+from gamellm.design.tuning.motion import MotionTemplate, motion_template, place_index, places
 from gamellm.design.tuning.rundir import RoundRecord
 from gamellm.design.tuning.schema import check_params, lane_names, player_names
+from gamellm.design.tuning.suite import end_order
 from gamellm.games.trajectory import param_bounds
 
 #: m/s: a stated speed this close to the intended one states the fact
@@ -43,9 +45,13 @@ def truth_slots(
     scenario: Any, truth: Mapping[str, Mapping[str, Any]], params: Mapping[str, Any]
 ) -> dict[str, dict[str, Any]]:
     """A complete stage-1 answer that states the ground truth: each car's lane and speed as
-    the truth has them; the other slots follow the template's parameters (lane_keeping:
-    willing when its w_lane is at most WILLING_AT, else reluctant) or stay neutral."""
+    the truth has them, places from the front that keep every `ahead_of` pair (the rest in
+    start order); the other slots follow the template's parameters (lane_keeping: willing when
+    its w_lane is at most WILLING_AT, else reluctant) or stay neutral."""
     template = motion_template(player_names(scenario), lane_names(scenario))
+    by_start = sorted(template.cars, key=lambda car: -scenario.player(car).x0[0])
+    place = {car: i for i, car in enumerate(end_order(truth, by_start))}
+    words = places(len(template.cars))
     out: dict[str, dict[str, Any]] = {}
     for car in template.cars:
         w_lane = float(params.get(car, {}).get("w_lane", 1.0))
@@ -55,6 +61,7 @@ def truth_slots(
             "lane_keeping": "willing" if w_lane <= WILLING_AT else "reluctant",
             "speed_keeping": "prefers to hold",
             "heading": "mostly",
+            "place": words[place[car]],
         }
     return template.validate(out)
 
@@ -138,9 +145,7 @@ def stage1_accuracy(
     wrong = []
     facts = 0
     for car, fact in truth.items():
-        stated = slots.get(car)
-        if not isinstance(stated, Mapping):
-            stated = {}
+        stated = _stated(slots, car)
         facts += 2
         if stated.get("lane") != fact["lane"]:
             wrong.append(f"{car}.lane")
@@ -151,6 +156,11 @@ def stage1_accuracy(
             or not abs(float(speed) - float(fact["speed"])) <= SPEED_FACT_TOLERANCE
         ):
             wrong.append(f"{car}.speed")
+        for other in fact.get("ahead_of", []):
+            facts += 1
+            front, back = _place(stated), _place(_stated(slots, other))
+            if front is None or back is None or not front < back:
+                wrong.append(f"{car}.ahead_of.{other}")
     correct = facts - len(wrong)
     return {
         "facts": facts,
@@ -158,6 +168,17 @@ def stage1_accuracy(
         "accuracy": correct / facts if facts else 1.0,
         "wrong": wrong,
     }
+
+
+def _stated(slots: Mapping[str, Any], car: str) -> Mapping[str, Any]:
+    stated = slots.get(car)
+    return stated if isinstance(stated, Mapping) else {}
+
+
+def _place(stated: Mapping[str, Any]) -> int | None:
+    """A car's stated place from the front (0 = first), None where it states none."""
+    word = stated.get("place")
+    return place_index(word) if isinstance(word, str) else None
 
 
 def stage2_consistency(

@@ -23,6 +23,28 @@ PROMPTS = "gamellm.design.tuning"
 _NUM = re.compile(r"\[NUM:\s*([^\]]*)\]")
 _CHOICE = re.compile(r"\{CHOICE:\s*\[([^\]]*)\]\}")
 _ANY_SLOT = re.compile(r"\[NUM:[^\]]*\]|\{CHOICE:[^}]*\}")
+#: the words of the `place` slot (a car's place from the front at the end of the drive)
+PLACES = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth")
+
+
+def places(count: int) -> tuple[str, ...]:
+    """The `place` slot's options for `count` cars: first, second, ..., then 9th, 10th, ..."""
+    return tuple(PLACES[i] if i < len(PLACES) else _ordinal(i + 1) for i in range(count))
+
+
+def place_index(word: str) -> int | None:
+    """The place a `place` word names, 0 for first; None for a word that names none."""
+    if word in PLACES:
+        return PLACES.index(word)
+    digits = word[:-2]
+    if digits.isdigit() and int(digits) > len(PLACES) and _ordinal(int(digits)) == word:
+        return int(digits) - 1
+    return None
+
+
+def _ordinal(n: int) -> str:
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 def load_template(name: str) -> str:
@@ -144,7 +166,8 @@ def motion_template(
     cars: list[str], lanes: list[str], name: str = "motion_template.txt"
 ) -> MotionTemplate:
     """Instantiate the motion template file for these cars and lanes."""
-    raw = _data_lines(load_template(name).replace("<lanes>", ", ".join(lanes)))
+    text = load_template(name).replace("<lanes>", ", ".join(lanes))
+    raw = _data_lines(text.replace("<places>", ", ".join(places(len(cars)))))
     slots: dict[str, tuple[Slot, ...]] = {}
     for car in cars:
         row: list[Slot] = []

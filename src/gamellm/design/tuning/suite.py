@@ -2,7 +2,7 @@
 
 A suite file (YAML, the `suite` format) lists scenarios drawn from the behaviour templates
 (`behaviours`): each entry holds the scenario itself (the `scenario` format, with its goal and
-expect block), the ground truth in stage 1's vocabulary ({car: {lane, speed}}) and the
+expect block), the ground truth in stage 1's vocabulary ({car: {lane, speed, ahead_of}}) and the
 template's own parameters, which meet the expect block. `generate_suite` writes one from a seed
 and checks every entry with the real solver (a draw whose own parameters miss is drawn again);
 entries with seeds at or above `heldout_from` form the held-out part, the others the tuning part.
@@ -13,7 +13,7 @@ gamellm ships one suite, `drive-suite` (`suites/drive-suite.yaml`); `load_suite(
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -53,6 +53,9 @@ class Fact(Strict):
     """The lane the car aims for and ends in (stage 1's `lane` slot)."""
     speed: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)]
     """The speed the car aims at, in m/s (stage 1's `speed` slot)."""
+    ahead_of: list[Name] = Field(default_factory=list)
+    """The cars it ends the drive ahead of (stage 1's `place` slots must put it in front of
+    them); the pairs the scenario leaves open are not listed."""
 
 
 class SuiteEntry(Strict):
@@ -69,7 +72,7 @@ class SuiteEntry(Strict):
     scenario: ScenarioFile
     """The driving scenario, with its goal and expect block; its cars carry no parameters."""
     truth: dict[str, Fact]
-    """Car -> the intended motion (lane, speed): what stage 1 should say."""
+    """Car -> the intended motion (lane, speed, whom it ends ahead of): what stage 1 should say."""
     params: dict[str, PlayerParamsFile]
     """Car -> the template's own parameters, which meet the expect block."""
 
@@ -210,8 +213,15 @@ def _case(entry: SuiteEntry, raw: dict[str, Any], where: str, source: str) -> Ca
             raise InputError(f"{where}: truth.{car}: unknown player")
         if fact["lane"] not in lanes:
             raise InputError(f"{where}: truth.{car}.lane: unknown lane {fact['lane']!r}")
+        for other in fact["ahead_of"]:
+            if other not in players or other == car:
+                raise InputError(f"{where}: truth.{car}.ahead_of: {other!r} is not another player")
     if set(truth) != players:
         raise InputError(f"{where}: truth: needs every player ({', '.join(sorted(players))})")
+    try:
+        end_order(truth, list(scenario.players))
+    except ValueError as exc:
+        raise InputError(f"{where}: truth: {exc}") from None
     try:
         params = check_params(
             {car: p.model_dump(exclude_unset=True) for car, p in entry.params.items()}, scenario
@@ -219,6 +229,25 @@ def _case(entry: SuiteEntry, raw: dict[str, Any], where: str, source: str) -> Ca
     except ValueError as exc:
         raise InputError(f"{where}: params: {exc}") from None
     return Case(entry.id, entry.template, entry.seed, entry.part, scenario, truth, params)
+
+
+def end_order(truth: Mapping[str, Mapping[str, Any]], cars: Sequence[str]) -> list[str]:
+    """The cars from the front at the end of the drive, as the truth's `ahead_of` has them:
+    every listed pair in order, the rest in `cars`' order (pass them front first). A cycle is
+    a ValueError that names its cars."""
+    behind: dict[str, set[str]] = {car: set() for car in cars}  # car -> the cars ahead of it
+    for car, fact in truth.items():
+        for other in fact.get("ahead_of", []):
+            behind[other].add(car)
+    order: list[str] = []
+    left = list(cars)
+    while left:
+        free = next((car for car in left if not behind[car] - set(order)), None)
+        if free is None:
+            raise ValueError(f"{', '.join(left)} are each said to end ahead of one another")
+        order.append(free)
+        left.remove(free)
+    return order
 
 
 # ---------------------------------------------------------------------------------------------
@@ -286,8 +315,22 @@ def suite_yaml(suite: dict[str, Any]) -> str:
         "#   python -m gamellm.design.tuning.suite \\\n"
         "#     > src/gamellm/design/tuning/suites/drive-suite.yaml\n"
     )
-    body = yaml.dump(suite, Dumper=_NoAliases, sort_keys=False, default_flow_style=None, width=100)
+    entries = [
+        {**e, "truth": {car: _Flow(fact) for car, fact in e["truth"].items()}}
+        for e in suite["scenarios"]
+    ]
+    body = yaml.dump(
+        {**suite, "scenarios": entries},
+        Dumper=_NoAliases,
+        sort_keys=False,
+        default_flow_style=None,
+        width=100,
+    )
     return header + body
+
+
+class _Flow(dict[str, Any]):
+    """A mapping written on one line (a car's ground truth)."""
 
 
 class _NoAliases(yaml.SafeDumper):
@@ -295,6 +338,11 @@ class _NoAliases(yaml.SafeDumper):
 
     def ignore_aliases(self, data: Any) -> bool:
         return True
+
+
+_NoAliases.add_representer(
+    _Flow, lambda dumper, data: dumper.represent_mapping("tag:yaml.org,2002:map", data, True)
+)
 
 
 if __name__ == "__main__":  # pragma: no cover - the generator's command line

@@ -55,8 +55,8 @@ class RoundsToSuccess(Record):
 
 
 class Stage1Accuracy(Mean):
-    """The fraction of ground-truth facts (each car's lane and speed) that an answer's stage-1
-    description states correctly, over every answer."""
+    """The fraction of ground-truth facts (each car's lane and speed, who ends ahead of whom)
+    that an answer's stage-1 description states correctly, over every answer."""
 
     value: float
     """The mean accuracy over the answers."""
@@ -110,7 +110,8 @@ class Answer(Record):
     round: int = Field(ge=1)
     """The round."""
     stage1: dict[str, Any]
-    """facts, correct, accuracy, wrong (the facts missed, as car.lane / car.speed)."""
+    """facts, correct, accuracy, wrong (the facts missed, as car.lane / car.speed /
+    car.ahead_of.other)."""
     stage2: dict[str, Any]
     """consistent, contradictions (car.field of each)."""
 

@@ -45,9 +45,9 @@ scenarios:
       x0: [-0.93, 0.0, 0.0, 0.23]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.47}
-    Green: {lane: left, speed: 0.88}
-    Blue: {lane: centre, speed: 0.23}
+    Red: {lane: centre, speed: 0.47, ahead_of: []}
+    Green: {lane: left, speed: 0.88, ahead_of: [Red]}
+    Blue: {lane: centre, speed: 0.23, ahead_of: []}
   params:
     Red: {target_speed: 0.47, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.88, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -84,8 +84,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 1.0]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.68}
-    Green: {lane: left, speed: 1.0}
+    Red: {lane: right, speed: 0.68, ahead_of: []}
+    Green: {lane: left, speed: 1.0, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.68, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 1.0, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -121,8 +121,8 @@ scenarios:
       x0: [0.0, 0.1, 0.0, 0.96]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.59}
-    Green: {lane: right, speed: 0.96}
+    Red: {lane: left, speed: 0.59, ahead_of: []}
+    Green: {lane: right, speed: 0.96, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.59, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.96, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -164,9 +164,9 @@ scenarios:
       x0: [-0.92, 0.1, 0.0, 0.49]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.65}
-    Green: {lane: right, speed: 0.97}
-    Blue: {lane: left, speed: 0.49}
+    Red: {lane: left, speed: 0.65, ahead_of: []}
+    Green: {lane: right, speed: 0.97, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.49, ahead_of: []}
   params:
     Red: {target_speed: 0.65, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.97, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -206,8 +206,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 0.97]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.67}
-    Green: {lane: right, speed: 0.62}
+    Red: {lane: left, speed: 0.67, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.62, ahead_of: []}
   params:
     Red: {target_speed: 0.67, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.62, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -246,8 +246,8 @@ scenarios:
       x0: [0.0, -0.2, 0.0, 0.86]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.59}
-    Green: {lane: right, speed: 0.54}
+    Red: {lane: centre, speed: 0.59, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.54, ahead_of: []}
   params:
     Red: {target_speed: 0.59, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.54, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -290,9 +290,9 @@ scenarios:
       x0: [-0.96, 0.1, 0.0, 0.48]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.64}
-    Green: {lane: left, speed: 1.01}
-    Blue: {lane: left, speed: 0.48}
+    Red: {lane: right, speed: 0.64, ahead_of: []}
+    Green: {lane: left, speed: 1.01, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.48, ahead_of: []}
   params:
     Red: {target_speed: 0.64, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 1.01, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -343,10 +343,10 @@ scenarios:
       x0: [-1.62, -0.1, 0.0, 0.4]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.63}
-    Green: {lane: left, speed: 0.95}
-    Blue: {lane: left, speed: 0.4}
-    Orange: {lane: right, speed: 0.4}
+    Red: {lane: right, speed: 0.63, ahead_of: []}
+    Green: {lane: left, speed: 0.95, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.4, ahead_of: []}
+    Orange: {lane: right, speed: 0.4, ahead_of: []}
   params:
     Red: {target_speed: 0.63, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.95, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -391,9 +391,9 @@ scenarios:
       x0: [-1.19, -0.1, 0.0, 0.34]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.55}
-    Green: {lane: left, speed: 0.84}
-    Blue: {lane: right, speed: 0.34}
+    Red: {lane: left, speed: 0.55, ahead_of: []}
+    Green: {lane: left, speed: 0.84, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.34, ahead_of: []}
   params:
     Red: {target_speed: 0.55, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.84, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -444,10 +444,10 @@ scenarios:
       x0: [-1.48, -0.1, 0.0, 0.38]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.54}
-    Green: {lane: right, speed: 0.83}
-    Blue: {lane: left, speed: 0.3}
-    Orange: {lane: right, speed: 0.38}
+    Red: {lane: right, speed: 0.54, ahead_of: []}
+    Green: {lane: right, speed: 0.83, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.3, ahead_of: []}
+    Orange: {lane: right, speed: 0.38, ahead_of: []}
   params:
     Red: {target_speed: 0.54, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.83, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -485,8 +485,8 @@ scenarios:
       x0: [0.0, 0.1, 0.0, 0.65]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.65}
-    Green: {lane: left, speed: 0.65}
+    Red: {lane: right, speed: 0.65, ahead_of: []}
+    Green: {lane: left, speed: 0.65, ahead_of: []}
   params:
     Red: {target_speed: 0.65, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.65, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -522,8 +522,8 @@ scenarios:
       x0: [0.0, 0.2, 0.0, 0.62]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.78}
-    Green: {lane: left, speed: 0.62}
+    Red: {lane: centre, speed: 0.78, ahead_of: []}
+    Green: {lane: left, speed: 0.62, ahead_of: []}
   params:
     Red: {target_speed: 0.78, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.62, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -562,8 +562,8 @@ scenarios:
       x0: [0.0, 0.1, 0.0, 0.92]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.5}
-    Green: {lane: left, speed: 0.5}
+    Red: {lane: left, speed: 0.5, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.5, ahead_of: []}
   params:
     Red: {target_speed: 0.5, target_lane: left, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.5, target_lane: left, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -603,8 +603,8 @@ scenarios:
       x0: [0.0, 0.0, 0.0, 0.85]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.5}
-    Green: {lane: centre, speed: 0.5}
+    Red: {lane: centre, speed: 0.5, ahead_of: [Green]}
+    Green: {lane: centre, speed: 0.5, ahead_of: []}
   params:
     Red: {target_speed: 0.5, target_lane: centre, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.5, target_lane: centre, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -648,9 +648,9 @@ scenarios:
       x0: [-1.09, -0.1, 0.0, 0.67]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.7}
-    Green: {lane: left, speed: 0.7}
-    Blue: {lane: left, speed: 0.7}
+    Red: {lane: left, speed: 0.7, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.7, ahead_of: [Blue]}
+    Blue: {lane: left, speed: 0.7, ahead_of: []}
   params:
     Red: {target_speed: 0.7, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.7, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -701,10 +701,10 @@ scenarios:
       x0: [-1.52, 0.2, 0.0, 0.65]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.65}
-    Green: {lane: right, speed: 0.65}
-    Blue: {lane: right, speed: 0.65}
-    Orange: {lane: right, speed: 0.65}
+    Red: {lane: right, speed: 0.65, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.65, ahead_of: [Blue]}
+    Blue: {lane: right, speed: 0.65, ahead_of: [Orange]}
+    Orange: {lane: right, speed: 0.65, ahead_of: []}
   params:
     Red: {target_speed: 0.65, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.65, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -748,9 +748,9 @@ scenarios:
       x0: [-0.9, -0.1, 0.0, 0.34]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.57}
-    Green: {lane: left, speed: 0.92}
-    Blue: {lane: right, speed: 0.34}
+    Red: {lane: right, speed: 0.57, ahead_of: []}
+    Green: {lane: left, speed: 0.92, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.34, ahead_of: []}
   params:
     Red: {target_speed: 0.57, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.92, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -787,8 +787,8 @@ scenarios:
       x0: [0.0, -0.2, 0.0, 1.04]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.65}
-    Green: {lane: centre, speed: 1.04}
+    Red: {lane: right, speed: 0.65, ahead_of: []}
+    Green: {lane: centre, speed: 1.04, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.65, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 1.04, target_lane: centre, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -837,10 +837,10 @@ scenarios:
       x0: [-1.41, 0.1, 0.0, 0.31]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.49}
-    Green: {lane: left, speed: 0.86}
-    Blue: {lane: right, speed: 0.25}
-    Orange: {lane: left, speed: 0.31}
+    Red: {lane: right, speed: 0.49, ahead_of: []}
+    Green: {lane: left, speed: 0.86, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.25, ahead_of: []}
+    Orange: {lane: left, speed: 0.31, ahead_of: []}
   params:
     Red: {target_speed: 0.49, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.86, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -878,8 +878,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 0.85]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.52}
-    Green: {lane: left, speed: 0.85}
+    Red: {lane: right, speed: 0.52, ahead_of: []}
+    Green: {lane: left, speed: 0.85, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.52, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.85, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -915,8 +915,8 @@ scenarios:
       x0: [0.0, 0.0, 0.0, 0.9]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.55}
-    Green: {lane: left, speed: 0.9}
+    Red: {lane: centre, speed: 0.55, ahead_of: []}
+    Green: {lane: left, speed: 0.9, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.55, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.9, target_lane: left, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -958,9 +958,9 @@ scenarios:
       x0: [-1.11, -0.1, 0.0, 0.39]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.56}
-    Green: {lane: right, speed: 0.97}
-    Blue: {lane: right, speed: 0.39}
+    Red: {lane: left, speed: 0.56, ahead_of: []}
+    Green: {lane: right, speed: 0.97, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.39, ahead_of: []}
   params:
     Red: {target_speed: 0.56, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.97, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -1010,10 +1010,10 @@ scenarios:
       x0: [-1.45, 0.1, 0.0, 0.39]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.58}
-    Green: {lane: right, speed: 1.01}
-    Blue: {lane: left, speed: 0.4}
-    Orange: {lane: left, speed: 0.39}
+    Red: {lane: left, speed: 0.58, ahead_of: []}
+    Green: {lane: right, speed: 1.01, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.4, ahead_of: []}
+    Orange: {lane: left, speed: 0.39, ahead_of: []}
   params:
     Red: {target_speed: 0.58, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 1.01, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -1051,8 +1051,8 @@ scenarios:
       x0: [0.0, 0.0, 0.0, 1.02]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.66}
-    Green: {lane: right, speed: 1.02}
+    Red: {lane: centre, speed: 0.66, ahead_of: []}
+    Green: {lane: right, speed: 1.02, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.66, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 1.02, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -1088,8 +1088,8 @@ scenarios:
       x0: [0.0, 0.2, 0.0, 0.97]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.53}
-    Green: {lane: centre, speed: 0.97}
+    Red: {lane: left, speed: 0.53, ahead_of: []}
+    Green: {lane: centre, speed: 0.97, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.53, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.97, target_lane: centre, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -1138,10 +1138,10 @@ scenarios:
       x0: [-1.47, 0.1, 0.0, 0.3]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.46}
-    Green: {lane: right, speed: 0.78}
-    Blue: {lane: left, speed: 0.31}
-    Orange: {lane: left, speed: 0.3}
+    Red: {lane: left, speed: 0.46, ahead_of: []}
+    Green: {lane: right, speed: 0.78, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.31, ahead_of: []}
+    Orange: {lane: left, speed: 0.3, ahead_of: []}
   params:
     Red: {target_speed: 0.46, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.78, target_lane: right, w_speed: 5.0, w_lane: 1.0, w_heading: 0.5}
@@ -1182,8 +1182,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 0.77]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.52}
-    Green: {lane: right, speed: 0.47}
+    Red: {lane: left, speed: 0.52, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.47, ahead_of: []}
   params:
     Red: {target_speed: 0.52, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.47, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -1222,8 +1222,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 0.87]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.62}
-    Green: {lane: right, speed: 0.57}
+    Red: {lane: left, speed: 0.62, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.57, ahead_of: []}
   params:
     Red: {target_speed: 0.62, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.57, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -1269,9 +1269,9 @@ scenarios:
       x0: [-1.07, 0.2, 0.0, 0.28]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.46}
-    Green: {lane: right, speed: 0.41}
-    Blue: {lane: left, speed: 0.28}
+    Red: {lane: centre, speed: 0.46, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.41, ahead_of: []}
+    Blue: {lane: left, speed: 0.28, ahead_of: []}
   params:
     Red: {target_speed: 0.46, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.41, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -1324,10 +1324,10 @@ scenarios:
       x0: [-1.43, -0.1, 0.0, 0.26]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.48}
-    Green: {lane: right, speed: 0.43}
-    Blue: {lane: left, speed: 0.31}
-    Orange: {lane: right, speed: 0.26}
+    Red: {lane: left, speed: 0.48, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.43, ahead_of: []}
+    Blue: {lane: left, speed: 0.31, ahead_of: []}
+    Orange: {lane: right, speed: 0.26, ahead_of: []}
   params:
     Red: {target_speed: 0.48, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.43, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -1368,8 +1368,8 @@ scenarios:
       x0: [0.0, -0.2, 0.0, 0.77]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.49}
-    Green: {lane: right, speed: 0.44}
+    Red: {lane: centre, speed: 0.49, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.44, ahead_of: []}
   params:
     Red: {target_speed: 0.49, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.44, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
@@ -1419,10 +1419,10 @@ scenarios:
       x0: [-1.54, 0.1, 0.0, 0.42]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.58}
-    Green: {lane: right, speed: 0.98}
-    Blue: {lane: left, speed: 0.39}
-    Orange: {lane: left, speed: 0.42}
+    Red: {lane: left, speed: 0.58, ahead_of: []}
+    Green: {lane: right, speed: 0.98, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.39, ahead_of: []}
+    Orange: {lane: left, speed: 0.42, ahead_of: []}
   params:
     Red: {target_speed: 0.58, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.98, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1467,9 +1467,9 @@ scenarios:
       x0: [-1.19, -0.2, 0.0, 0.44]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.64}
-    Green: {lane: right, speed: 0.94}
-    Blue: {lane: right, speed: 0.44}
+    Red: {lane: centre, speed: 0.64, ahead_of: []}
+    Green: {lane: right, speed: 0.94, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.44, ahead_of: []}
   params:
     Red: {target_speed: 0.64, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.94, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1513,9 +1513,9 @@ scenarios:
       x0: [-1.0, 0.2, 0.0, 0.48]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.68}
-    Green: {lane: right, speed: 1.07}
-    Blue: {lane: left, speed: 0.48}
+    Red: {lane: centre, speed: 0.68, ahead_of: []}
+    Green: {lane: right, speed: 1.07, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.48, ahead_of: []}
   params:
     Red: {target_speed: 0.68, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 1.07, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1566,10 +1566,10 @@ scenarios:
       x0: [-1.6, -0.1, 0.0, 0.27]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.47}
-    Green: {lane: right, speed: 0.91}
-    Blue: {lane: left, speed: 0.29}
-    Orange: {lane: right, speed: 0.27}
+    Red: {lane: left, speed: 0.47, ahead_of: []}
+    Green: {lane: right, speed: 0.91, ahead_of: [Red]}
+    Blue: {lane: left, speed: 0.29, ahead_of: []}
+    Orange: {lane: right, speed: 0.27, ahead_of: []}
   params:
     Red: {target_speed: 0.47, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.91, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1614,9 +1614,9 @@ scenarios:
       x0: [-1.12, 0.0, 0.0, 0.32]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.56}
-    Green: {lane: right, speed: 0.94}
-    Blue: {lane: centre, speed: 0.32}
+    Red: {lane: centre, speed: 0.56, ahead_of: []}
+    Green: {lane: right, speed: 0.94, ahead_of: [Red]}
+    Blue: {lane: centre, speed: 0.32, ahead_of: []}
   params:
     Red: {target_speed: 0.56, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.94, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1654,8 +1654,8 @@ scenarios:
       x0: [0.0, -0.2, 0.0, 0.91]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.62}
-    Green: {lane: centre, speed: 0.91}
+    Red: {lane: centre, speed: 0.62, ahead_of: []}
+    Green: {lane: centre, speed: 0.91, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.62, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.91, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -1705,10 +1705,10 @@ scenarios:
       x0: [-1.54, 0.0, 0.0, 0.27]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.51}
-    Green: {lane: left, speed: 0.8}
-    Blue: {lane: right, speed: 0.32}
-    Orange: {lane: centre, speed: 0.27}
+    Red: {lane: left, speed: 0.51, ahead_of: []}
+    Green: {lane: left, speed: 0.8, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.32, ahead_of: []}
+    Orange: {lane: centre, speed: 0.27, ahead_of: []}
   params:
     Red: {target_speed: 0.51, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.8, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -1760,10 +1760,10 @@ scenarios:
       x0: [-1.6, 0.1, 0.0, 0.38]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.6}
-    Green: {lane: left, speed: 0.82}
-    Blue: {lane: right, speed: 0.38}
-    Orange: {lane: left, speed: 0.38}
+    Red: {lane: left, speed: 0.6, ahead_of: []}
+    Green: {lane: left, speed: 0.82, ahead_of: [Red]}
+    Blue: {lane: right, speed: 0.38, ahead_of: []}
+    Orange: {lane: left, speed: 0.38, ahead_of: []}
   params:
     Red: {target_speed: 0.6, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.82, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -1802,8 +1802,8 @@ scenarios:
       x0: [0.0, 0.2, 0.0, 0.87]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.61}
-    Green: {lane: centre, speed: 0.87}
+    Red: {lane: centre, speed: 0.61, ahead_of: []}
+    Green: {lane: centre, speed: 0.87, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.61, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.87, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -1840,8 +1840,8 @@ scenarios:
       x0: [0.0, 0.1, 0.0, 0.86]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.63}
-    Green: {lane: right, speed: 0.86}
+    Red: {lane: right, speed: 0.63, ahead_of: []}
+    Green: {lane: right, speed: 0.86, ahead_of: [Red]}
   params:
     Red: {target_speed: 0.63, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.86, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -1877,8 +1877,8 @@ scenarios:
       x0: [0.0, -0.1, 0.0, 0.65]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.65}
-    Green: {lane: right, speed: 0.65}
+    Red: {lane: left, speed: 0.65, ahead_of: []}
+    Green: {lane: right, speed: 0.65, ahead_of: []}
   params:
     Red: {target_speed: 0.65, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.65, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1914,8 +1914,8 @@ scenarios:
       x0: [0.0, 0.2, 0.0, 0.75]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.55}
-    Green: {lane: left, speed: 0.75}
+    Red: {lane: centre, speed: 0.55, ahead_of: []}
+    Green: {lane: left, speed: 0.75, ahead_of: []}
   params:
     Red: {target_speed: 0.55, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.75, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1958,9 +1958,9 @@ scenarios:
       x0: [-0.97, 0.1, 0.0, 0.56]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.71}
-    Green: {lane: right, speed: 0.71}
-    Blue: {lane: left, speed: 0.56}
+    Red: {lane: left, speed: 0.71, ahead_of: []}
+    Green: {lane: right, speed: 0.71, ahead_of: []}
+    Blue: {lane: left, speed: 0.56, ahead_of: []}
   params:
     Red: {target_speed: 0.71, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.71, target_lane: right, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -1997,8 +1997,8 @@ scenarios:
       x0: [0.0, 0.2, 0.0, 0.76]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.85}
-    Green: {lane: left, speed: 0.76}
+    Red: {lane: centre, speed: 0.85, ahead_of: []}
+    Green: {lane: left, speed: 0.76, ahead_of: []}
   params:
     Red: {target_speed: 0.85, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.76, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -2041,9 +2041,9 @@ scenarios:
       x0: [-0.91, -0.1, 0.0, 0.36]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.52}
-    Green: {lane: left, speed: 0.52}
-    Blue: {lane: right, speed: 0.36}
+    Red: {lane: right, speed: 0.52, ahead_of: []}
+    Green: {lane: left, speed: 0.52, ahead_of: []}
+    Blue: {lane: right, speed: 0.36, ahead_of: []}
   params:
     Red: {target_speed: 0.52, target_lane: right, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
     Green: {target_speed: 0.52, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
@@ -2090,9 +2090,9 @@ scenarios:
       x0: [-0.99, -0.2, 0.0, 0.69]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.54}
-    Green: {lane: centre, speed: 0.54}
-    Blue: {lane: right, speed: 0.69}
+    Red: {lane: centre, speed: 0.54, ahead_of: [Green]}
+    Green: {lane: centre, speed: 0.54, ahead_of: []}
+    Blue: {lane: right, speed: 0.69, ahead_of: []}
   params:
     Red: {target_speed: 0.54, target_lane: centre, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.54, target_lane: centre, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -2146,10 +2146,10 @@ scenarios:
       x0: [-1.62, -0.1, 0.0, 0.6]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.5}
-    Green: {lane: right, speed: 0.5}
-    Blue: {lane: right, speed: 0.63}
-    Orange: {lane: right, speed: 0.6}
+    Red: {lane: right, speed: 0.5, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.5, ahead_of: []}
+    Blue: {lane: right, speed: 0.63, ahead_of: []}
+    Orange: {lane: right, speed: 0.6, ahead_of: []}
   params:
     Red: {target_speed: 0.5, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.5, target_lane: right, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -2197,9 +2197,9 @@ scenarios:
       x0: [-1.06, 0.1, 0.0, 0.51]
       radius: 0.08
   truth:
-    Red: {lane: right, speed: 0.49}
-    Green: {lane: right, speed: 0.49}
-    Blue: {lane: left, speed: 0.51}
+    Red: {lane: right, speed: 0.49, ahead_of: [Green]}
+    Green: {lane: right, speed: 0.49, ahead_of: []}
+    Blue: {lane: left, speed: 0.51, ahead_of: []}
   params:
     Red: {target_speed: 0.49, target_lane: right, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.49, target_lane: right, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -2239,8 +2239,8 @@ scenarios:
       x0: [0.0, 0.1, 0.0, 0.64]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.31}
-    Green: {lane: left, speed: 0.31}
+    Red: {lane: left, speed: 0.31, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.31, ahead_of: []}
   params:
     Red: {target_speed: 0.31, target_lane: left, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.31, target_lane: left, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -2293,10 +2293,10 @@ scenarios:
       x0: [-1.45, -0.1, 0.0, 0.6]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.52}
-    Green: {lane: left, speed: 0.52}
-    Blue: {lane: right, speed: 0.62}
-    Orange: {lane: right, speed: 0.6}
+    Red: {lane: left, speed: 0.52, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.52, ahead_of: []}
+    Blue: {lane: right, speed: 0.62, ahead_of: []}
+    Orange: {lane: right, speed: 0.6, ahead_of: []}
   params:
     Red: {target_speed: 0.52, target_lane: left, w_speed: 5.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.52, target_lane: left, w_speed: 5.0, w_lane: 100.0, w_heading: 0.5}
@@ -2342,9 +2342,9 @@ scenarios:
       x0: [-1.06, -0.2, 0.0, 0.73]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.76}
-    Green: {lane: centre, speed: 0.76}
-    Blue: {lane: centre, speed: 0.76}
+    Red: {lane: centre, speed: 0.76, ahead_of: [Green]}
+    Green: {lane: centre, speed: 0.76, ahead_of: [Blue]}
+    Blue: {lane: centre, speed: 0.76, ahead_of: []}
   params:
     Red: {target_speed: 0.76, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.76, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -2395,10 +2395,10 @@ scenarios:
       x0: [-1.56, -0.2, 0.0, 0.63]
       radius: 0.08
   truth:
-    Red: {lane: centre, speed: 0.66}
-    Green: {lane: centre, speed: 0.66}
-    Blue: {lane: centre, speed: 0.66}
-    Orange: {lane: centre, speed: 0.66}
+    Red: {lane: centre, speed: 0.66, ahead_of: [Green]}
+    Green: {lane: centre, speed: 0.66, ahead_of: [Blue]}
+    Blue: {lane: centre, speed: 0.66, ahead_of: [Orange]}
+    Orange: {lane: centre, speed: 0.66, ahead_of: []}
   params:
     Red: {target_speed: 0.66, target_lane: centre, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.66, target_lane: centre, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -2444,9 +2444,9 @@ scenarios:
       x0: [-1.14, -0.1, 0.0, 0.57]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.58}
-    Green: {lane: left, speed: 0.58}
-    Blue: {lane: left, speed: 0.58}
+    Red: {lane: left, speed: 0.58, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.58, ahead_of: [Blue]}
+    Blue: {lane: left, speed: 0.58, ahead_of: []}
   params:
     Red: {target_speed: 0.58, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.58, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -2491,9 +2491,9 @@ scenarios:
       x0: [-0.92, -0.1, 0.0, 0.75]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.75}
-    Green: {lane: left, speed: 0.75}
-    Blue: {lane: left, speed: 0.75}
+    Red: {lane: left, speed: 0.75, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.75, ahead_of: [Blue]}
+    Blue: {lane: left, speed: 0.75, ahead_of: []}
   params:
     Red: {target_speed: 0.75, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.75, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
@@ -2544,10 +2544,10 @@ scenarios:
       x0: [-1.62, -0.1, 0.0, 0.82]
       radius: 0.08
   truth:
-    Red: {lane: left, speed: 0.79}
-    Green: {lane: left, speed: 0.79}
-    Blue: {lane: left, speed: 0.79}
-    Orange: {lane: left, speed: 0.79}
+    Red: {lane: left, speed: 0.79, ahead_of: [Green]}
+    Green: {lane: left, speed: 0.79, ahead_of: [Blue]}
+    Blue: {lane: left, speed: 0.79, ahead_of: [Orange]}
+    Orange: {lane: left, speed: 0.79, ahead_of: []}
   params:
     Red: {target_speed: 0.79, target_lane: left, w_speed: 1.0, w_lane: 10.0, w_heading: 0.5}
     Green: {target_speed: 0.79, target_lane: left, w_speed: 1.0, w_lane: 1.0, w_heading: 0.5}
