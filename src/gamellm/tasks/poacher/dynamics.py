@@ -24,7 +24,9 @@ hypothetical continuations with the very same code.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,6 +57,12 @@ class Geometry:
     region_centres: np.ndarray  # (9, 2)
     region_size: float
     axis: np.ndarray  # (3k,) cell-centre coordinate along x (= along y)
+    cells_per_region: int  # k
+    region_origin: np.ndarray  # (9, 2) int: (column, row) of each region's first cell
+    block: np.ndarray  # (k*k,) offsets of a region's cells from its first, region_cells order
+    #: (9*k,) index of each region's rows of cells among the (n_cells / k,) row segments of k
+    #: cells (a region's cells in one grid row), region by region (`_searched`)
+    region_segments: np.ndarray
 
     @staticmethod
     def of(config: PoacherConfig) -> Geometry:
@@ -66,9 +74,11 @@ class Geometry:
         centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
         region_of_cell = np.zeros(side * side, dtype=np.int64)
         region_cells = np.zeros((len(REGIONS), k * k), dtype=np.int64)
+        region_segments = np.zeros((len(REGIONS), k), dtype=np.int64)
         for r, name in enumerate(REGIONS):
             col, row = REGION_GRID[name]
             for j in range(k):
+                region_segments[r, j] = (row * k + j) * 3 + col
                 for i in range(k):
                     index = (row * k + j) * side + (col * k + i)
                     region_cells[r, j * k + i] = index
@@ -85,6 +95,13 @@ class Geometry:
             ),
             region_size=config.map_size / 3,
             axis=axis,
+            cells_per_region=k,
+            region_origin=np.asarray(
+                [(c * k, r * k) for c, r in (REGION_GRID[name] for name in REGIONS)],
+                dtype=np.int64,
+            ),
+            block=(np.arange(k)[:, None] * side + np.arange(k)[None, :]).ravel(),
+            region_segments=region_segments.ravel(),
         )
 
 
@@ -161,10 +178,21 @@ def initial_state(
 
 def _reached(state: BatchState, config: PoacherConfig) -> tuple[np.ndarray, np.ndarray]:
     """(B,) bool each: a responder is within capture range of the Rhino / of the Poacher."""
+    return _captures(state.team, state.rhino, state.poacher, state.responder, config)
+
+
+def _captures(
+    team: np.ndarray,
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    responder: np.ndarray,
+    config: PoacherConfig,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`_reached` on the arrays of a block of episodes."""
     cap = config.capture_radius
-    at_rhino = (_norm(state.team - state.rhino[:, None, :]) <= cap) & state.responder
-    at_poacher = (_norm(state.team - state.poacher[:, None, :]) <= cap) & state.responder
-    return at_rhino.any(axis=1), at_poacher.any(axis=1)
+    at_rhino = (_distance(team, rhino[:, None, :]) <= cap) & responder
+    at_poacher = (_distance(team, poacher[:, None, :]) <= cap) & responder
+    return _any_member(at_rhino), _any_member(at_poacher)
 
 
 def ordered_labels(legal_row: np.ndarray, searched_row: np.ndarray) -> list[str]:
@@ -178,7 +206,32 @@ def ordered_labels(legal_row: np.ndarray, searched_row: np.ndarray) -> list[str]
 
 def region_done(state: BatchState, geo: Geometry) -> np.ndarray:
     """(B, 9) bool: region completely searched."""
-    return np.asarray(state.covered[:, geo.region_cells].all(axis=2))
+    return _searched(state.covered, geo)
+
+
+#: the unsigned integer of k bytes: a row segment of a region (k cells) read as one word
+_WORDS: dict[int, type[np.unsignedinteger[Any]]] = {
+    1: np.uint8,
+    2: np.uint16,
+    4: np.uint32,
+    8: np.uint64,
+}
+
+
+def _searched(covered: np.ndarray, geo: Geometry) -> np.ndarray:
+    """(B, 9) bool: region completely searched, from a (B, n_cells) coverage.
+
+    Where a region's row of k cells fits a machine word (k = 1, 2, 4, 8) it is read as one: the
+    word of k True bytes is 0x01...01, so a row is covered when its word equals that, and a
+    region when the k row results, read as one word again, do. That avoids gathering every
+    cell. Otherwise (and for a coverage that is not contiguous) the cells are gathered."""
+    k = geo.cells_per_region
+    word = _WORDS.get(k)
+    if word is None or covered.dtype != np.bool_ or not covered.flags.c_contiguous:
+        return np.asarray(covered[:, geo.region_cells].all(axis=2))
+    full = word(int.from_bytes(b"\x01" * k, "little"))
+    rows = np.take(covered.view(word) == full, geo.region_segments, axis=1)
+    return np.asarray(rows.view(word) == full)
 
 
 def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
@@ -199,58 +252,156 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
     return np.concatenate([np.ones_like(done), state.detected], axis=1)
 
 
+#: episodes advanced together by `tick` (and perceived together by `perceive`): enough to
+#: amortise numpy's cost per call, few enough that each block's temporaries stay in the cache
+BLOCK = 2048
+
+
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
     """Update coverage and detections; returns (B,) bool: an agent perceived an animal for the
     first time itself (the team's first sight of an animal is one such event)."""
-    r2 = config.perception_radius**2
-    dx = geo.axis[None, None, :] - state.team[:, :, 0, None]  # (B, agent, column)
-    dy = geo.axis[None, None, :] - state.team[:, :, 1, None]  # (B, agent, row)
+    new = np.zeros(state.size, dtype=bool)
+    for start in range(0, state.size, BLOCK):
+        rows = slice(start, start + BLOCK)
+        new[rows] = _perceive(
+            state.team[rows],
+            state.rhino[rows],
+            state.poacher[rows],
+            state.covered[rows],
+            state.seen_by[rows],
+            state.detected[rows],
+            config.perception_radius**2,
+            geo,
+        )
+    return new
+
+
+def _perceive(
+    team: np.ndarray,
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    covered: np.ndarray,
+    seen_by: np.ndarray,
+    detected: np.ndarray,
+    r2: float,
+    geo: Geometry,
+) -> np.ndarray:
+    """`perceive` on the arrays of a block of episodes; updates `covered`, `seen_by` and
+    `detected` in place."""
+    n = team.shape[0]
+    if n > 1:
+        # Consecutive episodes often share the team's positions (a rollout's samples of one
+        # joint action, until an animal is seen): the cells they perceive are computed once.
+        fresh = np.ones(n, dtype=bool)
+        fresh[1:] = _differs(team)
+        if 4 * int(np.count_nonzero(fresh)) < 3 * n:
+            first = np.flatnonzero(fresh)
+            covered |= _within(team[first], r2, geo.axis)[np.cumsum(fresh) - 1]
+        else:
+            covered |= _within(team, r2, geo.axis)
+    else:
+        covered |= _within(team, r2, geo.axis)
+    rhino_in_view = _distance(team, rhino[:, None, :]) ** 2 <= r2  # (B, N)
+    poacher_in_view = _distance(team, poacher[:, None, :]) ** 2 <= r2
+    new = (rhino_in_view & ~seen_by[:, :, 0]) | (poacher_in_view & ~seen_by[:, :, 1])
+    seen_by[:, :, 0] |= rhino_in_view
+    seen_by[:, :, 1] |= poacher_in_view
+    detected[:, 0] |= _any_member(rhino_in_view)
+    detected[:, 1] |= _any_member(poacher_in_view)
+    return _any_member(new)
+
+
+def _any_member(flags: np.ndarray) -> np.ndarray:
+    """(B,) bool: any of the (B, N) flags (an `or` per member: numpy's reduction along a
+    short axis costs far more)."""
+    out = flags[:, 0].copy()
+    for member in range(1, flags.shape[1]):
+        out |= flags[:, member]
+    return out
+
+
+def _differs(rows: np.ndarray) -> np.ndarray:
+    """(B - 1,) bool: episode i + 1's row of `rows` (B, ...) differs from episode i's in its
+    bytes (equal bytes, equal values; -0.0 and 0.0 count as different, which only costs work)."""
+    whole = _as_rows(rows)
+    return np.asarray(whole[1:] != whole[:-1])
+
+
+def _as_rows(array: np.ndarray) -> np.ndarray:
+    """(B,) opaque items, one per episode, holding the bytes of its row of `array` (B, ...):
+    comparing them compares whole rows at once."""
+    flat = np.ascontiguousarray(array).reshape(array.shape[0], math.prod(array.shape[1:]))
+    return flat.view(np.dtype((np.void, flat.shape[1] * flat.itemsize))).reshape(-1)
+
+
+def _within(team: np.ndarray, r2: float, axis: np.ndarray) -> np.ndarray:
+    """(B, n_cells) bool: the cell centre is within the perception radius of a member."""
+    n = team.shape[0]
+    dx = axis[None, None, :] - team[:, :, 0, None]  # (B, agent, column)
+    dy = axis[None, None, :] - team[:, :, 1, None]  # (B, agent, row)
     dx2, dy2 = dx * dx, dy * dy
-    for agent in range(dx.shape[1]):  # one agent at a time: no (B, agent, row, column) array
-        within = dy2[:, agent, :, None] + dx2[:, agent, None, :] <= r2
-        state.covered |= within.reshape(state.size, -1)
-    in_view = np.stack(  # (B, agent, animal)
-        [
-            _norm(state.team - state.rhino[:, None, :]) ** 2 <= r2,
-            _norm(state.team - state.poacher[:, None, :]) ** 2 <= r2,
-        ],
-        axis=2,
-    )
-    new = in_view & ~state.seen_by
-    state.seen_by |= in_view
-    state.detected |= in_view.any(axis=1)
-    return np.asarray(new.any(axis=(1, 2)))
+    within = dy2[:, 0, :, None] + dx2[:, 0, None, :] <= r2
+    for agent in range(1, dx.shape[1]):  # one agent at a time: no (B, agent, row, column) array
+        within |= dy2[:, agent, :, None] + dx2[:, agent, None, :] <= r2
+    return within.reshape(n, -1)
 
 
-def _targets(state: BatchState, geo: Geometry) -> np.ndarray:
-    """(B, N, 2) where each agent heads this tick."""
-    acts = state.actions
-    regions = np.where(acts < len(REGIONS), acts, 0)
-    cells = geo.region_cells[regions]  # (B, N, K)
-    covered = np.take_along_axis(state.covered, cells.reshape(state.size, -1), axis=1)
-    covered = covered.reshape(cells.shape)
-    cx, cy = geo.centres[:, 0][cells], geo.centres[:, 1][cells]  # (B, N, K) each
-    dx = cx - state.team[:, :, None, 0]
-    dy = cy - state.team[:, :, None, 1]
-    d2 = np.where(covered, np.inf, dx * dx + dy * dy)
-    nearest = d2.argmin(axis=2)[..., None]
-    target = np.concatenate(
-        [np.take_along_axis(cx, nearest, axis=2), np.take_along_axis(cy, nearest, axis=2)], axis=2
-    )
-    searched = np.asarray(covered.all(axis=2))  # exploring a searched region: go to its centre
-    target = np.where(searched[..., None], geo.region_centres[regions], target)
-    target = np.where((acts == GO_RHINO)[..., None], state.rhino[:, None, :], target)
-    return np.where((acts == GO_POACHER)[..., None], state.poacher[:, None, :], target)
+def _targets(
+    team: np.ndarray,
+    actions: np.ndarray,
+    covered: np.ndarray,
+    searched: np.ndarray,
+    rhino: np.ndarray,
+    poacher: np.ndarray,
+    geo: Geometry,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(B, N) x and y of where each agent heads this tick, for a block of episodes whose
+    regions are `searched` (B, 9): exploring, the nearest cell centre of the region nobody has
+    perceived (the first in the region's cell order among equals), or its centre once it is
+    completely searched; approaching, the animal. Only the exploring agents' cells are read."""
+    members = actions.shape[1]
+    go_rhino = actions == GO_RHINO
+    go_poacher = actions == GO_POACHER
+    tx = np.where(go_rhino, rhino[:, 0, None], poacher[:, 0, None])
+    ty = np.where(go_rhino, rhino[:, 1, None], poacher[:, 1, None])
+    exploring = np.flatnonzero(~(go_rhino | go_poacher))  # into the (B * N,) agents
+    if exploring.size:
+        k, side = geo.cells_per_region, geo.axis.shape[0]
+        codes = actions.reshape(-1)[exploring]
+        region = np.where(codes < len(REGIONS), codes, 0)
+        episode = exploring // members
+        col, row = geo.region_origin[region, 0], geo.region_origin[region, 1]
+        offsets = np.arange(k)[:, None]
+        # agents last: every operation below runs along the agents
+        dx = geo.axis[col + offsets] - team[:, :, 0].reshape(-1)[exploring]  # (k, E)
+        dy = geo.axis[row + offsets] - team[:, :, 1].reshape(-1)[exploring]
+        # [j, i, e]: the region's cell j * k + i (row j, column i), as in region_cells
+        d2 = ((dx * dx)[None, :, :] + (dy * dy)[:, None, :]).reshape(k * k, -1)
+        seen = np.take(covered, episode * (side * side) + row * side + col + geo.block[:, None])
+        d2[seen] = np.inf
+        nearest = d2.argmin(axis=0)
+        j, i = np.divmod(nearest, k)
+        done = np.take(searched, episode * searched.shape[1] + region)
+        tx.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 0], geo.axis[col + i])
+        ty.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 1], geo.axis[row + j])
+    return tx, ty
 
 
-def _norm(delta: np.ndarray) -> np.ndarray:
-    return np.sqrt((delta * delta).sum(axis=-1))
+def _distance(points: np.ndarray, to: np.ndarray) -> np.ndarray:
+    """Euclidean distance over the last axis (of size 2), computed as sqrt(dx*dx + dy*dy)."""
+    dx = points[..., 0] - to[..., 0]
+    dy = points[..., 1] - to[..., 1]
+    return np.asarray(np.sqrt(dx * dx + dy * dy))
 
 
-def _move(pos: np.ndarray, target: np.ndarray, speed: float) -> np.ndarray:
-    delta = target - pos
-    scale = np.minimum(1.0, speed / np.maximum(_norm(delta), 1e-12))
-    return pos + delta * scale[..., None]
+def _step(
+    x: np.ndarray, y: np.ndarray, tx: np.ndarray, ty: np.ndarray, speed: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Positions `speed` further towards the targets (the target itself when nearer)."""
+    dx = tx - x
+    dy = ty - y
+    scale = np.minimum(1.0, speed / np.maximum(np.sqrt(dx * dx + dy * dy), 1e-12))
+    return x + dx * scale, y + dy * scale
 
 
 def tick(
@@ -261,41 +412,74 @@ def tick(
     Returns (B,) bool: a decision is due (a region became completely searched, or an agent
     reached the centre of an already searched region it was sent to, or an agent perceived an
     animal for the first time itself). Episodes that ended this tick have their outcome set and no
-    decision due.
+    decision due. Every episode's coverage and detections are updated (the others' stay as they
+    were: their agents did not move); `team`, `poacher`, `tick` and `outcome` become new arrays.
+    The episodes are advanced in blocks of `BLOCK`.
     """
     running = state.outcome == RUNNING
     if active is not None:
         running &= active
     if not running.any():
         return np.zeros(state.size, dtype=bool)
-    before_done = region_done(state, geo)
-    target = _targets(state, geo)
-    state.team = np.where(
-        running[:, None, None], _move(state.team, target, config.team_speed), state.team
-    )
-    state.poacher = np.where(
-        running[:, None], _move(state.poacher, state.rhino, config.poacher_speed), state.poacher
-    )
+    state.team = state.team.copy()
+    state.poacher = state.poacher.copy()
     state.tick = state.tick + running
-    new_seen = perceive(state, config, geo) & running
-    newly_done = region_done(state, geo) & ~before_done  # (B, 9)
-    acts = state.actions
-    exploring = acts < len(REGIONS)
-    region = np.where(exploring, acts, 0)  # (B, N)
-    rows = np.arange(state.size)[:, None]
-    at_centre = _norm(state.team - geo.region_centres[region]) < 1e-6
-    revisited = exploring & before_done[rows, region] & at_centre
-    completed = (newly_done.any(axis=1) | revisited.any(axis=1)) & running
+    state.outcome = state.outcome.astype(np.int8)  # a copy
+    due = np.zeros(state.size, dtype=bool)
+    for start in range(0, state.size, BLOCK):
+        rows = slice(start, start + BLOCK)
+        due[rows] = _advance(state, rows, running[rows], config, geo)
+    return due
 
-    secured, intercepted = _reached(state, config)
-    poached = _norm(state.poacher - state.rhino) <= config.capture_radius
+
+def _advance(
+    state: BatchState, rows: slice, running: np.ndarray, config: PoacherConfig, geo: Geometry
+) -> np.ndarray:
+    """`tick` on the episodes `rows` (whose tick count is already advanced): moves, perceives
+    and ends them in place; the due mask of the block."""
+    team, rhino, poacher = state.team[rows], state.rhino[rows], state.poacher[rows]
+    covered, actions = state.covered[rows], state.actions[rows]
+    everyone = bool(running.all())
+    before_done = _searched(covered, geo)
+    tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo)
+    x, y = _step(team[:, :, 0], team[:, :, 1], tx, ty, config.team_speed)
+    px, py = _step(poacher[:, 0], poacher[:, 1], rhino[:, 0], rhino[:, 1], config.poacher_speed)
+    if not everyone:
+        x = np.where(running[:, None], x, team[:, :, 0])
+        y = np.where(running[:, None], y, team[:, :, 1])
+        px = np.where(running, px, poacher[:, 0])
+        py = np.where(running, py, poacher[:, 1])
+    team[:, :, 0], team[:, :, 1] = x, y
+    poacher[:, 0], poacher[:, 1] = px, py
+    new_seen = _perceive(
+        team,
+        rhino,
+        poacher,
+        covered,
+        state.seen_by[rows],
+        state.detected[rows],
+        config.perception_radius**2,
+        geo,
+    )
+    # coverage only grew since `before_done`: a region became searched iff the rows differ
+    newly_done = _as_rows(_searched(covered, geo)) != _as_rows(before_done)
+    exploring = actions < len(REGIONS)
+    region = np.where(exploring, actions, 0)  # (b, N)
+    at_centre = _distance(team, geo.region_centres[region]) < 1e-6
+    revisited = exploring & np.take_along_axis(before_done, region, axis=1) & at_centre
+    completed = newly_done | _any_member(revisited)
+
+    secured, intercepted = _captures(team, rhino, poacher, state.responder[rows], config)
+    poached = _distance(poacher, rhino) <= config.capture_radius
     outcome = np.where(poached, POACHED, RUNNING)
     outcome = np.where(secured, SECURED, outcome)
     outcome = np.where(intercepted, INTERCEPTED, outcome)
     # Safety net: the Poacher reaches a still Rhino in bounded time; max_ticks guards bugs.
-    outcome = np.where((outcome == RUNNING) & (state.tick >= config.max_ticks), POACHED, outcome)
-    state.outcome = np.where(running, outcome, state.outcome).astype(np.int8)
-    return (new_seen | completed) & (state.outcome == RUNNING)
+    over = (outcome == RUNNING) & (state.tick[rows] >= config.max_ticks)
+    outcome = np.where(over, POACHED, outcome)
+    ended = state.outcome[rows]
+    ended[running] = outcome[running]
+    return np.asarray((new_seen | completed) & running & (ended == RUNNING))
 
 
 def run_until_decision(
