@@ -252,28 +252,29 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
     return np.concatenate([np.ones_like(done), state.detected], axis=1)
 
 
-#: episodes advanced together by `tick` (and perceived together by `perceive`): enough to
-#: amortise numpy's cost per call, few enough that each block's temporaries stay in the cache
-BLOCK = 2048
+#: episodes whose perceived cells are computed together: enough to amortise numpy's cost per
+#: call, few enough that the temporaries stay in the cache (not a power of two: turning a
+#: block's cells round is far slower at such strides)
+BLOCK = 2000
 
 
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
     """Update coverage and detections; returns (B,) bool: an agent perceived an animal for the
     first time itself (the team's first sight of an animal is one such event)."""
-    new = np.zeros(state.size, dtype=bool)
-    for start in range(0, state.size, BLOCK):
-        rows = slice(start, start + BLOCK)
-        new[rows] = _perceive(
-            state.team[rows],
-            state.rhino[rows],
-            state.poacher[rows],
-            state.covered[rows],
-            state.seen_by[rows],
-            state.detected[rows],
-            config.perception_radius**2,
-            geo,
-        )
-    return new
+    alike = np.zeros(state.size, dtype=bool)
+    if state.size > 1:
+        alike[1:] = ~_differs(state.team)
+    return _perceive(
+        state.team,
+        state.rhino,
+        state.poacher,
+        state.covered,
+        state.seen_by,
+        state.detected,
+        config.perception_radius**2,
+        geo,
+        alike,
+    )
 
 
 def _perceive(
@@ -285,20 +286,15 @@ def _perceive(
     detected: np.ndarray,
     r2: float,
     geo: Geometry,
+    alike: np.ndarray,
 ) -> np.ndarray:
-    """`perceive` on the arrays of a block of episodes; updates `covered`, `seen_by` and
-    `detected` in place."""
+    """`perceive` on a batch's arrays; updates `covered`, `seen_by` and `detected` in place.
+    Where `alike` (B,) says an episode's team stands where the previous episode's does, the
+    cells it perceives are not computed again."""
     n = team.shape[0]
-    if n > 1:
-        # Consecutive episodes often share the team's positions (a rollout's samples of one
-        # joint action, until an animal is seen): the cells they perceive are computed once.
-        fresh = np.ones(n, dtype=bool)
-        fresh[1:] = _differs(team)
-        if 4 * int(np.count_nonzero(fresh)) < 3 * n:
-            first = np.flatnonzero(fresh)
-            covered |= _within(team[first], r2, geo.axis)[np.cumsum(fresh) - 1]
-        else:
-            covered |= _within(team, r2, geo.axis)
+    fresh = ~alike
+    if 4 * int(np.count_nonzero(fresh)) < 3 * n:
+        covered |= _within(team[fresh], r2, geo.axis)[np.cumsum(fresh) - 1]
     else:
         covered |= _within(team, r2, geo.axis)
     rhino_in_view = _distance(team, rhino[:, None, :]) ** 2 <= r2  # (B, N)
@@ -322,9 +318,17 @@ def _any_member(flags: np.ndarray) -> np.ndarray:
 
 def _differs(rows: np.ndarray) -> np.ndarray:
     """(B - 1,) bool: episode i + 1's row of `rows` (B, ...) differs from episode i's in its
-    bytes (equal bytes, equal values; -0.0 and 0.0 count as different, which only costs work)."""
-    whole = _as_rows(rows)
-    return np.asarray(whole[1:] != whole[:-1])
+    bytes (equal bytes, equal values; -0.0 and 0.0 count as different, which only costs work).
+
+    The rows are compared a machine word at a time."""
+    n = rows.shape[0]
+    raw = np.ascontiguousarray(rows).reshape(n, -1).view(np.uint8)
+    size = next(s for s in (8, 4, 2, 1) if raw.shape[1] % s == 0)
+    words = raw.view(_WORDS[size])
+    unequal = words[1:] != words[:-1]  # (B - 1, words)
+    if unequal.shape[1] > 8:
+        return np.asarray(unequal.any(axis=1))
+    return _any_member(unequal)
 
 
 def _as_rows(array: np.ndarray) -> np.ndarray:
@@ -335,15 +339,21 @@ def _as_rows(array: np.ndarray) -> np.ndarray:
 
 
 def _within(team: np.ndarray, r2: float, axis: np.ndarray) -> np.ndarray:
-    """(B, n_cells) bool: the cell centre is within the perception radius of a member."""
-    n = team.shape[0]
-    dx = axis[None, None, :] - team[:, :, 0, None]  # (B, agent, column)
-    dy = axis[None, None, :] - team[:, :, 1, None]  # (B, agent, row)
-    dx2, dy2 = dx * dx, dy * dy
-    within = dy2[:, 0, :, None] + dx2[:, 0, None, :] <= r2
-    for agent in range(1, dx.shape[1]):  # one agent at a time: no (B, agent, row, column) array
-        within |= dy2[:, agent, :, None] + dx2[:, agent, None, :] <= r2
-    return within.reshape(n, -1)
+    """(B, n_cells) bool: the cell centre is within the perception radius of a member.
+
+    Computed `BLOCK` episodes at a time with the episodes last (every operation runs along
+    them, rather than along a row of cells), each block turned round once at the end."""
+    n, side = team.shape[0], axis.shape[0]
+    out = np.empty((n, side * side), dtype=bool)
+    for start in range(0, n, BLOCK):
+        part = team[start : start + BLOCK]
+        within = np.zeros((side, side, part.shape[0]), dtype=bool)  # [row, column, episode]
+        for agent in range(part.shape[1]):
+            dx = axis[:, None] - part[:, agent, 0]  # (column, episode)
+            dy = axis[:, None] - part[:, agent, 1]  # (row, episode)
+            within |= (dy * dy)[:, None, :] + (dx * dx)[None, :, :] <= r2
+        out[start : start + BLOCK] = within.reshape(side * side, -1).T
+    return out
 
 
 def _targets(
@@ -354,36 +364,57 @@ def _targets(
     rhino: np.ndarray,
     poacher: np.ndarray,
     geo: Geometry,
+    alike: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(B, N) x and y of where each agent heads this tick, for a block of episodes whose
-    regions are `searched` (B, 9): exploring, the nearest cell centre of the region nobody has
-    perceived (the first in the region's cell order among equals), or its centre once it is
-    completely searched; approaching, the animal. Only the exploring agents' cells are read."""
-    members = actions.shape[1]
+    """(B, N) x and y of where each agent heads this tick, for a batch whose regions are
+    `searched` (B, 9): exploring, the nearest cell centre of the region nobody has perceived
+    (the first in the region's cell order among equals), or its centre once it is completely
+    searched; approaching, the animal. Where `alike` (B,) says an episode has the previous
+    one's team, actions and coverage, its exploring targets are not computed again."""
     go_rhino = actions == GO_RHINO
     go_poacher = actions == GO_POACHER
-    tx = np.where(go_rhino, rhino[:, 0, None], poacher[:, 0, None])
-    ty = np.where(go_rhino, rhino[:, 1, None], poacher[:, 1, None])
-    exploring = np.flatnonzero(~(go_rhino | go_poacher))  # into the (B * N,) agents
-    if exploring.size:
-        k, side = geo.cells_per_region, geo.axis.shape[0]
-        codes = actions.reshape(-1)[exploring]
-        region = np.where(codes < len(REGIONS), codes, 0)
-        episode = exploring // members
-        col, row = geo.region_origin[region, 0], geo.region_origin[region, 1]
-        offsets = np.arange(k)[:, None]
-        # agents last: every operation below runs along the agents
-        dx = geo.axis[col + offsets] - team[:, :, 0].reshape(-1)[exploring]  # (k, E)
-        dy = geo.axis[row + offsets] - team[:, :, 1].reshape(-1)[exploring]
-        # [j, i, e]: the region's cell j * k + i (row j, column i), as in region_cells
-        d2 = ((dx * dx)[None, :, :] + (dy * dy)[:, None, :]).reshape(k * k, -1)
-        seen = np.take(covered, episode * (side * side) + row * side + col + geo.block[:, None])
-        d2[seen] = np.inf
-        nearest = d2.argmin(axis=0)
-        j, i = np.divmod(nearest, k)
-        done = np.take(searched, episode * searched.shape[1] + region)
-        tx.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 0], geo.axis[col + i])
-        ty.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 1], geo.axis[row + j])
+    n = actions.shape[0]
+    ex = ey = np.zeros(actions.shape)
+    if not (go_rhino | go_poacher).all():
+        fresh = ~alike
+        if 4 * int(np.count_nonzero(fresh)) < 3 * n:
+            ex, ey = _explore_targets(
+                team[fresh], actions[fresh], covered[fresh], searched[fresh], geo
+            )
+            group = np.cumsum(fresh) - 1
+            ex, ey = ex[group], ey[group]
+        else:
+            ex, ey = _explore_targets(team, actions, covered, searched, geo)
+    tx = np.where(go_rhino, rhino[:, 0, None], np.where(go_poacher, poacher[:, 0, None], ex))
+    ty = np.where(go_rhino, rhino[:, 1, None], np.where(go_poacher, poacher[:, 1, None], ey))
+    return tx, ty
+
+
+def _explore_targets(
+    team: np.ndarray, actions: np.ndarray, covered: np.ndarray, searched: np.ndarray, geo: Geometry
+) -> tuple[np.ndarray, np.ndarray]:
+    """`_targets` of the exploring agents, (B, N) x and y (0 for the approaching agents)."""
+    members = actions.shape[1]
+    tx, ty = np.zeros(actions.shape), np.zeros(actions.shape)
+    exploring = np.flatnonzero((actions != GO_RHINO) & (actions != GO_POACHER))  # of B * N
+    k, side = geo.cells_per_region, geo.axis.shape[0]
+    codes = actions.reshape(-1)[exploring]
+    region = np.where(codes < len(REGIONS), codes, 0)
+    episode = exploring // members
+    col, row = geo.region_origin[region, 0], geo.region_origin[region, 1]
+    offsets = np.arange(k)[:, None]
+    # agents last: every operation below runs along the agents
+    dx = geo.axis[col + offsets] - team[:, :, 0].reshape(-1)[exploring]  # (k, E)
+    dy = geo.axis[row + offsets] - team[:, :, 1].reshape(-1)[exploring]
+    # [j, i, e]: the region's cell j * k + i (row j, column i), as in region_cells
+    d2 = ((dx * dx)[None, :, :] + (dy * dy)[:, None, :]).reshape(k * k, -1)
+    seen = np.take(covered, episode * (side * side) + row * side + col + geo.block[:, None])
+    d2[seen] = np.inf
+    nearest = d2.argmin(axis=0)
+    j, i = np.divmod(nearest, k)
+    done = np.take(searched, episode * searched.shape[1] + region)
+    tx.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 0], geo.axis[col + i])
+    ty.reshape(-1)[exploring] = np.where(done, geo.region_centres[region, 1], geo.axis[row + j])
     return tx, ty
 
 
@@ -414,72 +445,63 @@ def tick(
     animal for the first time itself). Episodes that ended this tick have their outcome set and no
     decision due. Every episode's coverage and detections are updated (the others' stay as they
     were: their agents did not move); `team`, `poacher`, `tick` and `outcome` become new arrays.
-    The episodes are advanced in blocks of `BLOCK`.
     """
     running = state.outcome == RUNNING
     if active is not None:
         running &= active
     if not running.any():
         return np.zeros(state.size, dtype=bool)
-    state.team = state.team.copy()
-    state.poacher = state.poacher.copy()
-    state.tick = state.tick + running
-    state.outcome = state.outcome.astype(np.int8)  # a copy
-    due = np.zeros(state.size, dtype=bool)
-    for start in range(0, state.size, BLOCK):
-        rows = slice(start, start + BLOCK)
-        due[rows] = _advance(state, rows, running[rows], config, geo)
-    return due
-
-
-def _advance(
-    state: BatchState, rows: slice, running: np.ndarray, config: PoacherConfig, geo: Geometry
-) -> np.ndarray:
-    """`tick` on the episodes `rows` (whose tick count is already advanced): moves, perceives
-    and ends them in place; the due mask of the block."""
-    team, rhino, poacher = state.team[rows], state.rhino[rows], state.poacher[rows]
-    covered, actions = state.covered[rows], state.actions[rows]
-    everyone = bool(running.all())
+    n = state.size
+    team, rhino, poacher = state.team, state.rhino, state.poacher
+    covered, actions = state.covered, state.actions
     before_done = _searched(covered, geo)
-    tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo)
+    # Runs of consecutive episodes alike (a rollout's samples of one joint action, until an
+    # animal is seen): the same team, actions and coverage explore towards the same cells, and
+    # if nobody approaches an animal (whose position differs) the team moves and perceives alike.
+    alike = np.zeros(n, dtype=bool)  # episode i starts as episode i - 1
+    if n > 1:
+        alike[1:] = ~(_differs(team) | _differs(actions) | _differs(covered))
+    tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo, alike)
+    moves_alike = alike & ~_any_member((actions == GO_RHINO) | (actions == GO_POACHER))
+    moves_alike[1:] &= running[1:] == running[:-1]
     x, y = _step(team[:, :, 0], team[:, :, 1], tx, ty, config.team_speed)
     px, py = _step(poacher[:, 0], poacher[:, 1], rhino[:, 0], rhino[:, 1], config.poacher_speed)
-    if not everyone:
+    if not running.all():
         x = np.where(running[:, None], x, team[:, :, 0])
         y = np.where(running[:, None], y, team[:, :, 1])
         px = np.where(running, px, poacher[:, 0])
         py = np.where(running, py, poacher[:, 1])
-    team[:, :, 0], team[:, :, 1] = x, y
-    poacher[:, 0], poacher[:, 1] = px, py
+    team = state.team = np.stack([x, y], axis=2)
+    poacher = state.poacher = np.stack([px, py], axis=1)
+    state.tick = state.tick + running
     new_seen = _perceive(
         team,
         rhino,
         poacher,
         covered,
-        state.seen_by[rows],
-        state.detected[rows],
+        state.seen_by,
+        state.detected,
         config.perception_radius**2,
         geo,
+        moves_alike,
     )
     # coverage only grew since `before_done`: a region became searched iff the rows differ
     newly_done = _as_rows(_searched(covered, geo)) != _as_rows(before_done)
     exploring = actions < len(REGIONS)
-    region = np.where(exploring, actions, 0)  # (b, N)
+    region = np.where(exploring, actions, 0)  # (B, N)
     at_centre = _distance(team, geo.region_centres[region]) < 1e-6
     revisited = exploring & np.take_along_axis(before_done, region, axis=1) & at_centre
     completed = newly_done | _any_member(revisited)
 
-    secured, intercepted = _captures(team, rhino, poacher, state.responder[rows], config)
+    secured, intercepted = _captures(team, rhino, poacher, state.responder, config)
     poached = _distance(poacher, rhino) <= config.capture_radius
     outcome = np.where(poached, POACHED, RUNNING)
     outcome = np.where(secured, SECURED, outcome)
     outcome = np.where(intercepted, INTERCEPTED, outcome)
     # Safety net: the Poacher reaches a still Rhino in bounded time; max_ticks guards bugs.
-    over = (outcome == RUNNING) & (state.tick[rows] >= config.max_ticks)
-    outcome = np.where(over, POACHED, outcome)
-    ended = state.outcome[rows]
-    ended[running] = outcome[running]
-    return np.asarray((new_seen | completed) & running & (ended == RUNNING))
+    outcome = np.where((outcome == RUNNING) & (state.tick >= config.max_ticks), POACHED, outcome)
+    state.outcome = np.where(running, outcome, state.outcome).astype(np.int8)
+    return np.asarray((new_seen | completed) & running & (state.outcome == RUNNING))
 
 
 def run_until_decision(
