@@ -266,45 +266,67 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
         alike[1:] = ~_differs(state.team)
     return _perceive(
         state.team,
-        state.rhino,
-        state.poacher,
+        _distance(state.team, state.rhino[:, None, :]),
+        _distance(state.team, state.poacher[:, None, :]),
         state.covered,
         state.seen_by,
         state.detected,
         config.perception_radius**2,
         geo,
-        alike,
+        _Runs.of(alike),
     )
 
 
 def _perceive(
     team: np.ndarray,
-    rhino: np.ndarray,
-    poacher: np.ndarray,
+    to_rhino: np.ndarray,
+    to_poacher: np.ndarray,
     covered: np.ndarray,
     seen_by: np.ndarray,
     detected: np.ndarray,
     r2: float,
     geo: Geometry,
-    alike: np.ndarray,
+    runs: _Runs,
 ) -> np.ndarray:
-    """`perceive` on a batch's arrays; updates `covered`, `seen_by` and `detected` in place.
-    Where `alike` (B,) says an episode's team stands where the previous episode's does, the
-    cells it perceives are not computed again."""
-    n = team.shape[0]
-    fresh = ~alike
-    if 4 * int(np.count_nonzero(fresh)) < 3 * n:
-        covered |= _within(team[fresh], r2, geo.axis)[np.cumsum(fresh) - 1]
-    else:
-        covered |= _within(team, r2, geo.axis)
-    rhino_in_view = _distance(team, rhino[:, None, :]) ** 2 <= r2  # (B, N)
-    poacher_in_view = _distance(team, poacher[:, None, :]) ** 2 <= r2
+    """`perceive` given the (B, N) distances from each agent to the animals; updates `covered`,
+    `seen_by` and `detected` in place. The cells are computed once per run of episodes whose
+    teams stand alike (`runs`)."""
+    covered |= runs.spread(_within(runs.pick(team), r2, geo.axis))
+    rhino_in_view = to_rhino**2 <= r2  # (B, N)
+    poacher_in_view = to_poacher**2 <= r2
     new = (rhino_in_view & ~seen_by[:, :, 0]) | (poacher_in_view & ~seen_by[:, :, 1])
     seen_by[:, :, 0] |= rhino_in_view
     seen_by[:, :, 1] |= poacher_in_view
     detected[:, 0] |= _any_member(rhino_in_view)
     detected[:, 1] |= _any_member(poacher_in_view)
     return _any_member(new)
+
+
+@dataclass(frozen=True)
+class _Runs:
+    """Runs of consecutive episodes that compute alike (a rollout's samples of one joint action,
+    until an animal is seen): what depends only on what they share is computed at each run's
+    first episode and copied to the others, when the runs are few enough to pay for the
+    copies."""
+
+    first: np.ndarray | None  # (R,) the runs' first episodes; None: compute everywhere
+    index: np.ndarray | None  # (B,) the run of each episode
+
+    @staticmethod
+    def of(alike: np.ndarray) -> _Runs:
+        """The runs of an (B,) mask: episode i computes as episode i - 1."""
+        starts = ~alike
+        if 4 * int(np.count_nonzero(starts)) >= 3 * starts.shape[0]:
+            return _Runs(None, None)
+        return _Runs(np.flatnonzero(starts), np.cumsum(starts) - 1)
+
+    def pick(self, array: np.ndarray) -> np.ndarray:
+        """The rows of `array` (B, ...) of the runs' first episodes."""
+        return array if self.first is None else array[self.first]
+
+    def spread(self, values: np.ndarray) -> np.ndarray:
+        """Per-run `values` back to every episode."""
+        return values if self.index is None else values[self.index]
 
 
 def _any_member(flags: np.ndarray) -> np.ndarray:
@@ -364,36 +386,37 @@ def _targets(
     rhino: np.ndarray,
     poacher: np.ndarray,
     geo: Geometry,
-    alike: np.ndarray,
+    runs: _Runs,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(B, N) x and y of where each agent heads this tick, for a batch whose regions are
     `searched` (B, 9): exploring, the nearest cell centre of the region nobody has perceived
     (the first in the region's cell order among equals), or its centre once it is completely
-    searched; approaching, the animal. Where `alike` (B,) says an episode has the previous
-    one's team, actions and coverage, its exploring targets are not computed again."""
+    searched; approaching, the animal. The exploring targets are computed once per run of
+    episodes with the same team, actions and coverage (`runs`)."""
     go_rhino = actions == GO_RHINO
     go_poacher = actions == GO_POACHER
-    n = actions.shape[0]
     ex = ey = np.zeros(actions.shape)
     if not (go_rhino | go_poacher).all():
-        fresh = ~alike
-        if 4 * int(np.count_nonzero(fresh)) < 3 * n:
-            ex, ey = _explore_targets(
-                team[fresh], actions[fresh], covered[fresh], searched[fresh], geo
-            )
-            group = np.cumsum(fresh) - 1
-            ex, ey = ex[group], ey[group]
-        else:
-            ex, ey = _explore_targets(team, actions, covered, searched, geo)
+        ex, ey = _explore_targets(
+            runs.pick(team), runs.pick(actions), covered, searched, geo, runs.first
+        )
+        ex, ey = runs.spread(ex), runs.spread(ey)
     tx = np.where(go_rhino, rhino[:, 0, None], np.where(go_poacher, poacher[:, 0, None], ex))
     ty = np.where(go_rhino, rhino[:, 1, None], np.where(go_poacher, poacher[:, 1, None], ey))
     return tx, ty
 
 
 def _explore_targets(
-    team: np.ndarray, actions: np.ndarray, covered: np.ndarray, searched: np.ndarray, geo: Geometry
+    team: np.ndarray,
+    actions: np.ndarray,
+    covered: np.ndarray,
+    searched: np.ndarray,
+    geo: Geometry,
+    rows: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """`_targets` of the exploring agents, (B, N) x and y (0 for the approaching agents)."""
+    """`_targets` of the exploring agents, (b, N) x and y (0 for the approaching agents), of
+    the episodes `rows` (b,) of the batch whose `covered` and `searched` are given (those of
+    `team` and `actions`; all of them when None)."""
     members = actions.shape[1]
     tx, ty = np.zeros(actions.shape), np.zeros(actions.shape)
     exploring = np.flatnonzero((actions != GO_RHINO) & (actions != GO_POACHER))  # of B * N
@@ -401,6 +424,8 @@ def _explore_targets(
     codes = actions.reshape(-1)[exploring]
     region = np.where(codes < len(REGIONS), codes, 0)
     episode = exploring // members
+    if rows is not None:
+        episode = rows[episode]
     col, row = geo.region_origin[region, 0], geo.region_origin[region, 1]
     offsets = np.arange(k)[:, None]
     # agents last: every operation below runs along the agents
@@ -454,16 +479,18 @@ def tick(
     n = state.size
     team, rhino, poacher = state.team, state.rhino, state.poacher
     covered, actions = state.covered, state.actions
-    before_done = _searched(covered, geo)
-    # Runs of consecutive episodes alike (a rollout's samples of one joint action, until an
-    # animal is seen): the same team, actions and coverage explore towards the same cells, and
-    # if nobody approaches an animal (whose position differs) the team moves and perceives alike.
+    # Episodes alike: the same team, actions and coverage explore towards the same cells; if
+    # nobody approaches an animal (whose position differs) and both run or both wait, the team
+    # also moves and perceives alike.
     alike = np.zeros(n, dtype=bool)  # episode i starts as episode i - 1
     if n > 1:
         alike[1:] = ~(_differs(team) | _differs(actions) | _differs(covered))
-    tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo, alike)
+    starts = _Runs.of(alike)
+    before_done = _searched(covered, geo)
+    tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo, starts)
     moves_alike = alike & ~_any_member((actions == GO_RHINO) | (actions == GO_POACHER))
     moves_alike[1:] &= running[1:] == running[:-1]
+    moves = _Runs.of(moves_alike)
     x, y = _step(team[:, :, 0], team[:, :, 1], tx, ty, config.team_speed)
     px, py = _step(poacher[:, 0], poacher[:, 1], rhino[:, 0], rhino[:, 1], config.poacher_speed)
     if not running.all():
@@ -474,27 +501,25 @@ def tick(
     team = state.team = np.stack([x, y], axis=2)
     poacher = state.poacher = np.stack([px, py], axis=1)
     state.tick = state.tick + running
+    to_rhino = _distance(team, rhino[:, None, :])  # (B, N)
+    to_poacher = _distance(team, poacher[:, None, :])
+    r2 = config.perception_radius**2
     new_seen = _perceive(
-        team,
-        rhino,
-        poacher,
-        covered,
-        state.seen_by,
-        state.detected,
-        config.perception_radius**2,
-        geo,
-        moves_alike,
+        team, to_rhino, to_poacher, covered, state.seen_by, state.detected, r2, geo, moves
     )
     # coverage only grew since `before_done`: a region became searched iff the rows differ
-    newly_done = _as_rows(_searched(covered, geo)) != _as_rows(before_done)
+    after_done = _searched(covered, geo)
+    newly_done = _as_rows(after_done) != _as_rows(before_done)
     exploring = actions < len(REGIONS)
     region = np.where(exploring, actions, 0)  # (B, N)
     at_centre = _distance(team, geo.region_centres[region]) < 1e-6
     revisited = exploring & np.take_along_axis(before_done, region, axis=1) & at_centre
     completed = newly_done | _any_member(revisited)
 
-    secured, intercepted = _captures(team, rhino, poacher, state.responder, config)
-    poached = _distance(poacher, rhino) <= config.capture_radius
+    cap = config.capture_radius
+    secured = _any_member((to_rhino <= cap) & state.responder)
+    intercepted = _any_member((to_poacher <= cap) & state.responder)
+    poached = _distance(poacher, rhino) <= cap
     outcome = np.where(poached, POACHED, RUNNING)
     outcome = np.where(secured, SECURED, outcome)
     outcome = np.where(intercepted, INTERCEPTED, outcome)
