@@ -255,7 +255,7 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
 #: episodes whose perceived cells are computed together: enough to amortise numpy's cost per
 #: call, few enough that the temporaries stay in the cache (not a power of two: turning a
 #: block's cells round is far slower at such strides)
-BLOCK = 2000
+BLOCK = 1000
 
 
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
@@ -364,17 +364,27 @@ def _within(team: np.ndarray, r2: float, axis: np.ndarray) -> np.ndarray:
     """(B, n_cells) bool: the cell centre is within the perception radius of a member.
 
     Computed `BLOCK` episodes at a time with the episodes last (every operation runs along
-    them, rather than along a row of cells), each block turned round once at the end."""
+    them, rather than along a row of cells) in buffers reused from block to block, each block
+    turned round once at the end."""
     n, side = team.shape[0], axis.shape[0]
     out = np.empty((n, side * side), dtype=bool)
+    size = min(n, BLOCK)
+    d2 = np.empty((side, side, size))  # [row, column, episode]
+    hit = np.empty((side, side, size), dtype=bool)
+    within = np.empty((side, side, size), dtype=bool)
     for start in range(0, n, BLOCK):
         part = team[start : start + BLOCK]
-        within = np.zeros((side, side, part.shape[0]), dtype=bool)  # [row, column, episode]
+        b = part.shape[0]
         for agent in range(part.shape[1]):
             dx = axis[:, None] - part[:, agent, 0]  # (column, episode)
             dy = axis[:, None] - part[:, agent, 1]  # (row, episode)
-            within |= (dy * dy)[:, None, :] + (dx * dx)[None, :, :] <= r2
-        out[start : start + BLOCK] = within.reshape(side * side, -1).T
+            np.add((dy * dy)[:, None, :], (dx * dx)[None, :, :], out=d2[:, :, :b])
+            if agent == 0:
+                np.less_equal(d2[:, :, :b], r2, out=within[:, :, :b])
+            else:
+                np.less_equal(d2[:, :, :b], r2, out=hit[:, :, :b])
+                within[:, :, :b] |= hit[:, :, :b]
+        out[start : start + BLOCK] = within[:, :, :b].reshape(side * side, b).T
     return out
 
 
@@ -510,11 +520,18 @@ def tick(
     # coverage only grew since `before_done`: a region became searched iff the rows differ
     after_done = _searched(covered, geo)
     newly_done = _as_rows(after_done) != _as_rows(before_done)
+    # an agent sent to a region searched before this tick that now stands at its centre
     exploring = actions < len(REGIONS)
     region = np.where(exploring, actions, 0)  # (B, N)
-    at_centre = _distance(team, geo.region_centres[region]) < 1e-6
-    revisited = exploring & np.take_along_axis(before_done, region, axis=1) & at_centre
-    completed = newly_done | _any_member(revisited)
+    rows = np.arange(n)[:, None]
+    sent_back = np.flatnonzero(exploring & before_done[rows, region])  # of the B * N agents
+    completed = newly_done
+    if sent_back.size:
+        where = team.reshape(-1, 2)[sent_back]
+        centre = geo.region_centres[region.reshape(-1)[sent_back]]
+        arrived = sent_back[_distance(where, centre) < 1e-6] // actions.shape[1]
+        completed = newly_done.copy()
+        completed[arrived] = True
 
     cap = config.capture_radius
     secured = _any_member((to_rhino <= cap) & state.responder)
