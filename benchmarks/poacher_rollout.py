@@ -247,7 +247,7 @@ def decision_states(seed: int, count: int) -> list[tuple[PoacherObservation, dic
     env = PoacherEnv()
     observations, infos = env.reset(seed=seed)
     planner = HeuristicPlanner()
-    states = []
+    states: list[tuple[PoacherObservation, dict[str, list[str]]]] = []
     while env.agents and len(states) < count:
         legal = {agent: infos[agent]["legal_actions"] for agent in env.agents}
         obs = observations[env.agents[0]]

@@ -42,6 +42,7 @@ CONFIGS = [
     PoacherConfig(cells_per_region=2, perception_radius=40.0),
     PoacherConfig(cells_per_region=8, perception_radius=90.0, max_ticks=60),
     PoacherConfig(cells_per_region=5, map_size=200.0, team_speed=6.0, perception_radius=30.0),
+    PoacherConfig(cells_per_region=1, perception_radius=250.0),  # the whole park in view
 ]
 TEAMS = [
     ("responder", "drone"),

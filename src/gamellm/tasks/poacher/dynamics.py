@@ -178,20 +178,9 @@ def initial_state(
 
 def _reached(state: BatchState, config: PoacherConfig) -> tuple[np.ndarray, np.ndarray]:
     """(B,) bool each: a responder is within capture range of the Rhino / of the Poacher."""
-    return _captures(state.team, state.rhino, state.poacher, state.responder, config)
-
-
-def _captures(
-    team: np.ndarray,
-    rhino: np.ndarray,
-    poacher: np.ndarray,
-    responder: np.ndarray,
-    config: PoacherConfig,
-) -> tuple[np.ndarray, np.ndarray]:
-    """`_reached` on the arrays of a block of episodes."""
     cap = config.capture_radius
-    at_rhino = (_distance(team, rhino[:, None, :]) <= cap) & responder
-    at_poacher = (_distance(team, poacher[:, None, :]) <= cap) & responder
+    at_rhino = (_distance(state.team, state.rhino[:, None, :]) <= cap) & state.responder
+    at_poacher = (_distance(state.team, state.poacher[:, None, :]) <= cap) & state.responder
     return _any_member(at_rhino), _any_member(at_poacher)
 
 
@@ -444,7 +433,7 @@ def _explore_targets(
     # [j, i, e]: the region's cell j * k + i (row j, column i), as in region_cells
     d2 = ((dx * dx)[None, :, :] + (dy * dy)[:, None, :]).reshape(k * k, -1)
     seen = np.take(covered, episode * (side * side) + row * side + col + geo.block[:, None])
-    d2[seen] = np.inf
+    np.putmask(d2, seen, np.inf)
     nearest = d2.argmin(axis=0)
     j, i = np.divmod(nearest, k)
     done = np.take(searched, episode * searched.shape[1] + region)
@@ -478,8 +467,10 @@ def tick(
     Returns (B,) bool: a decision is due (a region became completely searched, or an agent
     reached the centre of an already searched region it was sent to, or an agent perceived an
     animal for the first time itself). Episodes that ended this tick have their outcome set and no
-    decision due. Every episode's coverage and detections are updated (the others' stay as they
-    were: their agents did not move); `team`, `poacher`, `tick` and `outcome` become new arrays.
+    decision due. Coverage and sightings are updated in place for every episode, advanced or
+    not (as perception always was); `team`, `poacher`, `tick` and `outcome` become new arrays.
+    Work that depends only on what consecutive alike episodes share is done once per run of
+    them (`_Runs`).
     """
     running = state.outcome == RUNNING
     if active is not None:
@@ -527,9 +518,9 @@ def tick(
     sent_back = np.flatnonzero(exploring & before_done[rows, region])  # of the B * N agents
     completed = newly_done
     if sent_back.size:
-        where = team.reshape(-1, 2)[sent_back]
+        spot = team.reshape(-1, 2)[sent_back]
         centre = geo.region_centres[region.reshape(-1)[sent_back]]
-        arrived = sent_back[_distance(where, centre) < 1e-6] // actions.shape[1]
+        arrived = sent_back[_distance(spot, centre) < 1e-6] // actions.shape[1]
         completed = newly_done.copy()
         completed[arrived] = True
 
