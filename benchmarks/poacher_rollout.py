@@ -333,15 +333,13 @@ def main(argv: list[str] | None = None) -> int:
             planner.reset(args.seed + seed)
             return planner.act(obs, legal)
 
-        for name, fn in (("reference", reference), ("rollout", decide)):
+        workloads = (
+            ("reference", reference, int(rhino.shape[0])),
+            ("rollout", decide, RolloutPlanner().samples),
+        )
+        for name, fn, samples in workloads:
             old_ms, new_ms = compare(
-                name,
-                fn,
-                args.repeat,
-                seed=args.seed,
-                decision=i,
-                tick=obs.tick,
-                samples=int(rhino.shape[0]),
+                name, fn, args.repeat, seed=args.seed, decision=i, tick=obs.tick, samples=samples
             )
             total = totals.setdefault(name, [0.0, 0.0])
             total[0] += old_ms

@@ -245,14 +245,18 @@ def legal_mask(state: BatchState, geo: Geometry) -> np.ndarray:
 #: call, few enough that the temporaries stay in the cache (not a power of two: turning a
 #: block's cells round is far slower at such strides)
 BLOCK = 1000
+#: batches from this size on look for runs of alike episodes (`_Runs`)
+RUNS_FROM = 64
 
 
 def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndarray:
     """Update coverage and detections; returns (B,) bool: an agent perceived an animal for the
     first time itself (the team's first sight of an animal is one such event)."""
-    alike = np.zeros(state.size, dtype=bool)
-    if state.size > 1:
+    runs = _Runs(None, None)
+    if state.size >= RUNS_FROM:
+        alike = np.zeros(state.size, dtype=bool)
         alike[1:] = ~_differs(state.team)
+        runs = _Runs.of(alike)
     return _perceive(
         state.team,
         _distance(state.team, state.rhino[:, None, :]),
@@ -262,7 +266,7 @@ def perceive(state: BatchState, config: PoacherConfig, geo: Geometry) -> np.ndar
         state.detected,
         config.perception_radius**2,
         geo,
-        _Runs.of(alike),
+        runs,
     )
 
 
@@ -483,15 +487,16 @@ def tick(
     # Episodes alike: the same team, actions and coverage explore towards the same cells; if
     # nobody approaches an animal (whose position differs) and both run or both wait, the team
     # also moves and perceives alike.
-    alike = np.zeros(n, dtype=bool)  # episode i starts as episode i - 1
-    if n > 1:
+    starts = moves = _Runs(None, None)  # (a small batch is not worth looking for runs)
+    if n >= RUNS_FROM:
+        alike = np.zeros(n, dtype=bool)  # episode i starts as episode i - 1
         alike[1:] = ~(_differs(team) | _differs(actions) | _differs(covered))
-    starts = _Runs.of(alike)
+        starts = _Runs.of(alike)
+        moves_alike = alike & ~_any_member((actions == GO_RHINO) | (actions == GO_POACHER))
+        moves_alike[1:] &= running[1:] == running[:-1]
+        moves = _Runs.of(moves_alike)
     before_done = _searched(covered, geo)
     tx, ty = _targets(team, actions, covered, before_done, rhino, poacher, geo, starts)
-    moves_alike = alike & ~_any_member((actions == GO_RHINO) | (actions == GO_POACHER))
-    moves_alike[1:] &= running[1:] == running[:-1]
-    moves = _Runs.of(moves_alike)
     x, y = _step(team[:, :, 0], team[:, :, 1], tx, ty, config.team_speed)
     px, py = _step(poacher[:, 0], poacher[:, 1], rhino[:, 0], rhino[:, 1], config.poacher_speed)
     if not running.all():
