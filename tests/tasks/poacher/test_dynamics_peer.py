@@ -108,9 +108,22 @@ def random_batch(config: PoacherConfig, roles: tuple[str, ...], n: int, seed: in
 @pytest.mark.parametrize("config", CONFIGS)
 @pytest.mark.parametrize("roles", TEAMS)
 def test_tick_equals_the_frozen_peer_on_random_batches(peer, config, roles):
+    check_ticks(peer, config, roles, 700)
+
+
+@pytest.mark.parametrize("size", [1, 2, 33])
+def test_tick_equals_the_frozen_peer_on_small_batches(peer, size):
+    """Small batches (PoacherEnv's is one episode) skip the search for alike episodes."""
+    for config in CONFIGS[:2]:
+        for roles in TEAMS:
+            check_ticks(peer, config, roles, size)
+
+
+def check_ticks(peer, config: PoacherConfig, roles: tuple[str, ...], size: int) -> None:
+    """Random batches through tick, decisions and run_until_decision, new against old."""
     geo = geometry(config)
     rng = np.random.default_rng(7)
-    new = random_batch(config, roles, 700, seed=len(roles) * 100 + config.cells_per_region)
+    new = random_batch(config, roles, size, seed=len(roles) * 100 + config.cells_per_region)
     old = new.copy()
     assert np.array_equal(region_done(new, geo), peer.old_region_done(old, geo))
     for step in range(40):
