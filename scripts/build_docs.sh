@@ -20,6 +20,7 @@ done
 mkdir "$TREE/docs"
 tar -C docs --exclude=./_build --exclude=./reference/generated -cf - . | tar -C "$TREE/docs" -xf -
 export MPLBACKEND=Agg GAMELLM_REPO_ROOT=$PWD
-.venv/bin/sphinx-build -E -n -W --keep-going -q -d "$OUT/doctrees" -b html "$TREE/docs" "$OUT/html"
+# -j: the pages are read (and their example commands run) by one process per core
+.venv/bin/sphinx-build -E -n -W --keep-going -q -j "${GAMELLM_DOCS_JOBS:-auto}" -d "$OUT/doctrees" -b html "$TREE/docs" "$OUT/html"
 .venv/bin/sphinx-build -n -W --keep-going -q -d "$OUT/doctrees" -b doctest "$TREE/docs" "$OUT/doctest"
 echo "docs: $OUT/html/index.html" >&2

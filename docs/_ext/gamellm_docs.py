@@ -489,6 +489,9 @@ def setup(app: Sphinx) -> dict[str, Any]:
     _render_annotated_as_their_type()
     app.connect("builder-inited", lambda app: _render_annotated_as_their_type())
     app.connect("builder-inited", _napoleon_leaves_attributes_alone)
+    # one scratch folder made before a parallel read forks, so every reader shares it (and the
+    # embedded model's answer cache in it) and the main process removes it at the end
+    app.connect("builder-inited", _scratch)
     app.connect("autodoc-skip-member", _skip_parametrized_models)
     app.add_directive("gamellm-cli", CliDirective)
     app.add_directive("gamellm-schema", SchemaDirective)
