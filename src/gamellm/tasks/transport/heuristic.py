@@ -84,103 +84,112 @@ def choose_action(
 ) -> Action:
     """The heuristic's action for idle agent `k`, leaving claimed items and rooms to others."""
     a = env.agents[k]
-    travel = env.paths.frames  # env.travel without the extra call (it runs millions of times)
+    tables = env._tables_now()
+    to_items, to_rooms, to_bed_walk = tables.row(a.pos, a.room)  # frames from where it stands
     fm = env.frames_model
     remaining = fm.max_frames - env.frame
-    rooms = env.layout.rooms
-    bed, bed_room = env.layout.bed, env.bed_room
-    held_targets = [h for h in a.held if env.is_target(h)]
-    container = next((h for h in a.held if not env.is_target(h)), None)
+    n_rooms = len(tables.centres)
+    bed_room = env.bed_room
+    n_targets = env.n_targets
+    held = a.held
+    held_targets = [h for h in held if h < n_targets]
+    container = next((h for h in held if h >= n_targets), None)
     inside = len(env.contents.get(container, ())) if container is not None else 0
 
     if container is not None and held_targets and inside < CONTAINER_CAPACITY:
         return ("put", held_targets[0], container)
 
-    to_bed = travel(a.pos, a.room, bed, bed_room) + fm.drop_frames * len(a.held)
-    if a.held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
+    to_bed = to_bed_walk + fm.drop_frames * len(held)
+    if held and remaining <= to_bed + fm.grasp_frames + 2 * fm.drop_frames:
         return ("transport", 0, 0)
 
-    free_hand = len(a.held) < HANDS
+    free_hand = len(held) < HANDS
     if free_hand:
         targets: list[tuple[int, int]] = []
         boxes: list[tuple[int, int]] = []
-        for i, where in enumerate(env.loc):
-            if where != FLOOR or not env.known[i] or i in taken_items:
+        loc, known, back = env.loc, env.known, tables.back
+        grasp = fm.grasp_frames
+        drop = fm.drop_frames * (len(held) + 1)
+        for i, where in enumerate(loc):
+            if where != FLOOR or not known[i] or i in taken_items:
                 continue
-            pos, room = env.items[i].pos, env.item_room[i]
-            cost = travel(a.pos, a.room, pos, room) + fm.grasp_frames
-            back = travel(pos, room, bed, bed_room)
-            if cost + back + fm.drop_frames * (len(a.held) + 1) > remaining:
+            cost = to_items[i] + grasp
+            if cost + back[i] + drop > remaining:
                 continue  # could not be delivered in time
-            (targets if env.is_target(i) else boxes).append((cost, i))
-        undelivered_free = sum(
-            1 for i in range(env.n_targets) if env.loc[i] == FLOOR and i not in taken_items
-        )
-        if container is None and boxes and undelivered_free >= 3 and not held_targets:
-            box_cost, box = min(boxes)
-            near = min(targets)[0] if targets else None
-            if near is None or box_cost <= 2 * near + fm.door_frames:
-                return ("grasp", box, 0)
+            (targets if i < n_targets else boxes).append((cost, i))
+        if container is None and boxes and not held_targets:
+            undelivered_free = 0
+            for i in range(n_targets):
+                if loc[i] == FLOOR and i not in taken_items:
+                    undelivered_free += 1
+            if undelivered_free >= 3:
+                box_cost, box = min(boxes)
+                near = min(targets)[0] if targets else None
+                if near is None or box_cost <= 2 * near + fm.door_frames:
+                    return ("grasp", box, 0)
         if targets:
             return ("grasp", min(targets)[1], 0)
 
     if not free_hand:
         return ("transport", 0, 0)
 
+    explore, grasp = fm.explore_frames, fm.grasp_frames
+    centre_back = tables.centre_back
+
     def affordable(r: int) -> bool:
         """A look around room r, and a find brought back to the bed, fit in the time left."""
-        centre = rooms[r].centre
-        there = travel(a.pos, a.room, centre, r) + fm.explore_frames
-        return there + travel(centre, r, bed, bed_room) + fm.grasp_frames < remaining
+        return to_rooms[r] + explore + centre_back[r] + grasp < remaining
 
-    candidates = [r for r in _object_rooms(env.layout) if r not in taken_rooms]
-    unexplored = [r for r in candidates if not env.explored[r]]
+    explored = env.explored
+    candidates = [r for r in tables.object_rooms if r not in taken_rooms]
+    unexplored = [r for r in candidates if not explored[r]]
     if held_targets or inside:  # worth exploring on the way only when there is time to come back
         unexplored = [r for r in unexplored if affordable(r)]
     if a.room in unexplored:
         return ("explore", a.room, 0)
     if unexplored:
-        nearest = min(unexplored, key=lambda r: travel(a.pos, a.room, rooms[r].centre, r))
+        nearest = min(unexplored, key=to_rooms.__getitem__)
         return ("goto", nearest, 0)
-    if env.unseen_targets() and not held_targets and not inside:
+    if not held_targets and not inside and env.unseen_targets():
         searchable = [r for r in candidates if affordable(r)]
         if searchable:
-            target = min(
-                searchable,
-                key=lambda r: (env.looks[r], travel(a.pos, a.room, rooms[r].centre, r)),
-            )
+            looks = env.looks
+            target = min(searchable, key=lambda r: (looks[r], to_rooms[r]))
             return ("explore", a.room, 0) if target == a.room else ("goto", target, 0)
-    if a.held:
+    if held:
         return ("transport", 0, 0)
-    waiting = [r for r in range(len(rooms)) if not env.explored[r] and r != a.room]
+    waiting = [r for r in range(n_rooms) if not explored[r] and r != a.room]
     if waiting:
         return ("goto", waiting[0], 0)
     if a.room != bed_room:
         return ("goto", bed_room, 0)
-    return ("goto", (bed_room + 1) % len(rooms), 0)
+    return ("goto", (bed_room + 1) % n_rooms, 0)
 
 
 def heuristic_actions(env: TransportWorld) -> list[Action]:
     """Every agent's heuristic action this decision (busy agents continue), with claims."""
     taken_items: set[int] = set()
     taken_rooms: set[int] = set()
-    for ag in env.agents:
-        item, room = _claims(ag.action)
-        if item is not None:
-            taken_items.add(item)
-        if room is not None:
-            taken_rooms.add(room)
+    agents = env.agents
+    for ag in agents:
+        act = ag.action
+        if act is not None:
+            kind = act[0]
+            if kind == "grasp":
+                taken_items.add(act[1])
+            elif kind == "goto" or kind == "explore":
+                taken_rooms.add(act[1])
     out: list[Action] = []
-    for k, ag in enumerate(env.agents):
+    for k, ag in enumerate(agents):
         if ag.action is not None:
             out.append(CONTINUE_ACTION)
             continue
         act = choose_action(env, k, taken_items, taken_rooms)
-        item, room = _claims(act)
-        if item is not None:
-            taken_items.add(item)
-        if room is not None:
-            taken_rooms.add(room)
+        kind = act[0]
+        if kind == "grasp":
+            taken_items.add(act[1])
+        elif kind == "goto" or kind == "explore":
+            taken_rooms.add(act[1])
         out.append(act)
     return out
 
@@ -188,8 +197,10 @@ def heuristic_actions(env: TransportWorld) -> list[Action]:
 def run_heuristic(env: TransportWorld, max_decisions: int = 10_000) -> int:
     """Play the heuristic to the end of the episode from the current state; returns decisions."""
     n = 0
-    while not env.done and n < max_decisions:
-        env.step_actions(heuristic_actions(env))
+    max_frames = env.frames_model.max_frames
+    step = env.step_actions
+    while n < max_decisions and env.delivered < env.n_targets and env.frame < max_frames:
+        step(heuristic_actions(env))
         n += 1
     return n
 

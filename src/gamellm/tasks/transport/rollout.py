@@ -62,16 +62,25 @@ def play_out(env: TransportWorld, joint: Sequence[Action]) -> TransportWorld:
     return sim
 
 
+def _played(env: TransportWorld, joint: Sequence[Action]) -> TransportWorld:
+    """`play_out` on a copy that records no history or viewpoints: the same play, for callers
+    that read only the outcome."""
+    sim = env.clone(record=False)
+    sim.step_actions(joint)
+    run_heuristic(sim)
+    return sim
+
+
 def rollout_value(env: TransportWorld, joint: Sequence[Action]) -> float:
     """Team payoff of playing `joint` now and the heuristic afterwards on `env` as it is."""
-    sim = play_out(env, joint)
+    sim = _played(env, joint)
     return sim.delivered - sim.finish_frame / (10.0 * sim.frames_model.max_frames)
 
 
 def rollout_rate(env: TransportWorld, joint: Sequence[Action]) -> float:
     """Transport rate (delivered / targets, 0..1) at the end of the same rollout: the outcome
     of a reference value, with no time term."""
-    return play_out(env, joint).transport_rate
+    return _played(env, joint).transport_rate
 
 
 def expected_value(worlds: Sequence[TransportWorld], joint: Sequence[Action]) -> float:

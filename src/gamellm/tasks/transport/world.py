@@ -44,7 +44,14 @@ from dataclasses import dataclass, field
 
 from gamellm.errors import InputError
 from gamellm.tasks.transport.frames import DEFAULT_FRAMES, FramesModel
-from gamellm.tasks.transport.layouts import AGENT_NAMES, MAX_AGENTS, Item, Layout, Point
+from gamellm.tasks.transport.layouts import (
+    AGENT_NAMES,
+    MAX_AGENTS,
+    Item,
+    Layout,
+    Point,
+    object_room_types,
+)
 from gamellm.tasks.transport.paths import Paths, paths_for
 from gamellm.tasks.transport.view import DEFAULT_VIEW, ViewModel
 
@@ -79,6 +86,61 @@ class AgentState:
         )
 
 
+class WorldTables:
+    """What a world's rules and the heuristic look up at every step but never changes within
+    one world (its items, rooms and walking model): built once per world, shared by its clones.
+
+    `items_at[room]`: (item, position) of the room's items in item order; `back[i]` /
+    `centre_back[r]`: frames from item i / room r's centre to the bed; `object_rooms`: the rooms
+    that may hold the task's objects; `row(pos, room)`: frames from a point to every item, every
+    room centre and the bed (remembered per point: agents stand at a few points only)."""
+
+    def __init__(self, world: TransportWorld) -> None:
+        layout, paths = world.layout, world.paths
+        self.layout = layout
+        self.paths = paths
+        self.items = world.items
+        self.item_room = world.item_room
+        self.item_pos = [it.pos for it in world.items]
+        self.centres = [room.centre for room in layout.rooms]
+        self.bed, self.bed_room = layout.bed, world.bed_room
+        frames = paths.frames
+        bed, bed_room = self.bed, self.bed_room
+        items_at: dict[int, list[tuple[int, Point]]] = {}
+        for i, (r, pos) in enumerate(zip(self.item_room, self.item_pos, strict=True)):
+            items_at.setdefault(r, []).append((i, pos))
+        self.items_at = {r: tuple(v) for r, v in items_at.items()}
+        self.spots = list(zip(self.item_pos, self.item_room, strict=True))  # (position, room)
+        self.back = [frames(p, r, bed, bed_room) for p, r in self.spots]
+        self.centre_back = [frames(c, r, bed, bed_room) for r, c in enumerate(self.centres)]
+        kinds = object_room_types(layout.task)
+        self.object_rooms = tuple(r for r, room in enumerate(layout.rooms) if room.type in kinds)
+        self._rows: dict[tuple[Point, int], tuple[list[int], list[int], int]] = {}
+
+    def fits(self, world: TransportWorld) -> bool:
+        """Whether these tables describe `world` (the same items, rooms and walks)."""
+        return (
+            self.items is world.items
+            and self.item_room is world.item_room
+            and self.layout is world.layout
+            and self.paths is world.paths
+        )
+
+    def row(self, pos: Point, room: int) -> tuple[list[int], list[int], int]:
+        """Frames from `pos` in `room` to each item, each room centre and the bed."""
+        key = (pos, room)
+        got = self._rows.get(key)
+        if got is None:
+            frames = self.paths.frames
+            got = (
+                [frames(pos, room, p, r) for p, r in self.spots],
+                [frames(pos, room, c, r) for r, c in enumerate(self.centres)],
+                frames(pos, room, self.bed, self.bed_room),
+            )
+            self._rows[key] = got
+        return got
+
+
 class TransportWorld:
     """The simulator for one layout; `reset()`, then `step({agent: label})` until `done`."""
 
@@ -109,6 +171,8 @@ class TransportWorld:
         self._room_index = {room.name: i for i, room in enumerate(layout.rooms)}
         self.item_room = [self._room_index[it.room] for it in self.items]  # room index per item
         self.bed_room = self._room_index[layout.bed_room]  # room index of the bed
+        self._tables: WorldTables | None = None
+        self._record = True  # keep `history` and `viewpoints` (off in rollouts: `clone`)
         self.reset()
 
     # ------------------------------------------------------------------------------------------
@@ -145,9 +209,13 @@ class TransportWorld:
                 best, best_d = i, d
         return best
 
-    def clone(self) -> TransportWorld:
-        """An independent copy of the current state (for rollouts)."""
+    def clone(self, record: bool = True) -> TransportWorld:
+        """An independent copy of the current state (for rollouts). `record=False`: the copy
+        keeps no `history` and no `viewpoints` (it starts them empty and adds nothing), for a
+        rollout that reads only the outcome; its play is the same."""
         twin = object.__new__(TransportWorld)
+        twin._tables = self._tables_now()
+        twin._record = record
         twin.layout = self.layout
         twin.frames_model = self.frames_model
         twin.view = self.view
@@ -166,12 +234,12 @@ class TransportWorld:
         twin.known = list(self.known)
         twin.explored = list(self.explored)
         twin.looks = list(self.looks)
-        twin.viewpoints = list(self.viewpoints)
+        twin.viewpoints = list(self.viewpoints) if record else []
         twin.visibility = self.visibility
         twin.contents = {c: list(v) for c, v in self.contents.items()}
         twin.delivered = self.delivered
         twin.finish_frame = self.finish_frame
-        twin.history = list(self.history)
+        twin.history = list(self.history) if record else []
         twin.agents = [a.copy() for a in self.agents]
         return twin
 
@@ -195,6 +263,8 @@ class TransportWorld:
         world.view = view
         world.full_information = False
         world.paths = paths_for(layout.rooms, layout.doors, frames)
+        world._tables = None
+        world._record = True
         world.seed = seed
         world.n_agents = n_agents
         world.possible_agents = AGENT_NAMES[:n_agents]
@@ -216,6 +286,13 @@ class TransportWorld:
         world.history = []
         world.agents = []
         return world
+
+    def _tables_now(self) -> WorldTables:
+        """This world's `WorldTables` (built on first use, after the items are in place)."""
+        tables = getattr(self, "_tables", None)
+        if tables is None or not tables.fits(self):
+            tables = self._tables = WorldTables(self)
+        return tables
 
     @property
     def done(self) -> bool:
@@ -241,7 +318,7 @@ class TransportWorld:
 
     def unseen_targets(self) -> int:
         """Targets nobody has seen yet (the goal text tells how many there are)."""
-        return sum(1 for i in range(self.n_targets) if not self.known[i])
+        return self.known[: self.n_targets].count(False)
 
     # ------------------------------------------------------------------------------------------
     # actions
@@ -309,8 +386,9 @@ class TransportWorld:
 
     def step_actions(self, actions: Sequence[Action]) -> None:
         """Like `step` with internal actions (no legality check beyond what `legal` produced)."""
+        agents = self.agents
         for k, act in enumerate(actions):
-            if act[0] != "continue" and self.agents[k].action is None:
+            if act[0] != "continue" and agents[k].action is None:
                 self._start(k, act)
         self._advance()
 
@@ -318,32 +396,37 @@ class TransportWorld:
         a = self.agents[k]
         fm = self.frames_model
         kind, x, _ = act
-        room = self.layout.rooms[a.room]
-        if kind == "goto":
-            frames = self.travel(a.pos, a.room, self.layout.rooms[x].centre, x)
-        elif kind == "explore":
-            frames = self.travel(a.pos, a.room, room.centre, a.room) + fm.explore_frames
-        elif kind == "grasp":
-            frames = self.travel(a.pos, a.room, self.items[x].pos, self.item_room[x])
-            frames += fm.grasp_frames
-        elif kind == "put":
+        if kind == "put":
             frames = fm.put_frames
-        elif kind == "transport":
-            frames = self.travel(a.pos, a.room, self.layout.bed, self.bed_room)
-            frames += fm.drop_frames * len(a.held)
         else:
-            raise ValueError(f"unknown action kind {kind!r}")
+            to_items, to_rooms, to_bed = self._tables_now().row(a.pos, a.room)
+            if kind == "goto":
+                frames = to_rooms[x]
+            elif kind == "explore":
+                frames = to_rooms[a.room] + fm.explore_frames
+            elif kind == "grasp":
+                frames = to_items[x]
+                frames += fm.grasp_frames
+            elif kind == "transport":
+                frames = to_bed
+                frames += fm.drop_frames * len(a.held)
+            else:
+                raise ValueError(f"unknown action kind {kind!r}")
         a.action = act
         a.finish = self.frame + max(1, frames)
-        self.history.append((self.frame, self.possible_agents[k], self.label(act), "started"))
+        if self._record:
+            self.history.append((self.frame, self.possible_agents[k], self.label(act), "started"))
 
     def _advance(self) -> None:
-        busy = [a.finish for a in self.agents if a.action is not None]
-        if not busy:
+        nxt = -1
+        for a in self.agents:
+            if a.action is not None and (nxt < 0 or a.finish < nxt):
+                nxt = a.finish
+        if nxt < 0:
             return
-        nxt = min(busy)
-        if nxt > self.frames_model.max_frames:
-            self.frame = self.frames_model.max_frames
+        max_frames = self.frames_model.max_frames
+        if nxt > max_frames:
+            self.frame = max_frames
             return
         self.frame = nxt
         for k, a in enumerate(self.agents):
@@ -352,36 +435,44 @@ class TransportWorld:
 
     def _complete(self, k: int) -> None:
         a = self.agents[k]
-        kind, x, y = a.action  # type: ignore[misc]
-        label = self.label(a.action)  # type: ignore[arg-type]
+        act = a.action
+        kind, x, y = act  # type: ignore[misc]
         a.action = None
         outcome = "done"
-        if kind in ("goto", "grasp", "transport"):
-            a.stand = -1  # it walked
+        record = self._record
         if kind == "goto":
+            a.stand = -1  # it walked
             a.pos, a.room = self.layout.rooms[x].centre, x
-            outcome = self._glance_outcome(self._see(a.room, a.pos, look=False))
+            seen = self._see(x, a.pos, look=False)
+            if record:
+                outcome = self._glance_outcome(seen)
         elif kind == "explore":
-            a.pos = self.layout.rooms[a.room].centre
-            self.explored[a.room] = True
+            room = a.room
+            a.pos = self.layout.rooms[room].centre
+            self.explored[room] = True
             # looking again without having moved shows the same view: only a look after a walk
             # (or the room's first) counts as a new look
-            if a.stand != a.room or not self.looks[a.room]:
-                self.looks[a.room] += 1
-            a.stand = a.room
-            outcome = f"found {self._see(a.room, a.pos, look=True)} objects"
+            looks = self.looks
+            if a.stand != room or not looks[room]:
+                looks[room] += 1
+            a.stand = room
+            seen = self._see(room, a.pos, look=True)
+            if record:
+                outcome = f"found {seen} objects"
         elif kind == "grasp":
+            a.stand = -1
             a.pos, a.room = self.items[x].pos, self.item_room[x]
             seen = self._see(a.room, a.pos, look=False)
-            has_container = any(not self.is_target(h) for h in a.held)
+            held = a.held
+            n_targets = self.n_targets
             if self.loc[x] != FLOOR:
                 outcome = "failed: the object was already taken"
-            elif len(a.held) >= HANDS or (not self.is_target(x) and has_container):
+            elif len(held) >= HANDS or (x >= n_targets and any(h >= n_targets for h in held)):
                 outcome = "failed: no free hand"
             else:
                 self.loc[x] = k
-                a.held.append(x)
-            if seen:
+                held.append(x)
+            if seen and record:
                 outcome += f"; saw {seen} object{'s' if seen > 1 else ''}"
         elif kind == "put":
             box = self.contents.setdefault(y, [])
@@ -392,18 +483,24 @@ class TransportWorld:
             else:
                 outcome = "failed"
         elif kind == "transport":
+            a.stand = -1
             a.pos, a.room = self.layout.bed, self.bed_room
             before = self.delivered
+            loc, n_targets, contents = self.loc, self.n_targets, self.contents
             for h in a.held:
-                for i in [h, *self.contents.get(h, [])]:
-                    if self.is_target(i) and self.loc[i] != DELIVERED:
+                for i in [h, *contents.get(h, ())]:
+                    if i < n_targets and loc[i] != DELIVERED:
                         self.delivered += 1
-                    self.loc[i] = DELIVERED
+                    loc[i] = DELIVERED
             a.held.clear()
-            outcome = f"delivered {self.delivered - before}"
+            if record:
+                outcome = f"delivered {self.delivered - before}"
             if self.delivered > before:
                 self.finish_frame = self.frame
-        self.history.append((self.frame, self.possible_agents[k], label, outcome))
+        if record:
+            self.history.append(
+                (self.frame, self.possible_agents[k], self.label(act), outcome)  # type: ignore[arg-type]
+            )
 
     @staticmethod
     def _glance_outcome(seen: int) -> str:
@@ -411,15 +508,18 @@ class TransportWorld:
 
     def _see(self, room: int, at: Point, look: bool) -> int:
         """Reveal what an agent at `at` in `room` sees: a look around (`look`) or a glance."""
-        self.viewpoints.append((room, at[0], at[1]))
-        near2 = self.view.near_radius**2
-        shown = self.view.seen_after(self.looks[room]) if look else 0.0
+        if self._record:
+            self.viewpoints.append((room, at[0], at[1]))
+        view = self.view
+        near2 = view.near_radius**2
+        shown = view.seen_after(self.looks[room]) if look else 0.0
+        known, visibility = self.known, self.visibility
+        ax, az = at
         found = 0
-        for i, r in enumerate(self.item_room):
-            if r != room or self.known[i]:
+        for i, p in self._tables_now().items_at.get(room, ()):
+            if known[i]:
                 continue
-            p = self.items[i].pos
-            if self.visibility[i] < shown or (p[0] - at[0]) ** 2 + (p[1] - at[1]) ** 2 <= near2:
-                self.known[i] = True
+            if visibility[i] < shown or (p[0] - ax) ** 2 + (p[1] - az) ** 2 <= near2:
+                known[i] = True
                 found += 1
         return found
