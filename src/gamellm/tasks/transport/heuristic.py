@@ -84,8 +84,9 @@ def choose_action(
 ) -> Action:
     """The heuristic's action for idle agent `k`, leaving claimed items and rooms to others."""
     a = env.agents[k]
+    pos, room = a.pos, a.room
     tables = env._tables_now()
-    to_items, to_rooms, to_bed_walk = tables.row(a.pos, a.room)  # frames from where it stands
+    to_items, to_rooms, to_bed_walk = tables.row(pos, room)  # frames from where it stands
     fm = env.frames_model
     remaining = fm.max_frames - env.frame
     n_rooms = len(tables.centres)
@@ -113,7 +114,10 @@ def choose_action(
         for i, where in enumerate(loc):
             if where != FLOOR or not known[i] or i in taken_items:
                 continue
-            cost = to_items[i] + grasp
+            walk = to_items[i]
+            if walk is None:
+                walk = tables.to_item(to_items, pos, room, i)
+            cost = walk + grasp
             if cost + back[i] + drop > remaining:
                 continue  # could not be delivered in time
             (targets if i < n_targets else boxes).append((cost, i))

@@ -115,29 +115,29 @@ class WorldTables:
         self.centre_back = [frames(c, r, bed, bed_room) for r, c in enumerate(self.centres)]
         kinds = object_room_types(layout.task)
         self.object_rooms = tuple(r for r, room in enumerate(layout.rooms) if room.type in kinds)
-        self._rows: dict[tuple[Point, int], tuple[list[int], list[int], int]] = {}
+        self._rows: dict[tuple[Point, int], tuple[list[int | None], list[int], int]] = {}
 
-    def fits(self, world: TransportWorld) -> bool:
-        """Whether these tables describe `world` (the same items, rooms and walks)."""
-        return (
-            self.items is world.items
-            and self.item_room is world.item_room
-            and self.layout is world.layout
-            and self.paths is world.paths
-        )
-
-    def row(self, pos: Point, room: int) -> tuple[list[int], list[int], int]:
-        """Frames from `pos` in `room` to each item, each room centre and the bed."""
+    def row(self, pos: Point, room: int) -> tuple[list[int | None], list[int], int]:
+        """Frames from `pos` in `room` to each item (None until `to_item` walks it), each room
+        centre and the bed."""
         key = (pos, room)
         got = self._rows.get(key)
         if got is None:
             frames = self.paths.frames
             got = (
-                [frames(pos, room, p, r) for p, r in self.spots],
+                [None] * len(self.spots),
                 [frames(pos, room, c, r) for r, c in enumerate(self.centres)],
                 frames(pos, room, self.bed, self.bed_room),
             )
             self._rows[key] = got
+        return got
+
+    def to_item(self, row: list[int | None], pos: Point, room: int, i: int) -> int:
+        """Frames from `pos` in `room` to item `i`, remembered in `row` (that point's row)."""
+        got = row[i]
+        if got is None:
+            p, r = self.spots[i]
+            got = row[i] = self.paths.frames(pos, room, p, r)
         return got
 
 
@@ -289,8 +289,13 @@ class TransportWorld:
 
     def _tables_now(self) -> WorldTables:
         """This world's `WorldTables` (built on first use, after the items are in place)."""
-        tables = getattr(self, "_tables", None)
-        if tables is None or not tables.fits(self):
+        tables = self._tables
+        if (
+            tables is None
+            or tables.items is not self.items
+            or tables.item_room is not self.item_room
+            or tables.paths is not self.paths
+        ):
             tables = self._tables = WorldTables(self)
         return tables
 
@@ -399,13 +404,14 @@ class TransportWorld:
         if kind == "put":
             frames = fm.put_frames
         else:
-            to_items, to_rooms, to_bed = self._tables_now().row(a.pos, a.room)
+            tables = self._tables_now()
+            to_items, to_rooms, to_bed = tables.row(a.pos, a.room)
             if kind == "goto":
                 frames = to_rooms[x]
             elif kind == "explore":
                 frames = to_rooms[a.room] + fm.explore_frames
             elif kind == "grasp":
-                frames = to_items[x]
+                frames = tables.to_item(to_items, a.pos, a.room, x)
                 frames += fm.grasp_frames
             elif kind == "transport":
                 frames = to_bed
