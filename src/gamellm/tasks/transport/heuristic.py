@@ -93,8 +93,13 @@ def choose_action(
     bed_room = env.bed_room
     n_targets = env.n_targets
     held = a.held
-    held_targets = [h for h in held if h < n_targets]
-    container = next((h for h in held if h >= n_targets), None)
+    held_targets: list[int] = []
+    container: int | None = None
+    for h in held:
+        if h < n_targets:
+            held_targets.append(h)
+        elif container is None:
+            container = h
     inside = len(env.contents.get(container, ())) if container is not None else 0
 
     if container is not None and held_targets and inside < CONTAINER_CAPACITY:

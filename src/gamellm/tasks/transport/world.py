@@ -395,7 +395,21 @@ class TransportWorld:
         for k, act in enumerate(actions):
             if act[0] != "continue" and agents[k].action is None:
                 self._start(k, act)
-        self._advance()
+        # run to the next finish (every action ending then completes, in agent order)
+        nxt = -1
+        for a in agents:
+            if a.action is not None and (nxt < 0 or a.finish < nxt):
+                nxt = a.finish
+        if nxt < 0:
+            return
+        max_frames = self.frames_model.max_frames
+        if nxt > max_frames:
+            self.frame = max_frames
+            return
+        self.frame = nxt
+        for k, a in enumerate(agents):
+            if a.action is not None and a.finish == nxt:
+                self._complete(k)
 
     def _start(self, k: int, act: Action) -> None:
         a = self.agents[k]
@@ -422,22 +436,6 @@ class TransportWorld:
         a.finish = self.frame + max(1, frames)
         if self._record:
             self.history.append((self.frame, self.possible_agents[k], self.label(act), "started"))
-
-    def _advance(self) -> None:
-        nxt = -1
-        for a in self.agents:
-            if a.action is not None and (nxt < 0 or a.finish < nxt):
-                nxt = a.finish
-        if nxt < 0:
-            return
-        max_frames = self.frames_model.max_frames
-        if nxt > max_frames:
-            self.frame = max_frames
-            return
-        self.frame = nxt
-        for k, a in enumerate(self.agents):
-            if a.action is not None and a.finish == nxt:
-                self._complete(k)
 
     def _complete(self, k: int) -> None:
         a = self.agents[k]
