@@ -144,6 +144,9 @@ class WorldTables:
 class TransportWorld:
     """The simulator for one layout; `reset()`, then `step({agent: label})` until `done`."""
 
+    _tables: WorldTables | None = None  # built on first use (`_tables_now`), shared by clones
+    _record = True  # keep `history` and `viewpoints` (off in outcome-only rollouts: `clone`)
+
     def __init__(
         self,
         layout: Layout,
@@ -171,8 +174,8 @@ class TransportWorld:
         self._room_index = {room.name: i for i, room in enumerate(layout.rooms)}
         self.item_room = [self._room_index[it.room] for it in self.items]  # room index per item
         self.bed_room = self._room_index[layout.bed_room]  # room index of the bed
-        self._tables: WorldTables | None = None
-        self._record = True  # keep `history` and `viewpoints` (off in rollouts: `clone`)
+        self._tables = None
+        self._record = True
         self.reset()
 
     # ------------------------------------------------------------------------------------------
@@ -292,6 +295,7 @@ class TransportWorld:
         tables = self._tables
         if (
             tables is None
+            or tables.layout is not self.layout
             or tables.items is not self.items
             or tables.item_room is not self.item_room
             or tables.paths is not self.paths
