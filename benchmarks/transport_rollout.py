@@ -200,9 +200,7 @@ class OldWorld(TransportWorld):
 
 def as_old(world: TransportWorld) -> OldWorld:
     """An `OldWorld` copy of `world` (the same state, run by the previous methods)."""
-    twin = TransportWorld.clone(world)
-    twin.__class__ = OldWorld
-    return OldWorld.clone(twin)  # type: ignore[arg-type]
+    return OldWorld.clone(world)  # type: ignore[arg-type]  # it reads only the shared state
 
 
 def old_claims(act: Action | None) -> tuple[int | None, int | None]:
