@@ -10,15 +10,13 @@ depend on every bit.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from collections.abc import Iterator
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
 
+from benchmark_peers import benchmark_module
 from gamellm.tasks.poacher import dynamics, rollout
 from gamellm.tasks.poacher.config import N_ACTIONS, PoacherConfig, responder_mask, team_names
 from gamellm.tasks.poacher.dynamics import (
@@ -33,8 +31,6 @@ from gamellm.tasks.poacher.dynamics import (
 )
 from gamellm.tasks.poacher.env import PoacherEnv
 from gamellm.tasks.poacher.heuristic import HeuristicPlanner
-
-ROOT = Path(__file__).resolve().parents[3]
 
 CONFIGS = [
     PoacherConfig(),
@@ -53,15 +49,8 @@ TEAMS = [
 
 @pytest.fixture(scope="module")
 def peer() -> Iterator[ModuleType]:
-    spec = importlib.util.spec_from_file_location(
-        "poacher_rollout_peer", ROOT / "benchmarks" / "poacher_rollout.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with benchmark_module("poacher_rollout") as module:
+        yield module
 
 
 def assert_same(new: BatchState, old: BatchState) -> None:

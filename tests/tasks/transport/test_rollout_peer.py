@@ -10,36 +10,25 @@ content hash and recorded results depend on every bit.
 
 from __future__ import annotations
 
-import importlib.util
 import random
-import sys
 from collections.abc import Iterator
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
 
+from benchmark_peers import benchmark_module
 from gamellm.tasks.transport import heuristic, rollout
 from gamellm.tasks.transport.houses import generate_layout
 from gamellm.tasks.transport.observation import known_world
 from gamellm.tasks.transport.task import test_layouts as layouts
 from gamellm.tasks.transport.world import TransportWorld
 
-ROOT = Path(__file__).resolve().parents[3]
-
 
 @pytest.fixture(scope="module")
 def peer() -> Iterator[ModuleType]:
-    spec = importlib.util.spec_from_file_location(
-        "transport_rollout_peer", ROOT / "benchmarks" / "transport_rollout.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with benchmark_module("transport_rollout") as module:
+        yield module
 
 
 def play_both(peer: ModuleType, world: TransportWorld) -> None:
