@@ -34,9 +34,8 @@ import numpy as np
 
 from gamellm.tasks.transport import heuristic, rollout
 from gamellm.tasks.transport.env import TransportEnv
-from gamellm.tasks.transport.heuristic import _object_rooms
 from gamellm.tasks.transport.houses import generate_layout
-from gamellm.tasks.transport.layouts import Layout, Point
+from gamellm.tasks.transport.layouts import Layout, Point, object_room_types
 from gamellm.tasks.transport.observation import known_world
 from gamellm.tasks.transport.task import TASK
 from gamellm.tasks.transport.task import test_layouts as layouts
@@ -213,6 +212,11 @@ def old_claims(act: Action | None) -> tuple[int | None, int | None]:
     return None, None
 
 
+def _object_rooms(env: TransportWorld) -> list[int]:
+    kinds = object_room_types(env.layout.task)
+    return [r for r, room in enumerate(env.layout.rooms) if room.type in kinds]
+
+
 def old_choose_action(
     env: TransportWorld, k: int, taken_items: set[int], taken_rooms: set[int]
 ) -> Action:
@@ -265,7 +269,7 @@ def old_choose_action(
         there = travel(a.pos, a.room, centre, r) + fm.explore_frames
         return there + travel(centre, r, bed, bed_room) + fm.grasp_frames < remaining
 
-    candidates = [r for r in _object_rooms(env.layout) if r not in taken_rooms]
+    candidates = [r for r in _object_rooms(env) if r not in taken_rooms]
     unexplored = [r for r in candidates if not env.explored[r]]
     if held_targets or inside:
         unexplored = [r for r in unexplored if affordable(r)]

@@ -32,7 +32,6 @@ rose with the team: 0.715, 0.797, 0.822 for two, three, four agents).
 from __future__ import annotations
 
 from gamellm.planners.base import JointAction, LegalActions
-from gamellm.tasks.transport.layouts import Layout, object_room_types
 from gamellm.tasks.transport.observation import TransportObservation, known_world
 from gamellm.tasks.transport.world import (
     CONTAINER_CAPACITY,
@@ -58,25 +57,7 @@ def _claims(act: Action | None) -> tuple[int | None, int | None]:
 
 def object_rooms_of(env: TransportWorld) -> list[int]:
     """Rooms that may hold the task's objects (public: `layouts.object_room_types`)."""
-    return list(_object_rooms(env.layout))
-
-
-#: the object rooms of the layouts seen last, by identity (a rollout asks for the same house's
-#: at every decision of every sampled continuation); cleared when it holds this many
-_OBJECT_ROOMS_KEPT = 1024
-_object_rooms_seen: dict[int, tuple[Layout, tuple[int, ...]]] = {}
-
-
-def _object_rooms(layout: Layout) -> tuple[int, ...]:
-    seen = _object_rooms_seen.get(id(layout))
-    if seen is not None and seen[0] is layout:
-        return seen[1]
-    kinds = object_room_types(layout.task)
-    rooms = tuple(r for r, room in enumerate(layout.rooms) if room.type in kinds)
-    if len(_object_rooms_seen) >= _OBJECT_ROOMS_KEPT:
-        _object_rooms_seen.clear()
-    _object_rooms_seen[id(layout)] = (layout, rooms)
-    return rooms
+    return list(env._tables_now().object_rooms)
 
 
 def choose_action(
