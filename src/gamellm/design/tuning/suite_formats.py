@@ -85,11 +85,11 @@ class SolverFailures(Record):
     """Scenarios with at least one such round."""
 
 
-class StageAlone(Record):
-    """A scenario's run of stage 2 alone (handed the ground-truth description)."""
+class RunOutcome(Record):
+    """How one tuning run of a scenario ended, and what its model calls cost."""
 
     success: bool
-    """Whether it met the expectation."""
+    """Whether it met the expectation within the rounds."""
     status: str
     """How the run ended (met, exhausted, failed)."""
     rounds: int = Field(ge=0)
@@ -97,11 +97,15 @@ class StageAlone(Record):
     rounds_to_success: int | None
     """The round it was met in (null: not met)."""
     calls: int = Field(ge=0)
-    """Model calls."""
+    """Model calls (0 without a model)."""
     prompt_tokens: int = Field(ge=0)
     """Prompt tokens."""
     completion_tokens: int = Field(ge=0)
     """Completion tokens."""
+
+
+class StageAlone(RunOutcome):
+    """A scenario's run of stage 2 alone (handed the ground-truth description)."""
 
 
 class Answer(Record):
@@ -116,8 +120,8 @@ class Answer(Record):
     """consistent, contradictions (car.field of each)."""
 
 
-class CaseOutcome(Record):
-    """One scenario of the suite run."""
+class CaseOutcome(RunOutcome):
+    """One scenario of the suite run: how its tuning run ended, and what it was."""
 
     id: str
     """The suite entry."""
@@ -129,24 +133,10 @@ class CaseOutcome(Record):
     """How many cars."""
     lanes: int = Field(ge=1)
     """How many lanes."""
-    success: bool
-    """Whether the tuner met the expectation within the rounds."""
-    status: str
-    """How the scenario's run ended (met, exhausted, failed)."""
     message: str
     """The run's last message."""
-    rounds: int = Field(ge=0)
-    """Rounds played."""
-    rounds_to_success: int | None
-    """The round it was met in (null: not met)."""
     solver_failures: int = Field(ge=0)
     """Rounds whose game did not solve."""
-    calls: int = Field(ge=0)
-    """Model calls (0 without a model)."""
-    prompt_tokens: int = Field(ge=0)
-    """Prompt tokens."""
-    completion_tokens: int = Field(ge=0)
-    """Completion tokens."""
     wall_s: float = Field(ge=0)
     """Seconds of its rounds (model calls, solves, files)."""
     answers: list[Answer]

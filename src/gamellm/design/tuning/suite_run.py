@@ -216,16 +216,20 @@ def run_case(case: Case, out: Path, settings: SuiteSettings, client: Any = None)
     }
     if settings.tuner == "graded":
         run_settings["corrupt"] = settings.corrupt or 0
-    result = tune(
-        case.scenario,
-        _tuner(case, settings, client),
-        out / CASES_DIR / case.id,
-        goal=case.goal,
-        rounds=settings.played_rounds,
-        resume=True,
-        settings=run_settings,
-        plots=False,
-    )
+
+    def play(tuner: Any, folder: str) -> TuneResult:
+        return tune(
+            case.scenario,
+            tuner,
+            out / folder / case.id,
+            goal=case.goal,
+            rounds=settings.played_rounds,
+            resume=True,
+            settings=run_settings,
+            plots=False,
+        )
+
+    result = play(_tuner(case, settings, client), CASES_DIR)
     alone = None
     if settings.stage2_alone and settings.tuner == "llm":
         slots = truth_slots(case.scenario, case.truth, case.params)
@@ -237,16 +241,7 @@ def run_case(case: Case, out: Path, settings: SuiteSettings, client: Any = None)
             temperature=settings.temperature,
             seed=settings.seed,
         )
-        alone = tune(
-            case.scenario,
-            tuner,
-            out / ALONE_DIR / case.id,
-            goal=case.goal,
-            rounds=settings.played_rounds,
-            resume=True,
-            settings=run_settings,
-            plots=False,
-        )
+        alone = play(tuner, ALONE_DIR)
     return case_record(case, result, alone)
 
 
@@ -259,7 +254,6 @@ def case_record(case: Case, result: TuneResult, alone: TuneResult | None = None)
     wall time, and for each answer with a description its stage-1 accuracy and stage-2
     consistency."""
     records = result.records
-    usage = Usage.total(r.llm for r in records)
     answers = []
     for r in records:
         if r.description_slots is None:
@@ -272,37 +266,33 @@ def case_record(case: Case, result: TuneResult, alone: TuneResult | None = None)
                 "stage2": stage2_consistency(r.description_slots, proposed),
             }
         )
-    out: dict[str, Any] = {
+    return {
         "id": case.id,
         "template": case.template,
         "part": case.part,
         "players": len(case.scenario.players),
         "lanes": len(case.scenario.road.lanes),
+        **_run_outcome(result),
+        "message": result.message,
+        "solver_failures": sum(1 for r in records if not r.solve.get("success")),
+        "wall_s": round(sum(float(r.timing.get("round_s", 0.0)) for r in records), 4),
+        "answers": answers,
+        "stage2_alone": None if alone is None else _run_outcome(alone),
+    }
+
+
+def _run_outcome(result: TuneResult) -> dict[str, Any]:
+    """How one tuning run ended and what its model calls cost (the `RunOutcome` fields)."""
+    usage = Usage.total(r.llm for r in result.records)
+    return {
         "success": bool(result.success),
         "status": result.status,
-        "message": result.message,
         "rounds": result.rounds,
         "rounds_to_success": _met_round(result) if result.success else None,
-        "solver_failures": sum(1 for r in records if not r.solve.get("success")),
         "calls": usage.calls,
         "prompt_tokens": usage.prompt_tokens,
         "completion_tokens": usage.completion_tokens,
-        "wall_s": round(sum(float(r.timing.get("round_s", 0.0)) for r in records), 4),
-        "answers": answers,
-        "stage2_alone": None,
     }
-    if alone is not None:
-        spent = Usage.total(r.llm for r in alone.records)
-        out["stage2_alone"] = {
-            "success": bool(alone.success),
-            "status": alone.status,
-            "rounds": alone.rounds,
-            "rounds_to_success": _met_round(alone) if alone.success else None,
-            "calls": spent.calls,
-            "prompt_tokens": spent.prompt_tokens,
-            "completion_tokens": spent.completion_tokens,
-        }
-    return out
 
 
 __all__ = [
