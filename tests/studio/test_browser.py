@@ -105,7 +105,10 @@ class LiveStudio:
         sock = listen("127.0.0.1", 0)
         self.url = f"http://127.0.0.1:{sock.getsockname()[1]}/"
         app = create_app(StudioConfig(runs=runs, model="scripted", client_factory=models))
-        config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off")
+        # a long poll still open when the test ends is cut after a second, not waited out
+        config = uvicorn.Config(
+            app, log_level="warning", access_log=False, lifespan="off", timeout_graceful_shutdown=1
+        )
         self.server = uvicorn.Server(config)
         self.thread = threading.Thread(target=self.server.run, kwargs={"sockets": [sock]})
         self.thread.start()

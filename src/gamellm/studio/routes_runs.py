@@ -7,7 +7,7 @@ import asyncio
 import time
 from typing import Any
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response
 
 from gamellm.studio import runs
@@ -38,6 +38,7 @@ def router(tree: RunsTree) -> APIRouter:
 
     @api.get("/run/wait")
     async def wait(
+        request: Request,
         path: str = Query(max_length=1000),
         stamp: str = Query(default="", max_length=64),
         wait: float = Query(default=10.0, ge=0.0, le=MAX_WAIT_S),
@@ -45,8 +46,11 @@ def router(tree: RunsTree) -> APIRouter:
         folder = tree.path(run_dir(tree, path))
         deadline = time.monotonic() + wait
         current = runs.stamp(folder)
+        # a page that went away ends its poll at once (a shutdown does not wait it out)
         while current == stamp and time.monotonic() < deadline:
             await asyncio.sleep(POLL_S)
+            if await request.is_disconnected():
+                break
             current = runs.stamp(folder)
         return {"stamp": current, "changed": current != stamp}
 
