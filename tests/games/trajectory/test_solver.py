@@ -92,57 +92,75 @@ def _check_feasible(game: TrajectoryGame, res) -> None:
 
 
 def _single_player_cost(game, res, params, i: int, start_u: np.ndarray) -> float:
-    """Player i's own problem with the others' trajectories fixed, solved by SLSQP (shooting)."""
+    """Player i's own problem with the others' trajectories fixed, solved by SLSQP (shooting).
+    Player i's cost and constraints depend on its own controls only, so the perturbed
+    trajectories of a central-difference gradient are rolled out together, as one batch."""
     full = game.resolve_params(params)
     costs = game.cost_arrays(full)
     sc = game.scenario
     X_eq = np.stack([res.states[p] for p in game.players])
-    U_eq = np.stack([res.controls[p] for p in game.players])
     others = [j for j in range(game.M) if j != i]
     vlo, vhi = sc.road.speed_limits
     (slo, shi), (alo, ahi) = sc.control_bounds["steer"], sc.control_bounds["accel"]
     lo_x, lo_y = game.edge_profile("lower")
     hi_x, hi_y = game.edge_profile("upper")
+    goal, q, qf, r = costs.x_goal[i], costs.q[i], costs.qf[i], costs.r[i]
+    n = 2 * game.T
+    step = 1e-7
 
-    def rollout(z):
-        u = z.reshape(game.T, 2)
-        x = np.empty((game.N, 4))
-        x[0] = game.x0[i]
+    def rollout(zs):  # (B, 2T) controls -> (B, N, 4) states, (B, T, 2) controls
+        u = zs.reshape(len(zs), game.T, 2)
+        x = np.empty((len(zs), game.N, 4))
+        x[:, 0] = game.x0[i]
         for t in range(game.T):
-            x[t + 1] = game.dynamics.step(x[t], u[t], game.dt)
+            x[:, t + 1] = game.dynamics.step(x[:, t], u[:, t], game.dt)
         return x, u
 
-    def cost(z):
-        x, u = rollout(z)
-        X, U = X_eq.copy(), U_eq.copy()
-        X[i], U[i] = x, u
-        return float(game.player_costs(costs, X, U)[i])
+    def costs_of(zs):
+        x, u = rollout(zs)
+        e = x[:, 1:] - goal
+        e[:, :, 0] = 0.0
+        stage = 0.5 * (e[:, :-1] ** 2 * q).sum((1, 2))
+        final = 0.5 * (e[:, -1] ** 2 * qf).sum(1)
+        return stage + final + 0.5 * (u**2 * r).sum((1, 2))
 
-    def cons(z):  # all ≥ 0
-        x, _ = rollout(z)
-        p = x[1:, :2]
-        out = []
-        for j in others:
-            d2 = ((p - X_eq[j, 1:, :2]) ** 2).sum(1)
-            out.append(d2 - (game.radii[i] + game.radii[j]) ** 2)
-        r = game.radii[i]
-        ylo = np.interp(p[:, 0], lo_x, lo_y) if lo_x.size > 1 else lo_y[0]
-        yhi = np.interp(p[:, 0], hi_x, hi_y) if hi_x.size > 1 else hi_y[0]
-        out += [p[:, 1] - ylo - r, yhi - r - p[:, 1], x[1:, 3] - vlo, vhi - x[1:, 3]]
+    def constraints_of(zs):  # (B, n_constraints), all >= 0 when feasible
+        x, _ = rollout(zs)
+        p = x[:, 1:, :2]
+        out = [
+            ((p - X_eq[j, 1:, :2]) ** 2).sum(2) - (game.radii[i] + game.radii[j]) ** 2
+            for j in others
+        ]
+        rad = game.radii[i]
+        ylo = np.interp(p[..., 0], lo_x, lo_y) if lo_x.size > 1 else np.full(p.shape[:2], lo_y[0])
+        yhi = np.interp(p[..., 0], hi_x, hi_y) if hi_x.size > 1 else np.full(p.shape[:2], hi_y[0])
+        out += [p[..., 1] - ylo - rad, yhi - rad - p[..., 1], x[:, 1:, 3] - vlo, vhi - x[:, 1:, 3]]
         for o in sc.obstacles:
-            out.append(((p - [o.x, o.y]) ** 2).sum(1) - (r + o.radius) ** 2)
-        return np.concatenate(out)
+            out.append(((p - [o.x, o.y]) ** 2).sum(2) - (rad + o.radius) ** 2)
+        return np.concatenate(out, axis=1)
+
+    def central(f, z):  # d f / d z, one batched evaluation of the 2n perturbed points
+        shifts = step * np.eye(n)
+        values = f(np.concatenate([z + shifts, z - shifts]))
+        return (values[:n] - values[n:]).T / (2 * step)
 
     bounds = [(slo, shi), (alo, ahi)] * game.T
     sol = minimize(
-        cost,
+        lambda z: float(costs_of(z[None])[0]),
         start_u.ravel(),
+        jac=lambda z: central(costs_of, z),
         method="SLSQP",
         bounds=bounds,
-        constraints=[{"type": "ineq", "fun": cons}],
+        constraints=[
+            {
+                "type": "ineq",
+                "fun": lambda z: constraints_of(z[None])[0],
+                "jac": lambda z: central(constraints_of, z),
+            }
+        ],
         options={"maxiter": 300, "ftol": 1e-10},
     )
-    feasible = cons(sol.x).min() > -1e-6
+    feasible = constraints_of(sol.x[None])[0].min() > -1e-6
     return sol.fun if feasible else np.inf
 
 
