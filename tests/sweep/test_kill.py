@@ -27,7 +27,7 @@ GAMELLM = str(Path(sys.executable).parent / "gamellm")
 LLM_CELL = "poacher--game-llm--rand--seed-900"
 # The killed cell's LLM episodes: the model's hold, not their number, makes the kill land
 # mid-cell, so a few suffice.
-HELD_EPISODES = 40
+HELD_EPISODES = 12
 
 
 def held_sweep(model: HeldModel) -> dict:
