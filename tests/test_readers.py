@@ -59,6 +59,7 @@ def test_yaml_merge_keys_still_work_and_an_explicit_key_overrides_a_merged_one()
         load_yaml("other: {<<: {x: 1}, y: 2, y: 3}\n", "f.yaml")
 
 
+@pytest.mark.slow
 def test_input_nested_beyond_reason_is_an_error_not_a_traceback():
     deep = "[" * 5000 + "]" * 5000
     with pytest.raises(InputError, match="nested too deeply"):

@@ -38,6 +38,7 @@ def test_drive_json_solved(capsys):
     assert data["behaviour"]["ahead_at_end"] == "Red"
 
 
+@pytest.mark.slow
 def test_drive_params_overtake_and_png(capsys, tmp_path):
     params = tmp_path / "p.json"
     params.write_text(
@@ -70,6 +71,7 @@ def test_drive_bad_scenario_exit_2(capsys, tmp_path):
     assert code == 2 and out == "" and "missing key 'walls' in road" in err
 
 
+@pytest.mark.slow
 def test_drive_unsolvable_exit_1(capsys, tmp_path):
     data = load_scenario("highway").raw
     data = dict(data, obstacles=[{"x": 1.3, "y": 0.0, "radius": 0.35}])
@@ -82,6 +84,7 @@ def test_drive_unsolvable_exit_1(capsys, tmp_path):
     assert result["success"] is False and result["message"]
 
 
+@pytest.mark.slow
 def test_drive_mpc_gif(capsys, tmp_path):
     gif = tmp_path / "anim.gif"
     code, out, _ = _run(capsys, "highway", "--mpc", "4", "--plot", str(gif), "--json")

@@ -22,6 +22,7 @@ def cli(capfd):
 
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
+@pytest.mark.slow
 def test_all_planners_json_shape_and_run_folder_are_the_same_for_every_task(task, tmp_path, cli):
     out = tmp_path / task
     done = cli(
@@ -122,6 +123,7 @@ def test_decisions_log_the_options_as_shown_and_the_hints_variant(tmp_path, cli)
 
 
 @pytest.mark.parametrize("task", ["poacher", "transport"])
+@pytest.mark.slow
 def test_a_model_server_that_is_down_stops_the_run_with_exit_1_and_keeps_what_finished(
     task, tmp_path, cli
 ):
@@ -190,6 +192,7 @@ def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_episodes(tmp_path
     assert "resumed: 2 episode(s)" in again.stderr
 
 
+@pytest.mark.slow
 def test_without_out_nothing_is_written(tmp_path, cli, monkeypatch):
     """No --out: the table and the JSON only; the working folder stays empty (no run folder,
     no transcript, no plots)."""
@@ -214,6 +217,7 @@ def test_without_out_nothing_is_written(tmp_path, cli, monkeypatch):
     assert "run folder:" not in done.stderr
 
 
+@pytest.mark.slow
 def test_the_table_is_headed_in_words_and_names_planners_by_their_ids(cli):
     done = cli("poacher", "--planner", "all", "--episodes", "2", "--model", "null:first")
     assert done.returncode == 0, done.stderr

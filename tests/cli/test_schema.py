@@ -64,6 +64,7 @@ def test_every_format_is_registered():
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.slow
 def test_each_schema_is_valid_and_described_throughout(name):
     built = schema(name)
     Draft202012Validator.check_schema(built)
@@ -121,6 +122,7 @@ def test_an_unknown_name_is_exit_2_with_one_line(capsys):
     assert "'games'" in lines[0] and all(name in lines[0] for name in NAMES)
 
 
+@pytest.mark.slow
 def test_the_studio_request_formats_need_no_studio_extra():
     code = (
         "import sys\nsys.modules['fastapi'] = None\nsys.modules['uvicorn'] = None\n"

@@ -186,6 +186,7 @@ def test_help_lists_methods(capsys):
     assert "lemke-howson" in result.stdout and "support-enumeration" in result.stdout
 
 
+@pytest.mark.slow
 def test_console_script_end_to_end():
     """The installed `gamellm` command, as the README's first command runs it."""
     # a subprocess on purpose: this is the suite's test of the console script itself

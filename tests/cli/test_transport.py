@@ -50,6 +50,7 @@ def test_single_and_heuristic_json_on_all_24_episodes(capsys):
     assert 0 <= lo <= heur["transport_rate"] <= hi <= 1
 
 
+@pytest.mark.slow
 def test_all_prints_table_and_counts_llm_errors(capsys):
     # the scripted double has no replies: every LLM decision fails, and that is shown
     # (four rollout samples: the rollout row's quality is not what this test is about)
@@ -116,6 +117,7 @@ def test_generated_houses_and_plots(tmp_path, capsys):
     assert (tmp_path / "plots" / "transport_rate.png").exists()
 
 
+@pytest.mark.slow
 def test_the_rollout_planner_gives_the_same_houses_the_same_rates_with_any_worker_count(capsys):
     argv = ("--planner", "game-rollout", "--generated", "2", "--seed", "5", "--samples", "4")
     one = run_json(capsys, *argv)

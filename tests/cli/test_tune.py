@@ -6,12 +6,15 @@ from __future__ import annotations
 import io
 import json
 
+import pytest
+
 from cli_run import run_cli
 
 SCENARIO = "tune_force_overtake"
 BASELINE = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto"]
 
 
+@pytest.mark.slow
 def test_a_run_out_of_rounds_exits_1_naming_the_failed_conditions(tmp_path, capsys):
     out = tmp_path / "run"
     done = run_cli([*BASELINE, "--rounds", "2", "--out", out, "--json"], capsys)

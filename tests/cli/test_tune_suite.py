@@ -39,6 +39,7 @@ def _json(done):
     return json.loads(done.stdout)
 
 
+@pytest.mark.slow
 def test_the_graded_tuner_is_a_labelled_reference_row_and_its_curve_falls(tmp_path, capsys):
     rates = []
     for k in (0, 4):
@@ -61,6 +62,7 @@ def test_the_graded_tuner_is_a_labelled_reference_row_and_its_curve_falls(tmp_pa
 
 
 @pytest.mark.parametrize("model", ["null:first", "null:random"])
+@pytest.mark.slow
 def test_null_models_through_the_llm_tuner_report_every_stage(small, tmp_path, capsys, model):
     args = ["tune", "--suite", f"{small}:heldout", "--model", model, "--rounds", "1"]
     payload = _json(run_cli([*args, "--out", tmp_path / "run", "--json"], capsys))
@@ -78,6 +80,7 @@ def test_null_models_through_the_llm_tuner_report_every_stage(small, tmp_path, c
     assert json.loads((tmp_path / "run" / "summary.json").read_text()) == payload
 
 
+@pytest.mark.slow
 def test_a_suite_run_resumes_and_raises_its_rounds(small, tmp_path, capsys):
     out = tmp_path / "run"
     args = ["tune", "--suite", str(small), "--tuner", "baseline", "--out", out, "--json"]
@@ -95,6 +98,7 @@ def test_a_suite_run_resumes_and_raises_its_rounds(small, tmp_path, capsys):
     assert json.loads((out / "run.json").read_text())["status"] == "done"
 
 
+@pytest.mark.slow
 def test_workers_give_the_serial_results(small, tmp_path, capsys):
     args = ["tune", "--suite", str(small), "--tuner", "baseline", "--rounds", "3", "--json"]
     serial = _json(run_cli([*args, "--out", tmp_path / "a"], capsys))

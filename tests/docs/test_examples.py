@@ -93,6 +93,7 @@ def _check_names(parser: argparse.ArgumentParser, argv: list[str], command: str)
 
 
 @pytest.mark.parametrize(("command", "whole"), CASES)
+@pytest.mark.slow
 def test_a_documented_command_parses(command: str, whole: bool, plugins: None) -> None:
     argv = shlex.split(command, comments=True)[1:]
     argv = [a for a in argv if "$PORT" not in a] if "$PORT" in command else argv

@@ -35,6 +35,7 @@ def small_bank(poacher):
     return build_bank(poacher, SMALL["decisions"], BANK_SEED, SMALL["samples"])
 
 
+@pytest.mark.slow
 def test_the_same_seed_rebuilds_the_same_content_hash(poacher, small_bank):
     again = build_bank(poacher, SMALL["decisions"], BANK_SEED, SMALL["samples"])
     assert again.content_hash == small_bank.content_hash

@@ -69,6 +69,7 @@ def test_more_generated_houses_extend_a_transport_run(tmp_path, capsys):
     assert read_run(out)["arguments"]["options"]["generated"] == 2
 
 
+@pytest.mark.slow
 def test_ctrl_c_leaves_the_run_interrupted_and_resumable(tmp_path):
     out = tmp_path / "run"
     seen: list[int] = []
@@ -96,6 +97,7 @@ def test_ctrl_c_leaves_the_run_interrupted_and_resumable(tmp_path):
     assert again.resumed_episodes == 2 and read_run(out)["status"] == "done"
 
 
+@pytest.mark.slow
 def test_sigterm_leaves_the_run_interrupted(tmp_path):
     out = tmp_path / "run"
     episodes = out / "episodes.jsonl"
@@ -139,6 +141,7 @@ def test_a_reader_reports_a_run_whose_owner_is_gone_as_interrupted(tmp_path):
     assert effective_status({**killed, "status": "done"}) == "done"
 
 
+@pytest.mark.slow
 def test_the_studio_lists_a_killed_run_as_interrupted(tmp_path):
     from gamellm.studio.files import RunsTree
     from gamellm.studio.runs import entry

@@ -31,6 +31,7 @@ def test_paired_difference_and_its_interval():
     assert paired_difference([1.0], [0.5]) == (0.5, None)
 
 
+@pytest.mark.slow
 def test_a_poacher_run_carries_mcnemar_for_every_pair(tmp_path):
     # 16 episodes and 4 samples a decision for the oracle: what is checked is the pairing, and
     # random and heuristic still disagree on half of these episodes

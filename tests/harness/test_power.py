@@ -138,6 +138,7 @@ def test_no_difference_is_detectable_when_even_all_discordant_episodes_one_way_a
     assert mcnemar_difference(200, 0.085) is not None
 
 
+@pytest.mark.slow
 def test_the_detectable_difference_shrinks_as_the_episodes_grow():
     approx = [mcnemar_difference_approx(n, 0.3) for n in range(40, 400, 7)]
     assert all(a > b for a, b in itertools.pairwise(approx))
@@ -261,6 +262,7 @@ def test_the_figure_of_a_task_and_an_episode_count():
     assert detectable_difference(TRANSPORT, 1).difference is None  # no t-test on one pair
 
 
+@pytest.mark.slow
 def test_a_run_of_two_planners_stores_the_figure_for_its_episodes(tmp_path):
     result = run_experiment(
         POACHER, ["random", "heuristic"], episodes=64, seed=200_000, out_dir=tmp_path
@@ -289,6 +291,7 @@ def test_a_run_of_one_planner_has_none(tmp_path):
     assert json.loads((tmp_path / "summary.json").read_text())["detectable_difference"] is None
 
 
+@pytest.mark.slow
 def test_the_episodes_command_prints_the_line_and_writes_the_key(tmp_path, capfd):
     out = tmp_path / "run"
     done = run_cli(

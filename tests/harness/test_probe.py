@@ -46,6 +46,7 @@ def _figures(done) -> dict:
     return json.loads(done.stdout)
 
 
+@pytest.mark.slow
 def test_the_json_object_holds_the_contract_keys(probe):
     out = _figures(probe("--model", "null:first"))
     assert out["task"] == "poacher" and out["decisions"] == 8
@@ -61,6 +62,7 @@ def test_the_json_object_holds_the_contract_keys(probe):
     assert "control with no judgement" in out["note"]
 
 
+@pytest.mark.slow
 def test_the_graded_designer_has_no_direct_choice_and_ranks_by_its_noise(probe):
     clean = _figures(probe("--noise", "0"))
     blind = _figures(probe("--noise", "1000"))
@@ -117,6 +119,7 @@ def test_invalid_answers_are_counted_never_scored(capfd, bank_file):
     assert summary.rank_agreement is None and summary.game_regret is None
 
 
+@pytest.mark.slow
 def test_resume_extends_and_refuses_another_model_or_bank(probe, tmp_path, capfd):
     out = tmp_path / "run"
     first = _figures(probe("--model", "null:random", "--decisions", "3", "--out", out))

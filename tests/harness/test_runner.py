@@ -85,6 +85,7 @@ def test_json_output_is_one_object_with_the_contract_keys(cli):
     assert "success rate" in done.stderr and "heuristic" in done.stderr
 
 
+@pytest.mark.slow
 def test_all_planners_same_seeds_and_errors_are_counted(cli):
     # The scripted model has no replies: every LLM decision fails -> outcome "error", counted.
     done = cli("--planner", "all", "--episodes", "2", "--model", "scripted", "--json")
@@ -230,6 +231,7 @@ def without_llm_timing(records):
     return out
 
 
+@pytest.mark.slow
 def test_plots_are_written_per_episode(tmp_path, cli):
     out = tmp_path / "run"
     done = cli("--planner", "heuristic", "--episodes", "2", "--out", str(out), "--plot")

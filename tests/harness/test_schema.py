@@ -93,6 +93,7 @@ def lines(path: Path) -> list[dict[str, Any]]:
 
 
 @pytest.mark.parametrize("name", list(RUNS))
+@pytest.mark.slow
 def test_every_file_of_a_real_run_folder_passes(folders, name):
     folder = folders[name]
     assert lines(folder / "episodes.jsonl")
@@ -108,6 +109,7 @@ def test_every_file_of_a_real_run_folder_passes(folders, name):
             DecisionRecord.model_validate(decision)
 
 
+@pytest.mark.slow
 def test_the_runs_cover_both_kinds_of_paired_comparison_and_designed_tables(folders):
     pairs = {
         name: json.loads((folders[name] / "summary.json").read_text())["paired"]

@@ -93,6 +93,7 @@ def client(**options):
     return make_client("anthropic:claude-test", cache=False, base_delay=0.001, **options)
 
 
+@pytest.mark.slow
 def test_schema_is_forced_as_a_tool_and_its_input_is_the_answer(server_with):
     tool = {"type": "tool_use", "id": "t1", "name": "answer", "input": {"a": 3}}
     server = server_with((200, {}, message([tool])))
@@ -105,6 +106,7 @@ def test_schema_is_forced_as_a_tool_and_its_input_is_the_answer(server_with):
     assert "top_p" not in body
 
 
+@pytest.mark.slow
 def test_overloaded_then_ok_and_auth_failure(server_with):
     tool = {"type": "tool_use", "id": "t1", "name": "answer", "input": {"a": 1}}
     busy = {"type": "error", "error": {"type": "overloaded_error", "message": "busy"}}

@@ -333,6 +333,7 @@ def test_bad_specs_are_config_errors(spec, fragment):
     assert isinstance(info.value, InputError)
 
 
+@pytest.mark.slow
 def test_openai_without_key_names_the_variable(monkeypatch):
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     monkeypatch.delenv("OPENAI_BASE_URL", raising=False)

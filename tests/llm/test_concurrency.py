@@ -33,6 +33,7 @@ def _writer(directory: str, worker: int, start, errors) -> None:
         errors.put(f"{type(exc).__name__}: {exc}")
 
 
+@pytest.mark.slow
 def test_processes_writing_one_cache_at_once_lose_nothing_and_never_fail(tmp_path):
     ctx = multiprocessing.get_context("spawn")
     errors = ctx.Queue()
@@ -55,6 +56,7 @@ def test_processes_writing_one_cache_at_once_lose_nothing_and_never_fail(tmp_pat
     assert rows["k3-149"] == "answer 3 149"
 
 
+@pytest.mark.slow
 def test_a_writer_waits_for_a_lock_held_by_another_connection(tmp_path):
     cache = ResponseCache(tmp_path)
     holder = sqlite3.connect(tmp_path / CACHE_FILE, isolation_level=None, check_same_thread=False)

@@ -5,6 +5,7 @@ Nothing may crash, retries stay bounded, errors say what happened."""
 from __future__ import annotations
 
 import json
+import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -41,6 +42,15 @@ def completion(content: str, finish_reason: str = "stop") -> dict:
     }
 
 
+class QuietServer(ThreadingHTTPServer):
+    """A client that gave up (a timeout under test) leaves a broken pipe: expected here, so
+    not printed as a traceback into the test run's output."""
+
+    def handle_error(self, request, client_address) -> None:
+        if not isinstance(sys.exc_info()[1], ConnectionError):
+            super().handle_error(request, client_address)
+
+
 class FaultServer:
     """Serves one scripted behaviour per request (the last one repeats); records requests."""
 
@@ -62,7 +72,7 @@ class FaultServer:
                 index = min(len(outer.requests) - 1, len(outer.behaviours) - 1)
                 outer.serve(self, outer.behaviours[index])
 
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd = QuietServer(("127.0.0.1", 0), Handler)
         self.httpd.daemon_threads = True
         self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
         # a 0.05 s poll: shutdown() returns at once, not after the default 0.5 s
@@ -291,6 +301,7 @@ def test_a_resolver_that_may_answer_later_is_retried(monkeypatch):
     assert len(looked_up) == 3
 
 
+@pytest.mark.slow
 def test_the_totals_line_and_the_error_count_the_same_things(serve, capsys, monkeypatch):
     from cli_run import run_cli
 

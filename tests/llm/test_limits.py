@@ -64,6 +64,7 @@ def test_limits_are_validated():
     assert not Limits().limited and Limits(budget=0).limited
 
 
+@pytest.mark.slow
 def test_the_local_limiter_bounds_concurrent_calls_to_a_server(server):
     assert call_many(server.url, None, threads=8, calls=3) == 24
     unlimited = server.max_in_flight
@@ -75,6 +76,7 @@ def test_the_local_limiter_bounds_concurrent_calls_to_a_server(server):
     assert limiter.snapshot() == {"spent": 24, "in_flight": 0, "max_in_flight": 2}
 
 
+@pytest.mark.slow
 def test_calls_per_minute_spread_the_calls_over_the_window():
     # 120 calls per minute counted in windows of 0.5 s: one call per half second
     limiter = LocalLimiter("m", Limits(calls_per_minute=120, period_s=0.5))

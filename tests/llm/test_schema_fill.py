@@ -155,6 +155,7 @@ def schemas():
 
 @settings(max_examples=150, deadline=None)
 @given(schema=schemas(), seed=st.integers(0, 10**6), temperature=st.sampled_from([0.0, 1.0]))
+@pytest.mark.slow
 def test_every_answer_validates_whatever_the_logits(schema, seed, temperature):
     text, _chosen, _model = fill(schema, seed, temperature)
     jsonschema.validate(json.loads(text), schema)

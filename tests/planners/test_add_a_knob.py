@@ -88,6 +88,7 @@ def _differing(left: Path, right: Path) -> list[str]:
 
 # the run folder is written by the copy with the new knob, which this package's schemas lack
 @pytest.mark.broken_run_folders
+@pytest.mark.slow
 def test_one_new_field_is_a_flag_a_sweep_axis_a_schema_property_and_in_the_fingerprint(tmp_path):
     copy = tmp_path / "src" / "gamellm"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))

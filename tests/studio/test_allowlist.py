@@ -169,6 +169,7 @@ def test_no_spec_means_the_first_offered_and_the_null_models_always_work(runs, r
 
 
 @pytest.mark.broken_run_folders  # it writes model specs no run records, 7 among them
+@pytest.mark.slow
 def test_a_run_tuned_with_a_model_not_offered_is_not_reopened(runs, listener, recorded):
     out = runs / "cli-run"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "1"]

@@ -42,6 +42,7 @@ def rewrite_line(path, number, change):
     path.write_text("\n".join(lines) + "\n")
 
 
+@pytest.mark.slow
 def test_runs_gamellm_wrote_fit_their_formats(tmp_path, poacher_run, tuning_run):
     copy(poacher_run, tmp_path, "table")
     copy(tuning_run, tmp_path, "tune")
@@ -49,6 +50,7 @@ def test_runs_gamellm_wrote_fit_their_formats(tmp_path, poacher_run, tuning_run)
     assert folder_problems(tree, "table") == [] and folder_problems(tree, "tune") == []
 
 
+@pytest.mark.slow
 def test_a_suite_run_and_its_scenarios_fit_their_formats(tmp_path):
     out = tmp_path / "suite"
     argv = ["tune", "--suite", "drive-suite:tuning", "--tuner", "graded", "--out", str(out)]
@@ -61,6 +63,7 @@ def test_a_suite_run_and_its_scenarios_fit_their_formats(tmp_path):
     assert folder_problems(tree, "suite")[0].startswith("summary.json: scenarios:")
 
 
+@pytest.mark.slow
 def test_each_broken_file_is_one_line_naming_where(tmp_path, poacher_run):
     run = copy(poacher_run, tmp_path, "table")
     episodes = run / "episodes.jsonl"
@@ -78,6 +81,7 @@ def test_each_broken_file_is_one_line_naming_where(tmp_path, poacher_run):
     assert len(found) == 3
 
 
+@pytest.mark.slow
 def test_a_bad_round_and_the_cap_on_listed_problems(tmp_path, tuning_run):
     run = copy(tuning_run, tmp_path, "tune")
     history = json.loads((run / "history.json").read_text())

@@ -44,6 +44,7 @@ def result_without_timing(path: Path) -> dict:
     return data
 
 
+@pytest.mark.slow
 def test_the_studio_writes_the_folder_gamellm_tune_writes(
     client, models, runs, tmp_path, cli_model
 ):
@@ -82,6 +83,7 @@ def test_the_studio_writes_the_folder_gamellm_tune_writes(
     assert studio_calls == cli_calls and len(cli_calls) == 4
 
 
+@pytest.mark.slow
 def test_a_studio_run_resumes_with_gamellm_tune(client, models, runs, cli_model):
     models.queue(round_replies("left"))
     view = client.post("/api/tuning", json={"scenario": SCENARIO, "rounds": 4}).json()
@@ -104,6 +106,7 @@ def test_a_studio_run_resumes_with_gamellm_tune(client, models, runs, cli_model)
     assert reopened["id"] == view["id"]  # the run is already open: the same live session
 
 
+@pytest.mark.slow
 def test_a_cli_run_opens_and_continues_in_the_studio(client, models, runs, cli_model):
     out = runs / "from-cli"
     cli_model(round_replies("left"), [FEEDBACK])
@@ -124,6 +127,7 @@ def test_a_cli_run_opens_and_continues_in_the_studio(client, models, runs, cli_m
     assert stored["status"] == "met" and stored["rounds"] == 3 and stored["rounds_played"] == 2
 
 
+@pytest.mark.slow
 def test_a_cli_round_left_without_feedback_is_judged_in_the_studio(client, models, runs):
     from gamellm.design.tuning import BaselineTuner, tune
     from gamellm.games.trajectory import load_scenario
@@ -151,6 +155,7 @@ def test_a_cli_round_left_without_feedback_is_judged_in_the_studio(client, model
     assert len(view["records"]) == 2
 
 
+@pytest.mark.slow
 def test_an_uploaded_scenario_is_kept_in_the_run_folder_and_resumes_from_it(
     client, models, runs, cli_model
 ):
@@ -175,6 +180,7 @@ def test_an_uploaded_scenario_is_kept_in_the_run_folder_and_resumes_from_it(
     assert json.loads((out / "run.json").read_text())["status"] == "met"
 
 
+@pytest.mark.slow
 def test_a_run_whose_scenario_file_lies_outside_the_runs_folder_is_refused(
     client, runs, tmp_path, cli_model
 ):

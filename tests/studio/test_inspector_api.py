@@ -85,6 +85,7 @@ def test_a_run_of_an_unknown_task_opens_without_paper_figures(runs, transport_ru
     assert view["paper"] is None and len(view["episodes_list"]) == 4
 
 
+@pytest.mark.slow
 def test_a_tuning_run_comes_with_its_scene_and_its_rounds_flags(runs):
     out = runs / "fo"
     args = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--rounds", "2"]

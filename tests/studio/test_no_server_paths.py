@@ -54,6 +54,7 @@ def populated(runs, tmp_path):
         yield client, models
 
 
+@pytest.mark.slow
 def test_no_answer_holds_a_server_path(populated, runs, tmp_path):
     client, models = populated
     bodies: dict[tuple[str, str], list[str]] = {}

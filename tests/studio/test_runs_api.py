@@ -51,6 +51,7 @@ def inspector(inspected_runs):
         yield client
 
 
+@pytest.mark.slow
 def test_the_list_shows_task_planners_episodes_model_and_date(inspector):
     listing = inspector.get("/api/runs").json()["runs"]
     by_path = {r["path"]: r for r in listing}
@@ -65,6 +66,7 @@ def test_the_list_shows_task_planners_episodes_model_and_date(inspector):
     assert tuning["planners"] == ["baseline"] and tuning["episodes"] >= 1
 
 
+@pytest.mark.slow
 def test_a_run_shows_its_summary_paired_comparisons_episodes_and_plots(inspector):
     view = inspector.get("/api/run", params={"path": "table1"}).json()
     rows = {s["planner"]: s for s in view["summaries"]}
@@ -115,6 +117,7 @@ def test_a_tuning_run_shows_its_rounds(inspector):
     assert set(motion["players"]) == {"Red", "Green"}
 
 
+@pytest.mark.slow
 def test_a_run_still_being_written_is_followed(runs, poacher_run, monkeypatch):
     """A run without summary.json is tallied from episodes.jsonl; /wait hears each new line."""
     live = runs / "live"

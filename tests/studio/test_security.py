@@ -56,6 +56,7 @@ def secured(runs, tmp_path):
         "ok/plots",
     ],
 )
+@pytest.mark.slow
 def test_run_paths_outside_the_runs_folder_are_404(secured, path):
     for url in ("/api/run", "/api/run/wait"):
         answer = secured.get(url, params={"path": path, "wait": 0})
@@ -77,6 +78,7 @@ def test_run_paths_outside_the_runs_folder_are_404(secured, path):
         "plots",
     ],
 )
+@pytest.mark.slow
 def test_files_outside_a_run_or_not_images_are_404(secured, name):
     answer = secured.get("/api/run/file", params={"path": "ok", "name": name})
     assert answer.status_code == 404, name

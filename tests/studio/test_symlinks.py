@@ -128,6 +128,7 @@ def test_a_symlinked_run_json_is_neither_listed_nor_opened(runs, outside):
 
 
 @pytest.mark.parametrize("link", ["round_01", "round_01/result.json"])
+@pytest.mark.slow
 def test_a_symlinked_round_folder_or_file_is_not_read(runs, outside, tuning_run, link):
     shutil.copytree(tuning_run, runs / "tune")
     target = outside / "round" if link == "round_01" else outside / "round" / "result.json"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from studio_helpers import SCENARIO, act, round_replies, settle
 
 
@@ -13,6 +14,7 @@ def start(client, **body):
     return answer.json()
 
 
+@pytest.mark.slow
 def test_a_full_run_with_feedback_and_a_persons_edit(client, models, runs):
     models.queue(round_replies("left", "left", "right"))
     view = start(client, tuner="llm", rounds=5)
@@ -136,6 +138,7 @@ def test_an_infeasible_solve_is_a_round_with_its_status(client, models):
     assert view["pending"] == 1  # judged like any other round
 
 
+@pytest.mark.slow
 def test_the_null_model_designs_a_round(runs):
     from studio_helpers import ScriptedModels, studio_client
 
@@ -152,6 +155,7 @@ def test_the_null_model_designs_a_round(runs):
         assert record["llm"]["calls"] == 2 and record["description"]
 
 
+@pytest.mark.slow
 def test_round_cap_and_raising_it(client, models):
     view = start(client, tuner="baseline", rounds=1)
     view = act(client, view, "design", {})

@@ -31,6 +31,7 @@ def llm_session(scenario, folder, replies, **options):
     return TuningSession(scenario, tuner, folder, goal=goal_of(scenario), **options), client
 
 
+@pytest.mark.slow
 def test_steps_played_one_by_one_write_what_tune_writes(scenario, tmp_path):
     verdicts = iter([Feedback(RETRY, "pass on the right"), Feedback(ACCEPT, "")])
     client = make_client("scripted", replies=round_replies("left", "right"))
@@ -130,6 +131,7 @@ def test_drawing_can_wait_until_the_round_is_shown(scenario, tmp_path):
     assert (tmp_path / "r" / "params_evolution.png").is_file()
 
 
+@pytest.mark.slow
 def test_raising_the_cap_reopens_an_exhausted_run_but_not_an_ended_one(scenario, tmp_path):
     session = TuningSession(
         scenario, BaselineTuner(scenario), tmp_path / "r", goal="g", rounds=1, feedback_mode="human"

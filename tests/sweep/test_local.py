@@ -113,6 +113,7 @@ def command_for(cell, out: Path) -> list[str]:
     return argv
 
 
+@pytest.mark.slow
 def test_a_small_sweep_equals_its_cells_run_one_by_one_with_the_task_commands(tmp_path, capsys):
     path = write(tmp_path, SMALL)
     out = tmp_path / "sweep"
@@ -186,6 +187,7 @@ POACHER_ONLY = {
 }
 
 
+@pytest.mark.slow
 def test_resume_keeps_finished_cells_runs_added_cells_and_refuses_changes(tmp_path, capsys):
     path = write(tmp_path, POACHER_ONLY)
     out = tmp_path / "sweep"
@@ -238,6 +240,7 @@ def test_resume_keeps_finished_cells_runs_added_cells_and_refuses_changes(tmp_pa
     assert code == 0 and "sweep: 16/16 episodes" in err
 
 
+@pytest.mark.slow
 def test_a_resume_runs_again_a_done_cell_whose_folder_was_deleted_or_cut_short(tmp_path, capsys):
     import shutil
 
@@ -272,6 +275,7 @@ def test_a_model_that_never_answers_marks_episodes_error_and_the_sweep_goes_on(t
     assert result["errors"] == 4 and "4 episode(s) ended in an error" in err
 
 
+@pytest.mark.slow
 def test_a_spent_budget_stops_that_models_cells_and_a_resume_with_more_completes(tmp_path, capsys):
     data = json.loads(json.dumps(POACHER_ONLY))
     data["models"]["first"]["budget"] = 12  # a few episodes' worth (about 5 calls each)
@@ -380,6 +384,7 @@ def test_ray_without_the_extra_exits_2_naming_it(tmp_path, capsys, monkeypatch):
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.slow
 def test_a_model_server_that_is_down_fails_its_cell_and_a_resume_runs_it_again(
     tmp_path, capsys, monkeypatch
 ):

@@ -44,6 +44,7 @@ def baseline_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_every_file_of_a_real_tuning_run_passes(baseline_run):
     history = read(baseline_run / "history.json")
     assert len(history) == 2
@@ -68,6 +69,7 @@ def test_the_solve_record_names_the_keys_a_round_keeps():
     assert list(SolveRecord.model_fields) == [*SOLVE_KEYS, "warm_started"]
 
 
+@pytest.mark.slow
 def test_the_schema_follows_round_record_and_refuses_what_it_never_writes(baseline_run):
     published = schema("tuning-round")
     assert list(published["properties"]) == list(RoundRecord.model_fields)

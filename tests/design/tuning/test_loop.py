@@ -33,6 +33,7 @@ def _tuner(scenario, replies, retries=2):
     return client, LLMTuner(client, scenario, GOAL_WORDS, retries=retries)
 
 
+@pytest.mark.slow
 def test_loop_with_feedback_reaching_the_prompt_and_files_written(scenario, tmp_path):
     replies = [
         motion_reply("left"),
@@ -99,6 +100,7 @@ BAD_PARAMS = {
 
 
 @pytest.mark.parametrize("kind", list(BAD_PARAMS))
+@pytest.mark.slow
 def test_bad_parameters_are_rejected_and_re_asked_never_used(scenario, tmp_path, kind):
     bad, quoted = BAD_PARAMS[kind]
     replies = [motion_reply("right"), bad, params_reply("right")]
@@ -177,6 +179,7 @@ def test_cli_json_with_the_scripted_model(tmp_path, monkeypatch, capsys):
     assert payload["llm"]["calls"] == 2
 
 
+@pytest.mark.slow
 def test_human_feedback_text_reaches_the_model_and_ok_accepts(scenario, tmp_path, monkeypatch):
     from gamellm.cli.tune import human_feedback
 
@@ -203,6 +206,7 @@ def test_human_feedback_text_reaches_the_model_and_ok_accepts(scenario, tmp_path
     assert "round 1" in stderr.getvalue()
 
 
+@pytest.mark.slow
 def test_quit_stops_and_resume_continues(scenario, tmp_path):
     from gamellm.cli.tune import human_feedback
 
@@ -231,6 +235,7 @@ def test_quit_stops_and_resume_continues(scenario, tmp_path):
     assert again.status == "stopped" and again.rounds == 2
 
 
+@pytest.mark.slow
 def test_interrupted_run_resumes_where_it_stopped(scenario, tmp_path):
     run = tmp_path / "run"
     calls = {"n": 0}
@@ -340,6 +345,7 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
     assert (empty / "run.json").exists()
 
 
+@pytest.mark.slow
 def test_baseline_cli_json(tmp_path, capsys):
     code = main(
         [
@@ -417,6 +423,7 @@ def test_one_round_with_the_real_embedded_model(tmp_path):
     assert client.stats.as_dict()["calls"] == 2
 
 
+@pytest.mark.slow
 def test_repeating_an_earlier_rounds_parameters_is_re_asked(scenario, tmp_path):
     replies = [
         motion_reply("left"),
@@ -431,6 +438,7 @@ def test_repeating_an_earlier_rounds_parameters_is_re_asked(scenario, tmp_path):
     assert "exactly the parameters of round 1" in client.backend.received[4][-1]["content"]
 
 
+@pytest.mark.slow
 def test_a_model_that_insists_on_a_repeat_plays_it_rather_than_failing(scenario, tmp_path):
     same = params_reply("left")
     replies = [motion_reply("left"), same, motion_reply("left"), same, same]
@@ -548,6 +556,7 @@ def test_the_history_is_append_only_up_to_eight_rounds(scenario):
     assert not tuner.history_text(longer).startswith(tuner.history_text(history))
 
 
+@pytest.mark.slow
 def test_prompts_of_a_scripted_run_extend_each_other(scenario, tmp_path):
     """The prompts as sent: within a round and from one round to the next, each call's user
     message shares everything with the previous one up to the end of its history block."""
@@ -575,6 +584,7 @@ def test_prompts_of_a_scripted_run_extend_each_other(scenario, tmp_path):
                 assert json.dumps(last.params["Green"], separators=(",", ":")) in _user(messages)
 
 
+@pytest.mark.slow
 def test_a_repeat_is_re_asked_exactly_once_quoting_the_round(scenario, tmp_path):
     replies = [
         motion_reply("left"),
@@ -606,6 +616,7 @@ def test_a_repeat_is_re_asked_exactly_once_quoting_the_round(scenario, tmp_path)
     assert sum(r.llm["completion_tokens"] for r in result.records) == totals["completion_tokens"]
 
 
+@pytest.mark.slow
 def test_an_invalid_answer_to_the_repeat_re_ask_plays_the_repeat(scenario, tmp_path):
     same = params_reply("left")
     bad = params_reply("right", w_lane=-1.0)
@@ -621,6 +632,7 @@ def test_an_invalid_answer_to_the_repeat_re_ask_plays_the_repeat(scenario, tmp_p
     assert sum(r.llm["completion_tokens"] for r in result.records) == totals["completion_tokens"]
 
 
+@pytest.mark.slow
 def test_schema_errors_are_still_re_asked_before_the_repeat_check(scenario, tmp_path):
     same = params_reply("left")
     replies = [
@@ -658,6 +670,7 @@ def test_a_repeated_round_is_told_by_reference_and_the_history_stays_append_only
         assert tuner.history_text(history[: k + 1]).startswith(tuner.history_text(history[:k]))
 
 
+@pytest.mark.slow
 def test_a_resume_under_an_edited_scenario_is_refused_even_with_the_same_name(scenario, tmp_path):
     from dataclasses import replace
 
@@ -728,6 +741,7 @@ def test_cli_goal_reaches_the_run_folder_and_every_prompt(scenario, tmp_path, mo
         assert scenario.raw["goal"] not in messages[0]["content"]
 
 
+@pytest.mark.slow
 def test_cli_goal_is_part_of_what_a_resume_must_repeat(tmp_path, capsys):
     out = str(tmp_path / "run")
     argv = ["tune", SCENARIO, "--tuner", "baseline", "--feedback", "auto", "--out", out]

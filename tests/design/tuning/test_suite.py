@@ -41,6 +41,7 @@ def test_the_shipped_suite_covers_every_template_in_both_parts(shipped):
     assert all((c.seed >= HELDOUT_FROM) == (c.part == "heldout") for c in shipped.cases)
 
 
+@pytest.mark.slow
 def test_the_parts_are_selected_by_name(shipped):
     heldout = load_suite("drive-suite:heldout")
     tuning = load_suite("drive-suite:tuning")
@@ -61,6 +62,7 @@ def test_the_ground_truth_speaks_stage_ones_vocabulary(shipped):
         assert len(slots["place"].options) == len(template.cars)
 
 
+@pytest.mark.slow
 def test_who_ends_ahead_is_stated_for_the_pairs_each_template_is_about(shipped):
     """Every template but lane_change (whose order the draw leaves open) states who ends ahead
     of whom, and the template's own parameters, solved, end that way."""
@@ -77,6 +79,7 @@ def test_who_ends_ahead_is_stated_for_the_pairs_each_template_is_about(shipped):
             assert motion.px(front)[-1] > motion.px(back)[-1], (case.id, front, back)
 
 
+@pytest.mark.slow
 def test_the_generator_is_deterministic_and_writes_the_shipped_file():
     """The shipped file is what the generator writes from seed 0 (regenerate it otherwise)."""
     text = (suites_dir() / "drive-suite.yaml").read_text(encoding="utf-8")
@@ -92,6 +95,7 @@ def test_a_small_generated_suite_reads_back(tmp_path):
     assert all(c.seed >= HELDOUT_FROM for c in loaded.cases)
 
 
+@pytest.mark.slow
 def test_every_shipped_scenario_is_met_by_its_own_parameters(shipped):
     """The issue's rule: every scenario is solvable (its template's parameters meet it, with
     the real solver; about 2 s for the whole suite)."""
@@ -103,6 +107,7 @@ def test_every_shipped_scenario_is_met_by_its_own_parameters(shipped):
     assert not missed
 
 
+@pytest.mark.slow
 def test_no_shipped_scenario_is_met_without_tuning(shipped):
     """The baseline's untuned start (starting lanes and speeds, default weights) meets none:
     every scenario asks for tuning."""

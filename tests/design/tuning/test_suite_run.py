@@ -12,6 +12,7 @@ from gamellm.design.tuning.suite_run import SuiteSettings, run_suite
 from gamellm.errors import InputError
 
 
+@pytest.mark.slow
 def test_an_interrupted_suite_run_resumes_where_it_stopped(tmp_path):
     suite = load_suite("drive-suite:tuning")
     settings = SuiteSettings(tuner="graded", rounds=1, corrupt=0)

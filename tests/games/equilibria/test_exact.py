@@ -114,6 +114,7 @@ def test_von_stengel_has_75_equilibria_in_both_modes(version):
 
 @pytest.mark.parametrize("version", ["original", "small"])
 @pytest.mark.parametrize(("scale", "shift"), [(10**6, 0), (1, 10**6), (1, -3 * 10**5), (7, 11)])
+@pytest.mark.slow
 def test_von_stengel_is_scale_and_shift_free(version, scale, shift):
     game = von_stengel(version)
     moved = transformed(game, scale, shift)
@@ -148,6 +149,7 @@ def test_example_files_hold_the_published_matrices(version, file):
 
 @needs_gambit
 @pytest.mark.parametrize("version", ["original", "small"])
+@pytest.mark.slow
 def test_von_stengel_matches_pygambit_enummixed_exactly(version):
     import pygambit as gbt
 
@@ -184,6 +186,7 @@ def degenerate_games(count: int, max_actions: int = 5, seed: int = 11):
         yield NormalFormGame.from_arrays(rng.integers(0, 4, size=(2, m, n)))
 
 
+@pytest.mark.slow
 def test_degenerate_games_scale_and_shift_free_in_both_modes():
     for game in degenerate_games(40):
         exact = vertex_enumeration(game, exact=True)

@@ -283,6 +283,7 @@ def test_property_correlated_equilibrium_is_incentive_compatible(game):
 
 @SETTINGS
 @given(bimatrix_games(max_value=5))
+@pytest.mark.slow
 def test_property_zero_sum_value_matches_equilibria(game):
     zs = game.with_payoffs(np.stack([game.payoffs[0], -game.payoffs[0]]))
     eq = zero_sum(zs)

@@ -103,6 +103,7 @@ def test_structurally_bad_games_fail_both(change):
     assert not VALIDATOR.is_valid(data)
 
 
+@pytest.mark.slow
 def test_a_scenario_read_as_a_game_is_named_as_such_from_python(tmp_path):
     # a fresh interpreter: the driving formats are not imported by a game alone
     scenario = ROOT / "src" / "gamellm" / "games" / "trajectory" / "scenarios" / "highway.yaml"

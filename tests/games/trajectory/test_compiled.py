@@ -42,6 +42,7 @@ def both_ways(monkeypatch, run):
 
 @pytest.mark.parametrize("name", SCENARIOS)
 @pytest.mark.parametrize("smoothing", [0.0, 0.1])
+@pytest.mark.slow
 def test_residual_and_jacobian_agree_with_numpy(monkeypatch, name, smoothing):
     game = TrajectoryGame(load_scenario(name))
     rng = np.random.default_rng(5)
@@ -62,6 +63,7 @@ def test_residual_and_jacobian_agree_with_numpy(monkeypatch, name, smoothing):
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.slow
 def test_solutions_agree_with_numpy(monkeypatch, name):
     game = TrajectoryGame(load_scenario(name))
     plain, fast = both_ways(monkeypatch, lambda: solve_game(game))
@@ -75,6 +77,7 @@ def test_the_jacobian_still_matches_finite_differences(jit):
     test_solver.test_unicycle_derivatives_match_finite_differences()
 
 
+@pytest.mark.slow
 def test_the_equilibrium_is_still_each_players_optimum(jit):
     test_solver.test_each_player_is_optimal_with_the_others_fixed("highway", None)
 

@@ -299,6 +299,7 @@ def test_car_wider_than_the_road_is_reported_not_raised():
     assert "Red" in res.message and "road edges" in res.message
 
 
+@pytest.mark.slow
 def test_road_blocked_by_obstacle_returns_failure_with_reason():
     data = _highway_dict(obstacles=[{"x": 1.3, "y": 0.0, "radius": 0.35}])
     data["road"]["speed_limits"] = [0.5, 1.5]  # nobody may stop in front of it

@@ -55,6 +55,7 @@ def test_observation_tells_which_member_has_seen_what():
 
 
 @pytest.mark.regression_guard
+@pytest.mark.slow
 def test_random_and_heuristic_stay_in_the_calibration_bands():
     """Regression guard: the configuration was tuned (on seeds below 100000, these among them)
     so that Random wins 14 ± 4 % and the Heuristic 81 ± 4 % (paper Table 1)."""

@@ -96,11 +96,13 @@ def random_batch(config: PoacherConfig, roles: tuple[str, ...], n: int, seed: in
 
 @pytest.mark.parametrize("config", CONFIGS)
 @pytest.mark.parametrize("roles", TEAMS)
+@pytest.mark.slow
 def test_tick_equals_the_frozen_peer_on_random_batches(peer, config, roles):
     check_ticks(peer, config, roles, 700)
 
 
 @pytest.mark.parametrize("size", [1, 2, 33])
+@pytest.mark.slow
 def test_tick_equals_the_frozen_peer_on_small_batches(peer, size):
     """Small batches (PoacherEnv's is one episode) skip the search for alike episodes."""
     for config in CONFIGS[:2]:
@@ -169,6 +171,7 @@ def _decisions(roles: tuple[str, ...], seed: int, count: int):
     ("roles", "seed"),
     [(TEAMS[0], 200000), (TEAMS[0], 5), (TEAMS[1], 200001), (TEAMS[2], 17)],
 )
+@pytest.mark.slow
 def test_rollouts_equal_the_frozen_peer(peer, roles, seed):
     """pair_outcomes (the rollout planner's and the reference values' loop) on belief samples,
     at the first decisions of real episodes; joint actions drawn from the legal ones."""

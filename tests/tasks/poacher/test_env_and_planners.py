@@ -252,6 +252,7 @@ def outcome_from_positions(env: PoacherEnv) -> str:
     return "running"
 
 
+@pytest.mark.slow
 def test_rollout_planner_plays_a_legal_episode():
     env = PoacherEnv()
     planner = RolloutPlanner(samples=4)
@@ -282,6 +283,7 @@ def without_timing(record) -> dict:
 
 
 @pytest.mark.parametrize("planner", ["random", "heuristic"])
+@pytest.mark.slow
 def test_batched_episodes_equal_one_at_a_time(planner):
     options = PoacherOptions()
     jobs = [EpisodeJob(planner, i, 500 + i) for i in range(60)]

@@ -82,6 +82,7 @@ def test_rollout_is_not_worse_than_the_heuristic_on_unseen_seeds():
     assert got["game-rollout"] >= got["heuristic"], got
 
 
+@pytest.mark.slow
 def test_the_omniscient_oracle_wins_at_least_as_often_as_the_heuristic():
     got = wins(["heuristic", "oracle"], 30, 200_100, samples=4)
     assert got["oracle"] >= got["heuristic"], got

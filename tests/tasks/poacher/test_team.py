@@ -197,6 +197,7 @@ def test_every_planner_plays_a_three_member_episode(planner):
 
 
 @pytest.mark.parametrize("team", [THREE, FOUR, "responder,drone,drone"])
+@pytest.mark.slow
 def test_batched_episodes_equal_one_at_a_time_for_other_teams(team):
     options = PoacherOptions(team=team)
     jobs = [EpisodeJob(p, i, 700 + i) for i in range(8) for p in ("random", "heuristic")]

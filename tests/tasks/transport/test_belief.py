@@ -133,6 +133,7 @@ def shuffled_unseen(lay, seed: int):
 
 
 @pytest.mark.parametrize("episode", [0, 13])
+@pytest.mark.slow
 def test_first_decision_does_not_depend_on_unseen_objects(episode):
     lay = load_layouts()[episode]
     other = shuffled_unseen(lay, 1)
@@ -169,6 +170,7 @@ def test_the_omniscient_pair_knows_every_object_from_the_start():
     assert not fair.full_information and fair.items == ()
 
 
+@pytest.mark.slow
 def test_deterministic_under_a_seed_and_seed_sensitive():
     lay = load_layouts()[8]
 

@@ -57,6 +57,7 @@ def test_intervals():
 
 
 @pytest.mark.regression_guard
+@pytest.mark.slow
 def test_calibration_bands_on_generated_tuning_houses():
     """Regression guard: the frames and view models were calibrated on generated houses (seeds
     0-199, these among them) so that one heuristic agent transports 0.5 ± 0.1, the pair

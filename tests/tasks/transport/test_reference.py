@@ -58,6 +58,7 @@ def legal_labels(obs: TransportObservation) -> dict[str, list[str]]:
 
 @pytest.mark.parametrize("planner", ["heuristic", "random", "single"])
 @pytest.mark.parametrize("house", ["test-3", "test-17", "generated-300001"])
+@pytest.mark.slow
 def test_a_stored_observation_gives_the_same_prompt_and_options(planner, house):
     kind, number = house.split("-")
     layout = layouts()[int(number)] if kind == "test" else generate_layout(int(number))

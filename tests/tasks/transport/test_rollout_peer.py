@@ -71,6 +71,7 @@ def test_heuristic_episodes_on_generated_houses(peer, house, agents):
 
 @pytest.mark.parametrize("house", [200000, 200001, 1003])
 @pytest.mark.parametrize("agents", [2, 3])
+@pytest.mark.slow
 def test_rollouts_from_random_joint_actions_on_belief_samples(peer, house, agents):
     states = peer.decision_states(generate_layout(house), house, agents)
     rng = random.Random(house * 10 + agents)
@@ -93,6 +94,7 @@ def test_rollouts_from_random_joint_actions_on_belief_samples(peer, house, agent
 
 
 @pytest.mark.parametrize("house", [200000, 300002])
+@pytest.mark.slow
 def test_reference_rates_at_real_decisions(peer, house):
     states = peer.decision_states(generate_layout(house), house)
     for n, (obs, legal) in enumerate(states[1::5][:3]):
