@@ -94,6 +94,9 @@ def worker_env_changes(**extra: str) -> dict[str, str | None]:
     changes.update(
         PYTHONPATH=path, MPLBACKEND="Agg", GAMELLM_TASKS="poacher-kill=sweep_helpers:KILL_ONCE"
     )
+    # Ray starts its workers at niceness 15: beside the rest of a busy suite they would get
+    # almost no CPU and a Ray test would take minutes; at 0 they share it like every test
+    changes["RAY_worker_niceness"] = "0"
     changes.update(extra)
     return changes
 
