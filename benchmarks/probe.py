@@ -314,17 +314,8 @@ def calibrate(args: argparse.Namespace) -> None:
     }
     emit(kind="threshold", task=task.name, **threshold)
     emit(kind="held_out_summary", task=task.name, inside=inside, levels=len(rows))
-    graded_pairs = [
-        _pair(
-            task,
-            f"game-noisy@{a['noise']:g}",
-            f"game-noisy@{b['noise']:g}",
-            played[f"game-noisy@{a['noise']:g}"],
-            played[f"game-noisy@{b['noise']:g}"],
-        )
-        for k, a in enumerate(rows)
-        for b in rows[k + 1 :]
-    ]
+    # each graded designer against the heuristic, the reference the comparisons are read by
+    graded_pairs = [pair for pair in pairs if pair["b"] == "heuristic"]
     power = _power_input(task, graded_pairs)
     power["source"] = (
         f"python benchmarks/probe.py calibrate --task {task.name} --noise {args.noise} "
