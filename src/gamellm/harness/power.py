@@ -24,7 +24,7 @@ measured once per task on other episodes and shipped in `harness/data/power.json
   formula (its `approximate_difference`). The exact figure is the headline because it is the
   power of the test the tables print, with no approximation beyond the model of independent
   pairs at rate ψ; the exact test is conservative, so it is mostly the larger of the two (by
-  about half a point at 64 episodes and ψ = 0.26, 0.3 at the shipped 0.183). A difference can
+  about half a point at 64 episodes and ψ = 0.26 or the shipped 0.231). A difference can
   never exceed ψ: where even δ = ψ (every discordant episode won by the same planner) is not
   detected at 80 % power, no difference is, and both give None.
 - **Paired t-test** (tasks compared by a figure per episode, transport's rate): the standard
