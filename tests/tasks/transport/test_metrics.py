@@ -111,17 +111,11 @@ def test_oracle_rollout_never_below_heuristic():
     assert all(o >= h for h, o in zip(got["heuristic"], got["oracle"], strict=True))
 
 
-@pytest.mark.slow  # 32-sample rollouts on four houses: the shipped planner, 14 s
+@pytest.mark.slow  # 32-sample rollouts on 24 houses: the shipped planner, about a minute
 @pytest.mark.regression_guard
-def test_fair_rollout_at_or_above_heuristic_on_unseen_houses():
-    """Regression guard: the calibration on generated houses 0–199 put `game-rollout` about
-    0.07 above the heuristic on average; on four houses it could lose by chance, and on these
-    (seeds 100100–100103, not tuned on) it does not."""
-    got = rates(["heuristic", "game-rollout"], 4, 100_100)
-    assert sum(got["game-rollout"]) >= sum(got["heuristic"])
-
-
-@pytest.mark.slow
 def test_fair_rollout_at_or_above_heuristic_on_24_unseen_houses():
+    """Regression guard: the calibration on generated houses 0–199 put `game-rollout` about
+    0.07 above the heuristic on average; on 24 houses not tuned on (seeds 100000–100023) it
+    delivers at least as much in sum."""
     got = rates(["heuristic", "game-rollout"], 24, 100_000)
     assert sum(got["game-rollout"]) >= sum(got["heuristic"])
