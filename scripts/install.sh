@@ -17,9 +17,10 @@ LOGS=$(mktemp -d)
 BUILD=
 trap '[ -z "$BUILD" ] || kill "$BUILD" 2>/dev/null || true; rm -rf "$LOGS"' EXIT
 # llama-cpp-python compiles (minutes of CPU) while the lock's packages download and unpack
-# (mostly I/O): its build back-end is installed first, then the build starts in the background.
+# (mostly I/O): its build back-end is installed first, with uv (which then installs the lock),
+# and the build starts in the background.
 BUILD_TOOLS=$(mktemp -p "$LOGS")
-lock_entries "$LOCK" scikit-build-core packaging pathspec >"$BUILD_TOOLS"
+lock_entries "$LOCK" scikit-build-core packaging pathspec uv >"$BUILD_TOOLS"
 "$VPY" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
   -r "$BUILD_TOOLS"
 PYTHON="$VPY" bash scripts/llama_wheel.sh >"$LOGS/wheel" 2>"$LOGS/wheel.err" &

@@ -20,12 +20,25 @@ lock_entries() {
     on && !/^ *#/' "$lock"
 }
 
+# The locked installer: .venv's uv (the lock pins it; it installs a lock in seconds where pip
+# takes minutes), or nothing when it is missing or GAMELLM_INSTALLER=pip asks for pip.
+locked_uv() {
+  [ "${GAMELLM_INSTALLER:-uv}" != pip ] && [ -x .venv/bin/uv ] && echo .venv/bin/uv
+  return 0
+}
+
 # Install a lock, hash-checked and without resolving, into the venv of the python $1.
 install_lock() {
-  local python=$1 lock=$2 locked
+  local python=$1 lock=$2 locked uv status=0
   locked=$(mktemp)
   lock_without_llama "$lock" >"$locked"
-  "$python" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
-    -r "$locked" || { rm -f "$locked"; return 1; }
+  uv=$(locked_uv)
+  if [ -n "$uv" ]; then
+    "$uv" pip install --quiet --require-hashes --no-deps --python "$python" -r "$locked" || status=$?
+  else
+    "$python" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
+      -r "$locked" || status=$?
+  fi
   rm -f "$locked"
+  return "$status"
 }
