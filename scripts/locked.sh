@@ -21,7 +21,8 @@ lock_entries() {
 }
 
 # The locked installer: .venv's uv (the lock pins it; it installs a lock in seconds where pip
-# takes minutes), or nothing when it is missing or GAMELLM_INSTALLER=pip asks for pip.
+# takes minutes), or nothing when it is missing or GAMELLM_INSTALLER=pip asks for pip. It is told
+# to compile the bytecode, as pip does: without it every process compiles its imports again.
 locked_uv() {
   [ "${GAMELLM_INSTALLER:-uv}" != pip ] && [ -x .venv/bin/uv ] && echo .venv/bin/uv
   return 0
@@ -34,7 +35,8 @@ install_lock() {
   lock_without_llama "$lock" >"$locked"
   uv=$(locked_uv)
   if [ -n "$uv" ]; then
-    "$uv" pip install --quiet --require-hashes --no-deps --python "$python" -r "$locked" || status=$?
+    "$uv" pip install --quiet --require-hashes --no-deps --compile-bytecode --python "$python" \
+      -r "$locked" || status=$?
   else
     "$python" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
       -r "$locked" || status=$?
