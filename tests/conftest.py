@@ -1,7 +1,8 @@
 """Shared pytest configuration: slow tests run only with --slow (CI passes it); helper modules
 at the top of tests/ (tuning_replies) import by name from every test folder, and the test
 servers of the repository's `devtools` package as `devtools.*`; each test process
-has an answer cache of its own; the longest tests start first, so that pytest-xdist's workers
+has an answer cache of its own; the processes it starts share a bytecode cache outside the
+checkout; the longest tests start first, so that pytest-xdist's workers
 do not finish on one long test while the others wait; every run folder a test writes must fit
 the published schemas (`run_folders`): checked after each test over its tmp_path, and at the
 end over the folders of module and session fixtures. A test that writes a broken run folder on
@@ -9,6 +10,7 @@ purpose is marked `broken_run_folders`."""
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import sys
@@ -38,6 +40,24 @@ def _hypothesis_profiles() -> None:
 
 
 _hypothesis_profiles()
+
+
+def _bytecode_outside_the_tree() -> None:
+    """The suite starts a few hundred Python processes (`gamellm` commands, the docs build's
+    examples, Ray workers). Where the environment forbids bytecode files
+    (PYTHONDONTWRITEBYTECODE, usually to keep __pycache__ out of checkouts), each of them would
+    compile every gamellm module again; they share one cache outside the checkout instead
+    (PYTHONPYCACHEPREFIX) for the session, so the tree stays as clean as the setting wanted.
+    The xdist workers inherit the cache of the process that made it, which removes it at exit."""
+    if not os.environ.get("PYTHONDONTWRITEBYTECODE") or os.environ.get("PYTHONPYCACHEPREFIX"):
+        return
+    folder = tempfile.mkdtemp(prefix="gamellm-test-pycache-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    os.environ["PYTHONPYCACHEPREFIX"] = folder
+    del os.environ["PYTHONDONTWRITEBYTECODE"]
+
+
+_bytecode_outside_the_tree()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
