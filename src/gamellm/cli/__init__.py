@@ -21,7 +21,6 @@ from types import FrameType
 
 from gamellm import __version__
 from gamellm.cli._parser import Parser
-from gamellm.cli.episodes import register_task_command
 from gamellm.errors import InputError, RunError, Terminated
 from gamellm.games.equilibria.concepts import discovery_problems
 from gamellm.harness.registry import env_problems as task_env_problems
@@ -42,8 +41,15 @@ COMMANDS: tuple[str, ...] = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Assemble the top-level parser: the command modules, then one episodes command per task."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """Assemble the top-level parser: the command modules, then one episodes command per task.
+
+    With `command` (the name a process was started with), only that command's parser is
+    registered, so that a process does not import every other command's modules (the trajectory
+    solver for `gamellm poacher`, the task simulators for `gamellm solve`); a name that is
+    neither a command nor a task registers everything, for the full help and the suggestions."""
+    from gamellm.cli.episodes import register_task_command
+
     parser = Parser(
         prog="gamellm",
         description="LLMs design game-theoretic objectives; solvers play the games.",
@@ -54,13 +60,18 @@ def build_parser() -> argparse.ArgumentParser:
         print(f"gamellm: warning: concept not loaded: {problem}", file=sys.stderr)
     for problem in task_env_problems():
         print(f"gamellm: warning: task not loaded: {problem}", file=sys.stderr)
-    for name in COMMANDS:
-        importlib.import_module(f"gamellm.cli.{name}").register(subparsers)
     for name, path in BUILTIN_TASKS.items():
         register_path(name, path)
-    for name in task_names():
-        if name in COMMANDS:
-            continue
+    tasks = [name for name in task_names() if name not in COMMANDS]
+    if command in COMMANDS:
+        commands, tasks = [command], []
+    elif command in tasks:
+        commands, tasks = [], [command]
+    else:
+        commands = list(COMMANDS)
+    for name in commands:
+        importlib.import_module(f"gamellm.cli.{name}").register(subparsers)
+    for name in tasks:
         try:
             task = get_task(name)
         except InputError as exc:
@@ -68,6 +79,12 @@ def build_parser() -> argparse.ArgumentParser:
             continue
         register_task_command(subparsers, task)
     return parser
+
+
+def _command_name(argv: Sequence[str] | None) -> str | None:
+    """The command a command line names: its first word, unless that is an option."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    return words[0] if words and not words[0].startswith("-") else None
 
 
 def command_parsers() -> dict[str, argparse.ArgumentParser]:
@@ -106,7 +123,7 @@ def _sigterm_raises() -> Iterator[None]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit code."""
-    parser = build_parser()
+    parser = build_parser(_command_name(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
