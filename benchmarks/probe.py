@@ -20,7 +20,8 @@ and `game-rollout` play the same seeds. Printed as JSON lines (`benchmark` says 
 - `probe_only`: models probed on the bank (null controls and the embedded model), placed on
   the figure but never played;
 - `power`: the discordant rate (McNemar) or the difference's standard deviation (paired t) of
-  the graded designers' pairs, the input of `gamellm.harness.power`.
+  the graded designers' pairs with the heuristic, the input of `gamellm.harness.power`; over
+  the default six levels when a denser `--noise` grid contains them (`levels` says which).
 
   python benchmarks/probe.py draw --task T [--out DIR]
       the figure again from OUT/calibration-TASK.json.
@@ -314,9 +315,16 @@ def calibrate(args: argparse.Namespace) -> None:
     }
     emit(kind="threshold", task=task.name, **threshold)
     emit(kind="held_out_summary", task=task.name, inside=inside, levels=len(rows))
-    # each graded designer against the heuristic, the reference the comparisons are read by
+    # each graded designer against the heuristic, the reference the comparisons are read by;
+    # over the default grid's levels where the run has them all, so that a grid made denser
+    # for the fit gives the two tasks' power figures the same designers
     graded_pairs = [pair for pair in pairs if pair["b"] == "heuristic"]
+    power_levels = set(levels) if not set(NOISE_LEVELS) <= set(levels) else set(NOISE_LEVELS)
+    graded_pairs = [
+        p for p, row in zip(graded_pairs, rows, strict=True) if row["noise"] in power_levels
+    ]
     power = _power_input(task, graded_pairs)
+    power["levels"] = sorted(power_levels)
     power["source"] = (
         f"python benchmarks/probe.py calibrate --task {task.name} --noise {args.noise} "
         + (
