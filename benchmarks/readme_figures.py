@@ -468,20 +468,54 @@ PROBE_HEADER = [
 ]
 
 
-def probe_block() -> str:
-    stamp, lines = load("probe-poacher")
-    success = "success"
+#: how each task's calibration is introduced: its title, what the levels played, the figure
+CALIBRATIONS = {
+    "poacher": (
+        "Stop-the-Poacher",
+        "played on {episodes} episodes from seed 200000",
+        "episode success",
+    ),
+    "transport": (
+        "Household transport",
+        "played on {episodes} episodes: the 24 test layouts and 48 houses generated from seed "
+        "200000",
+        "transport rate",
+    ),
+}
+
+
+def _paired_sentence(pairs: Lines) -> str:
+    """The noise-free graded designer against the references, as one sentence."""
+    said = []
+    for x in pairs:
+        if "won_only_by_a" in x:
+            said.append(
+                f"against {x['b']} {x['won_only_by_a']} / {x['won_only_by_b']} episodes won only "
+                f"by each (McNemar p = {x['mcnemar_p']:.2g})"
+            )
+        else:
+            said.append(
+                f"against {x['b']} a mean difference of {100 * x['mean_difference']:+.1f} points "
+                f"{ci_pct(x['ci95'])} (paired, {x['episodes']} episodes)"
+            )
+    return f"The noise-free graded designer on the same episodes: {'; '.join(said)}."
+
+
+def _calibration_parts(task: str, stamp: dict[str, Any], lines: Lines) -> list[str]:
+    """A task's calibration: the graded designers' table, the held-out check, the threshold,
+    the noise-free designer's paired comparisons and the probe-only models."""
+    title, played, figure = CALIBRATIONS[task]
     refs = {x["planner"]: x for x in lines if kind(x) == "reference"}
-    level_rows = []
-    for line in (x for x in lines if kind(x) == "level"):
-        level_rows.append(
-            [
-                f"`game-noisy --noise {line['noise']:g}`",
-                _est(line["rank_agreement"]),
-                _est(line["game_regret"]),
-                _est(line[success], percent=True),
-            ]
-        )
+    levels = [x for x in lines if kind(x) == "level"]
+    level_rows = [
+        [
+            f"`game-noisy --noise {line['noise']:g}`",
+            _est(line["rank_agreement"]),
+            _est(line["game_regret"]),
+            _est(line["success"], percent=True),
+        ]
+        for line in levels
+    ]
     for name in ("heuristic", "game-rollout"):
         if name in refs:
             ref = refs[name]
@@ -490,23 +524,21 @@ def probe_block() -> str:
             )
     held = [x for x in lines if kind(x) == "held_out"]
     inside = sum(1 for x in held if x["inside"])
-    threshold = next((x for x in lines if kind(x) == "threshold"), None)
-    episodes = next((x[success]["episodes"] for x in lines if kind(x) == "level"), 0)
-    first = next((x for x in lines if kind(x) == "level"), None)
+    threshold = next((x for x in lines if kind(x) == "threshold"), None) or {}
+    episodes = levels[0]["success"]["episodes"] if levels else 0
     parts = [
-        f"**Stop-the-Poacher, graded designers**, probed on the shipped bank (200 states) and "
-        f"played on {episodes} episodes from seed 200000 ({stamp_note(stamp)}):",
-        table(["designer", "probe ρ", "probe Game regret", "episode success"], level_rows),
+        f"**{title}, graded designers**, probed on the shipped bank (200 states) and "
+        f"{played.format(episodes=episodes)} ({stamp_note(stamp)}):",
+        table(["designer", "probe ρ", "probe Game regret", figure], level_rows),
     ]
-    if first is not None:
-        cut = threshold or {}
-        need = cut.get("rank_agreement")
+    if levels:
+        need = threshold.get("rank_agreement")
         parts.append(
-            f"Held-out check: the monotone fit on the other levels predicts a level's success "
+            f"Held-out check: the monotone fit on the other levels predicts a level's {figure} "
             f"inside its measured interval for **{inside} of {len(held)}** levels. "
             + (
                 f"A designer needs a probe ρ of about {need:.2f} for the fit to pass the "
-                f"heuristic's {pct(cut['heuristic']['value'])}."
+                f"heuristic's {pct(threshold['heuristic']['value'])}."
                 if need is not None
                 else "Even the noise-free graded designer does not pass the heuristic in the "
                 "fit: on this task no designer can be shown to beat the heuristic."
@@ -514,19 +546,20 @@ def probe_block() -> str:
         )
     clean = [x for x in lines if kind(x) == "paired" and x.get("a") == "game-noisy@0"]
     if clean:
-        said = "; ".join(
-            f"against {x['b']} {x['won_only_by_a']} / {x['won_only_by_b']} episodes won only by "
-            f"each (McNemar p = {x['mcnemar_p']:.2g})"
-            for x in clean
-        )
-        parts.append(f"The noise-free graded designer on the same seeds: {said}.")
-    probe_rows = _probe_rows(lines, "poacher")
+        parts.append(_paired_sentence(clean))
+    probe_rows = _probe_rows(lines, task)
     if probe_rows:
         parts += [
             "Models, probed only (the same bank; wall time per decision on the 2 cores the "
             "recording shared with the other probes, cached answers included):",
             table(PROBE_HEADER, probe_rows),
         ]
+    return parts
+
+
+def probe_block() -> str:
+    stamp, lines = load("probe-poacher")
+    parts = _calibration_parts("poacher", stamp, lines)
     c_stamp, c_lines = load("probe-cost")
     cost = c_lines[0]
     _, rows = load("poacher-comparison")
@@ -546,17 +579,7 @@ def probe_block() -> str:
         f"{episodes_calls} calls."
     )
     t_stamp, t_lines = load("probe-transport")
-    t_levels = [
-        [f"`game-noisy --noise {x['noise']:g}`", _est(x["rank_agreement"]), _est(x["game_regret"])]
-        for x in t_lines
-        if kind(x) == "level_probe"
-    ]
-    parts += [
-        f"**Household transport**, probed only on the shipped bank (200 states; "
-        f"{stamp_note(t_stamp)}):",
-        table(["designer", "probe ρ", "probe Game regret"], t_levels),
-        table(PROBE_HEADER, _probe_rows(t_lines, "transport")),
-    ]
+    parts += _calibration_parts("transport", t_stamp, t_lines)
     return "\n\n".join(parts)
 
 
