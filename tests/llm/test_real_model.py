@@ -107,6 +107,25 @@ def test_embedded_model_is_shared_safely_between_threads():
     assert client.stats.as_dict()["calls"] == 2
 
 
+def test_backends_with_other_thread_counts_share_one_model_and_answer_alike():
+    """The default thread count depends on how busy the machine is when a backend is made, so
+    one process makes backends with different counts: they share one loaded model (not one
+    copy each), each call runs on its own backend's count, and the answer does not change."""
+    from gamellm.llm.backends.local import LocalBackend
+    from gamellm.llm.types import SamplingParams
+
+    one, two = LocalBackend(n_threads=1), LocalBackend(n_threads=2)
+    assert one.load() is two.load()
+    schema = {"type": "object", "properties": {"n": {"type": "integer"}}, "required": ["n"]}
+    msgs = [{"role": "user", "content": "Reply with a JSON object with n = 3."}]
+    answers = []
+    for backend in (one, two, one):
+        answers.append(backend.generate(msgs, schema, SamplingParams()).text)
+        model = backend.load()
+        assert (model.n_threads, model.n_threads_batch) == (backend.n_threads,) * 2
+    assert answers[0] == answers[1] == answers[2]
+
+
 @pytest.fixture
 def llama_server(tmp_path) -> Iterator[str]:
     """`python -m llama_cpp.server` with the embedded model on a free loopback port."""

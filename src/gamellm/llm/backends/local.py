@@ -75,8 +75,8 @@ def _flash_attention() -> bool:
     )
 
 
-_models: dict[tuple[str, int, int], Any] = {}
-_locks: dict[tuple[str, int, int], threading.Lock] = {}
+_models: dict[tuple[str, int], Any] = {}
+_locks: dict[tuple[str, int], threading.Lock] = {}
 _registry_lock = threading.Lock()
 
 
@@ -126,8 +126,12 @@ def _env_int(name: str, default: int) -> int:
 
 
 def load_model(path: Path, n_ctx: int, n_threads: int) -> tuple[Any, threading.Lock]:
-    """The loaded llama.cpp model for `path` (loaded on first use) and its generation lock."""
-    key = (str(path.resolve()), n_ctx, n_threads)
+    """The loaded llama.cpp model for `path` (loaded on first use) and its generation lock.
+
+    One model per file and context size: backends that chose other thread counts (the default
+    depends on how busy the machine is when a backend is made) share it, and each sets its own
+    count before it calls the model (`use_threads`, under the lock)."""
+    key = (str(path.resolve()), n_ctx)
     with _registry_lock:
         if key in _models:
             return _models[key], _locks[key]
@@ -153,6 +157,13 @@ def load_model(path: Path, n_ctx: int, n_threads: int) -> tuple[Any, threading.L
         _models[key] = model
         _locks[key] = threading.Lock()
         return model, _locks[key]
+
+
+def use_threads(model: Any, n_threads: int) -> None:
+    """Run the shared model's next calls on `n_threads` threads (call with its lock held)."""
+    if (model.n_threads, model.n_threads_batch) != (n_threads, n_threads):
+        model._ctx.set_n_threads(n_threads, n_threads)
+        model.n_threads = model.n_threads_batch = n_threads
 
 
 class LocalBackend:
@@ -209,6 +220,7 @@ class LocalBackend:
         model, lock = load_model(self.path, self.n_ctx, self.n_threads)
         if schema is not None and self.decoder == "fill":
             with lock:
+                use_threads(model, self.n_threads)
                 reply: BackendReply | None = self._guarded(
                     lambda: fill_answer(model, messages, schema, params)
                 )
@@ -227,6 +239,7 @@ class LocalBackend:
         if schema is not None:
             kwargs["response_format"] = {"type": "json_object", "schema": grammar_friendly(schema)}
         with lock:
+            use_threads(model, self.n_threads)
             out = self._guarded(lambda: model.create_chat_completion(**kwargs))
         choice = out["choices"][0]
         usage = out.get("usage") or {}
