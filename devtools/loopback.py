@@ -58,15 +58,19 @@ class LoopbackServer:
                     over = server.requests > server.max_requests
                     server.in_flight += 1
                     server.max_in_flight = max(server.max_in_flight, server.in_flight)
+                # a request leaves the count once its answer is ready, before it is written: a
+                # client that got its answer may send the next request before this thread would
+                # get round to a decrement after the write, and that is not an overlap
                 try:
                     if over:
-                        self._send(503, {"error": {"message": "request bound reached"}})
-                        return
-                    time.sleep(server.delay_s)
-                    self._send(200, server.completion(body))
+                        status, payload = 503, {"error": {"message": "request bound reached"}}
+                    else:
+                        time.sleep(server.delay_s)
+                        status, payload = 200, server.completion(body)
                 finally:
                     with server._lock:
                         server.in_flight -= 1
+                self._send(status, payload)
 
             def _send(self, status: int, payload: dict[str, Any]) -> None:
                 data = json.dumps(payload).encode()
