@@ -318,11 +318,9 @@ def calibrate(args: argparse.Namespace) -> None:
     # each graded designer against the heuristic, the reference the comparisons are read by;
     # over the default grid's levels where the run has them all, so that a grid made denser
     # for the fit gives the two tasks' power figures the same designers
-    graded_pairs = [pair for pair in pairs if pair["b"] == "heuristic"]
-    power_levels = set(levels) if not set(NOISE_LEVELS) <= set(levels) else set(NOISE_LEVELS)
-    graded_pairs = [
-        p for p, row in zip(graded_pairs, rows, strict=True) if row["noise"] in power_levels
-    ]
+    power_levels = set(NOISE_LEVELS) if set(NOISE_LEVELS) <= set(levels) else set(levels)
+    graded = {f"game-noisy@{noise:g}" for noise in power_levels}
+    graded_pairs = [pair for pair in pairs if pair["b"] == "heuristic" and pair["a"] in graded]
     power = _power_input(task, graded_pairs)
     power["levels"] = sorted(power_levels)
     power["source"] = (
