@@ -60,6 +60,22 @@ def test_residual_and_jacobian_agree_with_numpy(monkeypatch, name, smoothing):
     for field in ("c_all", "lam_hat", "active", "shifted", "dyn"):
         assert np.allclose(getattr(ev_jit, field), getattr(ev_np, field), rtol=0, atol=1e-12)
     assert ev_jit.active.any()  # some constraint is on, so the penalty parts were exercised
+    assert ev_jit.grads is not None and ev_np.grads is None  # the fused kernels ran
+    for (c_np, g_np, h_np), (c_jit, g_jit, h_jit) in zip(ev_np.cons, ev_jit.cons, strict=True):
+        assert np.allclose(c_jit, c_np, rtol=0, atol=1e-12)
+        assert np.allclose(g_jit, g_np, rtol=0, atol=1e-12)
+        assert (h_np is None) == (h_jit is None)
+        assert h_np is None or np.allclose(h_jit, h_np, rtol=0, atol=1e-12)
+    step = rng.standard_normal(game.n)
+    (shift_np, force_np), (shift_jit, force_jit) = both_ways(
+        monkeypatch,
+        lambda: (
+            game.pattern.linear_shift(run()[0], step, 3.0),
+            game.pattern.penalty_force(run()[0], ev_np.active),
+        ),
+    )
+    assert np.allclose(shift_jit, shift_np, rtol=0, atol=1e-12)
+    assert np.allclose(force_jit, force_np, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -121,3 +137,31 @@ def test_the_tunnelling_check_agrees_with_numpy(monkeypatch):
 
     plain, fast = both_ways(monkeypatch, run)
     assert plain == fast == [True, False, False]
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_check_between_knots_agrees_with_numpy(monkeypatch, name):
+    from gamellm.games.trajectory.validate import check_between_knots, fine_positions
+
+    game = TrajectoryGame(load_scenario(name))
+    X = game.rollout(game.x0, np.zeros((game.M, game.T, 2)))
+    crowded = X.copy()
+    crowded[:, :, 1] = 0.0  # every car in one line across the road's centre: overlaps
+
+    def run():
+        return [
+            (
+                fine_positions(game, x, np.zeros((game.M, game.T, 2)), 7),
+                check_between_knots(game, x, np.zeros((game.M, game.T, 2)), 7, 5e-3),
+            )
+            for x in (X, crowded)
+        ]
+
+    plain, fast = both_ways(monkeypatch, run)
+    for (fine_np, check_np), (fine_jit, check_jit) in zip(plain, fast, strict=True):
+        assert np.allclose(fine_jit, fine_np, rtol=0, atol=1e-12)
+        assert check_jit["collisions"] == check_np["collisions"]
+        assert check_jit["wall_violations"] == check_np["wall_violations"]
+        assert check_jit["min_gap"] == pytest.approx(check_np["min_gap"], abs=1e-12)
+    if game.M > 1:
+        assert fast[1][1]["collisions"], "the crowded motion should overlap"

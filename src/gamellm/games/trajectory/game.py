@@ -95,10 +95,11 @@ class TrajectoryGame(GameLayout):
         """Each player's cost J_i of eq. (6) for states X (M, N, 4) and controls U (M, T, 2)."""
         e = X[:, 1:] - costs.x_goal[:, None, :]
         e[:, :, 0] = 0.0
-        stage = 0.5 * np.einsum("mtk,mk,mtk->m", e[:, :-1], costs.q, e[:, :-1])
-        final = 0.5 * np.einsum("mk,mk,mk->m", e[:, -1], costs.qf, e[:, -1])
-        ctrl = 0.5 * np.einsum("mtk,mk,mtk->m", U, costs.r, U)
-        return np.asarray(stage + final + ctrl, dtype=float)
+        e *= e
+        stage = (e[:, :-1].sum(axis=1) * costs.q).sum(axis=1)
+        final = (e[:, -1] * costs.qf).sum(axis=1)
+        ctrl = ((U * U).sum(axis=1) * costs.r).sum(axis=1)
+        return np.asarray(0.5 * (stage + final + ctrl), dtype=float)
 
     def constraint_values(self, X: FloatArray, U: FloatArray) -> FloatArray:
         """All constraint values c (≤ 0 is feasible), families concatenated."""

@@ -14,7 +14,9 @@ smoothing ε > 0 can replace the max(0, ·) switch of the car–car constraints.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property, partial
 from typing import Any
 
 import numpy as np
@@ -25,6 +27,8 @@ from scipy.linalg.lapack import dgbsv
 
 from gamellm.games.trajectory import compiled
 from gamellm.games.trajectory.constraints import Family
+from gamellm.games.trajectory.dynamics import Unicycle
+from gamellm.games.trajectory.fused import FusedFamilies, fuse_families
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
 
 FloatArray = NDArray[np.float64]
@@ -46,13 +50,27 @@ class Evaluation:
     A: FloatArray
     B: FloatArray
     dyn: FloatArray  # (M, T, 4) dynamics defects
-    cons: list[tuple[FloatArray, FloatArray, FloatArray | None]]
+    given_cons: list[tuple[FloatArray, FloatArray, FloatArray | None]] | None
     c_all: FloatArray
     lam_hat: FloatArray
     active: FloatArray
     shifted: FloatArray  # λ + ρκc: the penalty acts where positive
+    #: every family's κ-scaled gradients padded to 4 wide and the unknowns they act on (the
+    #: fused compiled path; None on the per-family paths)
+    grads: FloatArray | None = None
+    deps: NDArray[np.int64] | None = None
+    #: builds `cons` on first use where the evaluation did not (the fused path)
+    cons_views: Callable[[], list[tuple[FloatArray, FloatArray, FloatArray | None]]] | None = None
 
-    @property
+    @cached_property
+    def cons(self) -> list[tuple[FloatArray, FloatArray, FloatArray | None]]:
+        """Each family's κ-scaled values, gradients and Hessian (None for linear families)."""
+        if self.given_cons is not None:
+            return self.given_cons
+        assert self.cons_views is not None
+        return self.cons_views()
+
+    @cached_property
     def merit(self) -> float:
         """Mean absolute residual (ALGAMES's line-search merit)."""
         return float(np.abs(self.residual).mean())
@@ -113,15 +131,14 @@ class KKTPattern:
             ),
             slice(0, 0),
         )
-        #: per family, the constant Hessian its evaluate returns and κ times it (the compiled
-        #: path reuses the product while the family returns that same array)
-        self._scaled_hessians: dict[int, tuple[FloatArray, FloatArray]] = {}
+        #: κ times the constant Hessian of each family that has one (the fused compiled path)
+        self._scaled_hessians: dict[int, FloatArray] = {}
         X0 = np.zeros((M, g.N, nx))
         U0 = np.zeros((M, T, g.nu))
         for number, fam in enumerate(self.families):
             hess = fam.evaluate(X0, U0)[2]
             if hess is not None:
-                self._scaled_hessians[number] = (hess, fam.kappa * hess)
+                self._scaled_hessians[number] = fam.kappa * hess
         # where each part of the Jacobian's entries starts in `inverse` (see `jacobian`)
         sizes = [r.size for r in rows]
         self.part_offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
@@ -156,26 +173,20 @@ class KKTPattern:
         that Newton does not stall on the kink where a constraint switches on (ε → 0 over the
         outer iterations recovers the exact augmented Lagrangian)."""
         g = self.layout
+        if compiled.enabled() and self.fused is not None:
+            return self._evaluate_fused(w, x0, costs, lam, rho, smoothing, self.fused)
         X, U, NU = g.unpack(w, x0)
         F, A, B = g.dynamics.jacobians(X[:, :-1], U, g.dt)
-        if compiled.enabled():
-            res, dyn = compiled.kernels().stationarity(
-                X, U, NU, A, B, costs.q, costs.qf, costs.r, costs.x_goal,
-                g.idx_x, g.idx_u, g.idx_nu, F, g.n,
-            )  # fmt: skip
-        else:
-            dyn = X[:, 1:] - F
-            e = X[:, 1:] - costs.x_goal[:, None, :]
-            gx = costs.q[:, None, :] * e
-            gx[:, -1] = costs.qf * e[:, -1]
-            gx += NU
-            gx[:, :-1] -= (A[:, 1:] * NU[:, 1:, :, None]).sum(axis=-2)
-            gu = costs.r[:, None, :] * U - (B * NU[:, :, :, None]).sum(axis=-2)
-            res = np.zeros(g.n)
-            res[g.idx_x[:, 1:]] = gx
-            res[g.idx_u] = gu
-        if compiled.enabled():
-            return self._penalised(res, X, U, NU, A, B, dyn, lam, rho, smoothing)
+        dyn = X[:, 1:] - F
+        e = X[:, 1:] - costs.x_goal[:, None, :]
+        gx = costs.q[:, None, :] * e
+        gx[:, -1] = costs.qf * e[:, -1]
+        gx += NU
+        gx[:, :-1] -= (A[:, 1:] * NU[:, 1:, :, None]).sum(axis=-2)
+        gu = costs.r[:, None, :] * U - (B * NU[:, :, :, None]).sum(axis=-2)
+        res = np.zeros(g.n)
+        res[g.idx_x[:, 1:]] = gx
+        res[g.idx_u] = gu
         cons = []
         c_parts = []
         for fam in self.families:
@@ -201,43 +212,55 @@ class KKTPattern:
         res[g.idx_nu] = dyn
         return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
 
-    def _penalised(
+    @cached_property
+    def fused(self) -> FusedFamilies | None:
+        """The families as the fused compiled kernels read them, or None where they cannot
+        (another dynamics or an unknown family kind): the per-family compiled path runs."""
+        if not isinstance(self.layout.dynamics, Unicycle):
+            return None
+        return fuse_families(self.families, self.con_slices, self._scaled_hessians)
+
+    def _evaluate_fused(
         self,
-        res: FloatArray,
-        X: FloatArray,
-        U: FloatArray,
-        NU: FloatArray,
-        A: FloatArray,
-        B: FloatArray,
-        dyn: FloatArray,
+        w: FloatArray,
+        x0: FloatArray,
+        costs: CostArrays,
         lam: FloatArray,
         rho: float,
         smoothing: float,
+        fused: FusedFamilies,
     ) -> Evaluation:
-        """The rest of `evaluate` with the compiled kernels: each family's κ-scaled values and
-        the penalty force, family by family (the same arithmetic as the numpy code)."""
-        kernel = compiled.kernels().penalty
-        n_con = self.kappa.size
-        c_all, shifted = np.empty(n_con), np.empty(n_con)
-        lam_hat, active = np.empty(n_con), np.empty(n_con)
-        cons: list[tuple[FloatArray, FloatArray, FloatArray | None]] = []
-        for number, (fam, sl) in enumerate(zip(self.families, self.con_slices, strict=True)):
-            c, grad, hess = fam.evaluate(X, U)
-            k = fam.kappa
-            if k != 1.0:
-                c, grad = k * c, k * grad
-            if hess is not None:
-                source, scaled = self._scaled_hessians.get(number, (None, None))
-                hess = scaled if hess is source else k * hess
-            cons.append((c, grad, hess))
-            c_all[sl] = c
-            eps = smoothing if sl == self.smooth_slice else 0.0
-            kernel(c, grad, fam.deps, lam[sl], rho, eps, res, shifted[sl], lam_hat[sl], active[sl])
-        return Evaluation(res, X, U, NU, A, B, dyn, cons, c_all, lam_hat, active, shifted)
+        """`evaluate` in one compiled call (`compiled.evaluate_all`), the same arithmetic."""
+        g = self.layout
+        res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = (
+            compiled.kernels().evaluate_all(
+                w, np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u, g.idx_nu,
+                g.dt, costs.q, costs.qf, costs.r, costs.x_goal, g.n, lam, float(rho),
+                float(smoothing), fused.smooth, *fused.kernel_arguments(),
+            )
+        )  # fmt: skip
+        views = partial(self._fused_cons, c_all, grads, fused)
+        return Evaluation(
+            res, X, U, NU, A, B, dyn, None, c_all, lam_hat, active, shifted, grads, fused.deps,
+            views,
+        )  # fmt: skip
+
+    def _fused_cons(
+        self, c_all: FloatArray, grads: FloatArray, fused: FusedFamilies
+    ) -> list[tuple[FloatArray, FloatArray, FloatArray | None]]:
+        """A fused evaluation's `Evaluation.cons`: views of its values and gradients."""
+        return [
+            (c_all[sl], grads[sl, :width], self._scaled_hessians[number] if has else None)
+            for number, (sl, width, has) in enumerate(
+                zip(self.con_slices, fused.widths, fused.has_hess, strict=True)
+            )
+        ]
 
     # ------------------------------------------------------------------------------ Jacobian
     def linear_shift(self, ev: Evaluation, step: FloatArray, rho: float) -> FloatArray:
         """λ + ρκ(c + ∇cᵀ·step): the shifted constraints predicted by linearisation."""
+        if ev.grads is not None and ev.deps is not None:
+            return _floats(ev.shifted + rho * np.sum(ev.grads * step[ev.deps], axis=1))
         parts: list[FloatArray] = [
             np.sum(grad * step[fam.deps], axis=1)
             for fam, (_, grad, _) in zip(self.families, ev.cons, strict=True)
@@ -248,6 +271,9 @@ class KKTPattern:
     def penalty_force(self, ev: Evaluation, weights: FloatArray) -> FloatArray:
         """Σ_j weights_j κ∇c_j scattered into the unknown vector."""
         g = self.layout
+        if ev.grads is not None and ev.deps is not None:
+            vals_all = weights[:, None] * ev.grads
+            return _floats(np.bincount(ev.deps.ravel(), weights=vals_all.ravel(), minlength=g.n))
         deps, vals = [], []
         for fam, (_, grad, _), sl in zip(self.families, ev.cons, self.con_slices, strict=True):
             wj = weights[sl]
@@ -316,8 +342,15 @@ class KKTPattern:
         optional active-set prediction, so that Newton "sees" constraints a full step would hit).
         """
         active_all = ev.active if active is None else active
-        if compiled.enabled():
-            return self._compiled_jacobian(ev, costs, rho, reg, dual_reg, active_all)
+        if ev.grads is not None and self.fused is not None:
+            return _floats(
+                compiled.kernels().jacobian_all(
+                    self.nnz, self.inverse, self.part_offsets, costs.q, costs.qf, costs.r,
+                    float(reg), float(dual_reg), ev.X, ev.U, ev.NU, ev.A, ev.B, self.layout.dt,
+                    self.hess_keep, ev.grads, self.fused.starts, self.fused.widths,
+                    self.fused.has_hess, self.fused.hess, active_all, ev.lam_hat, float(rho),
+                )
+            )  # fmt: skip
         diag, dual, vA, vB, curvature = self._model_parts(ev, costs, reg, dual_reg)
         parts = [diag, dual, self.constant_parts[1], vA, vA, vB, vB, curvature]
         for (_, grad, hess), sl in zip(ev.cons, self.con_slices, strict=True):
@@ -342,42 +375,6 @@ class KKTPattern:
         W = g.dynamics.weighted_hessian(ev.X[:, :-1], ev.U, ev.NU, g.dt)
         dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
         return diag, dual, -ev.A[:, 1:].ravel(), -ev.B.ravel(), -W.ravel()[self.hess_keep]
-
-    def _compiled_jacobian(
-        self,
-        ev: Evaluation,
-        costs: CostArrays,
-        rho: float,
-        reg: float,
-        dual_reg: float,
-        active_all: FloatArray,
-    ) -> FloatArray:
-        """`jacobian` with the compiled kernels: each part of the entries is summed straight
-        into its CSC slots (the same parts, in the same order, as the numpy code)."""
-        kernels = compiled.kernels()
-        out = np.zeros(self.nnz)
-        offsets = self.part_offsets
-        diag, dual, vA, vB, curvature = self._model_parts(ev, costs, reg, dual_reg)
-        # the parts by the pattern's groups of entries: 0 cost diagonal, 1 dual regularisation,
-        # 2-3 the identity blocks and their transposes (one array), 4-5 −A, 6-7 −B, 8 −Σν∇²f,
-        # then one group per constraint family
-        parts = [(0, diag), (1, dual), (2, self.constant_parts[1]), (4, vA), (5, vA), (6, vB)]
-        parts += [(7, vB), (8, curvature)]
-        for group, values in parts:
-            kernels.scatter(out, self.inverse, offsets[group], values)
-        empty = np.zeros((0, 0, 0))
-        for number, ((_, grad, hess), sl) in enumerate(zip(ev.cons, self.con_slices, strict=True)):
-            kernels.curvature(
-                out,
-                self.inverse,
-                offsets[9 + number],
-                grad,
-                active_all[sl],
-                ev.lam_hat[sl],
-                empty if hess is None else hess,
-                rho,
-            )
-        return out
 
     def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""

@@ -66,6 +66,14 @@ class GameLayout:
         primal[self.idx_u.ravel()] = True
         primal[self.idx_x[:, 1:].ravel()] = True
         self.primal_mask = primal
+        #: the (xs, ys) polylines of the lower and upper road edges, read once
+        self.edges = (self.edge_profile("lower"), self.edge_profile("upper"))
+        pairs = [(i, j) for i in range(self.M) for j in range(i + 1, self.M)]
+        #: every pair of cars (i < j) and the distance their centres must keep
+        self.pairs = pairs
+        self.pair_i: IntArray = np.array([p[0] for p in pairs], dtype=np.int64)
+        self.pair_j: IntArray = np.array([p[1] for p in pairs], dtype=np.int64)
+        self.pair_reach: FloatArray = self.radii[self.pair_i] + self.radii[self.pair_j]
 
     def edge_profile(self, which: str) -> tuple[FloatArray, FloatArray]:
         """Polyline (xs, ys) of the lower or upper road edge (one point = straight wall)."""

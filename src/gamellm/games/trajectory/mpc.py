@@ -15,7 +15,7 @@ from gamellm.games.trajectory.solver import (
     TrajectoryResult,
     WarmStart,
     shift_warm_start,
-    solve_game,
+    solve_resolved,
 )
 
 FloatArray = NDArray[np.float64]
@@ -81,6 +81,8 @@ def simulate_mpc(
     """
     started = time.perf_counter()
     full = game.resolve_params(params)
+    costs = game.cost_arrays(full)
+    opts = options or SolverOptions.from_mapping(game.scenario.solver)
     x = game.x0.copy()
     exec_x = [x.copy()]
     exec_u = []
@@ -91,7 +93,7 @@ def simulate_mpc(
     warm: WarmStart | None = None
     message = ""
     for k in range(steps):
-        res = solve_game(game, full, warm, x0=x, options=options)
+        res = solve_resolved(game, full, costs, opts, warm, x0=x)
         times.append(res.solve_ms)
         iters.append(res.inner_iterations)
         oks.append(res.success)

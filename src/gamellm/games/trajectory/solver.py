@@ -229,10 +229,28 @@ def solve_game(
     states (M, 4) overriding the scenario's (receding horizon).
     """
     start = time.perf_counter()
-    compiled.refresh()
     full_params = game.resolve_params(params)
     costs = game.cost_arrays(full_params)
     opts = options or SolverOptions.from_mapping(game.scenario.solver)
+    return solve_resolved(game, full_params, costs, opts, warm_start, x0=x0, start=start)
+
+
+def solve_resolved(
+    game: TrajectoryGame,
+    full_params: dict[str, Any],
+    costs: CostArrays,
+    opts: SolverOptions,
+    warm_start: Any = None,
+    *,
+    x0: FloatArray | None = None,
+    start: float | None = None,
+) -> TrajectoryResult:
+    """`solve_game` for parameters already validated (`game.resolve_params`) and turned into
+    ``costs``: a receding-horizon loop validates once, not at every step. ``start`` is when
+    the solve began, for `TrajectoryResult.solve_ms`."""
+    if start is None:
+        start = time.perf_counter()
+    compiled.refresh()
     x0_arr = game.x0 if x0 is None else np.asarray(x0, dtype=float).reshape(game.M, game.nx)
     problem = check_initial_state(game, x0_arr, opts.tol)
     if problem:
@@ -258,14 +276,15 @@ def solve_game(
             check=False,
         )
     warm = _as_warm(game, warm_start, x0_arr)
-    attempts = [(opts, warm)]
-    for overrides in opts.retries:  # fallbacks start cold with different globalisation
-        changes: dict[str, Any] = dict(overrides)
-        attempts.append((replace(opts, retries=(), **changes), None))
+    attempts = 1 + len(opts.retries)
     best: _Attempt | None = None
     newton_total = 0
-    for k, (attempt_opts, attempt_warm) in enumerate(attempts):
-        got = _attempt(game, costs, x0_arr, attempt_opts, attempt_warm)
+    for k in range(attempts):
+        if k == 0:
+            got = _attempt(game, costs, x0_arr, opts, warm)
+        else:  # a fallback starts cold with different globalisation
+            changes: dict[str, Any] = dict(opts.retries[k - 1])
+            got = _attempt(game, costs, x0_arr, replace(opts, retries=(), **changes), None)
         got.number = k
         newton_total += got.inner
         if best is None or got.success or got.score < best.score:
@@ -274,10 +293,10 @@ def solve_game(
             break
     assert best is not None
     message = best.message
-    tried = min(len(attempts), (best.number + 1) if best.success else len(attempts))
+    tried = min(attempts, (best.number + 1) if best.success else attempts)
     if best.number > 0:
         retry = dict(opts.retries[best.number - 1])
-        message += f" (attempt {best.number + 1} of {len(attempts)}: {retry})"
+        message += f" (attempt {best.number + 1} of {attempts}: {retry})"
     return _result(
         game,
         costs,
@@ -354,7 +373,7 @@ def _attempt(
             reg = opts.reg0 * opts.reg_growth**inner
             step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
             inner_total += 1
-            if step is None or not np.all(np.isfinite(step)):
+            if step is None:  # singular, or not finite (checked by _newton_step)
                 status = "numerical_failure"
                 message = "the Newton system was singular or produced NaN"
                 break

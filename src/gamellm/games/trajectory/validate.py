@@ -8,12 +8,13 @@ and road edges there.
 
 from __future__ import annotations
 
-from itertools import combinations
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from gamellm.games.trajectory import compiled
+from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.layout import GameLayout
 
 FloatArray = NDArray[np.float64]
@@ -23,6 +24,11 @@ def fine_positions(game: GameLayout, X: FloatArray, U: FloatArray, substeps: int
     """States on a grid of ``substeps`` points per step: (M, T*substeps + 1, 4)."""
     h = game.dt / substeps
     M, T = game.M, game.T
+    if isinstance(game.dynamics, Unicycle) and compiled.enabled():
+        stepped: FloatArray = compiled.kernels().fine_states(
+            np.ascontiguousarray(X, dtype=np.float64), U, h, int(substeps)
+        )
+        return stepped
     out = np.empty((M, T, substeps, game.nx))
     x = X[:, :-1].copy()
     for s in range(substeps):
@@ -32,9 +38,31 @@ def fine_positions(game: GameLayout, X: FloatArray, U: FloatArray, substeps: int
     return np.concatenate([fine, X[:, -1:]], axis=1)
 
 
+def _pair_gaps(game: GameLayout, fine: FloatArray) -> list[tuple[int, int, float, int]]:
+    """Each pair (i, j) of cars with its smallest clearance on the fine grid and where it is."""
+    pairs, pi, pj, reach = game.pairs, game.pair_i, game.pair_j, game.pair_reach
+    if not pairs:
+        return []
+    if compiled.enabled():
+        gaps, where = compiled.kernels().pair_gaps(fine, pi, pj, reach)
+    else:
+        d = np.hypot(fine[pi, :, 0] - fine[pj, :, 0], fine[pi, :, 1] - fine[pj, :, 1])
+        gap_all = d - reach[:, None]
+        where = np.argmin(gap_all, axis=1)
+        gaps = gap_all[np.arange(len(pairs)), where]
+    return [(i, j, float(gap), int(k)) for (i, j), gap, k in zip(pairs, gaps, where, strict=True)]
+
+
 def _edge_y(game: GameLayout, px: FloatArray) -> tuple[FloatArray, FloatArray]:
-    road = game.scenario.road
-    return road.edge_y("lower", px), road.edge_y("upper", px)
+    """y of the lower and upper road edges at each x in ``px`` (as `Road.edge_y`)."""
+    return _edge_at(game.edges[0], px), _edge_at(game.edges[1], px)
+
+
+def _edge_at(edge: tuple[FloatArray, FloatArray], px: FloatArray) -> FloatArray:
+    xs, ys = edge
+    if xs.size > 1:
+        return np.asarray(np.interp(px, xs, ys), dtype=np.float64)
+    return np.full_like(np.asarray(px, dtype=float), ys[0])
 
 
 def check_initial_state(game: GameLayout, x0: FloatArray, tol: float = 1e-3) -> str:
@@ -42,11 +70,14 @@ def check_initial_state(game: GameLayout, x0: FloatArray, tol: float = 1e-3) -> 
     that a receding-horizon step may start from a solution that touches a constraint), else a
     description of the first problem."""
     names = game.players
-    for i, j in combinations(range(game.M), 2):
-        d = float(np.hypot(*(x0[i, :2] - x0[j, :2])))
-        need = game.radii[i] + game.radii[j]
-        if d < need - tol:
-            return f"{names[i]} and {names[j]} overlap at t = 0 (distance {d:.3f} < {need:.3f})"
+    if game.pairs:
+        dist = np.hypot(
+            x0[game.pair_i, 0] - x0[game.pair_j, 0], x0[game.pair_i, 1] - x0[game.pair_j, 1]
+        )
+        for (i, j), d, need in zip(game.pairs, dist, game.pair_reach, strict=True):
+            if d < need - tol:
+                apart = f"distance {d:.3f} < {need:.3f}"
+                return f"{names[i]} and {names[j]} overlap at t = 0 ({apart})"
     lo, hi = _edge_y(game, x0[:, 0])
     for i in range(game.M):
         r = game.radii[i]
@@ -78,14 +109,11 @@ def check_between_knots(
     names = game.players
     collisions: list[dict[str, Any]] = []
     min_gap = np.inf
-    for i, j in combinations(range(game.M), 2):
-        d = np.hypot(fine[i, :, 0] - fine[j, :, 0], fine[i, :, 1] - fine[j, :, 1])
-        gap = d - (game.radii[i] + game.radii[j])
-        k = int(np.argmin(gap))
-        min_gap = min(min_gap, float(gap[k]))
-        if gap[k] < -tol:
+    for i, j, gap, k in _pair_gaps(game, fine):
+        min_gap = min(min_gap, gap)
+        if gap < -tol:
             collisions.append(
-                {"players": [names[i], names[j]], "t": float(times[k]), "overlap": float(-gap[k])}
+                {"players": [names[i], names[j]], "t": float(times[k]), "overlap": -gap}
             )
     wall_violations: list[dict[str, Any]] = []
     for i in range(game.M):
