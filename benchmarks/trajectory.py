@@ -65,18 +65,19 @@ def first_solve(scenario: str) -> dict:
 
 def factor_ms(game, result, reps: int = FLOOR_REPS) -> float:
     """One factorisation and solve of the KKT matrix at `result`'s solution (median ms), with
-    the factorisation the solver uses for this game."""
+    the factorisation the solver uses for this game, and the car pairs it constrained."""
     from gamellm.games.trajectory import SolverOptions
 
     opts = SolverOptions.from_mapping(game.scenario.solver)
     costs = game.cost_arrays(game.resolve_params(None))
     warm = result.warm
-    ev = game.pattern.evaluate(warm.w, game.x0, costs, warm.lam, warm.rho)
-    data = game.pattern.jacobian(ev, costs, warm.rho, opts.reg0)
+    pattern = game.with_pairs(warm.pairs).pattern
+    ev = pattern.evaluate(warm.w, game.x0, costs, warm.lam, warm.rho)
+    data = pattern.jacobian(ev, costs, warm.rho, opts.reg0)
     times = []
     for _ in range(reps):
         t = time.perf_counter()
-        game.pattern.solve(data, -ev.residual, opts.linear_solver)
+        pattern.solve(data, -ev.residual, opts.linear_solver)
         times.append((time.perf_counter() - t) * 1000.0)
     return statistics.median(times)
 
@@ -101,8 +102,10 @@ def warm_solves(scenario: str, runs: int) -> dict:
         "floor_ms": floor,
         "floor_ratio": statistics.median(times) / floor if floor > 0 else None,
         "factor_ms": per_factor,
-        "linear_solver": game.pattern.method_for("auto"),
+        "linear_solver": game.with_pairs(res.warm.pairs).pattern.method_for("auto"),
         "cars": game.M,
+        "pairs": len(game.pairs),
+        "pairs_constrained": len(game.pairs) if res.pairs_kept is None else res.pairs_kept,
         "warm_min_ms": min(times),
         "warm_max_ms": max(times),
         "runs": runs,

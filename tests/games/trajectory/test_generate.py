@@ -20,6 +20,7 @@ from gamellm.games.trajectory import (
     TrajectoryGame,
     load_scenario,
     scenario_from_dict,
+    shift_warm_start,
     solve_game,
     summarize_behaviour,
 )
@@ -122,3 +123,94 @@ def test_the_benchmark_prints_floor_lines(tmp_path):
     for row in rows.values():
         assert row["floor_ms"] > 0 and row["floor_ratio"] >= 1.0 and row["warm_median_ms"] > 0
     assert rows["B2-MPC"]["mpc_rate_hz"] > 0
+
+
+def _boxes_overlap(game, X, margin, i, j):
+    widen = margin * game.radii
+    lo_x = X[:, :, 0].min(axis=1) - widen
+    hi_x = X[:, :, 0].max(axis=1) + widen
+    lo_y = X[:, :, 1].min(axis=1) - widen
+    hi_y = X[:, :, 1].max(axis=1) + widen
+    return lo_x[i] <= hi_x[j] and lo_x[j] <= hi_x[i] and lo_y[i] <= hi_y[j] and lo_y[j] <= hi_y[i]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_sweep_and_prune_finds_exactly_the_overlapping_boxes(seed):
+    from gamellm.games.trajectory.pairs import near_pairs
+
+    game = TrajectoryGame(scenario_from_dict(highway_scenario(9, seed=seed)))
+    rng = np.random.default_rng(seed)
+    X = rng.normal(scale=[2.0, 0.3, 0.1, 0.1], size=(game.M, game.N, 4)).cumsum(axis=1) * 0.1
+    X[:, :, 0] += rng.uniform(0.0, 20.0, size=(game.M, 1))  # cars spread along the road
+    X[:, :, 1] += rng.uniform(-2.0, 2.0, size=(game.M, 1))  # and across it
+    found = []
+    for margin in (0.0, 0.5, 1.0, 3.0, 10.0, 1000.0):
+        expected = tuple(p for p in game.pairs if _boxes_overlap(game, X, margin, *p))
+        found.append(near_pairs(game, X, margin))
+        assert found[-1] == expected
+    assert all(set(a) <= set(b) for a, b in itertools.pairwise(found))  # wider keeps more
+    assert any(0 < len(f) < len(game.pairs) for f in found)  # some margin keeps only some
+    assert len(found[-1]) == len(game.pairs)
+
+
+def test_highway8_with_near_pairs_only_is_the_equilibrium_of_every_pair():
+    game = TrajectoryGame(load_scenario("highway8"))
+    pruned = solve_game(game)
+    every = solve_game(game, options=SolverOptions(prune_pairs_from=0))
+    assert pruned.success and every.success
+    assert pruned.pairs_kept is not None and pruned.pairs_kept < len(game.pairs)
+    assert every.pairs_kept is None and f"on {pruned.pairs_kept} of 28 pairs" in pruned.message
+    for name in game.players:
+        assert np.allclose(pruned.states[name], every.states[name], atol=1e-6)
+    assert pruned.constraint_violation < 1e-3
+    assert pruned.between_knots["collisions"] == []
+
+
+def test_a_pair_left_out_that_the_solution_violates_is_added_and_solved_again(monkeypatch):
+    from gamellm.games.trajectory import pairs, solver
+
+    calls = []
+    real = pairs.near_pairs
+
+    def nothing_near_at_first(game, X, margin):
+        calls.append(margin)
+        return () if len(calls) == 1 else real(game, X, margin)
+
+    monkeypatch.setattr(solver, "near_pairs", nothing_near_at_first)
+    game = TrajectoryGame(load_scenario("highway8"))
+    res = solve_game(game)
+    assert res.success, res.message
+    assert len(calls) >= 2 and calls[1] == 2 * calls[0]  # widened after the first solve
+    assert res.pairs_kept is not None and res.pairs_kept > 0
+    assert res.between_knots["collisions"] == [] and res.constraint_violation < 1e-3
+
+
+@pytest.mark.slow
+def test_a_receding_horizon_loop_carries_the_kept_pairs_and_their_multipliers():
+    from gamellm.games.trajectory import simulate_mpc
+
+    game = TrajectoryGame(load_scenario("highway8"))
+    mpc = simulate_mpc(game, None, 4)
+    assert mpc.success, mpc.message
+    first = solve_game(game)
+    shifted = shift_warm_start(game, first.warm, 1)
+    assert shifted.pairs == first.warm.pairs
+    assert shifted.lam.size == game.with_pairs(first.warm.pairs).n_con
+
+
+def test_multipliers_follow_their_pairs_into_another_pair_set():
+    from gamellm.games.trajectory.solver import WarmStart, _warm_for
+
+    game = TrajectoryGame(load_scenario("highway8"))
+    small, large = ((0, 1), (2, 3)), ((0, 1), (1, 2), (2, 3))
+    source = game.with_pairs(small)
+    lam = np.arange(source.n_con, dtype=float)
+    moved = _warm_for(game.with_pairs(large), WarmStart(np.zeros(game.n), lam, 1.0, small))
+    target = game.with_pairs(large)
+    rows = moved.lam[target.con_slices[0]].reshape(3, game.T)
+    old = lam[source.con_slices[0]].reshape(2, game.T)
+    assert np.array_equal(rows[0], old[0]) and np.array_equal(rows[2], old[1])
+    assert not rows[1].any()  # the new pair starts at zero
+    rest = slice(target.con_slices[1].start, None)
+    assert np.array_equal(moved.lam[rest], lam[source.con_slices[1].start :])
+    assert moved.pairs == large

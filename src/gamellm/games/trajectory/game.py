@@ -31,8 +31,13 @@ __all__ = ["CostArrays", "TrajectoryGame"]
 class TrajectoryGame(GameLayout):
     """A generalized Nash trajectory game built from a scenario (layout, constraints, pattern)."""
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, pairs: tuple[tuple[int, int], ...] | None = None):
         super().__init__(scenario)
+        #: the car pairs held apart by car-car constraints: None for every pair, else a subset
+        #: (`with_pairs`; the solver prunes pairs that never come near, see `pairs.py`)
+        self.pair_subset = pairs
+        self._root: TrajectoryGame = self
+        self._with_pairs: dict[tuple[tuple[int, int], ...], TrajectoryGame] = {}
         self.families: list[Family] = self._build_families()
         self.n_con = sum(f.size for f in self.families)
         offsets = np.cumsum([0] + [f.size for f in self.families])
@@ -45,12 +50,28 @@ class TrajectoryGame(GameLayout):
         """The KKT Jacobian's sparsity pattern (built on first use)."""
         return KKTPattern(self, self.families, self.con_slices)
 
+    def with_pairs(self, pairs: tuple[tuple[int, int], ...] | None) -> TrajectoryGame:
+        """This game with car-car constraints on ``pairs`` only (None: every pair); built once
+        per pair set and kept, so that a receding-horizon loop reuses its KKT pattern."""
+        root = self._root
+        if pairs is None or len(pairs) == len(root.pairs):
+            return root
+        key = tuple(sorted(pairs))
+        game = root._with_pairs.get(key)
+        if game is None:
+            game = TrajectoryGame(root.scenario, pairs=key)
+            game._root = root
+            root._with_pairs[key] = game
+        return game
+
     # ----------------------------------------------------------------------------- building
     def _build_families(self) -> list[Family]:
         sc = self.scenario
         fams: list[Family] = []
-        if self.M > 1:
-            fams.append(PairCollision(list(combinations(range(self.M), 2)), self.radii, self.idx_x))
+        pairs = list(combinations(range(self.M), 2)) if self.pair_subset is None else None
+        chosen = pairs if pairs is not None else list(self.pair_subset or ())
+        if chosen:
+            fams.append(PairCollision(chosen, self.radii, self.idx_x))
         if sc.obstacles:
             centres = np.array([[o.x, o.y] for o in sc.obstacles])
             orad = np.array([o.radius for o in sc.obstacles])

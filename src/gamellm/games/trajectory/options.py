@@ -57,6 +57,8 @@ OPTION_RANGES: dict[str, Range] = {
     "inner_tol0": POSITIVE,
     "between_knot_substeps": AT_LEAST_ONE,
     "between_knot_tol": AT_LEAST_ZERO,
+    "prune_pairs_from": AT_LEAST_ZERO,
+    "pair_margin": POSITIVE,
 }
 
 
@@ -94,6 +96,12 @@ class SolverOptions:
     inner_tol0: float = 1e-3
     between_knot_substeps: int = 10
     between_knot_tol: float = 5e-3  # metres of overlap tolerated between knots
+    #: from this many cars on, car-car constraints are kept only for pairs that come near
+    #: (`pairs.py`); 0 keeps every pair always
+    prune_pairs_from: int = 6
+    #: a pair is kept when the boxes the two sweep over the starting trajectory, widened by this
+    #: many times each car's radius, overlap (doubled each time the solution proves it small)
+    pair_margin: float = 1.0
 
     @classmethod
     def scenario_fields(cls) -> dict[str, int | float]:
@@ -137,6 +145,12 @@ SOLVER_DESCRIPTIONS: dict[str, str] = {
     "between_knot_substeps": "Points per step of the fine re-integration that checks for "
     "overlaps between knots.",
     "between_knot_tol": "Metres of overlap tolerated between knots.",
+    "prune_pairs_from": "From this many cars on, car-car constraints are imposed only on the "
+    "pairs that come near; every pair left out is checked on the solution (0: every pair, "
+    "always).",
+    "pair_margin": "A pair of cars is constrained when the boxes they sweep over the starting "
+    "trajectory, widened by this many times each car's radius, overlap; doubled while the "
+    "solution violates a pair left out.",
 }
 
 

@@ -27,6 +27,12 @@ from gamellm.games.trajectory.constraints import PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.game import CostArrays, TrajectoryGame
 from gamellm.games.trajectory.options import SolverOptions
+from gamellm.games.trajectory.pairs import (
+    MAX_WIDENINGS,
+    clearance_violation,
+    near_pairs,
+    violated_pairs,
+)
 from gamellm.games.trajectory.validate import check_between_knots, check_initial_state
 
 FloatArray = NDArray[np.float64]
@@ -43,6 +49,8 @@ class WarmStart:
     w: FloatArray
     lam: FloatArray
     rho: float
+    #: the car pairs the multipliers ``lam`` belong to (None: every pair, in order)
+    pairs: tuple[tuple[int, int], ...] | None = None
 
 
 @dataclass
@@ -67,6 +75,8 @@ class TrajectoryResult:
     warm: WarmStart | None = None
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
     attempts: int = 1  # solver attempts run (fallbacks after a failed first attempt)
+    #: car pairs held apart by constraints when some were left out (`pairs.py`), else None
+    pairs_kept: int | None = None
 
     @property
     def max_violation(self) -> float:
@@ -183,6 +193,7 @@ def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> W
         return warm
     steps = min(steps, game.T - 1)
     T = game.T
+    own = game.with_pairs(warm.pairs)  # the game the multipliers belong to
     X, U, NU = game.unpack(warm.w, game.x0)
     U = np.concatenate([U[:, steps:], np.repeat(U[:, -1:], steps, axis=1)], axis=1)
     NU = np.concatenate([NU[:, steps:], np.repeat(NU[:, -1:], steps, axis=1)], axis=1)
@@ -190,17 +201,23 @@ def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> W
     for k in range(game.N - steps, game.N):  # extrapolate the tail with the last control
         Xs[:, k] = game.dynamics.step(Xs[:, k - 1], U[:, k - 1], game.dt)
     lam_parts = []
-    for fam, sl in zip(game.families, game.con_slices, strict=True):
+    for fam, sl in zip(own.families, own.con_slices, strict=True):
         lam_f = warm.lam[sl].reshape(fam.groups, T)
         lam_parts.append(
             np.concatenate(
                 [lam_f[:, steps:], np.repeat(lam_f[:, -1:], steps, axis=1)], axis=1
             ).ravel()
         )
-    return WarmStart(game.pack(Xs, U, NU), np.concatenate(lam_parts), warm.rho)
+    lam = np.concatenate(lam_parts) if lam_parts else np.zeros(0)
+    return WarmStart(game.pack(Xs, U, NU), lam, warm.rho, warm.pairs)
 
 
-def _as_warm(game: TrajectoryGame, warm_start: Any, x0: FloatArray) -> WarmStart | None:
+def _pair_list(fam: PairCollision) -> list[tuple[int, int]]:
+    return list(zip(fam.pi.tolist(), fam.pj.tolist(), strict=True))
+
+
+def _as_warm(game: TrajectoryGame, warm_start: Any) -> WarmStart | None:
+    """The warm start given (a result or a `WarmStart`), checked against ``game``'s size."""
     if warm_start is None:
         return None
     if isinstance(warm_start, TrajectoryResult):
@@ -208,10 +225,38 @@ def _as_warm(game: TrajectoryGame, warm_start: Any, x0: FloatArray) -> WarmStart
         if warm_start is None:
             return None
     if isinstance(warm_start, WarmStart):
-        if warm_start.w.shape != (game.n,) or warm_start.lam.shape != (game.n_con,):
+        own = game.with_pairs(warm_start.pairs)
+        if warm_start.w.shape != (game.n,) or warm_start.lam.shape != (own.n_con,):
             raise ValueError("warm start does not match this game's size")
         return warm_start
     raise TypeError("warm_start must be a TrajectoryResult, a WarmStart or None")
+
+
+def _warm_for(game: TrajectoryGame, warm: WarmStart | None) -> WarmStart | None:
+    """``warm`` with its multipliers carried over to ``game``'s car pairs: a pair both know
+    keeps its multipliers, a new pair starts at zero; the other families are the same."""
+    if warm is None or warm.pairs == game.pair_subset:
+        return warm
+    source = game.with_pairs(warm.pairs)
+    old_by_name = {
+        fam.name: (fam, warm.lam[sl])
+        for fam, sl in zip(source.families, source.con_slices, strict=True)
+    }
+    parts = []
+    for fam in game.families:
+        old_fam, old = old_by_name.get(fam.name, (None, np.zeros(fam.size)))
+        if not isinstance(fam, PairCollision) or not isinstance(old_fam, PairCollision):
+            parts.append(old if old.size == fam.size else np.zeros(fam.size))
+            continue
+        old_rows = old.reshape(-1, game.T)
+        where = {pair: k for k, pair in enumerate(_pair_list(old_fam))}
+        rows = np.zeros((fam.groups, game.T))
+        for k, pair in enumerate(_pair_list(fam)):
+            if pair in where:
+                rows[k] = old_rows[where[pair]]
+        parts.append(rows.ravel())
+    lam = np.concatenate(parts) if parts else np.zeros(0)
+    return WarmStart(warm.w, lam, warm.rho, game.pair_subset)
 
 
 def solve_game(
@@ -252,6 +297,70 @@ def solve_resolved(
         start = time.perf_counter()
     compiled.refresh()
     x0_arr = game.x0 if x0 is None else np.asarray(x0, dtype=float).reshape(game.M, game.nx)
+    warm = _as_warm(game, warm_start)
+    if game.pair_subset is None and 0 < opts.prune_pairs_from <= game.M:
+        return _solve_near_pairs(game, full_params, costs, opts, warm, x0_arr, start)
+    return _solve_fixed_pairs(game, full_params, costs, opts, _warm_for(game, warm), x0_arr, start)
+
+
+def _solve_near_pairs(
+    game: TrajectoryGame,
+    full_params: dict[str, Any],
+    costs: CostArrays,
+    opts: SolverOptions,
+    warm: WarmStart | None,
+    x0_arr: FloatArray,
+    start: float,
+) -> TrajectoryResult:
+    """Solve with car-car constraints on the pairs that come near, widened until the
+    solution violates none of the pairs left out (`pairs.py`)."""
+    if warm is not None:
+        guess = game.unpack(warm.w, x0_arr)[0]
+    else:
+        guess = game.unpack(cold_start(game, x0_arr, costs), x0_arr)[0]
+    margin = opts.pair_margin
+    kept = near_pairs(game, guess, margin)
+    if warm is not None and warm.pairs is not None:
+        kept = tuple(sorted(set(kept) | set(warm.pairs)))
+    newton = 0
+    for widening in range(MAX_WIDENINGS + 1):
+        sub = game.with_pairs(kept)
+        res = _solve_fixed_pairs(sub, full_params, costs, opts, _warm_for(sub, warm), x0_arr, start)
+        newton += res.inner_iterations
+        if res.status == "infeasible_start" or res.warm is None:
+            return res
+        X = np.stack([res.states[name] for name in game.players])
+        bad = violated_pairs(game, X, kept, opts.tol, res.between_knots)
+        if not bad or len(kept) == len(game.pairs):
+            break
+        margin *= 2.0
+        grown = set(kept) | set(bad) | set(near_pairs(game, X, margin))
+        kept = tuple(game.pairs) if widening == MAX_WIDENINGS - 1 else tuple(sorted(grown))
+    left_out = tuple(sorted(set(game.pairs) - set(kept)))
+    con = max(res.constraint_violation, clearance_violation(game, X, left_out))
+    message = res.message
+    if left_out:
+        message += f" (car-car constraints on {len(kept)} of {len(game.pairs)} pairs)"
+    return replace(
+        res,
+        message=message,
+        inner_iterations=newton,
+        constraint_violation=con,
+        solve_ms=(time.perf_counter() - start) * 1000.0,
+        pairs_kept=len(kept),
+    )
+
+
+def _solve_fixed_pairs(
+    game: TrajectoryGame,
+    full_params: dict[str, Any],
+    costs: CostArrays,
+    opts: SolverOptions,
+    warm: WarmStart | None,
+    x0_arr: FloatArray,
+    start: float,
+) -> TrajectoryResult:
+    """The augmented-Lagrangian solve of ``game`` with its own car pairs, and its fallbacks."""
     problem = check_initial_state(game, x0_arr, opts.tol)
     if problem:
         U = np.zeros((game.M, game.T, game.nu))
@@ -275,7 +384,6 @@ def solve_resolved(
             opts,
             check=False,
         )
-    warm = _as_warm(game, warm_start, x0_arr)
     attempts = 1 + len(opts.retries)
     best: _Attempt | None = None
     newton_total = 0
@@ -413,7 +521,7 @@ def _attempt(
         dyn_v,
         con_v,
         opt_v,
-        WarmStart(w, lam, rho),
+        WarmStart(w, lam, rho, game.pair_subset),
     )
 
 
