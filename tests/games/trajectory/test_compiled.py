@@ -147,6 +147,9 @@ def test_the_check_between_knots_agrees_with_numpy(monkeypatch, name):
     X = game.rollout(game.x0, np.zeros((game.M, game.T, 2)))
     crowded = X.copy()
     crowded[:, :, 1] = 0.0  # every car in one line across the road's centre: overlaps
+    off_road = X.copy()
+    off_road[0, 5:, 1] += 1.0  # the first car leaves the road over the top edge
+    off_road[-1, 5:, 1] -= 1.0  # and the last over the bottom one
 
     def run():
         return [
@@ -154,7 +157,7 @@ def test_the_check_between_knots_agrees_with_numpy(monkeypatch, name):
                 fine_positions(game, x, np.zeros((game.M, game.T, 2)), 7),
                 check_between_knots(game, x, np.zeros((game.M, game.T, 2)), 7, 5e-3),
             )
-            for x in (X, crowded)
+            for x in (X, crowded, off_road)
         ]
 
     plain, fast = both_ways(monkeypatch, run)
@@ -165,3 +168,22 @@ def test_the_check_between_knots_agrees_with_numpy(monkeypatch, name):
         assert check_jit["min_gap"] == pytest.approx(check_np["min_gap"], abs=1e-12)
     if game.M > 1:
         assert fast[1][1]["collisions"], "the crowded motion should overlap"
+    assert {w["edge"] for w in fast[2][1]["wall_violations"]} == {"left", "right"}
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_costs_and_the_violations_agree_with_numpy(monkeypatch, name):
+    game = TrajectoryGame(load_scenario(name))
+    costs = game.cost_arrays(None)
+    rng = np.random.default_rng(3)
+    w = cold_start(game, game.x0, costs) + 0.05 * rng.standard_normal(game.n)
+    lam = np.abs(rng.standard_normal(game.n_con))
+
+    def run():
+        ev = game.pattern.evaluate(w, game.x0, costs, lam, 2.0)
+        return game.player_costs(costs, ev.X, ev.U), solver_module._violations(ev, game)
+
+    (costs_np, viol_np), (costs_jit, viol_jit) = both_ways(monkeypatch, run)
+    assert np.allclose(costs_jit, costs_np, rtol=1e-12, atol=0)
+    assert viol_jit == pytest.approx(viol_np, rel=1e-12, abs=0)
+    assert viol_np[1] > 0  # a constraint is violated, so its largest value was compared

@@ -54,6 +54,26 @@ def status() -> str:
 
 
 @cache
+def dgbsv() -> Any:
+    """LAPACK's dgbsv (SciPy's, the one `scipy.linalg.lapack.dgbsv` wraps) as a ctypes
+    function that the compiled Newton loop takes as an argument: passed in, not baked into
+    the compiled code, so that numba's disk cache stays valid from process to process."""
+    import ctypes
+
+    from scipy.linalg import cython_lapack
+
+    capsule = cython_lapack.__pyx_capi__["dgbsv"]
+    api = ctypes.pythonapi
+    api.PyCapsule_GetName.restype = ctypes.c_char_p
+    api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+    api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+    api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    address = api.PyCapsule_GetPointer(capsule, api.PyCapsule_GetName(capsule))
+    pointer = ctypes.c_void_p
+    return ctypes.CFUNCTYPE(None, *([pointer] * 10))(address)
+
+
+@cache
 def kernels() -> Any:
     """The compiled kernels (compiled on first call, cached on disk), or None without numba."""
     try:

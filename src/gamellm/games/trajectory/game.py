@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from gamellm.games.trajectory import compiled
 from gamellm.games.trajectory.constraints import (
     Bounds,
     Family,
@@ -114,6 +115,15 @@ class TrajectoryGame(GameLayout):
 
     def player_costs(self, costs: CostArrays, X: FloatArray, U: FloatArray) -> FloatArray:
         """Each player's cost J_i of eq. (6) for states X (M, N, 4) and controls U (M, T, 2)."""
+        if compiled.enabled():
+            return np.asarray(
+                compiled.kernels().player_costs(
+                    np.ascontiguousarray(X, dtype=np.float64),
+                    np.ascontiguousarray(U, dtype=np.float64),
+                    costs.q, costs.qf, costs.r, costs.x_goal,
+                ),
+                dtype=float,
+            )  # fmt: skip
         e = X[:, 1:] - costs.x_goal[:, None, :]
         e[:, :, 0] = 0.0
         e *= e

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbsv
 
 from gamellm.games.trajectory import compiled
-from gamellm.games.trajectory.constraints import Family
+from gamellm.games.trajectory.constraints import Family, PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.fused import FusedFamilies, fuse_families
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
@@ -155,7 +155,11 @@ class KKTPattern:
         self.kl = int((rows_nz - cols_nz).max(initial=0))
         self.ku = int((cols_nz - rows_nz).max(initial=0))
         self.band_rows = 2 * self.kl + self.ku + 1
-        self.band_flat = (self.kl + self.ku + rows_nz - cols_nz) * n + cols_nz
+        #: where each nonzero goes in LAPACK's band storage, column-major (band_rows, n)
+        self.band_flat = cols_nz * self.band_rows + (self.kl + self.ku + rows_nz - cols_nz)
+        #: the same for each entry of the Jacobian before duplicates are summed (compiled path)
+        self.band_entry = self.band_flat[inverse]
+        self._regs: dict[tuple[float, float, int], FloatArray] = {}
 
     # ------------------------------------------------------------------------------ residual
     def evaluate(
@@ -245,6 +249,70 @@ class KKTPattern:
             views,
         )  # fmt: skip
 
+    def newton_loop(
+        self,
+        ev: Evaluation,
+        w: FloatArray,
+        x0: FloatArray,
+        costs: CostArrays,
+        lam: FloatArray,
+        rho: float,
+        smoothing: float,
+        opts: Any,
+        tol_inner: float,
+    ) -> tuple[Evaluation, FloatArray, int, bool]:
+        """One outer iteration's Newton steps in one compiled call (`numba_kernels.newton_inner`):
+        the same tests, Jacobian, banded LU and line search as `solver._attempt`'s own loop,
+        where `compiled_loop` allows it. Returns the evaluation reached, its unknowns, the
+        Newton steps taken and whether the Newton system failed."""
+        fused = self.fused
+        assert fused is not None and ev.grads is not None
+        g = self.layout
+        n = g.n
+        ints = np.array([n, self.kl, self.ku, 1, self.band_rows, n, 0], dtype=np.int32)
+        regs = self._regularisations(float(opts.reg0), float(opts.reg_growth), opts.max_inner)
+        state = (
+            ev.residual, ev.X, ev.U, ev.NU, ev.A, ev.B, ev.dyn, ev.c_all, ev.grads, ev.shifted,
+            ev.lam_hat, ev.active,
+        )  # fmt: skip
+        w_out, out, merit, steps, failed = compiled.kernels().newton_inner(
+            w, state, ev.merit, np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u,
+            g.idx_nu, g.dt, costs.q, costs.qf, costs.r, costs.x_goal, n, lam, float(rho),
+            float(smoothing), fused.smooth, *fused.kernel_arguments(), self.part_offsets,
+            self.hess_keep, fused.has_hess, fused.hess, 1e-10, self.band_entry,
+            self.band_rows * n, ints, np.zeros(n, dtype=np.int32), compiled.dgbsv(),
+            regs, float(tol_inner), int(opts.stall_window), float(opts.stall_decrease),
+            int(opts.max_backtracks), float(opts.armijo),
+            isinstance(self.families[0], PairCollision),
+        )  # fmt: skip
+        res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = out
+        views = partial(self._fused_cons, c_all, grads, fused)
+        reached = Evaluation(
+            res, X, U, NU, A, B, dyn, None, c_all, lam_hat, active, shifted, grads, fused.deps,
+            views,
+        )  # fmt: skip
+        reached.__dict__["merit"] = float(merit)
+        return reached, w_out, int(steps), bool(failed)
+
+    def _regularisations(self, reg0: float, growth: float, count: int) -> FloatArray:
+        """reg0·growth^k for each inner step k, as the Python loop computes them."""
+        key = (reg0, growth, count)
+        cached = self._regs.get(key)
+        if cached is None:
+            cached = np.array([reg0 * growth**k for k in range(count)], dtype=np.float64)
+            self._regs[key] = cached
+        return cached
+
+    def compiled_loop(self, opts: Any) -> bool:
+        """Whether `newton_loop` can run the Newton steps: compiled kernels on, the fused
+        families, the banded LU and no active-set prediction."""
+        return (
+            compiled.enabled()
+            and self.fused is not None
+            and self.method_for(opts.linear_solver) == "banded"
+            and opts.active_predictions == 0
+        )
+
     def _fused_cons(
         self, c_all: FloatArray, grads: FloatArray, fused: FusedFamilies
     ) -> list[tuple[FloatArray, FloatArray, FloatArray | None]]:
@@ -320,9 +388,8 @@ class KKTPattern:
                 raise np.linalg.LinAlgError(str(exc)) from None
         ab = np.zeros(self.band_rows * n)
         ab[self.band_flat] = data
-        _, _, x, info = dgbsv(
-            self.kl, self.ku, ab.reshape(self.band_rows, n), rhs, overwrite_ab=1, overwrite_b=0
-        )
+        band = ab.reshape(n, self.band_rows).T  # column-major, as LAPACK reads it: no copy
+        _, _, x, info = dgbsv(self.kl, self.ku, band, rhs, overwrite_ab=1, overwrite_b=0)
         if info != 0:
             raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
         return _floats(x)

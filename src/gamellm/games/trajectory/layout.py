@@ -66,6 +66,7 @@ class GameLayout:
         primal[self.idx_u.ravel()] = True
         primal[self.idx_x[:, 1:].ravel()] = True
         self.primal_mask = primal
+        self.primal_index: IntArray = np.flatnonzero(primal).astype(np.int64)
         #: the (xs, ys) polylines of the lower and upper road edges, read once
         self.edges = (self.edge_profile("lower"), self.edge_profile("upper"))
         pairs = [(i, j) for i in range(self.M) for j in range(i + 1, self.M)]
@@ -74,6 +75,10 @@ class GameLayout:
         self.pair_i: IntArray = np.array([p[0] for p in pairs], dtype=np.int64)
         self.pair_j: IntArray = np.array([p[1] for p in pairs], dtype=np.int64)
         self.pair_reach: FloatArray = self.radii[self.pair_i] + self.radii[self.pair_j]
+        #: the static obstacles as rows (x, y, radius)
+        self.obstacle_array: FloatArray = np.array(
+            [[o.x, o.y, o.radius] for o in scenario.obstacles], dtype=np.float64
+        ).reshape(-1, 3)
 
     def edge_profile(self, which: str) -> tuple[FloatArray, FloatArray]:
         """Polyline (xs, ys) of the lower or upper road edge (one point = straight wall)."""

@@ -369,13 +369,27 @@ def jacobian_all(  # type: ignore[no-untyped-def]
     nnz, inverse, part, q, qf, r, reg, dual_reg, x, u, nu, a, b, dt, hess_keep,
     grads, starts, widths, has_hess, hess, active, lam_hat, rho,
 ):  # fmt: skip
-    # the Jacobian's nonzeros in one call, each part summed into its CSC slots in the
-    # order `scatter` and `curvature` sum them: the cost diagonal (+ reg), the dual
+    # the Jacobian's nonzeros (CSC order) in one call
+    out = np.zeros(nnz)
+    jacobian_into(
+        out, inverse, part, q, qf, r, reg, dual_reg, x, u, nu, a, b, dt, hess_keep, grads,
+        starts, widths, has_hess, hess, active, lam_hat, rho,
+    )  # fmt: skip
+    return out
+
+
+@jit
+def jacobian_into(  # type: ignore[no-untyped-def]
+    out, slots, part, q, qf, r, reg, dual_reg, x, u, nu, a, b, dt, hess_keep,
+    grads, starts, widths, has_hess, hess, active, lam_hat, rho,
+):  # fmt: skip
+    # every entry of the Jacobian summed into out[slots[entry]] (CSC nonzeros or band
+    # storage), part by part in the pattern's order: the cost diagonal (+ reg), the dual
     # regularisation, the identity blocks and their transposes, −A (twice), −B (twice),
     # −Σ ν ∇²f, then each family's ρ·active·∇c∇cᵀ + λ̂∇²c
+    inverse = slots
     m, t_count, nx = nu.shape[0], nu.shape[1], nu.shape[2]
     n_u = u.shape[2]
-    out = np.zeros(nnz)
     pos = part[0]
     for i in range(m):
         for t in range(t_count):
@@ -428,7 +442,6 @@ def jacobian_all(  # type: ignore[no-untyped-def]
                         v += lam_hat[j] * hess[j, p, s]
                     out[inverse[pos]] += v
                     pos += 1
-    return out
 
 
 @jit
@@ -463,8 +476,244 @@ def pair_gaps(fine, pi, pj, reach):  # type: ignore[no-untyped-def]
             dy = fine[pi[p], k, 1] - fine[pj[p], k, 1]
             d = np.hypot(dx, dy)
             gap = d - reach[p]
-            if gap < best:
+            if gap < best or (gap != gap and best == best):  # NaN first, as argmin
                 best = gap
                 where[p] = k
         gaps[p] = best
     return gaps, where
+
+
+@jit
+def block_abs_sum(a, start, count):  # type: ignore[no-untyped-def]
+    # numpy's sum of a block of at most 128 values: 8 running sums, then the rest in turn
+    if count < 8:
+        total = 0.0
+        for k in range(start, start + count):
+            total += abs(a[k])
+        return total
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = abs(a[start + j])
+    k = 8
+    while k < count - (count % 8):
+        for j in range(8):
+            r[j] += abs(a[start + k + j])
+        k += 8
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while k < count:
+        total += abs(a[start + k])
+        k += 1
+    return total
+
+
+@jit
+def pairwise_abs_sum(a, start, count):  # type: ignore[no-untyped-def]
+    # Σ|a[start:start+count]| summed as numpy sums a contiguous float64 array (blocks of up to
+    # 128 values, halved above that, the halves a multiple of 8 long), so that the merit, a
+    # mean of this, is the numpy code's to the last bit; the halving walked with a stack of
+    # its own (numba's disk cache loses recursive functions)
+    starts = np.empty(64, dtype=np.int64)
+    counts = np.empty(64, dtype=np.int64)
+    stage = np.zeros(64, dtype=np.int64)  # 0 not split, 1 waiting for its left half, 2 right
+    left = np.empty(64)
+    top = 0
+    starts[0], counts[0], stage[0] = start, count, 0
+    while True:
+        if stage[top] == 0 and counts[top] > 128:
+            stage[top] = 1
+            half = counts[top] // 2
+            half -= half % 8
+            starts[top + 1], counts[top + 1], stage[top + 1] = starts[top], half, 0
+            top += 1
+            continue
+        value = block_abs_sum(a, starts[top], counts[top])
+        top -= 1
+        while top >= 0:
+            if stage[top] == 1:
+                left[top] = value
+                stage[top] = 2
+                half = counts[top] // 2
+                half -= half % 8
+                starts[top + 1] = starts[top] + half
+                counts[top + 1] = counts[top] - half
+                stage[top + 1] = 0
+                top += 1
+                break
+            value = left[top] + value
+            top -= 1
+        if top < 0:
+            return value
+
+
+@jit
+def mean_abs(a):  # type: ignore[no-untyped-def]
+    return pairwise_abs_sum(a, 0, a.shape[0]) / a.shape[0]
+
+
+@jit
+def max_abs(a):  # type: ignore[no-untyped-def]
+    top = 0.0
+    for k in range(a.shape[0]):
+        v = abs(a[k])
+        if v > top or v != v:
+            top = v
+    return top
+
+
+@jit
+def newton_inner(  # type: ignore[no-untyped-def]
+    w, ev, merit, x0, idx_x, idx_u, idx_nu, dt, q, qf, r, x_goal, n, lam, rho, eps, smooth,
+    kinds, starts, widths, kappas, deps, pair_i, pair_j, pair_r, obs_player, obs_centre,
+    obs_r, lo_xs, lo_ys, hi_xs, hi_ys, road_r, bound_source, bound_component, bound_lo,
+    bound_hi, part, hess_keep, has_hess, hess, dual_reg, band_slots, band_size, lapack_ints,
+    ipiv, dgbsv, regs, tol_inner, stall_window, stall_decrease, max_backtracks, armijo,
+    tunnel,
+):  # fmt: skip
+    # one outer iteration's Newton loop, as `solver._attempt` runs it with the banded LU and
+    # no active-set prediction: the stall and stationarity tests, the Jacobian summed
+    # straight into LAPACK's band storage, dgbsv, and the backtracking line search on the
+    # mean absolute residual that refuses steps tunnelling one car through another.
+    # Returns the unknowns, the evaluation there, its merit, the Newton steps taken and
+    # whether the Newton system failed (singular or not finite)
+    merits = np.empty(regs.shape[0] + 1)
+    steps = 0
+    for inner in range(regs.shape[0]):
+        merits[inner] = merit
+        stalled = merit > (1.0 - stall_decrease) * merits[max(inner - stall_window, 0)]
+        if inner + 1 > stall_window and stalled:
+            break
+        res = ev[0]
+        if max_abs(res) < tol_inner:
+            break
+        x, u, nu, a, b = ev[1], ev[2], ev[3], ev[4], ev[5]
+        grads, lam_hat, active = ev[8], ev[10], ev[11]
+        ab = np.zeros(band_size)
+        jacobian_into(
+            ab, band_slots, part, q, qf, r, regs[inner], dual_reg, x, u, nu, a, b, dt,
+            hess_keep, grads, starts, widths, has_hess, hess, active, lam_hat, rho,
+        )  # fmt: skip
+        step = -res
+        lapack_ints[6] = 0
+        dgbsv(
+            lapack_ints[0:].ctypes, lapack_ints[1:].ctypes, lapack_ints[2:].ctypes,
+            lapack_ints[3:].ctypes, ab.ctypes, lapack_ints[4:].ctypes, ipiv.ctypes,
+            step.ctypes, lapack_ints[5:].ctypes, lapack_ints[6:].ctypes,
+        )  # fmt: skip
+        steps += 1
+        if lapack_ints[6] != 0:
+            return w, ev, merit, steps, True
+        for k in range(step.shape[0]):
+            if not np.isfinite(step[k]):
+                return w, ev, merit, steps, True
+        alpha = 1.0
+        best, best_w, best_merit = ev, w, merit
+        for _ in range(max_backtracks):
+            w_trial = w + alpha * step
+            trial = evaluate_all(
+                w_trial, x0, idx_x, idx_u, idx_nu, dt, q, qf, r, x_goal, n, lam, rho, eps,
+                smooth, kinds, starts, widths, kappas, deps, pair_i, pair_j, pair_r,
+                obs_player, obs_centre, obs_r, lo_xs, lo_ys, hi_xs, hi_ys, road_r,
+                bound_source, bound_component, bound_lo, bound_hi,
+            )  # fmt: skip
+            if tunnel and passes_through(x, trial[1], pair_i, pair_j, pair_r):
+                alpha *= 0.5
+                continue
+            trial_merit = mean_abs(trial[0])
+            if np.isfinite(trial_merit):
+                best, best_w, best_merit = trial, w_trial, trial_merit
+                if trial_merit <= (1.0 - armijo * alpha) * merit:
+                    break
+            alpha *= 0.5
+        ev, w, merit = best, best_w, best_merit
+    return w, ev, merit, steps, False
+
+
+@jit
+def between_knots(  # type: ignore[no-untyped-def]
+    x, u, h, substeps, pair_i, pair_j, reach, radii, lo_xs, lo_ys, hi_xs, hi_ys, obstacles
+):
+    # the clearances `validate.check_between_knots` reports, on the fine re-integration: each
+    # pair's smallest gap and where, each car's deepest reach past the lower and the upper
+    # edge and where, and each car's smallest gap to each obstacle (x, y, radius) and where
+    fine = fine_states(x, u, h, substeps)
+    gaps, where = pair_gaps(fine, pair_i, pair_j, reach)
+    m, points = fine.shape[0], fine.shape[1]
+    count = obstacles.shape[0]
+    edge_depth = np.empty((m, 2))
+    edge_at_point = np.zeros((m, 2), dtype=np.int64)
+    obstacle_gap = np.empty((m, count))
+    obstacle_at = np.zeros((m, count), dtype=np.int64)
+    for i in range(m):
+        deep_lo, deep_hi = -np.inf, -np.inf
+        for k in range(points):
+            px, py = fine[i, k, 0], fine[i, k, 1]
+            y_lo = edge_at(px, lo_xs, lo_ys)[0]
+            y_hi = edge_at(px, hi_xs, hi_ys)[0]
+            below = (y_lo + radii[i]) - py
+            above = py - (y_hi - radii[i])
+            if below > deep_lo or (below != below and deep_lo == deep_lo):
+                deep_lo = below
+                edge_at_point[i, 0] = k
+            if above > deep_hi or (above != above and deep_hi == deep_hi):
+                deep_hi = above
+                edge_at_point[i, 1] = k
+        edge_depth[i, 0], edge_depth[i, 1] = deep_lo, deep_hi
+        for o in range(count):
+            best = np.inf
+            for k in range(points):
+                d = np.hypot(fine[i, k, 0] - obstacles[o, 0], fine[i, k, 1] - obstacles[o, 1])
+                gap = d - (radii[i] + obstacles[o, 2])
+                if gap < best or (gap != gap and best == best):  # NaN first, as argmin
+                    best = gap
+                    obstacle_at[i, o] = k
+            obstacle_gap[i, o] = best
+    return gaps, where, edge_depth, edge_at_point, obstacle_gap, obstacle_at
+
+
+@jit
+def player_costs(x, u, q, qf, r, x_goal):  # type: ignore[no-untyped-def]
+    # each player's cost of eq. (6): ½ Σ_t (e_tᵀQe_t + u_tᵀRu_t) + ½ e_Nᵀ Qf e_N, with the
+    # error e in every state but px
+    m, n_knots, nx = x.shape[0], x.shape[1], x.shape[2]
+    out = np.zeros(m)
+    for i in range(m):
+        stage = 0.0
+        for t in range(1, n_knots - 1):
+            for c in range(1, nx):
+                e = x[i, t, c] - x_goal[i, c]
+                stage += q[i, c] * e * e
+        final = 0.0
+        for c in range(1, nx):
+            e = x[i, n_knots - 1, c] - x_goal[i, c]
+            final += qf[i, c] * e * e
+        control = 0.0
+        for t in range(u.shape[1]):
+            for c in range(u.shape[2]):
+                control += r[i, c] * u[i, t, c] * u[i, t, c]
+        out[i] = 0.5 * (stage + final + control)
+    return out
+
+
+@jit
+def violations(dyn, c_all, kappa, res, primal):  # type: ignore[no-untyped-def]
+    # the largest dynamics defect, constraint value (natural units, 0 if none is positive) and
+    # stationarity residual of the players' own unknowns
+    flat = dyn.ravel()
+    worst_dyn = 0.0
+    for k in range(flat.shape[0]):
+        worst_dyn = larger(worst_dyn, abs(flat[k]))
+    worst_con = 0.0
+    for k in range(c_all.shape[0]):
+        worst_con = larger(worst_con, c_all[k] / kappa[k])
+    worst_opt = 0.0
+    for k in range(primal.shape[0]):
+        worst_opt = larger(worst_opt, abs(res[primal[k]]))
+    return worst_dyn, worst_con, worst_opt
+
+
+@jit
+def larger(worst, value):  # type: ignore[no-untyped-def]
+    # the larger of the two, NaN once either is NaN (as numpy's max)
+    if value > worst or value != value:
+        return value
+    return worst

@@ -466,9 +466,19 @@ def _attempt(
     status, message = "max_iterations", ""
     eps = opts.smoothing0
     ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
+    in_one_call = pattern.compiled_loop(opts) and not _DEBUG
     for outer in range(1, opts.max_outer + 1):
         merits: list[float] = []
-        for inner in range(opts.max_inner):
+        tol_inner = max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))
+        if in_one_call:  # the same loop, compiled (kkt.KKTPattern.newton_loop)
+            ev, w, steps, failed = pattern.newton_loop(
+                ev, w, x0_arr, costs, lam, rho, eps, opts, tol_inner
+            )
+            inner_total += steps
+            if failed:
+                status = "numerical_failure"
+                message = "the Newton system was singular or produced NaN"
+        for inner in range(0 if in_one_call else opts.max_inner):
             merits.append(ev.merit)
             window = opts.stall_window
             if (
@@ -476,7 +486,7 @@ def _attempt(
                 and merits[-1] > (1.0 - opts.stall_decrease) * merits[-1 - window]
             ):
                 break  # stalled: update the multipliers instead of crawling
-            if _stationary_enough(ev, game, max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))):
+            if _stationary_enough(ev, game, tol_inner):
                 break
             reg = opts.reg0 * opts.reg_growth**inner
             step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
@@ -623,6 +633,11 @@ def _stationary_enough(ev: Any, game: TrajectoryGame, tol: float) -> bool:
 
 
 def _violations(ev: Any, game: TrajectoryGame) -> tuple[float, float, float]:
+    if compiled.enabled():
+        found: tuple[float, float, float] = compiled.kernels().violations(
+            ev.dyn, ev.c_all, game.kappa, ev.residual, game.primal_index
+        )
+        return found
     dyn = float(np.abs(ev.dyn).max())
     con = float(max((ev.c_all / game.kappa).max(initial=0.0), 0.0))
     opt = float(np.abs(ev.residual[game.primal_mask]).max())

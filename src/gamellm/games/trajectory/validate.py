@@ -38,18 +38,62 @@ def fine_positions(game: GameLayout, X: FloatArray, U: FloatArray, substeps: int
     return np.concatenate([fine, X[:, -1:]], axis=1)
 
 
+Clearances = tuple[
+    list[tuple[int, int, float, int]],
+    list[list[tuple[float, int]]],
+    list[list[tuple[float, int]]],
+]
+
+
+def _clearances(game: GameLayout, X: FloatArray, U: FloatArray, substeps: int) -> Clearances:
+    """On the fine re-integration: each pair (i, j) of cars with its smallest gap and the
+    point where it is; per car, its deepest reach past the lower and the upper edge with the
+    point; per car, its smallest gap to each obstacle with the point."""
+    if isinstance(game.dynamics, Unicycle) and compiled.enabled():
+        (lo_xs, lo_ys), (hi_xs, hi_ys) = game.edges
+        obstacles = game.obstacle_array
+        gaps, where, depth, depth_at, obs_gap, obs_at = compiled.kernels().between_knots(
+            np.ascontiguousarray(X, dtype=np.float64), U, game.dt / substeps, int(substeps),
+            game.pair_i, game.pair_j, game.pair_reach, game.radii, lo_xs, lo_ys, hi_xs, hi_ys,
+            obstacles,
+        )  # fmt: skip
+        pairs = [
+            (i, j, float(g), int(k)) for (i, j), g, k in zip(game.pairs, gaps, where, strict=True)
+        ]
+    else:
+        fine = fine_positions(game, X, U, substeps)
+        pairs = _pair_gaps(game, fine)
+        depth = np.empty((game.M, 2))
+        depth_at = np.zeros((game.M, 2), dtype=np.int64)
+        obs_gap = np.empty((game.M, len(game.scenario.obstacles)))
+        obs_at = np.zeros(obs_gap.shape, dtype=np.int64)
+        for i in range(game.M):
+            lo, hi = _edge_y(game, fine[i, :, 0])
+            r = game.radii[i]
+            for side, pen in enumerate(((lo + r) - fine[i, :, 1], fine[i, :, 1] - (hi - r))):
+                depth_at[i, side] = int(np.argmax(pen))
+                depth[i, side] = pen[depth_at[i, side]]
+            for o, ob in enumerate(game.scenario.obstacles):
+                gap = np.hypot(fine[i, :, 0] - ob.x, fine[i, :, 1] - ob.y) - (r + ob.radius)
+                obs_at[i, o] = int(np.argmin(gap))
+                obs_gap[i, o] = gap[obs_at[i, o]]
+    edges = [[(float(depth[i, s]), int(depth_at[i, s])) for s in range(2)] for i in range(game.M)]
+    obstacles_near = [
+        [(float(obs_gap[i, o]), int(obs_at[i, o])) for o in range(obs_gap.shape[1])]
+        for i in range(game.M)
+    ]
+    return pairs, edges, obstacles_near
+
+
 def _pair_gaps(game: GameLayout, fine: FloatArray) -> list[tuple[int, int, float, int]]:
     """Each pair (i, j) of cars with its smallest clearance on the fine grid and where it is."""
     pairs, pi, pj, reach = game.pairs, game.pair_i, game.pair_j, game.pair_reach
     if not pairs:
         return []
-    if compiled.enabled():
-        gaps, where = compiled.kernels().pair_gaps(fine, pi, pj, reach)
-    else:
-        d = np.hypot(fine[pi, :, 0] - fine[pj, :, 0], fine[pi, :, 1] - fine[pj, :, 1])
-        gap_all = d - reach[:, None]
-        where = np.argmin(gap_all, axis=1)
-        gaps = gap_all[np.arange(len(pairs)), where]
+    d = np.hypot(fine[pi, :, 0] - fine[pj, :, 0], fine[pi, :, 1] - fine[pj, :, 1])
+    gap_all = d - reach[:, None]
+    where = np.argmin(gap_all, axis=1)
+    gaps = gap_all[np.arange(len(pairs)), where]
     return [(i, j, float(gap), int(k)) for (i, j), gap, k in zip(pairs, gaps, where, strict=True)]
 
 
@@ -104,38 +148,29 @@ def check_between_knots(
     game: GameLayout, X: FloatArray, U: FloatArray, substeps: int = 10, tol: float = 5e-3
 ) -> dict[str, Any]:
     """Overlaps on a fine re-integration: cars with each other, obstacles and road edges."""
-    fine = fine_positions(game, X, U, substeps)
-    times = np.arange(fine.shape[1]) * (game.dt / substeps)
+    pairs, edges, obstacles = _clearances(game, X, U, substeps)
+    h = game.dt / substeps
     names = game.players
     collisions: list[dict[str, Any]] = []
     min_gap = np.inf
-    for i, j, gap, k in _pair_gaps(game, fine):
+    for i, j, gap, k in pairs:
         min_gap = min(min_gap, gap)
         if gap < -tol:
-            collisions.append(
-                {"players": [names[i], names[j]], "t": float(times[k]), "overlap": -gap}
-            )
+            collisions.append({"players": [names[i], names[j]], "t": float(k) * h, "overlap": -gap})
     wall_violations: list[dict[str, Any]] = []
     for i in range(game.M):
-        lo, hi = _edge_y(game, fine[i, :, 0])
-        r = game.radii[i]
-        pen_lo = (lo + r) - fine[i, :, 1]
-        pen_hi = fine[i, :, 1] - (hi - r)
-        for side, pen in (("right", pen_lo), ("left", pen_hi)):
-            k = int(np.argmax(pen))
-            if pen[k] > tol:
+        for side, (depth, k) in zip(("right", "left"), edges[i], strict=True):
+            if depth > tol:
                 wall_violations.append(
-                    {"who": names[i], "edge": side, "t": float(times[k]), "overlap": float(pen[k])}
+                    {"who": names[i], "edge": side, "t": float(k) * h, "overlap": depth}
                 )
-        for o in game.scenario.obstacles:
-            gap = np.hypot(fine[i, :, 0] - o.x, fine[i, :, 1] - o.y) - (r + o.radius)
-            k = int(np.argmin(gap))
-            if gap[k] < -tol:
+        for o, (gap, k) in zip(game.scenario.obstacles, obstacles[i], strict=True):
+            if gap < -tol:
                 collisions.append(
                     {
                         "players": [names[i], f"obstacle({o.x:g},{o.y:g})"],
-                        "t": float(times[k]),
-                        "overlap": float(-gap[k]),
+                        "t": float(k) * h,
+                        "overlap": -gap,
                     }
                 )
     return {
