@@ -187,3 +187,27 @@ def test_the_costs_and_the_violations_agree_with_numpy(monkeypatch, name):
     assert np.allclose(costs_jit, costs_np, rtol=1e-12, atol=0)
     assert viol_jit == pytest.approx(viol_np, rel=1e-12, abs=0)
     assert viol_np[1] > 0  # a constraint is violated, so its largest value was compared
+
+
+def test_the_merit_is_summed_as_numpy_sums(jit):
+    kernels = compiled.kernels()
+    rng = np.random.default_rng(11)
+    for n in [*range(1, 300), 800, 1025, 6400, 70001]:
+        values = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
+        assert kernels.mean_abs(values) == np.abs(values).mean()  # bit for bit
+
+
+def test_a_singular_newton_system_in_the_compiled_loop_is_a_numerical_failure(monkeypatch, jit):
+    import ctypes
+
+    def singular(n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info):
+        ctypes.cast(info, ctypes.POINTER(ctypes.c_int))[0] = 3  # LAPACK: U(3, 3) is zero
+
+    prototype = ctypes.CFUNCTYPE(None, *([ctypes.c_void_p] * 10))
+    callback = prototype(singular)
+    monkeypatch.setattr(compiled, "dgbsv", lambda: callback)
+    game = TrajectoryGame(load_scenario("b1"))
+    assert game.pattern.compiled_loop(solver_module.SolverOptions())
+    res = solve_game(game)
+    assert not res.success and res.status == "numerical_failure"
+    assert "singular" in res.message
