@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 import time
 
 T0 = time.perf_counter()
@@ -287,6 +288,8 @@ def main() -> None:
         "solver": "pydgens",
         "method": "ilq (penalty constraints)",
         "version": getattr(pdg, "__version__", "unknown"),
+        "jax_version": jax.__version__,
+        "python": ".".join(map(str, sys.version_info[:3])),
         "first_solve_s": first,
         "warm_median_ms": statistics.median(times),
         "warm_min_ms": min(times),

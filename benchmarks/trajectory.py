@@ -50,15 +50,21 @@ def emit(obj: dict) -> None:
     print(json.dumps(obj), flush=True)
 
 
-def first_solve(scenario: str) -> dict:
-    """Fresh interpreter: import, load, build, solve; wall time from before the import."""
+def first_solve(scenario: str, jit: bool | None = None) -> dict:
+    """Fresh interpreter: import, load, build, solve; wall time from before the import.
+    ``jit`` True/False runs it with/without the compiled kernels (None: as this process)."""
     code = (
         "import time; t0 = time.perf_counter()\n"
         "from gamellm.games.trajectory import load_scenario, TrajectoryGame, solve_game\n"
         f"r = solve_game(TrajectoryGame(load_scenario({scenario!r})))\n"
         "import json; print(json.dumps({'s': time.perf_counter() - t0, 'ok': r.success}))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    env = dict(os.environ)
+    if jit is not None:
+        env["GAMELLM_JIT"] = "1" if jit else ""
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
     data = json.loads(out.stdout.strip().splitlines()[-1])
     return {"first_solve_s": data["s"], "first_success": data["ok"]}
 
@@ -302,6 +308,8 @@ def main() -> None:
             "jit": compiled.status(),
         }
         row.update(first_solve(scenario))
+        if args.jit and label in ("B1", "B2"):  # a one-off solve runs the numpy code faster
+            row["first_solve_numpy_s"] = first_solve(scenario, jit=False)["first_solve_s"]
         runs = args.runs if label.startswith("B") else max(3, args.runs // 6)
         row.update(warm_solves(scenario, runs))
         ours[label] = row
@@ -338,16 +346,20 @@ def main() -> None:
             emit(result)
             peer_ms = result.get("warm_median_ms")
             if peer_ms and problem in ours:
-                emit(
-                    {
-                        "problem": problem,
-                        "ratio": "peer_ms / our_ms (warm median, same run)",
-                        "peer_method": result.get("method"),
-                        "speedup": peer_ms / ours[problem]["warm_median_ms"],
-                        "first_solve_speedup": result.get("first_solve_s", float("nan"))
-                        / ours[problem]["first_solve_s"],
-                    }
-                )
+                peer_first = result.get("first_solve_s", float("nan"))
+                line = {
+                    "problem": problem,
+                    "ratio": "peer_ms / our_ms (warm median, same run)",
+                    "peer_method": result.get("method"),
+                    "jit": ours[problem]["jit"],
+                    "speedup": peer_ms / ours[problem]["warm_median_ms"],
+                    "first_solve_speedup": peer_first / ours[problem]["first_solve_s"],
+                }
+                if "first_solve_numpy_s" in ours[problem]:
+                    line["first_solve_speedup_numpy"] = (
+                        peer_first / ours[problem]["first_solve_numpy_s"]
+                    )
+                emit(line)
 
 
 if __name__ == "__main__":
