@@ -17,11 +17,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, partial
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbsv
 
@@ -30,6 +28,9 @@ from gamellm.games.trajectory.constraints import Family, PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.fused import FusedFamilies, fuse_families
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 FloatArray = NDArray[np.float64]
 LINEAR_SOLVERS = ("auto", "banded", "splu")
@@ -381,6 +382,9 @@ class KKTPattern:
         np.linalg.LinAlgError on a singular matrix."""
         n = self.layout.n
         if self.method_for(method) == "splu":
+            import scipy.sparse as sp  # loaded on first use: a third of a solve's import time
+            import scipy.sparse.linalg as spla
+
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
                 return _floats(spla.splu(mat, permc_spec="NATURAL").solve(rhs))
@@ -447,6 +451,8 @@ class KKTPattern:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
         data = self.jacobian(*args, **kwargs)
         n = self.layout.n
+        import scipy.sparse as sp
+
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
 
 
