@@ -335,9 +335,14 @@ def _trajectory(lines: Lines) -> str:
     b1 = next(x for x in lines if x.get("problem") == "B1" and x.get("solver") == "gamellm")
     ratio = next(x for x in lines if x.get("problem") == "B1" and "speedup" in x)
     mpc = next(x for x in lines if x.get("problem") in ("B2", "B2-MPC") and "mpc_rate_hz" in x)
+    compiled = " (compiled kernels, `GAMELLM_JIT=1`)" if b1.get("jit") == "on" else ""
+    peer = next((x for x in lines if x.get("problem") == "B1" and x.get("solver") == "pydgens"), {})
+    peer_s = f"{peer.get('warm_median_ms', float('nan')) / 1000:.2f} s a solve"
+    floor = f", {b1['floor_ratio']:.2f}× its linear-algebra floor" if "floor_ratio" in b1 else ""
     return (
-        f"B1 warm solve {b1['warm_median_ms']:.1f} ms median, {ratio['speedup']:.0f}× pydgens "
-        f"iLQ in the same run; B2 MPC {mpc['mpc_rate_hz']:.0f} Hz"
+        f"B1 warm solve {b1['warm_median_ms']:.1f} ms median{compiled}{floor}, "
+        f"{ratio['speedup']:.0f}× pydgens iLQ in the same run ({peer_s}); B2 MPC "
+        f"{mpc['mpc_rate_hz']:.0f} Hz (worst step {mpc['mpc_max_ms']:.1f} ms)"
     )
 
 
@@ -411,7 +416,7 @@ HEADLINES: list[tuple[str, Callable[[], str], str]] = [
     (
         "trajectory games",
         _from("trajectory", _trajectory),
-        "benchmarks/trajectory.py --peer-python PEER_PYTHON",
+        "benchmarks/trajectory.py --jit --scaling --peer-python PEER_PYTHON",
     ),
     ("cost tuner, shipped scenarios", _from("tuning", _tuning), "benchmarks/tuning.py"),
     ("studio", _from("studio", _studio), "benchmarks/studio.py --rounds 5"),
