@@ -211,3 +211,25 @@ def test_a_singular_newton_system_in_the_compiled_loop_is_a_numerical_failure(mo
     res = solve_game(game)
     assert not res.success and res.status == "numerical_failure"
     assert "singular" in res.message
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_initial_state_check_agrees_with_numpy(monkeypatch, name):
+    from gamellm.games.trajectory.validate import check_initial_state
+
+    game = TrajectoryGame(load_scenario(name))
+    starts = [game.x0.copy() for _ in range(5)]
+    if game.M > 1:
+        starts[1][1, :2] = starts[1][0, :2]  # two cars on one spot
+    starts[2][0, 1] = 5.0  # off the road
+    starts[3][0, 3] = 99.0  # over the speed limit
+    if game.scenario.obstacles:
+        o = game.scenario.obstacles[0]
+        starts[4][0, :2] = (o.x, o.y)  # inside the obstacle
+
+    def run():
+        return [check_initial_state(game, x0, 1e-3) for x0 in starts]
+
+    plain, fast = both_ways(monkeypatch, run)
+    assert fast == plain
+    assert plain[0] == "" and plain[2] and plain[3]

@@ -252,7 +252,7 @@ class KKTPattern:
 
     def newton_loop(
         self,
-        ev: Evaluation,
+        ev: Evaluation | None,
         w: FloatArray,
         x0: FloatArray,
         costs: CostArrays,
@@ -264,28 +264,37 @@ class KKTPattern:
     ) -> tuple[Evaluation, FloatArray, int, bool]:
         """One outer iteration's Newton steps in one compiled call (`numba_kernels.newton_inner`):
         the same tests, Jacobian, banded LU and line search as `solver._attempt`'s own loop,
-        where `compiled_loop` allows it. Returns the evaluation reached, its unknowns, the
-        Newton steps taken and whether the Newton system failed."""
+        where `compiled_loop` allows it. ``ev`` None evaluates ``w`` first, in the same call.
+        Returns the evaluation reached, its unknowns, the Newton steps taken and whether the
+        Newton system failed."""
         fused = self.fused
-        assert fused is not None and ev.grads is not None
+        assert fused is not None and (ev is None or ev.grads is not None)
         g = self.layout
         n = g.n
         ints = np.array([n, self.kl, self.ku, 1, self.band_rows, n, 0], dtype=np.int32)
         regs = self._regularisations(float(opts.reg0), float(opts.reg_growth), opts.max_inner)
-        state = (
-            ev.residual, ev.X, ev.U, ev.NU, ev.A, ev.B, ev.dyn, ev.c_all, ev.grads, ev.shifted,
-            ev.lam_hat, ev.active,
+        evaluate_args = (
+            np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u, g.idx_nu, g.dt,
+            costs.q, costs.qf, costs.r, costs.x_goal, n, lam, float(rho), float(smoothing),
+            fused.smooth, *fused.kernel_arguments(),
         )  # fmt: skip
-        w_out, out, merit, steps, failed = compiled.kernels().newton_inner(
-            w, state, ev.merit, np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u,
-            g.idx_nu, g.dt, costs.q, costs.qf, costs.r, costs.x_goal, n, lam, float(rho),
-            float(smoothing), fused.smooth, *fused.kernel_arguments(), self.part_offsets,
-            self.hess_keep, fused.has_hess, fused.hess, 1e-10, self.band_entry,
-            self.band_rows * n, ints, np.zeros(n, dtype=np.int32), compiled.dgbsv(),
-            regs, float(tol_inner), int(opts.stall_window), float(opts.stall_decrease),
-            int(opts.max_backtracks), float(opts.armijo),
+        loop_args = (
+            self.part_offsets, self.hess_keep, fused.has_hess, fused.hess, 1e-10,
+            self.band_entry, self.band_rows * n, ints, np.zeros(n, dtype=np.int32),
+            compiled.dgbsv(), regs, float(tol_inner), int(opts.stall_window),
+            float(opts.stall_decrease), int(opts.max_backtracks), float(opts.armijo),
             isinstance(self.families[0], PairCollision),
         )  # fmt: skip
+        kernels = compiled.kernels()
+        if ev is None:
+            found = kernels.newton_from(w, *evaluate_args, *loop_args)
+        else:
+            state = (
+                ev.residual, ev.X, ev.U, ev.NU, ev.A, ev.B, ev.dyn, ev.c_all, ev.grads,
+                ev.shifted, ev.lam_hat, ev.active,
+            )  # fmt: skip
+            found = kernels.newton_inner(w, state, ev.merit, *evaluate_args, *loop_args)
+        w_out, out, merit, steps, failed = found
         res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = out
         views = partial(self._fused_cons, c_all, grads, fused)
         reached = Evaluation(

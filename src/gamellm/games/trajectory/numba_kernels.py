@@ -717,3 +717,53 @@ def larger(worst, value):  # type: ignore[no-untyped-def]
     if value > worst or value != value:
         return value
     return worst
+
+
+@jit
+def initial_state_fits(  # type: ignore[no-untyped-def]
+    x0, pair_i, pair_j, reach, radii, lo_xs, lo_ys, hi_xs, hi_ys, obstacles, v_lo, v_hi, tol
+):
+    # whether the initial states pass every test of `validate.check_initial_state` (cars
+    # apart, between the road edges, clear of obstacles, speeds within the limits, each up to
+    # tol); the Python check words the first problem when one fails
+    for p in range(pair_i.shape[0]):
+        d = np.hypot(x0[pair_i[p], 0] - x0[pair_j[p], 0], x0[pair_i[p], 1] - x0[pair_j[p], 1])
+        if not d >= reach[p] - tol:
+            return False
+    for i in range(x0.shape[0]):
+        r = radii[i]
+        y_lo = edge_at(x0[i, 0], lo_xs, lo_ys)[0]
+        y_hi = edge_at(x0[i, 0], hi_xs, hi_ys)[0]
+        if not (x0[i, 1] - r >= y_lo - tol and x0[i, 1] + r <= y_hi + tol):
+            return False
+        for o in range(obstacles.shape[0]):
+            d = np.hypot(x0[i, 0] - obstacles[o, 0], x0[i, 1] - obstacles[o, 1])
+            if not d >= r + obstacles[o, 2] - tol:
+                return False
+        if not (v_lo - tol <= x0[i, 3] <= v_hi + tol):
+            return False
+    return True
+
+
+@jit
+def newton_from(  # type: ignore[no-untyped-def]
+    w, x0, idx_x, idx_u, idx_nu, dt, q, qf, r, x_goal, n, lam, rho, eps, smooth, kinds,
+    starts, widths, kappas, deps, pair_i, pair_j, pair_r, obs_player, obs_centre, obs_r, lo_xs,
+    lo_ys, hi_xs, hi_ys, road_r, bound_source, bound_component, bound_lo, bound_hi, part,
+    hess_keep, has_hess, hess, dual_reg, band_slots, band_size, lapack_ints, ipiv, dgbsv,
+    regs, tol_inner, stall_window, stall_decrease, max_backtracks, armijo, tunnel,
+):  # fmt: skip
+    # `newton_inner` from unknowns not yet evaluated (an attempt's start, or new multipliers)
+    ev = evaluate_all(
+        w, x0, idx_x, idx_u, idx_nu, dt, q, qf, r, x_goal, n, lam, rho, eps, smooth, kinds,
+        starts, widths, kappas, deps, pair_i, pair_j, pair_r, obs_player, obs_centre, obs_r,
+        lo_xs, lo_ys, hi_xs, hi_ys, road_r, bound_source, bound_component, bound_lo, bound_hi,
+    )  # fmt: skip
+    return newton_inner(
+        w, ev, mean_abs(ev[0]), x0, idx_x, idx_u, idx_nu, dt, q, qf, r, x_goal, n, lam, rho,
+        eps, smooth, kinds, starts, widths, kappas, deps, pair_i, pair_j, pair_r, obs_player,
+        obs_centre, obs_r, lo_xs, lo_ys, hi_xs, hi_ys, road_r, bound_source, bound_component,
+        bound_lo, bound_hi, part, hess_keep, has_hess, hess, dual_reg, band_slots, band_size,
+        lapack_ints, ipiv, dgbsv, regs, tol_inner, stall_window, stall_decrease,
+        max_backtracks, armijo, tunnel,
+    )  # fmt: skip

@@ -465,40 +465,24 @@ def _attempt(
     outer = inner_total = 0
     status, message = "max_iterations", ""
     eps = opts.smoothing0
-    ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     in_one_call = pattern.compiled_loop(opts) and not _DEBUG
+    # the compiled loop evaluates where it starts itself (None: not evaluated yet)
+    ev = None if in_one_call else pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     for outer in range(1, opts.max_outer + 1):
-        merits: list[float] = []
         tol_inner = max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))
         if in_one_call:  # the same loop, compiled (kkt.KKTPattern.newton_loop)
             ev, w, steps, failed = pattern.newton_loop(
                 ev, w, x0_arr, costs, lam, rho, eps, opts, tol_inner
             )
-            inner_total += steps
-            if failed:
-                status = "numerical_failure"
-                message = "the Newton system was singular or produced NaN"
-        for inner in range(0 if in_one_call else opts.max_inner):
-            merits.append(ev.merit)
-            window = opts.stall_window
-            if (
-                len(merits) > window
-                and merits[-1] > (1.0 - opts.stall_decrease) * merits[-1 - window]
-            ):
-                break  # stalled: update the multipliers instead of crawling
-            if _stationary_enough(ev, game, tol_inner):
-                break
-            reg = opts.reg0 * opts.reg_growth**inner
-            step = _newton_step(pattern, ev, w, x0_arr, costs, lam, rho, reg, opts)
-            inner_total += 1
-            if step is None:  # singular, or not finite (checked by _newton_step)
-                status = "numerical_failure"
-                message = "the Newton system was singular or produced NaN"
-                break
-            ev, w = _line_search(pattern, ev, w, step, x0_arr, costs, lam, rho, eps, opts)
-            if _DEBUG:
-                print(f"   inner {inner} merit {ev.merit:.3e} active {int(ev.active.sum())}")
-        if status == "numerical_failure":
+        else:
+            assert ev is not None
+            ev, w, steps, failed = _newton_loop(
+                pattern, game, ev, w, x0_arr, costs, lam, rho, eps, opts, tol_inner
+            )
+        inner_total += steps
+        if failed:
+            status = "numerical_failure"
+            message = "the Newton system was singular or produced NaN"
             break
         dyn_v, con_v, opt_v = _violations(ev, game)
         if _DEBUG:
@@ -509,6 +493,8 @@ def _attempt(
         lam = np.minimum(np.maximum(lam + rho * ev.c_all, 0.0), LAMBDA_MAX)
         rho = min(rho * opts.rho_growth, RHO_MAX)
         eps *= opts.smoothing_decay
+        ev = None if in_one_call else pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
+    if ev is None:
         ev = pattern.evaluate(w, x0_arr, costs, lam, rho, eps)
     dyn_v, con_v, opt_v = _violations(ev, game)
     success = status == "converged"
@@ -533,6 +519,42 @@ def _attempt(
         opt_v,
         WarmStart(w, lam, rho, game.pair_subset),
     )
+
+
+def _newton_loop(
+    pattern: Any,
+    game: TrajectoryGame,
+    ev: Any,
+    w: FloatArray,
+    x0: FloatArray,
+    costs: CostArrays,
+    lam: FloatArray,
+    rho: float,
+    eps: float,
+    opts: SolverOptions,
+    tol_inner: float,
+) -> tuple[Any, FloatArray, int, bool]:
+    """One outer iteration's Newton steps for fixed (λ, ρ): until stationary to ``tol_inner``,
+    stalled, or out of steps. Returns the evaluation reached, its unknowns, the steps taken and
+    whether the Newton system failed (singular or not finite)."""
+    merits: list[float] = []
+    steps = 0
+    for inner in range(opts.max_inner):
+        merits.append(ev.merit)
+        window = opts.stall_window
+        if len(merits) > window and merits[-1] > (1.0 - opts.stall_decrease) * merits[-1 - window]:
+            break  # stalled: update the multipliers instead of crawling
+        if _stationary_enough(ev, game, tol_inner):
+            break
+        reg = opts.reg0 * opts.reg_growth**inner
+        step = _newton_step(pattern, ev, w, x0, costs, lam, rho, reg, opts)
+        steps += 1
+        if step is None:  # singular, or not finite (checked by _newton_step)
+            return ev, w, steps, True
+        ev, w = _line_search(pattern, ev, w, step, x0, costs, lam, rho, eps, opts)
+        if _DEBUG:
+            print(f"   inner {inner} merit {ev.merit:.3e} active {int(ev.active.sum())}")
+    return ev, w, steps, False
 
 
 def _newton_step(

@@ -113,6 +113,16 @@ def check_initial_state(game: GameLayout, x0: FloatArray, tol: float = 1e-3) -> 
     """Empty string when x0 satisfies every constraint up to ``tol`` (the solver's tolerance, so
     that a receding-horizon step may start from a solution that touches a constraint), else a
     description of the first problem."""
+    if isinstance(game.dynamics, Unicycle) and compiled.enabled():
+        (lo_xs, lo_ys), (hi_xs, hi_ys) = game.edges
+        v_lo, v_hi = game.scenario.road.speed_limits
+        fits = compiled.kernels().initial_state_fits(
+            np.ascontiguousarray(x0, dtype=np.float64), game.pair_i, game.pair_j,
+            game.pair_reach, game.radii, lo_xs, lo_ys, hi_xs, hi_ys, game.obstacle_array,
+            float(v_lo), float(v_hi), float(tol),
+        )  # fmt: skip
+        if fits:
+            return ""  # else the checks below word the first problem
     names = game.players
     if game.pairs:
         dist = np.hypot(
