@@ -220,7 +220,7 @@ class KKTPattern:
     @cached_property
     def fused(self) -> FusedFamilies | None:
         """The families as the fused compiled kernels read them, or None where they cannot
-        (another dynamics or an unknown family kind): the per-family compiled path runs."""
+        (another dynamics or an unknown family kind): the numpy assembly then runs."""
         if not isinstance(self.layout.dynamics, Unicycle):
             return None
         return fuse_families(self.families, self.con_slices, self._scaled_hessians)
@@ -236,14 +236,29 @@ class KKTPattern:
         fused: FusedFamilies,
     ) -> Evaluation:
         """`evaluate` in one compiled call (`compiled.evaluate_all`), the same arithmetic."""
+        arguments = self._evaluate_arguments(x0, costs, lam, rho, smoothing, fused)
+        return self._from_kernel(compiled.kernels().evaluate_all(w, *arguments), fused)
+
+    def _evaluate_arguments(
+        self,
+        x0: FloatArray,
+        costs: CostArrays,
+        lam: FloatArray,
+        rho: float,
+        smoothing: float,
+        fused: FusedFamilies,
+    ) -> tuple[object, ...]:
+        """The arguments of `numba_kernels.evaluate_all` after the unknowns, in its order."""
         g = self.layout
-        res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = (
-            compiled.kernels().evaluate_all(
-                w, np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u, g.idx_nu,
-                g.dt, costs.q, costs.qf, costs.r, costs.x_goal, g.n, lam, float(rho),
-                float(smoothing), fused.smooth, *fused.kernel_arguments(),
-            )
+        return (
+            np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u, g.idx_nu, g.dt,
+            costs.q, costs.qf, costs.r, costs.x_goal, g.n, lam, float(rho), float(smoothing),
+            fused.smooth, *fused.kernel_arguments(),
         )  # fmt: skip
+
+    def _from_kernel(self, out: tuple[FloatArray, ...], fused: FusedFamilies) -> Evaluation:
+        """The Evaluation of the arrays a fused kernel returned (`numba_kernels.evaluate_all`)."""
+        res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = out
         views = partial(self._fused_cons, c_all, grads, fused)
         return Evaluation(
             res, X, U, NU, A, B, dyn, None, c_all, lam_hat, active, shifted, grads, fused.deps,
@@ -273,11 +288,7 @@ class KKTPattern:
         n = g.n
         ints = np.array([n, self.kl, self.ku, 1, self.band_rows, n, 0], dtype=np.int32)
         regs = self._regularisations(float(opts.reg0), float(opts.reg_growth), opts.max_inner)
-        evaluate_args = (
-            np.ascontiguousarray(x0, dtype=np.float64), g.idx_x, g.idx_u, g.idx_nu, g.dt,
-            costs.q, costs.qf, costs.r, costs.x_goal, n, lam, float(rho), float(smoothing),
-            fused.smooth, *fused.kernel_arguments(),
-        )  # fmt: skip
+        evaluate_args = self._evaluate_arguments(x0, costs, lam, rho, smoothing, fused)
         loop_args = (
             self.part_offsets, self.hess_keep, fused.has_hess, fused.hess, 1e-10,
             self.band_entry, self.band_rows * n, ints, np.zeros(n, dtype=np.int32),
@@ -295,12 +306,7 @@ class KKTPattern:
             )  # fmt: skip
             found = kernels.newton_inner(w, state, ev.merit, *evaluate_args, *loop_args)
         w_out, out, merit, steps, failed = found
-        res, X, U, NU, A, B, dyn, c_all, grads, shifted, lam_hat, active = out
-        views = partial(self._fused_cons, c_all, grads, fused)
-        reached = Evaluation(
-            res, X, U, NU, A, B, dyn, None, c_all, lam_hat, active, shifted, grads, fused.deps,
-            views,
-        )  # fmt: skip
+        reached = self._from_kernel(out, fused)
         reached.__dict__["merit"] = float(merit)
         return reached, w_out, int(steps), bool(failed)
 
