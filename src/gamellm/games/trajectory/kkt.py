@@ -17,9 +17,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, partial
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbsv
 
@@ -28,9 +30,6 @@ from gamellm.games.trajectory.constraints import Family, PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.fused import FusedFamilies, fuse_families
 from gamellm.games.trajectory.layout import CostArrays, GameLayout
-
-if TYPE_CHECKING:
-    import scipy.sparse as sp
 
 FloatArray = NDArray[np.float64]
 LINEAR_SOLVERS = ("auto", "banded", "splu")
@@ -397,9 +396,6 @@ class KKTPattern:
         np.linalg.LinAlgError on a singular matrix."""
         n = self.layout.n
         if self.method_for(method) == "splu":
-            import scipy.sparse as sp  # loaded on first use: a third of a solve's import time
-            import scipy.sparse.linalg as spla
-
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
                 return _floats(spla.splu(mat, permc_spec="NATURAL").solve(rhs))
@@ -466,8 +462,6 @@ class KKTPattern:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
         data = self.jacobian(*args, **kwargs)
         n = self.layout.n
-        import scipy.sparse as sp
-
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
 
 
