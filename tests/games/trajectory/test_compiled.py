@@ -15,6 +15,9 @@ from gamellm.games.trajectory import solver as solver_module
 from gamellm.games.trajectory.solver import cold_start
 
 pytest.importorskip("numba")
+# one worker runs them all: numba compiles the kernels once per machine (about 40 s from an
+# empty cache), and two workers starting on an empty cache would each compile them
+pytestmark = pytest.mark.xdist_group("numba")
 
 SCENARIOS = ["b1", "b3", "tune_merge", "highway8"]  # obstacle, polyline edge, merge, 8 cars
 

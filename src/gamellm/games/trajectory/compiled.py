@@ -10,7 +10,7 @@ re-integration between knots.
 
 They are off unless ``GAMELLM_JIT=1`` and numba is installed (``pip install 'gamellm[jit]'``):
 importing numba and loading the cached kernels costs about 1 s per process (the first
-compilation on a machine about 15 s, then cached on disk), which one solve never wins back; a
+compilation on a machine about 40 s, then cached on disk), which one solve never wins back; a
 long receding-horizon loop or a benchmark does. Without them the numpy code runs.
 """
 
