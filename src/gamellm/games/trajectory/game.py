@@ -69,8 +69,8 @@ class TrajectoryGame(GameLayout):
     def _build_families(self) -> list[Family]:
         sc = self.scenario
         fams: list[Family] = []
-        pairs = list(combinations(range(self.M), 2)) if self.pair_subset is None else None
-        chosen = pairs if pairs is not None else list(self.pair_subset or ())
+        every = self.pair_subset is None
+        chosen = list(combinations(range(self.M), 2)) if every else list(self.pair_subset or ())
         if chosen:
             fams.append(PairCollision(chosen, self.radii, self.idx_x))
         if sc.obstacles:
