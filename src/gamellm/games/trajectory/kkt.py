@@ -266,7 +266,6 @@ class KKTPattern:
 
     def newton_loop(
         self,
-        ev: Evaluation | None,
         w: FloatArray,
         x0: FloatArray,
         costs: CostArrays,
@@ -276,15 +275,14 @@ class KKTPattern:
         opts: Any,
         tol_inner: float,
     ) -> tuple[Evaluation, FloatArray, int, bool]:
-        """One outer iteration's Newton steps in one compiled call (`numba_kernels.newton_inner`):
-        the same tests, Jacobian, banded LU and line search as `solver._attempt`'s own loop,
-        where `compiled_loop` allows it. ``ev`` None evaluates ``w`` first, in the same call.
+        """One outer iteration's Newton steps from unknowns ``w`` in one compiled call
+        (`numba_kernels.newton_from`: the evaluation at ``w``, then the same tests, Jacobian,
+        banded LU and line search as `solver._newton_loop`), where `compiled_loop` allows it.
         Returns the evaluation reached, its unknowns, the Newton steps taken and whether the
         Newton system failed."""
         fused = self.fused
-        assert fused is not None and (ev is None or ev.grads is not None)
-        g = self.layout
-        n = g.n
+        assert fused is not None
+        n = self.layout.n
         ints = np.array([n, self.kl, self.ku, 1, self.band_rows, n, 0], dtype=np.int32)
         regs = self._regularisations(float(opts.reg0), float(opts.reg_growth), opts.max_inner)
         evaluate_args = self._evaluate_arguments(x0, costs, lam, rho, smoothing, fused)
@@ -295,15 +293,7 @@ class KKTPattern:
             float(opts.stall_decrease), int(opts.max_backtracks), float(opts.armijo),
             isinstance(self.families[0], PairCollision),
         )  # fmt: skip
-        kernels = compiled.kernels()
-        if ev is None:
-            found = kernels.newton_from(w, *evaluate_args, *loop_args)
-        else:
-            state = (
-                ev.residual, ev.X, ev.U, ev.NU, ev.A, ev.B, ev.dyn, ev.c_all, ev.grads,
-                ev.shifted, ev.lam_hat, ev.active,
-            )  # fmt: skip
-            found = kernels.newton_inner(w, state, ev.merit, *evaluate_args, *loop_args)
+        found = compiled.kernels().newton_from(w, *evaluate_args, *loop_args)
         w_out, out, merit, steps, failed = found
         reached = self._from_kernel(out, fused)
         reached.__dict__["merit"] = float(merit)

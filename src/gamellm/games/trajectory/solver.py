@@ -472,7 +472,7 @@ def _attempt(
         tol_inner = max(opts.tol, opts.inner_tol0 * 0.1 ** (outer - 1))
         if in_one_call:  # the same loop, compiled (kkt.KKTPattern.newton_loop)
             ev, w, steps, failed = pattern.newton_loop(
-                ev, w, x0_arr, costs, lam, rho, eps, opts, tol_inner
+                w, x0_arr, costs, lam, rho, eps, opts, tol_inner
             )
         else:
             assert ev is not None
