@@ -8,7 +8,7 @@ enter only through `cost_arrays`, so the tuner re-solves with new costs without 
 from __future__ import annotations
 
 from functools import cached_property
-from itertools import combinations, pairwise
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -69,19 +69,14 @@ class TrajectoryGame(GameLayout):
     def _build_families(self) -> list[Family]:
         sc = self.scenario
         fams: list[Family] = []
-        every = self.pair_subset is None
-        chosen = list(combinations(range(self.M), 2)) if every else list(self.pair_subset or ())
+        chosen = list(self.pairs if self.pair_subset is None else self.pair_subset)
         if chosen:
             fams.append(PairCollision(chosen, self.radii, self.idx_x))
         if sc.obstacles:
             centres = np.array([[o.x, o.y] for o in sc.obstacles])
             orad = np.array([o.radius for o in sc.obstacles])
             fams.append(ObstacleAvoidance(centres, orad, self.radii, self.idx_x))
-        fams.append(
-            RoadEdges(
-                self.edge_profile("lower"), self.edge_profile("upper"), self.radii, self.idx_x
-            )
-        )
+        fams.append(RoadEdges(self.edges[0], self.edges[1], self.radii, self.idx_x))
         lo, hi = sc.road.speed_limits
         fams.append(Bounds("speed", "x", self.dynamics.speed_index, lo, hi, self.idx_x[:, 1:, 3]))
         for k, cname in enumerate(self.dynamics.control_names):

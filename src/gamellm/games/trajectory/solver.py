@@ -212,10 +212,6 @@ def shift_warm_start(game: TrajectoryGame, warm: WarmStart, steps: int = 1) -> W
     return WarmStart(game.pack(Xs, U, NU), lam, warm.rho, warm.pairs)
 
 
-def _pair_list(fam: PairCollision) -> list[tuple[int, int]]:
-    return list(zip(fam.pi.tolist(), fam.pj.tolist(), strict=True))
-
-
 def _as_warm(game: TrajectoryGame, warm_start: Any) -> WarmStart | None:
     """The warm start given (a result or a `WarmStart`), checked against ``game``'s size."""
     if warm_start is None:
@@ -238,6 +234,8 @@ def _warm_for(game: TrajectoryGame, warm: WarmStart | None) -> WarmStart | None:
     if warm is None or warm.pairs == game.pair_subset:
         return warm
     source = game.with_pairs(warm.pairs)
+    old_pairs = game.pairs if warm.pairs is None else warm.pairs
+    new_pairs = game.pairs if game.pair_subset is None else game.pair_subset
     old_by_name = {
         fam.name: (fam, warm.lam[sl])
         for fam, sl in zip(source.families, source.con_slices, strict=True)
@@ -249,9 +247,9 @@ def _warm_for(game: TrajectoryGame, warm: WarmStart | None) -> WarmStart | None:
             parts.append(old if old.size == fam.size else np.zeros(fam.size))
             continue
         old_rows = old.reshape(-1, game.T)
-        where = {pair: k for k, pair in enumerate(_pair_list(old_fam))}
+        where = {pair: k for k, pair in enumerate(old_pairs)}
         rows = np.zeros((fam.groups, game.T))
-        for k, pair in enumerate(_pair_list(fam)):
+        for k, pair in enumerate(new_pairs):
             if pair in where:
                 rows[k] = old_rows[where[pair]]
         parts.append(rows.ravel())
@@ -314,10 +312,14 @@ def _solve_near_pairs(
 ) -> TrajectoryResult:
     """Solve with car-car constraints on the pairs that come near, widened until the
     solution violates none of the pairs left out (`pairs.py`)."""
-    if warm is not None:
-        guess = game.unpack(warm.w, x0_arr)[0]
+    # without a warm start, every round starts from the one cold start (the same guess that
+    # `_attempt` would compute for each, with zero multipliers and ρ₀)
+    cold: FloatArray | None = None
+    if warm is None:
+        cold = cold_start(game, x0_arr, costs)
+        guess = game.unpack(cold, x0_arr)[0]
     else:
-        guess = game.unpack(cold_start(game, x0_arr, costs), x0_arr)[0]
+        guess = game.unpack(warm.w, x0_arr)[0]
     margin = opts.pair_margin
     kept = near_pairs(game, guess, margin)
     if warm is not None and warm.pairs is not None:
@@ -325,7 +327,11 @@ def _solve_near_pairs(
     newton = 0
     for widening in range(MAX_WIDENINGS + 1):
         sub = game.with_pairs(kept)
-        res = _solve_fixed_pairs(sub, full_params, costs, opts, _warm_for(sub, warm), x0_arr, start)
+        if cold is None:
+            sub_warm = _warm_for(sub, warm)
+        else:
+            sub_warm = WarmStart(cold, np.zeros(sub.n_con), opts.rho0, sub.pair_subset)
+        res = _solve_fixed_pairs(sub, full_params, costs, opts, sub_warm, x0_arr, start)
         newton += res.inner_iterations
         if res.status == "infeasible_start" or res.warm is None:
             return res
