@@ -280,6 +280,15 @@ def test_mpc_closed_loop(highway):
     assert summarize_behaviour(mpc.as_trajectory_result(), sc).collisions == []
 
 
+def test_the_mpc_loop_sets_its_game_up_before_the_first_step():
+    game = TrajectoryGame(load_scenario("highway"))
+    assert "pattern" not in game.__dict__  # a new game has built nothing yet
+    mpc = simulate_mpc(game, None, 2)
+    assert mpc.success and "pattern" in game.__dict__
+    # the set-up is in the loop's wall time, not in its first step's solve time
+    assert mpc.wall_s * 1000.0 >= sum(mpc.solve_ms)
+
+
 # ------------------------------------------------------------------------------- infeasibility
 def _highway_dict(**changes):
     sc = load_scenario("highway")

@@ -23,6 +23,7 @@ from gamellm.games.trajectory.constraints import (
 )
 from gamellm.games.trajectory.kkt import KKTPattern
 from gamellm.games.trajectory.layout import CostArrays, FloatArray, GameLayout
+from gamellm.games.trajectory.options import SolverOptions
 from gamellm.games.trajectory.params import PlayerParams, validate_params
 from gamellm.games.trajectory.scenario import Scenario
 
@@ -50,6 +51,14 @@ class TrajectoryGame(GameLayout):
     def pattern(self) -> KKTPattern:
         """The KKT Jacobian's sparsity pattern (built on first use)."""
         return KKTPattern(self, self.families, self.con_slices)
+
+    def prepare(self, options: SolverOptions) -> None:
+        """Build now what every solve of this game reuses (its KKT pattern, the fused families,
+        the compiled loop's LAPACK handle), which the first solve would otherwise build: a
+        receding-horizon loop calls it before its first step, so steps time solving only."""
+        compiled.refresh()
+        if self.pattern.compiled_loop(options):
+            compiled.dgbsv()
 
     def with_pairs(self, pairs: tuple[tuple[int, int], ...] | None) -> TrajectoryGame:
         """This game with car-car constraints on ``pairs`` only (None: every pair); built once

@@ -76,6 +76,8 @@ def simulate_mpc(
     """Run the receding-horizon loop for ``steps`` steps, applying each solution's first control.
 
     Each re-solve starts from the previous solution shifted by one step (primal and multipliers).
+    The game's set-up (`TrajectoryGame.prepare`) runs before the first step; ``solve_ms`` times
+    the solves and ``wall_s`` the whole loop.
     A step whose solve fails still applies its best iterate's first control (as a vehicle must
     act), and the failure is reported in ``step_success`` and ``success``.
     """
@@ -83,6 +85,7 @@ def simulate_mpc(
     full = game.resolve_params(params)
     costs = game.cost_arrays(full)
     opts = options or SolverOptions.from_mapping(game.scenario.solver)
+    game.prepare(opts)  # the game's one-off set-up is done before the first step's clock
     x = game.x0.copy()
     exec_x = [x.copy()]
     exec_u = []
