@@ -42,7 +42,7 @@ PROBLEMS = {
     "highway8": "highway8",
     "highway16": "highway16",
 }
-FLOOR_REPS = 7
+FLOOR_REPS = 15
 HERE = Path(__file__).resolve().parent
 
 
@@ -69,9 +69,13 @@ def first_solve(scenario: str, jit: bool | None = None) -> dict:
     return {"first_solve_s": data["s"], "first_success": data["ok"]}
 
 
-def factor_ms(game, result, reps: int = FLOOR_REPS) -> float:
-    """One factorisation and solve of the KKT matrix at `result`'s solution (median ms), with
-    the factorisation the solver uses for this game, and the car pairs it constrained."""
+def floor_timer(game, result):
+    """A function that times one factorisation and solve of the KKT matrix at `result`'s
+    solution (ms), with the factorisation the solver uses for this game and the car pairs it
+    constrained. The benchmarks call it between the solves they time, so that the floor and
+    the solves see the same phase of the machine; each timed call follows an untimed one."""
+    import numpy as np
+
     from gamellm.games.trajectory import SolverOptions
 
     opts = SolverOptions.from_mapping(game.scenario.solver)
@@ -80,20 +84,42 @@ def factor_ms(game, result, reps: int = FLOOR_REPS) -> float:
     pattern = game.with_pairs(warm.pairs).pattern
     ev = pattern.evaluate(warm.w, game.x0, costs, warm.lam, warm.rho)
     data = pattern.jacobian(ev, costs, warm.rho, opts.reg0)
-    times = []
-    for _ in range(reps):
+    rhs = -ev.residual
+    if pattern.method_for(opts.linear_solver) == "banded":
+        # as `KKTPattern.solve`, into one band buffer kept from call to call: a fresh buffer of
+        # a few hundred kB comes from the kernel as new zero pages, whose faults would be
+        # timed as linear algebra (the compiled loop reuses its heap memory)
+        from scipy.linalg.lapack import dgbsv
+
+        n = game.n
+        ab = np.zeros(pattern.band_rows * n)
+        band = ab.reshape(n, pattern.band_rows).T
+
+        def once() -> None:
+            ab.fill(0.0)
+            ab[pattern.band_flat] = data
+            info = dgbsv(pattern.kl, pattern.ku, band, rhs, overwrite_ab=1, overwrite_b=0)[3]
+            assert info == 0, info
+    else:
+
+        def once() -> None:
+            pattern.solve(data, rhs, opts.linear_solver)
+
+    def timed() -> float:
+        once()  # untimed: the buffers in cache again, as in the solver's consecutive iterations
         t = time.perf_counter()
-        pattern.solve(data, -ev.residual, opts.linear_solver)
-        times.append((time.perf_counter() - t) * 1000.0)
-    return statistics.median(times)
+        once()
+        return (time.perf_counter() - t) * 1000.0
+
+    return timed
 
 
 def warm_solves(scenario: str, runs: int) -> dict:
     from gamellm.games.trajectory import TrajectoryGame, load_scenario, solve_game
 
     game = TrajectoryGame(load_scenario(scenario))
-    solve_game(game)
-    times, iters, viol, ok = [], [], [], []
+    factor = floor_timer(game, solve_game(game))
+    times, iters, viol, ok, factors = [], [], [], [], []
     for _ in range(runs):
         t = time.perf_counter()
         res = solve_game(game)
@@ -101,7 +127,8 @@ def warm_solves(scenario: str, runs: int) -> dict:
         iters.append(res.inner_iterations)
         viol.append(res.max_violation)
         ok.append(res.success)
-    per_factor = factor_ms(game, res)
+        factors.append(factor())
+    per_factor = statistics.median(factors)
     floor = per_factor * statistics.median(iters)
     return {
         "warm_median_ms": statistics.median(times),
@@ -127,8 +154,13 @@ def mpc_rate(steps: int) -> dict:
     from gamellm.games.trajectory import TrajectoryGame, load_scenario, simulate_mpc, solve_game
 
     game = TrajectoryGame(load_scenario("highway"))
+    factor = floor_timer(game, solve_game(TrajectoryGame(load_scenario("highway"))))
+    # the loop runs on a game of its own, as a fresh controller would; the factorisation is
+    # timed before and after it, FLOOR_REPS times each
+    factors = [factor() for _ in range(FLOOR_REPS)]
     mpc = simulate_mpc(game, None, steps)
-    per_factor = factor_ms(game, solve_game(game))
+    factors += [factor() for _ in range(FLOOR_REPS)]
+    per_factor = statistics.median(factors)
     floors = [per_factor * max(k, 1) for k in mpc.iterations]
     ratios = [ms / f for ms, f in zip(mpc.solve_ms, floors, strict=True)]
     return {
@@ -137,10 +169,12 @@ def mpc_rate(steps: int) -> dict:
         "mpc_rate_hz": mpc.rate_hz,
         "mpc_median_ms": statistics.median(mpc.solve_ms),
         "mpc_max_ms": max(mpc.solve_ms),
+        "mpc_first_step_ms": mpc.solve_ms[0],
         "mpc_all_success": mpc.success,
         "warm_median_ms": statistics.median(mpc.solve_ms),
         "floor_ms": statistics.median(floors),
         "floor_ratio": statistics.median(ratios),
+        "factor_ms": per_factor,
         "iterations_per_step": statistics.median(mpc.iterations),
     }
 
