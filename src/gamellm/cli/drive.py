@@ -92,6 +92,9 @@ def run(args: argparse.Namespace) -> int:
             "optimality_violation": result.optimality_violation,
             "costs": result.costs,
             "between_knots": result.between_knots,
+            # car pairs held apart by constraints (None: every pair; `solver.prune_pairs_from`)
+            "pairs_kept": result.pairs_kept,
+            "pairs": len(game.pairs),
         }
     behaviour = summarize_behaviour(result, scenario)
     payload["scenario"] = scenario.name

@@ -5,6 +5,7 @@ some car overtakes, a written file drives, and a size out of range is one line."
 from __future__ import annotations
 
 import itertools
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -105,6 +106,19 @@ def test_a_size_out_of_range_on_the_command_is_one_line(capsys):
     done = run_cli(["scenario", "highway", "--cars", "1"], capsys)
     assert done.returncode == 2
     assert len(done.stderr.strip().splitlines()) == 1 and "--cars" in done.stderr
+
+
+def test_drive_json_says_how_many_car_pairs_it_constrained(tmp_path, capsys):
+    out = tmp_path / "six.yaml"
+    made = run_cli(["scenario", "highway", "--cars", "6", "--seed", "1", "--out", str(out)], capsys)
+    assert made.returncode == 0, made.stderr
+    drove = run_cli(["drive", str(out), "--json"], capsys)
+    assert drove.returncode == 0, drove.stderr
+    data = json.loads(drove.stdout)
+    assert data["pairs"] == 15  # 6 cars: the pruning applies from 6 on
+    assert isinstance(data["pairs_kept"], int) and 1 <= data["pairs_kept"] <= 15
+    two = json.loads(run_cli(["drive", "highway", "--json"], capsys).stdout)
+    assert two["pairs"] == 1 and two["pairs_kept"] is None  # every pair constrained
 
 
 @pytest.mark.slow

@@ -107,6 +107,7 @@ class TrajectoryResult:
             "solve_ms": self.solve_ms,
             "costs": dict(self.costs),
             "between_knots": self.between_knots,
+            "pairs_kept": self.pairs_kept,
             "trajectories": {
                 name: {
                     "t": [round(k * self.dt, 10) for k in range(self.states[name].shape[0])],
