@@ -163,11 +163,23 @@ def test_the_check_between_knots_agrees_with_numpy(monkeypatch, name):
             for x in (X, crowded, off_road)
         ]
 
+    def same(found, expected):
+        # the same overlaps, at the same fine points, to round-off (the compiled re-integration
+        # rotates its headings' cosines and sines instead of calling cos and sin anew)
+        assert len(found) == len(expected)
+        for got, want in zip(found, expected, strict=True):
+            assert set(got) == set(want)
+            for key, value in want.items():
+                if isinstance(value, float):
+                    assert got[key] == pytest.approx(value, rel=0, abs=1e-12), key
+                else:
+                    assert got[key] == value, key
+
     plain, fast = both_ways(monkeypatch, run)
     for (fine_np, check_np), (fine_jit, check_jit) in zip(plain, fast, strict=True):
         assert np.allclose(fine_jit, fine_np, rtol=0, atol=1e-12)
-        assert check_jit["collisions"] == check_np["collisions"]
-        assert check_jit["wall_violations"] == check_np["wall_violations"]
+        same(check_jit["collisions"], check_np["collisions"])
+        same(check_jit["wall_violations"], check_np["wall_violations"])
         assert check_jit["min_gap"] == pytest.approx(check_np["min_gap"], abs=1e-12)
     if game.M > 1:
         assert fast[1][1]["collisions"], "the crowded motion should overlap"

@@ -448,15 +448,30 @@ def jacobian_into(  # type: ignore[no-untyped-def]
 def fine_states(x, u, h, substeps):  # type: ignore[no-untyped-def]
     # the unicycle re-integrated with each step's control on `substeps` points per step,
     # then the last knot: (M, T*substeps + 1, 4), as `validate.fine_positions` computes it
+    # (to round-off): `unicycle_step`'s three stages at headings θ, θ + ωh/2 and θ + ωh, whose
+    # cosines and sines come by rotation from the previous substep's (the control, so the
+    # rotation, is constant over a step): six trigonometric calls per step instead of six per
+    # substep, the cost of this check
     m, t_count = u.shape[0], u.shape[1]
     out = np.empty((m, t_count * substeps + 1, 4))
-    cur = x[:, :-1].copy()
-    for s in range(substeps):
-        for i in range(m):
-            for k in range(t_count):
-                for c in range(4):
-                    out[i, k * substeps + s, c] = cur[i, k, c]
-        cur = unicycle_step(cur, u, h)
+    w0, w1, w2 = h / 6.0, 4.0 * h / 6.0, h / 6.0
+    for i in range(m):
+        for k in range(t_count):
+            px, py, th, v = x[i, k, 0], x[i, k, 1], x[i, k, 2], x[i, k, 3]
+            om, ac = u[i, k, 0], u[i, k, 1]
+            c0, s0 = np.cos(th), np.sin(th)
+            ch, sh = np.cos(0.5 * h * om), np.sin(0.5 * h * om)
+            cf, sf = np.cos(h * om), np.sin(h * om)
+            for s in range(substeps):
+                row = k * substeps + s
+                out[i, row, 0], out[i, row, 1], out[i, row, 2], out[i, row, 3] = px, py, th, v
+                c1, s1 = c0 * ch - s0 * sh, s0 * ch + c0 * sh
+                c2, s2 = c0 * cf - s0 * sf, s0 * cf + c0 * sf
+                v1, v2 = v + 0.5 * h * ac, v + h * ac
+                px += w0 * v * c0 + w1 * v1 * c1 + w2 * v2 * c2
+                py += w0 * v * s0 + w1 * v1 * s1 + w2 * v2 * s2
+                th, v = th + h * om, v + h * ac
+                c0, s0 = c2, s2
     for i in range(m):
         for c in range(4):
             out[i, t_count * substeps, c] = x[i, t_count, c]
