@@ -9,6 +9,7 @@ import pytest
 from scipy.optimize import minimize
 
 from gamellm.games.trajectory import (
+    SolverOptions,
     TrajectoryGame,
     load_scenario,
     shift_warm_start,
@@ -17,6 +18,7 @@ from gamellm.games.trajectory import (
     summarize_behaviour,
 )
 from gamellm.games.trajectory.dynamics import Dynamics, Unicycle
+from gamellm.games.trajectory.generate import highway_scenario
 from gamellm.games.trajectory.loading import scenario_from_dict
 from gamellm.games.trajectory.solver import cold_start
 from gamellm.games.trajectory.validate import check_between_knots
@@ -287,6 +289,9 @@ def test_the_mpc_loop_sets_its_game_up_before_the_first_step():
     assert mpc.success and "pattern" in game.__dict__
     # the set-up is in the loop's wall time, not in its first step's solve time
     assert mpc.wall_s * 1000.0 >= sum(mpc.solve_ms)
+    many = TrajectoryGame(scenario_from_dict(highway_scenario(6, seed=1)))
+    many.prepare(SolverOptions())  # six cars: pruned sub-games, not this game's own pattern
+    assert "pattern" not in many.__dict__
 
 
 # ------------------------------------------------------------------------------- infeasibility

@@ -55,8 +55,13 @@ class TrajectoryGame(GameLayout):
     def prepare(self, options: SolverOptions) -> None:
         """Build now what every solve of this game reuses (its KKT pattern, the fused families,
         the compiled loop's LAPACK handle), which the first solve would otherwise build: a
-        receding-horizon loop calls it before its first step, so steps time solving only."""
+        receding-horizon loop calls it before its first step, so steps time solving only.
+        Where the solver prunes car pairs (`SolverOptions.prune_pairs_from`), it solves the
+        sub-games of the pairs that come near, each set up on its first use, so this game's own
+        pattern is not built."""
         compiled.refresh()
+        if self.pair_subset is None and 0 < options.prune_pairs_from <= self.M:
+            return
         if self.pattern.compiled_loop(options):
             compiled.dgbsv()
 
