@@ -153,8 +153,9 @@ def warm_solves(scenario: str, runs: int) -> dict:
 def mpc_rate(steps: int) -> dict:
     from gamellm.games.trajectory import TrajectoryGame, load_scenario, simulate_mpc, solve_game
 
+    timing = TrajectoryGame(load_scenario("highway"))
+    factor = floor_timer(timing, solve_game(timing))
     game = TrajectoryGame(load_scenario("highway"))
-    factor = floor_timer(game, solve_game(TrajectoryGame(load_scenario("highway"))))
     # the loop runs on a game of its own, as a fresh controller would; the factorisation is
     # timed before and after it, FLOOR_REPS times each
     factors = [factor() for _ in range(FLOOR_REPS)]
