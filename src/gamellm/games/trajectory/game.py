@@ -60,10 +60,15 @@ class TrajectoryGame(GameLayout):
         sub-games of the pairs that come near, each set up on its first use, so this game's own
         pattern is not built."""
         compiled.refresh()
-        if self.pair_subset is None and 0 < options.prune_pairs_from <= self.M:
+        if self.prunes_pairs(options):
             return
         if self.pattern.compiled_loop(options):
             compiled.dgbsv()
+
+    def prunes_pairs(self, options: SolverOptions) -> bool:
+        """Whether the solver constrains only the car pairs that come near (`pairs.py`): a game
+        with every pair and at least ``options.prune_pairs_from`` cars."""
+        return self.pair_subset is None and 0 < options.prune_pairs_from <= self.M
 
     def with_pairs(self, pairs: tuple[tuple[int, int], ...] | None) -> TrajectoryGame:
         """This game with car-car constraints on ``pairs`` only (None: every pair); built once

@@ -297,7 +297,7 @@ def solve_resolved(
     compiled.refresh()
     x0_arr = game.x0 if x0 is None else np.asarray(x0, dtype=float).reshape(game.M, game.nx)
     warm = _as_warm(game, warm_start)
-    if game.pair_subset is None and 0 < opts.prune_pairs_from <= game.M:
+    if game.prunes_pairs(opts):
         return _solve_near_pairs(game, full_params, costs, opts, warm, x0_arr, start)
     return _solve_fixed_pairs(game, full_params, costs, opts, _warm_for(game, warm), x0_arr, start)
 
