@@ -18,9 +18,10 @@ BUILD=
 trap '[ -z "$BUILD" ] || kill "$BUILD" 2>/dev/null || true; rm -rf "$LOGS"' EXIT
 # llama-cpp-python compiles (minutes of CPU) while the lock's packages download and unpack
 # (mostly I/O): its build back-end is installed first, with uv (which then installs the lock),
-# and the build starts in the background.
+# and the build starts in the background. pip is brought to its locked version here too: the
+# build runs pip, and the lock's install must not replace it under the running build.
 BUILD_TOOLS=$(mktemp -p "$LOGS")
-lock_entries "$LOCK" scikit-build-core packaging pathspec uv >"$BUILD_TOOLS"
+lock_entries "$LOCK" pip scikit-build-core packaging pathspec uv >"$BUILD_TOOLS"
 "$VPY" -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps \
   -r "$BUILD_TOOLS"
 PYTHON="$VPY" bash scripts/llama_wheel.sh >"$LOGS/wheel" 2>"$LOGS/wheel.err" &

@@ -24,7 +24,7 @@ if [ -z "$WHEEL" ]; then
   WORK=$(mktemp -d)
   trap 'rm -rf "$WORK"' EXIT
   printf '%s\n' "$ENTRY" >"$WORK/llama.lock"
-  "$PY" -m pip download --quiet --no-deps --no-binary :all: --require-hashes \
+  "$PY" -m pip download --quiet --no-deps --no-build-isolation --no-binary :all: --require-hashes \
     -r "$WORK/llama.lock" -d "$WORK/src"
   CMAKE_ARGS="$FLAGS" CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
     "$PY" -m pip wheel --quiet --no-cache-dir --no-deps --no-build-isolation \
