@@ -60,9 +60,9 @@ def dgbsv() -> Any:
     the compiled code, so that numba's disk cache stays valid from process to process."""
     import ctypes
 
-    from scipy.linalg import cython_lapack
+    from gamellm.games.trajectory import lapack
 
-    capsule = cython_lapack.__pyx_capi__["dgbsv"]
+    capsule = lapack.cython_capsules()["dgbsv"]
     api = ctypes.pythonapi
     api.PyCapsule_GetName.restype = ctypes.c_char_p
     api.PyCapsule_GetName.argtypes = [ctypes.py_object]

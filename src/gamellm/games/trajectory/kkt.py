@@ -17,15 +17,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, partial
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgbsv
 
-from gamellm.games.trajectory import compiled
+from gamellm.games.trajectory import compiled, lapack
 from gamellm.games.trajectory.constraints import Family, PairCollision
 from gamellm.games.trajectory.dynamics import Unicycle
 from gamellm.games.trajectory.fused import FusedFamilies, fuse_families
@@ -37,6 +34,9 @@ LINEAR_SOLVERS = ("auto", "banded", "splu")
 #: past it: the band's cost grows with its width squared, while the car-car coupling stays
 #: sparse inside it
 BANDED_MAX_KL = 90
+
+if TYPE_CHECKING:  # SciPy's sparse matrices are imported where they are used: the banded path
+    import scipy.sparse as sp  # (every game up to 14 cars) never needs them
 
 
 @dataclass
@@ -386,6 +386,9 @@ class KKTPattern:
         np.linalg.LinAlgError on a singular matrix."""
         n = self.layout.n
         if self.method_for(method) == "splu":
+            import scipy.sparse as sp
+            import scipy.sparse.linalg as spla
+
             mat = sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
             try:
                 return _floats(spla.splu(mat, permc_spec="NATURAL").solve(rhs))
@@ -394,7 +397,7 @@ class KKTPattern:
         ab = np.zeros(self.band_rows * n)
         ab[self.band_flat] = data
         band = ab.reshape(n, self.band_rows).T  # column-major, as LAPACK reads it: no copy
-        _, _, x, info = dgbsv(self.kl, self.ku, band, rhs, overwrite_ab=1, overwrite_b=0)
+        _, _, x, info = lapack.dgbsv()(self.kl, self.ku, band, rhs, overwrite_ab=1, overwrite_b=0)
         if info != 0:
             raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
         return _floats(x)
@@ -450,6 +453,8 @@ class KKTPattern:
 
     def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
+        import scipy.sparse as sp
+
         data = self.jacobian(*args, **kwargs)
         n = self.layout.n
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(n, n))
