@@ -9,9 +9,9 @@ force), every nonzero of the Jacobian in one call, the cold start, the tunnellin
 re-integration between knots.
 
 They are off unless ``GAMELLM_JIT=1`` and numba is installed (``pip install 'gamellm[jit]'``):
-importing numba and loading the cached kernels costs about 1 s per process (the first
-compilation on a machine about 40 s, then cached on disk), which one solve never wins back; a
-long receding-horizon loop or a benchmark does. Without them the numpy code runs.
+importing numba and loading the cached kernels costs about 0.35 s per process on an idle 2-core
+machine (the first compilation on a machine about 40 s, then cached on disk), which one solve
+never wins back; a long receding-horizon loop or a benchmark does. Without them the numpy code runs.
 """
 
 from __future__ import annotations
