@@ -36,7 +36,7 @@ LINEAR_SOLVERS = ("auto", "banded", "splu")
 BANDED_MAX_KL = 90
 
 if TYPE_CHECKING:  # SciPy's sparse matrices are imported where they are used: the banded path
-    import scipy.sparse as sp  # (every game up to 14 cars) never needs them
+    import scipy.sparse  # (every game up to 14 cars) never needs them
 
 
 @dataclass
@@ -451,7 +451,7 @@ class KKTPattern:
         dual = self.constant_parts[0] if dual_reg == 1e-10 else np.full(g.idx_nu.size, -dual_reg)
         return diag, dual, -ev.A[:, 1:].ravel(), -ev.B.ravel(), -W.ravel()[self.hess_keep]
 
-    def jacobian_matrix(self, *args: Any, **kwargs: Any) -> sp.csc_matrix:
+    def jacobian_matrix(self, *args: Any, **kwargs: Any) -> scipy.sparse.csc_matrix:
         """The Jacobian as a scipy CSC matrix (same arguments as `jacobian`)."""
         import scipy.sparse as sp
 
