@@ -6,6 +6,7 @@ import importlib
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -53,7 +54,7 @@ def test_a_fresh_process_solves_without_importing_scipy_linalg() -> None:
 
 
 def test_without_the_extension_file_it_imports_scipy_linalg(
-    monkeypatch: pytest.MonkeyPatch,
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
     imported: list[str] = []
     real_import = importlib.import_module
@@ -63,7 +64,7 @@ def test_without_the_extension_file_it_imports_scipy_linalg(
         return real_import(name)
 
     monkeypatch.delitem(sys.modules, "scipy.linalg._flapack", raising=False)
-    monkeypatch.setattr(lapack.importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(lapack, "_linalg_folder", lambda: tmp_path)  # no extension there
     monkeypatch.setattr(lapack.importlib, "import_module", import_module)
     module = lapack._linalg_extension("_flapack")
     assert imported == ["scipy.linalg._flapack"]

@@ -20,26 +20,34 @@ from types import ModuleType
 from typing import Any
 
 
+def _linalg_folder() -> Path | None:
+    """The folder of SciPy's `scipy.linalg` package, found without importing SciPy."""
+    spec = importlib.util.find_spec("scipy")
+    if spec is None or spec.origin is None:
+        return None
+    return Path(spec.origin).parent / "linalg"
+
+
 def _linalg_extension(name: str) -> ModuleType:
     """SciPy's extension module ``scipy.linalg.<name>``, loaded without its package."""
     full = f"scipy.linalg.{name}"
     if full in sys.modules:
         return sys.modules[full]
-    scipy_spec = importlib.util.find_spec("scipy")
-    if scipy_spec is not None and scipy_spec.origin is not None:
-        folder = Path(scipy_spec.origin).parent / "linalg"
-        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
-            path = folder / f"{name}{suffix}"
-            spec = importlib.util.spec_from_file_location(full, path)
-            if not path.is_file() or spec is None or spec.loader is None:
-                continue
-            try:
-                module = importlib.util.module_from_spec(spec)
-                spec.loader.exec_module(module)
-            except (ImportError, OSError):
-                break  # e.g. a SciPy whose package sets up its libraries' search path first
-            sys.modules[full] = module
-            return module
+    folder = _linalg_folder()
+    if folder is None:
+        return importlib.import_module(full)
+    files = [folder / f"{name}{suffix}" for suffix in importlib.machinery.EXTENSION_SUFFIXES]
+    for path in (file for file in files if file.is_file()):
+        spec = importlib.util.spec_from_file_location(full, path)
+        if spec is None or spec.loader is None:
+            break
+        try:
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+        except (ImportError, OSError):
+            break  # e.g. a SciPy whose package sets up its libraries' search path first
+        sys.modules[full] = module
+        return module
     return importlib.import_module(full)
 
 
