@@ -19,15 +19,23 @@ LLAMA=$(bash scripts/llama_wheel.sh)
 . scripts/locked.sh
 .venv/bin/python -m build --no-isolation --outdir "$WORK/dist" . >"$WORK/build.log" 2>&1 ||
   { cat "$WORK/build.log" >&2; exit 1; }
-"$PY" -m venv "$WORK/venv"
-install_lock "$WORK/venv/bin/python" locks/runtime.lock
+# the locked installer (uv) makes the venv and installs into it, pip where uv is not installed
+UV=$(locked_uv)
+VENV_PY="$WORK/venv/bin/python"
+if [ -n "$UV" ]; then "$UV" venv --quiet --python "$PY" "$WORK/venv"; else "$PY" -m venv "$WORK/venv"; fi
+install_lock "$VENV_PY" locks/runtime.lock
 WHEEL=$(ls "$WORK"/dist/gamellm-*.whl)
-"$WORK/venv/bin/python" -m pip install --quiet --no-deps "$ROOT/$LLAMA" "$WHEEL"
-"$WORK/venv/bin/python" -m pip check >&2
+if [ -n "$UV" ]; then
+  "$UV" pip install --quiet --no-deps --python "$VENV_PY" "$ROOT/$LLAMA" "$WHEEL"
+  "$UV" pip check --quiet --python "$VENV_PY" >&2
+else
+  "$VENV_PY" -m pip install --quiet --no-deps "$ROOT/$LLAMA" "$WHEEL"
+  "$VENV_PY" -m pip check >&2
+fi
 # every file of the source package (prompts, templates, scenarios, layouts, the studio's page)
 # is in the installed one
 (cd "$ROOT" && git ls-files src/gamellm) >"$WORK/tracked.txt"
-"$WORK/venv/bin/python" - "$WORK/tracked.txt" <<'PY'
+"$VENV_PY" - "$WORK/tracked.txt" <<'PY'
 import pathlib, sys
 import gamellm
 installed = pathlib.Path(gamellm.__file__).parent
@@ -46,19 +54,41 @@ cat >game.json <<'JSON'
 {"players": ["Row", "Col"], "actions": [["Up", "Down"], ["Left", "Right"]],
  "payoffs": {"Row": [[3, 0], [5, 1]], "Col": [[3, 5], [0, 1]]}}
 JSON
+# Most sub-commands run one after another in one interpreter of the installed package (a process
+# each would spend most of its time starting Python and importing gamellm): what they read from
+# the package is the same. The console script itself runs for --version, the embedded model,
+# the sweep (its worker processes) and the studio.
+cat >in-process.txt <<'CMDS'
+solve game.json --write game.nfg --json
+solve game.nfg --all --json
+llm check --model null:first --json
+drive highway --json
+tune tune_no_overtake --tuner baseline --feedback auto --rounds 1 --out tune-run --json
+tune tune_no_overtake --feedback auto --rounds 1 --model null:random --out tune-llm --json
+poacher --planner heuristic --episodes 4 --json
+transport --planner heuristic --episodes 2 --plot --out transport-run --json
+transport --planner direct-llm --model null:random --generated 1 --max-decisions 2 --json
+schema --out schemas
+CMDS
+"$VENV_PY" - in-process.txt <<'PY' || exit 1
+import contextlib, io, shlex, sys
+from gamellm.cli import main
+for line in open(sys.argv[1], encoding="utf-8"):
+    argv = shlex.split(line)
+    print("+ gamellm " + " ".join(argv), file=sys.stderr)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(argv)
+        except SystemExit as stop:
+            code = stop.code if isinstance(stop.code, int) else 1
+    if code:
+        sys.stderr.write(out.getvalue() + err.getvalue())
+        sys.exit(f"package check failed: gamellm {' '.join(argv)}")
+PY
 run --version
-run solve game.json --write game.nfg --json
-run solve game.nfg --all --json
-run llm check --model null:first --json
 run llm check --model local --json
-run drive highway --json
-run tune tune_no_overtake --tuner baseline --feedback auto --rounds 1 --out tune-run --json
-run tune tune_no_overtake --feedback auto --rounds 1 --model null:random --out tune-llm --json
-run poacher --planner heuristic --episodes 4 --json
 run poacher --planner game-llm --model local --episodes 1 --max-decisions 1 --json
-run transport --planner heuristic --episodes 2 --plot --out transport-run --json
-run transport --planner direct-llm --model null:random --generated 1 --max-decisions 2 --json
-run schema --out schemas
 cat >sweep.yaml <<'YAML'
 episodes: 3
 seed: 200000
@@ -69,11 +99,11 @@ YAML
 run sweep sweep.yaml --dry-run
 run sweep sweep.yaml --out sweep-run --json
 # the studio: serve its page and its static files from the installed package, then stop it
-PORT=$("$WORK/venv/bin/python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+PORT=$("$VENV_PY" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 echo "+ gamellm studio --port $PORT" >&2
 "$G" studio --port "$PORT" --runs transport-run >"$WORK/studio.log" 2>&1 &
 STUDIO=$!
-"$WORK/venv/bin/python" - "$PORT" <<'PY' || { cat "$WORK/studio.log" >&2; kill "$STUDIO"; exit 1; }
+"$VENV_PY" - "$PORT" <<'PY' || { cat "$WORK/studio.log" >&2; kill "$STUDIO"; exit 1; }
 import re, sys, time, urllib.request
 base = f"http://127.0.0.1:{sys.argv[1]}"
 for _ in range(120):
