@@ -89,7 +89,7 @@ def floor_timer(game, result):
         # as `KKTPattern.solve`, into one band buffer kept from call to call: a fresh buffer of
         # a few hundred kB comes from the kernel as new zero pages, whose faults would be
         # timed as linear algebra (the compiled loop reuses its heap memory)
-        from scipy.linalg.lapack import dgbsv
+        from gamellm.games.trajectory.lapack import dgbsv
 
         n = game.n
         ab = np.zeros(pattern.band_rows * n)
@@ -98,7 +98,7 @@ def floor_timer(game, result):
         def once() -> None:
             ab.fill(0.0)
             ab[pattern.band_flat] = data
-            info = dgbsv(pattern.kl, pattern.ku, band, rhs, overwrite_ab=1, overwrite_b=0)[3]
+            info = dgbsv()(pattern.kl, pattern.ku, band, rhs, overwrite_ab=1, overwrite_b=0)[3]
             assert info == 0, info
     else:
 
