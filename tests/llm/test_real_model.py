@@ -266,3 +266,55 @@ def test_unknown_decoder_is_a_configuration_error(monkeypatch):
     monkeypatch.setenv("GAMELLM_LOCAL_DECODER", "beam")
     with pytest.raises(LLMConfigError, match="GAMELLM_LOCAL_DECODER"):
         make_client(cache=False)
+
+
+SCORE_TABLE_PROMPT = [
+    {
+        "role": "user",
+        "content": "Score every pair of Red's options A..F and Green's options A..F from 0 to 10"
+        ' for the team. Answer {"scores": [[...], ...]}: 6 rows of 6 integers.',
+    }
+]
+
+
+def test_guessed_continuations_save_passes_and_leave_the_cache_as_fed():
+    """A 6x6 score table: with guesses the filler needs fewer forward passes (24 instead of 43
+    when written), and on this prompt it writes the same answer as without. Both figures are
+    regression guards: llama.cpp's logits for tokens evaluated in a batch differ slightly from
+    one-at-a-time ones, so the answers need not agree on every prompt."""
+    from gamellm.design.scores import table_schema
+    from gamellm.llm.backends.local import LocalBackend
+    from gamellm.llm.backends.local_fill import _adapter
+
+    schema = table_schema([6, 6], ["Red", "Green"])
+    llama = LocalBackend().load()
+    feeder = _adapter(llama).feeder
+    runs, default = {}, feeder.drafting
+    try:
+        for drafting in (False, True):
+            feeder.drafting = drafting
+            before = feeder.passes
+            answer = make_client(cache=False).complete(
+                SCORE_TABLE_PROMPT, schema=schema, max_tokens=200
+            )
+            runs[drafting] = (answer.data, feeder.passes - before)
+            assert feeder.fed == llama.n_tokens  # no guessed token is left in the cache
+    finally:
+        feeder.drafting = default
+    assert runs[True][0] == runs[False][0]
+    assert runs[True][1] <= 0.6 * runs[False][1], runs
+
+
+def test_an_answer_depends_on_its_prompt_not_on_the_calls_before_it():
+    """Two prompts that share a long prefix, asked in turn: the KV cache reused from the other
+    one must not change either answer (a prefix is reused only up to a chunk boundary)."""
+    from gamellm.design.scores import table_schema
+
+    schema = table_schema([6, 6], ["Red", "Green"])
+    other = [{"role": "user", "content": SCORE_TABLE_PROMPT[0]["content"] + " Safety first."}]
+    client = make_client(cache=False)
+    answers = [
+        client.complete(prompt, schema=schema, max_tokens=200).text
+        for prompt in (SCORE_TABLE_PROMPT, other, SCORE_TABLE_PROMPT, other, other)
+    ]
+    assert answers[0] == answers[2] and answers[1] == answers[3] == answers[4]

@@ -3,16 +3,20 @@
 `fill_answer` formats the conversation with the GGUF's own chat template (as llama-cpp-python's
 chat completion does, so both decoders see the same prompt tokens), keeps the longest token prefix
 already evaluated from the previous call (the shared system prompt of consecutive calls costs
-nothing), and lets `schema_fill.SchemaFiller` write the answer.
+nothing), and lets `schema_fill.SchemaFiller` write the answer. Its feeds go through
+`local_drafts.DraftingFeeder`, which evaluates a guess of the next tokens with each of them
+(`GAMELLM_LOCAL_DRAFTS=0` turns the guesses off).
 """
 
 from __future__ import annotations
 
 import ctypes
+import os
 from typing import Any
 
 import numpy as np
 
+from gamellm.llm.backends.local_drafts import DraftingFeeder
 from gamellm.llm.decoding.schema_fill import (
     FillDeadEnd,
     SchemaNotSupported,
@@ -20,6 +24,9 @@ from gamellm.llm.decoding.schema_fill import (
     fill_schema,
 )
 from gamellm.llm.types import BackendReply, Message, SamplingParams, ValueProbs
+
+#: prompt chunk size (positions); a reused prefix ends on a multiple of it
+PROMPT_CHUNK = 64
 
 
 class LlamaTokens:
@@ -37,6 +44,7 @@ class LlamaTokens:
             pieces.append(buffer.raw[:size] if size > 0 else b"")
         self.vocab = Vocabulary.build(pieces)
         self.formatter = _chat_formatter(llama)
+        self.feeder = DraftingFeeder(llama, drafting=_drafting())
 
     # --- TokenModel ----------------------------------------------------------------------
 
@@ -50,25 +58,10 @@ class LlamaTokens:
         return list(self.llama.tokenize(text, add_bos=False, special=False))
 
     def peek(self, tokens: list[int]) -> np.ndarray:
-        """The logits after `tokens`, then the KV cache is cut back to where it was."""
-        llama = self.llama
-        before = llama.n_tokens
-        logits = self.feed(tokens)
-        if not llama._ctx.kv_cache_seq_rm(-1, before, -1):
-            raise ValueError("the model's KV cache cannot be cut back")
-        llama.n_tokens = before
-        return logits
+        return self.feeder.peek(tokens)
 
     def feed(self, tokens: list[int]) -> np.ndarray:
-        llama = self.llama
-        if llama.n_tokens + len(tokens) > llama.n_ctx():
-            raise ValueError(
-                f"Requested tokens ({llama.n_tokens + len(tokens)}) exceed context window of "
-                f"{llama.n_ctx()}"
-            )
-        llama.eval(tokens)
-        pointer = llama._ctx.get_logits()
-        return np.ctypeslib.as_array(pointer, shape=(llama.n_vocab(),)).copy()
+        return self.feeder.feed(tokens)
 
     # --- prompt --------------------------------------------------------------------------
 
@@ -81,19 +74,37 @@ class LlamaTokens:
         )
 
     def start(self, tokens: list[int]) -> np.ndarray:
-        """Evaluate the prompt, reusing the longest prefix already in the KV cache."""
+        """Evaluate the prompt in chunks that start at multiples of `PROMPT_CHUNK` positions,
+        reusing the KV cache up to the last chunk start within the prefix it already holds.
+
+        llama.cpp's results for a token depend on which tokens share its batch, so a prefix
+        reused at an arbitrary point would make the answer depend on the previous call. With
+        every chunk the same whatever came before, the answer depends on the prompt alone."""
         llama = self.llama
+        self.feeder.check_room(len(tokens))
+        self.feeder.reset()  # the grammar decoder may have used the model since the last fill
         cached = np.asarray(llama.input_ids[: llama.n_tokens])
         wanted = np.asarray(tokens, dtype=cached.dtype)
         overlap = min(len(cached), len(wanted))
         differ = np.flatnonzero(cached[:overlap] != wanted[:overlap])
         common = int(differ[0]) if differ.size else overlap
         common = min(common, len(wanted) - 1)  # re-evaluate one token at least, for logits
+        common -= common % PROMPT_CHUNK
         if common < llama.n_tokens and not llama._ctx.kv_cache_seq_rm(-1, common, -1):
             llama.reset()
             common = 0
         llama.n_tokens = common
-        return self.feed(tokens[common:])
+        last_chunk = (len(tokens) - 1) // PROMPT_CHUNK * PROMPT_CHUNK
+        for chunk in range(common, last_chunk, PROMPT_CHUNK):
+            llama.eval(tokens[chunk : chunk + PROMPT_CHUNK])
+        self.feeder.begin()
+        return self.feed(tokens[max(common, last_chunk) :])
+
+
+def _drafting() -> bool:
+    """Guessed tokens (on by default); GAMELLM_LOCAL_DRAFTS=0 turns them off."""
+    value = os.environ.get("GAMELLM_LOCAL_DRAFTS", "1").strip().lower()
+    return value not in ("0", "false", "no")
 
 
 def _chat_formatter(llama: Any) -> Any:
@@ -132,9 +143,9 @@ def fill_answer(
     if adapter.formatter is None:
         return None
     prompt = adapter.prompt_tokens(messages)
-    logits = adapter.start(prompt)
     probs: ValueProbs | None = {} if params.value_probs else None
     try:
+        logits = adapter.start(prompt)
         text, _chosen = fill_schema(
             adapter,
             adapter.vocab,
@@ -148,6 +159,8 @@ def fill_answer(
     except (SchemaNotSupported, FillDeadEnd):
         # Nothing is lost: the grammar decoder reuses the prompt just evaluated (same tokens).
         return None
+    finally:
+        adapter.feeder.drop()  # the cache holds what was fed, as llama-cpp-python expects
     return BackendReply(
         text=text,
         prompt_tokens=len(prompt),
