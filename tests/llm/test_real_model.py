@@ -268,11 +268,13 @@ def test_unknown_decoder_is_a_configuration_error(monkeypatch):
         make_client(cache=False)
 
 
+# a prompt whose answer changed with the KV cache reused at the last shared token (before the
+# chunked reuse): fresh, it was 1..6 in every row; after itself, all ones
 SCORE_TABLE_PROMPT = [
     {
         "role": "user",
-        "content": "Score every pair of Red's options A..F and Green's options A..F from 0 to 10"
-        ' for the team. Answer {"scores": [[...], ...]}: 6 rows of 6 integers.',
+        "content": "Score every pair of Red's options A..F and Green's options A..F from  0 to"
+        ' 10 for the team. Answer {"scores": [[...], ...]}: 6 rows of 6 integers.',
     }
 ]
 
@@ -306,15 +308,21 @@ def test_guessed_continuations_save_passes_and_leave_the_cache_as_fed():
 
 
 def test_an_answer_depends_on_its_prompt_not_on_the_calls_before_it():
-    """Two prompts that share a long prefix, asked in turn: the KV cache reused from the other
-    one must not change either answer (a prefix is reused only up to a chunk boundary)."""
+    """One prompt asked with an empty KV cache, again right after itself, and after another
+    prompt that shares most of it: the same answer each time (a prefix is reused only up to a
+    chunk boundary, so the rest is evaluated in the same batches as in a fresh process)."""
     from gamellm.design.scores import table_schema
+    from gamellm.llm.backends.local import LocalBackend
 
     schema = table_schema([6, 6], ["Red", "Green"])
     other = [{"role": "user", "content": SCORE_TABLE_PROMPT[0]["content"] + " Safety first."}]
     client = make_client(cache=False)
-    answers = [
-        client.complete(prompt, schema=schema, max_tokens=200).text
-        for prompt in (SCORE_TABLE_PROMPT, other, SCORE_TABLE_PROMPT, other, other)
-    ]
-    assert answers[0] == answers[2] and answers[1] == answers[3] == answers[4]
+
+    def answer(prompt: list[dict[str, str]]) -> str:
+        return client.complete(prompt, schema=schema, max_tokens=200).text
+
+    LocalBackend().load().reset()
+    fresh = answer(SCORE_TABLE_PROMPT)
+    again = answer(SCORE_TABLE_PROMPT)
+    answer(other)
+    assert answer(SCORE_TABLE_PROMPT) == again == fresh
