@@ -3,7 +3,8 @@
 process (raw llama-cpp-python call; a real model call for the cache) — and the two local
 decoders side by side on the same prompts: "fill" (forces the JSON skeleton, the default) against
 "grammar" (llama.cpp's grammar-constrained sampling), prompt already evaluated, so only the
-answer's cost is compared.
+answer's cost is compared — and the fill decoder with and without its guessed continuations
+(`gamellm.llm.decoding.drafts`), on the same cases and a 9x9 score table like the main job's.
 
     .venv/bin/python benchmarks/llm.py [--repeats N]
 """
@@ -67,6 +68,62 @@ def decoder_cases() -> list[tuple[str, list[dict[str, str]], dict[str, Any]]]:
         ("tuner_stage1_motion", tuner.motion_messages([]), tuner.motion_schema),
         ("tuner_stage2_params", tuner.cost_messages(description, []), tuner.params_schema),
     ]
+
+
+def score_table_case() -> tuple[str, list[dict[str, str]], dict[str, Any]]:
+    """A 9x9 team score table, the shape of a Stop-the-Poacher decision."""
+    from gamellm.design.scores import table_schema
+
+    options = "\n".join(f"  {chr(65 + i)}) explore {r}" for i, r in enumerate(REGIONS))
+    content = (
+        "Objective: protect the Rhino from the Poacher.\n\nResponder options:\n"
+        + options
+        + "\nDrone options:\n"
+        + options
+        + '\n\nScore every combination of one option per agent. Answer {"scores": [[...],'
+        " ...]}: 9 rows, one per Responder option A..I; 9 integers per row, one per Drone "
+        "option A..I, each from 0 (worst) to 10 (best)."
+    )
+    messages = [
+        {"role": "system", "content": "You judge joint actions. You answer with JSON only."},
+        {"role": "user", "content": content},
+    ]
+    return "score_table_9x9", messages, table_schema([9, 9], ["Responder", "Drone"])
+
+
+REGIONS = ("SW", "NE", "W", "SE", "S", "NW", "C", "E", "N")
+
+
+def drafts_row(
+    model: Any, name: str, messages: list[dict[str, str]], schema: dict[str, Any], repeats: int
+) -> dict[str, Any]:
+    """The fill decoder on one case without and with guesses: median answer time (the prompt
+    evaluated from its last reused chunk, the same on both sides), forward passes, answers."""
+    from gamellm.llm import make_client
+    from gamellm.llm.backends.local_fill import _adapter
+
+    feeder = _adapter(model).feeder
+    default = feeder.drafting
+    row: dict[str, Any] = {"bench": "llm.drafts", "case": name}
+    try:
+        for label, drafting in (("plain", False), ("drafts", True)):
+            feeder.drafting = drafting
+            client = make_client("local", cache=False, decoder="fill")
+            client.complete(messages, schema=schema, max_tokens=400)  # prompt into the KV cache
+            times, passes, answer = [], 0, None
+            for _ in range(max(1, repeats)):
+                before = feeder.passes
+                resp = client.complete(messages, schema=schema, max_tokens=400)
+                times.append(resp.latency_s)
+                passes, answer = feeder.passes - before, resp.data
+            row[f"{label}_s"] = round(statistics.median(times), 4)
+            row[f"{label}_passes"] = passes
+            row[f"{label}_answer"] = answer
+    finally:
+        feeder.drafting = default
+    row["speedup"] = round(row["plain_s"] / row["drafts_s"], 2) if row["drafts_s"] else None
+    row["same_answer"] = row["plain_answer"] == row["drafts_answer"]
+    return row
 
 
 def main() -> int:
@@ -163,6 +220,9 @@ def main() -> int:
                 row[f"{decoder}_answer"] = runs[0].data
             row["speedup"] = round(row["grammar_s"] / row["fill_s"], 2) if row["fill_s"] else None
             emit(**row)
+
+        for name, messages, schema in [*decoder_cases(), score_table_case()]:
+            emit(**drafts_row(model, name, messages, schema, args.repeats))
 
         cached = make_client("local", cache=True, cache_dir=cache_dir)
         first = cached.complete(MESSAGES, schema=ANSWER_SCHEMA, max_tokens=100)

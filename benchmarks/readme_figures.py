@@ -295,6 +295,14 @@ def _decoders(lines: Lines) -> str:
     return ", ".join(f"{x['speedup']:.1f}× ({x['case']})" for x in cases)
 
 
+def _drafts(lines: Lines) -> str:
+    cases = [x for x in lines if kind(x) == "llm.drafts"]
+    return ", ".join(
+        f"{x['speedup']:.1f}× ({x['case']}, {x['plain_passes']} → {x['drafts_passes']} passes)"
+        for x in cases
+    )
+
+
 def _episodes(lines: Lines) -> str:
     rows = [x for x in lines if kind(x) == "poacher-episodes" and x["workers"] == 1]
     ratio = {x["planner"]: x["ratio"] for x in lines if kind(x).endswith("one-at-a-time")}
@@ -393,6 +401,7 @@ def _sweep(lines: Lines) -> str:
 HEADLINES: list[tuple[str, Callable[[], str], str]] = [
     ("embedded model (SmolLM2-135M)", _from("llm", _llm_answer), "benchmarks/llm.py --repeats 3"),
     ("schema filler vs llama.cpp's grammar", _from("llm", _decoders), "benchmarks/llm.py"),
+    ("schema filler's guessed continuations vs none", _from("llm", _drafts), "benchmarks/llm.py"),
     (
         "1000 Stop-the-Poacher episodes",
         _from("planning-speed", _episodes),

@@ -38,6 +38,8 @@ def test_a_repeating_pattern_runs_on_past_the_end_of_the_context():
 
 def test_no_guess_when_the_last_token_never_occurred_before_or_none_is_wanted():
     assert propose([1, 2, 3], 4) == ([], [])
+    assert propose([1, 2, 9, 2], 2) == ([9, 2], [2, 3])
+    assert propose([1, 2, 9, 2], 2, min_match=2) == ([], [])  # only "2" occurred before
     assert propose([1], 4) == ([], [])
     assert propose([3, 1, 3], 0) == ([], [])
 

@@ -21,6 +21,10 @@ import numpy as np
 
 from gamellm.llm.decoding.drafts import DraftLength, propose
 
+#: a guess is made only where the context's last tokens occurred before at least this long
+#: (shorter matches guessed wrong often enough that their cost outweighed the passes saved)
+MIN_MATCH = 3
+
 
 class DraftingFeeder:
     """Feeds, peeks and guesses for one loaded `llama_cpp.Llama`."""
@@ -135,7 +139,7 @@ class DraftingFeeder:
             context = np.concatenate(
                 [self.llama.input_ids[:start], np.asarray(tokens, dtype=np.intc)]
             )
-            guess, sources = propose(context, min(self.lengths.value, room))
+            guess, sources = propose(context, min(self.lengths.value, room), min_match=MIN_MATCH)
             wants = [bool(self._asked[i]) for i in sources]
             while guess and not wants[-1]:  # a guessed tail without logits serves no feed
                 guess.pop()

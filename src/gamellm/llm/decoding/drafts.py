@@ -26,12 +26,13 @@ MIN_DRAFT, MAX_DRAFT = 2, 16
 
 
 def propose(
-    context: Sequence[int] | np.ndarray, length: int, window: int = 4096
+    context: Sequence[int] | np.ndarray, length: int, window: int = 4096, min_match: int = 1
 ) -> tuple[list[int], list[int]]:
     """`length` tokens that followed the earlier occurrence of the longest suffix of the context
     (up to `MAX_MATCH` tokens) that occurred before, the most recent one of that length, within
     the last `window` tokens; and for each token the index in `context` it was copied from.
-    ([], []) when not even the last token occurred before."""
+    ([], []) when that suffix is shorter than `min_match` tokens (or not even the last token
+    occurred before)."""
     if length <= 0:
         return [], []
     offset = max(0, len(context) - window)
@@ -41,12 +42,15 @@ def propose(
     ends = np.flatnonzero(tokens[:-1] == tokens[-1]) + 1 if n > 1 else np.zeros(0, np.int64)
     if not ends.size:
         return [], []
+    matched = 1
     for size in range(2, MAX_MATCH + 1):
         longer = ends[ends - size >= 0]
         longer = longer[tokens[longer - size] == tokens[n - size]]
         if not longer.size:
             break
-        ends = longer
+        ends, matched = longer, size
+    if matched < min_match:
+        return [], []
     # copied as far as it goes, running on into the guess itself where the earlier occurrence
     # is close (a repeating pattern goes on repeating)
     follow = int(ends[-1])
