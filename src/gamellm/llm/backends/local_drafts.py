@@ -85,7 +85,7 @@ class DraftingFeeder:
             matched -= 1  # the guess holds the tokens but not the logits after the last one
         if offered:
             self.lengths.used(matched, offered)
-        self._mark(self.fed, matched)
+        self._asked[self.fed : self.fed + matched] = False  # the feed goes on past them
         self.guessed_tokens += matched
         self._cut(self.fed + matched)
         return self._evaluate_with_guess(tokens[matched:])

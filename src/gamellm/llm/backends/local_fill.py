@@ -1,9 +1,10 @@
 """llama-cpp-python behind the schema filler: chat prompt, KV-cache reuse, vocabulary, logits.
 
 `fill_answer` formats the conversation with the GGUF's own chat template (as llama-cpp-python's
-chat completion does, so both decoders see the same prompt tokens), keeps the longest token prefix
-already evaluated from the previous call (the shared system prompt of consecutive calls costs
-nothing), and lets `schema_fill.SchemaFiller` write the answer. Its feeds go through
+chat completion does, so both decoders see the same prompt tokens), keeps what the previous call
+evaluated of the same prefix up to a chunk boundary (`LlamaTokens.start`: the shared system
+prompt of consecutive calls is not evaluated again), and lets `schema_fill.SchemaFiller` write
+the answer. Its feeds go through
 `local_drafts.DraftingFeeder`, which evaluates a guess of the next tokens with each of them
 (`GAMELLM_LOCAL_DRAFTS=0` turns the guesses off).
 """

@@ -1,14 +1,15 @@
 """Guesses of the next tokens, copied from earlier in the context (prompt-lookup drafting).
 
 A model's answer to a payoff or parameter schema repeats itself: rows of scores share their
-separators and often their values, and keys recur. `propose` finds the most recent earlier place
-where the context's last few tokens occurred and returns what followed there. A decoder evaluates
-that guess in the same batch as the tokens it must feed anyway and keeps the guessed tokens'
-logits; while its real next tokens match the guess, they need no forward pass of their own, and
-at the first difference the rest of the guess is discarded. The decoder still chooses every token
-from the model's logits: a guess saves forward passes and nothing else, except that llama.cpp's
-logits for a token evaluated in a batch differ slightly from the same token evaluated alone (as
-they do for a prompt evaluated in pieces), so a near-tie may be broken the other way.
+separators and often their values, and keys recur. `propose` finds the longest suffix of the
+context that occurred before, and returns what followed its most recent earlier occurrence. A
+decoder evaluates that guess in the same batch as the tokens it must feed anyway and keeps the
+guessed tokens' logits; while its real next tokens match the guess, they need no forward pass of
+their own, and at the first difference the rest of the guess is discarded. The decoder still
+chooses every token from the model's logits: a guess saves forward passes and nothing else,
+except that llama.cpp's logits for a token evaluated in a batch differ slightly from the same
+token evaluated alone (as they do for a prompt evaluated in pieces), so a near-tie may be broken
+the other way.
 
 `DraftLength` adapts the guess's length to how much of recent guesses was used.
 """
