@@ -70,6 +70,9 @@ def decoder_cases() -> list[tuple[str, list[dict[str, str]], dict[str, Any]]]:
     ]
 
 
+REGIONS = ("SW", "NE", "W", "SE", "S", "NW", "C", "E", "N")
+
+
 def score_table_case() -> tuple[str, list[dict[str, str]], dict[str, Any]]:
     """A 9x9 team score table, the shape of a Stop-the-Poacher decision."""
     from gamellm.design.scores import table_schema
@@ -89,9 +92,6 @@ def score_table_case() -> tuple[str, list[dict[str, str]], dict[str, Any]]:
         {"role": "user", "content": content},
     ]
     return "score_table_9x9", messages, table_schema([9, 9], ["Responder", "Drone"])
-
-
-REGIONS = ("SW", "NE", "W", "SE", "S", "NW", "C", "E", "N")
 
 
 def drafts_row(

@@ -57,8 +57,6 @@ class DraftingFeeder:
 
     def drop(self) -> None:
         """Take the guess out of the KV cache."""
-        if self._draft:
-            self.lengths.used(0, len(self._draft))
         self._cut(self.fed)
 
     def feed(self, tokens: list[int]) -> np.ndarray:

@@ -83,7 +83,6 @@ class LlamaTokens:
         every chunk the same whatever came before, the answer depends on the prompt alone."""
         llama = self.llama
         self.feeder.check_room(len(tokens))
-        self.feeder.reset()  # the grammar decoder may have used the model since the last fill
         cached = np.asarray(llama.input_ids[: llama.n_tokens])
         wanted = np.asarray(tokens, dtype=cached.dtype)
         overlap = min(len(cached), len(wanted))
@@ -98,7 +97,7 @@ class LlamaTokens:
         last_chunk = (len(tokens) - 1) // PROMPT_CHUNK * PROMPT_CHUNK
         for chunk in range(common, last_chunk, PROMPT_CHUNK):
             llama.eval(tokens[chunk : chunk + PROMPT_CHUNK])
-        self.feeder.begin()
+        self.feeder.begin()  # the grammar decoder may have used the model since the last fill
         return self.feed(tokens[max(common, last_chunk) :])
 
 
