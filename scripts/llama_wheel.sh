@@ -6,6 +6,8 @@
 # (its build back-end comes from the lock too). The wheel is tagged py3-none (ctypes bindings),
 # so one build serves every Python; it is kept in a cache folder outside the checkout, keyed by
 # version, source hash and flags, and copied into .wheels/ for the venvs that install it.
+# llama.cpp's `common` library, which the bindings never load, is left out of the build
+# (scripts/llama_no_common.cmake): that halves the compile.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-.venv/bin/python}
@@ -16,7 +18,8 @@ FLAGS="-DGGML_NATIVE=OFF -DGGML_AVX=ON -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=
 ENTRY=$(lock_llama_entry "$LOCK")
 [ -n "$ENTRY" ] || { echo "llama_wheel: no llama-cpp-python pin in $LOCK" >&2; exit 2; }
 VERSION=$(printf '%s\n' "$ENTRY" | sed -n 's/^llama-cpp-python==\([^ ;\\]*\).*/\1/p')
-KEY=$(printf '%s\n%s\n' "$ENTRY" "$FLAGS" | sha256sum | cut -c1-16)
+NO_COMMON=$PWD/scripts/llama_no_common.cmake
+KEY=$(printf '%s\n%s\n' "$ENTRY" "$FLAGS" | cat - "$NO_COMMON" | sha256sum | cut -c1-16)
 CACHE=${GAMELLM_WHEEL_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/gamellm/wheels}/llama-$VERSION-$KEY
 WHEEL=$(ls "$CACHE"/llama_cpp_python-"$VERSION"-*.whl 2>/dev/null | head -n 1 || true)
 if [ -z "$WHEEL" ]; then
@@ -26,7 +29,9 @@ if [ -z "$WHEEL" ]; then
   printf '%s\n' "$ENTRY" >"$WORK/llama.lock"
   "$PY" -m pip download --quiet --no-deps --no-build-isolation --no-binary :all: --require-hashes \
     -r "$WORK/llama.lock" -d "$WORK/src"
-  CMAKE_ARGS="$FLAGS" CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
+  # CMAKE_ARGS is split like a shell line: the path is quoted for a checkout with spaces
+  CMAKE_ARGS="$FLAGS -DCMAKE_PROJECT_llama_cpp_INCLUDE=\"$NO_COMMON\"" \
+    CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
     "$PY" -m pip wheel --quiet --no-cache-dir --no-deps --no-build-isolation \
     -w "$WORK/wheel" "$WORK"/src/*.tar.gz
   mkdir -p "$CACHE"

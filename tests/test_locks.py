@@ -108,3 +108,12 @@ def test_this_environment_is_the_locked_one() -> None:
         if Version(installed) != Version(wanted):
             differ.append(f"{package}: {installed} installed, lock {wanted}")
     assert not differ, "run scripts/install.sh: " + "; ".join(differ)
+
+
+def test_the_installed_llama_runtime_is_the_lean_build() -> None:
+    """scripts/llama_wheel.sh builds libllama and ggml without llama.cpp's `common` library
+    (scripts/llama_no_common.cmake): half the compile of every fresh install. This fails when a
+    new llama-cpp-python release stops honouring that, so that the build does not double quietly."""
+    names = [str(path) for path in metadata.files("llama_cpp_python") or []]
+    assert any(name.startswith("llama_cpp/lib/libllama.so") for name in names), names
+    assert not [name for name in names if "llama-common" in name], "run scripts/install.sh"
