@@ -178,14 +178,14 @@ def test_feeds_and_peeks_return_plain_logits_and_leave_the_fed_tokens(operations
     assert llama.kv == fed and list(llama.input_ids[: llama.n_tokens]) == fed
 
 
-def test_reset_takes_the_model_as_another_decoder_left_it():
+def test_begin_takes_the_model_as_another_decoder_left_it():
     llama = FakeLlama()
     feeder = DraftingFeeder(llama)
     for tokens in ([1, 2], [1], [2], [1]):
         feeder.feed(tokens)
     feeder.drop()
     llama.eval([3, 3])  # e.g. llama-cpp-python's own generation, after the fill
-    feeder.reset()
+    feeder.begin()
     assert feeder.fed == llama.n_tokens == 7
     assert np.array_equal(feeder.feed([1]), logits_after([1, 2, 1, 2, 1, 3, 3, 1]))
 

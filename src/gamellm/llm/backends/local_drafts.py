@@ -8,7 +8,7 @@ difference the rest of the guess leaves the KV cache. Logits are computed only w
 likely to be asked for, because each row of this model's vocabulary projection costs about as
 much as the rest of a token's evaluation.
 
-The feeder owns the KV cache's end between `reset` and `drop`: the cache then holds the fed
+The feeder owns the KV cache's end between `begin` and `drop`: the cache then holds the fed
 tokens followed by the guess, and `drop` leaves it holding exactly the fed tokens, as
 llama-cpp-python's own generation expects.
 """
@@ -42,16 +42,13 @@ class DraftingFeeder:
         self.guessed_tokens = 0
         self.passes = 0
 
-    def reset(self) -> None:
-        """Take the model as it is now (another decoder may have used it): no guess."""
+    def begin(self) -> None:
+        """Start a new answer after what the cache holds now (another decoder may have used the
+        model): no guess, and nothing learnt from earlier answers is kept (guess length, where
+        logits were asked), so the guesses, and with them the batches the answer's tokens are
+        evaluated in, depend on this prompt alone."""
         self._draft, self._rows = [], []
         self.fed = int(self.llama.n_tokens)
-
-    def begin(self) -> None:
-        """Start a new answer after what the cache holds now: nothing learnt from earlier answers
-        is kept (guess length, where logits were asked), so the guesses, and with them the
-        batches the answer's tokens are evaluated in, depend on this prompt alone."""
-        self.reset()
         self.lengths = DraftLength()
         self._asked[:] = False
 
