@@ -10,7 +10,9 @@ drift from it:
 - ``gamellm-run``: runs a ``gamellm`` command at build time in a scratch folder and shows the
   command with what it printed; an unexpected exit status is a warning.
 
-The site is built with warnings as errors, so each of these checks fails the build.
+The site is built with warnings as errors, so each of these checks fails the build. The
+Python domain is Sphinx's own with a quick answer for names that match no documented object
+(`IndexedPythonDomain`): the API pages' type hints ask for thousands of those.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from typing import Any, ClassVar
 from docutils import nodes
 from docutils.parsers.rst import directives
 from sphinx.application import Sphinx
+from sphinx.domains.python import PythonDomain
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 
@@ -485,6 +488,47 @@ def _skip_parametrized_models(
     return None
 
 
+class IndexedPythonDomain(PythonDomain):
+    """Sphinx's Python domain, told at once when a name matches no documented object at all.
+
+    A cross-reference that no exact lookup resolves (`int`, `Path`, a numpy type in a hint)
+    makes Sphinx scan every documented name for one that ends in it, and the API pages' type
+    hints ask that thousands of times. Once every page is read (`_index_last_parts`), the
+    domain holds the last dotted part of each documented name; a name whose last part is not
+    among them can match nothing, by exact lookup or by the scan, and gets no match at once.
+    Every other name is looked up by Sphinx as before."""
+
+    last_parts: frozenset[str] | None = None
+
+    def find_obj(
+        self,
+        env: Any,
+        modname: str,
+        classname: str,
+        name: str,
+        type: str | None,
+        searchmode: int = 0,
+    ) -> list[Any]:
+        parts = self.last_parts
+        if parts is not None and name.removesuffix("()").rsplit(".", 1)[-1] not in parts:
+            return []
+        return super().find_obj(env, modname, classname, name, type, searchmode)
+
+
+def _index_last_parts(app: Sphinx, env: Any) -> None:
+    """The documented names are final once every page is read and merged: index them."""
+    domain = env.get_domain("py")
+    if isinstance(domain, IndexedPythonDomain):
+        domain.last_parts = frozenset(name.rsplit(".", 1)[-1] for name in domain.objects)
+
+
+def _forget_last_parts(app: Sphinx, env: Any, *args: Any) -> None:
+    """Pages are about to be read again: documented names may come and go."""
+    domain = env.get_domain("py")
+    if isinstance(domain, IndexedPythonDomain):
+        domain.last_parts = None
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
     _render_annotated_as_their_type()
     app.connect("builder-inited", lambda app: _render_annotated_as_their_type())
@@ -500,4 +544,7 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("env-check-consistency", _check_complete)
     app.connect("env-merge-info", _merge)
     app.connect("build-finished", _cleanup)
+    app.add_domain(IndexedPythonDomain, override=True)
+    app.connect("env-before-read-docs", _forget_last_parts)
+    app.connect("env-updated", _index_last_parts)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
