@@ -3,7 +3,6 @@ answers a name that matches no documented object without scanning every object."
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -26,16 +25,14 @@ A suffix match :py:func:`.thing`, an exact one :py:class:`pkg.mod.Box`, a builti
 """
 
 
-def build(tmp_path: Path, indexed: bool) -> tuple[str, list[tuple[str, bool]]]:
+def build(tmp_path: Path, indexed: bool, monkeypatch) -> tuple[str, list[tuple[str, bool]]]:
     """The page's HTML and every lookup the Python domain answered: (name, found)."""
     from sphinx.application import Sphinx
     from sphinx.domains.python import PythonDomain
 
-    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
-    try:
-        import gamellm_docs
-    finally:
-        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    monkeypatch.syspath_prepend(str(ROOT / "docs" / "_ext"))
+    import gamellm_docs
+
     source = tmp_path / ("indexed" if indexed else "plain")
     source.mkdir()
     (source / "conf.py").write_text("extensions = ['sphinx.ext.autodoc', 'gamellm_docs']\n")
@@ -49,10 +46,8 @@ def build(tmp_path: Path, indexed: bool) -> tuple[str, list[tuple[str, bool]]]:
         asked.append((name, bool(found)))
         return found
 
-    saved = domain.find_obj
-    domain.find_obj = recording  # type: ignore[method-assign]
-    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
-    try:
+    with monkeypatch.context() as patch:
+        patch.setattr(domain, "find_obj", recording)
         app = Sphinx(
             str(source),
             str(source),
@@ -64,19 +59,16 @@ def build(tmp_path: Path, indexed: bool) -> tuple[str, list[tuple[str, bool]]]:
             freshenv=True,
         )
         app.build()
-        assert isinstance(app.env.get_domain("py"), domain)
-        parts = app.env.get_domain("py").last_parts
-    finally:
-        domain.find_obj = saved  # type: ignore[method-assign]
-        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    found = app.env.get_domain("py")
+    assert isinstance(found, domain)
     if indexed:
-        assert parts is not None and {"thing", "Box", "mod"} <= parts
+        assert found.last_parts is not None and {"thing", "Box", "mod"} <= found.last_parts
     return (source / "_build" / "index.html").read_text(encoding="utf-8"), asked
 
 
-def test_the_indexed_domain_links_what_sphinx_links_and_finds_nothing_else(tmp_path):
-    indexed, asked = build(tmp_path, indexed=True)
-    plain, plain_asked = build(tmp_path, indexed=False)
+def test_the_indexed_domain_links_what_sphinx_links_and_finds_nothing_else(tmp_path, monkeypatch):
+    indexed, asked = build(tmp_path, True, monkeypatch)
+    plain, plain_asked = build(tmp_path, False, monkeypatch)
     assert indexed == plain
     assert 'href="#pkg.mod.thing"' in indexed and 'href="#pkg.mod.Box"' in indexed
     assert asked == plain_asked  # the same answer to every lookup
